@@ -1,0 +1,48 @@
+#pragma once
+// Strict loading of MRPT-INI options: unknown keys, unparsable values and values that
+// break a rule are errors that name the section, the key, the value and the rule.
+#include <mrpt/config/CConfigFileBase.h>
+#include <mrpt/config/CConfigFileMemory.h>
+#include <mrpt/config/CLoadableOptions.h>
+
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace cinechaser {
+
+/// Thrown for any configuration problem; what() names section, key, value and rule.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Base of every stage's options struct.
+class StageOptions : public mrpt::config::CLoadableOptions {
+ public:
+  /// Throws ConfigError naming `section`, the key, its value and the rule broken.
+  virtual void validate(const std::string& section) const = 0;
+};
+
+/// Checks `cfg`'s `section` against `defaults` (keys and value types taken from
+/// defaults.saveToConfigFile), loads `opts` from it and validates it. A missing section
+/// keeps the defaults. Throws ConfigError on an unknown key or a value of the wrong type.
+void loadOptionsStrict(StageOptions& opts, const mrpt::config::CConfigFileBase& cfg,
+                       const std::string& section);
+
+/// Throws ConfigError "[section] key = value: rule" unless `ok`.
+template <typename T>
+void requireOption(bool ok, const std::string& section, const std::string& key, const T& value,
+                   const std::string& rule) {
+  if (ok) return;
+  std::ostringstream os;
+  os << "[" << section << "] " << key << " = " << value << ": " << rule;
+  throw ConfigError(os.str());
+}
+
+/// Loads an INI file into memory, rejecting duplicate sections and duplicate keys
+/// (which MRPT would otherwise merge or overwrite silently). Throws ConfigError
+/// naming the file and line.
+void loadIniFileStrict(const std::string& path, mrpt::config::CConfigFileMemory& out);
+
+}  // namespace cinechaser

@@ -1,0 +1,121 @@
+#include <cinechaser/core/Options.h>
+#include <mrpt/config/CConfigFileMemory.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <set>
+#include <vector>
+
+namespace cinechaser {
+namespace {
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos) return {};
+  const auto e = s.find_last_not_of(" \t\r\n");
+  return s.substr(b, e - b + 1);
+}
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+bool parsesAsNumber(const std::string& s) {
+  if (s.empty()) return false;
+  char* end = nullptr;
+  std::strtod(s.c_str(), &end);
+  return end && *end == '\0';
+}
+
+bool isBoolWord(const std::string& s) {
+  static const std::set<std::string> words = {"true", "false", "yes", "no", "on", "off"};
+  return words.count(lower(s)) > 0;
+}
+
+// Values as written by MRPT may carry a trailing "// comment".
+std::string stripComment(const std::string& v) {
+  const auto p = v.find("//");
+  return trim(p == std::string::npos ? v : v.substr(0, p));
+}
+
+}  // namespace
+
+void loadOptionsStrict(StageOptions& opts, const mrpt::config::CConfigFileBase& cfg,
+                       const std::string& section) {
+  mrpt::config::CConfigFileMemory defaults_cfg;
+  opts.saveToConfigFile(defaults_cfg, section);
+  std::vector<std::string> known;
+  defaults_cfg.getAllKeys(section, known);
+  std::map<std::string, std::string> known_values;
+  for (auto& k : known) {
+    known_values[lower(trim(k))] = stripComment(defaults_cfg.read_string(section, k, ""));
+    k = trim(k);
+  }
+
+  if (cfg.sectionExists(section)) {
+    std::vector<std::string> keys;
+    cfg.getAllKeys(section, keys);
+    for (const auto& raw_key : keys) {
+      const std::string k = trim(raw_key);
+      const auto it = known_values.find(lower(k));
+      if (it == known_values.end()) {
+        std::string list;
+        for (const auto& kk : known) list += (list.empty() ? "" : ", ") + kk;
+        throw ConfigError("[" + section + "] unknown key '" + k + "' (known keys: " + list + ")");
+      }
+      const std::string v = stripComment(cfg.read_string(section, raw_key, ""));
+      const std::string& def = it->second;
+      if (v.empty())
+        throw ConfigError("[" + section + "] " + k + " has an empty value");
+      const bool def_bool = isBoolWord(def);
+      if (def_bool && !(isBoolWord(v) || v == "0" || v == "1"))
+        throw ConfigError("[" + section + "] " + k + " = " + v + ": expected true or false");
+      if (!def_bool && parsesAsNumber(def) && !parsesAsNumber(v))
+        throw ConfigError("[" + section + "] " + k + " = " + v + ": expected a number");
+    }
+  }
+  opts.loadFromConfigFile(cfg, section);
+  opts.validate(section);
+}
+
+void loadIniFileStrict(const std::string& path, mrpt::config::CConfigFileMemory& out) {
+  std::ifstream f(path);
+  if (!f) throw ConfigError("cannot open configuration file '" + path + "'");
+  std::string line, text, section;
+  std::set<std::string> sections;
+  std::set<std::string> keys_in_section;
+  int lineno = 0;
+  while (std::getline(f, line)) {
+    ++lineno;
+    text += line + "\n";
+    std::string t = trim(line);
+    if (t.empty() || t[0] == ';' || t[0] == '#' || t.rfind("//", 0) == 0) continue;
+    if (t[0] == '[') {
+      const auto close = t.find(']');
+      if (close == std::string::npos)
+        throw ConfigError(path + ":" + std::to_string(lineno) + ": malformed section header '" + t + "'");
+      section = trim(t.substr(1, close - 1));
+      if (!sections.insert(lower(section)).second)
+        throw ConfigError(path + ":" + std::to_string(lineno) + ": duplicate section [" + section + "]");
+      keys_in_section.clear();
+      continue;
+    }
+    const auto eq = t.find('=');
+    if (eq == std::string::npos)
+      throw ConfigError(path + ":" + std::to_string(lineno) + ": expected 'key = value', got '" + t + "'");
+    const std::string key = trim(t.substr(0, eq));
+    if (key.empty())
+      throw ConfigError(path + ":" + std::to_string(lineno) + ": empty key");
+    if (!keys_in_section.insert(lower(key)).second)
+      throw ConfigError(path + ":" + std::to_string(lineno) + ": duplicate key '" + key + "' in [" +
+                        section + "]");
+  }
+  if (f.bad()) throw ConfigError("error reading configuration file '" + path + "'");
+  out.setContent(text);
+}
+
+}  // namespace cinechaser

@@ -1,0 +1,53 @@
+#pragma once
+#include <Eigen/Core>
+#include <mrpt/math/TPoint3D.h>
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+namespace cinechaser {
+
+/// A regular axis-aligned voxel grid: cell (i,j,k) covers
+/// [min + (i,j,k)*resolution, min + (i+1,j+1,k+1)*resolution); its centre is at
+/// min + (i+0.5, j+0.5, k+0.5)*resolution. Linear index i + nx*(j + ny*k).
+struct GridGeometry {
+  mrpt::math::TPoint3D min{0, 0, 0};  ///< [m] corner of cell (0,0,0)
+  double resolution = 0.1;             ///< [m] cell edge
+  int nx = 0, ny = 0, nz = 0;          ///< cells per axis
+
+  /// Smallest grid of `resolution` whose cells cover [lo, hi]; lo is kept as `min`.
+  static GridGeometry covering(const mrpt::math::TPoint3D& lo, const mrpt::math::TPoint3D& hi,
+                               double resolution);
+
+  std::size_t size() const { return static_cast<std::size_t>(nx) * ny * nz; }
+  bool empty() const { return size() == 0; }
+  mrpt::math::TPoint3D max() const {
+    return {min.x + nx * resolution, min.y + ny * resolution, min.z + nz * resolution};
+  }
+  std::size_t index(int i, int j, int k) const {
+    return static_cast<std::size_t>(i) + static_cast<std::size_t>(nx) *
+                                             (static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * k);
+  }
+  bool validCell(int i, int j, int k) const {
+    return i >= 0 && j >= 0 && k >= 0 && i < nx && j < ny && k < nz;
+  }
+  mrpt::math::TPoint3D cellCenter(int i, int j, int k) const {
+    return {min.x + (i + 0.5) * resolution, min.y + (j + 0.5) * resolution,
+            min.z + (k + 0.5) * resolution};
+  }
+  /// Cell containing p (may be outside the grid; check with validCell()).
+  std::array<int, 3> cellOf(const mrpt::math::TPoint3D& p) const {
+    return {static_cast<int>(std::floor((p.x - min.x) / resolution)),
+            static_cast<int>(std::floor((p.y - min.y) / resolution)),
+            static_cast<int>(std::floor((p.z - min.z) / resolution))};
+  }
+  /// True when p lies inside the grid's box (closed).
+  bool contains(const mrpt::math::TPoint3D& p) const {
+    const auto M = max();
+    return p.x >= min.x && p.y >= min.y && p.z >= min.z && p.x <= M.x && p.y <= M.y && p.z <= M.z;
+  }
+};
+
+}  // namespace cinechaser

@@ -1,0 +1,103 @@
+#include <cinechaser/core/Options.h>
+#include <gtest/gtest.h>
+#include <mrpt/config/CConfigFileMemory.h>
+
+#include <cstdio>
+#include <fstream>
+
+namespace cinechaser {
+namespace {
+
+struct DemoOptions : public StageOptions {
+  double r_safe = 0.3;  ///< [m] clearance
+  int n = 4;            ///< count
+  bool planar = true;   ///< flag
+  void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override {
+    MRPT_LOAD_CONFIG_VAR(r_safe, double, c, s);
+    MRPT_LOAD_CONFIG_VAR(n, int, c, s);
+    MRPT_LOAD_CONFIG_VAR(planar, bool, c, s);
+  }
+  void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override {
+    MRPT_SAVE_CONFIG_VAR_COMMENT(r_safe, "[m] clearance");
+    MRPT_SAVE_CONFIG_VAR_COMMENT(n, "count");
+    MRPT_SAVE_CONFIG_VAR_COMMENT(planar, "flag");
+  }
+  void validate(const std::string& s) const override {
+    requireOption(r_safe > 0, s, "r_safe", r_safe, "must be > 0");
+  }
+};
+
+TEST(Options, LoadsKnownKeys) {
+  mrpt::config::CConfigFileMemory cfg("[demo]\nr_safe = 0.5\nn = 7\nplanar = false\n");
+  DemoOptions o;
+  loadOptionsStrict(o, cfg, "demo");
+  EXPECT_DOUBLE_EQ(o.r_safe, 0.5);
+  EXPECT_EQ(o.n, 7);
+  EXPECT_FALSE(o.planar);
+}
+
+TEST(Options, MissingSectionKeepsDefaults) {
+  mrpt::config::CConfigFileMemory cfg("[other]\nx = 1\n");
+  DemoOptions o;
+  loadOptionsStrict(o, cfg, "demo");
+  EXPECT_DOUBLE_EQ(o.r_safe, 0.3);
+}
+
+TEST(Options, UnknownKeyNamesSectionAndKey) {
+  mrpt::config::CConfigFileMemory cfg("[demo]\nr_saef = 0.5\n");
+  DemoOptions o;
+  try {
+    loadOptionsStrict(o, cfg, "demo");
+    FAIL() << "no exception";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("[demo] unknown key 'r_saef'"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Options, NonNumericValueRejected) {
+  mrpt::config::CConfigFileMemory cfg("[demo]\nr_safe = abc\n");
+  DemoOptions o;
+  EXPECT_THROW(loadOptionsStrict(o, cfg, "demo"), ConfigError);
+}
+
+TEST(Options, BadBoolRejected) {
+  mrpt::config::CConfigFileMemory cfg("[demo]\nplanar = maybe\n");
+  DemoOptions o;
+  EXPECT_THROW(loadOptionsStrict(o, cfg, "demo"), ConfigError);
+}
+
+TEST(Options, RuleViolationNamesValueAndRule) {
+  mrpt::config::CConfigFileMemory cfg("[demo]\nr_safe = -1\n");
+  DemoOptions o;
+  try {
+    loadOptionsStrict(o, cfg, "demo");
+    FAIL() << "no exception";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "[demo] r_safe = -1: must be > 0");
+  }
+}
+
+TEST(Options, StrictFileRejectsDuplicates) {
+  const std::string path = ::testing::TempDir() + "/dup.ini";
+  {
+    std::ofstream f(path);
+    f << "[a]\nx = 1\n[b]\ny = 2\n[a]\nz = 3\n";
+  }
+  mrpt::config::CConfigFileMemory cfg;
+  try {
+    loadIniFileStrict(path, cfg);
+    FAIL() << "no exception";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(":5: duplicate section [a]"), std::string::npos) << e.what();
+  }
+  {
+    std::ofstream f(path);
+    f << "[a]\nx = 1\nx = 2\n";
+  }
+  EXPECT_THROW(loadIniFileStrict(path, cfg), ConfigError);
+  EXPECT_THROW(loadIniFileStrict(path + ".missing", cfg), ConfigError);
+  std::remove(path.c_str());
+}
+
+}  // namespace
+}  // namespace cinechaser
