@@ -17,9 +17,9 @@ class OccupancyGrid {
   explicit OccupancyGrid(const GridGeometry& geometry, Cell init = kFree);
 
   const GridGeometry& geometry() const { return geom_; }
-  Cell cell(int i, int j, int k) const { return cells_[geom_.index(i, j, k)]; }
+  Cell cell(int i, int j, int k) const { return static_cast<Cell>(cells_[geom_.index(i, j, k)]); }
   void setCell(int i, int j, int k, Cell c) { cells_[geom_.index(i, j, k)] = c; }
-  Cell cellAtIndex(std::size_t idx) const { return cells_[idx]; }
+  Cell cellAtIndex(std::size_t idx) const { return static_cast<Cell>(cells_[idx]); }
   void setCellAtIndex(std::size_t idx, Cell c) { cells_[idx] = c; }
   bool occupied(int i, int j, int k) const { return cell(i, j, k) == kOccupied; }
   /// Occupancy at a point; points outside the grid are reported as `outside`.

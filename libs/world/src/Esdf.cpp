@@ -1,0 +1,193 @@
+#include <cinechaser/world/Esdf.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+namespace cinechaser {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+// Workspace for the 1D squared-distance transform (Felzenszwalb & Huttenlocher 2012):
+// d[q] = min_p ( (q - p)^2 + f[p] ), over finite f[p]; +inf when all f are infinite.
+struct Edt1d {
+  std::vector<int> v;
+  std::vector<float> z;
+  std::vector<float> d;
+  void resize(int n) {
+    v.resize(n);
+    z.resize(n + 1);
+    d.resize(n);
+  }
+  // f and out may alias: out is written from the internal buffer d.
+  void run(const float* f, int n, float* out) {
+    int k = -1;
+    for (int q = 0; q < n; ++q) {
+      if (f[q] == kInf) continue;
+      if (k < 0) {
+        k = 0;
+        v[0] = q;
+        z[0] = -kInf;
+        z[1] = kInf;
+        continue;
+      }
+      float s;
+      while (true) {
+        const int p = v[k];
+        s = ((f[q] + float(q) * q) - (f[p] + float(p) * p)) / (2.0f * (q - p));
+        if (s <= z[k] && k > 0) {
+          --k;
+        } else {
+          break;
+        }
+      }
+      if (s <= z[k]) {  // k == 0 and the new parabola dominates everywhere
+        v[0] = q;
+        z[0] = -kInf;
+        z[1] = kInf;
+        continue;
+      }
+      ++k;
+      v[k] = q;
+      z[k] = s;
+      z[k + 1] = kInf;
+    }
+    if (k < 0) {
+      std::fill(out, out + n, kInf);
+      return;
+    }
+    int j = 0;
+    for (int q = 0; q < n; ++q) {
+      while (z[j + 1] < q) ++j;
+      const float dq = float(q - v[j]);
+      d[q] = dq * dq + f[v[j]];
+    }
+    std::copy(d.begin(), d.begin() + n, out);
+  }
+};
+
+// Squared distance (in cells^2) from every cell to the nearest cell where is_feature(cell).
+template <typename IsFeature>
+void squaredEdt(const GridGeometry& g, IsFeature is_feature, std::vector<float>& out) {
+  const int nx = g.nx, ny = g.ny, nz = g.nz;
+  out.assign(g.size(), kInf);
+  // Pass 1, along x (contiguous): exact 1D distance by two scans.
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j) {
+      float* row = out.data() + g.index(0, j, k);
+      const std::size_t base = g.index(0, j, k);
+      int last = -1;
+      for (int i = 0; i < nx; ++i) {
+        if (is_feature(base + i)) last = i;
+        if (last >= 0) row[i] = float(i - last);
+      }
+      last = -1;
+      for (int i = nx - 1; i >= 0; --i) {
+        if (is_feature(base + i)) last = i;
+        if (last >= 0) row[i] = std::min(row[i], float(last - i));
+      }
+      for (int i = 0; i < nx; ++i)
+        if (row[i] != kInf) row[i] *= row[i];
+    }
+  Edt1d edt;
+  // Pass 2, along y, one z-slice at a time (slice fits in cache).
+  {
+    edt.resize(ny);
+    std::vector<float> col(ny);
+    for (int k = 0; k < nz; ++k)
+      for (int i = 0; i < nx; ++i) {
+        float* base = out.data() + g.index(i, 0, k);
+        for (int j = 0; j < ny; ++j) col[j] = base[static_cast<std::size_t>(j) * nx];
+        edt.run(col.data(), ny, col.data());
+        for (int j = 0; j < ny; ++j) base[static_cast<std::size_t>(j) * nx] = col[j];
+      }
+  }
+  // Pass 3, along z, gathering one y-row block [k][i] at a time so that reads are contiguous.
+  {
+    edt.resize(nz);
+    std::vector<float> block(static_cast<std::size_t>(nz) * nx);
+    std::vector<float> col(nz);
+    for (int j = 0; j < ny; ++j) {
+      for (int k = 0; k < nz; ++k)
+        std::copy_n(out.data() + g.index(0, j, k), nx, block.data() + static_cast<std::size_t>(k) * nx);
+      for (int i = 0; i < nx; ++i) {
+        for (int k = 0; k < nz; ++k) col[k] = block[static_cast<std::size_t>(k) * nx + i];
+        edt.run(col.data(), nz, col.data());
+        for (int k = 0; k < nz; ++k) block[static_cast<std::size_t>(k) * nx + i] = col[k];
+      }
+      for (int k = 0; k < nz; ++k)
+        std::copy_n(block.data() + static_cast<std::size_t>(k) * nx, nx, out.data() + g.index(0, j, k));
+    }
+  }
+}
+
+}  // namespace
+
+Esdf Esdf::compute(const OccupancyGrid& grid, const EsdfOptions& options) {
+  if (!(options.max_distance > 0)) {
+    std::ostringstream os;
+    os << "Esdf::compute: max_distance must be > 0, got " << options.max_distance;
+    throw std::invalid_argument(os.str());
+  }
+  const GridGeometry& g = grid.geometry();
+  if (g.empty()) throw std::invalid_argument("Esdf::compute: empty grid");
+  Esdf e;
+  e.geom_ = g;
+  const auto& cells = grid.data();
+  const float res = static_cast<float>(g.resolution);
+  const float cap = static_cast<float>(options.max_distance);
+
+  std::vector<float> to_occ;
+  squaredEdt(g, [&](std::size_t idx) { return cells[idx] == OccupancyGrid::kOccupied; }, to_occ);
+  const std::size_t n_occ = grid.countOccupied();
+  e.dist_.resize(g.size());
+  if (n_occ == 0) {
+    std::fill(e.dist_.begin(), e.dist_.end(), cap);
+    return e;
+  }
+  std::vector<float> to_free;
+  if (n_occ < g.size())
+    squaredEdt(g, [&](std::size_t idx) { return cells[idx] != OccupancyGrid::kOccupied; }, to_free);
+  for (std::size_t idx = 0; idx < g.size(); ++idx) {
+    if (cells[idx] == OccupancyGrid::kOccupied) {
+      const float d = to_free.empty() ? kInf : to_free[idx];
+      e.dist_[idx] = -std::min(cap, std::sqrt(d) * res);
+    } else {
+      e.dist_[idx] = std::min(cap, std::sqrt(to_occ[idx]) * res);
+    }
+  }
+  return e;
+}
+
+double Esdf::nearestCellDistance(const mrpt::math::TPoint3D& p) const {
+  auto c = geom_.cellOf(p);
+  c[0] = std::clamp(c[0], 0, geom_.nx - 1);
+  c[1] = std::clamp(c[1], 0, geom_.ny - 1);
+  c[2] = std::clamp(c[2], 0, geom_.nz - 1);
+  return dist_[geom_.index(c[0], c[1], c[2])];
+}
+
+double Esdf::distanceAndGradient(const mrpt::math::TPoint3D& p, Eigen::Vector3d* gradient) const {
+  // Forward-mode dual numbers with 3 partials, local to this function.
+  struct Dual {
+    double a;
+    Eigen::Vector3d v;
+    Dual(double x = 0) : a(x), v(Eigen::Vector3d::Zero()) {}
+    Dual(double x, const Eigen::Vector3d& d) : a(x), v(d) {}
+    Dual operator+(const Dual& o) const { return {a + o.a, v + o.v}; }
+    Dual operator-(const Dual& o) const { return {a - o.a, v - o.v}; }
+    Dual operator*(const Dual& o) const { return {a * o.a, a * o.v + o.a * v}; }
+    Dual operator/(const Dual& o) const { return {a / o.a, (v * o.a - a * o.v) / (o.a * o.a)}; }
+  };
+  const Dual q[3] = {Dual(p.x, Eigen::Vector3d::UnitX()), Dual(p.y, Eigen::Vector3d::UnitY()),
+                     Dual(p.z, Eigen::Vector3d::UnitZ())};
+  const Dual r = distance<Dual>(q);
+  if (gradient) *gradient = r.v;
+  return r.a;
+}
+
+}  // namespace cinechaser
