@@ -49,7 +49,7 @@ function(cinechaser_add_library name)
 endfunction()
 
 # Libraries, in dependency order (each may only use the ones above it).
-foreach(lib core world prediction preplanning smoothing pipeline simulation io)
+foreach(lib core world prediction preplanning smoothing pipeline io simulation)
   if(EXISTS ${CMAKE_SOURCE_DIR}/libs/${lib}/CMakeLists.txt)
     add_subdirectory(libs/${lib})
   endif()
