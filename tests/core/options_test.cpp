@@ -101,3 +101,21 @@ TEST(Options, StrictFileRejectsDuplicates) {
 
 }  // namespace
 }  // namespace cinechaser
+
+namespace cinechaser {
+namespace {
+
+TEST(Options, ParsesPointLists) {
+  const auto pts = parsePointList("1 2 3; 4,5,6 ;-1e-1 0 7.5", "s", "k");
+  ASSERT_EQ(pts.size(), 3u);
+  EXPECT_DOUBLE_EQ(pts[1].y, 5);
+  EXPECT_DOUBLE_EQ(pts[2].x, -0.1);
+  EXPECT_TRUE(parsePointList("", "s", "k").empty());
+  EXPECT_THROW(parsePointList("1 2; 3 4 5", "s", "k"), ConfigError);
+  EXPECT_THROW(parsePointList("1 2 x", "s", "k"), ConfigError);
+  EXPECT_THROW(parsePointList("1 2 nan", "s", "k"), ConfigError);
+  EXPECT_EQ(parseNumberList("0.5, 1 2", "s", "k").size(), 3u);
+}
+
+}  // namespace
+}  // namespace cinechaser

@@ -3,7 +3,9 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdlib>
+#include <sstream>
 #include <fstream>
 #include <map>
 #include <set>
@@ -80,6 +82,44 @@ void loadOptionsStrict(StageOptions& opts, const mrpt::config::CConfigFileBase& 
   }
   opts.loadFromConfigFile(cfg, section);
   opts.validate(section);
+}
+
+std::vector<double> parseNumberList(const std::string& text, const std::string& section,
+                                    const std::string& key) {
+  std::vector<double> out;
+  std::string t = text;
+  for (char& ch : t)
+    if (ch == ',' || ch == '\t') ch = ' ';
+  std::istringstream is(t);
+  std::string tok;
+  while (is >> tok) {
+    char* end = nullptr;
+    const double v = std::strtod(tok.c_str(), &end);
+    if (!end || *end != '\0' || !std::isfinite(v))
+      throw ConfigError("[" + section + "] " + key + " = " + text + ": '" + tok + "' is not a finite number");
+    out.push_back(v);
+  }
+  return out;
+}
+
+std::vector<mrpt::math::TPoint3D> parsePointList(const std::string& text, const std::string& section,
+                                                 const std::string& key) {
+  std::vector<mrpt::math::TPoint3D> out;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const auto semi = text.find(';', start);
+    const std::string part = trim(text.substr(start, semi == std::string::npos ? std::string::npos : semi - start));
+    if (!part.empty()) {
+      const auto v = parseNumberList(part, section, key);
+      if (v.size() != 3)
+        throw ConfigError("[" + section + "] " + key + ": point '" + part + "' must have 3 coordinates, has " +
+                          std::to_string(v.size()));
+      out.push_back({v[0], v[1], v[2]});
+    }
+    if (semi == std::string::npos) break;
+    start = semi + 1;
+  }
+  return out;
 }
 
 void loadIniFileStrict(const std::string& path, mrpt::config::CConfigFileMemory& out) {

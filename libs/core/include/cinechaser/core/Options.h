@@ -4,10 +4,12 @@
 #include <mrpt/config/CConfigFileBase.h>
 #include <mrpt/config/CConfigFileMemory.h>
 #include <mrpt/config/CLoadableOptions.h>
+#include <mrpt/math/TPoint3D.h>
 
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace cinechaser {
 
@@ -39,6 +41,15 @@ void requireOption(bool ok, const std::string& section, const std::string& key, 
   os << "[" << section << "] " << key << " = " << value << ": " << rule;
   throw ConfigError(os.str());
 }
+
+/// Parses "x y z; x y z; ..." (commas or spaces between coordinates) into points.
+/// Throws ConfigError naming section and key on malformed or non-finite input.
+std::vector<mrpt::math::TPoint3D> parsePointList(const std::string& text, const std::string& section,
+                                                 const std::string& key);
+
+/// Parses a list of numbers separated by spaces or commas. Throws ConfigError on bad input.
+std::vector<double> parseNumberList(const std::string& text, const std::string& section,
+                                    const std::string& key);
 
 /// Loads an INI file into memory, rejecting duplicate sections and duplicate keys
 /// (which MRPT would otherwise merge or overwrite silently). Throws ConfigError
