@@ -1,1 +1,1 @@
-cinechaser_add_library(pipeline DEPS cinechaser::world cinechaser::core mrpt::system)
+cinechaser_add_library(pipeline DEPS cinechaser::smoothing cinechaser::world cinechaser::core mrpt::system)

@@ -119,3 +119,42 @@ TEST(Options, ParsesPointLists) {
 
 }  // namespace
 }  // namespace cinechaser
+
+namespace cinechaser {
+namespace {
+
+TEST(Options, LayeredIniOverridesIncludedFiles) {
+  const std::string dir = ::testing::TempDir();
+  {
+    std::ofstream f(dir + "/base.ini");
+    f << "[demo]\nr_safe = 0.4\nn = 2\n[other]\nq = 1\n";
+  }
+  {
+    std::ofstream f(dir + "/top.ini");
+    f << "[include]\nfiles = base.ini\n[demo]\nn = 9\n";
+  }
+  mrpt::config::CConfigFileMemory cfg;
+  std::map<std::string, std::string> dirs;
+  loadLayeredIni(dir + "/top.ini", cfg, &dirs);
+  DemoOptions o;
+  loadOptionsStrict(o, cfg, "demo");
+  EXPECT_DOUBLE_EQ(o.r_safe, 0.4);
+  EXPECT_EQ(o.n, 9);
+  EXPECT_EQ(cfg.read_int("other", "q", 0), 1);
+  EXPECT_FALSE(cfg.sectionExists("include"));
+  {
+    std::ofstream f(dir + "/cycle.ini");
+    f << "[include]\nfiles = cycle.ini\n";
+  }
+  EXPECT_THROW(loadLayeredIni(dir + "/cycle.ini", cfg), ConfigError);
+  {
+    std::ofstream f(dir + "/badinc.ini");
+    f << "[include]\nfile = base.ini\n";
+  }
+  EXPECT_THROW(loadLayeredIni(dir + "/badinc.ini", cfg), ConfigError);
+  EXPECT_EQ(resolvePath("/a/b", "c.ini"), "/a/b/c.ini");
+  EXPECT_EQ(resolvePath("/a/b", "/c.ini"), "/c.ini");
+}
+
+}  // namespace
+}  // namespace cinechaser

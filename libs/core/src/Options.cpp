@@ -158,4 +158,58 @@ void loadIniFileStrict(const std::string& path, mrpt::config::CConfigFileMemory&
   out.setContent(text);
 }
 
+std::string resolvePath(const std::string& base_dir, const std::string& path) {
+  if (path.empty() || path[0] == '/' || base_dir.empty()) return path;
+  return base_dir + "/" + path;
+}
+
+namespace {
+
+std::string dirOf(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  return slash == std::string::npos ? std::string(".") : path.substr(0, slash);
+}
+
+void loadLayeredImpl(const std::string& path, mrpt::config::CConfigFileMemory& out,
+                     std::map<std::string, std::string>* source_dirs, std::vector<std::string>& stack) {
+  if (stack.size() > 16) throw ConfigError("'" + path + "': more than 16 levels of [include]");
+  if (std::find(stack.begin(), stack.end(), path) != stack.end())
+    throw ConfigError("'" + path + "': [include] cycle");
+  stack.push_back(path);
+  mrpt::config::CConfigFileMemory own;
+  loadIniFileStrict(path, own);
+  const std::string dir = dirOf(path);
+  if (own.sectionExists("include")) {
+    std::vector<std::string> keys;
+    own.getAllKeys("include", keys);
+    for (const auto& k : keys)
+      if (trim(k) != "files")
+        throw ConfigError("'" + path + "': [include] unknown key '" + trim(k) + "' (known keys: files)");
+    std::istringstream files(own.read_string("include", "files", ""));
+    std::string f;
+    while (files >> f) loadLayeredImpl(resolvePath(dir, f), out, source_dirs, stack);
+  }
+  std::vector<std::string> sections;
+  own.getAllSections(sections);
+  for (const auto& sec : sections) {
+    if (sec == "include") continue;
+    std::vector<std::string> keys;
+    own.getAllKeys(sec, keys);
+    for (const auto& k : keys) {
+      const std::string key = trim(k);
+      out.write(sec, key, stripComment(own.read_string(sec, k, "")));
+      if (source_dirs) (*source_dirs)[sec + "." + key] = dir;
+    }
+  }
+  stack.pop_back();
+}
+
+}  // namespace
+
+void loadLayeredIni(const std::string& path, mrpt::config::CConfigFileMemory& out,
+                    std::map<std::string, std::string>* source_dirs) {
+  std::vector<std::string> stack;
+  loadLayeredImpl(path, out, source_dirs, stack);
+}
+
 }  // namespace cinechaser

@@ -6,6 +6,7 @@
 #include <mrpt/config/CLoadableOptions.h>
 #include <mrpt/math/TPoint3D.h>
 
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -55,5 +56,17 @@ std::vector<double> parseNumberList(const std::string& text, const std::string& 
 /// (which MRPT would otherwise merge or overwrite silently). Throws ConfigError
 /// naming the file and line.
 void loadIniFileStrict(const std::string& path, mrpt::config::CConfigFileMemory& out);
+
+/// Loads an INI file strictly (see loadIniFileStrict) with layering: a section
+/// `[include]` with key `files = a.ini b.ini` (paths relative to this file's folder) loads
+/// those first, in order; this file's keys then override theirs. Include cycles and more
+/// than 16 levels are errors. Relative paths of values are NOT rewritten; `out` gets the
+/// merged content. `source_dirs` (optional) receives, per "section.key", the folder of the
+/// file that set it, so that callers can resolve relative file paths.
+void loadLayeredIni(const std::string& path, mrpt::config::CConfigFileMemory& out,
+                    std::map<std::string, std::string>* source_dirs = nullptr);
+
+/// Resolves `path` against `base_dir` unless it is absolute or base_dir is empty.
+std::string resolvePath(const std::string& base_dir, const std::string& path);
 
 }  // namespace cinechaser
