@@ -1,0 +1,98 @@
+#pragma once
+// A 3D world map from one of several sources, rasterised on demand into dense grids.
+#include <cinechaser/world/MapSourceOptions.h>
+#include <cinechaser/world/OccupancyGrid.h>
+#include <cinechaser/world/PrimitiveWorld.h>
+#include <cinechaser/world/RasterOptions.h>
+#include <mrpt/math/TBoundingBox.h>
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+namespace mrpt::maps {
+class CPointsMap;
+class CSimpleMap;
+}  // namespace mrpt::maps
+
+namespace cinechaser {
+
+/// A map file that is missing, unreadable, truncated or of the wrong kind; what() names the file.
+class MapLoadError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// An immutable world map (cheap to copy: copies share the data). Rasterisation rules:
+/// - octomap: a voxel is occupied if an occupied leaf overlaps it, else free if a free
+///   leaf overlaps it, else unknown (leaves larger than a voxel cover several voxels);
+/// - points: the voxel holding a point is occupied; other voxels inside the cloud's
+///   bounding box are free (a cloud carries no free-space information);
+/// - primitives: a voxel is occupied if its centre lies in a solid; other voxels inside
+///   the world's bounds are free.
+/// Voxels outside the map's bounds are unknown. Then RasterOptions apply: unknown ->
+/// occupied if unknown_is_occupied, and every voxel whose centre is below ignore_below_z
+/// becomes free.
+class WorldMap {
+ public:
+  enum class Source { kOctoMap, kPointCloud, kPrimitives };
+
+  /// OctoMap binary tree (.bt) read with octomap::OcTree; nothing is printed. Throws
+  /// MapLoadError for a missing, truncated or non-OcTree file.
+  static WorldMap loadOctoMap(const std::string& bt_path);
+  /// Text file with one "x y z" point per line (MRPT's CPointsMap text format).
+  static WorldMap loadPointCloud(const std::string& xyz_path);
+  /// Any MRPT point cloud (non-finite points are skipped and counted in description()).
+  static WorldMap fromPointCloud(const mrpt::maps::CPointsMap& points,
+                                 const std::string& description = "point cloud");
+  /// MRPT simplemap file (.simplemap or .simplemap.gz): its observations are inserted
+  /// into a mrpt::maps::CSimplePointsMap at their poses.
+  static WorldMap loadSimpleMap(const std::string& path);
+  static WorldMap fromSimpleMap(const mrpt::maps::CSimpleMap& simplemap,
+                                const std::string& description = "simplemap");
+  /// Primitive world INI file (format in doc/world.md); throws ConfigError.
+  static WorldMap loadPrimitives(const std::string& ini_path);
+  static WorldMap fromPrimitives(const PrimitiveWorld& world,
+                                 const std::string& description = "primitives");
+  /// Dispatches on options.source; a relative options.path is resolved against base_dir.
+  static WorldMap load(const MapSourceOptions& options, const std::string& base_dir = ".");
+  /// Reads [section] (keys of MapSourceOptions) strictly and loads the map it names; a
+  /// relative path is resolved against base_dir. Throws ConfigError / MapLoadError.
+  static WorldMap fromConfig(const mrpt::config::CConfigFileBase& cfg, const std::string& section,
+                             const std::string& base_dir);
+  /// Reads [section] of an INI file (strict, with [include] layering) and loads the map
+  /// it names; a relative path is taken from the folder of the file that set it.
+  static WorldMap loadFromConfigFile(const std::string& ini_path,
+                                     const std::string& section = "world");
+
+  Source source() const;
+  /// Human-readable summary: source, file, size.
+  const std::string& description() const;
+  /// [m] extent of the map (known space for octomap, points' box, primitive world bounds).
+  mrpt::math::TBoundingBox bounds() const;
+  /// [m] leaf size of an octomap, 0 for the other sources.
+  double nativeResolution() const;
+  /// The primitives (empty unless source() == kPrimitives).
+  const PrimitiveWorld& primitives() const;
+
+  /// The grid RasterOptions describe (region snapped outwards to multiples of resolution,
+  /// so that voxels align with an octomap's leaves of the same size). Throws as rasterize().
+  GridGeometry gridGeometry(const RasterOptions& options) const;
+  /// The dense 3-state grid (rules in the class comment). Throws ConfigError when options
+  /// fail validate(), std::invalid_argument when the grid would exceed kMaxCells.
+  OccupancyGrid rasterize(const RasterOptions& options) const;
+
+  static constexpr std::size_t kMaxCells = 400'000'000;
+
+  struct Impl;
+
+ private:
+  explicit WorldMap(std::shared_ptr<const Impl> impl) : impl_(std::move(impl)) {}
+  std::shared_ptr<const Impl> impl_;
+};
+
+/// Reads one section of an INI file (strict, with [include] layering) into RasterOptions;
+/// a missing section keeps the defaults. ConfigError names the file, section and key.
+RasterOptions loadRasterOptions(const std::string& ini_path, const std::string& section);
+
+}  // namespace cinechaser

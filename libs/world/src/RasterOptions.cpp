@@ -1,0 +1,65 @@
+#include <cinechaser/world/RasterOptions.h>
+
+#include <cmath>
+#include <cstdio>
+
+namespace cinechaser {
+namespace {
+
+// "x y z" with three finite numbers, else ConfigError naming section, key and value.
+mrpt::math::TPoint3D readPoint(const mrpt::config::CConfigFileBase& c, const std::string& s,
+                               const std::string& key, const mrpt::math::TPoint3D& fallback) {
+  const std::string text = c.read_string(s, key, "");
+  if (text.find_first_not_of(" \t") == std::string::npos) return fallback;
+  const auto v = parseNumberList(text, s, key);
+  requireOption(v.size() == 3, s, key, text, "expected three numbers 'x y z'");
+  return {v[0], v[1], v[2]};
+}
+
+std::string pointText(const mrpt::math::TPoint3D& p) {
+  char buf[96];
+  std::snprintf(buf, sizeof(buf), "%.9g %.9g %.9g", p.x, p.y, p.z);
+  return buf;
+}
+
+}  // namespace
+
+void RasterOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
+                                       const std::string& s) {
+  MRPT_LOAD_CONFIG_VAR(resolution, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(region, string, c, s);
+  region_min = readPoint(c, s, "region_min", region_min);
+  region_max = readPoint(c, s, "region_max", region_max);
+  MRPT_LOAD_CONFIG_VAR(unknown_is_occupied, bool, c, s);
+  MRPT_LOAD_CONFIG_VAR(ignore_below_z, double, c, s);
+}
+
+void RasterOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
+  MRPT_SAVE_CONFIG_VAR_COMMENT(resolution, "[m] voxel edge");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(region, "map (the map's bounds) | box (region_min..region_max)");
+  const std::string region_min_text = pointText(region_min), region_max_text = pointText(region_max);
+  c.write(s, "region_min", region_min_text, mrpt::config::MRPT_SAVE_NAME_PADDING(),
+          mrpt::config::MRPT_SAVE_VALUE_PADDING(), "[m] x y z, lower corner when region = box");
+  c.write(s, "region_max", region_max_text, mrpt::config::MRPT_SAVE_NAME_PADDING(),
+          mrpt::config::MRPT_SAVE_VALUE_PADDING(), "[m] x y z, upper corner when region = box");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(unknown_is_occupied, "unknown voxels count as occupied");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(ignore_below_z,
+                               "[m] voxels with centre below this height become free; -inf keeps all");
+}
+
+void RasterOptions::validate(const std::string& section) const {
+  requireOption(resolution > 0 && resolution <= 10.0, section, "resolution", resolution,
+                "must be in (0, 10] m");
+  requireOption(region == "map" || region == "box", section, "region", region,
+                "must be 'map' or 'box'");
+  if (region == "box") {
+    const bool ordered = region_max.x > region_min.x && region_max.y > region_min.y &&
+                         region_max.z > region_min.z;
+    requireOption(ordered, section, "region_max", pointText(region_max),
+                  "must exceed region_min = " + pointText(region_min) + " on every axis");
+  }
+  requireOption(!std::isnan(ignore_below_z) && ignore_below_z != std::numeric_limits<double>::infinity(),
+                section, "ignore_below_z", ignore_below_z, "must be a number or -inf");
+}
+
+}  // namespace cinechaser

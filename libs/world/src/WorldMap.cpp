@@ -1,0 +1,335 @@
+#include "OctreeLoader.h"
+
+#include <cinechaser/core/Options.h>
+#include <cinechaser/world/WorldMap.h>
+#include <mrpt/config/CConfigFileMemory.h>
+#include <mrpt/io/CFileGZInputStream.h>
+#include <mrpt/maps/CSimpleMap.h>
+#include <mrpt/maps/CSimplePointsMap.h>
+#include <mrpt/serialization/CArchive.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace cinechaser {
+
+struct WorldMap::Impl {
+  Source source = Source::kPrimitives;
+  std::string description;
+  mrpt::math::TBoundingBox bounds;
+  double native_resolution = 0;
+  std::unique_ptr<octomap::OcTree> tree;    // kOctoMap
+  std::vector<mrpt::math::TPoint3D> points;  // kPointCloud
+  PrimitiveWorld primitives;                 // kPrimitives
+};
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// Tolerance (in cells) for deciding that a leaf face or a region corner lies on a voxel face.
+constexpr double kFaceTol = 1e-6;
+
+void requireFile(const std::string& kind, const std::string& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw MapLoadError(kind + " '" + path + "': file does not exist");
+  if (!fs::is_regular_file(path, ec)) throw MapLoadError(kind + " '" + path + "': not a regular file");
+}
+
+/// Cell index range [lo, hi] of the cells whose interior overlaps [a, b] on one axis.
+bool overlapRange(double a, double b, double min, double res, int n, int& lo, int& hi) {
+  lo = std::max(0, static_cast<int>(std::floor((a - min) / res + kFaceTol)));
+  hi = std::min(n - 1, static_cast<int>(std::ceil((b - min) / res - kFaceTol)) - 1);
+  return lo <= hi;
+}
+
+/// Cell index range [lo, hi] of the cells whose centre lies in [a, b] on one axis.
+bool centreRange(double a, double b, double min, double res, int n, int& lo, int& hi) {
+  lo = std::max(0, static_cast<int>(std::ceil((a - min) / res - 0.5)));
+  hi = std::min(n - 1, static_cast<int>(std::floor((b - min) / res - 0.5)));
+  return lo <= hi;
+}
+
+/// Index box [lo, hi] (per axis) of the cells whose centre lies in `box`; false if none.
+bool centreBox(const GridGeometry& g, const mrpt::math::TBoundingBox& box, int lo[3], int hi[3]) {
+  return centreRange(box.min.x, box.max.x, g.min.x, g.resolution, g.nx, lo[0], hi[0]) &&
+         centreRange(box.min.y, box.max.y, g.min.y, g.resolution, g.ny, lo[1], hi[1]) &&
+         centreRange(box.min.z, box.max.z, g.min.z, g.resolution, g.nz, lo[2], hi[2]);
+}
+
+/// Sets every cell whose centre lies in `box` to `value`.
+void fillCentresIn(OccupancyGrid& grid, const mrpt::math::TBoundingBox& box,
+                   OccupancyGrid::Cell value) {
+  int lo[3], hi[3];
+  if (!centreBox(grid.geometry(), box, lo, hi)) return;
+  for (int k = lo[2]; k <= hi[2]; ++k)
+    for (int j = lo[1]; j <= hi[1]; ++j)
+      for (int i = lo[0]; i <= hi[0]; ++i) grid.setCell(i, j, k, value);
+}
+
+void rasterizeOcTree(const octomap::OcTree& tree, OccupancyGrid& grid) {
+  const auto& g = grid.geometry();
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    const double half = 0.5 * it.getSize();
+    const octomap::point3d c = it.getCoordinate();
+    int i0, i1, j0, j1, k0, k1;
+    if (!overlapRange(c.x() - half, c.x() + half, g.min.x, g.resolution, g.nx, i0, i1) ||
+        !overlapRange(c.y() - half, c.y() + half, g.min.y, g.resolution, g.ny, j0, j1) ||
+        !overlapRange(c.z() - half, c.z() + half, g.min.z, g.resolution, g.nz, k0, k1))
+      continue;
+    const bool occupied = tree.isNodeOccupied(*it);
+    for (int k = k0; k <= k1; ++k)
+      for (int j = j0; j <= j1; ++j)
+        for (int i = i0; i <= i1; ++i) {
+          const std::size_t idx = g.index(i, j, k);
+          if (occupied)
+            grid.setCellAtIndex(idx, OccupancyGrid::kOccupied);
+          else if (grid.cellAtIndex(idx) == OccupancyGrid::kUnknown)
+            grid.setCellAtIndex(idx, OccupancyGrid::kFree);
+        }
+  }
+}
+
+void rasterizePrimitives(const PrimitiveWorld& world, OccupancyGrid& grid) {
+  const auto& g = grid.geometry();
+  for (const auto& p : world.primitives()) {
+    int lo[3], hi[3];
+    if (!centreBox(g, p.boundingBox(), lo, hi)) continue;
+    for (int k = lo[2]; k <= hi[2]; ++k)
+      for (int j = lo[1]; j <= hi[1]; ++j)
+        for (int i = lo[0]; i <= hi[0]; ++i)
+          if (p.contains(g.cellCenter(i, j, k))) grid.setCell(i, j, k, OccupancyGrid::kOccupied);
+  }
+}
+
+void rasterizePoints(const std::vector<mrpt::math::TPoint3D>& points, OccupancyGrid& grid) {
+  const auto& g = grid.geometry();
+  for (const auto& p : points) {
+    const auto c = g.cellOf(p);
+    if (g.validCell(c[0], c[1], c[2])) grid.setCell(c[0], c[1], c[2], OccupancyGrid::kOccupied);
+  }
+}
+
+std::string withFile(const std::string& ini_path, const ConfigError& e) {
+  return ini_path + ": " + e.what();
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- loaders
+
+WorldMap WorldMap::loadOctoMap(const std::string& bt_path) {
+  auto impl = std::make_shared<Impl>();
+  impl->source = Source::kOctoMap;
+  impl->tree = readOcTreeFile(bt_path);
+  impl->native_resolution = impl->tree->getResolution();
+  double x0, y0, z0, x1, y1, z1;
+  impl->tree->getMetricMin(x0, y0, z0);
+  impl->tree->getMetricMax(x1, y1, z1);
+  impl->bounds = {{x0, y0, z0}, {x1, y1, z1}};
+  std::ostringstream os;
+  os << "octomap '" << bt_path << "' (OcTree, " << impl->native_resolution << " m leaves, "
+     << impl->tree->size() << " nodes)";
+  impl->description = os.str();
+  return WorldMap(std::move(impl));
+}
+
+WorldMap WorldMap::loadPointCloud(const std::string& xyz_path) {
+  requireFile("points file", xyz_path);
+  std::ifstream f(xyz_path);
+  if (!f) throw MapLoadError("points file '" + xyz_path + "': cannot be opened for reading");
+  mrpt::maps::CSimplePointsMap points;
+  std::string error;
+  if (!points.load3D_from_text_stream(f, error))
+    throw MapLoadError("points file '" + xyz_path + "': " + error);
+  if (points.empty()) throw MapLoadError("points file '" + xyz_path + "': holds no points");
+  return fromPointCloud(points, "points '" + xyz_path + "'");
+}
+
+WorldMap WorldMap::fromPointCloud(const mrpt::maps::CPointsMap& points,
+                                  const std::string& description) {
+  auto impl = std::make_shared<Impl>();
+  impl->source = Source::kPointCloud;
+  impl->points.reserve(points.size());
+  auto bb = mrpt::math::TBoundingBox::PlusMinusInfinity();
+  std::size_t skipped = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    double x, y, z;
+    points.getPoint(i, x, y, z);
+    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) {
+      ++skipped;
+      continue;
+    }
+    impl->points.push_back({x, y, z});
+    bb.updateWithPoint({x, y, z});
+  }
+  if (impl->points.empty())
+    throw MapLoadError(description + ": holds no finite points (" + std::to_string(points.size()) +
+                       " in total)");
+  impl->bounds = bb;
+  std::ostringstream os;
+  os << description << " (" << impl->points.size() << " points";
+  if (skipped > 0) os << ", " << skipped << " non-finite points skipped";
+  os << ")";
+  impl->description = os.str();
+  return WorldMap(std::move(impl));
+}
+
+WorldMap WorldMap::loadSimpleMap(const std::string& path) {
+  requireFile("simplemap", path);
+  mrpt::maps::CSimpleMap simplemap;
+  try {
+    mrpt::io::CFileGZInputStream in(path);
+    if (!in.fileOpenCorrectly())
+      throw MapLoadError("simplemap '" + path + "': cannot be opened for reading");
+    auto archive = mrpt::serialization::archiveFrom(in);
+    archive >> simplemap;
+  } catch (const MapLoadError&) {
+    throw;
+  } catch (const std::exception& e) {
+    std::string what = e.what();
+    if (what.size() > 300) what = what.substr(0, 300) + "...";
+    throw MapLoadError("simplemap '" + path + "': not a readable MRPT simplemap (" + what + ")");
+  }
+  if (simplemap.empty()) throw MapLoadError("simplemap '" + path + "': holds no observations");
+  return fromSimpleMap(simplemap, "simplemap '" + path + "'");
+}
+
+WorldMap WorldMap::fromSimpleMap(const mrpt::maps::CSimpleMap& simplemap,
+                                 const std::string& description) {
+  mrpt::maps::CSimplePointsMap points;
+  points.loadFromSimpleMap(simplemap);
+  std::ostringstream os;
+  os << description << ", " << simplemap.size() << " frames";
+  return fromPointCloud(points, os.str());
+}
+
+WorldMap WorldMap::loadPrimitives(const std::string& ini_path) {
+  return fromPrimitives(PrimitiveWorld::loadFromFile(ini_path), "primitives '" + ini_path + "'");
+}
+
+WorldMap WorldMap::fromPrimitives(const PrimitiveWorld& world, const std::string& description) {
+  if (world.primitives().empty())
+    throw std::invalid_argument("WorldMap::fromPrimitives: '" + description + "' has no primitive");
+  auto impl = std::make_shared<Impl>();
+  impl->source = Source::kPrimitives;
+  impl->primitives = world;
+  impl->bounds = world.bounds();
+  std::ostringstream os;
+  os << description << " (" << world.primitives().size() << " solids)";
+  impl->description = os.str();
+  return WorldMap(std::move(impl));
+}
+
+WorldMap WorldMap::load(const MapSourceOptions& options, const std::string& base_dir) {
+  fs::path p(options.path);
+  if (p.empty()) throw std::invalid_argument("WorldMap::load: empty map path");
+  if (p.is_relative()) p = fs::path(base_dir.empty() ? "." : base_dir) / p;
+  const std::string path = p.lexically_normal().string();
+  if (options.source == "octomap") return loadOctoMap(path);
+  if (options.source == "points") return loadPointCloud(path);
+  if (options.source == "simplemap") return loadSimpleMap(path);
+  if (options.source == "primitives") return loadPrimitives(path);
+  throw std::invalid_argument("WorldMap::load: unknown source '" + options.source +
+                              "' (octomap, points, simplemap, primitives)");
+}
+
+WorldMap WorldMap::fromConfig(const mrpt::config::CConfigFileBase& cfg, const std::string& section,
+                              const std::string& base_dir) {
+  if (!cfg.sectionExists(section))
+    throw ConfigError("missing section [" + section + "] (keys: source, path)");
+  MapSourceOptions options;
+  loadOptionsStrict(options, cfg, section);
+  return load(options, base_dir);
+}
+
+WorldMap WorldMap::loadFromConfigFile(const std::string& ini_path, const std::string& section) {
+  mrpt::config::CConfigFileMemory cfg;
+  std::map<std::string, std::string> dirs;
+  loadLayeredIni(ini_path, cfg, &dirs);
+  const auto dir = dirs.find(section + ".path");
+  const std::string base =
+      dir != dirs.end() ? dir->second : fs::path(ini_path).parent_path().string();
+  try {
+    return fromConfig(cfg, section, base);
+  } catch (const ConfigError& e) {
+    throw ConfigError(withFile(ini_path, e));
+  }
+}
+
+RasterOptions loadRasterOptions(const std::string& ini_path, const std::string& section) {
+  mrpt::config::CConfigFileMemory cfg;
+  loadLayeredIni(ini_path, cfg);
+  RasterOptions options;
+  try {
+    loadOptionsStrict(options, cfg, section);
+  } catch (const ConfigError& e) {
+    throw ConfigError(withFile(ini_path, e));
+  }
+  return options;
+}
+
+// ---------------------------------------------------------------- queries
+
+WorldMap::Source WorldMap::source() const { return impl_->source; }
+const std::string& WorldMap::description() const { return impl_->description; }
+mrpt::math::TBoundingBox WorldMap::bounds() const { return impl_->bounds; }
+double WorldMap::nativeResolution() const { return impl_->native_resolution; }
+const PrimitiveWorld& WorldMap::primitives() const { return impl_->primitives; }
+
+GridGeometry WorldMap::gridGeometry(const RasterOptions& options) const {
+  options.validate("raster options");
+  const double r = options.resolution;
+  mrpt::math::TPoint3D lo = impl_->bounds.min, hi = impl_->bounds.max;
+  if (options.region == "box") {
+    lo = options.region_min;
+    hi = options.region_max;
+  }
+  auto snapDown = [r](double v) { return std::floor(v / r + kFaceTol) * r; };
+  auto snapUp = [r](double v) { return std::ceil(v / r - kFaceTol) * r; };
+  const mrpt::math::TPoint3D a{snapDown(lo.x), snapDown(lo.y), snapDown(lo.z)};
+  const mrpt::math::TPoint3D b{std::max(snapUp(hi.x), a.x + r), std::max(snapUp(hi.y), a.y + r),
+                               std::max(snapUp(hi.z), a.z + r)};
+  const GridGeometry g = GridGeometry::covering(a, b, r);
+  const double cells = static_cast<double>(g.nx) * g.ny * g.nz;
+  if (cells > static_cast<double>(kMaxCells)) {
+    std::ostringstream os;
+    os << "WorldMap::rasterize: " << g.nx << " x " << g.ny << " x " << g.nz << " cells at " << r
+       << " m exceed the limit of " << kMaxCells << "; use a coarser resolution or region = box";
+    throw std::invalid_argument(os.str());
+  }
+  return g;
+}
+
+OccupancyGrid WorldMap::rasterize(const RasterOptions& options) const {
+  const GridGeometry g = gridGeometry(options);
+  OccupancyGrid grid(g, OccupancyGrid::kUnknown);
+  switch (impl_->source) {
+    case Source::kOctoMap:
+      rasterizeOcTree(*impl_->tree, grid);
+      break;
+    case Source::kPointCloud:
+      fillCentresIn(grid, impl_->bounds, OccupancyGrid::kFree);
+      rasterizePoints(impl_->points, grid);
+      break;
+    case Source::kPrimitives:
+      fillCentresIn(grid, impl_->bounds, OccupancyGrid::kFree);
+      rasterizePrimitives(impl_->primitives, grid);
+      break;
+  }
+  if (options.unknown_is_occupied)
+    for (std::size_t idx = 0; idx < g.size(); ++idx)
+      if (grid.cellAtIndex(idx) == OccupancyGrid::kUnknown)
+        grid.setCellAtIndex(idx, OccupancyGrid::kOccupied);
+  const std::size_t layer = static_cast<std::size_t>(g.nx) * g.ny;
+  for (int k = 0; k < g.nz && g.cellCenter(0, 0, k).z < options.ignore_below_z; ++k)
+    for (std::size_t idx = k * layer; idx < (k + 1) * layer; ++idx)
+      grid.setCellAtIndex(idx, OccupancyGrid::kFree);
+  return grid;
+}
+
+}  // namespace cinechaser
