@@ -1,2 +1,7 @@
 # Included once per tests/world/*_test.cpp executable (target: ${lib}_${name}).
-target_link_libraries(${lib}_${name} PRIVATE Ceres::ceres)
+# octomap: writing .bt fixtures; dynamicedt3d: the reference distance transform;
+# OpenCV imgcodecs: the PNG top view of the default world.
+if(NOT TARGET dynamicedt3d)
+  find_package(dynamicEDT3D REQUIRED)
+endif()
+target_link_libraries(${lib}_${name} PRIVATE Ceres::ceres dynamicedt3d octomap octomath ${OpenCV_LIBS})
