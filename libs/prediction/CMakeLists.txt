@@ -1,0 +1,1 @@
+cinechaser_add_library(prediction DEPS cinechaser::world cinechaser::core Ceres::ceres)

@@ -1,0 +1,204 @@
+// Every kind of bad input gets a defined status and a defined, finite result.
+#include <cinechaser/prediction/Prediction.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "TestWorld.h"
+
+namespace cinechaser {
+namespace {
+
+using mrpt::math::TPoint3D;
+
+constexpr double kTol = 1e-9;  // [m]
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+const Timestamp kT0 = timestampFromSeconds(500.0);
+
+class BadInput : public ::testing::Test {
+ protected:
+  // 10 x 10 x 2 m, a 1 m cube-column at x, y in [6, 7].
+  Esdf esdf_ = test::makeWorld({0, 0, 0}, {10, 10, 2}, 0.1, {test::Box{{6, 6, -1}, {7, 7, 3}}});
+  PredictionOptions opt_;
+
+  PredictionInput moving(std::vector<TPoint3D> via = {{8, 2, 1}}) const {
+    PredictionInput in;
+    in.observations = test::lineObservations(kT0, {1, 2, 1}, {0.5, 0, 0}, 31, 0.1);
+    in.via_points = std::move(via);
+    in.esdf = &esdf_;
+    in.t = in.observations.back().stamp;
+    return in;
+  }
+};
+
+// No NaN or Inf anywhere in the result.
+void expectFinite(const PredictionResult& r) {
+  for (const auto& p : r.path) EXPECT_TRUE(isFinite(p)) << p.asString();
+  for (double t : r.knot_times) EXPECT_TRUE(std::isfinite(t));
+  for (const auto& p : r.trajectory.points()) EXPECT_TRUE(isFinite(p)) << p.asString();
+  for (double t : r.trajectory.times()) EXPECT_TRUE(std::isfinite(t));
+  EXPECT_TRUE(std::isfinite(r.cost.total()));
+  EXPECT_TRUE(std::isfinite(r.mean_speed));
+}
+
+void expectHoldAt(const PredictionResult& r, const TPoint3D& p, double horizon) {
+  EXPECT_TRUE(isHold(r.status)) << toString(r.status);
+  ASSERT_FALSE(r.trajectory.empty());
+  EXPECT_DOUBLE_EQ(r.trajectory.endTime(), horizon);
+  for (double tau : {0.0, 1.0, horizon}) EXPECT_NEAR((r.trajectory.position(tau) - p).norm(), 0.0, kTol);
+}
+
+// A motion forecast (not a hold): it moves forward along +x.
+void expectMovingForecast(const PredictionResult& r, double horizon) {
+  ASSERT_FALSE(r.trajectory.empty());
+  EXPECT_FALSE(isHold(r.status)) << toString(r.status);
+  EXPECT_GT(r.trajectory.position(horizon).x, r.trajectory.position(0).x + 0.5);
+}
+
+TEST_F(BadInput, NoObservationGivesAnEmptyForecast) {
+  PredictionInput in = moving();
+  in.observations.clear();
+  const PredictionResult r = predictTarget(in, opt_);
+  EXPECT_EQ(r.status, PredictionStatus::kTooFewObservations);
+  EXPECT_TRUE(r.trajectory.empty());
+  EXPECT_FALSE(r.message.empty());
+}
+
+TEST_F(BadInput, OneObservationHolds) {
+  PredictionInput in = moving();
+  in.observations.resize(1);
+  const PredictionResult r = predictTarget(in, opt_);
+  EXPECT_EQ(r.status, PredictionStatus::kTooFewObservations);
+  expectHoldAt(r, in.observations[0].position, opt_.horizon);
+  expectFinite(r);
+}
+
+TEST_F(BadInput, EqualTimestampsHoldAtTheLastGiven) {
+  PredictionInput in = moving();
+  for (auto& o : in.observations) o.stamp = kT0;
+  const PredictionResult r = predictTarget(in, opt_);
+  EXPECT_EQ(r.status, PredictionStatus::kEqualTimestamps);
+  expectHoldAt(r, in.observations.back().position, opt_.horizon);
+  expectFinite(r);
+}
+
+TEST_F(BadInput, SomeRepeatedTimestampsAreMerged) {
+  PredictionInput in = moving();
+  in.observations.insert(in.observations.begin() + 10, in.observations[10]);
+  const PredictionResult r = predictTarget(in, opt_);
+  EXPECT_EQ(r.status, PredictionStatus::kOk) << r.message;
+  expectMovingForecast(r, opt_.horizon);
+}
+
+TEST_F(BadInput, StationaryTargetHolds) {
+  PredictionInput in = moving();
+  for (auto& o : in.observations) o.position = {3, 3, 1};
+  const PredictionResult r = predictTarget(in, opt_);
+  EXPECT_EQ(r.status, PredictionStatus::kStationaryTarget);
+  expectHoldAt(r, {3, 3, 1}, opt_.horizon);
+  expectFinite(r);
+}
+
+TEST_F(BadInput, NaNAndInfObservationsAreDropped) {
+  PredictionInput in = moving();
+  in.observations[30].position.x = kNaN;  // the latest
+  in.observations[20].position.y = kInf;
+  in.observations[10].position.z = -kInf;
+  const PredictionResult r = predictTarget(in, opt_);
+  EXPECT_EQ(r.status, PredictionStatus::kInvalidObservation);
+  EXPECT_EQ(r.observations_used.back().stamp, in.observations[29].stamp);
+  expectMovingForecast(r, opt_.horizon);
+  expectFinite(r);
+}
+
+TEST_F(BadInput, AllObservationsNaNGiveNoForecast) {
+  PredictionInput in = moving();
+  for (auto& o : in.observations) o.position.x = kNaN;
+  const PredictionResult r = predictTarget(in, opt_);
+  EXPECT_EQ(r.status, PredictionStatus::kTooFewObservations);
+  EXPECT_TRUE(r.trajectory.empty());
+}
+
+TEST_F(BadInput, NaNViaPointExtrapolates) {
+  const PredictionResult r = predictTarget(moving({{kNaN, 2, 1}}), opt_);
+  EXPECT_EQ(r.status, PredictionStatus::kInvalidViaPoint);
+  EXPECT_TRUE(r.fixed_points.empty());
+  expectMovingForecast(r, opt_.horizon);
+  expectFinite(r);
+  // Extrapolation continues the observed line at the observed speed (no obstacle near).
+  EXPECT_NEAR(r.trajectory.position(opt_.horizon).x, 1 + 0.5 * (3 + opt_.horizon), 1e-3);
+}
+
+TEST_F(BadInput, ViaPointOutsideTheMapExtrapolates) {
+  const PredictionResult r = predictTarget(moving({{15, 2, 1}}), opt_);
+  EXPECT_EQ(r.status, PredictionStatus::kViaPointOutsideMap);
+  EXPECT_TRUE(r.fixed_points.empty());
+  expectMovingForecast(r, opt_.horizon);
+  expectFinite(r);
+}
+
+TEST_F(BadInput, ViaPointInsideAnObstacleIsMovedOut) {
+  PredictionInput in = moving({{6.5, 6.5, 1}});
+  const PredictionResult r = predictTarget(in, opt_);
+  EXPECT_EQ(r.status, PredictionStatus::kViaPointInObstacle);
+  ASSERT_EQ(r.fixed_points.size(), 1u);
+  const TPoint3D g = r.path[r.fixed_points[0]];
+  EXPECT_GE(esdf_.distance(g), opt_.obstacle_epsilon);
+  EXPECT_LT((g - in.via_points[0]).norm(), 1.5);  // the nearest way out of the 1 m column
+  expectFinite(r);
+}
+
+TEST_F(BadInput, ObservationInsideAnObstacleStillForecasts) {
+  PredictionInput in = moving();
+  in.observations = test::lineObservations(kT0, {4.7, 6.5, 1}, {0.5, 0, 0}, 31, 0.1);  // ends in the column
+  in.t = in.observations.back().stamp;
+  const PredictionResult r = predictTarget(in, opt_);
+  EXPECT_EQ(r.status, PredictionStatus::kObservationInObstacle);
+  ASSERT_FALSE(r.trajectory.empty());
+  expectFinite(r);
+}
+
+TEST_F(BadInput, AllViaPointsPassedHolds) {
+  PredictionInput in = moving();
+  in.via_point_index = 1;
+  const PredictionResult r = predictTarget(in, opt_);
+  EXPECT_EQ(r.status, PredictionStatus::kFinalViaPointReached);
+  expectHoldAt(r, in.observations.back().position, opt_.horizon);
+}
+
+TEST_F(BadInput, NoViaPointsExtrapolates) {
+  const PredictionResult r = predictTarget(moving({}), opt_);
+  EXPECT_EQ(r.status, PredictionStatus::kNoViaPoints);
+  expectMovingForecast(r, opt_.horizon);
+  expectFinite(r);
+}
+
+TEST_F(BadInput, TimeLimitStopsTheSolver) {
+  PredictionOptions opt = opt_;
+  opt.solver = "covariant";
+  opt.covariant_max_iterations = 1000000;
+  opt.covariant_tolerance = 1e-300;
+  opt.max_solve_time = 0.01;
+  const PredictionResult r = predictTarget(moving({{9, 6.5, 1}}), opt);
+  EXPECT_LT(r.solve_time, 0.01 + 0.05);
+  expectFinite(r);
+}
+
+TEST_F(BadInput, BrokenPreconditionsThrow) {
+  PredictionInput in = moving();
+  in.esdf = nullptr;
+  EXPECT_THROW(predictTarget(in, opt_), std::invalid_argument);
+  in = moving();
+  in.via_point_index = 2;
+  EXPECT_THROW(predictTarget(in, opt_), std::invalid_argument);
+  PredictionOptions bad = opt_;
+  bad.rho = 0;
+  EXPECT_THROW(predictTarget(moving(), bad), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace cinechaser
