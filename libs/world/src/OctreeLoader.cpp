@@ -83,8 +83,9 @@ std::unique_ptr<octomap::OcTree> readOcTreeFile(const std::string& path) {
   bool have_data = false;
   ++pos;
   while (pos < bytes.size() && !have_data) {
-    std::size_t eol = bytes.find('\n', pos);
-    if (eol == std::string::npos) eol = bytes.size();
+    const std::size_t eol = bytes.find('\n', pos);
+    if (eol == std::string::npos)
+      fail(path, "truncated: the header ends inside the line '" + printable(bytes.substr(pos)) + "'");
     std::istringstream line(bytes.substr(pos, eol - pos));
     pos = eol + 1;
     std::string key;

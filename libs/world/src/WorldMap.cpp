@@ -73,13 +73,19 @@ void fillCentresIn(OccupancyGrid& grid, const mrpt::math::TBoundingBox& box,
 
 void rasterizeOcTree(const octomap::OcTree& tree, OccupancyGrid& grid) {
   const auto& g = grid.geometry();
+  const double res = tree.getResolution();
+  const int depth = static_cast<int>(tree.getTreeDepth());
+  const double centre_key = static_cast<double>(1u << (depth - 1));  // key of coordinate 0
   for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
-    const double half = 0.5 * it.getSize();
-    const octomap::point3d c = it.getCoordinate();
+    // Leaf cube from its integer key (exact), not from octomap's float coordinates.
+    const octomap::OcTreeKey key = it.getIndexKey();
+    const double size = res * static_cast<double>(1u << (depth - static_cast<int>(it.getDepth())));
+    const double x0 = (key[0] - centre_key) * res, y0 = (key[1] - centre_key) * res,
+                 z0 = (key[2] - centre_key) * res;
     int i0, i1, j0, j1, k0, k1;
-    if (!overlapRange(c.x() - half, c.x() + half, g.min.x, g.resolution, g.nx, i0, i1) ||
-        !overlapRange(c.y() - half, c.y() + half, g.min.y, g.resolution, g.ny, j0, j1) ||
-        !overlapRange(c.z() - half, c.z() + half, g.min.z, g.resolution, g.nz, k0, k1))
+    if (!overlapRange(x0, x0 + size, g.min.x, g.resolution, g.nx, i0, i1) ||
+        !overlapRange(y0, y0 + size, g.min.y, g.resolution, g.ny, j0, j1) ||
+        !overlapRange(z0, z0 + size, g.min.z, g.resolution, g.nz, k0, k1))
       continue;
     const bool occupied = tree.isNodeOccupied(*it);
     for (int k = k0; k <= k1; ++k)
@@ -292,8 +298,12 @@ GridGeometry WorldMap::gridGeometry(const RasterOptions& options) const {
   auto snapDown = [r](double v) { return std::floor(v / r + kFaceTol) * r; };
   auto snapUp = [r](double v) { return std::ceil(v / r - kFaceTol) * r; };
   const mrpt::math::TPoint3D a{snapDown(lo.x), snapDown(lo.y), snapDown(lo.z)};
-  const mrpt::math::TPoint3D b{std::max(snapUp(hi.x), a.x + r), std::max(snapUp(hi.y), a.y + r),
-                               std::max(snapUp(hi.z), a.z + r)};
+  // A point cloud's extreme points lie on its bounds: keep the cells that hold them.
+  const bool keep_max = impl_->source == Source::kPointCloud && options.region == "map";
+  auto upper = [&](double v, double lower) {
+    return std::max(keep_max ? (std::floor(v / r) + 1) * r : snapUp(v), lower + r);
+  };
+  const mrpt::math::TPoint3D b{upper(hi.x, a.x), upper(hi.y, a.y), upper(hi.z, a.z)};
   const GridGeometry g = GridGeometry::covering(a, b, r);
   const double cells = static_cast<double>(g.nx) * g.ny * g.nz;
   if (cells > static_cast<double>(kMaxCells)) {

@@ -1,0 +1,465 @@
+// WorldMap: OctoMap .bt, MRPT point clouds and simplemaps rasterised into OccupancyGrid,
+// checked cell by cell against independent references; bad files give clear errors.
+#include <cinechaser/world/Esdf.h>
+#include <cinechaser/world/WorldMap.h>
+#include <gtest/gtest.h>
+#include <mrpt/maps/CSimpleMap.h>
+#include <mrpt/maps/CSimplePointsMap.h>
+#include <mrpt/obs/CObservation2DRangeScan.h>
+#include <mrpt/obs/CSensoryFrame.h>
+#include <mrpt/poses/CPose3DPDFGaussian.h>
+#include <octomap/OcTree.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <random>
+#include <set>
+
+namespace cinechaser {
+namespace {
+
+namespace fs = std::filesystem;
+using Cell = OccupancyGrid::Cell;
+
+constexpr double kLeaf = 0.1;       // [m] leaf size of the synthetic octree
+constexpr double kBoundsTol = 0.5;  // [m] geb079 bounds vs its README
+
+const std::string kGeb079 = std::string(CINECHASER_SHARED_DATA_DIR) + "/geb079.bt";
+
+fs::path tempDir() {
+  const fs::path d = fs::temp_directory_path() /
+                     ("cinechaser_world_map_test_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
+
+std::string readBytes(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+
+std::string writeFile(const std::string& name, const std::string& bytes) {
+  const std::string p = (tempDir() / name).string();
+  std::ofstream(p, std::ios::binary) << bytes;
+  return p;
+}
+
+/// A small octree: scattered free and occupied voxels plus a pruned 0.8 m occupied cube.
+octomap::OcTree makeTree() {
+  octomap::OcTree tree(kLeaf);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int n = 0; n < 400; ++n) {
+    const octomap::point3d p(u(rng), u(rng), 0.5 * u(rng));
+    tree.updateNode(p, n % 3 == 0);  // one third occupied
+  }
+  for (int i = 0; i < 8; ++i)  // an aligned 8x8x8 block: pruned into one leaf of 0.8 m
+    for (int j = 0; j < 8; ++j)
+      for (int k = 0; k < 8; ++k)
+        tree.updateNode(octomap::point3d(1.65f + i * kLeaf, 0.05f + j * kLeaf, 0.05f + k * kLeaf), true);
+  tree.updateInnerOccupancy();
+  tree.prune();
+  return tree;
+}
+
+std::string writeTree(const octomap::OcTree& tree, const std::string& name) {
+  const std::string p = (tempDir() / name).string();
+  EXPECT_TRUE(const_cast<octomap::OcTree&>(tree).writeBinary(p));
+  return p;
+}
+
+Cell treeState(const octomap::OcTree& tree, const mrpt::math::TPoint3D& p) {
+  const octomap::OcTreeNode* n = tree.search(p.x, p.y, p.z);
+  if (!n) return OccupancyGrid::kUnknown;
+  return tree.isNodeOccupied(n) ? OccupancyGrid::kOccupied : OccupancyGrid::kFree;
+}
+
+template <typename F>
+void expectThrowsWith(F&& f, const std::vector<std::string>& parts) {
+  try {
+    f();
+    ADD_FAILURE() << "no exception";
+  } catch (const std::exception& e) {
+    for (const auto& s : parts)
+      EXPECT_NE(std::string(e.what()).find(s), std::string::npos) << "'" << s << "' not in: " << e.what();
+  }
+}
+
+// ------------------------------------------------------------------ OctoMap
+
+TEST(WorldMapOctoMap, NativeResolutionMatchesTreeCellByCell) {
+  const auto tree = makeTree();
+  const WorldMap map = WorldMap::loadOctoMap(writeTree(tree, "small.bt"));
+  EXPECT_EQ(map.source(), WorldMap::Source::kOctoMap);
+  EXPECT_DOUBLE_EQ(map.nativeResolution(), kLeaf);
+  RasterOptions o;
+  o.resolution = kLeaf;
+  const OccupancyGrid grid = map.rasterize(o);
+  const auto& g = grid.geometry();
+  ASSERT_FALSE(g.empty());
+  std::size_t occupied = 0;
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        ASSERT_EQ(grid.cell(i, j, k), treeState(tree, g.cellCenter(i, j, k))) << i << " " << j << " " << k;
+        occupied += grid.occupied(i, j, k);
+      }
+  EXPECT_GE(occupied, 512u);  // the pruned block alone
+}
+
+TEST(WorldMapOctoMap, CoarserGridIsOccupiedWhereAnyLeafIs) {
+  const auto tree = makeTree();
+  const WorldMap map = WorldMap::loadOctoMap(writeTree(tree, "small2.bt"));
+  RasterOptions o;
+  o.resolution = 2 * kLeaf;
+  const OccupancyGrid grid = map.rasterize(o);
+  const auto& g = grid.geometry();
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        // Reference: the 8 leaves of the coarse cell; occupied wins, then free, then unknown.
+        Cell expected = OccupancyGrid::kUnknown;
+        const auto c = g.cellCenter(i, j, k);
+        for (int s = 0; s < 8; ++s) {
+          const mrpt::math::TPoint3D q{c.x + ((s & 1) ? 0.5 : -0.5) * kLeaf,
+                                       c.y + ((s & 2) ? 0.5 : -0.5) * kLeaf,
+                                       c.z + ((s & 4) ? 0.5 : -0.5) * kLeaf};
+          const Cell t = treeState(tree, q);
+          if (t == OccupancyGrid::kOccupied) expected = t;
+          if (t == OccupancyGrid::kFree && expected == OccupancyGrid::kUnknown) expected = t;
+        }
+        ASSERT_EQ(grid.cell(i, j, k), expected) << i << " " << j << " " << k;
+      }
+}
+
+TEST(WorldMapOctoMap, UnknownAndFloorOptions) {
+  const auto tree = makeTree();
+  const WorldMap map = WorldMap::loadOctoMap(writeTree(tree, "small3.bt"));
+  RasterOptions plain;
+  plain.resolution = kLeaf;
+  RasterOptions unknown_occ = plain;
+  unknown_occ.unknown_is_occupied = true;
+  RasterOptions no_floor = plain;
+  no_floor.ignore_below_z = 0.2;
+  const auto a = map.rasterize(plain), b = map.rasterize(unknown_occ), c = map.rasterize(no_floor);
+  const auto& g = a.geometry();
+  std::size_t unknown = 0;
+  for (std::size_t idx = 0; idx < g.size(); ++idx) {
+    const Cell ca = a.cellAtIndex(idx);
+    unknown += ca == OccupancyGrid::kUnknown;
+    EXPECT_EQ(b.cellAtIndex(idx), ca == OccupancyGrid::kUnknown ? OccupancyGrid::kOccupied : ca);
+    const int k = static_cast<int>(idx / (static_cast<std::size_t>(g.nx) * g.ny));
+    EXPECT_EQ(c.cellAtIndex(idx), g.cellCenter(0, 0, k).z < 0.2 ? OccupancyGrid::kFree : ca);
+  }
+  EXPECT_GT(unknown, 0u);
+}
+
+TEST(WorldMapOctoMap, RegionBoxCropsTheSameCells) {
+  const auto tree = makeTree();
+  const WorldMap map = WorldMap::loadOctoMap(writeTree(tree, "small4.bt"));
+  RasterOptions full;
+  full.resolution = kLeaf;
+  RasterOptions box = full;
+  box.region = "box";
+  box.region_min = {-0.33, -0.27, -0.2};  // snapped outwards to -0.4 -0.3 -0.2
+  box.region_max = {0.71, 0.5, 0.31};     // snapped outwards to 0.8 0.5 0.4
+  const auto a = map.rasterize(full), b = map.rasterize(box);
+  const auto& gb = b.geometry();
+  EXPECT_NEAR(gb.min.x, -0.4, 1e-9);
+  EXPECT_NEAR(gb.min.y, -0.3, 1e-9);
+  EXPECT_EQ(gb.nx, 12);
+  EXPECT_EQ(gb.ny, 8);
+  EXPECT_EQ(gb.nz, 6);
+  for (int k = 0; k < gb.nz; ++k)
+    for (int j = 0; j < gb.ny; ++j)
+      for (int i = 0; i < gb.nx; ++i)
+        ASSERT_EQ(b.cell(i, j, k), a.cellAt(gb.cellCenter(i, j, k)));
+}
+
+TEST(WorldMapOctoMap, Geb079LoadsSilentlyWithItsBounds) {
+  if (!fs::exists(kGeb079)) GTEST_SKIP() << "missing " << kGeb079;
+  testing::internal::CaptureStdout();
+  testing::internal::CaptureStderr();
+  const WorldMap map = WorldMap::loadOctoMap(kGeb079);
+  EXPECT_EQ(testing::internal::GetCapturedStdout(), "");
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+  EXPECT_DOUBLE_EQ(map.nativeResolution(), 0.08);
+  const auto b = map.bounds();
+  EXPECT_NEAR(b.min.x, -8.0, kBoundsTol);
+  EXPECT_NEAR(b.max.x, 31.0, kBoundsTol);
+  EXPECT_NEAR(b.min.y, -7.5, kBoundsTol);
+  EXPECT_NEAR(b.max.y, 7.4, kBoundsTol);
+  EXPECT_NEAR(b.min.z, -0.3, kBoundsTol);
+  EXPECT_NEAR(b.max.z, 2.8, kBoundsTol);
+
+  // At the native resolution the occupied cells are exactly the occupied max-depth voxels.
+  octomap::OcTree ref(0.08);
+  ASSERT_TRUE(ref.readBinary(kGeb079));
+  std::size_t expected = 0;
+  for (auto it = ref.begin_leafs(); it != ref.end_leafs(); ++it)
+    if (ref.isNodeOccupied(*it)) expected += std::pow(1u << (16 - it.getDepth()), 3);
+  RasterOptions o;
+  o.resolution = 0.08;
+  EXPECT_EQ(map.rasterize(o).countOccupied(), expected);
+}
+
+TEST(WorldMapOctoMap, MissingFileNamesIt) {
+  const std::string p = (tempDir() / "no_such_map.bt").string();
+  expectThrowsWith([&] { WorldMap::loadOctoMap(p); }, {p, "does not exist"});
+  expectThrowsWith([&] { WorldMap::loadOctoMap(tempDir().string()); }, {"not a regular file"});
+}
+
+TEST(WorldMapOctoMap, TruncatedFilesAreDetected) {
+  if (!fs::exists(kGeb079)) GTEST_SKIP() << "missing " << kGeb079;
+  const std::string bytes = readBytes(kGeb079);
+  const std::size_t data = bytes.find("data\n") + 5;
+  for (std::size_t cut : {std::size_t{40}, data - 3, data, data + 1, data + 1000, bytes.size() / 2,
+                          bytes.size() - 1}) {
+    const std::string p = writeFile("cut_" + std::to_string(cut) + ".bt", bytes.substr(0, cut));
+    expectThrowsWith([&] { WorldMap::loadOctoMap(p); }, {p, "truncated"});
+  }
+}
+
+TEST(WorldMapOctoMap, NonOcTreeFilesAreRejected) {
+  expectThrowsWith([&] { WorldMap::loadOctoMap(writeFile("empty.bt", "")); }, {"empty.bt", "empty"});
+  expectThrowsWith([&] { WorldMap::loadOctoMap(writeFile("text.bt", "hello world\n1 2 3\n")); },
+                   {"text.bt", "not an OctoMap binary OcTree"});
+  expectThrowsWith([&] { WorldMap::loadOctoMap(writeFile("full.bt", "# Octomap OcTree file\nid OcTree\n")); },
+                   {"full.bt", ".ot"});
+  const auto tree = makeTree();
+  std::string bytes = readBytes(writeTree(tree, "good.bt"));
+  std::string color = bytes;
+  color.replace(color.find("id OcTree"), 9, "id ColorOcTree");
+  expectThrowsWith([&] { WorldMap::loadOctoMap(writeFile("color.bt", color)); }, {"color.bt", "'ColorOcTree'"});
+  std::string longer = bytes + "xx";
+  expectThrowsWith([&] { WorldMap::loadOctoMap(writeFile("longer.bt", longer)); },
+                   {"longer.bt", "2 unexpected bytes"});
+  std::string wrong_size = bytes;
+  const auto s = wrong_size.find("size ") + 5;
+  wrong_size.insert(s, "1");  // "size 1NNN": more nodes than the data holds
+  expectThrowsWith([&] { WorldMap::loadOctoMap(writeFile("size.bt", wrong_size)); }, {"size.bt", "nodes"});
+  std::string bad_res = bytes;
+  bad_res.replace(bad_res.find("res "), 4, "res -");
+  expectThrowsWith([&] { WorldMap::loadOctoMap(writeFile("res.bt", bad_res)); }, {"res.bt", "resolution"});
+}
+
+// ------------------------------------------------------------------ point clouds
+
+mrpt::maps::CSimplePointsMap somePoints() {
+  mrpt::maps::CSimplePointsMap pts;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-2.0f, 2.0f);
+  for (int n = 0; n < 300; ++n) pts.insertPoint(u(rng), u(rng), 0.5f * u(rng));
+  return pts;
+}
+
+void expectOccupiedExactlyAtPoints(const OccupancyGrid& grid, const mrpt::maps::CPointsMap& pts) {
+  const auto& g = grid.geometry();
+  std::set<std::size_t> cells;
+  for (std::size_t n = 0; n < pts.size(); ++n) {
+    double x, y, z;
+    pts.getPoint(n, x, y, z);
+    const int i = static_cast<int>(std::floor((x - g.min.x) / g.resolution));
+    const int j = static_cast<int>(std::floor((y - g.min.y) / g.resolution));
+    const int k = static_cast<int>(std::floor((z - g.min.z) / g.resolution));
+    ASSERT_TRUE(g.validCell(i, j, k));
+    cells.insert(g.index(i, j, k));
+  }
+  EXPECT_EQ(grid.countOccupied(), cells.size());
+  for (std::size_t c : cells) EXPECT_EQ(grid.cellAtIndex(c), OccupancyGrid::kOccupied);
+}
+
+TEST(WorldMapPoints, PointCellsAreOccupiedTheRestFree) {
+  const auto pts = somePoints();
+  const WorldMap map = WorldMap::fromPointCloud(pts);
+  EXPECT_EQ(map.source(), WorldMap::Source::kPointCloud);
+  RasterOptions o;
+  o.resolution = 0.2;
+  const auto grid = map.rasterize(o);
+  expectOccupiedExactlyAtPoints(grid, pts);
+  for (std::size_t idx = 0; idx < grid.geometry().size(); ++idx)
+    EXPECT_NE(grid.cellAtIndex(idx), OccupancyGrid::kUnknown);  // the grid is the cloud's box
+}
+
+TEST(WorldMapPoints, TextFileRoundTrip) {
+  const auto pts = somePoints();
+  const std::string p = (tempDir() / "cloud.txt").string();
+  ASSERT_TRUE(pts.save3D_to_text_file(p));
+  const WorldMap map = WorldMap::loadPointCloud(p);
+  RasterOptions o;
+  o.resolution = 0.2;
+  EXPECT_EQ(map.rasterize(o).data(), WorldMap::fromPointCloud(pts).rasterize(o).data());
+  EXPECT_NE(map.description().find("300 points"), std::string::npos) << map.description();
+}
+
+TEST(WorldMapPoints, BadTextFilesNameTheFile) {
+  const std::string missing = (tempDir() / "nope.txt").string();
+  expectThrowsWith([&] { WorldMap::loadPointCloud(missing); }, {missing, "does not exist"});
+  const std::string bad = writeFile("bad.txt", "1 2 3\n4 five 6\n");
+  expectThrowsWith([&] { WorldMap::loadPointCloud(bad); }, {bad});
+  const std::string empty = writeFile("empty.txt", "");
+  expectThrowsWith([&] { WorldMap::loadPointCloud(empty); }, {empty});
+}
+
+TEST(WorldMapPoints, NonFinitePointsAreSkippedAndCounted) {
+  mrpt::maps::CSimplePointsMap pts;
+  pts.insertPoint(0, 0, 0);
+  pts.insertPoint(1, 1, 1);
+  pts.insertPoint(std::nanf(""), 0, 0);
+  const WorldMap map = WorldMap::fromPointCloud(pts, "cloud");
+  EXPECT_NE(map.description().find("1 non-finite points skipped"), std::string::npos) << map.description();
+  EXPECT_DOUBLE_EQ(map.bounds().max.x, 1.0);
+}
+
+TEST(WorldMapSimpleMap, LaserScanPointsAreInsertedAtThePose) {
+  // One frame: a 3-ray planar scan from a robot at (1, 2) facing +y.
+  auto scan = mrpt::obs::CObservation2DRangeScan::Create();
+  scan->aperture = static_cast<float>(M_PI / 2);
+  scan->rightToLeft = true;
+  scan->resizeScanAndAssign(3, 0.0f, false);
+  const float ranges[3] = {2.0f, 3.0f, 4.0f};
+  for (int n = 0; n < 3; ++n) {
+    scan->setScanRange(n, ranges[n]);
+    scan->setScanRangeValidity(n, true);
+  }
+  scan->maxRange = 10.0f;
+  auto sf = mrpt::obs::CSensoryFrame::Create();
+  sf->insert(scan);
+  mrpt::maps::CSimpleMap sm;
+  const mrpt::poses::CPose3D robot(1.0, 2.0, 0.0, M_PI / 2, 0, 0);
+  sm.insert(mrpt::poses::CPose3DPDFGaussian::Create(robot), sf);
+  const WorldMap map = WorldMap::fromSimpleMap(sm);
+
+  // Independent reference: ray n at bearing -45, 0, +45 deg from the robot's heading.
+  mrpt::maps::CSimplePointsMap expected;
+  for (int n = 0; n < 3; ++n) {
+    const double a = M_PI / 2 + (n - 1) * M_PI / 4;
+    expected.insertPoint(1.0 + ranges[n] * std::cos(a), 2.0 + ranges[n] * std::sin(a), 0.0);
+  }
+  constexpr double kPointTol = 1e-5;
+  EXPECT_NEAR(map.bounds().min.x, 1.0 - 4.0 * std::sqrt(0.5), kPointTol);
+  EXPECT_NEAR(map.bounds().max.x, 1.0 + 2.0 * std::sqrt(0.5), kPointTol);
+  EXPECT_NEAR(map.bounds().max.y, 5.0, kPointTol);
+  RasterOptions o;
+  o.resolution = 0.25;
+  expectOccupiedExactlyAtPoints(map.rasterize(o), expected);
+}
+
+TEST(WorldMapSimpleMap, RealDatasetLoads) {
+  const std::string p = "/usr/share/mrpt/datasets/malaga-cs-fac-building.simplemap.gz";
+  if (!fs::exists(p)) GTEST_SKIP() << "mrpt-common datasets not installed: " << p;
+  const WorldMap map = WorldMap::loadSimpleMap(p);
+  RasterOptions o;
+  o.resolution = 0.2;
+  const auto grid = map.rasterize(o);
+  EXPECT_GT(grid.countOccupied(), 1000u) << map.description();
+  EXPECT_GT(map.bounds().max.x - map.bounds().min.x, 10.0) << map.description();
+}
+
+TEST(WorldMapSimpleMap, CorruptFileNamesIt) {
+  const std::string p = writeFile("junk.simplemap", std::string(200, '\x07'));
+  expectThrowsWith([&] { WorldMap::loadSimpleMap(p); }, {p, "simplemap"});
+  const std::string missing = (tempDir() / "none.simplemap").string();
+  expectThrowsWith([&] { WorldMap::loadSimpleMap(missing); }, {missing, "does not exist"});
+}
+
+// ------------------------------------------------------------------ options and config files
+
+TEST(WorldMapOptions, RasterOptionsRoundTripThroughIni) {
+  RasterOptions o;
+  o.resolution = 0.25;
+  o.region = "box";
+  o.region_min = {-1.5, 2, 0};
+  o.region_max = {3, 4.5, 2.75};
+  o.unknown_is_occupied = true;
+  mrpt::config::CConfigFileMemory cfg;
+  o.saveToConfigFile(cfg, "r");
+  const mrpt::config::CConfigFileMemory text(cfg.getContent());  // as if read from a file
+  RasterOptions back;
+  loadOptionsStrict(back, text, "r");
+  EXPECT_EQ(back.region, "box");
+  EXPECT_DOUBLE_EQ(back.resolution, 0.25);
+  EXPECT_DOUBLE_EQ(back.region_min.x, -1.5);
+  EXPECT_DOUBLE_EQ(back.region_max.z, 2.75);
+  EXPECT_TRUE(back.unknown_is_occupied);
+  EXPECT_TRUE(std::isinf(back.ignore_below_z) && back.ignore_below_z < 0);  // "-inf" survives
+}
+
+TEST(WorldMapOptions, BadValuesNameSectionKeyAndValue) {
+  auto load = [](const std::string& text) {
+    mrpt::config::CConfigFileMemory cfg(text);
+    RasterOptions o;
+    loadOptionsStrict(o, cfg, "world.collision");
+  };
+  expectThrowsWith([&] { load("[world.collision]\nresolutoin = 0.1\n"); },
+                   {"[world.collision]", "unknown key 'resolutoin'"});
+  expectThrowsWith([&] { load("[world.collision]\nresolution = 0\n"); },
+                   {"[world.collision] resolution = 0", "(0, 10]"});
+  expectThrowsWith([&] { load("[world.collision]\nresolution = -0.1\n"); }, {"resolution = -0.1"});
+  expectThrowsWith([&] { load("[world.collision]\nregion = sphere\n"); }, {"region = sphere"});
+  expectThrowsWith([&] { load("[world.collision]\nregion = box\nregion_min = 0 0\n"); },
+                   {"region_min = 0 0", "three numbers"});
+  expectThrowsWith([&] { load("[world.collision]\nregion = box\nregion_min = 0 0 0\nregion_max = 1 -1 1\n"); },
+                   {"region_max = 1 -1 1", "must exceed"});
+  expectThrowsWith([&] { load("[world.collision]\nignore_below_z = floor\n"); },
+                   {"ignore_below_z = floor", "number"});
+  expectThrowsWith([&] { load("[world.collision]\nunknown_is_occupied = maybe\n"); },
+                   {"unknown_is_occupied = maybe"});
+  mrpt::config::CConfigFileMemory cfg("[world]\nsource = lidar\npath = x\n");
+  expectThrowsWith([&] { WorldMap::fromConfig(cfg, "world", "."); }, {"[world] source = lidar"});
+  mrpt::config::CConfigFileMemory no_path("[world]\nsource = octomap\n");
+  expectThrowsWith([&] { WorldMap::fromConfig(no_path, "world", "."); }, {"[world] path"});
+}
+
+TEST(WorldMapOptions, RelativePathsAreTakenFromTheIniFolder) {
+  const fs::path dir = tempDir() / "cfg";
+  fs::create_directories(dir / "maps");
+  std::ofstream(dir / "maps" / "w.ini") << "[b]\ntype = box\ncenter = 0 0\nsize = 1 1\nheight = 2\n";
+  std::ofstream(dir / "scene.ini") << "[world]\nsource = primitives\npath = maps/w.ini\n";
+  const WorldMap map = WorldMap::loadFromConfigFile((dir / "scene.ini").string());
+  EXPECT_EQ(map.source(), WorldMap::Source::kPrimitives);
+  EXPECT_DOUBLE_EQ(map.bounds().max.z, 2.0);
+  std::ofstream(dir / "bad.ini") << "[world]\nsource = primitives\npath = maps/none.ini\n";
+  expectThrowsWith([&] { WorldMap::loadFromConfigFile((dir / "bad.ini").string()); },
+                   {"bad.ini", "none.ini"});
+}
+
+TEST(WorldMapOptions, ShippedConfigsLoad) {
+  const std::string root = std::string(CINECHASER_SHARE_DIR) + "/..";
+  const WorldMap city = WorldMap::loadFromConfigFile(root + "/config/default.ini");
+  EXPECT_EQ(city.source(), WorldMap::Source::kPrimitives);
+  const RasterOptions vis = loadRasterOptions(root + "/config/default.ini", "world.visibility");
+  EXPECT_GT(vis.ignore_below_z, -1.0);
+  if (!fs::exists(kGeb079)) GTEST_SKIP() << "missing " << kGeb079;
+  const WorldMap geb = WorldMap::loadFromConfigFile(root + "/config/geb079.ini");
+  EXPECT_EQ(geb.source(), WorldMap::Source::kOctoMap);
+  const RasterOptions col = loadRasterOptions(root + "/config/geb079.ini", "world.collision");
+  EXPECT_TRUE(col.unknown_is_occupied);
+}
+
+// ------------------------------------------------------------------ queries outside the grid
+
+TEST(WorldMapQueries, OutsideTheGridHasDocumentedValues) {
+  const WorldMap map = WorldMap::fromPrimitives([] {
+    PrimitiveWorld w;
+    w.add(PrimitiveWorld::box("b", 0, 0, 1, 1, 1));
+    w.setBounds({{-2, -2, 0}, {2, 2, 2}});
+    return w;
+  }());
+  RasterOptions o;
+  o.resolution = 0.1;
+  const auto grid = map.rasterize(o);
+  EXPECT_EQ(grid.cellAt({5, 0, 0.5}), OccupancyGrid::kUnknown);                         // default
+  EXPECT_EQ(grid.cellAt({5, 0, 0.5}, OccupancyGrid::kOccupied), OccupancyGrid::kOccupied);  // caller's
+  EXPECT_EQ(grid.cellAt({0, 0, 0.5}), OccupancyGrid::kOccupied);
+  // The ESDF clamps outside points to the grid box: phi there is the face value.
+  const Esdf esdf = Esdf::compute(grid);
+  EXPECT_FALSE(esdf.contains({5, 0, 0.45}));
+  EXPECT_DOUBLE_EQ(esdf.distance({5, 0.05, 0.45}), esdf.distance({2, 0.05, 0.45}));
+  EXPECT_GT(esdf.distance({5, 0.05, 0.45}), 1.0);
+}
+
+}  // namespace
+}  // namespace cinechaser
