@@ -1,0 +1,55 @@
+#pragma once
+// Sequential reader of MRPT rawlogs (gzip-compressed or plain), in either the
+// observations format or the actions/sensory-frames format, that tells a real end of file
+// from a truncated, corrupt or unreadable one.
+#include <mrpt/obs/CActionCollection.h>
+#include <mrpt/obs/CObservation.h>
+#include <mrpt/obs/CSensoryFrame.h>
+
+#include <cstddef>
+#include <memory>
+#include <string>
+
+namespace cinechaser {
+
+/// Reads entries with the rules of CRawlog::getActionObservationPairOrObservation (an
+/// observation alone, or an action collection followed by its sensory frame; other objects
+/// are skipped), but on a failure throws InputFileError::atEntry naming the index of the
+/// object that could not be read and the reason (unregistered class, truncated or corrupt
+/// gzip stream, truncated object) instead of printing and returning false. All MRPT classes
+/// of mrpt-obs and mrpt-maps (e.g. CObservationPointCloud) are registered on construction.
+class RawlogReader {
+ public:
+  /// One rawlog entry: either `observation`, or `actions` (possibly null) and `frame`.
+  struct Entry {
+    std::size_t index = 0;                       ///< 0-based index of the entry's first object
+    mrpt::obs::CObservation::Ptr observation;    ///< observations format
+    mrpt::obs::CActionCollection::Ptr actions;   ///< actions/sensory-frames format
+    mrpt::obs::CSensoryFrame::Ptr frame;         ///< actions/sensory-frames format
+  };
+
+  /// Throws InputFileError if the file is missing, empty or cannot be opened.
+  explicit RawlogReader(const std::string& path);
+  ~RawlogReader();
+  RawlogReader(const RawlogReader&) = delete;
+  RawlogReader& operator=(const RawlogReader&) = delete;
+
+  /// Reads the next entry into `e`. Returns false at a clean end of file (no bytes left
+  /// and the gzip stream intact); throws InputFileError on any other failure.
+  bool next(Entry& e);
+
+  const std::string& path() const { return path_; }
+  /// Serialized objects consumed so far (entries plus skipped objects).
+  std::size_t objectsRead() const { return objects_; }
+  /// Objects skipped because they are neither observations, actions nor frames.
+  std::size_t objectsSkipped() const { return skipped_; }
+
+ private:
+  struct Impl;
+  std::string path_;
+  std::unique_ptr<Impl> impl_;
+  std::size_t objects_ = 0;
+  std::size_t skipped_ = 0;
+};
+
+}  // namespace cinechaser

@@ -1,0 +1,108 @@
+#include <cinechaser/io/InputFileError.h>
+#include <cinechaser/io/RawlogReader.h>
+#include <mrpt/maps/registerAllClasses.h>
+#include <mrpt/obs/registerAllClasses.h>
+#include <mrpt/serialization/CArchive.h>
+
+#include <mutex>
+
+#include "GzReadStream.h"
+
+namespace cinechaser {
+namespace {
+
+void registerClassesOnce() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    mrpt::obs::registerAllClasses_mrpt_obs();
+    mrpt::maps::registerAllClasses_mrpt_maps();
+  });
+}
+
+/// The "Message:" lines of an MRPT exception text (the rest is a call trace), else its
+/// first line.
+std::string exceptionMessage(const std::string& s) {
+  std::string out;
+  std::size_t pos = 0;
+  while ((pos = s.find("Message:", pos)) != std::string::npos) {
+    pos += 8;
+    const auto end = s.find_first_of("\r\n", pos);
+    const auto b = s.find_first_not_of(' ', pos);
+    if (b != std::string::npos && b < end) out += (out.empty() ? "" : "; ") + s.substr(b, end - b);
+    pos = end == std::string::npos ? s.size() : end;
+  }
+  if (!out.empty()) return out;
+  const auto start = s.find_first_not_of("\r\n ");
+  if (start == std::string::npos) return "unknown error";
+  const auto end = s.find_first_of("\r\n", start);
+  return s.substr(start, end == std::string::npos ? std::string::npos : end - start);
+}
+
+}  // namespace
+
+struct RawlogReader::Impl {
+  explicit Impl(const std::string& path) : stream(path), archive(stream) {}
+  GzReadStream stream;
+  mrpt::serialization::CArchiveStreamBase<GzReadStream> archive;
+};
+
+RawlogReader::RawlogReader(const std::string& path) : path_(path) {
+  registerClassesOnce();
+  impl_ = std::make_unique<Impl>(path);
+  if (impl_->stream.getTotalBytesCount() == 0) throw InputFileError(path, "empty file");
+}
+
+RawlogReader::~RawlogReader() = default;
+
+bool RawlogReader::next(Entry& e) {
+  e = Entry{};
+  auto& stream = impl_->stream;
+  for (;;) {
+    if (stream.atEnd()) {
+      if (!stream.error().empty())
+        throw InputFileError::atEntry(path_, objects_, "damaged gzip stream: " + stream.error());
+      if (e.actions)
+        throw InputFileError::atEntry(path_, objects_,
+                                      "file ends after an action collection, before its sensory frame");
+      return false;
+    }
+    const std::size_t index = objects_;
+    mrpt::serialization::CSerializable::Ptr obj;
+    try {
+      obj = impl_->archive.ReadObject();
+    } catch (const std::exception& ex) {
+      std::string why = stream.error().empty() ? exceptionMessage(ex.what())
+                                               : "damaged gzip stream: " + stream.error();
+      if (stream.atEnd() && stream.error().empty()) why = "truncated object (" + why + ")";
+      throw InputFileError::atEntry(path_, index, why);
+    }
+    ++objects_;
+    if (!obj) {
+      ++skipped_;
+      continue;
+    }
+    if (!e.actions) {
+      if (IS_DERIVED(*obj, mrpt::obs::CObservation)) {
+        e.index = index;
+        e.observation = std::dynamic_pointer_cast<mrpt::obs::CObservation>(obj);
+        return true;
+      }
+      if (IS_CLASS(*obj, mrpt::obs::CActionCollection)) {
+        e.index = index;
+        e.actions = std::dynamic_pointer_cast<mrpt::obs::CActionCollection>(obj);
+        continue;
+      }
+      if (IS_CLASS(*obj, mrpt::obs::CSensoryFrame)) {  // a frame without an action before it
+        e.index = index;
+        e.frame = std::dynamic_pointer_cast<mrpt::obs::CSensoryFrame>(obj);
+        return true;
+      }
+    } else if (IS_CLASS(*obj, mrpt::obs::CSensoryFrame)) {
+      e.frame = std::dynamic_pointer_cast<mrpt::obs::CSensoryFrame>(obj);
+      return true;
+    }
+    ++skipped_;
+  }
+}
+
+}  // namespace cinechaser

@@ -1,0 +1,166 @@
+#include <cinechaser/io/AtomicFile.h>
+#include <cinechaser/io/RunOutputs.h>
+
+#include <cmath>
+#include <functional>
+#include <utility>
+#include <vector>
+
+#include "TextFormat.h"
+
+namespace cinechaser {
+namespace {
+
+using textformat::formatDouble;
+
+/// A metric as (flat key, value, unit, Markdown label); one list drives every format.
+struct MetricField {
+  std::string key;
+  double value;
+  std::string unit;
+  std::string label;
+  bool integer = false;
+};
+
+std::vector<MetricField> scalarFields(const RunMetrics& m) {
+  return {
+      {"target_mean_speed_mps", m.target_mean_speed_mps, "m/s", "target mean speed"},
+      {"mean_visibility_m", m.mean_visibility_m, "m", "mean visibility ψ(x_c; x_p)"},
+      {"occlusion_duration_s", m.occlusion_duration_s, "s", "occlusion (line of sight blocked)"},
+      {"out_of_fov_duration_s", m.out_of_fov_duration_s, "s", "target outside the field of view"},
+      {"flight_distance_m", m.flight_distance_m, "m", "flight distance"},
+      {"min_clearance_m", m.min_clearance_m, "m", "min clearance φ(x_c)"},
+      {"collisions", static_cast<double>(m.collisions), "", "collisions (episodes)", true},
+      {"mean_tracking_distance_m", m.mean_tracking_distance_m, "m", "mean tracking distance"},
+      {"replans", static_cast<double>(m.replans), "", "replans", true},
+      {"replan_failures", static_cast<double>(m.replan_failures), "", "replan failures", true},
+      {"fallbacks", static_cast<double>(m.fallbacks), "", "fallbacks", true},
+      {"sim_duration_s", m.sim_duration_s, "s", "duration"},
+  };
+}
+
+std::vector<std::pair<std::string, const TimingStats*>> timingFields(const RunMetrics& m) {
+  return {{"prediction", &m.timing_prediction_ms},
+          {"preplanning", &m.timing_preplanning_ms},
+          {"smoothing", &m.timing_smoothing_ms},
+          {"total", &m.timing_total_ms}};
+}
+
+std::string jsonNumber(double v) { return std::isfinite(v) ? formatDouble(v) : "null"; }
+
+std::string jsonString(const std::string& s) {
+  std::string out = "\"";
+  for (const unsigned char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += static_cast<char>(c);
+    } else if (c < 0x20) {
+      static const char* kHex = "0123456789abcdef";
+      out += "\\u00";
+      out += kHex[c >> 4];
+      out += kHex[c & 15];
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out + "\"";
+}
+
+std::string b01(bool b) { return b ? "1" : "0"; }
+
+std::string pointCols(const std::string& name) { return name + "_x," + name + "_y," + name + "_z"; }
+
+std::string pointVals(const mrpt::math::TPoint3D& p) {
+  return formatDouble(p.x) + "," + formatDouble(p.y) + "," + formatDouble(p.z);
+}
+
+}  // namespace
+
+std::string metricsJsonText(const RunMetrics& m, const std::string& run_name) {
+  std::string s = "{\n  \"run\": " + jsonString(run_name);
+  for (const auto& f : scalarFields(m)) s += ",\n  " + jsonString(f.key) + ": " + jsonNumber(f.value);
+  s += ",\n  \"timing_ms\": {";
+  bool first = true;
+  for (const auto& [phase, t] : timingFields(m)) {
+    s += first ? "\n" : ",\n";
+    first = false;
+    s += "    " + jsonString(phase) + ": {\"median\": " + jsonNumber(t->median) +
+         ", \"p95\": " + jsonNumber(t->p95) + ", \"max\": " + jsonNumber(t->max) + "}";
+  }
+  s += "\n  }\n}\n";
+  return s;
+}
+
+std::string metricsCsvText(const RunMetrics& m, const std::string& run_name) {
+  std::string head = "run", row = textformat::csvField(run_name);
+  for (const auto& f : scalarFields(m)) {
+    head += "," + f.key;
+    row += "," + formatDouble(f.value);
+  }
+  for (const auto& [phase, t] : timingFields(m)) {
+    for (const auto& [stat, v] : {std::pair<const char*, double>{"median", t->median},
+                                  {"p95", t->p95}, {"max", t->max}}) {
+      head += ",timing_ms_" + phase + "_" + stat;
+      row += "," + formatDouble(v);
+    }
+  }
+  return head + "\n" + row + "\n";
+}
+
+std::string metricsMarkdownText(const RunMetrics& m, const std::string& run_name) {
+  std::string s = "Metrics of run `" + run_name + "`\n\n| metric | value | unit |\n|---|---:|---|\n";
+  for (const auto& f : scalarFields(m)) {
+    const std::string v = f.integer ? formatDouble(f.value) : textformat::formatFixed(f.value, 3);
+    s += "| " + f.label + " | " + v + " | " + f.unit + " |\n";
+  }
+  for (const auto& [phase, t] : timingFields(m)) {
+    s += "| replan time, " + phase + " (median / p95 / max) | " + textformat::formatFixed(t->median, 2) +
+         " / " + textformat::formatFixed(t->p95, 2) + " / " + textformat::formatFixed(t->max, 2) +
+         " | ms |\n";
+  }
+  return s;
+}
+
+std::string samplesCsvText(const RunRecord& run) {
+  std::string s = "t," + pointCols("target") + "," + pointCols("aim") + "," + pointCols("chaser") +
+                  ",yaw,psi,phi_chaser,phi_target,line_of_sight_free,in_fov,observed\n";
+  for (const auto& x : run.samples) {
+    s += formatDouble(x.t) + "," + pointVals(x.target) + "," + pointVals(x.aim) + "," +
+         pointVals(x.chaser) + "," + formatDouble(x.yaw) + "," + formatDouble(x.psi) + "," +
+         formatDouble(x.phi_chaser) + "," + formatDouble(x.phi_target) + "," +
+         b01(x.line_of_sight_free) + "," + b01(x.in_fov) + "," + b01(x.observed) + "\n";
+  }
+  return s;
+}
+
+std::string replansCsvText(const RunRecord& run) {
+  std::string s =
+      "t,status,ok,fallback,new_prediction,prediction_ms,preplanning_ms,smoothing_ms,total_ms,"
+      "planned_points,viewpoints,predicted_points\n";
+  for (const auto& r : run.replans) {
+    s += formatDouble(r.t) + "," + textformat::csvField(r.status) + "," + b01(r.ok) + "," +
+         b01(r.fallback) + "," + b01(r.new_prediction) + "," + formatDouble(r.prediction_ms) + "," +
+         formatDouble(r.preplanning_ms) + "," + formatDouble(r.smoothing_ms) + "," +
+         formatDouble(r.total_ms) + "," + std::to_string(r.planned.size()) + "," +
+         std::to_string(r.viewpoints.size()) + "," + std::to_string(r.predicted_target.size()) + "\n";
+  }
+  return s;
+}
+
+void writeMetricsJson(const std::string& path, const RunMetrics& m, const std::string& run_name) {
+  writeFileAtomic(path, metricsJsonText(m, run_name));
+}
+void writeMetricsCsv(const std::string& path, const RunMetrics& m, const std::string& run_name) {
+  writeFileAtomic(path, metricsCsvText(m, run_name));
+}
+void writeMetricsMarkdown(const std::string& path, const RunMetrics& m, const std::string& run_name) {
+  writeFileAtomic(path, metricsMarkdownText(m, run_name));
+}
+void writeSamplesCsv(const std::string& path, const RunRecord& run) {
+  writeFileAtomic(path, samplesCsvText(run));
+}
+void writeReplansCsv(const std::string& path, const RunRecord& run) {
+  writeFileAtomic(path, replansCsvText(run));
+}
+
+}  // namespace cinechaser
