@@ -1,1 +1,2 @@
-cinechaser_add_library(pipeline DEPS cinechaser::smoothing cinechaser::world cinechaser::core mrpt::system)
+cinechaser_add_library(pipeline
+  DEPS cinechaser::prediction cinechaser::preplanning cinechaser::smoothing cinechaser::world cinechaser::core mrpt::system)

@@ -1,0 +1,109 @@
+// cinechaser: closed-loop chase simulation of one scenario, a list of scenarios, or a suite.
+//   cinechaser config/default.ini --output-dir out [--set preplanner.w_v=5 ...]
+//   cinechaser share/scenarios/table1/suite.ini --output-dir out
+//   cinechaser --write-default-config all.ini
+#include <cinechaser/io/AtomicFile.h>
+#include <cinechaser/io/SummaryTable.h>
+#include <cinechaser/simulation/ChaseRun.h>
+#include <cinechaser/world/MapSourceOptions.h>
+#include <cinechaser/world/RasterOptions.h>
+#include <mrpt/3rdparty/tclap/CmdLine.h>
+
+#include <cstdio>
+#include <iostream>
+
+using namespace cinechaser;
+
+namespace {
+
+void writeDefaults(const std::string& path) {
+  mrpt::config::CConfigFileMemory cfg;
+  MapSourceOptions().saveToConfigFile(cfg, "world");
+  RasterOptions().saveToConfigFile(cfg, "world.collision");
+  RasterOptions().saveToConfigFile(cfg, "world.visibility");
+  TargetOptions().saveToConfigFile(cfg, "target");
+  CameraOptions().saveToConfigFile(cfg, "camera");
+  SimulationOptions().saveToConfigFile(cfg, "simulation");
+  ChaseOptions().save(cfg);
+  writeFileAtomic(path, "# cinechaser: every option with its default and meaning.\n" + cfg.getContent());
+}
+
+void printMetrics(const RunOutput& r) {
+  const auto& m = r.metrics;
+  std::printf("  %-22s mean psi %.3f m | occlusion %.2f s | out of FOV %.2f s | flight %.1f m | "
+              "min clearance %.3f m | collisions %d | replans %d (failed %d, fallbacks %d) | "
+              "replan median %.2f ms, max %.2f ms\n",
+              r.name.c_str(), m.mean_visibility_m, m.occlusion_duration_s, m.out_of_fov_duration_s,
+              m.flight_distance_m, m.min_clearance_m, m.collisions, m.replans, m.replan_failures, m.fallbacks,
+              m.timing_total_ms.median, m.timing_total_ms.max);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    TCLAP::CmdLine cmd("cinechaser: visibility-aware chase planner for a camera drone (Jeon & Kim, ICRA 2020)", ' ', "0.1");
+    TCLAP::UnlabeledMultiArg<std::string> inputs("ini", "scenario or suite INI files", false, "file.ini", cmd);
+    TCLAP::ValueArg<std::string> out_dir("o", "output-dir", "folder for the outputs", false, "output", "dir", cmd);
+    TCLAP::ValueArg<std::string> defaults("", "write-default-config", "write every option with its comment to FILE and exit",
+                                          false, "", "FILE", cmd);
+    TCLAP::MultiArg<std::string> sets("", "set", "override an option: section.key=value (repeatable)", false,
+                                      "section.key=value", cmd);
+    TCLAP::SwitchArg quiet("q", "quiet", "no progress line", cmd);
+    cmd.parse(argc, argv);
+
+    if (defaults.isSet()) {
+      writeDefaults(defaults.getValue());
+      std::printf("wrote %s\n", defaults.getValue().c_str());
+      return 0;
+    }
+    if (inputs.getValue().empty()) throw std::runtime_error("no scenario INI given (see --help)");
+
+    std::vector<SuiteRun> runs;
+    for (const auto& f : inputs.getValue()) {
+      if (isSuiteFile(f)) {
+        for (auto& r : loadSuite(f)) runs.push_back(std::move(r));
+      } else {
+        runs.push_back({"", f, {}, {}});
+      }
+    }
+    std::vector<SummaryColumn> columns;
+    int failures = 0;
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      auto overrides = runs[i].overrides;
+      for (const auto& s : sets.getValue()) overrides.push_back(s);
+      Scenario sc = loadScenario(runs[i].ini_path, overrides);
+      if (!runs[i].label.empty()) sc.name = runs[i].label;
+      std::printf("[%zu/%zu] %s: %s; target path %.1f m over %.1f s\n", i + 1, runs.size(), sc.name.c_str(),
+                  sc.world_description.c_str(), sc.target.length(), sc.target.endTime() - sc.target.startTime());
+      std::fflush(stdout);
+      const bool show = !quiet.getValue() && sc.simulation.progress;
+      const RunOutput r = runScenario(sc, out_dir.getValue(), [&](double t, double total) {
+        if (!show) return;
+        std::fprintf(stderr, "\r  simulating %6.1f / %6.1f s (%3.0f%%)", t, total, total > 0 ? 100 * t / total : 100.0);
+        if (t >= total) std::fprintf(stderr, "\n");
+      });
+      printMetrics(r);
+      std::printf("  outputs: %s/\n", r.directory.c_str());
+      if (r.metrics.collisions > 0) ++failures;
+      columns.push_back({sc.name, r.metrics, runs[i].parameters});
+    }
+    if (runs.size() > 1) {
+      const SummaryTable table(columns);
+      writeSummaryTable(table, out_dir.getValue() + "/summary.md", out_dir.getValue() + "/summary.csv");
+      std::printf("\n%s\nsummary: %s/summary.md, %s/summary.csv\n", table.markdown().c_str(),
+                  out_dir.getValue().c_str(), out_dir.getValue().c_str());
+    }
+    if (failures > 0) {
+      std::fprintf(stderr, "cinechaser: %d run(s) had collisions\n", failures);
+      return 2;
+    }
+    return 0;
+  } catch (const TCLAP::ArgException& e) {
+    std::fprintf(stderr, "cinechaser: bad argument %s: %s\n", e.argId().c_str(), e.error().c_str());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "cinechaser: error: %s\n", e.what());
+    return 1;
+  }
+}

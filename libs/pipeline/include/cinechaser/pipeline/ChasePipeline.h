@@ -1,0 +1,116 @@
+#pragma once
+#include <cinechaser/pipeline/PipelineOptions.h>
+#include <cinechaser/pipeline/ReferencePlan.h>
+#include <cinechaser/prediction/Prediction.h>
+#include <cinechaser/preplanning/Preplanner.h>
+#include <cinechaser/smoothing/Smoother.h>
+#include <mrpt/system/COutputLogger.h>
+#include <mrpt/system/CTimeLogger.h>
+
+#include <deque>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace cinechaser {
+
+/// All options of the chase, one struct per stage, each with its own INI section.
+struct ChaseOptions {
+  PipelineOptions pipeline;      ///< [pipeline]
+  PredictionOptions prediction;  ///< [prediction]
+  PreplanOptions preplanner;     ///< [preplanner]
+  SmootherOptions smoother;      ///< [smoother]
+
+  /// Loads every section strictly (unknown keys, bad values: ConfigError).
+  void load(const mrpt::config::CConfigFileBase& cfg);
+  /// Writes every section with comments.
+  void save(mrpt::config::CConfigFileBase& cfg) const;
+};
+
+/// What one call to ChasePipeline::step() did.
+struct StepReport {
+  enum class Fallback { kNone, kKeepLastPlan, kBrake, kHover };
+  bool replanned = false;         ///< a replan was attempted at this step
+  bool adopted = false;           ///< the new plan was adopted (all stages succeeded in budget)
+  bool new_prediction = false;    ///< a prediction was computed and adopted
+  Fallback fallback = Fallback::kNone;
+  std::string status;             ///< one line: "ok", or what failed and which fallback was used
+  double prediction_ms = 0, preplanning_ms = 0, smoothing_ms = 0, total_ms = 0;
+  std::optional<PredictionResult> prediction;  ///< when a prediction ran
+  std::optional<PreplanResult> preplan;        ///< when a preplan ran
+  std::optional<SmootherResult> smoothing;     ///< when the smoother ran
+  std::vector<mrpt::math::TPoint3D> aim_points;  ///< predicted aim points at t_1..t_N (when replanned)
+};
+
+const char* toString(StepReport::Fallback f);
+
+/// The receding-horizon chase loop (paper Alg. 1): observation buffer, via-point progress,
+/// re-prediction on accumulated error or forecast age, and a preplan + smoothing on every
+/// replan (at a fixed period and whenever a new prediction arrives). Each replan starts
+/// from the state of the current reference at that time, so the executed reference is
+/// continuous to acceleration. Failures never throw: they engage a fallback (keep the last
+/// plan while it stays clear, else brake to a stop) and are reported.
+class ChasePipeline {
+ public:
+  /// `collision` holds phi for clearance (floor included); `visibility` the field for psi
+  /// (floor removed; may be the same object). Both must outlive the pipeline.
+  /// Throws std::invalid_argument for empty fields or non-finite via-points.
+  ChasePipeline(const Esdf& collision, const Esdf& visibility, std::vector<mrpt::math::TPoint3D> via_points,
+                ChaseOptions options, mrpt::system::COutputLogger* logger = nullptr);
+
+  /// Discards the time logger's statistics (libraries do not print).
+  ~ChasePipeline() { timelog_.clear(true); }
+  ChasePipeline(const ChasePipeline&) = delete;
+  ChasePipeline& operator=(const ChasePipeline&) = delete;
+
+  /// Starts (or restarts) the loop with the chaser hovering at `state`.
+  void reset(Timestamp now, const ChaserState& state);
+  /// Adds a target observation. Returns false (and counts it) when it is rejected:
+  /// non-finite, older than the latest one, or an outlier (see PipelineOptions).
+  bool addObservation(const TimedPoint& observation);
+  /// Advances the loop to `now`: re-predicts and/or replans when due.
+  StepReport step(Timestamp now);
+  /// The chaser's reference at time t.
+  ChaserState reference(Timestamp t) const { return plan_.stateAt(t); }
+  const ReferencePlan& plan() const { return plan_; }
+  /// Replaces the collision field (e.g. the map changed); the current plan is re-checked at the next step.
+  void setCollisionField(const Esdf& collision) { collision_ = &collision; }
+
+  std::size_t viaPointIndex() const { return via_index_; }
+  const std::vector<mrpt::math::TPoint3D>& viaPoints() const { return via_points_; }
+  const std::deque<TimedPoint>& observations() const { return buffer_; }
+  const std::optional<PredictionResult>& prediction() const { return prediction_; }
+  std::size_t rejectedObservations() const { return rejected_; }
+  bool targetLost(Timestamp now) const;
+  const ChaseOptions& options() const { return opts_; }
+  mrpt::system::CTimeLogger& timeLogger() { return timelog_; }
+
+ private:
+  bool predictionDue(Timestamp now) const;
+  void runPrediction(Timestamp now, StepReport& report);
+  void replan(Timestamp now, StepReport& report);
+  void engageFallback(Timestamp now, const ChaserState& state, const std::string& why, StepReport& report);
+  mrpt::math::TPoint3D aimAt(Timestamp t) const;
+
+  const Esdf* collision_;
+  const Esdf* visibility_;
+  std::vector<mrpt::math::TPoint3D> via_points_;
+  ChaseOptions opts_;
+  mrpt::system::COutputLogger* logger_;
+  mrpt::system::CTimeLogger timelog_{true, "cinechaser"};
+
+  std::deque<TimedPoint> buffer_;
+  std::vector<TimedPoint> outliers_;  // consecutive rejected outliers, for jump detection
+  std::size_t rejected_ = 0;
+  std::size_t via_index_ = 0;
+  std::optional<PredictionResult> prediction_;
+  Timestamp prediction_time_{};
+  double accumulated_error_ = 0;
+  bool force_prediction_ = true;
+  ReferencePlan plan_;
+  bool have_plan_ = false;  // plan_ came from the smoother
+  Timestamp last_replan_{};
+  bool replanned_once_ = false;
+};
+
+}  // namespace cinechaser

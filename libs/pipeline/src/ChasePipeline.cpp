@@ -1,0 +1,275 @@
+#include <cinechaser/core/OrientedBox.h>
+#include <cinechaser/pipeline/ChasePipeline.h>
+#include <mrpt/system/CTicTac.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace cinechaser {
+
+void ChaseOptions::load(const mrpt::config::CConfigFileBase& cfg) {
+  loadOptionsStrict(pipeline, cfg, "pipeline");
+  loadOptionsStrict(prediction, cfg, "prediction");
+  loadOptionsStrict(preplanner, cfg, "preplanner");
+  loadOptionsStrict(smoother, cfg, "smoother");
+}
+
+void ChaseOptions::save(mrpt::config::CConfigFileBase& cfg) const {
+  pipeline.saveToConfigFile(cfg, "pipeline");
+  prediction.saveToConfigFile(cfg, "prediction");
+  preplanner.saveToConfigFile(cfg, "preplanner");
+  smoother.saveToConfigFile(cfg, "smoother");
+}
+
+const char* toString(StepReport::Fallback f) {
+  switch (f) {
+    case StepReport::Fallback::kNone: return "none";
+    case StepReport::Fallback::kKeepLastPlan: return "keep_last_plan";
+    case StepReport::Fallback::kBrake: return "brake";
+    case StepReport::Fallback::kHover: return "hover";
+  }
+  return "?";
+}
+
+ChasePipeline::ChasePipeline(const Esdf& collision, const Esdf& visibility,
+                             std::vector<mrpt::math::TPoint3D> via_points, ChaseOptions options,
+                             mrpt::system::COutputLogger* logger)
+    : collision_(&collision), visibility_(&visibility), via_points_(std::move(via_points)),
+      opts_(std::move(options)), logger_(logger) {
+  if (collision.empty() || visibility.empty())
+    throw std::invalid_argument("ChasePipeline: empty distance field");
+  for (std::size_t i = 0; i < via_points_.size(); ++i)
+    if (!isFinite(via_points_[i]))
+      throw std::invalid_argument("ChasePipeline: via-point " + std::to_string(i) + " is not finite");
+  opts_.pipeline.validate("pipeline");
+  opts_.prediction.validate("prediction");
+  opts_.preplanner.validate("preplanner");
+  opts_.smoother.validate("smoother");
+}
+
+void ChasePipeline::reset(Timestamp now, const ChaserState& state) {
+  buffer_.clear();
+  outliers_.clear();
+  rejected_ = 0;
+  via_index_ = 0;
+  prediction_.reset();
+  accumulated_error_ = 0;
+  force_prediction_ = true;
+  plan_ = ReferencePlan::hover(now, state);
+  have_plan_ = false;
+  replanned_once_ = false;
+  last_replan_ = now;
+}
+
+bool ChasePipeline::addObservation(const TimedPoint& obs) {
+  if (!isFinite(obs.position)) {
+    ++rejected_;
+    return false;
+  }
+  if (!buffer_.empty() && obs.stamp <= buffer_.back().stamp) {
+    ++rejected_;
+    return false;
+  }
+  const auto& po = opts_.pipeline;
+  if (!buffer_.empty()) {
+    const double dt = secondsBetween(buffer_.back().stamp, obs.stamp);
+    const double gate = po.max_target_speed * dt + po.outlier_margin;
+    if ((obs.position - buffer_.back().position).norm() > gate) {
+      // An outlier, unless it is the start of a consistent jump (the target teleported).
+      const bool consistent =
+          outliers_.empty() ||
+          (obs.position - outliers_.back().position).norm() <=
+              po.max_target_speed * secondsBetween(outliers_.back().stamp, obs.stamp) + po.outlier_margin;
+      if (!consistent) outliers_.clear();
+      outliers_.push_back(obs);
+      if (static_cast<int>(outliers_.size()) < po.teleport_confirmations) {
+        ++rejected_;
+        return false;
+      }
+      buffer_.assign(outliers_.begin(), outliers_.end());
+      outliers_.clear();
+      force_prediction_ = true;
+      if (logger_) logger_->logStr(mrpt::system::LVL_WARN, "target jump accepted; observation buffer reset\n");
+      return true;
+    }
+  }
+  outliers_.clear();
+  buffer_.push_back(obs);
+  while (static_cast<int>(buffer_.size()) > po.buffer_size) buffer_.pop_front();
+  // Via-point progress (Alg. 1): g advances when the target comes within delta of it.
+  while (via_index_ < via_points_.size() &&
+         (obs.position - via_points_[via_index_]).norm() <= opts_.prediction.via_point_radius) {
+    ++via_index_;
+    force_prediction_ = true;
+  }
+  // Accumulated prediction error (Alg. 1).
+  if (prediction_ && !prediction_->trajectory.empty()) {
+    accumulated_error_ += (obs.position - prediction_->positionAt(obs.stamp)).norm();
+  }
+  return true;
+}
+
+bool ChasePipeline::targetLost(Timestamp now) const {
+  return buffer_.empty() || secondsBetween(buffer_.back().stamp, now) > opts_.pipeline.target_lost_timeout;
+}
+
+bool ChasePipeline::predictionDue(Timestamp now) const {
+  if (buffer_.size() < 2) return false;
+  if (force_prediction_ || !prediction_) return true;
+  if (accumulated_error_ > opts_.prediction.reprediction_tolerance) return true;
+  return secondsBetween(prediction_time_, now) >= opts_.pipeline.max_prediction_age;
+}
+
+void ChasePipeline::runPrediction(Timestamp now, StepReport& report) {
+  PredictionInput in;
+  in.observations.assign(buffer_.begin(), buffer_.end());
+  in.via_points = via_points_;
+  in.via_point_index = via_index_;
+  in.esdf = collision_;
+  in.t = now;
+  mrpt::system::CTicTac tic;
+  PredictionResult res = predictTarget(in, opts_.prediction);
+  report.prediction_ms = 1e3 * tic.Tac();
+  timelog_.registerUserMeasure("prediction", report.prediction_ms * 1e-3);
+  via_index_ = std::max(via_index_, res.via_point_index);
+  if (res.trajectory.empty()) {
+    report.status = std::string("prediction: ") + toString(res.status) + " (" + res.message + ")";
+    report.prediction = std::move(res);
+    return;
+  }
+  prediction_ = res;
+  prediction_time_ = now;
+  accumulated_error_ = 0;
+  force_prediction_ = false;
+  report.new_prediction = true;
+  report.prediction = std::move(res);
+}
+
+mrpt::math::TPoint3D ChasePipeline::aimAt(Timestamp t) const {
+  auto p = prediction_->positionAt(t);
+  p.z += opts_.pipeline.target_height;
+  return p;
+}
+
+StepReport ChasePipeline::step(Timestamp now) {
+  StepReport report;
+  if (predictionDue(now)) runPrediction(now, report);
+  const bool periodic = !replanned_once_ || secondsBetween(last_replan_, now) >= opts_.pipeline.replan_period - 1e-9;
+  if (!prediction_ || !(report.new_prediction || periodic)) {
+    // Nothing to plan yet (or not due). Keep the plan only while it stays clear.
+    if (have_plan_ && plan_.minClearance(*collision_, now, opts_.pipeline.clearance_check_dt) <
+                          opts_.pipeline.plan_min_clearance) {
+      engageFallback(now, plan_.stateAt(now), "current plan lost its clearance", report);
+    }
+    return report;
+  }
+  replan(now, report);
+  return report;
+}
+
+void ChasePipeline::replan(Timestamp now, StepReport& report) {
+  mrpt::system::CTicTac total;
+  report.replanned = true;
+  replanned_once_ = true;
+  last_replan_ = now;
+  const ChaserState state = plan_.stateAt(now);
+  const int N = opts_.preplanner.N;
+  const double H = opts_.prediction.horizon;
+
+  PreplanInput pin;
+  pin.chaser = {state.position.x(), state.position.y(), state.position.z()};
+  for (int k = 1; k <= N; ++k) pin.targets.push_back(aimAt(addSeconds(now, k * H / N)));
+  pin.collision = collision_;
+  pin.visibility = visibility_;
+  pin.target_start = aimAt(now);
+  report.aim_points = pin.targets;
+  mrpt::system::CTicTac tic;
+  PreplanResult pre = preplan(pin, opts_.preplanner);
+  report.preplanning_ms = 1e3 * tic.Tac();
+  timelog_.registerUserMeasure("preplanning", report.preplanning_ms * 1e-3);
+  const bool pre_ok = pre.usable();
+  const std::string pre_status = pre.statusString();
+  report.preplan = std::move(pre);
+  if (!pre_ok) {
+    report.total_ms = report.prediction_ms + 1e3 * total.Tac();
+    engageFallback(now, state, "preplan: " + pre_status, report);
+    return;
+  }
+
+  SmootherInput sin;
+  sin.x0 = pin.chaser;
+  sin.v0 = {state.velocity.x(), state.velocity.y(), state.velocity.z()};
+  sin.a0 = {state.acceleration.x(), state.acceleration.y(), state.acceleration.z()};
+  sin.knots.push_back(0.0);
+  for (int k = 1; k <= N; ++k) sin.knots.push_back(k * H / N);
+  sin.viewpoints = report.preplan->viewpoints;
+  sin.boxes = report.preplan->corridors;
+  {
+    std::vector<double> tt;
+    std::vector<mrpt::math::TPoint3D> pp;
+    const int samples = std::max(2, static_cast<int>(std::ceil(H / 0.1)) + 1);
+    for (int i = 0; i < samples; ++i) {
+      const double t = H * i / (samples - 1);
+      tt.push_back(t);
+      pp.push_back(aimAt(addSeconds(now, t)));
+    }
+    sin.target = PiecewiseLinearTrajectory(std::move(tt), std::move(pp));
+  }
+  sin.initial_yaw = state.yaw;
+  tic.Tic();
+  SmootherResult sm = smooth(sin, opts_.smoother);
+  report.smoothing_ms = 1e3 * tic.Tac();
+  timelog_.registerUserMeasure("smoothing", report.smoothing_ms * 1e-3);
+  report.total_ms = report.prediction_ms + 1e3 * total.Tac();
+  timelog_.registerUserMeasure("total", report.total_ms * 1e-3);
+  const bool sm_ok = sm.usable();
+  const std::string sm_status = std::string(toString(sm.status)) + (sm.message.empty() ? "" : " (" + sm.message + ")");
+  if (sm_ok) {
+    ReferencePlan candidate = ReferencePlan::smooth(now, sm.trajectory, sm.yaw);
+    report.smoothing = std::move(sm);
+    if (report.total_ms > 1e3 * opts_.pipeline.time_budget) {
+      std::ostringstream os;
+      os << "replan took " << report.total_ms << " ms > budget " << 1e3 * opts_.pipeline.time_budget << " ms";
+      engageFallback(now, state, os.str(), report);
+      return;
+    }
+    const double clearance = candidate.minClearance(*collision_, now, opts_.pipeline.clearance_check_dt);
+    if (clearance < opts_.pipeline.plan_min_clearance) {
+      std::ostringstream os;
+      os << "smoothed plan clearance " << clearance << " m < " << opts_.pipeline.plan_min_clearance << " m";
+      engageFallback(now, state, os.str(), report);
+      return;
+    }
+    plan_ = std::move(candidate);
+    have_plan_ = true;
+    report.adopted = true;
+    report.status = "ok";
+    return;
+  }
+  report.smoothing = std::move(sm);
+  engageFallback(now, state, "smoother: " + sm_status, report);
+}
+
+void ChasePipeline::engageFallback(Timestamp now, const ChaserState& state, const std::string& why,
+                                   StepReport& report) {
+  const auto& po = opts_.pipeline;
+  if (have_plan_ && plan_.kind() == ReferencePlan::Kind::kSmooth &&
+      secondsBetween(plan_.start(), now) < plan_.duration() &&
+      plan_.minClearance(*collision_, now, po.clearance_check_dt) >= po.plan_min_clearance) {
+    report.fallback = StepReport::Fallback::kKeepLastPlan;
+  } else if (state.velocity.norm() > 1e-6) {
+    plan_ = ReferencePlan::brake(now, state, po.brake_deceleration);
+    have_plan_ = false;
+    report.fallback = StepReport::Fallback::kBrake;
+  } else {
+    plan_ = ReferencePlan::hover(now, state);
+    have_plan_ = false;
+    report.fallback = StepReport::Fallback::kHover;
+  }
+  report.status = why + "; fallback: " + toString(report.fallback);
+  if (logger_) logger_->logStr(mrpt::system::LVL_WARN, report.status + "\n");
+}
+
+}  // namespace cinechaser

@@ -1,0 +1,47 @@
+#pragma once
+#include <cinechaser/core/Options.h>
+
+#include <string>
+
+namespace cinechaser {
+
+/// Options of the closed-loop simulator, INI section [simulation].
+struct SimulationOptions : public StageOptions {
+  double dt = 0.05;                   ///< [s] simulation step (pipeline step, samples)
+  double duration = 0.0;              ///< [s] simulated time; 0: until the target path ends plus `tail`
+  double tail = 2.0;                  ///< [s] extra time after the target path ends (duration = 0)
+  double observation_rate = 10.0;     ///< [Hz] target observations per second
+  double noise_std = 0.0;             ///< [m] std. dev. of Gaussian noise on each observed coordinate
+  double dropout_probability = 0.0;   ///< [-] probability that an observation is lost
+  int seed = 1;                       ///< [-] seed of the noise and dropout generator
+  std::string chaser_model = "exact";  ///< exact: the drone follows its reference exactly; second_order: PD tracking
+  double tracking_frequency = 3.0;    ///< [rad/s] natural frequency of the second-order tracking model
+  double tracking_damping = 0.9;      ///< [-] damping ratio of the second-order tracking model
+  std::string chaser_start = "behind";  ///< behind: behind the target at start_distance; or "x y z" [m]
+  double start_distance = 0.0;        ///< [m] start distance behind the target (0: preplanner d_des)
+  double start_elevation = 30.0 * M_PI / 180;  ///< [rad] elevation of the start above the aim point (INI: degrees)
+  double plan_sample_dt = 0.2;        ///< [s] sampling of each replan's path in the run record
+  bool progress = true;               ///< print a progress line (apps only)
+
+  void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override;
+  void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;
+  void validate(const std::string& section) const override;
+};
+
+/// Where the target's motion comes from, INI section [target].
+struct TargetOptions : public StageOptions {
+  std::string type = "scripted";  ///< scripted | csv (t,x,y,z) | interpolator (CPose3DInterpolator text) | rawlog (CObservationRobotPose)
+  std::string waypoints = "";     ///< scripted: "x y z; x y z; ..." [m]
+  std::string via_points = "";    ///< via-points G known to the drone, "x y z; ..." [m]; empty: the scripted waypoints after the first
+  double speed = 0.5;             ///< [m/s] scripted: nominal speed
+  std::string speed_factors = "";  ///< scripted: per-segment speed multipliers (empty: 1)
+  std::string pauses = "";        ///< [s] scripted: wait at each waypoint (empty: none)
+  std::string file = "";          ///< csv/interpolator/rawlog: the trajectory file (relative to the INI's folder)
+  std::string sensor_label = "target";  ///< rawlog: sensor label of the target's CObservationRobotPose
+
+  void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override;
+  void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;
+  void validate(const std::string& section) const override;
+};
+
+}  // namespace cinechaser

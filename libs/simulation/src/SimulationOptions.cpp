@@ -1,0 +1,99 @@
+#include <cinechaser/simulation/SimulationOptions.h>
+
+#include <cmath>
+
+namespace cinechaser {
+
+void SimulationOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) {
+  MRPT_LOAD_CONFIG_VAR(dt, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(duration, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(tail, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(observation_rate, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(noise_std, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(dropout_probability, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(seed, int, c, s);
+  chaser_model = c.read_string(s, "chaser_model", chaser_model);
+  MRPT_LOAD_CONFIG_VAR(tracking_frequency, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(tracking_damping, double, c, s);
+  chaser_start = c.read_string(s, "chaser_start", chaser_start);
+  MRPT_LOAD_CONFIG_VAR(start_distance, double, c, s);
+  MRPT_LOAD_CONFIG_VAR_DEGREES(start_elevation, c, s);
+  MRPT_LOAD_CONFIG_VAR(plan_sample_dt, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(progress, bool, c, s);
+}
+
+void SimulationOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
+  MRPT_SAVE_CONFIG_VAR_COMMENT(dt, "[s] simulation step");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(duration, "[s] simulated time; 0: until the target path ends plus tail");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(tail, "[s] extra time after the target path ends");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(observation_rate, "[Hz] target observations per second");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(noise_std, "[m] Gaussian noise per observed coordinate");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(dropout_probability, "probability that an observation is lost");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(seed, "seed of noise and dropouts");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(chaser_model, "exact | second_order");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(tracking_frequency, "[rad/s] natural frequency of second_order tracking");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(tracking_damping, "damping ratio of second_order tracking");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(chaser_start, "behind | x y z");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(start_distance, "[m] start distance behind the target (0: preplanner d_des)");
+  MRPT_SAVE_CONFIG_VAR_DEGREES_COMMENT("start_elevation", start_elevation, "[deg] start elevation above the aim point");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(plan_sample_dt, "[s] sampling of each replan's path in the record");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(progress, "print a progress line");
+}
+
+void SimulationOptions::validate(const std::string& s) const {
+  requireOption(dt > 0 && dt <= 1, s, "dt", dt, "must be in (0, 1] s");
+  requireOption(duration >= 0 && std::isfinite(duration), s, "duration", duration, "must be >= 0");
+  requireOption(tail >= 0, s, "tail", tail, "must be >= 0");
+  requireOption(observation_rate > 0, s, "observation_rate", observation_rate, "must be > 0");
+  requireOption(noise_std >= 0, s, "noise_std", noise_std, "must be >= 0");
+  requireOption(dropout_probability >= 0 && dropout_probability < 1, s, "dropout_probability",
+                dropout_probability, "must be in [0, 1)");
+  requireOption(chaser_model == "exact" || chaser_model == "second_order", s, "chaser_model", chaser_model,
+                "must be exact or second_order");
+  requireOption(tracking_frequency > 0, s, "tracking_frequency", tracking_frequency, "must be > 0");
+  requireOption(tracking_damping > 0, s, "tracking_damping", tracking_damping, "must be > 0");
+  requireOption(start_distance >= 0, s, "start_distance", start_distance, "must be >= 0");
+  requireOption(std::abs(start_elevation) < M_PI / 2, s, "start_elevation", start_elevation * 180 / M_PI,
+                "must be within (-90, 90) degrees");
+  requireOption(plan_sample_dt > 0, s, "plan_sample_dt", plan_sample_dt, "must be > 0");
+  if (chaser_start != "behind") parsePointList(chaser_start, s, "chaser_start");
+}
+
+void TargetOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) {
+  type = c.read_string(s, "type", type);
+  waypoints = c.read_string(s, "waypoints", waypoints);
+  via_points = c.read_string(s, "via_points", via_points);
+  MRPT_LOAD_CONFIG_VAR(speed, double, c, s);
+  speed_factors = c.read_string(s, "speed_factors", speed_factors);
+  pauses = c.read_string(s, "pauses", pauses);
+  file = c.read_string(s, "file", file);
+  sensor_label = c.read_string(s, "sensor_label", sensor_label);
+}
+
+void TargetOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
+  MRPT_SAVE_CONFIG_VAR_COMMENT(type, "scripted | csv | interpolator | rawlog");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(waypoints, "scripted: x y z; x y z; ... [m]");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(via_points, "via-points known to the drone (empty: scripted waypoints after the first)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(speed, "[m/s] scripted nominal speed");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(speed_factors, "scripted per-segment speed multipliers");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(pauses, "[s] scripted wait at each waypoint");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(file, "csv/interpolator/rawlog trajectory file");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(sensor_label, "rawlog: sensor label of the target CObservationRobotPose");
+}
+
+void TargetOptions::validate(const std::string& s) const {
+  requireOption(type == "scripted" || type == "csv" || type == "interpolator" || type == "rawlog", s, "type",
+                type, "must be scripted, csv, interpolator or rawlog");
+  requireOption(speed > 0 && std::isfinite(speed), s, "speed", speed, "must be > 0");
+  if (type == "scripted") {
+    requireOption(parsePointList(waypoints, s, "waypoints").size() >= 2, s, "waypoints", waypoints,
+                  "needs at least 2 points for a scripted target");
+  } else {
+    requireOption(!file.empty(), s, "file", "(empty)", "is required for type " + type);
+  }
+  parsePointList(via_points, s, "via_points");
+  parseNumberList(speed_factors, s, "speed_factors");
+  parseNumberList(pauses, s, "pauses");
+}
+
+}  // namespace cinechaser
