@@ -4,6 +4,7 @@
 #include <cinechaser/prediction/PredictionCost.h>
 #include <gtest/gtest.h>
 
+
 #include <cmath>
 #include <random>
 
@@ -139,8 +140,9 @@ TEST(Prediction, CeresAndCovariantAgreeOnTheOptimum) {
   EXPECT_NEAR(a.cost.total(), b.cost.total(), kAgreeTol * kAgreeTol);
 }
 
-// Gradient of eq. (1) (no obstacle within eps) with respect to free path point k.
-Eigen::Vector3d priorGradient(const PredictionResult& r, const std::vector<double>& weights, std::size_t k) {
+// Gradient of eq. (1) with respect to path point k, with the given observation weights.
+Eigen::Vector3d eq1Gradient(const PredictionResult& r, const std::vector<double>& weights, std::size_t k,
+                            const Esdf& esdf, const PredictionOptions& opt) {
   Eigen::Vector3d g = Eigen::Vector3d::Zero();
   if (k < r.num_observation_points)
     g += weights[k] * (toEigen(r.path[k]) - toEigen(r.observations_used[k].position));
@@ -150,12 +152,16 @@ Eigen::Vector3d priorGradient(const PredictionResult& r, const std::vector<doubl
     const std::size_t j = k - o;
     g += coef[o] * (toEigen(r.path[j]) - 2 * toEigen(r.path[j + 1]) + toEigen(r.path[j + 2]));
   }
+  Eigen::Vector3d grad_phi;
+  const double phi = esdf.distanceAndGradient(r.path[k], &grad_phi);
+  g += chompCostDerivative(phi, opt.obstacle_epsilon) / opt.rho * grad_phi;
   return g;
 }
 
 TEST(Prediction, RecencyWeightsAreExpGammaN) {
-  const Esdf esdf = emptyWorld();
-  PredictionInput in = lineInput(esdf, {1, 5, 1}, {0.5, 0.1, 0}, 5.0, {{12, 6, 1}}, 0.0);
+  // Noisy observations beside a pillar (inside the CHOMP band), so that Ceres has work to do.
+  const Esdf esdf = test::makeWorld({0, 0, 0}, {12, 8, 2}, 0.1, {Box{{5, 4.3, -1}, {6, 5.3, 3}}});
+  PredictionInput in = lineInput(esdf, {0.5, 4, 1}, {0.5, 0.02, 0}, 5.0, {{10, 4, 1}}, 0.0);
   std::mt19937 rng(7);
   std::normal_distribution<double> noise(0.0, 0.1);
   for (auto& o : in.observations) o.position += TPoint3D(noise(rng), noise(rng), noise(rng));
@@ -163,8 +169,11 @@ TEST(Prediction, RecencyWeightsAreExpGammaN) {
   opt.gamma = 0.3;
   opt.num_observations = 6;
   opt.num_path_points = 9;
+  opt.function_tolerance = 1e-14;
+  opt.max_iterations = 200;
   const PredictionResult r = predictTarget(in, opt);
   ASSERT_EQ(r.status, PredictionStatus::kOk) << r.message;
+  ASSERT_GT(r.iterations, 0);
   ASSERT_EQ(r.observation_weights.size(), 6u);
   for (std::size_t n = 1; n <= 6; ++n) EXPECT_DOUBLE_EQ(r.observation_weights[n - 1], std::exp(0.3 * n));
   // The solver optimised with exactly these weights: eq. (1)'s gradient vanishes with them,
@@ -172,8 +181,8 @@ TEST(Prediction, RecencyWeightsAreExpGammaN) {
   const std::vector<double> unit(6, 1.0);
   double with_exp = 0, with_unit = 0;
   for (std::size_t k = 0; k + 1 < r.path.size(); ++k) {
-    with_exp = std::max(with_exp, priorGradient(r, r.observation_weights, k).norm());
-    with_unit = std::max(with_unit, priorGradient(r, unit, k).norm());
+    with_exp = std::max(with_exp, eq1Gradient(r, r.observation_weights, k, esdf, opt).norm());
+    with_unit = std::max(with_unit, eq1Gradient(r, unit, k, esdf, opt).norm());
   }
   EXPECT_LT(with_exp, kGradTol);
   EXPECT_GT(with_unit, 1e3 * kGradTol);

@@ -18,45 +18,16 @@ namespace cinechaser {
 PathSolveStats solveCovariant(PathProblem& p, const PredictionOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   const int n_pts = static_cast<int>(p.z.size());
-  std::vector<int> free_index(n_pts, -1);
-  std::vector<int> free_points;
-  for (int k = 0; k < n_pts; ++k) {
-    if (p.fixed[k]) continue;
-    free_index[k] = static_cast<int>(free_points.size());
-    free_points.push_back(k);
-  }
+  const LinearPrior lp = buildLinearPrior(p);
+  const std::vector<int>& free_points = lp.free_points;
   const int n_free = static_cast<int>(free_points.size());
   PathSolveStats stats;
   if (n_free == 0) {
     stats.converged = true;
     return stats;
   }
-
-  // Normal equations of the linear rows: K = A^T A, C = A^T b (per axis, same K).
-  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(n_free, n_free);
-  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(n_free, 3);
-  auto addRow = [&](const int* idx, const double* coef, int len, Eigen::RowVector3d b) {
-    for (int i = 0; i < len; ++i)
-      if (free_index[idx[i]] < 0) b -= coef[i] * p.z[idx[i]].transpose();
-    for (int i = 0; i < len; ++i) {
-      const int fi = free_index[idx[i]];
-      if (fi < 0) continue;
-      C.row(fi) += coef[i] * b;
-      for (int j = 0; j < len; ++j) {
-        const int fj = free_index[idx[j]];
-        if (fj >= 0) K(fi, fj) += coef[i] * coef[j];
-      }
-    }
-  };
-  for (int n = 0; n < static_cast<int>(p.observations.size()); ++n) {
-    const double s = std::sqrt(p.weights[n]);
-    addRow(&n, &s, 1, s * p.observations[n].transpose());
-  }
-  const double second[3] = {1.0, -2.0, 1.0};
-  for (int k = 0; k + 2 < n_pts; ++k) {
-    const int idx[3] = {k, k + 1, k + 2};
-    addRow(idx, second, 3, Eigen::RowVector3d::Zero());
-  }
+  const Eigen::MatrixXd& K = lp.K;
+  const Eigen::MatrixXd& C = lp.C;
   const Eigen::LDLT<Eigen::MatrixXd> K_inv(K);
 
   double fixed_obstacle = 0;

@@ -26,6 +26,19 @@ struct PathSolveStats {
   bool converged = false;
 };
 
+/// The linear part of eq. (1) over the free points: 1/2 |A xi - b|^2 with normal equations
+/// K = A^T A (the same for each axis) and C = A^T b (one column per axis).
+struct LinearPrior {
+  std::vector<int> free_points;  ///< path index of each free point
+  std::vector<int> free_index;   ///< per path point: its free index, or -1 when fixed
+  Eigen::MatrixXd K;
+  Eigen::MatrixXd C;
+};
+LinearPrior buildLinearPrior(const PathProblem& problem);
+
+/// The minimiser of the observation and smoothness terms alone (z kept when planar).
+std::vector<Eigen::Vector3d> priorOptimum(const PathProblem& problem);
+
 /// The observation and smoothness terms of eq. (1) at `z` (obstacle left 0).
 PredictionCost evaluatePriorCost(const PathProblem& problem, const std::vector<Eigen::Vector3d>& z);
 

@@ -377,10 +377,29 @@ PredictionResult predictTarget(const PredictionInput& in, const PredictionOption
     }
   }
 
-  // 7. Solve eq. (1).
+  // 7. Initial guess: the better (by eq. 1) of the line above and the minimiser of the
+  //    observation and smoothness terms alone; then solve eq. (1).
   res.initial_cost = evaluateCost(pp, pp.z);
-  const PathSolveStats stats = opt.solverType() == PredictionSolver::kCovariant ? solveCovariant(pp, opt)
-                                                                                : solveWithCeres(pp, opt);
+  bool prior_is_optimal = false;
+  {
+    std::vector<Vec3> prior = priorOptimum(pp);
+    const PredictionCost prior_cost = evaluateCost(pp, prior);
+    if (prior_cost.total() <= res.initial_cost.total() + 1e-12) {  // ties (rounding): take the minimiser
+      pp.z.swap(prior);
+      res.initial_cost = prior_cost;
+      // With every free point clear of the CHOMP band, the prior's minimiser minimises eq. (1).
+      prior_is_optimal = true;
+      for (std::size_t k = 0; k < pp.z.size() && prior_is_optimal; ++k)
+        prior_is_optimal = pp.fixed[k] || esdf.distance(toTPoint(pp.z[k])) >= opt.obstacle_epsilon;
+    }
+  }
+  PathSolveStats stats;
+  if (prior_is_optimal)
+    stats.converged = true;
+  else if (opt.solverType() == PredictionSolver::kCovariant)
+    stats = solveCovariant(pp, opt);
+  else
+    stats = solveWithCeres(pp, opt);
   res.iterations = stats.iterations;
   res.solve_time = stats.solve_time;
   res.converged = stats.converged;
