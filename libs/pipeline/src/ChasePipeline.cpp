@@ -1,5 +1,6 @@
 #include <cinechaser/core/OrientedBox.h>
 #include <cinechaser/pipeline/ChasePipeline.h>
+#include <cinechaser/preplanning/SegmentClearance.h>
 #include <mrpt/system/CTicTac.h>
 
 #include <algorithm>
@@ -206,6 +207,7 @@ void ChasePipeline::replan(Timestamp now, StepReport& report) {
   for (int k = 1; k <= N; ++k) sin.knots.push_back(k * H / N);
   sin.viewpoints = report.preplan->viewpoints;
   sin.boxes = report.preplan->corridors;
+  report.first_corridor_extended = extendFirstCorridor(sin, H / N, report);
   {
     std::vector<double> tt;
     std::vector<mrpt::math::TPoint3D> pp;
@@ -252,6 +254,40 @@ void ChasePipeline::replan(Timestamp now, StepReport& report) {
   engageFallback(now, state, "smoother: " + sm_status, report);
 }
 
+bool ChasePipeline::extendFirstCorridor(SmootherInput& in, double T1, StepReport& report) const {
+  // The initial state fixes the first three Bezier control points of piece 1:
+  // P0 = x0, P1 = x0 + v0 T/K, P2 = 2 P1 - P0 + a0 T^2 / (K (K-1)). When they leave box 1
+  // (the preplanner's box is only r_c wide), box 1 is grown along its own axes to hold them,
+  // and kept only if the grown box is certified collision-free.
+  if (in.boxes.empty()) return false;
+  const double K = opts_.smoother.K;
+  const Eigen::Vector3d x0 = toEigen(in.x0), v0 = toEigen(in.v0), a0 = toEigen(in.a0);
+  const Eigen::Vector3d p1 = x0 + v0 * T1 / K;
+  const Eigen::Vector3d p2 = 2 * p1 - x0 + a0 * T1 * T1 / (K * (K - 1));
+  OrientedBox box = in.boxes.front();
+  constexpr double kInset = 0.02;  // [m] fixed points are kept this far inside the grown faces
+  Eigen::Vector3d lo = -box.half_extents, hi = box.half_extents;
+  bool grow = false;
+  for (const Eigen::Vector3d& q : {x0, p1, p2}) {
+    const Eigen::Vector3d l = box.toLocal(q);
+    for (int a = 0; a < 3; ++a) {
+      if (l(a) - kInset < lo(a)) lo(a) = l(a) - kInset, grow = true;
+      if (l(a) + kInset > hi(a)) hi(a) = l(a) + kInset, grow = true;
+    }
+  }
+  if (!grow) return false;
+  OrientedBox grown = box;
+  grown.center = box.fromLocal(0.5 * (lo + hi));
+  grown.half_extents = 0.5 * (hi - lo);
+  const BoxClearance c = certifyBoxClearance(*collision_, grown, opts_.pipeline.plan_min_clearance);
+  if (!c.certified) {
+    report.status_detail = "first corridor could not be grown to hold the initial state";
+    return false;
+  }
+  in.boxes.front() = grown;
+  return true;
+}
+
 void ChasePipeline::engageFallback(Timestamp now, const ChaserState& state, const std::string& why,
                                    StepReport& report) {
   const auto& po = opts_.pipeline;
@@ -268,7 +304,8 @@ void ChasePipeline::engageFallback(Timestamp now, const ChaserState& state, cons
     have_plan_ = false;
     report.fallback = StepReport::Fallback::kHover;
   }
-  report.status = why + "; fallback: " + toString(report.fallback);
+  report.status = why + (report.status_detail.empty() ? "" : " [" + report.status_detail + "]") +
+                  "; fallback: " + toString(report.fallback);
   if (logger_) logger_->logStr(mrpt::system::LVL_WARN, report.status + "\n");
 }
 

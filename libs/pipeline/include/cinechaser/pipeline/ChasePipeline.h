@@ -35,6 +35,8 @@ struct StepReport {
   bool new_prediction = false;    ///< a prediction was computed and adopted
   Fallback fallback = Fallback::kNone;
   std::string status;             ///< one line: "ok", or what failed and which fallback was used
+  std::string status_detail;      ///< extra diagnostic of the replan (may be empty)
+  bool first_corridor_extended = false;  ///< box 1 was grown to hold the initial state's control points
   double prediction_ms = 0, preplanning_ms = 0, smoothing_ms = 0, total_ms = 0;
   std::optional<PredictionResult> prediction;  ///< when a prediction ran
   std::optional<PreplanResult> preplan;        ///< when a preplan ran
@@ -89,6 +91,7 @@ class ChasePipeline {
   bool predictionDue(Timestamp now) const;
   void runPrediction(Timestamp now, StepReport& report);
   void replan(Timestamp now, StepReport& report);
+  bool extendFirstCorridor(SmootherInput& in, double T1, StepReport& report) const;
   void engageFallback(Timestamp now, const ChaserState& state, const std::string& why, StepReport& report);
   mrpt::math::TPoint3D aimAt(Timestamp t) const;
 

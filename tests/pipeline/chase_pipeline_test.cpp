@@ -1,0 +1,193 @@
+#include <cinechaser/pipeline/ChasePipeline.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+namespace cinechaser {
+namespace {
+
+constexpr double kContinuity = 1e-6;  // [m, m/s, m/s^2] state jump allowed at a replan
+constexpr double kDt = 0.05;          // [s] test loop step
+
+// 20 m x 12 m x 4 m open world with a floor and one 2 m wide, 2.5 m high block.
+struct World {
+  OccupancyGrid grid;
+  Esdf esdf;
+  World() {
+    GridGeometry g;
+    g.min = {-2, -6, -0.2};
+    g.resolution = 0.1;
+    g.nx = 220, g.ny = 120, g.nz = 42;
+    grid = OccupancyGrid(g);
+    for (int k = 0; k < g.nz; ++k)
+      for (int j = 0; j < g.ny; ++j)
+        for (int i = 0; i < g.nx; ++i) {
+          const auto c = g.cellCenter(i, j, k);
+          const bool floor = c.z < 0;
+          const bool block = c.x > 8 && c.x < 10 && c.y > 1 && c.y < 3 && c.z < 2.5;
+          if (floor || block) grid.setCell(i, j, k, OccupancyGrid::kOccupied);
+        }
+    esdf = Esdf::compute(grid);
+  }
+};
+
+const World& world() {
+  static const World w;
+  return w;
+}
+
+ChaseOptions testOptions() {
+  ChaseOptions o;
+  o.prediction.planar = true;
+  o.preplanner.elevation_max = 40 * M_PI / 180;
+  o.preplanner.keep_graph = false;
+  o.preplanner.max_altitude = 3.5;
+  return o;
+}
+
+Timestamp t0() { return timestampFromSeconds(1000.0); }
+
+// Target moving along +x at 0.5 m/s at z = 0.3.
+mrpt::math::TPoint3D targetAt(double t) { return {0.5 * t, 0.0, 0.3}; }
+
+ChaserState startState() {
+  ChaserState s;
+  s.position = Eigen::Vector3d(-2.0 + 0.2, 0.0, 1.5);
+  return s;
+}
+
+TEST(ChasePipeline, RejectsBadObservations) {
+  ChasePipeline p(world().esdf, world().esdf, {{15, 0, 0.3}}, testOptions());
+  p.reset(t0(), startState());
+  EXPECT_TRUE(p.addObservation({t0(), {0, 0, 0.3}}));
+  EXPECT_FALSE(p.addObservation({addSeconds(t0(), 0.1), {std::nan(""), 0, 0.3}}));
+  EXPECT_FALSE(p.addObservation({t0(), {0, 0, 0.3}}));  // not newer
+  EXPECT_FALSE(p.addObservation({addSeconds(t0(), 0.2), {6, 0, 0.3}}));  // 6 m in 0.2 s: outlier
+  EXPECT_TRUE(p.addObservation({addSeconds(t0(), 0.3), {0.15, 0, 0.3}}));
+  EXPECT_EQ(p.rejectedObservations(), 3u);
+  EXPECT_EQ(p.observations().size(), 2u);
+}
+
+TEST(ChasePipeline, ConsistentJumpIsAcceptedAfterConfirmations) {
+  ChaseOptions o = testOptions();
+  o.pipeline.teleport_confirmations = 3;
+  ChasePipeline p(world().esdf, world().esdf, {{15, 0, 0.3}}, o);
+  p.reset(t0(), startState());
+  ASSERT_TRUE(p.addObservation({t0(), {0, 0, 0.3}}));
+  EXPECT_FALSE(p.addObservation({addSeconds(t0(), 0.1), {8, 0, 0.3}}));
+  EXPECT_FALSE(p.addObservation({addSeconds(t0(), 0.2), {8.05, 0, 0.3}}));
+  EXPECT_TRUE(p.addObservation({addSeconds(t0(), 0.3), {8.1, 0, 0.3}}));
+  ASSERT_EQ(p.observations().size(), 3u);
+  EXPECT_NEAR(p.observations().front().position.x, 8.0, 1e-12);
+}
+
+TEST(ChasePipeline, ViaPointAdvancesWithinDelta) {
+  ChasePipeline p(world().esdf, world().esdf, {{1, 0, 0.3}, {15, 0, 0.3}}, testOptions());
+  p.reset(t0(), startState());
+  p.addObservation({t0(), {0, 0, 0.3}});
+  EXPECT_EQ(p.viaPointIndex(), 0u);
+  p.addObservation({addSeconds(t0(), 1.0), {0.55, 0, 0.3}});  // 0.45 m from g_1 (delta 0.5)
+  EXPECT_EQ(p.viaPointIndex(), 1u);
+}
+
+// Runs the loop with exact tracking; returns the minimum clearance of the reference.
+struct LoopStats {
+  int replans = 0, adopted = 0, fallbacks = 0, predictions = 0;
+  double min_clearance = std::numeric_limits<double>::infinity();
+  double max_jump = 0;
+};
+
+LoopStats runLoop(ChasePipeline& p, double duration) {
+  LoopStats s;
+  p.reset(t0(), startState());
+  for (double t = 0; t <= duration + 1e-9; t += kDt) {
+    const Timestamp now = addSeconds(t0(), t);
+    if (std::fmod(t + 1e-9, 0.1) < kDt) p.addObservation({now, targetAt(t)});
+    const ChaserState before = p.reference(now);
+    const StepReport r = p.step(now);
+    const ChaserState after = p.reference(now);
+    if (r.replanned) ++s.replans;
+    if (r.adopted) {
+      ++s.adopted;
+      s.max_jump = std::max({s.max_jump, (before.position - after.position).norm(),
+                             (before.velocity - after.velocity).norm(),
+                             (before.acceleration - after.acceleration).norm()});
+    }
+    if (r.fallback != StepReport::Fallback::kNone) ++s.fallbacks;
+    if (r.replanned && !r.adopted && std::getenv("PIPEDBG")) std::printf("t=%.2f %s\n", t, r.status.c_str());
+    if (r.new_prediction) ++s.predictions;
+    const auto& x = after.position;
+    s.min_clearance = std::min(s.min_clearance, world().esdf.distance({x.x(), x.y(), x.z()}));
+  }
+  return s;
+}
+
+TEST(ChasePipeline, ChasesAndReplansContinuously) {
+  ChasePipeline p(world().esdf, world().esdf, {{7, 0, 0.3}, {15, 0, 0.3}}, testOptions());
+  const LoopStats s = runLoop(p, 16.0);
+  EXPECT_GE(s.replans, 60);               // >= 5 Hz over 16 s minus start-up
+  EXPECT_GE(s.adopted, s.replans * 9 / 10);
+  EXPECT_GE(s.predictions, 10);
+  EXPECT_GT(s.min_clearance, 0.2);
+  EXPECT_LE(s.max_jump, kContinuity);     // each replan starts from the reference state
+  // The chaser followed: it ends within d_u of the target.
+  const auto x = p.reference(addSeconds(t0(), 16.0)).position;
+  const auto tp = targetAt(16.0);
+  EXPECT_LT((Eigen::Vector3d(tp.x, tp.y, tp.z) - x).norm(), 4.5);
+}
+
+TEST(ChasePipeline, ForcedStageFailureFallsBackAndStaysClear) {
+  ChaseOptions o = testOptions();
+  o.pipeline.time_budget = 1e-9;  // every replan is "too slow"
+  ChasePipeline p(world().esdf, world().esdf, {{15, 0, 0.3}}, o);
+  const LoopStats s = runLoop(p, 5.0);
+  EXPECT_GT(s.replans, 10);
+  EXPECT_EQ(s.adopted, 0);
+  EXPECT_EQ(s.fallbacks, s.replans);
+  EXPECT_GT(s.min_clearance, 0.3);
+  // Never adopted a plan: the chaser hovers where it started.
+  EXPECT_NEAR((p.reference(addSeconds(t0(), 5.0)).position - startState().position).norm(), 0.0, 1e-12);
+}
+
+TEST(ChasePipeline, FailureAfterGoodPlansKeepsThenBrakes) {
+  ChasePipeline good(world().esdf, world().esdf, {{15, 0, 0.3}}, testOptions());
+  runLoop(good, 6.0);
+  ASSERT_EQ(good.plan().kind(), ReferencePlan::Kind::kSmooth);
+  // Now the map changes: a wall appears across the chaser's path, so the last plan is no longer clear.
+  OccupancyGrid changed = world().grid;
+  const auto& g = changed.geometry();
+  const Timestamp now = addSeconds(t0(), 6.0);
+  const auto x = good.reference(now).position;
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const auto c = g.cellCenter(i, j, k);
+        if (c.x > x.x() + 1.0 && c.x < x.x() + 1.4) changed.setCell(i, j, k, OccupancyGrid::kOccupied);
+      }
+  const Esdf changed_esdf = Esdf::compute(changed);
+  good.setCollisionField(changed_esdf);
+  const StepReport r = good.step(addSeconds(now, 0.01));
+  EXPECT_NE(r.fallback, StepReport::Fallback::kKeepLastPlan);
+  // Whatever happened, the reference from now on stays clear of the new wall.
+  const ReferencePlan& plan = good.plan();
+  EXPECT_GT(plan.minClearance(changed_esdf, addSeconds(now, 0.01), 0.02), 0.0);
+}
+
+TEST(ReferencePlan, BrakeIsC1AndStops) {
+  ChaserState s;
+  s.position = Eigen::Vector3d(1, 2, 3);
+  s.velocity = Eigen::Vector3d(1.0, -0.5, 0.2);
+  const auto plan = ReferencePlan::brake(t0(), s, 2.0);
+  EXPECT_NEAR((plan.stateAt(t0()).position - s.position).norm(), 0, 1e-12);
+  EXPECT_NEAR((plan.stateAt(t0()).velocity - s.velocity).norm(), 0, 1e-12);
+  const double T = s.velocity.norm() / 2.0;
+  EXPECT_NEAR(plan.duration(), T, 1e-12);
+  const auto end = plan.stateAt(addSeconds(t0(), T + 1));
+  EXPECT_EQ(end.velocity.norm(), 0.0);
+  const double stop_dist = s.velocity.squaredNorm() / (2 * 2.0);
+  EXPECT_NEAR((end.position - s.position).norm(), stop_dist, 1e-9);
+}
+
+}  // namespace
+}  // namespace cinechaser
