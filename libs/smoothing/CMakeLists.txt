@@ -1,0 +1,1 @@
+cinechaser_add_library(smoothing DEPS cinechaser::core PRIVATE_DEPS Ceres::ceres)

@@ -1,0 +1,619 @@
+#include "CorridorQp.h"
+
+#include <ceres/problem.h>
+#include <ceres/solver.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/QR>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <set>
+#include <sstream>
+
+#include "Bernstein.h"
+#include "LinearCostFunction.h"
+
+namespace cinechaser {
+namespace {
+
+constexpr double kPrimalTol = 1e-9;       // [m] bound excess that counts as a violation
+constexpr double kDualTolRel = 1e-9;      // multiplier sign tolerance, relative to |gradient|
+constexpr double kConstantRowTol = 1e-12; // a Z row this small: coordinate fixed by equalities
+constexpr double kRankTol = 1e-10;        // relative pivot threshold of the rank decisions
+constexpr double kNearBound = 1e-6;       // [m] AL coordinates this close to a face start active
+constexpr int kDenseLimit = 200;          // variables up to which Ceres uses DENSE_QR
+
+struct NullSpace {
+  Eigen::MatrixXd Z;            // n x nz, orthonormal basis of {x : C x = 0}
+  Eigen::VectorXd xp;           // C xp = d
+  std::vector<char> constant;   // coordinate fixed by the equalities alone
+};
+
+bool computeNullSpace(const CorridorQp& qp, NullSpace& ns, std::string& why) {
+  const auto n = qp.C.cols(), m = qp.C.rows();
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr;
+  qr.setThreshold(kRankTol);
+  qr.compute(qp.C.transpose());
+  if (qr.rank() < m) {
+    std::ostringstream os;
+    os << "equality system is rank deficient (rank " << qr.rank() << " of " << m << " rows)";
+    why = os.str();
+    return false;
+  }
+  const Eigen::MatrixXd Q = qr.householderQ();
+  const Eigen::MatrixXd R = qr.matrixR().topLeftCorner(m, m).triangularView<Eigen::Upper>();
+  const Eigen::VectorXd Ptd = qr.colsPermutation().transpose() * qp.d;
+  const Eigen::VectorXd u = R.transpose().triangularView<Eigen::Lower>().solve(Ptd);
+  ns.xp = Q.leftCols(m) * u;
+  ns.Z = Q.rightCols(n - m);
+  ns.constant.assign(static_cast<std::size_t>(n), 0);
+  for (Eigen::Index i = 0; i < n; ++i)
+    ns.constant[static_cast<std::size_t>(i)] = ns.Z.row(i).norm() < kConstantRowTol;
+  return true;
+}
+
+ceres::Solver::Options ceresOptions(int max_iterations, bool dense) {
+  ceres::Solver::Options o;
+  o.minimizer_type = ceres::TRUST_REGION;
+  o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  o.linear_solver_type = dense ? ceres::DENSE_QR : ceres::SPARSE_NORMAL_CHOLESKY;
+  // The problems are linear least squares: start with a (nearly) undamped Gauss-Newton step.
+  o.initial_trust_region_radius = 1e12;
+  o.max_trust_region_radius = 1e16;
+  o.function_tolerance = 1e-13;
+  o.gradient_tolerance = 1e-15;
+  o.parameter_tolerance = 1e-13;
+  o.max_num_iterations = max_iterations;
+  o.logging_type = ceres::SILENT;
+  o.minimizer_progress_to_stdout = false;
+  o.num_threads = 1;
+  return o;
+}
+
+int countIterations(const ceres::Solver::Summary& s) {
+  return s.num_successful_steps + s.num_unsuccessful_steps;
+}
+
+/// min_w |J w - rhs|^2 with Ceres; returns false if Ceres reports an unusable solution.
+bool solveLinearLeastSquares(const Eigen::MatrixXd& J, const Eigen::VectorXd& rhs,
+                             int max_iterations, Eigen::VectorXd& w, int& iterations) {
+  w = Eigen::VectorXd::Zero(J.cols());
+  if (J.cols() == 0) return true;
+  ceres::Problem::Options po;
+  po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  LinearCostFunction cost({J}, rhs);
+  problem.AddResidualBlock(&cost, nullptr, w.data());
+  ceres::Solver::Summary summary;
+  ceres::Solve(ceresOptions(max_iterations, true), &problem, &summary);
+  iterations += countIterations(summary);
+  return summary.IsSolutionUsable() && w.allFinite();
+}
+
+struct Bound {
+  int index = 0;
+  int sign = 1;  // +1: x_i = h_i, -1: x_i = -h_i
+};
+
+/// Equality-constrained subproblem: the QP with the bounds in W held as equalities.
+struct Eqp {
+  bool ok = false;
+  Eigen::VectorXd x;
+  Eigen::VectorXd nu;         // multiplier of each bound in W (KKT sign: sign * nu >= 0)
+  double stationarity = 0.0;  // max |reduced gradient|
+  double gradient_scale = 1.0;
+  std::string why;
+};
+
+/// Solves the subproblem for an independent W: x = xp + Z (zp + N2 w) with Z_W zp = rhs_W,
+/// N2 spanning null(Z_W), and w found by Ceres.
+Eqp solveEqp(const CorridorQp& qp, const NullSpace& ns, const Eigen::MatrixXd& AZ,
+             const std::vector<Bound>& W, const QpSolveOptions& o, QpSolution& counters) {
+  Eqp e;
+  const auto nz = ns.Z.cols();
+  const auto nw = static_cast<Eigen::Index>(W.size());
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(nz);
+  Eigen::MatrixXd Qw, R11;
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qrw;
+  Eigen::Index rw = 0;
+  if (nw > 0) {
+    Eigen::MatrixXd ZwT(nz, nw);
+    Eigen::VectorXd rhs(nw);
+    for (Eigen::Index j = 0; j < nw; ++j) {
+      const int i = W[static_cast<std::size_t>(j)].index;
+      ZwT.col(j) = ns.Z.row(i).transpose();
+      rhs(j) = W[static_cast<std::size_t>(j)].sign * qp.h(i) - ns.xp(i);
+    }
+    qrw.setThreshold(kRankTol);
+    qrw.compute(ZwT);
+    rw = qrw.rank();
+    if (rw < nw) {
+      e.why = "dependent active bounds";
+      return e;
+    }
+    Qw = qrw.householderQ();
+    R11 = qrw.matrixR().topLeftCorner(rw, rw).triangularView<Eigen::Upper>();
+    const Eigen::VectorXd Prhs = qrw.colsPermutation().transpose() * rhs;
+    z = Qw.leftCols(rw) * R11.transpose().triangularView<Eigen::Lower>().solve(Prhs);
+  }
+  const Eigen::VectorXd r0 = qp.A * (ns.xp + ns.Z * z) - qp.a;
+  Eigen::VectorXd w;
+  const bool solved = nw > 0 ? solveLinearLeastSquares(AZ * Qw.rightCols(nz - rw), -r0,
+                                                       o.max_ceres_iterations, w,
+                                                       counters.ceres_iterations)
+                             : solveLinearLeastSquares(AZ, -r0, o.max_ceres_iterations, w,
+                                                       counters.ceres_iterations);
+  if (!solved) {
+    e.why = "Ceres failed on an equality-constrained subproblem";
+    return e;
+  }
+  z += nw > 0 ? Eigen::VectorXd(Qw.rightCols(nz - rw) * w) : w;
+  e.x = ns.xp + ns.Z * z;
+  const Eigen::VectorXd g = 2.0 * qp.A.transpose() * (qp.A * e.x - qp.a);
+  e.gradient_scale = 1.0 + g.cwiseAbs().maxCoeff();
+  const Eigen::VectorXd gz = ns.Z.transpose() * g;
+  e.nu = Eigen::VectorXd::Zero(nw);
+  if (nw > 0) {
+    const Eigen::VectorXd qg = Qw.transpose() * gz;
+    e.stationarity = nz > rw ? qg.tail(nz - rw).cwiseAbs().maxCoeff() : 0.0;
+    const Eigen::VectorXd nup = R11.triangularView<Eigen::Upper>().solve(-qg.head(rw));
+    e.nu = qrw.colsPermutation() * nup;
+  } else {
+    e.stationarity = nz > 0 ? gz.cwiseAbs().maxCoeff() : 0.0;
+  }
+  e.ok = true;
+  return e;
+}
+
+/// Orthonormal basis of the Z rows of W, for independence tests of new bounds.
+class RowSpan {
+ public:
+  RowSpan(const NullSpace& ns, const std::vector<Bound>& W) : ns_(ns) {
+    for (const auto& b : W) add(b.index);
+  }
+  /// Adds row i when it is independent of the span; returns whether it was added.
+  bool add(int i) {
+    Eigen::VectorXd r = ns_.Z.row(i).transpose();
+    const double n0 = r.norm();
+    for (const auto& q : basis_) r -= q.dot(r) * q;
+    if (r.norm() <= 1e-8 * n0) return false;
+    basis_.push_back(r / r.norm());
+    return true;
+  }
+
+ private:
+  const NullSpace& ns_;
+  std::vector<Eigen::VectorXd> basis_;
+};
+
+struct ActiveSetResult {
+  bool certified = false;
+  bool feasible = false;  // x meets equalities and bounds (primal iterates)
+  Eigen::VectorXd x;
+  double stationarity = std::numeric_limits<double>::quiet_NaN();
+  int active = 0;
+  std::string why;
+};
+
+/// Index of the bound in W with the most negative signed multiplier, or -1 if none.
+Eigen::Index worstMultiplier(const std::vector<Bound>& W, const Eqp& e) {
+  const double tol = kDualTolRel * e.gradient_scale;
+  Eigen::Index worst = -1;
+  double worst_value = -tol;
+  for (Eigen::Index j = 0; j < e.nu.size(); ++j) {
+    const double v = W[static_cast<std::size_t>(j)].sign * e.nu(j);
+    if (v < worst_value) {
+      worst_value = v;
+      worst = j;
+    }
+  }
+  return worst;
+}
+
+/// Dual active-set method of Goldfarb and Idnani (Math. Programming 27, 1983), with each
+/// equality-constrained subproblem solved by Ceres: start at the optimum without bounds,
+/// repeatedly add the most violated bound p, moving along the segment between the current
+/// point and the subproblem optimum with p on its face; an active bound whose multiplier
+/// reaches zero on the way is dropped. Multipliers stay >= 0, so the loop ends at the KKT
+/// point (or proves infeasibility when a violated bound depends on active ones that
+/// cannot be released).
+ActiveSetResult dualActiveSet(const CorridorQp& qp, const NullSpace& ns, const Eigen::MatrixXd& AZ,
+                              const QpSolveOptions& o, QpSolution& counters) {
+  ActiveSetResult res;
+  std::vector<Bound> W;
+  std::vector<double> mu;  // mu_j = sign_j * nu_j >= 0, for each bound in W
+  int solves = 0;
+  auto eqp = [&](const std::vector<Bound>& set) {
+    ++solves;
+    ++counters.outer_iterations;
+    return solveEqp(qp, ns, AZ, set, o, counters);
+  };
+  Eqp e = eqp(W);
+  if (!e.ok) {
+    res.why = e.why;
+    return res;
+  }
+  Eigen::VectorXd x = e.x;
+  res.stationarity = e.stationarity;
+  while (true) {
+    res.x = x;
+    res.active = static_cast<int>(W.size());
+    // Most violated bound.
+    int p = -1;
+    double worst = kPrimalTol;
+    std::vector<char> in_w(static_cast<std::size_t>(qp.n), 0);
+    for (const auto& b : W) in_w[static_cast<std::size_t>(b.index)] = 1;
+    for (int i = 0; i < qp.n; ++i) {
+      const auto si = static_cast<std::size_t>(i);
+      if (in_w[si] || ns.constant[si]) continue;
+      const double excess = std::abs(x(i)) - qp.h(i);
+      if (excess > worst) {
+        worst = excess;
+        p = i;
+      }
+    }
+    if (p < 0) {
+      res.certified = res.feasible = true;
+      return res;
+    }
+    const Bound bp{p, x(p) > 0 ? 1 : -1};
+    double mu_p = 0.0;
+    while (true) {
+      if (solves >= o.max_active_set_iterations) {
+        res.why = "active-set iteration limit reached";
+        return res;
+      }
+      RowSpan span(ns, W);
+      if (!span.add(p)) {
+        // Pure dual step: a_p = sum_j r_j a_j; raise mu_p until some mu_j reaches zero.
+        Eigen::MatrixXd Aw(ns.Z.cols(), static_cast<Eigen::Index>(W.size()));
+        for (std::size_t j = 0; j < W.size(); ++j)
+          Aw.col(static_cast<Eigen::Index>(j)) = W[j].sign * ns.Z.row(W[j].index).transpose();
+        const Eigen::VectorXd ap = bp.sign * ns.Z.row(p).transpose();
+        const Eigen::VectorXd r = Aw.colPivHouseholderQr().solve(ap);
+        double t = std::numeric_limits<double>::infinity();
+        std::size_t drop = 0;
+        for (std::size_t j = 0; j < W.size(); ++j) {
+          const double rj = r(static_cast<Eigen::Index>(j));
+          if (rj > 1e-12 && mu[j] / rj < t) {
+            t = mu[j] / rj;
+            drop = j;
+          }
+        }
+        if (!std::isfinite(t)) {
+          res.why = "corridor infeasible: a violated bound depends on the active ones";
+          return res;
+        }
+        for (std::size_t j = 0; j < W.size(); ++j) mu[j] -= t * r(static_cast<Eigen::Index>(j));
+        mu_p += t;
+        W.erase(W.begin() + static_cast<std::ptrdiff_t>(drop));
+        mu.erase(mu.begin() + static_cast<std::ptrdiff_t>(drop));
+        continue;
+      }
+      std::vector<Bound> Wp = W;
+      Wp.push_back(bp);
+      const Eqp e1 = eqp(Wp);
+      if (!e1.ok) {
+        res.why = e1.why;
+        return res;
+      }
+      // Along t in [0, 1]: mu_j(t) = mu_j + t (mu1_j - mu_j); find the first that hits zero.
+      double t = 1.0;
+      std::ptrdiff_t drop = -1;
+      for (std::size_t j = 0; j < W.size(); ++j) {
+        const double m1 = W[j].sign * e1.nu(static_cast<Eigen::Index>(j));
+        if (m1 < 0 && mu[j] - m1 > 0) {
+          const double tj = mu[j] / (mu[j] - m1);
+          if (tj < t) {
+            t = tj;
+            drop = static_cast<std::ptrdiff_t>(j);
+          }
+        }
+      }
+      const double m1p = bp.sign * e1.nu(static_cast<Eigen::Index>(W.size()));
+      if (drop < 0) {  // full step: p joins the active set
+        x = e1.x;
+        for (std::size_t j = 0; j < W.size(); ++j) mu[j] = W[j].sign * e1.nu(static_cast<Eigen::Index>(j));
+        W.push_back(bp);
+        mu.push_back(std::max(0.0, m1p));
+        res.stationarity = e1.stationarity;
+        break;
+      }
+      x += t * (e1.x - x);
+      for (std::size_t j = 0; j < W.size(); ++j)
+        mu[j] += t * (W[j].sign * e1.nu(static_cast<Eigen::Index>(j)) - mu[j]);
+      mu_p += t * (m1p - mu_p);
+      W.erase(W.begin() + drop);
+      mu.erase(mu.begin() + drop);
+    }
+  }
+}
+
+/// Classical primal active-set loop from a point x near feasibility: steps toward each
+/// subproblem's solution up to the first blocking bound, which joins W; drops the most
+/// negative multiplier at a subproblem optimum. Iterates stay feasible.
+ActiveSetResult primalActiveSet(const CorridorQp& qp, const NullSpace& ns,
+                                const Eigen::MatrixXd& AZ, const Eigen::VectorXd& x_start,
+                                const QpSolveOptions& o, QpSolution& counters) {
+  ActiveSetResult res;
+  // Start: the bounds x_start nearly touches (independent ones), and the projection of
+  // x_start onto {C x = d, x_W = b_W}.
+  std::vector<Bound> W;
+  {
+    RowSpan span(ns, W);
+    for (int i = 0; i < qp.n; ++i)
+      if (!ns.constant[static_cast<std::size_t>(i)] &&
+          std::abs(x_start(i)) >= qp.h(i) - kNearBound && span.add(i))
+        W.push_back({i, x_start(i) > 0 ? 1 : -1});
+  }
+  Eigen::VectorXd x;
+  {
+    Eigen::VectorXd z = ns.Z.transpose() * (x_start - ns.xp);
+    if (!W.empty()) {
+      const auto nz = ns.Z.cols();
+      Eigen::MatrixXd ZwT(nz, static_cast<Eigen::Index>(W.size()));
+      Eigen::VectorXd rhs(ZwT.cols());
+      for (std::size_t j = 0; j < W.size(); ++j) {
+        ZwT.col(static_cast<Eigen::Index>(j)) = ns.Z.row(W[j].index).transpose();
+        rhs(static_cast<Eigen::Index>(j)) = W[j].sign * qp.h(W[j].index) - ns.xp(W[j].index);
+      }
+      // Minimal change of z that puts the W coordinates on their faces.
+      const Eigen::VectorXd lam = (ZwT.transpose() * ZwT).ldlt().solve(rhs - ZwT.transpose() * z);
+      z += ZwT * lam;
+    }
+    x = ns.xp + ns.Z * z;
+  }
+  for (int it = 0; it < o.max_active_set_iterations; ++it) {
+    ++counters.outer_iterations;
+    const Eqp e = solveEqp(qp, ns, AZ, W, o, counters);
+    if (!e.ok) {
+      res.why = e.why;
+      break;
+    }
+    const Eigen::VectorXd p = e.x - x;
+    std::vector<char> in_w(static_cast<std::size_t>(qp.n), 0);
+    for (const auto& b : W) in_w[static_cast<std::size_t>(b.index)] = 1;
+    double alpha = 1.0;
+    int blocking = -1;
+    for (int i = 0; i < qp.n; ++i) {
+      const auto si = static_cast<std::size_t>(i);
+      if (in_w[si] || ns.constant[si] || std::abs(p(i)) < 1e-15) continue;
+      const double face = p(i) > 0 ? qp.h(i) : -qp.h(i);
+      if (std::abs(e.x(i)) <= qp.h(i) + kPrimalTol) continue;  // the full step stays inside
+      const double a = std::max(0.0, (face - x(i)) / p(i));
+      if (a < alpha) {
+        alpha = a;
+        blocking = i;
+      }
+    }
+    x += alpha * p;
+    res.x = x;
+    res.stationarity = e.stationarity;
+    res.active = static_cast<int>(W.size());
+    if (blocking >= 0) {
+      RowSpan span(ns, W);
+      if (!span.add(blocking)) {
+        res.why = "blocking bound depends on the active ones";
+        break;
+      }
+      W.push_back({blocking, p(blocking) > 0 ? 1 : -1});
+      continue;
+    }
+    const Eigen::Index worst = worstMultiplier(W, e);
+    if (worst >= 0) {
+      W.erase(W.begin() + worst);
+      continue;
+    }
+    res.certified = true;
+    break;
+  }
+  if (res.why.empty() && !res.certified) res.why = "active-set iteration limit reached";
+  if (res.x.size() == qp.n) {
+    const double excess = (res.x.cwiseAbs() - qp.h).maxCoeff();
+    res.feasible = excess <= kPrimalTol && (qp.C * res.x - qp.d).cwiseAbs().maxCoeff() <= kPrimalTol;
+  }
+  return res;
+}
+
+void clampToBounds(const CorridorQp& qp, Eigen::VectorXd& x) {
+  x = x.cwiseMax(-qp.h).cwiseMin(qp.h);
+}
+
+/// Augmented Lagrangian on the equalities; each inner problem is solved by Ceres with the
+/// corridor as parameter bounds. Returns true when |C x - d|_inf <= equality_tolerance.
+bool augmentedLagrangian(const CorridorQp& qp, Eigen::VectorXd& x, const QpSolveOptions& o,
+                         QpSolution& counters, double& residual) {
+  const int B = qp.blockSize();
+  clampToBounds(qp, x);
+  ceres::Problem::Options po;
+  po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  std::vector<std::unique_ptr<LinearCostFunction>> costs;
+  for (int k = 0; k < qp.N; ++k) {
+    costs.push_back(std::make_unique<LinearCostFunction>(
+        std::vector<Eigen::MatrixXd>{qp.A.block(k * qp.piece_rows, k * B, qp.piece_rows, B)},
+        qp.a.segment(k * qp.piece_rows, qp.piece_rows)));
+    problem.AddResidualBlock(costs.back().get(), nullptr, x.data() + k * B);
+  }
+  for (int k = 0; k < qp.N; ++k) {
+    for (int c = 0; c < B; ++c) {
+      problem.SetParameterLowerBound(x.data() + k * B, c, -qp.h(k * B + c));
+      problem.SetParameterUpperBound(x.data() + k * B, c, qp.h(k * B + c));
+    }
+  }
+  // Penalty scaled to the objective's curvature (rows of C have unit max coefficient).
+  double mu = 10.0 * std::max(1.0, qp.A.colwise().squaredNorm().mean());
+  const double mu_max = 1e10 * mu;
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(qp.C.rows());
+  std::vector<LinearCostFunction*> group_costs;
+  auto groupRhs = [&](const CorridorQp::Group& g) -> Eigen::VectorXd {
+    return std::sqrt(mu) * qp.d.segment(g.row_begin, g.rows) -
+           y.segment(g.row_begin, g.rows) / std::sqrt(mu);
+  };
+  for (const auto& g : qp.groups) {
+    std::vector<Eigen::MatrixXd> J;
+    std::vector<double*> blocks;
+    for (int p = g.first_piece; p < g.first_piece + g.num_pieces; ++p) {
+      J.push_back(std::sqrt(mu) * qp.C.block(g.row_begin, p * B, g.rows, B));
+      blocks.push_back(x.data() + p * B);
+    }
+    costs.push_back(std::make_unique<LinearCostFunction>(std::move(J), groupRhs(g)));
+    group_costs.push_back(costs.back().get());
+    problem.AddResidualBlock(costs.back().get(), nullptr, blocks);
+  }
+  const auto opts = ceresOptions(o.max_ceres_iterations, qp.n <= kDenseLimit);
+  double previous = std::numeric_limits<double>::infinity();
+  for (int it = 0; it < o.max_al_iterations; ++it) {
+    ++counters.outer_iterations;
+    ceres::Solver::Summary summary;
+    ceres::Solve(opts, &problem, &summary);
+    counters.ceres_iterations += countIterations(summary);
+    if (!summary.IsSolutionUsable() || !x.allFinite()) return false;
+    const Eigen::VectorXd c = qp.C * x - qp.d;
+    residual = c.cwiseAbs().maxCoeff();
+    if (residual <= o.equality_tolerance) return true;
+    y += mu * c;
+    if (residual > 0.25 * previous) mu = std::min(10.0 * mu, mu_max);
+    previous = residual;
+    for (std::size_t gi = 0; gi < qp.groups.size(); ++gi) {
+      const auto& g = qp.groups[gi];
+      for (int p = 0; p < g.num_pieces; ++p)
+        group_costs[gi]->jacobian(static_cast<std::size_t>(p)) =
+            std::sqrt(mu) * qp.C.block(g.row_begin, (g.first_piece + p) * B, g.rows, B);
+      group_costs[gi]->rhs() = groupRhs(g);
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+Eigen::Matrix3Xd CorridorQp::worldControlPoints(const Eigen::VectorXd& x, int piece) const {
+  Eigen::Matrix3Xd P(3, K + 1);
+  for (int i = 0; i <= K; ++i)
+    P.col(i) = boxes[static_cast<std::size_t>(piece)].fromLocal(x.segment<3>(index(piece, i, 0)));
+  return P;
+}
+
+CorridorQp buildCorridorQp(int K, int continuity, double lambda, const std::vector<double>& T,
+                           const std::vector<OrientedBox>& boxes, const Eigen::Vector3d& x0,
+                           const Eigen::Vector3d& v0, const Eigen::Vector3d& a0,
+                           const std::vector<Eigen::Vector3d>& viewpoints) {
+  CorridorQp qp;
+  qp.K = K;
+  qp.N = static_cast<int>(boxes.size());
+  qp.continuity = continuity;
+  qp.n = 3 * (K + 1) * qp.N;
+  qp.T = T;
+  qp.boxes = boxes;
+  const int N = qp.N;
+
+  // Objective: jerk integral of piece k = (K(K-1)(K-2))^2 / T^5 * sum_axes d^T G d with d the
+  // third differences of the control points and G the degree-(K-3) Bernstein Gram matrix;
+  // it is rotation invariant, so it reads the same in box coordinates.
+  qp.jerk_rows = 3 * (K - 2);
+  qp.piece_rows = qp.jerk_rows + 3;
+  qp.A = Eigen::MatrixXd::Zero(N * qp.piece_rows, qp.n);
+  qp.a = Eigen::VectorXd::Zero(N * qp.piece_rows);
+  const Eigen::MatrixXd L = bernstein::gramMatrix(K - 3).llt().matrixL();
+  const Eigen::MatrixXd M = L.transpose() * bernstein::differenceMatrix(K, 3);
+  const double sl = std::sqrt(lambda);
+  for (int k = 0; k < N; ++k) {
+    const auto sk = static_cast<std::size_t>(k);
+    const double f = bernstein::fallingFactorial(K, 3) / std::pow(T[sk], 2.5);
+    const int r0 = k * qp.piece_rows;
+    for (int ax = 0; ax < 3; ++ax)
+      for (int q = 0; q < K - 2; ++q)
+        for (int i = 0; i <= K; ++i) qp.A(r0 + ax * (K - 2) + q, qp.index(k, i, ax)) = f * M(q, i);
+    const Eigen::Vector3d w = boxes[sk].toLocal(viewpoints[sk]);
+    for (int ax = 0; ax < 3; ++ax) {
+      qp.A(r0 + qp.jerk_rows + ax, qp.index(k, K, ax)) = sl;
+      qp.a(r0 + qp.jerk_rows + ax) = sl * w(ax);
+    }
+  }
+
+  // Equalities, world frame: sign * (j-th derivative at the start or end of piece k).
+  const int rows = 9 + (N - 1) * 3 * (continuity + 1);
+  qp.C = Eigen::MatrixXd::Zero(rows, qp.n);
+  qp.d = Eigen::VectorXd::Zero(rows);
+  auto addDerivative = [&](int row, int k, bool at_end, int j, double sign) {
+    const auto sk = static_cast<std::size_t>(k);
+    const Eigen::MatrixXd D = bernstein::differenceMatrix(K, j);
+    const double scale = sign * bernstein::fallingFactorial(K, j) / std::pow(T[sk], j);
+    for (int i = 0; i <= K; ++i)
+      qp.C.block<3, 3>(row, qp.index(k, i, 0)) += scale * D(at_end ? K - j : 0, i) * boxes[sk].axes;
+    if (j == 0) qp.d.segment<3>(row) -= sign * boxes[sk].center;
+  };
+  int row = 0;
+  const Eigen::Vector3d given[3] = {x0, v0, a0};
+  qp.groups.push_back({0, 9, 0, 1});
+  for (int j = 0; j < 3; ++j, row += 3) {
+    addDerivative(row, 0, false, j, 1.0);
+    qp.d.segment<3>(row) += given[j];
+  }
+  for (int k = 0; k + 1 < N; ++k) {
+    qp.groups.push_back({row, 3 * (continuity + 1), k, 2});
+    for (int j = 0; j <= continuity; ++j, row += 3) {
+      addDerivative(row, k, true, j, 1.0);
+      addDerivative(row, k + 1, false, j, -1.0);
+    }
+  }
+  for (int r = 0; r < rows; ++r) {
+    const double s = qp.C.row(r).cwiseAbs().maxCoeff();
+    qp.C.row(r) /= s;
+    qp.d(r) /= s;
+  }
+
+  qp.h.resize(qp.n);
+  for (int k = 0; k < N; ++k)
+    for (int i = 0; i <= K; ++i)
+      for (int ax = 0; ax < 3; ++ax)
+        qp.h(qp.index(k, i, ax)) = boxes[static_cast<std::size_t>(k)].half_extents(ax);
+  return qp;
+}
+
+QpSolution solveCorridorQp(const CorridorQp& qp, const QpSolveOptions& o) {
+  QpSolution sol;
+  NullSpace ns;
+  if (!computeNullSpace(qp, ns, sol.message)) return sol;
+  const Eigen::MatrixXd AZ = qp.A * ns.Z;
+  auto finish = [&](const ActiveSetResult& as) {
+    sol.x = as.x;
+    clampToBounds(qp, sol.x);  // moves coordinates by <= kPrimalTol
+    sol.solved = true;
+    sol.certified = as.certified;
+    sol.active = as.active;
+    sol.stationarity = as.stationarity;
+  };
+  Eigen::VectorXd x = ns.xp;
+  std::string first_why;
+  if (!o.augmented_lagrangian_first) {
+    const ActiveSetResult as = dualActiveSet(qp, ns, AZ, o, sol);
+    if (as.certified) {
+      finish(as);
+      return sol;
+    }
+    sol.used_fallback = true;
+    first_why = "dual active set: " + as.why + "; ";
+    if (as.x.size() == qp.n && as.x.allFinite()) x = as.x;
+  }
+  double residual = std::numeric_limits<double>::infinity();
+  const bool al_ok = augmentedLagrangian(qp, x, o, sol, residual);
+  // Polish the AL point with the primal active-set loop (exact equalities, KKT certificate).
+  const ActiveSetResult polished = primalActiveSet(qp, ns, AZ, x, o, sol);
+  std::ostringstream os;
+  os << first_why << "AL equality residual " << residual << (al_ok ? "" : " (not converged)");
+  if (polished.certified) {
+    finish(polished);
+    sol.message = first_why.empty() ? "" : os.str() + "; polished and certified";
+    return sol;
+  }
+  os << "; polishing: " << polished.why;
+  sol.message = os.str();
+  if (polished.feasible) finish(polished);
+  return sol;
+}
+
+}  // namespace cinechaser

@@ -1,0 +1,71 @@
+#include <cinechaser/smoothing/SmootherOptions.h>
+#include <mrpt/config/CConfigFileBase.h>
+#include <mrpt/core/bits_math.h>
+
+#include <cmath>
+
+namespace cinechaser {
+
+void SmootherOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
+                                         const std::string& s) {
+  MRPT_LOAD_CONFIG_VAR(K, int, c, s);
+  MRPT_LOAD_CONFIG_VAR(lambda, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(jerk_continuity, bool, c, s);
+  MRPT_LOAD_CONFIG_VAR(max_speed, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(max_acceleration, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(limit_policy, string, c, s);
+  MRPT_LOAD_CONFIG_VAR(max_time_scale, double, c, s);
+  MRPT_LOAD_CONFIG_VAR_DEGREES(max_yaw_rate, c, s);
+  MRPT_LOAD_CONFIG_VAR(yaw_sample_dt, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(method, string, c, s);
+  MRPT_LOAD_CONFIG_VAR(max_active_set_iterations, int, c, s);
+  MRPT_LOAD_CONFIG_VAR(max_al_iterations, int, c, s);
+  MRPT_LOAD_CONFIG_VAR(max_ceres_iterations, int, c, s);
+  MRPT_LOAD_CONFIG_VAR(equality_tolerance, double, c, s);
+}
+
+void SmootherOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
+                                       const std::string& s) const {
+  MRPT_SAVE_CONFIG_VAR_COMMENT(K, "[-] polynomial degree of every piece (paper's order K)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(lambda, "[1/s^5] weight of the viewpoint term");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(jerk_continuity, "[-] also make jerk continuous at inner knots");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(max_speed, "[m/s] speed limit (hodograph control points)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(max_acceleration, "[m/s^2] acceleration limit");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(limit_policy, "[-] rescale_time or report");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(max_time_scale, "[-] largest stretch of the knot times");
+  MRPT_SAVE_CONFIG_VAR_DEGREES_COMMENT("max_yaw_rate", max_yaw_rate, "[deg/s] yaw rate limit");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(yaw_sample_dt, "[s] sampling step of the yaw profile");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(method, "[-] active_set or augmented_lagrangian");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(max_active_set_iterations, "[-] active-set changes before AL fallback");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(max_al_iterations, "[-] augmented-Lagrangian outer iterations");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(max_ceres_iterations, "[-] trust-region iterations per Ceres solve");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(equality_tolerance, "[m] AL equality tolerance");
+}
+
+void SmootherOptions::validate(const std::string& s) const {
+  requireOption(K >= 4 && K <= 15, s, "K", K, "must be in [4, 15]");
+  requireOption(std::isfinite(lambda) && lambda >= 0, s, "lambda", lambda, "must be finite and >= 0");
+  requireOption(std::isfinite(max_speed) && max_speed > 0, s, "max_speed", max_speed, "must be > 0");
+  requireOption(std::isfinite(max_acceleration) && max_acceleration > 0, s, "max_acceleration",
+                max_acceleration, "must be > 0");
+  requireOption(limit_policy == "rescale_time" || limit_policy == "report", s, "limit_policy",
+                limit_policy, "must be rescale_time or report");
+  requireOption(std::isfinite(max_time_scale) && max_time_scale >= 1, s, "max_time_scale",
+                max_time_scale, "must be >= 1");
+  requireOption(std::isfinite(max_yaw_rate) && max_yaw_rate > 0, s, "max_yaw_rate",
+                mrpt::RAD2DEG(max_yaw_rate), "must be > 0 deg/s");
+  requireOption(std::isfinite(yaw_sample_dt) && yaw_sample_dt > 0, s, "yaw_sample_dt",
+                yaw_sample_dt, "must be > 0");
+  requireOption(method == "active_set" || method == "augmented_lagrangian", s, "method", method,
+                "must be active_set or augmented_lagrangian");
+  requireOption(max_active_set_iterations >= 1, s, "max_active_set_iterations",
+                max_active_set_iterations, "must be >= 1");
+  requireOption(max_al_iterations >= 1, s, "max_al_iterations", max_al_iterations, "must be >= 1");
+  requireOption(max_ceres_iterations >= 1, s, "max_ceres_iterations", max_ceres_iterations,
+                "must be >= 1");
+  requireOption(std::isfinite(equality_tolerance) && equality_tolerance > 0 &&
+                    equality_tolerance <= 1e-6,
+                s, "equality_tolerance", equality_tolerance, "must be in (0, 1e-6]");
+}
+
+}  // namespace cinechaser
