@@ -246,7 +246,7 @@ Figure renderTopDownFigure(const RunRecord& run, const OccupancyGrid* grid, cons
   f.y_max = y1;
   const int w = std::max(50, static_cast<int>(std::lround((x1 - x0) * ppm)));
   const int h = std::max(50, static_cast<int>(std::lround((y1 - y0) * ppm)));
-  constexpr int kLeft = 80, kTop = 50, kBottom = 60, kRight = 250;
+  constexpr int kLeft = 80, kTop = 50, kBottom = 60, kRight = 300;
   f.area = cv::Rect(kLeft, kTop, w, h);
   Figure fig;
   fig.image = cv::Mat(std::max(h + kTop + kBottom, 430), w + kLeft + kRight, CV_8UC3, kWhite);
@@ -331,6 +331,7 @@ Figure renderTopDownFigure(const RunRecord& run, const OccupancyGrid* grid, cons
   legendLine(img, {lx, ly += 24}, kChaserColour, 2, "chaser path");
   legendLine(img, {lx, ly += 24}, kLosColour, 1, "line of sight (every " +
                                                      textformat::formatDouble(opt.los_stamp_period_s) + " s)");
+  legendLine(img, {lx, ly += 24}, kOcclusionColour, 1, "blocked line of sight");
   legendMarker(img, {lx, ly += 24}, "occluded target", [](cv::Mat& m, cv::Point c) {
     cv::circle(m, c, 4, kOcclusionColour, 1, cv::LINE_AA);
   });
@@ -377,7 +378,7 @@ Figure renderTimePlots(const RunRecord& run, const FigureOptions& opt, const std
     panels[2].v.push_back((s.chaser - s.aim).norm());
   }
   const double t0 = S.front().t, t1 = S.size() > 1 && S.back().t > t0 ? S.back().t : t0 + 1;
-  constexpr int kLeft = 110, kRight = 30, kTop = 60, kGap = 24, kBottom = 60;
+  constexpr int kLeft = 110, kRight = 30, kTop = 60, kGap = 14, kBottom = 60;
   const int pw = opt.plot_width_px - kLeft - kRight, ph = opt.panel_height_px;
   Figure fig;
   fig.image = cv::Mat(kTop + 3 * ph + 2 * kGap + kBottom, opt.plot_width_px, CV_8UC3, kWhite);
@@ -409,7 +410,8 @@ Figure renderTimePlots(const RunRecord& run, const FigureOptions& opt, const std
       const cv::Scalar shade = !S[i].line_of_sight_free ? cv::Scalar(200, 200, 255) : cv::Scalar(225, 225, 225);
       cv::rectangle(img, cv::Rect(cv::Point(ua, f.area.y), cv::Point(ub, f.area.y + f.area.height)), shade, cv::FILLED);
     }
-    drawAxes(img, f, p + 1 == panels.size() ? "t [s]" : "", panels[p].label, true, true);
+    const bool last = p + 1 == panels.size();  // shared t axis: labels on the bottom panel only
+    drawAxes(img, f, last ? "t [s]" : "", panels[p].label, true, last);
     if (f.y_min < 0) {
       const int v0 = px(f.toPixel(t0, 0)).y;
       cv::line(img, {f.area.x, v0}, {f.area.x + f.area.width, v0}, kAxisGrey, 1);
@@ -417,7 +419,7 @@ Figure renderTimePlots(const RunRecord& run, const FigureOptions& opt, const std
     if (p == 2 && opt.desired_distance_m > 0) {  // dashed d_des
       const int v = px(f.toPixel(t0, opt.desired_distance_m)).y;
       for (int u = f.area.x; u < f.area.x + f.area.width; u += 12) cv::line(img, {u, v}, {std::min(u + 6, f.area.x + f.area.width), v}, kTargetColour, 1);
-      text(img, "d_des", {f.area.x + f.area.width - 50, v - 5}, 0.45, kTargetColour);
+      text(img, "d_des", {f.area.x + 6, v - 6}, 0.45, kTargetColour);
     }
     std::vector<cv::Point2d> pts;
     for (std::size_t i = 0; i < S.size(); ++i) {
