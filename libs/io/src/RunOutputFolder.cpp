@@ -1,0 +1,37 @@
+#include <cinechaser/io/RunOutputFolder.h>
+#include <cinechaser/io/RunOutputs.h>
+#include <cinechaser/io/RunRawlog.h>
+
+#include <filesystem>
+#include <stdexcept>
+#include <system_error>
+
+namespace cinechaser {
+
+std::vector<std::string> writeRunOutputFolder(const std::string& dir, const RunRecord& run,
+                                              const OccupancyGrid* grid, const FigureOptions& figures) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create output folder '" + dir + "': " + ec.message());
+  const auto path = [&](const char* name) { return (std::filesystem::path(dir) / name).string(); };
+  std::vector<std::string> written;
+  const RunMetrics m = computeMetrics(run);
+  writeMetricsJson(written.emplace_back(path(kMetricsJsonFile)), m, run.name);
+  writeMetricsCsv(written.emplace_back(path(kMetricsCsvFile)), m, run.name);
+  writeMetricsMarkdown(written.emplace_back(path(kMetricsMarkdownFile)), m, run.name);
+  writeSamplesCsv(written.emplace_back(path(kSamplesCsvFile)), run);
+  writeReplansCsv(written.emplace_back(path(kReplansCsvFile)), run);
+  writeRunRawlog(written.emplace_back(path(kRunRawlogFile)), run);
+  const bool drawable = !run.samples.empty() || !run.via_points.empty() || (grid != nullptr && !grid->geometry().empty());
+  if (drawable) {
+    writePng(written.emplace_back(path(kTopDownPngFile)),
+             renderTopDownFigure(run, grid, figures, run.name + ": top-down view").image);
+  }
+  if (!run.samples.empty()) {
+    writePng(written.emplace_back(path(kTimePlotsPngFile)),
+             renderTimePlots(run, figures, run.name + ": target clearance, visibility, distance").image);
+  }
+  return written;
+}
+
+}  // namespace cinechaser
