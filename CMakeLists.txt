@@ -21,6 +21,7 @@ set(CMAKE_SHARED_LINKER_FLAGS_SANITIZE "-fsanitize=address,undefined" CACHE STRI
 find_package(MRPT 2.5 REQUIRED COMPONENTS maps graphs obs config poses system io serialization math
              containers nav kinematics tclap slam opengl)
 find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
 find_package(octomap REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)

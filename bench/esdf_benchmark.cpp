@@ -51,7 +51,7 @@ void BM_EsdfOurs(benchmark::State& state) {
     benchmark::DoNotOptimize(e.data().data());
   }
 }
-BENCHMARK(BM_EsdfOurs)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EsdfOurs)->DenseRange(0, 2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 /// DynamicEDT3D on the same cells; its bool*** input is built outside the timed region.
 /// Second argument: cap [m] (2 = the authors' setting, 100 = no cap on these grids).
@@ -72,7 +72,8 @@ void BM_EsdfDynamicEdt(benchmark::State& state) {
 }
 BENCHMARK(BM_EsdfDynamicEdt)
     ->ArgsProduct({{0, 1, 2}, {2, 100}})
-    ->Unit(benchmark::kMillisecond);
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 /// The authors' pipeline on geb079: DynamicEDTOctomap reading the octree (2 m cap).
 void BM_EsdfDynamicEdtOctomapGeb079(benchmark::State& state) {

@@ -171,3 +171,20 @@ TEST(Esdf, RejectsBadArguments) {
 
 }  // namespace
 }  // namespace cinechaser
+
+namespace cinechaser {
+namespace {
+
+TEST(Esdf, ThreadCountDoesNotChangeTheResult) {
+  std::mt19937 rng(15);
+  const OccupancyGrid grid = randomGrid(rng, 37, 23, 19, 0.05);
+  EsdfOptions one, many;
+  one.threads = 1;
+  many.threads = 3;
+  const Esdf a = Esdf::compute(grid, one), b = Esdf::compute(grid, many);
+  ASSERT_EQ(a.data().size(), b.data().size());
+  for (std::size_t i = 0; i < a.data().size(); ++i) ASSERT_EQ(a.data()[i], b.data()[i]) << i;
+}
+
+}  // namespace
+}  // namespace cinechaser

@@ -5,6 +5,7 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 namespace cinechaser {
@@ -70,48 +71,68 @@ struct Edt1d {
   }
 };
 
+// Runs fn(begin, end) over [0, n) split into `threads` contiguous chunks.
+template <typename Fn>
+void parallelFor(int n, int threads, Fn fn) {
+  threads = std::max(1, std::min(threads, n));
+  if (threads == 1) {
+    fn(0, n);
+    return;
+  }
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) {
+    const int b = static_cast<int>(static_cast<long>(n) * t / threads);
+    const int e = static_cast<int>(static_cast<long>(n) * (t + 1) / threads);
+    pool.emplace_back([=] { fn(b, e); });
+  }
+  for (auto& th : pool) th.join();
+}
+
 // Squared distance (in cells^2) from every cell to the nearest cell where is_feature(cell).
 template <typename IsFeature>
-void squaredEdt(const GridGeometry& g, IsFeature is_feature, std::vector<float>& out) {
+void squaredEdt(const GridGeometry& g, IsFeature is_feature, std::vector<float>& out, int threads) {
   const int nx = g.nx, ny = g.ny, nz = g.nz;
   out.assign(g.size(), kInf);
   // Pass 1, along x (contiguous): exact 1D distance by two scans.
-  for (int k = 0; k < nz; ++k)
-    for (int j = 0; j < ny; ++j) {
-      float* row = out.data() + g.index(0, j, k);
-      const std::size_t base = g.index(0, j, k);
-      int last = -1;
-      for (int i = 0; i < nx; ++i) {
-        if (is_feature(base + i)) last = i;
-        if (last >= 0) row[i] = float(i - last);
+  parallelFor(nz, threads, [&](int k0, int k1) {
+    for (int k = k0; k < k1; ++k)
+      for (int j = 0; j < ny; ++j) {
+        float* row = out.data() + g.index(0, j, k);
+        const std::size_t base = g.index(0, j, k);
+        int last = -1;
+        for (int i = 0; i < nx; ++i) {
+          if (is_feature(base + i)) last = i;
+          if (last >= 0) row[i] = float(i - last);
+        }
+        last = -1;
+        for (int i = nx - 1; i >= 0; --i) {
+          if (is_feature(base + i)) last = i;
+          if (last >= 0) row[i] = std::min(row[i], float(last - i));
+        }
+        for (int i = 0; i < nx; ++i)
+          if (row[i] != kInf) row[i] *= row[i];
       }
-      last = -1;
-      for (int i = nx - 1; i >= 0; --i) {
-        if (is_feature(base + i)) last = i;
-        if (last >= 0) row[i] = std::min(row[i], float(last - i));
-      }
-      for (int i = 0; i < nx; ++i)
-        if (row[i] != kInf) row[i] *= row[i];
-    }
-  Edt1d edt;
+  });
   // Pass 2, along y, one z-slice at a time (slice fits in cache).
-  {
+  parallelFor(nz, threads, [&](int k0, int k1) {
+    Edt1d edt;
     edt.resize(ny);
     std::vector<float> col(ny);
-    for (int k = 0; k < nz; ++k)
+    for (int k = k0; k < k1; ++k)
       for (int i = 0; i < nx; ++i) {
         float* base = out.data() + g.index(i, 0, k);
         for (int j = 0; j < ny; ++j) col[j] = base[static_cast<std::size_t>(j) * nx];
         edt.run(col.data(), ny, col.data());
         for (int j = 0; j < ny; ++j) base[static_cast<std::size_t>(j) * nx] = col[j];
       }
-  }
+  });
   // Pass 3, along z, gathering one y-row block [k][i] at a time so that reads are contiguous.
-  {
+  parallelFor(ny, threads, [&](int j0, int j1) {
+    Edt1d edt;
     edt.resize(nz);
     std::vector<float> block(static_cast<std::size_t>(nz) * nx);
     std::vector<float> col(nz);
-    for (int j = 0; j < ny; ++j) {
+    for (int j = j0; j < j1; ++j) {
       for (int k = 0; k < nz; ++k)
         std::copy_n(out.data() + g.index(0, j, k), nx, block.data() + static_cast<std::size_t>(k) * nx);
       for (int i = 0; i < nx; ++i) {
@@ -122,7 +143,7 @@ void squaredEdt(const GridGeometry& g, IsFeature is_feature, std::vector<float>&
       for (int k = 0; k < nz; ++k)
         std::copy_n(block.data() + static_cast<std::size_t>(k) * nx, nx, out.data() + g.index(0, j, k));
     }
-  }
+  });
 }
 
 }  // namespace
@@ -140,9 +161,11 @@ Esdf Esdf::compute(const OccupancyGrid& grid, const EsdfOptions& options) {
   const auto& cells = grid.data();
   const float res = static_cast<float>(g.resolution);
   const float cap = static_cast<float>(options.max_distance);
+  const int threads = options.threads > 0 ? options.threads
+                                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 
   std::vector<float> to_occ;
-  squaredEdt(g, [&](std::size_t idx) { return cells[idx] == OccupancyGrid::kOccupied; }, to_occ);
+  squaredEdt(g, [&](std::size_t idx) { return cells[idx] == OccupancyGrid::kOccupied; }, to_occ, threads);
   const std::size_t n_occ = grid.countOccupied();
   e.dist_.resize(g.size());
   if (n_occ == 0) {
@@ -151,15 +174,18 @@ Esdf Esdf::compute(const OccupancyGrid& grid, const EsdfOptions& options) {
   }
   std::vector<float> to_free;
   if (n_occ < g.size())
-    squaredEdt(g, [&](std::size_t idx) { return cells[idx] != OccupancyGrid::kOccupied; }, to_free);
-  for (std::size_t idx = 0; idx < g.size(); ++idx) {
-    if (cells[idx] == OccupancyGrid::kOccupied) {
-      const float d = to_free.empty() ? kInf : to_free[idx];
-      e.dist_[idx] = -std::min(cap, std::sqrt(d) * res);
-    } else {
-      e.dist_[idx] = std::min(cap, std::sqrt(to_occ[idx]) * res);
+    squaredEdt(g, [&](std::size_t idx) { return cells[idx] != OccupancyGrid::kOccupied; }, to_free, threads);
+  parallelFor(g.nz, threads, [&](int k0, int k1) {
+    const std::size_t slice = static_cast<std::size_t>(g.nx) * g.ny;
+    for (std::size_t idx = k0 * slice; idx < k1 * slice; ++idx) {
+      if (cells[idx] == OccupancyGrid::kOccupied) {
+        const float d = to_free.empty() ? kInf : to_free[idx];
+        e.dist_[idx] = -std::min(cap, std::sqrt(d) * res);
+      } else {
+        e.dist_[idx] = std::min(cap, std::sqrt(to_occ[idx]) * res);
+      }
     }
-  }
+  });
   return e;
 }
 

@@ -8,6 +8,8 @@ namespace cinechaser {
 namespace {
 
 // Amanatides-Woo traversal of the segment a + t (b - a), t in [t_begin, t_end], over grid g.
+// Boundary crossings are computed from the integer cell index (never accumulated), so every
+// traversal of a segment, whatever the seeks in between, makes identical decisions.
 class Dda {
  public:
   // Returns false when the segment misses the grid box.
@@ -15,18 +17,27 @@ class Dda {
     g_ = &g;
     a_[0] = a.x, a_[1] = a.y, a_[2] = a.z;
     d_[0] = b.x - a.x, d_[1] = b.y - a.y, d_[2] = b.z - a.z;
-    const double lo[3] = {g.min.x, g.min.y, g.min.z};
-    const auto M = g.max();
-    const double hi[3] = {M.x, M.y, M.z};
+    lo_[0] = g.min.x, lo_[1] = g.min.y, lo_[2] = g.min.z;
+    n_[0] = g.nx, n_[1] = g.ny, n_[2] = g.nz;
+    stride_[0] = 1;
+    stride_[1] = g.nx;
+    stride_[2] = static_cast<std::ptrdiff_t>(g.nx) * g.ny;
+    res_ = g.resolution;
     t_begin_ = 0.0;
     t_end_ = 1.0;
     for (int ax = 0; ax < 3; ++ax) {
+      const double hi = lo_[ax] + n_[ax] * res_;
       if (d_[ax] == 0.0) {
-        if (a_[ax] < lo[ax] || a_[ax] > hi[ax]) return false;
+        if (a_[ax] < lo_[ax] || a_[ax] > hi) return false;
+        step_[ax] = 0;
         continue;
       }
-      double t0 = (lo[ax] - a_[ax]) / d_[ax];
-      double t1 = (hi[ax] - a_[ax]) / d_[ax];
+      step_[ax] = d_[ax] > 0 ? 1 : -1;
+      const double inv = 1.0 / d_[ax];
+      base_[ax] = (lo_[ax] - a_[ax]) * inv;
+      dt_[ax] = res_ * inv;
+      double t0 = (lo_[ax] - a_[ax]) * inv;
+      double t1 = (hi - a_[ax]) * inv;
       if (t0 > t1) std::swap(t0, t1);
       t_begin_ = std::max(t_begin_, t0);
       t_end_ = std::min(t_end_, t1);
@@ -37,19 +48,16 @@ class Dda {
   double tEnd() const { return t_end_; }
   // Positions the traversal at parameter t (within [t_begin, t_end]).
   void seek(double t) {
-    const int n[3] = {g_->nx, g_->ny, g_->nz};
-    const double lo[3] = {g_->min.x, g_->min.y, g_->min.z};
-    const double r = g_->resolution;
+    idx_ = 0;
     for (int ax = 0; ax < 3; ++ax) {
       const double p = a_[ax] + t * d_[ax];
-      cell_[ax] = std::clamp(static_cast<int>(std::floor((p - lo[ax]) / r)), 0, n[ax] - 1);
-      step_[ax] = d_[ax] > 0 ? 1 : (d_[ax] < 0 ? -1 : 0);
+      cell_[ax] = std::clamp(static_cast<int>(std::floor((p - lo_[ax]) / res_)), 0, n_[ax] - 1);
+      idx_ += cell_[ax] * stride_[ax];
       updateTMax(ax);
     }
     t_ = t;
   }
-  std::size_t index() const { return g_->index(cell_[0], cell_[1], cell_[2]); }
-  const int* cell() const { return cell_; }
+  std::size_t index() const { return static_cast<std::size_t>(idx_); }
   // Parameter at which the current voxel was entered (or seek point).
   double t() const { return t_; }
   // Moves to the next voxel; false when the segment ends.
@@ -58,29 +66,31 @@ class Dda {
     if (t_max_[1] < t_max_[ax]) ax = 1;
     if (t_max_[2] < t_max_[ax]) ax = 2;
     if (t_max_[ax] > t_end_) return false;
-    const int n[3] = {g_->nx, g_->ny, g_->nz};
     cell_[ax] += step_[ax];
-    if (cell_[ax] < 0 || cell_[ax] >= n[ax]) return false;
+    if (cell_[ax] < 0 || cell_[ax] >= n_[ax]) return false;
+    idx_ += step_[ax] * stride_[ax];
     t_ = t_max_[ax];
     updateTMax(ax);
     return true;
   }
-  // Parameter of the next boundary crossing along axis ax, computed from the cell index
-  // (never accumulated), so that every traversal of a segment makes identical decisions.
+  double length() const { return std::sqrt(d_[0] * d_[0] + d_[1] * d_[1] + d_[2] * d_[2]); }
+
+ private:
   void updateTMax(int ax) {
-    const double lo = ax == 0 ? g_->min.x : (ax == 1 ? g_->min.y : g_->min.z);
     if (step_[ax] == 0) {
       t_max_[ax] = std::numeric_limits<double>::infinity();
       return;
     }
     const int boundary = step_[ax] > 0 ? cell_[ax] + 1 : cell_[ax];
-    t_max_[ax] = (lo + boundary * g_->resolution - a_[ax]) / d_[ax];
+    t_max_[ax] = base_[ax] + boundary * dt_[ax];
   }
-  double length() const { return std::sqrt(d_[0] * d_[0] + d_[1] * d_[1] + d_[2] * d_[2]); }
 
- private:
   const GridGeometry* g_ = nullptr;
-  double a_[3], d_[3];
+  double a_[3], d_[3], lo_[3], base_[3] = {0, 0, 0}, dt_[3] = {0, 0, 0};
+  double res_ = 1;
+  int n_[3];
+  std::ptrdiff_t stride_[3];
+  std::ptrdiff_t idx_ = 0;
   double t_begin_ = 0, t_end_ = 1, t_ = 0;
   int cell_[3] = {0, 0, 0}, step_[3] = {0, 0, 0};
   double t_max_[3];
@@ -121,6 +131,7 @@ double visibility(const Esdf& esdf, const mrpt::math::TPoint3D& x_c, const mrpt:
   if (!dda.init(esdf.geometry(), x_c, x_p)) return missValue(esdf, x_c);
   const double L = dda.length();
   const double slack = std::sqrt(3.0) * esdf.geometry().resolution;
+  const double min_jump = 2.0 * esdf.geometry().resolution;
   dda.seek(dda.tBegin());
   double m = std::numeric_limits<double>::infinity();
   while (true) {
@@ -128,8 +139,9 @@ double visibility(const Esdf& esdf, const mrpt::math::TPoint3D& x_c, const mrpt:
     m = std::min(m, d);
     // Skip: voxels met within (d - m - sqrt(3) res) of the entry point have centres within
     // (d - m) of this centre, hence phi >= m (phi is 1-Lipschitz over free cells, m > 0).
+    // Re-seeking costs about as much as a few plain steps: only jump over >= 2 voxels.
     const double jump = d - m - slack;
-    if (m > 0 && jump > 0 && L > 0) {
+    if (m > 0 && jump > min_jump && L > 0) {
       const double t_new = dda.t() + jump / L;
       if (t_new >= dda.tEnd()) break;
       dda.seek(t_new);
