@@ -11,6 +11,8 @@
 #include <mrpt/poses/CPose3DInterpolator.h>
 #include <mrpt/serialization/CArchive.h>
 
+#include <filesystem>
+
 #include "IoTestUtil.h"
 
 namespace cinechaser {
@@ -284,6 +286,52 @@ TEST(TrajectoryRawlog, UnsortedStampsAndMissingFile) {
   writeText(d.file("empty.rawlog"), "");
   expectInputError([&] { readTrajectoryRawlog(d.file("empty.rawlog"), "target"); }, InputFileError::Where::kFile,
                    0, "empty file");
+}
+
+}  // namespace
+}  // namespace cinechaser
+
+namespace cinechaser {
+namespace {
+
+/// MRPT's shipped datasets (Debian package mrpt-common) read to a clean end.
+TEST(RawlogReaderOnMrptDatasets, ShippedRawlogsReadToTheEnd) {
+  const std::string dir = "/usr/share/mrpt/datasets/";
+  const std::string sena = dir + "2006-01ENE-21-SENA_Telecom Faculty_one_loop_only.rawlog";
+  if (!std::filesystem::exists(sena)) GTEST_SKIP() << "mrpt-common datasets not installed (" << sena << ")";
+  {
+    RawlogReader reader(sena);
+    RawlogReader::Entry e;
+    std::size_t frames = 0, with_actions = 0;
+    while (reader.next(e)) {
+      ASSERT_TRUE(e.frame && !e.observation) << "entry " << e.index;
+      ++frames;
+      with_actions += e.actions != nullptr;
+    }
+    EXPECT_EQ(frames, 225u);        // the first frame has no action before it
+    EXPECT_EQ(with_actions, 224u);
+    EXPECT_EQ(reader.objectsRead(), 449u);
+    EXPECT_EQ(reader.objectsSkipped(), 0u);
+  }
+  // Ends with an unpaired action collection: dropped, not an error.
+  const std::string kf = dir + "kf-slam_demo.rawlog";
+  if (std::filesystem::exists(kf)) {
+    RawlogReader reader(kf);
+    RawlogReader::Entry e;
+    std::size_t objects = 0;
+    while (reader.next(e)) objects += e.actions ? 2 : 1;
+    EXPECT_EQ(reader.objectsSkipped(), 1u);
+    EXPECT_EQ(reader.objectsRead(), objects + 1);
+  }
+  // An observations-format dataset.
+  const std::string rtk = dir + "test_rtk_path.rawlog";
+  if (std::filesystem::exists(rtk)) {
+    RawlogReader reader(rtk);
+    RawlogReader::Entry e;
+    std::size_t n = 0;
+    while (reader.next(e)) n += e.observation != nullptr;
+    EXPECT_EQ(n, 692u);
+  }
 }
 
 }  // namespace

@@ -19,6 +19,15 @@ void registerClassesOnce() {
   });
 }
 
+/// At most 200 characters, bytes outside printable ASCII shown as '?' (garbage class names).
+std::string printable(std::string s) {
+  if (s.size() > 200) s = s.substr(0, 200) + "...";
+  for (char& c : s) {
+    if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) c = '?';
+  }
+  return s;
+}
+
 /// The "Message:" lines of an MRPT exception text (the rest is a call trace), else its
 /// first line.
 std::string exceptionMessage(const std::string& s) {
@@ -31,11 +40,11 @@ std::string exceptionMessage(const std::string& s) {
     if (b != std::string::npos && b < end) out += (out.empty() ? "" : "; ") + s.substr(b, end - b);
     pos = end == std::string::npos ? s.size() : end;
   }
-  if (!out.empty()) return out;
+  if (!out.empty()) return printable(out);
   const auto start = s.find_first_not_of("\r\n ");
   if (start == std::string::npos) return "unknown error";
   const auto end = s.find_first_of("\r\n", start);
-  return s.substr(start, end == std::string::npos ? std::string::npos : end - start);
+  return printable(s.substr(start, end == std::string::npos ? std::string::npos : end - start));
 }
 
 }  // namespace
@@ -61,9 +70,10 @@ bool RawlogReader::next(Entry& e) {
     if (stream.atEnd()) {
       if (!stream.error().empty())
         throw InputFileError::atEntry(path_, objects_, "damaged gzip stream: " + stream.error());
-      if (e.actions)
-        throw InputFileError::atEntry(path_, objects_,
-                                      "file ends after an action collection, before its sensory frame");
+      if (e.actions) {  // MRPT's own datasets end so; getActionObservationPair... drops it too
+        ++skipped_;
+        e = Entry{};
+      }
       return false;
     }
     const std::size_t index = objects_;
@@ -74,6 +84,7 @@ bool RawlogReader::next(Entry& e) {
       std::string why = stream.error().empty() ? exceptionMessage(ex.what())
                                                : "damaged gzip stream: " + stream.error();
       if (stream.atEnd() && stream.error().empty()) why = "truncated object (" + why + ")";
+      if (index == 0) why += "; is this an MRPT rawlog?";
       throw InputFileError::atEntry(path_, index, why);
     }
     ++objects_;

@@ -35,13 +35,15 @@ class RawlogReader {
   RawlogReader& operator=(const RawlogReader&) = delete;
 
   /// Reads the next entry into `e`. Returns false at a clean end of file (no bytes left
-  /// and the gzip stream intact); throws InputFileError on any other failure.
+  /// and the gzip stream intact); throws InputFileError on any other failure. A final action
+  /// collection without its sensory frame (many MRPT datasets end so) is dropped and counted
+  /// in objectsSkipped(), as CRawlog::getActionObservationPairOrObservation drops it.
   bool next(Entry& e);
 
   const std::string& path() const { return path_; }
   /// Serialized objects consumed so far (entries plus skipped objects).
   std::size_t objectsRead() const { return objects_; }
-  /// Objects skipped because they are neither observations, actions nor frames.
+  /// Objects skipped: neither observations, actions nor frames, or a final unpaired action.
   std::size_t objectsSkipped() const { return skipped_; }
 
  private:
