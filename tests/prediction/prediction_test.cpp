@@ -48,8 +48,8 @@ double minPhiAlong(const Esdf& esdf, const std::vector<TPoint3D>& path, std::siz
 TEST(Prediction, StraightLineContinuesAtObservedSpeed) {
   const Esdf esdf = emptyWorld();
   const TPoint3D start{1, 5, 1}, v{0.5, 0, 0};
-  // 3 s of observations at 10 Hz; g on the line, a whole number of observed steps (0.5 m) ahead.
-  const PredictionInput in = lineInput(esdf, start, v, 3.0, {{10, 5, 1}}, 0.2);
+  // 3 s of observations at 10 Hz; g on the line, a whole number of observed steps (0.25 m) ahead.
+  const PredictionInput in = lineInput(esdf, start, v, 3.0, {{7, 5, 1}}, 0.2);
   const PredictionOptions opt;
   const PredictionResult r = predictTarget(in, opt);
   ASSERT_EQ(r.status, PredictionStatus::kOk) << r.message;
@@ -66,7 +66,7 @@ TEST(Prediction, StraightLineContinuesAtObservedSpeed) {
 TEST(Prediction, StraightLineWithUnevenSpacingStaysOnTheLine) {
   const Esdf esdf = emptyWorld();
   const TPoint3D start{1, 5, 1}, v{0.5, 0, 0};
-  const PredictionInput in = lineInput(esdf, start, v, 3.0, {{9.8, 5, 1}}, 0.2);
+  const PredictionInput in = lineInput(esdf, start, v, 3.0, {{6.9, 5, 1}}, 0.2);
   const PredictionResult r = predictTarget(in, PredictionOptions{});
   ASSERT_EQ(r.status, PredictionStatus::kOk) << r.message;
   for (int i = 0; i <= 40; ++i) {
@@ -205,6 +205,7 @@ TEST(Prediction, TimeKnotsFollowEq7) {
   in.t = addSeconds(in.observations.back().stamp, 0.35);
   PredictionOptions opt;
   opt.planar = true;
+  opt.observation_spacing = 1.0;
   const PredictionResult r = predictTarget(in, opt);
   ASSERT_FALSE(isHold(r.status)) << r.message;
   // Sampled 1 s apart, ending with the latest.

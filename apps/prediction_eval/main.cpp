@@ -1,0 +1,97 @@
+// prediction_eval: accuracy of the target predictor (paper §III) on a real robot's motion.
+// Builds the wall map and the path from a 2D-laser rawlog (LaserScanMapBuilder), places
+// via-points along the path, replays it and prints ADE/FDE over 1, 2 and 4 s next to a
+// constant-velocity forecast.
+#include <cinechaser/core/Options.h>
+#include <cinechaser/prediction/PredictionEvaluation.h>
+#include <cinechaser/world/Esdf.h>
+#include <cinechaser/world/LaserScanMapBuilder.h>
+#include <mrpt/3rdparty/tclap/CmdLine.h>
+#include <mrpt/config/CConfigFileMemory.h>
+
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <fstream>
+#include <iostream>
+
+namespace {
+const char* kDefaultRawlog = "/usr/share/mrpt/datasets/2006-01ENE-21-SENA_Telecom Faculty_one_loop_only.rawlog";
+}
+
+int main(int argc, char** argv) {
+  try {
+    TCLAP::CmdLine cmd("Evaluates target prediction on a recorded 2D-laser rawlog", ' ', "0.1");
+    TCLAP::ValueArg<std::string> rawlog("r", "rawlog", "rawlog with 2D scans and odometry", false, kDefaultRawlog,
+                                        "file", cmd);
+    TCLAP::ValueArg<std::string> config("c", "config", "INI with [laser_map], [prediction], [prediction_eval]",
+                                        false, "", "file", cmd);
+    TCLAP::ValueArg<std::string> defaults("", "write-defaults", "write the default options to this INI and exit",
+                                          false, "", "file", cmd);
+    TCLAP::ValueArg<std::string> csv("", "csv", "also write the table as CSV", false, "", "file", cmd);
+    cmd.parse(argc, argv);
+
+    cinechaser::LaserScanMapOptions map_opt;
+    cinechaser::PredictionOptions pred_opt;
+    pred_opt.planar = true;  // a ground robot
+    cinechaser::PredictionEvaluationOptions eval_opt;
+    if (defaults.isSet()) {
+      mrpt::config::CConfigFileMemory out;
+      map_opt.saveToConfigFile(out, "laser_map");
+      pred_opt.saveToConfigFile(out, "prediction");
+      eval_opt.saveToConfigFile(out, "prediction_eval");
+      std::ofstream(defaults.getValue()) << out.getContent();
+      return 0;
+    }
+    if (config.isSet()) {
+      mrpt::config::CConfigFileMemory ini;
+      cinechaser::loadIniFileStrict(config.getValue(), ini);
+      cinechaser::loadOptionsStrict(map_opt, ini, "laser_map");
+      cinechaser::loadOptionsStrict(pred_opt, ini, "prediction");
+      cinechaser::loadOptionsStrict(eval_opt, ini, "prediction_eval");
+    }
+
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto builder = cinechaser::LaserScanMapBuilder::fromRawlog(rawlog.getValue(), map_opt);
+    const cinechaser::OccupancyGrid grid = builder.grid();
+    const cinechaser::Esdf esdf = cinechaser::Esdf::compute(grid);
+    const double build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto& st = builder.stats();
+    const auto& g = grid.geometry();
+    std::printf("rawlog: %zu entries, %zu scans, %zu odometry steps; ICP %s: %zu accepted, %zu rejected, "
+                "correction mean %.3f m max %.3f m\n",
+                st.rawlog_entries, st.scans, st.odometry_steps, map_opt.use_icp ? "on" : "off", st.icp_accepted,
+                st.icp_rejected, st.mean_icp_correction, st.max_icp_correction);
+    std::printf("map: %d x %d x %d cells at %.2f m, %zu occupied; built in %.2f s\n", g.nx, g.ny, g.nz, g.resolution,
+                grid.countOccupied(), build_s);
+
+    const cinechaser::TimedPoints path = builder.path();
+    const auto via = cinechaser::placeViaPoints(path, eval_opt.via_point_spacing, eval_opt.via_point_turn);
+    std::printf("path: %zu points over %.1f s; %zu via-points\n", path.size(),
+                cinechaser::secondsBetween(path.front().stamp, path.back().stamp), via.size());
+
+    const auto result = cinechaser::evaluatePredictions(path, via, esdf, pred_opt, eval_opt, {1.0, 2.0, 4.0});
+    std::printf("predictions: %zu (solver %s), solve time median %.3f ms, max %.3f ms; statuses:",
+                result.predictions, pred_opt.solver.c_str(), 1e3 * result.median_solve_time,
+                1e3 * result.max_solve_time);
+    for (const auto& [name, count] : result.statuses) std::printf(" %s=%zu", name.c_str(), count);
+    std::printf("\n\n| horizon [s] | cases | subset | ADE pred [m] | ADE CV [m] | FDE pred [m] | FDE CV [m] |\n"
+                "|---|---|---|---|---|---|---|\n");
+    std::ofstream csv_file;
+    if (csv.isSet()) {
+      csv_file.open(csv.getValue());
+      csv_file << "horizon,subset,cases,ade_pred,ade_cv,fde_pred,fde_cv\n";
+    }
+    for (const auto& row : result.rows) {
+      std::printf("| %.0f | %zu | %s | %.3f | %.3f | %.3f | %.3f |\n", row.horizon, row.cases, row.subset.c_str(),
+                  row.ade, row.ade_cv, row.fde, row.fde_cv);
+      if (csv_file)
+        csv_file << row.horizon << "," << row.subset << "," << row.cases << "," << row.ade << "," << row.ade_cv
+                 << "," << row.fde << "," << row.fde_cv << "\n";
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "prediction_eval: " << e.what() << "\n";
+    return 1;
+  }
+}
