@@ -58,7 +58,7 @@ ceres::Solver::Options ceresOptions(int max_iterations, bool dense) {
   ceres::Solver::Options o;
   o.minimizer_type = ceres::TRUST_REGION;
   o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  o.linear_solver_type = dense ? ceres::DENSE_QR : ceres::SPARSE_NORMAL_CHOLESKY;
+  o.linear_solver_type = dense ? ceres::DENSE_NORMAL_CHOLESKY : ceres::SPARSE_NORMAL_CHOLESKY;
   // The problems are linear least squares: start with a (nearly) undamped Gauss-Newton step.
   o.initial_trust_region_radius = 1e12;
   o.max_trust_region_radius = 1e16;
@@ -69,6 +69,7 @@ ceres::Solver::Options ceresOptions(int max_iterations, bool dense) {
   o.logging_type = ceres::SILENT;
   o.minimizer_progress_to_stdout = false;
   o.num_threads = 1;
+  o.jacobi_scaling = false;
   return o;
 }
 
@@ -83,6 +84,7 @@ bool solveLinearLeastSquares(const Eigen::MatrixXd& J, const Eigen::VectorXd& rh
   if (J.cols() == 0) return true;
   ceres::Problem::Options po;
   po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.disable_all_safety_checks = true;
   ceres::Problem problem(po);
   LinearCostFunction cost({J}, rhs);
   problem.AddResidualBlock(&cost, nullptr, w.data());
@@ -115,10 +117,9 @@ Eqp solveEqp(const CorridorQp& qp, const NullSpace& ns, const Eigen::MatrixXd& A
   const auto nz = ns.Z.cols();
   const auto nw = static_cast<Eigen::Index>(W.size());
   Eigen::VectorXd z = Eigen::VectorXd::Zero(nz);
-  Eigen::MatrixXd Qw, R11;
-  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qrw;
-  Eigen::Index rw = 0;
+  Eigen::MatrixXd Q1, N2, R11;
   if (nw > 0) {
+    // W is independent (callers keep it so), so an unpivoted QR of Z_W^T suffices.
     Eigen::MatrixXd ZwT(nz, nw);
     Eigen::VectorXd rhs(nw);
     for (Eigen::Index j = 0; j < nw; ++j) {
@@ -126,22 +127,20 @@ Eqp solveEqp(const CorridorQp& qp, const NullSpace& ns, const Eigen::MatrixXd& A
       ZwT.col(j) = ns.Z.row(i).transpose();
       rhs(j) = W[static_cast<std::size_t>(j)].sign * qp.h(i) - ns.xp(i);
     }
-    qrw.setThreshold(kRankTol);
-    qrw.compute(ZwT);
-    rw = qrw.rank();
-    if (rw < nw) {
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qrw(ZwT);
+    R11 = qrw.matrixQR().topLeftCorner(nw, nw).triangularView<Eigen::Upper>();
+    if (R11.diagonal().cwiseAbs().minCoeff() <= kRankTol * ZwT.cwiseAbs().maxCoeff()) {
       e.why = "dependent active bounds";
       return e;
     }
-    Qw = qrw.householderQ();
-    R11 = qrw.matrixR().topLeftCorner(rw, rw).triangularView<Eigen::Upper>();
-    const Eigen::VectorXd Prhs = qrw.colsPermutation().transpose() * rhs;
-    z = Qw.leftCols(rw) * R11.transpose().triangularView<Eigen::Lower>().solve(Prhs);
+    const Eigen::MatrixXd Q = qrw.householderQ();
+    Q1 = Q.leftCols(nw);
+    N2 = Q.rightCols(nz - nw);
+    z = Q1 * R11.transpose().triangularView<Eigen::Lower>().solve(rhs);
   }
   const Eigen::VectorXd r0 = qp.A * (ns.xp + ns.Z * z) - qp.a;
   Eigen::VectorXd w;
-  const bool solved = nw > 0 ? solveLinearLeastSquares(AZ * Qw.rightCols(nz - rw), -r0,
-                                                       o.max_ceres_iterations, w,
+  const bool solved = nw > 0 ? solveLinearLeastSquares(AZ * N2, -r0, o.max_ceres_iterations, w,
                                                        counters.ceres_iterations)
                              : solveLinearLeastSquares(AZ, -r0, o.max_ceres_iterations, w,
                                                        counters.ceres_iterations);
@@ -149,17 +148,18 @@ Eqp solveEqp(const CorridorQp& qp, const NullSpace& ns, const Eigen::MatrixXd& A
     e.why = "Ceres failed on an equality-constrained subproblem";
     return e;
   }
-  z += nw > 0 ? Eigen::VectorXd(Qw.rightCols(nz - rw) * w) : w;
+  if (nw > 0)
+    z.noalias() += N2 * w;
+  else
+    z += w;
   e.x = ns.xp + ns.Z * z;
   const Eigen::VectorXd g = 2.0 * qp.A.transpose() * (qp.A * e.x - qp.a);
   e.gradient_scale = 1.0 + g.cwiseAbs().maxCoeff();
   const Eigen::VectorXd gz = ns.Z.transpose() * g;
   e.nu = Eigen::VectorXd::Zero(nw);
   if (nw > 0) {
-    const Eigen::VectorXd qg = Qw.transpose() * gz;
-    e.stationarity = nz > rw ? qg.tail(nz - rw).cwiseAbs().maxCoeff() : 0.0;
-    const Eigen::VectorXd nup = R11.triangularView<Eigen::Upper>().solve(-qg.head(rw));
-    e.nu = qrw.colsPermutation() * nup;
+    e.stationarity = nz > nw ? (N2.transpose() * gz).cwiseAbs().maxCoeff() : 0.0;
+    e.nu = R11.triangularView<Eigen::Upper>().solve(-(Q1.transpose() * gz));
   } else {
     e.stationarity = nz > 0 ? gz.cwiseAbs().maxCoeff() : 0.0;
   }
