@@ -359,6 +359,16 @@ TEST(Smoother, BadInputGetsStatusNotNaN) {
   }
 }
 
+TEST(Smoother, DisjointBoxesAreInfeasible) {
+  // Box 2 is shifted 1 m sideways, so the knot point cannot lie in both boxes.
+  SmootherInput in = makeCorridorCase(3, 0.2, 43);
+  in.boxes[1].center += 1.0 * in.boxes[1].axes.col(1);
+  const auto r = smooth(in, defaults());
+  EXPECT_EQ(r.status, SmootherStatus::kInfeasible) << r.message;
+  expectNoTrajectory(r);
+  EXPECT_LT(r.solve_time, 0.1);  // proven by the dual active set, no fallback loop
+}
+
 TEST(Smoother, SizeMismatchThrows) {
   SmootherInput in = makeCorridorCase(4, 0.2, 42);
   in.viewpoints.pop_back();

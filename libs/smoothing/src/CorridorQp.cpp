@@ -190,6 +190,7 @@ class RowSpan {
 
 struct ActiveSetResult {
   bool certified = false;
+  bool infeasible = false;  // proven: a violated bound is implied by releasable-free active ones
   bool feasible = false;  // x meets equalities and bounds (primal iterates)
   Eigen::VectorXd x;
   double stationarity = std::numeric_limits<double>::quiet_NaN();
@@ -283,7 +284,8 @@ ActiveSetResult dualActiveSet(const CorridorQp& qp, const NullSpace& ns, const E
           }
         }
         if (!std::isfinite(t)) {
-          res.why = "corridor infeasible: a violated bound depends on the active ones";
+          res.why = "a violated bound is implied by the active ones (dual unbounded)";
+          res.infeasible = true;
           return res;
         }
         for (std::size_t j = 0; j < W.size(); ++j) mu[j] -= t * r(static_cast<Eigen::Index>(j));
@@ -593,6 +595,11 @@ QpSolution solveCorridorQp(const CorridorQp& qp, const QpSolveOptions& o) {
     const ActiveSetResult as = dualActiveSet(qp, ns, AZ, o, sol);
     if (as.certified) {
       finish(as);
+      return sol;
+    }
+    if (as.infeasible) {
+      sol.infeasible = true;
+      sol.message = "corridor QP infeasible: " + as.why;
       return sol;
     }
     sol.used_fallback = true;

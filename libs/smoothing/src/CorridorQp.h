@@ -55,6 +55,7 @@ struct QpSolveOptions {
 struct QpSolution {
   bool solved = false;     ///< x meets the equalities and the bounds (to ~1e-9)
   bool certified = false;  ///< KKT conditions verified (so x is the QP optimum)
+  bool infeasible = false; ///< the dual active set proved that no feasible x exists
   Eigen::VectorXd x;
   int active = 0;
   double stationarity = 0.0;

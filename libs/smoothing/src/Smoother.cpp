@@ -214,7 +214,7 @@ SmootherResult smooth(const SmootherInput& in, const SmootherOptions& opt) {
         r.message += "; the stretched problem was not solved: " + sol.message;
         break;
       }
-      r.status = SmootherStatus::kNotConverged;
+      r.status = sol.infeasible ? SmootherStatus::kInfeasible : SmootherStatus::kNotConverged;
       r.message = "corridor QP not solved: " + sol.message;
       break;
     }
