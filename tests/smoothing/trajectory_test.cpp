@@ -54,6 +54,15 @@ TEST(PiecewisePolynomialTrajectory, PositionIsTheBernsteinSum) {
   EXPECT_DOUBLE_EQ(tr.startTime(), 0.3);
 }
 
+TEST(PiecewisePolynomialTrajectory, HighDegreeUsesTheSameFormulas) {
+  const auto tr = randomTrajectory(9, 20, 1);  // beyond the small-buffer size
+  for (int s = 0; s <= 10; ++s)
+    EXPECT_LE((tr.derivativeInPiece(0, s / 10.0, 0) - bernsteinSum(tr.controlPoints(0), s / 10.0)).norm(),
+              1e-10);
+  const auto H = tr.hodographControlPoints(0, 2);
+  EXPECT_LE((tr.derivativeInPiece(0, 1.0, 2) - H.col(H.cols() - 1)).norm(), 1e-6 * (1 + H.norm()));
+}
+
 TEST(PiecewisePolynomialTrajectory, DerivativesMatchFiniteDifferences) {
   for (unsigned seed = 1; seed <= 3; ++seed) {
     const auto tr = randomTrajectory(seed, 5 + static_cast<int>(seed), 2);

@@ -116,10 +116,11 @@ Eqp solveEqp(const CorridorQp& qp, const NullSpace& ns, const Eigen::MatrixXd& A
   Eqp e;
   const auto nz = ns.Z.cols();
   const auto nw = static_cast<Eigen::Index>(W.size());
-  Eigen::VectorXd z = Eigen::VectorXd::Zero(nz);
-  Eigen::MatrixXd Q1, N2, R11;
+  // With Z_W^T = Q [R; 0] (Householder, W independent so no pivoting), z = Q [u; w] with
+  // R^T u = rhs_W fixed and w free: the reflectors are applied, never formed (O(nz nw)).
+  Eigen::HouseholderQR<Eigen::MatrixXd> qrw;
+  Eigen::VectorXd u;
   if (nw > 0) {
-    // W is independent (callers keep it so), so an unpivoted QR of Z_W^T suffices.
     Eigen::MatrixXd ZwT(nz, nw);
     Eigen::VectorXd rhs(nw);
     for (Eigen::Index j = 0; j < nw; ++j) {
@@ -127,42 +128,40 @@ Eqp solveEqp(const CorridorQp& qp, const NullSpace& ns, const Eigen::MatrixXd& A
       ZwT.col(j) = ns.Z.row(i).transpose();
       rhs(j) = W[static_cast<std::size_t>(j)].sign * qp.h(i) - ns.xp(i);
     }
-    const Eigen::HouseholderQR<Eigen::MatrixXd> qrw(ZwT);
-    R11 = qrw.matrixQR().topLeftCorner(nw, nw).triangularView<Eigen::Upper>();
-    if (R11.diagonal().cwiseAbs().minCoeff() <= kRankTol * ZwT.cwiseAbs().maxCoeff()) {
+    qrw.compute(ZwT);
+    const auto R = qrw.matrixQR().topLeftCorner(nw, nw).triangularView<Eigen::Upper>();
+    if (qrw.matrixQR().diagonal().cwiseAbs().minCoeff() <= kRankTol * ZwT.cwiseAbs().maxCoeff()) {
       e.why = "dependent active bounds";
       return e;
     }
-    const Eigen::MatrixXd Q = qrw.householderQ();
-    Q1 = Q.leftCols(nw);
-    N2 = Q.rightCols(nz - nw);
-    z = Q1 * R11.transpose().triangularView<Eigen::Lower>().solve(rhs);
+    u = R.transpose().solve(rhs);
   }
+  auto fromQ = [&](const Eigen::VectorXd& head, const Eigen::VectorXd& tail) {
+    Eigen::VectorXd v(nz);
+    v << head, tail;
+    if (nw > 0) v.applyOnTheLeft(qrw.householderQ());
+    return v;
+  };
+  Eigen::MatrixXd J = AZ;  // A Z Q, whose last nz - nw columns act on w
+  if (nw > 0) J.applyOnTheRight(qrw.householderQ());
+  Eigen::VectorXd z = fromQ(u, Eigen::VectorXd::Zero(nz - nw));
   const Eigen::VectorXd r0 = qp.A * (ns.xp + ns.Z * z) - qp.a;
   Eigen::VectorXd w;
-  const bool solved = nw > 0 ? solveLinearLeastSquares(AZ * N2, -r0, o.max_ceres_iterations, w,
-                                                       counters.ceres_iterations)
-                             : solveLinearLeastSquares(AZ, -r0, o.max_ceres_iterations, w,
-                                                       counters.ceres_iterations);
-  if (!solved) {
+  if (!solveLinearLeastSquares(J.rightCols(nz - nw), -r0, o.max_ceres_iterations, w,
+                               counters.ceres_iterations)) {
     e.why = "Ceres failed on an equality-constrained subproblem";
     return e;
   }
-  if (nw > 0)
-    z.noalias() += N2 * w;
-  else
-    z += w;
+  z = fromQ(u, w);
   e.x = ns.xp + ns.Z * z;
   const Eigen::VectorXd g = 2.0 * qp.A.transpose() * (qp.A * e.x - qp.a);
   e.gradient_scale = 1.0 + g.cwiseAbs().maxCoeff();
-  const Eigen::VectorXd gz = ns.Z.transpose() * g;
+  Eigen::VectorXd qg = ns.Z.transpose() * g;  // reduced gradient, then rotated by Q^T
+  if (nw > 0) qg.applyOnTheLeft(qrw.householderQ().transpose());
+  e.stationarity = nz > nw ? qg.tail(nz - nw).cwiseAbs().maxCoeff() : 0.0;
   e.nu = Eigen::VectorXd::Zero(nw);
-  if (nw > 0) {
-    e.stationarity = nz > nw ? (N2.transpose() * gz).cwiseAbs().maxCoeff() : 0.0;
-    e.nu = R11.triangularView<Eigen::Upper>().solve(-(Q1.transpose() * gz));
-  } else {
-    e.stationarity = nz > 0 ? gz.cwiseAbs().maxCoeff() : 0.0;
-  }
+  if (nw > 0)
+    e.nu = qrw.matrixQR().topLeftCorner(nw, nw).triangularView<Eigen::Upper>().solve(-qg.head(nw));
   e.ok = true;
   return e;
 }

@@ -87,9 +87,38 @@ double PiecewisePolynomialTrajectory::hodographBound(int order) const {
   return m;
 }
 
+namespace {
+
+/// order-th forward differences of the columns of w, then de Casteljau at u (in place).
+template <typename Buffer>
+Eigen::Vector3d differenceAndEvaluate(Buffer& w, int order, double u) {
+  const Eigen::Index K = w.cols() - 1;
+  for (int j = 0; j < order; ++j)
+    for (Eigen::Index i = 0; i < K - j; ++i) w.col(i) = w.col(i + 1) - w.col(i);
+  for (Eigen::Index r = K - order; r > 0; --r)
+    for (Eigen::Index i = 0; i < r; ++i) w.col(i) = (1.0 - u) * w.col(i) + u * w.col(i + 1);
+  return w.col(0);
+}
+
+}  // namespace
+
 Eigen::Vector3d PiecewisePolynomialTrajectory::derivativeInPiece(std::size_t piece, double s,
                                                                  int order) const {
-  return bernstein::deCasteljau(hodographControlPoints(piece, order), std::clamp(s, 0.0, 1.0));
+  const Eigen::Matrix3Xd& P = controlPoints(piece);
+  const auto K = static_cast<int>(P.cols()) - 1;
+  if (order < 0) throw std::invalid_argument("PiecewisePolynomialTrajectory: negative order");
+  if (order > K) return Eigen::Vector3d::Zero();
+  const double u = std::clamp(s, 0.0, 1.0);
+  constexpr int kStackPoints = 16;  // no heap allocation up to degree 15
+  Eigen::Vector3d d;
+  if (P.cols() <= kStackPoints) {
+    Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kStackPoints> w = P;
+    d = differenceAndEvaluate(w, order, u);
+  } else {
+    Eigen::Matrix3Xd w = P;
+    d = differenceAndEvaluate(w, order, u);
+  }
+  return bernstein::fallingFactorial(K, order) / std::pow(pieceDuration(piece), order) * d;
 }
 
 Eigen::Vector3d PiecewisePolynomialTrajectory::derivative(double t, int order) const {
