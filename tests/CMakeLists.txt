@@ -21,7 +21,8 @@ foreach(lib core world prediction preplanning smoothing pipeline simulation io a
       CINECHASER_TEST_DATA_DIR="${CINECHASER_TEST_DATA_DIR}"
       CINECHASER_SHARE_DIR="${CINECHASER_SHARE_DIR}"
       CINECHASER_SHARED_DATA_DIR="${CINECHASER_SHARED_DATA_DIR}"
-      CINECHASER_BINARY_DIR="${CMAKE_BINARY_DIR}")
+      CINECHASER_BINARY_DIR="${CMAKE_BINARY_DIR}"
+      CINECHASER_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
     gtest_discover_tests(${lib}_${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   endforeach()
 endforeach()

@@ -231,7 +231,7 @@ void ChasePipeline::replan(Timestamp now, StepReport& report) {
   if (sm_ok) {
     ReferencePlan candidate = ReferencePlan::smooth(now, sm.trajectory, sm.yaw);
     report.smoothing = std::move(sm);
-    if (report.total_ms > 1e3 * opts_.pipeline.time_budget) {
+    if (opts_.pipeline.enforce_time_budget && report.total_ms > 1e3 * opts_.pipeline.time_budget) {
       std::ostringstream os;
       os << "replan took " << report.total_ms << " ms > budget " << 1e3 * opts_.pipeline.time_budget << " ms";
       engageFallback(now, state, os.str(), report);

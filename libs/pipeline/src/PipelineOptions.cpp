@@ -7,6 +7,7 @@ void PipelineOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
   MRPT_LOAD_CONFIG_VAR(max_prediction_age, double, c, s);
   MRPT_LOAD_CONFIG_VAR(target_height, double, c, s);
   MRPT_LOAD_CONFIG_VAR(time_budget, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(enforce_time_budget, bool, c, s);
   MRPT_LOAD_CONFIG_VAR(brake_deceleration, double, c, s);
   MRPT_LOAD_CONFIG_VAR(plan_min_clearance, double, c, s);
   MRPT_LOAD_CONFIG_VAR(clearance_check_dt, double, c, s);
@@ -22,6 +23,7 @@ void PipelineOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const s
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_prediction_age, "[s] re-predict when the forecast is this old");
   MRPT_SAVE_CONFIG_VAR_COMMENT(target_height, "[m] aim point = target position + (0,0,target_height)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(time_budget, "[s] a slower replan is discarded and a fallback engaged");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(enforce_time_budget, "apply time_budget (off: reproducible simulations)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(brake_deceleration, "[m/s^2] deceleration of the braking fallback");
   MRPT_SAVE_CONFIG_VAR_COMMENT(plan_min_clearance, "[m] plans must keep phi >= this along their remaining path");
   MRPT_SAVE_CONFIG_VAR_COMMENT(clearance_check_dt, "[s] sampling step of plan clearance checks");

@@ -25,7 +25,10 @@ TimingStats timingStats(std::vector<double> v) {
 RunMetrics computeMetrics(const RunRecord& run) {
   RunMetrics m;
   const auto& S = run.samples;
-  if (!S.empty()) {
+  if (S.empty()) {
+    m.min_clearance_m = std::numeric_limits<double>::quiet_NaN();  // no samples: unknown, not 0
+    m.mean_visibility_m = m.mean_tracking_distance_m = std::numeric_limits<double>::quiet_NaN();
+  } else {
     m.min_clearance_m = std::numeric_limits<double>::infinity();
     double target_path = 0, psi_sum = 0, dist_sum = 0;
     bool in_collision = false;

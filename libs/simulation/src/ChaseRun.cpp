@@ -1,7 +1,5 @@
 #include <cinechaser/io/AtomicFile.h>
-#include <cinechaser/io/Figures.h>
-#include <cinechaser/io/RunOutputs.h>
-#include <cinechaser/io/RunRawlog.h>
+#include <cinechaser/io/RunOutputFolder.h>
 #include <cinechaser/simulation/ChaseRun.h>
 
 #include <filesystem>
@@ -83,16 +81,9 @@ RunOutput runScenario(const Scenario& sc, const std::string& out_dir, const Prog
   fs::create_directories(tmp_dir);
   try {
     const std::string d = tmp_dir.string() + "/";
-    writeMetricsJson(d + "metrics.json", out.metrics, sc.name);
-    writeMetricsMarkdown(d + "metrics.md", out.metrics, sc.name);
-    writeMetricsCsv(d + "metrics.csv", out.metrics, sc.name);
-    writeSamplesCsv(d + "samples.csv", out.record);
-    writeReplansCsv(d + "replans.csv", out.record);
-    writeRunRawlog(d + "chase.rawlog", out.record);
     FigureOptions fo;
     fo.desired_distance_m = sc.chase.preplanner.d_des;
-    writePng(d + "topdown.png", renderTopDownFigure(out.record, &sc.collision_grid, fo, sc.name).image);
-    writePng(d + "timeplots.png", renderTimePlots(out.record, fo, sc.name).image);
+    writeRunOutputFolder(tmp_dir.string(), out.record, &sc.collision_grid, fo);
     writeFileAtomic(d + "config.ini", sc.config.getContent());
     fs::remove_all(final_dir);
     fs::rename(tmp_dir, final_dir);

@@ -11,6 +11,7 @@ struct PipelineOptions : public StageOptions {
   double max_prediction_age = 1.0;     ///< [s] re-predict when the forecast is this old (and when its error passes the tolerance)
   double target_height = 0.0;          ///< [m] aim point = target position + (0, 0, target_height)
   double time_budget = 0.1;            ///< [s] a replan taking longer is discarded and a fallback engaged
+  bool enforce_time_budget = true;     ///< apply time_budget (simulations may turn it off to be reproducible on any machine)
   double brake_deceleration = 2.0;     ///< [m/s^2] deceleration of the braking fallback
   double plan_min_clearance = 0.05;    ///< [m] a plan (new or kept) must keep phi >= this along its remaining path
   double clearance_check_dt = 0.05;    ///< [s] sampling step of the plan clearance checks

@@ -33,7 +33,7 @@ struct RunOutput {
 };
 
 /// Simulates `scenario` and writes into `<out_dir>/<name>/`: metrics.json, metrics.md,
-/// metrics.csv, samples.csv, replans.csv, chase.rawlog, topdown.png, timeplots.png,
+/// metrics.csv, samples.csv, replans.csv, run.rawlog, topdown.png, timeplots.png,
 /// config.ini (the merged configuration). The run folder is built under a temporary name and
 /// renamed when complete, so it is either complete or absent.
 RunOutput runScenario(const Scenario& scenario, const std::string& out_dir, const ProgressCallback& progress = {});
