@@ -13,8 +13,9 @@ namespace {
 using mrpt::math::TPoint3D;
 
 constexpr double kTol = 1e-6;       // [m]
-constexpr double kSpacingTol = 2e-2;  // [m] g is rarely a whole number of observed steps ahead, which bends the
-                                      // second differences slightly (cf. StraightLineWithUnevenSpacing)
+// [m] 6 % of the 1 m observed step: g is rarely a whole number of steps ahead, and eq. (1)'s
+// second differences then stretch the whole chain, the fitted points included (doc/prediction.md).
+constexpr double kSpacingTol = 6e-2;
 const char* kSenaRawlog = "/usr/share/mrpt/datasets/2006-01ENE-21-SENA_Telecom Faculty_one_loop_only.rawlog";
 
 // 10 Hz along +x for 6 m at 1 m/s, then along +y for 6 m.

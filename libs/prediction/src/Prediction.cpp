@@ -332,10 +332,15 @@ PredictionResult predictTarget(const PredictionInput& in, const PredictionOption
     int total = 0;
     for (std::size_t j = 0; j < anchors.size(); ++j) {
       const double L = stepLength(prev, anchors[j], planar);
-      m[j] = d > 0 ? std::max(1, static_cast<int>(std::ceil(L / d - 1e-9))) : n_future_min;
-      if (j == 0) m[j] = std::max(m[j], n_future_min);
+      m[j] = d > 0 ? std::max(1, static_cast<int>(std::lround(L / d))) : n_future_min;
       total += m[j];
       prev = anchors[j];
+    }
+    // At least N_T - N_o future points in all (on the last segment, so that a g closer than one
+    // step does not squeeze points in front of it).
+    if (total < n_future_min) {
+      m.back() += n_future_min - total;
+      total = n_future_min;
     }
     while (total > cap && anchors.size() > 1 && total - m.back() >= cap) {
       total -= m.back();
@@ -351,10 +356,16 @@ PredictionResult predictTarget(const PredictionInput& in, const PredictionOption
       total = scaled;
     }
     res.via_points_used = anchors.size();
+    // Points one spacing d apart from the segment's start, the last step (to the via-point)
+    // between d/2 and 3d/2: the second differences vanish on a straight segment except at its end.
     prev = z_last;
     for (std::size_t j = 0; j < anchors.size(); ++j) {
+      const Vec3 seg = anchors[j] - prev;
+      const double L = seg.norm();
+      const double rest = L - (m[j] - 1) * d;  // the last step when the others are d
+      const double step = d > 0 && rest >= 0 && rest <= 1.5 * d ? d : L / m[j];  // else: capped, uniform
       for (int i = 1; i <= m[j]; ++i) {
-        pp.z.push_back(prev + (anchors[j] - prev) * (static_cast<double>(i) / m[j]));
+        pp.z.push_back(i == m[j] || L < 1e-9 ? anchors[j] : Vec3(prev + seg * (step * i / L)));
         pp.fixed.push_back(i == m[j] ? 1 : 0);
         if (i == m[j]) res.fixed_points.push_back(pp.z.size() - 1);
       }

@@ -18,11 +18,11 @@ class PredictionOptions : public StageOptions {
   int num_observations = 4;             ///< [-] N_o: observations sampled from the buffer (Table II)
   int num_path_points = 7;              ///< [-] N_T: least number of path points z_n, observations included (Table II)
   double reprediction_tolerance = 1.0;  ///< [m] the loop re-predicts when an observation is this far from the forecast (Table II)
-  double observation_spacing = 0.5;     ///< [s] time between sampled observations (0: the latest N_o as they come; authors: 1)
+  double observation_spacing = 1.0;     ///< [s] time between sampled observations (0: the latest N_o as they come)
   double obstacle_epsilon = 0.5;        ///< [m] epsilon of the CHOMP hinge f_obs: cost starts below this clearance
   double via_point_radius = 0.5;        ///< [m] delta: g advances when an observation comes this close to it
   double future_spacing = 1.0;          ///< [-] future point spacing / observed mean step (0: the paper's N_T-N_o points up to g)
-  int max_path_points = 32;             ///< [-] cap on the number of path points z_n
+  int max_path_points = 32;             ///< [-] cap on the number of path points z_n (spacing grows beyond it)
   bool planar = false;                  ///< ground target: the path keeps the target's (recency-weighted mean) height
   double stationary_speed = 0.05;       ///< [m/s] below this observed mean speed the forecast holds
   std::string solver = "ceres";         ///< ceres (Levenberg-Marquardt) | covariant (the paper's eq. 3)
