@@ -1,14 +1,15 @@
 // Smoother (paper §V) timing, side by side with the independent interior-point reference
 // on the same QP (tests/smoothing/QpReference.h), and the objective gap between them.
 //   Args: {N pieces, corridor half-width r_c [cm], method (0 active set, 1 AL)}
-// Each benchmark cycles over kCases fixed-seed corridors; counters give the median / p90 /
-// max of the smoother's own solve_time, the largest relative objective gap to the
+// Each benchmark cycles over kCases fixed-seed corridors; counters give the median / p90 of
+// the thread CPU time per smooth() call and the median / max of its wall solve_time, the largest relative objective gap to the
 // reference, and how many cases had active boxes.
 #include <benchmark/benchmark.h>
 #include <cinechaser/smoothing/Smoother.h>
 
+#include <time.h>
+
 #include <algorithm>
-#include <chrono>
 #include <vector>
 
 #include "QpReference.h"
@@ -41,6 +42,13 @@ SmootherOptions options(int method) {
   return o;
 }
 
+/// [s] CPU time of this thread (the machine is shared, so wall time is inflated by load).
+double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 double quantile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
   return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
@@ -58,21 +66,24 @@ void BM_Smoother(benchmark::State& state) {
     ref_obj.push_back(ref.objective(ip.x));
     active_cases += ip.active > 0;
   }
-  std::vector<double> times;
+  std::vector<double> times, cpu;
   double gap = 0;
   int not_optimal = 0;
   std::size_t i = 0;
   for (auto _ : state) {
+    const double c0 = threadCpuSeconds();
     const SmootherResult r = smooth(p.inputs[i], o);
+    cpu.push_back(threadCpuSeconds() - c0);
     benchmark::DoNotOptimize(r.objective);
     times.push_back(r.solve_time);
     not_optimal += r.status != SmootherStatus::kOptimal;
     gap = std::max(gap, std::abs(r.objective - ref_obj[i]) / std::max(1.0, ref_obj[i]));
     i = (i + 1) % p.inputs.size();
   }
-  state.counters["median_ms"] = 1e3 * quantile(times, 0.5);
-  state.counters["p90_ms"] = 1e3 * quantile(times, 0.9);
-  state.counters["max_ms"] = 1e3 * quantile(times, 1.0);
+  state.counters["cpu_median_ms"] = 1e3 * quantile(cpu, 0.5);
+  state.counters["cpu_p90_ms"] = 1e3 * quantile(cpu, 0.9);
+  state.counters["wall_median_ms"] = 1e3 * quantile(times, 0.5);
+  state.counters["wall_max_ms"] = 1e3 * quantile(times, 1.0);
   state.counters["max_rel_gap"] = gap;
   state.counters["active_cases"] = active_cases;
   state.counters["not_optimal"] = not_optimal;
@@ -81,16 +92,16 @@ void BM_Smoother(benchmark::State& state) {
 void BM_InteriorPointReference(benchmark::State& state) {
   const int N = static_cast<int>(state.range(0));
   const Prepared p = prepare(N, state.range(1) / 100.0);
-  std::vector<double> times;
+  std::vector<double> cpu;
   std::size_t i = 0;
   for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = threadCpuSeconds();
     const auto ip = qpref::solveInteriorPoint(p.refs[i]);
     benchmark::DoNotOptimize(ip.x.data());
-    times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    cpu.push_back(threadCpuSeconds() - c0);
     i = (i + 1) % p.refs.size();
   }
-  state.counters["median_ms"] = 1e3 * quantile(times, 0.5);
+  state.counters["cpu_median_ms"] = 1e3 * quantile(cpu, 0.5);
 }
 
 BENCHMARK(BM_Smoother)
