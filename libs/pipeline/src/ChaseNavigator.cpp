@@ -52,6 +52,12 @@ void ChaseNavigator::requireState(const char* command, std::initializer_list<Sta
   throw IllegalTransition(os.str());
 }
 
+void ChaseNavigator::requireInitialized(const char* command) const {
+  if (!initialized_)
+    throw IllegalTransition(std::string("ChaseNavigator::") + command + "(): illegal in state " + toString(state_) +
+                            " before initialize()");
+}
+
 void ChaseNavigator::loadConfigFile(const mrpt::config::CConfigFileBase& cfg) {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
   requireState("loadConfigFile", {State::kIdle});
@@ -97,7 +103,7 @@ void ChaseNavigator::initialize() {
 
 bool ChaseNavigator::startChase(const std::vector<mrpt::math::TPoint3D>& via_points) {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
-  if (!initialized_) throw IllegalTransition("ChaseNavigator::startChase(): call initialize() first");
+  requireInitialized("startChase");
   requireState("startChase", {State::kIdle});
   for (std::size_t i = 0; i < via_points.size(); ++i)
     if (!isFinite(via_points[i]))
@@ -195,7 +201,7 @@ bool ChaseNavigator::command(Timestamp now, bool plan_changed) {
 
 void ChaseNavigator::navigationStep() {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
-  if (!initialized_) throw IllegalTransition("ChaseNavigator::navigationStep(): call initialize() first");
+  requireInitialized("navigationStep");
   last_report_.reset();
   const Timestamp now = vehicle_.navigationTime();
   try {
@@ -285,7 +291,7 @@ void ChaseNavigator::fail(Timestamp now, ErrorCode code, const std::string& mess
 
 void ChaseNavigator::cancel() {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
-  if (!initialized_) throw IllegalTransition("ChaseNavigator::cancel(): call initialize() first");
+  requireInitialized("cancel");
   requireState("cancel", {State::kChasing, State::kSuspended});
   finish(vehicle_.navigationTime(), ChaseEndReason::kCancelled);
   dispatchEvents();
@@ -293,7 +299,7 @@ void ChaseNavigator::cancel() {
 
 void ChaseNavigator::suspend() {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
-  if (!initialized_) throw IllegalTransition("ChaseNavigator::suspend(): call initialize() first");
+  requireInitialized("suspend");
   requireState("suspend", {State::kChasing});
   const Timestamp now = vehicle_.navigationTime();
   brakeToStop(now);
@@ -308,7 +314,7 @@ void ChaseNavigator::suspend() {
 
 void ChaseNavigator::resume() {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
-  if (!initialized_) throw IllegalTransition("ChaseNavigator::resume(): call initialize() first");
+  requireInitialized("resume");
   requireState("resume", {State::kSuspended});
   const Timestamp now = vehicle_.navigationTime();
   mrpt::poses::CPose3D pose;

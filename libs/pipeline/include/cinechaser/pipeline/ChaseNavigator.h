@@ -105,6 +105,7 @@ class ChaseNavigator : public mrpt::system::COutputLogger {
 
  private:
   void requireState(const char* command, std::initializer_list<State> legal) const;
+  void requireInitialized(const char* command) const;
   void newPipeline(Timestamp now, const mrpt::poses::CPose3D& pose, const std::vector<TimedPoint>& history);
   bool readVehicle(Timestamp now, mrpt::poses::CPose3D& pose);
   void pollTarget(Timestamp now);
