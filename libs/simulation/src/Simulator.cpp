@@ -1,3 +1,4 @@
+#include <cinechaser/pipeline/ChaseNavigator.h>
 #include <cinechaser/simulation/Simulator.h>
 #include <cinechaser/world/Visibility.h>
 
@@ -15,6 +16,52 @@ bool inWindows(const std::vector<std::pair<double, double>>& w, double t) {
 
 Eigen::Vector3d E(const mrpt::math::TPoint3D& p) { return {p.x, p.y, p.z}; }
 mrpt::math::TPoint3D T(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+/// The simulated drone as the navigator's vehicle: it holds the reference it was sent;
+/// simulate() moves it along that reference (exactly or by the second-order model).
+struct SimulatedDrone : public ChaseVehicle {
+  Timestamp now{}, stamp{};
+  Eigen::Vector3d p = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero();
+  double yaw = 0;
+  ReferencePlan plan;
+  bool getCurrentPoseAndTwist(mrpt::poses::CPose3D& pose, mrpt::math::TTwist3D& twist, Timestamp& t) override {
+    pose = mrpt::poses::CPose3D(p.x(), p.y(), p.z(), yaw, 0, 0);
+    twist = mrpt::math::TTwist3D(v.x(), v.y(), v.z(), 0, 0, 0);
+    t = stamp;
+    return true;
+  }
+  bool sendReference(const ReferencePlan& r) override {
+    plan = r;
+    return true;
+  }
+  bool stop(const ReferencePlan& braking) override {
+    plan = braking;
+    return true;
+  }
+  bool emergencyStop() override {
+    plan = ReferencePlan::hover(now, plan.stateAt(now));
+    return true;
+  }
+  Timestamp navigationTime() override { return now; }
+};
+
+/// The scenario's fields; the collision field is replaced at faults.map_change_time.
+struct SimulatedMap : public ObstacleSource {
+  const Scenario& sc;
+  const SimulationFaults& faults;
+  Timestamp start;
+  bool changed = false;
+  SimulatedMap(const Scenario& s, const SimulationFaults& f, Timestamp t0) : sc(s), faults(f), start(t0) {}
+  const Esdf& collisionField() const override { return changed ? *faults.changed_collision : *sc.collision; }
+  const Esdf& visibilityField() const override { return *sc.visibility; }
+  bool pollUpdate(Timestamp now) override {
+    if (changed || !faults.changed_collision || faults.map_change_time < 0 ||
+        secondsBetween(start, now) < faults.map_change_time)
+      return false;
+    changed = true;
+    return true;
+  }
+};
 
 }  // namespace
 
@@ -58,25 +105,31 @@ RunRecord simulate(const Scenario& sc, const ProgressCallback& progress, const S
   const double t_end = so.duration > 0 ? so.duration : sc.target.endTime() - sc.target.startTime() + so.tail;
   const double t_target0 = sc.target.startTime();
 
-  ChasePipeline pipeline(*sc.collision, *sc.visibility, sc.via_points, sc.chase);
-  ChaserState state;
-  state.position = E(chaserStart(sc));
+  // The drone is driven through the ChaseNavigator (the one code path of every client).
+  SimulatedDrone drone;
+  drone.now = drone.stamp = rec.start;
+  drone.p = E(chaserStart(sc));
   {
     const auto aim0 = sc.target.position(t_target0);
-    state.yaw = std::atan2(aim0.y - state.position.y(), aim0.x - state.position.x());
+    drone.yaw = std::atan2(aim0.y - drone.p.y(), aim0.x - drone.p.x());
   }
-  pipeline.reset(rec.start, state);
+  SimulatedMap map(sc, faults, rec.start);
+  ObservationQueue observations;
+  ChaseNavigator navigator(drone, map, observations);
+  NavigatorOptions nav_opts;
+  loadOptionsStrict(nav_opts, sc.config, "navigator");
+  navigator.setOptions(sc.chase, nav_opts);
+  navigator.initialize();
+  navigator.startChase(sc.via_points);
 
   std::mt19937 rng(static_cast<unsigned>(so.seed));
   std::normal_distribution<double> noise(0.0, 1.0);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   const double obs_period = 1.0 / so.observation_rate;
   double next_obs = 0;
-  Eigen::Vector3d p = state.position, v = Eigen::Vector3d::Zero();
+  Eigen::Vector3d& p = drone.p;
+  Eigen::Vector3d& v = drone.v;
   const double wn = so.tracking_frequency, zeta = so.tracking_damping;
-  const double budget = sc.chase.pipeline.time_budget;
-  bool map_changed = false;
-  ChaseOptions forced = sc.chase;
   const int steps = static_cast<int>(std::floor(t_end / so.dt + 1e-9));
   for (int i = 0; i <= steps; ++i) {
     const double t = i * so.dt;
@@ -84,12 +137,7 @@ RunRecord simulate(const Scenario& sc, const ProgressCallback& progress, const S
     const mrpt::math::TPoint3D x_true = sc.target.position(t_target0 + t);
     mrpt::math::TPoint3D aim = x_true;
     aim.z += h;
-    if (!map_changed && faults.changed_collision && faults.map_change_time >= 0 && t >= faults.map_change_time) {
-      pipeline.setCollisionField(*faults.changed_collision);
-      map_changed = true;
-    }
-    const Esdf& collision = map_changed ? *faults.changed_collision : *sc.collision;
-
+    drone.now = now;
     bool observed = false;
     if (t + 1e-9 >= next_obs) {
       next_obs += obs_period;
@@ -105,15 +153,16 @@ RunRecord simulate(const Scenario& sc, const ProgressCallback& progress, const S
         for (const auto& [to, off] : faults.outliers)
           if (std::abs(to - t) < 0.5 * obs_period) obs.position = obs.position + off;
         if (inWindows(faults.nan_observations, t)) obs.position.x = std::numeric_limits<double>::quiet_NaN();
-        pipeline.addObservation(obs);
+        observations.push(obs);
         rec.observations.push_back(obs);
         observed = true;
       }
     }
-    (void)budget;
-    (void)forced;
-    const StepReport rep = pipeline.step(now);
-    if (rep.replanned || rep.fallback != StepReport::Fallback::kNone) {
+    navigator.navigationStep();
+    const Esdf& collision = map.collisionField();
+    if (navigator.lastStepReport() && (navigator.lastStepReport()->replanned ||
+                                       navigator.lastStepReport()->fallback != StepReport::Fallback::kNone)) {
+      const StepReport& rep = *navigator.lastStepReport();
       ReplanRecord r;
       r.t = t;
       r.status = rep.status;
@@ -126,12 +175,12 @@ RunRecord simulate(const Scenario& sc, const ProgressCallback& progress, const S
       r.total_ms = rep.total_ms;
       const double horizon = sc.chase.prediction.horizon;
       for (double s = 0; s <= horizon + 1e-9; s += so.plan_sample_dt)
-        r.planned.push_back(T(pipeline.reference(addSeconds(now, s)).position));
+        r.planned.push_back(T(navigator.reference(addSeconds(now, s)).position));
       if (rep.preplan) r.viewpoints = rep.preplan->viewpoints;
       r.predicted_target = rep.aim_points;
       rec.replans.push_back(std::move(r));
     }
-    const ChaserState ref = pipeline.reference(now);
+    const ChaserState ref = drone.plan.stateAt(now);
     if (so.chaser_model == "exact" || i == 0) {
       p = ref.position;
       v = ref.velocity;
@@ -140,6 +189,8 @@ RunRecord simulate(const Scenario& sc, const ProgressCallback& progress, const S
       v += a * so.dt;
       p += v * so.dt;
     }
+    drone.yaw = ref.yaw;
+    drone.stamp = now;
     RunSample smp;
     smp.t = t;
     smp.target = x_true;
