@@ -1,0 +1,115 @@
+#pragma once
+#include <cinechaser/core/OrientedBox.h>
+#include <Eigen/Core>
+#include <mrpt/graphs/CDirectedGraph.h>
+#include <mrpt/math/TPoint3D.h>
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace cinechaser {
+
+/// Outcome of a preplan. The relaxations are tried in this order (see doc/preplanning.md).
+enum class PreplanStatus {
+  kOptimal,             ///< exact optimum of eq. (5) under the nominal constraints
+  kRelaxedVisibility,   ///< optimum after dropping the candidate visibility requirement
+  kRelaxedDistance,     ///< optimum after also widening [d_l, d_u] to [relaxed_d_l, relaxed_d_u]
+  kHoldNoPath,          ///< no path even relaxed: hold at v_0 (viewpoints all v_0)
+  kHoldUnsafeStart,     ///< phi(v_0) < r_safe, no edge can leave v_0: hold at v_0
+  kInvalidInput,        ///< NaN/empty input or invalid options; no viewpoints
+};
+
+const char* toString(PreplanStatus s);
+
+/// The three terms of eq. (5), summed over edges (weights applied).
+struct PreplanCostTerms {
+  double interval = 0;    ///< sum ||v_{k-1} - v_k||^2 (reference_code: unsquared)
+  double visibility = 0;  ///< sum w_v c_v(v_{k-1}, v_k)
+  double tracking = 0;    ///< sum w_d (||x^_{p,k} - v_k|| - d_des)^2
+  double total() const { return interval + visibility + tracking; }
+};
+
+/// Edge of the layered graph (CDirectedGraph needs a struct).
+struct PreplanEdge {
+  double cost = 0;        ///< c(v_{k-1}, v_k) of eq. (5)
+  double interval = 0;    ///< its step term
+  double visibility = 0;  ///< its w_v c_v term
+  double tracking = 0;    ///< its w_d tracking term (of the head node)
+};
+
+using PreplanGraph = mrpt::graphs::CDirectedGraph<PreplanEdge>;
+
+/// Node of the layered graph; node id = index in PreplanResult::nodes (0 = v_0).
+struct PreplanNode {
+  mrpt::math::TPoint3D position{0, 0, 0};
+  int layer = 0;          ///< 0 = source, k = V_k
+  double phi = 0;         ///< [m] collision phi at the node
+  double psi = 0;         ///< [m] psi(node; x^_{p,k}) (layer >= 1)
+  double best_cost = 0;   ///< [-] optimal cost from v_0 (infinity: unreachable or pruned)
+};
+
+/// Statistics of one layer k (candidates V_k and edges V_{k-1} -> V_k).
+struct PreplanLayerStats {
+  std::size_t shell_points = 0;          ///< lattice points with d_l <= distance <= d_u
+  std::size_t rejected_elevation = 0;    ///< of those: elevation outside [elevation_min, elevation_max]
+  std::size_t rejected_bounds = 0;       ///< outside the map or the altitude bounds
+  std::size_t rejected_clearance = 0;    ///< phi < r_safe
+  std::size_t rejected_visibility = 0;   ///< psi <= visibility_threshold
+  std::size_t nodes = 0;                 ///< |V_k|
+  std::size_t reachable_nodes = 0;       ///< nodes with a finite best cost
+  std::size_t pairs_in_range = 0;        ///< (reachable tail, node) pairs with length <= d_max
+  std::size_t pruned_by_bound = 0;       ///< pairs skipped: proven lower bound >= current best
+  std::size_t evaluated = 0;             ///< pairs whose exact cost was computed
+  std::size_t not_improving = 0;         ///< evaluated, exact cost >= current best (clearance not needed)
+  std::size_t rejected_edge_clearance = 0;  ///< evaluated edges with phi < r_safe somewhere
+  std::size_t rejected_edge_visibility = 0; ///< evaluated edges with a psi integral <= 0 (c_v infinite)
+  std::size_t edges = 0;                 ///< admissible edges kept in the graph
+};
+
+/// Wall-clock time of each phase [ms].
+struct PreplanTimings {
+  double candidates_ms = 0;   ///< candidate sets V_k (including their psi)
+  double graph_ms = 0;        ///< edges, their costs and clearance, forward DP
+  double search_ms = 0;       ///< back-tracking and the CDirectedGraph copy
+  double corridors_ms = 0;    ///< corridor boxes and their certification
+  double total_ms = 0;
+  std::size_t psi_evaluations = 0;   ///< calls of visibility()
+  std::size_t exact_clearance_checks = 0;  ///< edges decided by the exact piecewise-cubic minimum
+};
+
+struct PreplanResult {
+  PreplanStatus status = PreplanStatus::kInvalidInput;
+  std::string message;
+  std::vector<mrpt::math::TPoint3D> viewpoints;  ///< sigma = v_1..v_N
+  std::vector<OrientedBox> corridors;            ///< box k around segment v_{k-1} -> v_k
+  std::vector<Eigen::Matrix<double, 6, 3>> A;    ///< corridor k as A_k x <= b_k
+  std::vector<Eigen::Matrix<double, 6, 1>> b;
+  std::vector<double> corridor_clearance;        ///< [m] certified lower bound of phi over box k
+  std::vector<bool> corridor_certified;          ///< phi >= corridor_margin proven on box k
+  std::vector<bool> corridor_shrunk;             ///< box k had to be narrowed to be certified
+  std::vector<double> segment_clearance;         ///< [m] exact min phi along v_{k-1} -> v_k
+  std::vector<double> viewpoint_visibility;      ///< [m] psi(v_k; x^_{p,k})
+  double cost = 0;                               ///< eq. (5) total of sigma
+  PreplanCostTerms terms;
+  std::vector<PreplanEdge> edge_costs;           ///< per segment
+  std::vector<PreplanLayerStats> layers;         ///< index k-1 for layer k
+  std::vector<PreplanNode> nodes;                ///< all graph nodes (keep_graph)
+  PreplanGraph graph;                            ///< admissible evaluated edges (keep_graph)
+  std::vector<mrpt::graphs::TNodeID> optimal_path;  ///< node ids of v_0, v_1..v_N (keep_graph)
+  PreplanTimings timings;
+
+  /// True when viewpoints and corridors are usable by the smoother (optimal or relaxed).
+  bool usable() const {
+    return status == PreplanStatus::kOptimal || status == PreplanStatus::kRelaxedVisibility ||
+           status == PreplanStatus::kRelaxedDistance;
+  }
+  /// "status: message".
+  std::string statusString() const;
+  std::size_t totalNodes() const;
+  std::size_t totalEdges() const;
+  std::size_t totalPairs() const;
+  std::size_t totalPrunedByBound() const;
+};
+
+}  // namespace cinechaser

@@ -1,0 +1,856 @@
+#include <cinechaser/preplanning/Preplanner.h>
+#include <cinechaser/preplanning/SegmentClearance.h>
+#include <cinechaser/world/Visibility.h>
+
+#include "TrilinearSegment.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <vector>
+
+namespace cinechaser {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+/// Box certification budget (phi evaluations per box).
+constexpr std::size_t kBoxBudget = 50000;
+/// Times a corridor box is narrowed (halved) before giving up its certification.
+constexpr int kMaxBoxHalvings = 4;
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+Eigen::Vector3d eig(const mrpt::math::TPoint3D& p) { return {p.x, p.y, p.z}; }
+
+bool finitePoint(const mrpt::math::TPoint3D& p) {
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+}
+
+double phiAt(const Esdf& esdf, const Eigen::Vector3d& p) {
+  const double q[3] = {p.x(), p.y(), p.z()};
+  return esdf.distance<double>(q);
+}
+
+/// psi(x_c; x_p) by visibility(). Coordinates of x_c within kAxisSnap of x_p's are set equal:
+/// world's voxel traversal (756a334) loses its t_max to cancellation when a direction component
+/// is ~1e-15 and can then loop forever (reported); the change of psi is below any resolution.
+constexpr double kAxisSnap = 1e-9;  // [m]
+double psiOf(const Esdf& esdf, const Eigen::Vector3d& x_c, const Eigen::Vector3d& x_p) {
+  Eigen::Vector3d c = x_c;
+  for (int a = 0; a < 3; ++a)
+    if (std::abs(c[a] - x_p[a]) < kAxisSnap) c[a] = x_p[a];
+  return visibility(esdf, toTPoint(c), toTPoint(x_p));
+}
+
+/// Gauss-Legendre nodes and weights on [0, 1].
+void gaussLegendre(int n, std::vector<double>& x, std::vector<double>& w) {
+  x.assign(n, 0.0);
+  w.assign(n, 0.0);
+  for (int i = 0; i < n; ++i) {
+    double z = std::cos(M_PI * (i + 0.75) / (n + 0.5));
+    double dp = 1.0;
+    for (int it = 0; it < 100; ++it) {
+      double p0 = 1.0, p1 = 0.0;
+      for (int j = 0; j < n; ++j) {
+        const double p2 = p1;
+        p1 = p0;
+        p0 = ((2.0 * j + 1.0) * z * p1 - j * p2) / (j + 1.0);
+      }
+      dp = n * (z * p0 - p1) / (z * z - 1.0);
+      const double dz = p0 / dp;
+      z -= dz;
+      if (std::abs(dz) < 1e-15) break;
+    }
+    x[i] = 0.5 * (1.0 - z);
+    w[i] = 1.0 / ((1.0 - z * z) * dp * dp);
+  }
+}
+
+/// Constraints of one relaxation level.
+struct Level {
+  PreplanStatus status;
+  double threshold;  ///< psi a candidate must exceed
+  double d_l, d_u;
+  double psi_floor;  ///< lattice psi is clamped from below to this (-inf: not clamped)
+};
+
+/// World-anchored lattice: local point (i, j, k) is resolution * (lo + (i, j, k)).
+struct Lattice {
+  double h = 0;
+  int lo[3] = {0, 0, 0};
+  int n[3] = {0, 0, 0};
+  std::size_t size() const { return static_cast<std::size_t>(n[0]) * n[1] * n[2]; }
+  std::size_t index(int i, int j, int k) const {
+    return static_cast<std::size_t>(i) + static_cast<std::size_t>(n[0]) * (j + static_cast<std::size_t>(n[1]) * k);
+  }
+  Eigen::Vector3d point(int i, int j, int k) const { return h * Eigen::Vector3d(lo[0] + i, lo[1] + j, lo[2] + k); }
+  /// Trilinear geometry whose cell centres are the lattice points.
+  GridGeometry geometry() const {
+    GridGeometry g;
+    g.resolution = h;
+    g.min = {h * (lo[0] - 0.5), h * (lo[1] - 0.5), h * (lo[2] - 0.5)};
+    g.nx = n[0], g.ny = n[1], g.nz = n[2];
+    return g;
+  }
+};
+
+/// Integral weights of the trilinear basis of the lattice along a lattice-to-lattice segment.
+struct Stencil {
+  bool built = false;
+  std::vector<std::int64_t> offset;  ///< linear index offsets from the tail point
+  std::vector<double> weight;        ///< [m] sum of weights = segment length
+};
+
+struct LayerNodes {
+  std::vector<Eigen::Vector3d> pos;
+  std::vector<std::array<int, 3>> cell;
+  std::vector<std::size_t> idx;
+  std::vector<double> phi, psi, tracking, best;
+  std::vector<int> pred;
+  std::vector<int> node_of;  ///< lattice index -> local node index or -1
+  std::size_t size() const { return pos.size(); }
+};
+
+struct KeptEdge {
+  mrpt::graphs::TNodeID from, to;
+  PreplanEdge e;
+};
+
+class Planner {
+ public:
+  Planner(const PreplanInput& in, const PreplanOptions& o) : in_(in), o_(o) {
+    col_ = in.collision;
+    vis_ = in.visibility ? in.visibility : in.collision;
+    v0_ = eig(in.chaser);
+    targets_.push_back(eig(in.target_start ? *in.target_start : in.targets.front()));
+    for (const auto& t : in.targets) targets_.push_back(eig(t));
+    N_ = static_cast<int>(in.targets.size());
+    paper_ = o.costVariant() == PreplanOptions::CostVariant::kPaper;
+    exact_psi_ = o.psiIntegration() == PreplanOptions::PsiIntegration::kExact;
+    if (exact_psi_) gaussLegendre(o.quadrature_points, gl_x_, gl_w_);
+    for (const auto& t : targets_) psi_bound_.push_back(psiUpperBound(t));
+  }
+
+  /// Solves one relaxation level; false when some V_k is empty or there is no path.
+  bool solve(const Level& lv, PreplanResult& res, std::string& why) {
+    lv_ = lv;
+    const auto t0 = Clock::now();
+    buildLattice();
+    layers_.assign(N_ + 1, LayerNodes{});
+    stats_.assign(N_, PreplanLayerStats{});
+    kept_.clear();
+    for (int k = 1; k <= N_; ++k) buildCandidates(k);
+    res.timings.candidates_ms += msSince(t0);
+    const auto t1 = Clock::now();
+    for (int k = 1; k <= N_; ++k) {
+      if (layers_[k].size() == 0) {
+        why = "V_" + std::to_string(k) + " is empty";
+        res.timings.graph_ms += msSince(t1);
+        res.layers = stats_;
+        return false;
+      }
+    }
+    firstLayer();
+    for (int k = 2; k <= N_; ++k) connectLayer(k);
+    res.timings.graph_ms += msSince(t1);
+    res.layers = stats_;
+    const auto t2 = Clock::now();
+    const LayerNodes& last = layers_[N_];
+    int best = -1;
+    for (std::size_t j = 0; j < last.size(); ++j)
+      if (std::isfinite(last.best[j]) && (best < 0 || last.best[j] < last.best[best])) best = static_cast<int>(j);
+    if (best < 0) {
+      why = "no path through the layered graph";
+      res.timings.search_ms += msSince(t2);
+      return false;
+    }
+    // Back-tracking.
+    std::vector<int> chain(N_ + 1, -1);
+    chain[N_] = best;
+    for (int k = N_; k >= 2; --k) chain[k - 1] = layers_[k].pred[chain[k]];
+    res.viewpoints.clear();
+    res.edge_costs.clear();
+    res.viewpoint_visibility.clear();
+    res.terms = PreplanCostTerms{};
+    for (int k = 1; k <= N_; ++k) {
+      const LayerNodes& L = layers_[k];
+      const int j = chain[k];
+      res.viewpoints.push_back(toTPoint(L.pos[j]));
+      res.viewpoint_visibility.push_back(L.psi[j]);
+      const PreplanEdge e = k == 1 ? edgeFromSource(j) : edgeBetween(k, chain[k - 1], j);
+      res.edge_costs.push_back(e);
+      res.terms.interval += e.interval;
+      res.terms.visibility += e.visibility;
+      res.terms.tracking += e.tracking;
+    }
+    res.cost = last.best[best];
+    if (o_.keep_graph) exportGraph(res, chain);
+    res.timings.search_ms += msSince(t2);
+    return true;
+  }
+
+  std::size_t psiEvaluations() const { return psi_evals_; }
+  std::size_t exactClearanceChecks() const { return clear_stats_.by_exact; }
+
+ private:
+  // ---------------------------------------------------------------- lattice and psi
+  void buildLattice() {
+    const double h = o_.resolution;
+    const double s_lo = std::sin(o_.elevation_min), s_hi = std::sin(o_.elevation_max);
+    const double z_lo = std::min(lv_.d_l * s_lo, lv_.d_u * s_lo), z_hi = std::max(lv_.d_l * s_hi, lv_.d_u * s_hi);
+    Eigen::Vector3d lo = v0_, hi = v0_;
+    for (int k = 1; k <= N_; ++k) {
+      const Eigen::Vector3d& t = targets_[k];
+      lo = lo.cwiseMin(Eigen::Vector3d(t.x() - lv_.d_u, t.y() - lv_.d_u, t.z() + z_lo));
+      hi = hi.cwiseMax(Eigen::Vector3d(t.x() + lv_.d_u, t.y() + lv_.d_u, t.z() + z_hi));
+    }
+    Lattice L;
+    L.h = h;
+    for (int a = 0; a < 3; ++a) {
+      L.lo[a] = static_cast<int>(std::floor(lo[a] / h)) - 1;
+      L.n[a] = static_cast<int>(std::ceil(hi[a] / h)) + 1 - L.lo[a] + 1;
+    }
+    const bool same = L.h == lat_.h && std::equal(L.lo, L.lo + 3, lat_.lo) && std::equal(L.n, L.n + 3, lat_.n);
+    if (!same) {
+      lat_ = L;
+      geom_ = lat_.geometry();
+      psi_.assign(targets_.size(), std::vector<float>(lat_.size(), std::numeric_limits<float>::quiet_NaN()));
+      stencils_.clear();
+    }
+  }
+
+  /// Upper bound of psi(x; t) over all x: psi includes the voxels at t (0 when unknown).
+  double psiUpperBound(const Eigen::Vector3d& t) const {
+    const GridGeometry& g = vis_->geometry();
+    if (!vis_->contains(toTPoint(t))) return kInf;
+    const double eps = 1e-9 * std::max(1.0, g.resolution);
+    double m = -kInf;
+    for (int c = 0; c < 8; ++c) {
+      const mrpt::math::TPoint3D q{t.x() + ((c & 1) ? eps : -eps), t.y() + ((c & 2) ? eps : -eps),
+                                   t.z() + ((c & 4) ? eps : -eps)};
+      const auto cell = g.cellOf(q);
+      const int i = std::clamp(cell[0], 0, g.nx - 1), j = std::clamp(cell[1], 0, g.ny - 1),
+                k = std::clamp(cell[2], 0, g.nz - 1);
+      m = std::max(m, static_cast<double>(vis_->cellDistance(i, j, k)));
+    }
+    return m;
+  }
+
+  /// Raw psi at a lattice point for target m (evaluated once, then cached).
+  double rawPsi(int m, std::size_t idx, int i, int j, int k) {
+    float& v = psi_[m][idx];
+    if (std::isnan(v)) {
+      v = static_cast<float>(psiOf(*vis_, lat_.point(i, j, k), targets_[m]));
+      ++psi_evals_;
+    }
+    return v;
+  }
+  double rawPsi(int m, std::size_t idx) {
+    const int i = static_cast<int>(idx % lat_.n[0]);
+    const int j = static_cast<int>((idx / lat_.n[0]) % lat_.n[1]);
+    const int k = static_cast<int>(idx / (static_cast<std::size_t>(lat_.n[0]) * lat_.n[1]));
+    return rawPsi(m, idx, i, j, k);
+  }
+  double fieldPsi(int m, std::size_t idx) { return std::max(rawPsi(m, idx), lv_.psi_floor); }
+  double exactPsi(int m, const Eigen::Vector3d& x) {
+    ++psi_evals_;
+    return std::max(psiOf(*vis_, x, targets_[m]), lv_.psi_floor);
+  }
+
+  // ---------------------------------------------------------------- candidates
+  void buildCandidates(int k) {
+    const Eigen::Vector3d& t = targets_[k];
+    LayerNodes& L = layers_[k];
+    PreplanLayerStats& st = stats_[k - 1];
+    L.node_of.assign(lat_.size(), -1);
+    const double h = lat_.h;
+    const double s_lo = std::sin(o_.elevation_min), s_hi = std::sin(o_.elevation_max);
+    const double dl2 = lv_.d_l * lv_.d_l, du2 = lv_.d_u * lv_.d_u;
+    int rlo[3], rhi[3];
+    for (int a = 0; a < 3; ++a) {
+      rlo[a] = std::max(0, static_cast<int>(std::ceil((t[a] - lv_.d_u) / h)) - lat_.lo[a]);
+      rhi[a] = std::min(lat_.n[a] - 1, static_cast<int>(std::floor((t[a] + lv_.d_u) / h)) - lat_.lo[a]);
+    }
+    for (int kk = rlo[2]; kk <= rhi[2]; ++kk)
+      for (int jj = rlo[1]; jj <= rhi[1]; ++jj)
+        for (int ii = rlo[0]; ii <= rhi[0]; ++ii) {
+          const Eigen::Vector3d p = lat_.point(ii, jj, kk);
+          const double d2 = (p - t).squaredNorm();
+          if (d2 < dl2 || d2 > du2) continue;
+          ++st.shell_points;
+          const double d = std::sqrt(d2);
+          const double se = (p.z() - t.z()) / d;
+          if (se < s_lo || se > s_hi) {
+            ++st.rejected_elevation;
+            continue;
+          }
+          if (!col_->contains(toTPoint(p)) || p.z() < o_.min_altitude || p.z() > o_.max_altitude) {
+            ++st.rejected_bounds;
+            continue;
+          }
+          const double phi = phiAt(*col_, p);
+          if (phi < o_.r_safe) {
+            ++st.rejected_clearance;
+            continue;
+          }
+          const std::size_t idx = lat_.index(ii, jj, kk);
+          const double psi = rawPsi(k, idx, ii, jj, kk);
+          if (!(psi > lv_.threshold)) {
+            ++st.rejected_visibility;
+            continue;
+          }
+          L.node_of[idx] = static_cast<int>(L.pos.size());
+          L.pos.push_back(p);
+          L.cell.push_back({ii, jj, kk});
+          L.idx.push_back(idx);
+          L.phi.push_back(phi);
+          L.psi.push_back(psi);
+          L.tracking.push_back(o_.w_d * (d - o_.d_des) * (d - o_.d_des));
+          L.best.push_back(kInf);
+          L.pred.push_back(-1);
+        }
+    st.nodes = L.size();
+  }
+
+  // ---------------------------------------------------------------- edge costs
+  /// Interval and visibility terms from the two psi integrals (or means) of an edge.
+  bool combine(double len, double I1, double I2, PreplanEdge& e) const {
+    e.interval = paper_ ? len * len : len;
+    if (o_.w_v == 0.0) {
+      e.visibility = 0.0;
+      return true;
+    }
+    double a = I1, b = I2;
+    if (!paper_ && len > 0) a /= len, b /= len;
+    if (!(a > 0.0) || !(b > 0.0)) return false;
+    e.visibility = o_.w_v / std::sqrt(a * b);
+    return true;
+  }
+
+  /// Psi integrals over a general segment on the lattice field (pieces + exact cubic integral).
+  void fieldIntegrals(int m1, int m2, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double& I1,
+                      double& I2) {
+    const double len = (b - a).norm();
+    I1 = I2 = 0.0;
+    if (!paper_ && len == 0.0) {
+      // The reference variant's mean at a point is the field value there.
+      len0Means(m1, m2, a, I1, I2);
+      return;
+    }
+    detail::forEachTrilinearPiece(geom_, a, b, breaks_, [&](const detail::TrilinearPiece& p) {
+      double v[8];
+      for (int pass = 0; pass < 2; ++pass) {
+        const int m = pass == 0 ? m1 : m2;
+        detail::pieceCorners(p, [&](int i, int j, int k) { return fieldPsi(m, lat_.index(i, j, k)); }, v);
+        const double I = len * detail::cubicIntegral(detail::pieceCubic(p, v), p.s1 - p.s0);
+        (pass == 0 ? I1 : I2) += I;
+      }
+    });
+  }
+
+  void len0Means(int m1, int m2, const Eigen::Vector3d& a, double& I1, double& I2) {
+    detail::forEachTrilinearPiece(geom_, a, a, breaks_, [&](const detail::TrilinearPiece& p) {
+      double v[8];
+      for (int pass = 0; pass < 2; ++pass) {
+        const int m = pass == 0 ? m1 : m2;
+        detail::pieceCorners(p, [&](int i, int j, int k) { return fieldPsi(m, lat_.index(i, j, k)); }, v);
+        (pass == 0 ? I1 : I2) = detail::pieceCubic(p, v)[0];
+      }
+    });
+  }
+
+  /// Psi integrals by Gauss-Legendre quadrature of the exact psi.
+  void exactIntegrals(int m1, int m2, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double& I1,
+                      double& I2) {
+    const double len = (b - a).norm();
+    I1 = I2 = 0.0;
+    if (!paper_ && len == 0.0) {
+      I1 = exactPsi(m1, a);
+      I2 = exactPsi(m2, a);
+      return;
+    }
+    for (std::size_t q = 0; q < gl_x_.size(); ++q) {
+      const Eigen::Vector3d x = a + gl_x_[q] * (b - a);
+      I1 += len * gl_w_[q] * exactPsi(m1, x);
+      I2 += len * gl_w_[q] * exactPsi(m2, x);
+    }
+  }
+
+  const Stencil& stencil(int dx, int dy, int dz) {
+    const int R = stencil_radius_;
+    Stencil& s = stencils_[(dx + R) + (2 * R + 1) * ((dy + R) + (2 * R + 1) * (dz + R))];
+    if (s.built) return s;
+    s.built = true;
+    // Virtual lattice with the tail at cell (R, R, R); unit spacing (weights scale with h).
+    GridGeometry g;
+    g.resolution = 1.0;
+    g.min = {-R - 0.5, -R - 0.5, -R - 0.5};
+    g.nx = g.ny = g.nz = 2 * R + 1;
+    const Eigen::Vector3d d(dx, dy, dz);
+    const double len = lat_.h * d.norm();
+    std::map<std::int64_t, double> acc;
+    detail::forEachTrilinearPiece(g, Eigen::Vector3d::Zero(), d, breaks_, [&](const detail::TrilinearPiece& p) {
+      for (int c = 0; c < 8; ++c) {
+        double v[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+        v[c] = 1.0;
+        const double w = len * detail::cubicIntegral(detail::pieceCubic(p, v), p.s1 - p.s0);
+        if (w == 0.0) continue;
+        const std::int64_t ox = ((c & 1) ? p.i1[0] : p.i0[0]) - R, oy = ((c & 2) ? p.i1[1] : p.i0[1]) - R,
+                           oz = ((c & 4) ? p.i1[2] : p.i0[2]) - R;
+        acc[ox + static_cast<std::int64_t>(lat_.n[0]) * (oy + static_cast<std::int64_t>(lat_.n[1]) * oz)] += w;
+      }
+    });
+    for (const auto& [off, w] : acc) {
+      s.offset.push_back(off);
+      s.weight.push_back(w);
+    }
+    return s;
+  }
+
+  /// Exact terms of edge (node i of layer k-1) -> (node j of layer k), k >= 2; false: c_v infinite.
+  bool latticeEdge(int k, int i, int j, PreplanEdge& e) {
+    const LayerNodes& P = layers_[k - 1];
+    const LayerNodes& L = layers_[k];
+    const Eigen::Vector3d& a = P.pos[i];
+    const Eigen::Vector3d& b = L.pos[j];
+    const double len = (b - a).norm();
+    double I1, I2;
+    if (exact_psi_) {
+      exactIntegrals(k - 1, k, a, b, I1, I2);
+    } else if (!paper_ && len == 0.0) {
+      I1 = fieldPsi(k - 1, P.idx[i]);
+      I2 = fieldPsi(k, P.idx[i]);
+    } else {
+      const Stencil& s = stencil(L.cell[j][0] - P.cell[i][0], L.cell[j][1] - P.cell[i][1], L.cell[j][2] - P.cell[i][2]);
+      I1 = I2 = 0.0;
+      const std::int64_t base = static_cast<std::int64_t>(P.idx[i]);
+      for (std::size_t q = 0; q < s.offset.size(); ++q) {
+        const std::size_t idx = static_cast<std::size_t>(base + s.offset[q]);
+        I1 += s.weight[q] * fieldPsi(k - 1, idx);
+        I2 += s.weight[q] * fieldPsi(k, idx);
+      }
+    }
+    e.tracking = L.tracking[j];
+    if (!combine(len, I1, I2, e)) return false;
+    e.cost = e.interval + e.visibility + e.tracking;
+    return true;
+  }
+
+  bool sourceEdge(int j, PreplanEdge& e) {
+    const LayerNodes& L = layers_[1];
+    double I1, I2;
+    if (exact_psi_)
+      exactIntegrals(0, 1, v0_, L.pos[j], I1, I2);
+    else
+      fieldIntegrals(0, 1, v0_, L.pos[j], I1, I2);
+    e.tracking = L.tracking[j];
+    if (!combine((L.pos[j] - v0_).norm(), I1, I2, e)) return false;
+    e.cost = e.interval + e.visibility + e.tracking;
+    return true;
+  }
+
+  PreplanEdge edgeFromSource(int j) {
+    PreplanEdge e;
+    sourceEdge(j, e);
+    return e;
+  }
+  PreplanEdge edgeBetween(int k, int i, int j) {
+    PreplanEdge e;
+    latticeEdge(k, i, j, e);
+    return e;
+  }
+
+  bool clear(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double phi_a, double phi_b) {
+    return segmentIsClear(*col_, a, b, o_.r_safe, phi_a, phi_b, &clear_stats_);
+  }
+
+  /// Lower bound of interval + w_v c_v over edges of length len between layers k-1 and k.
+  double costLowerBound(int k, double len) const {
+    const double interval = paper_ ? len * len : len;
+    if (o_.w_v == 0.0) return interval;
+    const double P = std::max(psi_bound_[k - 1], lv_.psi_floor) * std::max(psi_bound_[k], lv_.psi_floor);
+    if (!(P > 0.0)) return kInf;  // every psi <= 0: c_v infinite
+    if (!std::isfinite(P)) return interval;
+    if (paper_) return len > 0 ? interval + o_.w_v / (len * std::sqrt(P)) : kInf;
+    return interval + o_.w_v / std::sqrt(P);
+  }
+
+  // ---------------------------------------------------------------- graph and DP
+  mrpt::graphs::TNodeID globalId(int k, int j) const {
+    mrpt::graphs::TNodeID id = 1;
+    for (int m = 1; m < k; ++m) id += layers_[m].size();
+    return id + static_cast<mrpt::graphs::TNodeID>(j);
+  }
+
+  void firstLayer() {
+    LayerNodes& L = layers_[1];
+    PreplanLayerStats& st = stats_[0];
+    const double phi0 = phiAt(*col_, v0_);
+    const double d2max = o_.d_max * o_.d_max;
+    for (std::size_t j = 0; j < L.size(); ++j) {
+      if ((L.pos[j] - v0_).squaredNorm() > d2max) continue;
+      ++st.pairs_in_range;
+      ++st.evaluated;
+      PreplanEdge e;
+      if (!sourceEdge(static_cast<int>(j), e)) {
+        ++st.rejected_edge_visibility;
+        continue;
+      }
+      if (!clear(v0_, L.pos[j], phi0, L.phi[j])) {
+        ++st.rejected_edge_clearance;
+        continue;
+      }
+      L.best[j] = e.cost;
+      ++st.edges;
+      if (o_.keep_graph) kept_.push_back({0, globalId(1, static_cast<int>(j)), e});
+    }
+    for (double b : L.best) st.reachable_nodes += std::isfinite(b) ? 1 : 0;
+  }
+
+  struct Offset {
+    int d[3];
+    double len, lb;
+  };
+
+  void buildOffsets(int k) {
+    offsets_.clear();
+    const int R = static_cast<int>(std::floor(o_.d_max / lat_.h + 1e-9));
+    if (R != stencil_radius_) {
+      stencil_radius_ = R;
+      stencils_.clear();
+    }
+    if (stencils_.empty()) stencils_.assign(static_cast<std::size_t>(2 * R + 1) * (2 * R + 1) * (2 * R + 1), Stencil{});
+    const double d2max = o_.d_max * o_.d_max;
+    for (int z = -R; z <= R; ++z)
+      for (int y = -R; y <= R; ++y)
+        for (int x = -R; x <= R; ++x) {
+          const double len = lat_.h * std::sqrt(double(x * x + y * y + z * z));
+          if (len * len > d2max * (1 + 1e-12)) continue;
+          const double lb = costLowerBound(k, len);
+          if (!std::isfinite(lb)) continue;  // proven inadmissible (e.g. zero length, paper c_v)
+          offsets_.push_back({{x, y, z}, len, lb});
+        }
+  }
+
+  void connectLayer(int k) {
+    LayerNodes& L = layers_[k];
+    LayerNodes& P = layers_[k - 1];
+    PreplanLayerStats& st = stats_[k - 1];
+    buildOffsets(k);
+    struct Cand {
+      double lb;
+      int i;
+    };
+    std::vector<Cand> cands;
+    cands.reserve(offsets_.size());
+    for (std::size_t jj = 0; jj < L.size(); ++jj) {
+      const int j = static_cast<int>(jj);
+      const auto& cj = L.cell[j];
+      cands.clear();
+      std::size_t arg = 0;
+      for (const Offset& off : offsets_) {
+        const int ci = cj[0] - off.d[0], cy = cj[1] - off.d[1], cz = cj[2] - off.d[2];
+        if (ci < 0 || cy < 0 || cz < 0 || ci >= lat_.n[0] || cy >= lat_.n[1] || cz >= lat_.n[2]) continue;
+        const int i = P.node_of[lat_.index(ci, cy, cz)];
+        if (i < 0 || !std::isfinite(P.best[i])) continue;
+        const double lb = P.best[i] + off.lb + L.tracking[j];
+        if (!cands.empty() && lb < cands[arg].lb) arg = cands.size();
+        cands.push_back({lb, i});
+      }
+      st.pairs_in_range += cands.size();
+      double best = kInf;
+      int pred = -1;
+      auto consider = [&](const Cand& c) {
+        ++st.evaluated;
+        PreplanEdge e;
+        if (!latticeEdge(k, c.i, j, e)) {
+          ++st.rejected_edge_visibility;
+          return;
+        }
+        const double total = P.best[c.i] + e.cost;
+        if (o_.prune_by_bounds && !(total < best)) {
+          ++st.not_improving;
+          return;
+        }
+        if (!clear(P.pos[c.i], L.pos[j], P.phi[c.i], L.phi[j])) {
+          ++st.rejected_edge_clearance;
+          return;
+        }
+        ++st.edges;
+        if (o_.keep_graph) kept_.push_back({globalId(k - 1, c.i), globalId(k, j), e});
+        if (total < best) best = total, pred = c.i;
+      };
+      if (o_.prune_by_bounds) {
+        if (!cands.empty()) {
+          consider(cands[arg]);
+          for (std::size_t q = 0; q < cands.size(); ++q) {
+            if (q == arg) continue;
+            if (cands[q].lb >= best) {
+              ++st.pruned_by_bound;
+              continue;
+            }
+            consider(cands[q]);
+          }
+        }
+      } else {
+        for (const Cand& c : cands) consider(c);
+      }
+      L.best[j] = best;
+      L.pred[j] = pred;
+      if (std::isfinite(best)) ++st.reachable_nodes;
+    }
+  }
+
+  void exportGraph(PreplanResult& res, const std::vector<int>& chain) {
+    res.nodes.clear();
+    PreplanNode src;
+    src.position = toTPoint(v0_);
+    src.layer = 0;
+    src.phi = phiAt(*col_, v0_);
+    src.psi = kNaN;
+    src.best_cost = 0;
+    res.nodes.push_back(src);
+    for (int k = 1; k <= N_; ++k) {
+      const LayerNodes& L = layers_[k];
+      for (std::size_t j = 0; j < L.size(); ++j) {
+        PreplanNode n;
+        n.position = toTPoint(L.pos[j]);
+        n.layer = k;
+        n.phi = L.phi[j];
+        n.psi = L.psi[j];
+        n.best_cost = L.best[j];
+        res.nodes.push_back(n);
+      }
+    }
+    std::sort(kept_.begin(), kept_.end(), [](const KeptEdge& a, const KeptEdge& b) {
+      return a.from != b.from ? a.from < b.from : a.to < b.to;
+    });
+    res.graph.clearEdges();
+    for (const KeptEdge& e : kept_) res.graph.insertEdgeAtEnd(e.from, e.to, e.e);
+    res.optimal_path.clear();
+    res.optimal_path.push_back(0);
+    for (int k = 1; k <= N_; ++k) res.optimal_path.push_back(globalId(k, chain[k]));
+  }
+
+  const PreplanInput& in_;
+  const PreplanOptions& o_;
+  const Esdf* col_ = nullptr;
+  const Esdf* vis_ = nullptr;
+  Eigen::Vector3d v0_;
+  std::vector<Eigen::Vector3d> targets_;  // index 0: x^_{p,0}
+  std::vector<double> psi_bound_;
+  int N_ = 0;
+  bool paper_ = true, exact_psi_ = false;
+  std::vector<double> gl_x_, gl_w_;
+  Level lv_{};
+  Lattice lat_;
+  GridGeometry geom_;
+  std::vector<std::vector<float>> psi_;
+  std::vector<LayerNodes> layers_;
+  std::vector<PreplanLayerStats> stats_;
+  std::vector<KeptEdge> kept_;
+  std::vector<Offset> offsets_;
+  std::vector<Stencil> stencils_;
+  int stencil_radius_ = -1;
+  std::vector<double> breaks_;
+  std::size_t psi_evals_ = 0;
+  ClearanceStats clear_stats_;
+};
+
+/// Corridor box of segment a->b, certified phi >= margin, narrowed if needed.
+void addCorridor(const Esdf& col, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const PreplanOptions& o,
+                 PreplanResult& res) {
+  OrientedBox box = OrientedBox::aroundSegment(a, b, o.r_c);
+  BoxClearance c = certifyBoxClearance(col, box, o.corridor_margin, kBoxBudget);
+  bool shrunk = false;
+  if (!c.certified) {
+    // First drop the end caps (the box then spans exactly the segment), then halve the width.
+    shrunk = true;
+    box.half_extents.x() = std::max(0.5 * (b - a).norm(), box.half_extents.y());
+    c = certifyBoxClearance(col, box, o.corridor_margin, kBoxBudget);
+    for (int h = 0; h < kMaxBoxHalvings && !c.certified; ++h) {
+      box.half_extents.y() *= 0.5;
+      box.half_extents.z() *= 0.5;
+      if ((b - a).norm() == 0.0) box.half_extents.x() *= 0.5;
+      c = certifyBoxClearance(col, box, o.corridor_margin, kBoxBudget);
+    }
+  }
+  Eigen::Matrix<double, 6, 3> A;
+  Eigen::Matrix<double, 6, 1> bb;
+  box.halfspaces(A, bb);
+  res.corridors.push_back(box);
+  res.A.push_back(A);
+  res.b.push_back(bb);
+  res.corridor_clearance.push_back(c.certified ? c.lower_bound : c.witness);
+  res.corridor_certified.push_back(c.certified);
+  res.corridor_shrunk.push_back(shrunk);
+  res.segment_clearance.push_back(segmentMinDistance(col, a, b));
+}
+
+void buildCorridors(const Esdf& col, const Eigen::Vector3d& v0, const PreplanOptions& o, PreplanResult& res) {
+  res.corridors.clear();
+  res.A.clear();
+  res.b.clear();
+  res.corridor_clearance.clear();
+  res.corridor_certified.clear();
+  res.corridor_shrunk.clear();
+  res.segment_clearance.clear();
+  Eigen::Vector3d prev = v0;
+  for (const auto& v : res.viewpoints) {
+    addCorridor(col, prev, eig(v), o, res);
+    prev = eig(v);
+  }
+}
+
+std::string inputProblem(const PreplanInput& in, const PreplanOptions& o) {
+  std::string p = o.problem("preplanner");
+  if (!p.empty()) return "invalid options: " + p;
+  if (!in.collision || in.collision->empty()) return "no collision ESDF";
+  if (in.visibility && in.visibility->empty()) return "empty visibility ESDF";
+  if (in.targets.empty()) return "no predicted target points";
+  if (!finitePoint(in.chaser)) return "chaser position is not finite";
+  for (std::size_t k = 0; k < in.targets.size(); ++k)
+    if (!finitePoint(in.targets[k])) return "target point " + std::to_string(k + 1) + " is not finite";
+  if (in.target_start && !finitePoint(*in.target_start)) return "target start point is not finite";
+  if (!in.collision->contains(in.chaser)) return "chaser " + in.chaser.asString() + " is outside the map";
+  return {};
+}
+
+}  // namespace
+
+const char* toString(PreplanStatus s) {
+  switch (s) {
+    case PreplanStatus::kOptimal: return "optimal";
+    case PreplanStatus::kRelaxedVisibility: return "relaxed_visibility";
+    case PreplanStatus::kRelaxedDistance: return "relaxed_distance";
+    case PreplanStatus::kHoldNoPath: return "hold_no_path";
+    case PreplanStatus::kHoldUnsafeStart: return "hold_unsafe_start";
+    case PreplanStatus::kInvalidInput: return "invalid_input";
+  }
+  return "unknown";
+}
+
+std::string PreplanResult::statusString() const { return std::string(toString(status)) + ": " + message; }
+
+std::size_t PreplanResult::totalNodes() const {
+  std::size_t n = 0;
+  for (const auto& l : layers) n += l.nodes;
+  return n;
+}
+std::size_t PreplanResult::totalEdges() const {
+  std::size_t n = 0;
+  for (const auto& l : layers) n += l.edges;
+  return n;
+}
+std::size_t PreplanResult::totalPairs() const {
+  std::size_t n = 0;
+  for (const auto& l : layers) n += l.pairs_in_range;
+  return n;
+}
+std::size_t PreplanResult::totalPrunedByBound() const {
+  std::size_t n = 0;
+  for (const auto& l : layers) n += l.pruned_by_bound;
+  return n;
+}
+
+PreplanResult preplan(const PreplanInput& input, const PreplanOptions& options) {
+  const auto t0 = Clock::now();
+  PreplanResult res;
+  const std::string bad = inputProblem(input, options);
+  if (!bad.empty()) {
+    res.status = PreplanStatus::kInvalidInput;
+    res.message = bad;
+    res.timings.total_ms = msSince(t0);
+    return res;
+  }
+  const Esdf& col = *input.collision;
+  const Eigen::Vector3d v0 = eig(input.chaser);
+  const int N = static_cast<int>(input.targets.size());
+  auto hold = [&](PreplanStatus s, const std::string& msg) {
+    res.status = s;
+    res.message = msg;
+    res.viewpoints.assign(N, input.chaser);
+    res.edge_costs.assign(N, PreplanEdge{});
+    res.viewpoint_visibility.assign(N, kNaN);
+    res.cost = 0;
+    res.terms = PreplanCostTerms{};
+    const auto tc = Clock::now();
+    buildCorridors(col, v0, options, res);
+    res.timings.corridors_ms = msSince(tc);
+  };
+  const double phi0 = phiAt(col, v0);
+  if (phi0 < options.r_safe) {
+    std::ostringstream os;
+    os << "phi(v_0) = " << phi0 << " < r_safe = " << options.r_safe;
+    hold(PreplanStatus::kHoldUnsafeStart, os.str());
+    res.timings.total_ms = msSince(t0);
+    return res;
+  }
+  const Level levels[3] = {
+      {PreplanStatus::kOptimal, options.visibility_threshold, options.d_l, options.d_u, -kInf},
+      {PreplanStatus::kRelaxedVisibility, -kInf, options.d_l, options.d_u, options.relaxed_psi_floor},
+      {PreplanStatus::kRelaxedDistance, -kInf, options.relaxed_d_l, options.relaxed_d_u, options.relaxed_psi_floor}};
+  Planner planner(input, options);
+  std::string reasons;
+  bool ok = false;
+  for (const Level& lv : levels) {
+    std::string why;
+    if (planner.solve(lv, res, why)) {
+      res.status = lv.status;
+      res.message = reasons.empty() ? "exact optimum" : "exact optimum after relaxation (" + reasons + ")";
+      ok = true;
+      break;
+    }
+    reasons += (reasons.empty() ? "" : "; ") + std::string(toString(lv.status)) + ": " + why;
+  }
+  res.timings.psi_evaluations = planner.psiEvaluations();
+  res.timings.exact_clearance_checks = planner.exactClearanceChecks();
+  if (!ok) {
+    hold(PreplanStatus::kHoldNoPath, reasons);
+  } else {
+    const auto tc = Clock::now();
+    buildCorridors(col, v0, options, res);
+    res.timings.corridors_ms = msSince(tc);
+  }
+  res.timings.total_ms = msSince(t0);
+  return res;
+}
+
+void writeGraphviz(const PreplanResult& result, std::ostream& out) {
+  // Written here rather than with CDirectedGraph::saveAsDot: MRPT 2.5's saveAsDot drops the
+  // node properties (it tests node_props.empty() the wrong way round).
+  std::vector<bool> on_path(result.nodes.size(), false);
+  for (auto id : result.optimal_path)
+    if (id < on_path.size()) on_path[id] = true;
+  auto name = [&](std::size_t id) {
+    const PreplanNode& n = result.nodes[id];
+    return n.layer == 0 ? std::string("v0") : "L" + std::to_string(n.layer) + "_" + std::to_string(id);
+  };
+  out << "digraph preplan {\n  rankdir=LR;\n";
+  for (std::size_t id = 0; id < result.nodes.size(); ++id) {
+    const PreplanNode& n = result.nodes[id];
+    out << "  \"" << name(id) << "\" [label=\"" << name(id) << "\\n(" << n.position.x << ", " << n.position.y
+        << ", " << n.position.z << ")\\nbest " << n.best_cost << "\"";
+    if (on_path[id]) out << ", style=bold, color=red";
+    out << "];\n";
+  }
+  for (const auto& [ids, e] : result.graph.edges) {
+    const bool path_edge = ids.first < on_path.size() && ids.second < on_path.size() && on_path[ids.first] &&
+                           on_path[ids.second];
+    out << "  \"" << name(ids.first) << "\" -> \"" << name(ids.second) << "\" [label=\"" << e.cost << "\"";
+    if (path_edge) out << ", style=bold, color=red";
+    out << "];\n";
+  }
+  out << "}\n";
+}
+
+}  // namespace cinechaser

@@ -1,0 +1,83 @@
+#include <cinechaser/preplanning/PreplanOptions.h>
+#include <gtest/gtest.h>
+#include <mrpt/config/CConfigFileMemory.h>
+
+#include <cmath>
+
+namespace cinechaser {
+namespace {
+
+constexpr double kAngleTol = 1e-12;  // [rad] degree <-> radian round trip
+
+TEST(PreplanOptions, DefaultsAreTableTwoAndValid) {
+  const PreplanOptions o;
+  EXPECT_NO_THROW(o.validate("preplanner"));
+  EXPECT_EQ(o.N, 4);
+  EXPECT_DOUBLE_EQ(o.resolution, 0.4);
+  EXPECT_DOUBLE_EQ(o.d_des, 2.5);
+  EXPECT_DOUBLE_EQ(o.d_max, 2.0);
+  EXPECT_DOUBLE_EQ(o.d_l, 1.0);
+  EXPECT_DOUBLE_EQ(o.d_u, 4.0);
+  EXPECT_DOUBLE_EQ(o.r_safe, 0.3);
+  EXPECT_DOUBLE_EQ(o.r_c, 0.2);
+  EXPECT_DOUBLE_EQ(o.w_d, 5.5);
+  EXPECT_DOUBLE_EQ(o.w_v, 1.0);
+  EXPECT_NEAR(o.elevation_min, 20.0 * M_PI / 180, kAngleTol);
+  EXPECT_NEAR(o.elevation_max, 70.0 * M_PI / 180, kAngleTol);
+  EXPECT_EQ(o.costVariant(), PreplanOptions::CostVariant::kPaper);
+}
+
+TEST(PreplanOptions, SavedFileLoadsBackAndAnglesAreDegrees) {
+  PreplanOptions a;
+  a.w_v = 5.0;
+  a.elevation_min = 30.0 * M_PI / 180;  // saved as 30.000000 (MRPT writes 6 decimals)
+  a.cost_variant = "reference_code";
+  mrpt::config::CConfigFileMemory saved;
+  a.saveToConfigFile(saved, "preplanner");
+  std::string text;
+  saved.getContent(text);
+  mrpt::config::CConfigFileMemory cfg(text);  // as written to and read from a file
+  EXPECT_DOUBLE_EQ(cfg.read_double("preplanner", "elevation_min", 0), 30.0);
+  PreplanOptions b;
+  loadOptionsStrict(b, cfg, "preplanner");
+  EXPECT_DOUBLE_EQ(b.w_v, 5.0);
+  EXPECT_NEAR(b.elevation_min, 30.0 * M_PI / 180, kAngleTol);
+  EXPECT_EQ(b.costVariant(), PreplanOptions::CostVariant::kReferenceCode);
+
+  mrpt::config::CConfigFileMemory ini("[preplanner]\nelevation_max = 45\nN = 6\n");
+  PreplanOptions c;
+  loadOptionsStrict(c, ini, "preplanner");
+  EXPECT_NEAR(c.elevation_max, M_PI / 4, kAngleTol);
+  EXPECT_EQ(c.N, 6);
+}
+
+void expectRejected(const std::string& ini_text, const std::string& key) {
+  mrpt::config::CConfigFileMemory ini(ini_text);
+  PreplanOptions o;
+  try {
+    loadOptionsStrict(o, ini, "preplanner");
+    ADD_FAILURE() << "accepted: " << ini_text;
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("[preplanner]"), std::string::npos) << e.what();
+  }
+}
+
+TEST(PreplanOptions, ValidatorNamesTheBrokenRule) {
+  expectRejected("[preplanner]\nr_c = 0.3\n", "r_c");             // r_c must be < r_safe
+  expectRejected("[preplanner]\nd_u = 0.8\n", "d_u");             // d_u <= d_l
+  expectRejected("[preplanner]\nd_des = 5\n", "d_des");           // outside [d_l, d_u]
+  expectRejected("[preplanner]\ncost_variant = fancy\n", "cost_variant");
+  expectRejected("[preplanner]\npsi_integration = mc\n", "psi_integration");
+  expectRejected("[preplanner]\nelevation_min = 80\n", "elevation_max");  // max must exceed min
+  expectRejected("[preplanner]\nresolution = 0\n", "resolution");
+  expectRejected("[preplanner]\nrelaxed_d_u = 3\n", "relaxed_d_u");
+  expectRejected("[preplanner]\nw_vv = 3\n", "w_vv");             // unknown key
+  PreplanOptions o;
+  o.r_c = 0.35;
+  EXPECT_NE(o.problem().find("r_c"), std::string::npos);
+  EXPECT_TRUE(PreplanOptions{}.problem().empty());
+}
+
+}  // namespace
+}  // namespace cinechaser

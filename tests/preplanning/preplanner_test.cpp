@@ -1,0 +1,524 @@
+#include <cinechaser/preplanning/Preplanner.h>
+#include <cinechaser/preplanning/SegmentClearance.h>
+#include <cinechaser/world/Visibility.h>
+#include <gtest/gtest.h>
+
+#include "TestWorlds.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <map>
+#include <random>
+#include <sstream>
+
+namespace cinechaser {
+namespace {
+
+using testing_worlds::Block;
+using testing_worlds::World;
+using V3 = Eigen::Vector3d;
+
+constexpr double kGeomTol = 1e-9;    // [m] exact geometric relations (lattice points, distances)
+constexpr double kCostTol = 1e-9;    // [-] the same optimum computed two ways by the preplanner
+constexpr double kRefTol = 2e-4;     // [-] relative: preplanner cost vs the independent dense quadrature
+constexpr int kRefSubintervals = 256;  // composite 3-point Gauss per edge in the reference integral
+
+V3 e(const mrpt::math::TPoint3D& p) { return {p.x, p.y, p.z}; }
+mrpt::math::TPoint3D tp(const V3& v) { return {v.x(), v.y(), v.z()}; }
+
+const World& streetWorld() {
+  static const World w = testing_worlds::makeWorld(
+      V3(0, 0, 0), V3(14, 14, 6), 0.1,
+      {Block{V3(3, 8.5, 0), V3(4, 10, 4)}, Block{V3(6, 3, 0), V3(8, 5, 3)}, Block{V3(9, 7.5, 0), V3(9.5, 8, 5)},
+       Block{V3(5, 5.8, 3.3), V3(6, 6.6, 4.3)}, Block{V3(4.6, 8.2, 0), V3(5.2, 8.8, 2.5)}});
+  return w;
+}
+
+PreplanInput streetInput(const World& w) {
+  PreplanInput in;
+  in.chaser = {2.0, 5.5, 2.0};
+  in.target_start = mrpt::math::TPoint3D{3.5, 7.0, 1.0};
+  for (int k = 1; k <= 4; ++k) in.targets.push_back({3.5 + 1.0 * k, 7.0, 1.0});
+  in.collision = &w.collision;
+  in.visibility = &w.visibility;
+  return in;
+}
+
+void expectViewpointProperties(const PreplanInput& in, const PreplanOptions& o, const PreplanResult& r,
+                               double d_l, double d_u) {
+  ASSERT_EQ(r.viewpoints.size(), in.targets.size());
+  V3 prev = e(in.chaser);
+  for (std::size_t k = 0; k < r.viewpoints.size(); ++k) {
+    const V3 v = e(r.viewpoints[k]), t = e(in.targets[k]);
+    const double d = (v - t).norm();
+    EXPECT_GE(d, d_l - kGeomTol) << "k=" << k + 1;
+    EXPECT_LE(d, d_u + kGeomTol) << "k=" << k + 1;
+    const double elev = std::asin((v.z() - t.z()) / d);
+    EXPECT_GE(elev, o.elevation_min - kGeomTol);
+    EXPECT_LE(elev, o.elevation_max + kGeomTol);
+    EXPECT_GE(v.z(), o.min_altitude);
+    EXPECT_LE(v.z(), o.max_altitude);
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(v[a] / o.resolution, std::round(v[a] / o.resolution), kGeomTol);
+    if (r.status == PreplanStatus::kOptimal) {
+      EXPECT_GT(visibility(*in.visibility, tp(v), tp(t)), o.visibility_threshold) << "k=" << k + 1;
+    }
+    EXPECT_GE(in.collision->distance(tp(v)), o.r_safe);
+    EXPECT_LE((v - prev).norm(), o.d_max + kGeomTol);
+    EXPECT_GE(segmentMinDistance(*in.collision, prev, v), o.r_safe) << "segment " << k + 1;
+    prev = v;
+  }
+}
+
+TEST(Preplanner, StreetScenarioMeetsEveryConstraint) {
+  const World& w = streetWorld();
+  const PreplanInput in = streetInput(w);
+  PreplanOptions o;
+  const PreplanResult r = preplan(in, o);
+  ASSERT_EQ(r.status, PreplanStatus::kOptimal) << r.statusString();
+  expectViewpointProperties(in, o, r, o.d_l, o.d_u);
+  EXPECT_NEAR(r.cost, r.terms.total(), kCostTol * std::max(1.0, r.cost));
+  ASSERT_EQ(r.layers.size(), 4u);
+  for (const auto& l : r.layers) {
+    EXPECT_GT(l.nodes, 0u);
+    EXPECT_EQ(l.shell_points, l.rejected_elevation + l.rejected_bounds + l.rejected_clearance +
+                                  l.rejected_visibility + l.nodes);
+    EXPECT_LE(l.evaluated + l.pruned_by_bound, l.pairs_in_range);
+  }
+  // Every kept edge of the graph keeps r_safe.
+  for (const auto& [ids, edge] : r.graph.edges) {
+    const V3 a = e(r.nodes[ids.first].position), b = e(r.nodes[ids.second].position);
+    ASSERT_GE(segmentMinDistance(w.collision, a, b), o.r_safe);
+    ASSERT_LE((a - b).norm(), o.d_max + kGeomTol);
+    ASSERT_EQ(r.nodes[ids.second].layer, r.nodes[ids.first].layer + 1);
+  }
+}
+
+TEST(Preplanner, PruningKeepsTheOptimum) {
+  const World& w = streetWorld();
+  const PreplanInput in = streetInput(w);
+  for (double w_v : {1.0, 5.0}) {
+    for (const char* variant : {"paper", "reference_code"}) {
+      PreplanOptions o;
+      o.w_v = w_v;
+      o.cost_variant = variant;
+      const PreplanResult pruned = preplan(in, o);
+      o.prune_by_bounds = false;
+      const PreplanResult full = preplan(in, o);
+      ASSERT_EQ(pruned.status, PreplanStatus::kOptimal);
+      ASSERT_EQ(full.status, PreplanStatus::kOptimal);
+      EXPECT_NEAR(pruned.cost, full.cost, kCostTol * full.cost) << variant << " w_v=" << w_v;
+      EXPECT_GT(pruned.totalPrunedByBound(), 0u);
+      EXPECT_LT(pruned.totalEdges(), full.totalEdges());
+      EXPECT_EQ(pruned.totalNodes(), full.totalNodes());
+    }
+  }
+}
+
+// ------------------------------------------------------------------ brute force
+struct Reference {
+  const PreplanInput& in;
+  const PreplanOptions& o;
+  std::vector<VisibilityField> fields;  // index 0: target start
+
+  Reference(const PreplanInput& input, const PreplanOptions& opts) : in(input), o(opts) {
+    const double h = o.resolution;
+    const GridGeometry g = GridGeometry::covering({-0.5 * h, -0.5 * h, -0.5 * h}, {14.0, 14.0, 6.0}, h);
+    std::vector<mrpt::math::TPoint3D> targets{*in.target_start};
+    for (const auto& t : in.targets) targets.push_back(t);
+    for (const auto& t : targets) fields.push_back(computeVisibilityField(*in.visibility, t, g));
+  }
+  double integral(int m, const V3& a, const V3& b) const {
+    const double len = (b - a).norm();
+    static const double x[3] = {0.5 - 0.5 * std::sqrt(0.6), 0.5, 0.5 + 0.5 * std::sqrt(0.6)};
+    static const double wq[3] = {5.0 / 18, 8.0 / 18, 5.0 / 18};
+    double I = 0;
+    for (int s = 0; s < kRefSubintervals; ++s)
+      for (int q = 0; q < 3; ++q) {
+        const double u = (s + x[q]) / kRefSubintervals;
+        I += wq[q] / kRefSubintervals * fields[m].interpolate(tp(a + u * (b - a)));
+      }
+    return len * I;
+  }
+  /// Eq. (5) edge cost from layer k-1 to k, or +inf when the edge is not admissible.
+  double edgeCost(int k, const V3& a, const V3& b) const {
+    const double len = (b - a).norm();
+    if (len > o.d_max + kGeomTol) return INFINITY;
+    if (segmentMinDistance(*in.collision, a, b) < o.r_safe) return INFINITY;
+    const double I1 = integral(k - 1, a, b), I2 = integral(k, a, b);
+    const double d = (b - e(in.targets[k - 1])).norm();
+    const double tracking = o.w_d * (d - o.d_des) * (d - o.d_des);
+    if (o.cost_variant == "paper") {
+      if (!(I1 > 0 && I2 > 0)) return INFINITY;
+      return len * len + o.w_v / std::sqrt(I1 * I2) + tracking;
+    }
+    // A zero-length edge (hover on a lattice point) has the point's psi as its mean.
+    const double m1 = len > 0 ? I1 / len : fields[k - 1].interpolate(tp(a));
+    const double m2 = len > 0 ? I2 / len : fields[k].interpolate(tp(a));
+    if (!(m1 > 0 && m2 > 0)) return INFINITY;
+    return len + o.w_v / std::sqrt(m1 * m2) + tracking;
+  }
+  /// Candidate set V_k by direct enumeration of the lattice.
+  std::vector<V3> candidates(int k) const {
+    std::vector<V3> out;
+    const V3 t = e(in.targets[k - 1]);
+    const double h = o.resolution;
+    for (int i = -100; i <= 100; ++i)
+      for (int j = -100; j <= 100; ++j)
+        for (int l = -100; l <= 100; ++l) {
+          const V3 p = h * V3(i, j, l);
+          const double d = (p - t).norm();
+          if (d < o.d_l || d > o.d_u) continue;
+          const double el = std::asin((p.z() - t.z()) / d);
+          if (el < o.elevation_min || el > o.elevation_max) continue;
+          if (!in.collision->contains(tp(p)) || p.z() < o.min_altitude || p.z() > o.max_altitude) continue;
+          if (in.collision->distance(tp(p)) < o.r_safe) continue;
+          if (!(visibility(*in.visibility, tp(p), tp(t)) > o.visibility_threshold)) continue;
+          out.push_back(p);
+        }
+    return out;
+  }
+};
+
+bool lessV(const V3& a, const V3& b) {
+  return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+}
+
+class BruteForce : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(BruteForce, OptimumEqualsEnumerationOfAllPaths) {
+  const World& w = streetWorld();
+  PreplanInput in = streetInput(w);
+  in.targets.resize(3);
+  in.chaser = {4.0, 5.6, 2.0};
+  PreplanOptions o;
+  o.cost_variant = GetParam();
+  o.resolution = 0.5;
+  o.d_l = 1.0;
+  o.d_u = 2.0;
+  o.d_des = 1.5;
+  o.d_max = 1.5;
+  o.w_v = 2.0;
+  o.prune_by_bounds = false;
+  const PreplanResult full = preplan(in, o);
+  ASSERT_EQ(full.status, PreplanStatus::kOptimal) << full.statusString();
+  const Reference ref(in, o);
+
+  // The candidate sets.
+  std::vector<std::vector<V3>> layers(4);
+  layers[0] = {e(in.chaser)};
+  for (int k = 1; k <= 3; ++k) {
+    layers[k] = ref.candidates(k);
+    std::vector<V3> got;
+    for (const auto& n : full.nodes)
+      if (n.layer == k) got.push_back(e(n.position));
+    std::sort(layers[k].begin(), layers[k].end(), lessV);
+    std::sort(got.begin(), got.end(), lessV);
+    ASSERT_EQ(got.size(), layers[k].size()) << "layer " << k;
+    for (std::size_t i = 0; i < got.size(); ++i) ASSERT_LT((got[i] - layers[k][i]).norm(), kGeomTol);
+  }
+  // Every admissible pair, with its reference cost.
+  std::vector<std::map<std::pair<int, int>, double>> cost(4);
+  std::size_t admissible = 0;
+  for (int k = 1; k <= 3; ++k)
+    for (int i = 0; i < static_cast<int>(layers[k - 1].size()); ++i)
+      for (int j = 0; j < static_cast<int>(layers[k].size()); ++j) {
+        const double c = ref.edgeCost(k, layers[k - 1][i], layers[k][j]);
+        if (std::isfinite(c)) cost[k][{i, j}] = c, ++admissible;
+      }
+  ASSERT_GT(admissible, 500u);
+  // Enumerate every path v_0 -> V_1 -> V_2 -> V_3.
+  double best = INFINITY;
+  std::size_t paths = 0;
+  std::function<void(int, int, double)> dfs = [&](int k, int i, double acc) {
+    if (k == 3) {
+      ++paths;
+      best = std::min(best, acc);
+      return;
+    }
+    for (int j = 0; j < static_cast<int>(layers[k + 1].size()); ++j) {
+      const auto it = cost[k + 1].find({i, j});
+      if (it != cost[k + 1].end()) dfs(k + 1, j, acc + it->second);
+    }
+  };
+  dfs(0, 0, 0.0);
+  ASSERT_GT(paths, 1000u);
+  EXPECT_NEAR(full.cost, best, kRefTol * best);
+  // The graph's edge costs agree with the reference, edge by edge.
+  std::size_t checked = 0;
+  for (const auto& [ids, edge] : full.graph.edges) {
+    const int k = full.nodes[ids.second].layer;
+    const double c = ref.edgeCost(k, e(full.nodes[ids.first].position), e(full.nodes[ids.second].position));
+    ASSERT_NEAR(edge.cost, c, kRefTol * c) << "edge " << ids.first << "->" << ids.second;
+    ++checked;
+  }
+  EXPECT_EQ(checked, full.totalEdges());
+  // The pruned search finds the same optimum.
+  o.prune_by_bounds = true;
+  const PreplanResult pruned = preplan(in, o);
+  EXPECT_NEAR(pruned.cost, full.cost, kCostTol * full.cost);
+}
+
+INSTANTIATE_TEST_SUITE_P(Variants, BruteForce, ::testing::Values("paper", "reference_code"));
+
+TEST(Preplanner, ReferenceVariantChangesTheCostAsSpecified) {
+  const World& w = streetWorld();
+  const PreplanInput in = streetInput(w);
+  PreplanOptions o;
+  o.prune_by_bounds = false;
+  const PreplanResult paper = preplan(in, o);
+  o.cost_variant = "reference_code";
+  const PreplanResult refc = preplan(in, o);
+  ASSERT_EQ(paper.status, PreplanStatus::kOptimal);
+  ASSERT_EQ(refc.status, PreplanStatus::kOptimal);
+  ASSERT_EQ(paper.nodes.size(), refc.nodes.size());
+  std::size_t common = 0;
+  for (const auto& [ids, pe] : paper.graph.edges) {
+    const auto range = refc.graph.getEdges(ids.first, ids.second);
+    ASSERT_NE(range.first, range.second);
+    const PreplanEdge& re = range.first->second;
+    const double len = (e(paper.nodes[ids.first].position) - e(paper.nodes[ids.second].position)).norm();
+    // Unsquared step length; mean psi = integral / length, so c_v(reference) = length * c_v(paper).
+    EXPECT_NEAR(re.interval, len, kGeomTol);
+    EXPECT_NEAR(pe.interval, len * len, kGeomTol);
+    EXPECT_NEAR(re.visibility, len * pe.visibility, 1e-9 * std::max(1.0, re.visibility));
+    EXPECT_EQ(re.tracking, pe.tracking);
+    ++common;
+  }
+  EXPECT_GT(common, 1000u);
+  // Zero-length edges (same lattice point in consecutive layers) exist only in the reference variant.
+  EXPECT_GT(refc.graph.edgeCount(), paper.graph.edgeCount());
+}
+
+// ------------------------------------------------------------------ w_v
+// Target walking past a row of pillars: the shortest chase keeps close behind them, the
+// visible one stays in the open.
+const World& pillarWorld() {
+  static const World w = testing_worlds::makeWorld(
+      V3(0, 0, 0), V3(14, 14, 6), 0.1,
+      {Block{V3(4.0, 5.3, 0), V3(4.3, 5.6, 3.0)}, Block{V3(5.5, 5.3, 0), V3(5.8, 5.6, 3.0)},
+       Block{V3(7.0, 5.3, 0), V3(7.3, 5.6, 3.0)}, Block{V3(8.5, 5.3, 0), V3(8.8, 5.6, 3.0)},
+       Block{V3(3.0, 8.4, 0), V3(10, 8.8, 2.2)}});
+  return w;
+}
+
+TEST(Preplanner, LargerVisibilityWeightNeverWorsensVisibilityCost) {
+  const World& w = pillarWorld();
+  PreplanInput in;
+  in.chaser = {3.5, 4.8, 1.6};
+  in.target_start = mrpt::math::TPoint3D{3.5, 7.0, 0.8};
+  for (int k = 1; k <= 4; ++k) in.targets.push_back({3.5 + 1.1 * k, 7.0, 0.8});
+  in.collision = &w.collision;
+  in.visibility = &w.visibility;
+  double prev_cv = INFINITY;
+  double psi_low = 0, psi_high = 0, cv_low = 0, cv_high = 0;
+  const std::vector<double> weights{0.1, 0.3, 1.0, 3.0, 10.0, 30.0};
+  for (double w_v : weights) {
+    PreplanOptions o;
+    o.w_v = w_v;
+    const PreplanResult r = preplan(in, o);
+    ASSERT_EQ(r.status, PreplanStatus::kOptimal) << r.statusString();
+    const double cv = r.terms.visibility / w_v;  // sum of c_v along sigma
+    // Exchange argument: for exact optima, sum c_v is non-increasing in w_v.
+    EXPECT_LE(cv, prev_cv * (1 + 1e-12)) << "w_v=" << w_v;
+    prev_cv = cv;
+    double psi_sum = 0;
+    for (std::size_t k = 0; k < r.viewpoints.size(); ++k)
+      psi_sum += visibility(w.visibility, r.viewpoints[k], in.targets[k]);
+    if (w_v == weights.front()) psi_low = psi_sum, cv_low = cv;
+    if (w_v == weights.back()) psi_high = psi_sum, cv_high = cv;
+  }
+  EXPECT_LT(cv_high, cv_low);
+  EXPECT_GT(psi_high, psi_low);
+}
+
+// ------------------------------------------------------------------ corridors
+TEST(Preplanner, CorridorBoxesAreObstacleFreeInDenseWorlds) {
+  int usable = 0;
+  for (unsigned seed = 1; seed <= 6; ++seed) {
+    std::mt19937 rng(seed);
+    const V3 chaser(3.0, 3.0, 2.0);
+    std::vector<V3> path;
+    for (int k = 0; k <= 4; ++k) path.push_back(V3(4.0 + 0.9 * k, 5.0 + 0.4 * k, 1.0));
+    std::vector<V3> keep = path;
+    keep.push_back(chaser);
+    const World w = testing_worlds::makeWorld(
+        V3(0, 0, 0), V3(12, 12, 5), 0.1,
+        testing_worlds::randomBlocks(rng, V3(0, 0, 0), V3(12, 12, 5), 40, keep, 0.6));
+    PreplanInput in;
+    in.chaser = tp(chaser);
+    in.target_start = tp(path[0]);
+    for (int k = 1; k <= 4; ++k) in.targets.push_back(tp(path[k]));
+    in.collision = &w.collision;
+    in.visibility = &w.visibility;
+    PreplanOptions o;
+    const PreplanResult r = preplan(in, o);
+    if (!r.usable()) continue;
+    ++usable;
+    expectViewpointProperties(in, o, r, r.status == PreplanStatus::kRelaxedDistance ? o.relaxed_d_l : o.d_l,
+                              r.status == PreplanStatus::kRelaxedDistance ? o.relaxed_d_u : o.d_u);
+    ASSERT_EQ(r.corridors.size(), 4u);
+    V3 prev = chaser;
+    for (std::size_t k = 0; k < r.corridors.size(); ++k) {
+      const OrientedBox& box = r.corridors[k];
+      ASSERT_TRUE(r.corridor_certified[k]) << "seed " << seed << " box " << k;
+      EXPECT_LE(box.half_extents.y(), o.r_c + kGeomTol);
+      EXPECT_TRUE(box.contains(prev, kGeomTol));
+      EXPECT_TRUE(box.contains(e(r.viewpoints[k]), kGeomTol));
+      constexpr int kS = 16;
+      for (int i = 0; i <= kS; ++i)
+        for (int j = 0; j <= kS; ++j)
+          for (int l = 0; l <= kS; ++l) {
+            const V3 loc = (V3(i, j, l) * (2.0 / kS) - V3::Ones()).cwiseProduct(box.half_extents);
+            const V3 x = box.fromLocal(loc);
+            ASSERT_GE(w.collision.distance(tp(x)), o.corridor_margin) << "seed " << seed << " box " << k;
+            ASSERT_NE(w.collision_grid.cellAt(tp(x), OccupancyGrid::kFree), OccupancyGrid::kOccupied);
+            // A_k x <= b_k describes the same box.
+            const Eigen::Matrix<double, 6, 1> s = r.A[k] * x - r.b[k];
+            ASSERT_LE(s.maxCoeff(), kGeomTol);
+          }
+      prev = e(r.viewpoints[k]);
+    }
+  }
+  EXPECT_GE(usable, 4);
+}
+
+// ------------------------------------------------------------------ infeasible cases
+TEST(Preplanner, ChaserTooCloseToAnObstacleHolds) {
+  const World& w = streetWorld();
+  PreplanInput in = streetInput(w);
+  in.chaser = {3.5, 8.35, 1.0};  // 0.15 m from building A
+  ASSERT_LT(w.collision.distance(in.chaser), 0.3);
+  const PreplanResult r = preplan(in, PreplanOptions{});
+  EXPECT_EQ(r.status, PreplanStatus::kHoldUnsafeStart);
+  EXPECT_FALSE(r.usable());
+  ASSERT_EQ(r.viewpoints.size(), in.targets.size());
+  for (const auto& v : r.viewpoints) EXPECT_EQ(e(v), e(in.chaser));
+}
+
+TEST(Preplanner, OccludedTargetRelaxesVisibilityFirst) {
+  // The target stands inside a closed hollow room: nothing outside sees it.
+  std::vector<Block> walls{Block{V3(5, 5, 0), V3(9, 5.3, 3)}, Block{V3(5, 8.7, 0), V3(9, 9, 3)},
+                           Block{V3(5, 5, 0), V3(5.3, 9, 3)}, Block{V3(8.7, 5, 0), V3(9, 9, 3)},
+                           Block{V3(5, 5, 2.7), V3(9, 9, 3)}};
+  const World w = testing_worlds::makeWorld(V3(0, 0, 0), V3(14, 14, 6), 0.1, walls);
+  PreplanInput in;
+  in.chaser = {3.0, 7.0, 2.0};
+  in.target_start = mrpt::math::TPoint3D{6.0, 7.0, 1.0};
+  for (int k = 1; k <= 4; ++k) in.targets.push_back({6.0, 7.0, 1.0});
+  in.collision = &w.collision;
+  in.visibility = &w.visibility;
+  PreplanOptions o;
+  o.d_u = 4.0;
+  const PreplanResult r = preplan(in, o);
+  EXPECT_EQ(r.status, PreplanStatus::kRelaxedVisibility) << r.statusString();
+  EXPECT_TRUE(r.usable());
+  // Candidates inside the room see the target but cannot be reached from outside.
+  EXPECT_NE(r.message.find("optimal: no path"), std::string::npos) << r.message;
+  expectViewpointProperties(in, o, r, o.d_l, o.d_u);
+}
+
+TEST(Preplanner, BlockedShellRelaxesTheDistanceBounds) {
+  // A thick solid shell fills every point between 0.7 m and 1.8 m around the target (except the
+  // target's pocket), so no candidate exists in [1.0, 1.5] even without visibility.
+  std::vector<Block> blocks{Block{V3(5.2, 5.2, 0), V3(8.8, 8.8, 2.8)}};
+  World w = testing_worlds::makeWorld(V3(0, 0, 0), V3(14, 14, 6), 0.1, blocks);
+  // Hollow pocket around the target.
+  {
+    const GridGeometry& g = w.collision_grid.geometry();
+    for (int k = 0; k < g.nz; ++k)
+      for (int j = 0; j < g.ny; ++j)
+        for (int i = 0; i < g.nx; ++i) {
+          const auto c = g.cellCenter(i, j, k);
+          if (std::abs(c.x - 7) < 0.5 && std::abs(c.y - 7) < 0.5 && c.z > 0.1 && c.z < 1.5) {
+            w.collision_grid.setCell(i, j, k, OccupancyGrid::kFree);
+            w.visibility_grid.setCell(i, j, k, OccupancyGrid::kFree);
+          }
+        }
+    EsdfOptions eo;
+    eo.max_distance = 10.0;
+    w.collision = Esdf::compute(w.collision_grid, eo);
+    w.visibility = Esdf::compute(w.visibility_grid, eo);
+  }
+  PreplanInput in;
+  in.chaser = {3.0, 7.0, 3.0};
+  in.target_start = mrpt::math::TPoint3D{7.0, 7.0, 1.0};
+  for (int k = 1; k <= 4; ++k) in.targets.push_back({7.0, 7.0, 1.0});
+  in.collision = &w.collision;
+  in.visibility = &w.visibility;
+  PreplanOptions o;
+  o.d_l = 1.0;
+  o.d_des = 1.2;
+  o.d_u = 1.5;
+  const PreplanResult r = preplan(in, o);
+  EXPECT_EQ(r.status, PreplanStatus::kRelaxedDistance) << r.statusString();
+  EXPECT_TRUE(r.usable());
+  expectViewpointProperties(in, o, r, o.relaxed_d_l, o.relaxed_d_u);
+}
+
+TEST(Preplanner, UnreachableTargetHoldsWithoutPath) {
+  const World& w = streetWorld();
+  PreplanInput in = streetInput(w);
+  in.chaser = {12.5, 1.0, 4.0};  // farther than N * d_max + d_u from every target point
+  const PreplanResult r = preplan(in, PreplanOptions{});
+  EXPECT_EQ(r.status, PreplanStatus::kHoldNoPath) << r.statusString();
+  EXPECT_FALSE(r.usable());
+  ASSERT_EQ(r.viewpoints.size(), 4u);
+  EXPECT_EQ(e(r.viewpoints.back()), e(in.chaser));
+  ASSERT_EQ(r.corridors.size(), 4u);
+  EXPECT_TRUE(r.corridor_certified[0]);
+}
+
+TEST(Preplanner, BadInputIsAStatusNotAnException) {
+  const World& w = streetWorld();
+  PreplanInput in = streetInput(w);
+  in.targets[2].y = std::nan("");
+  EXPECT_EQ(preplan(in, PreplanOptions{}).status, PreplanStatus::kInvalidInput);
+  in = streetInput(w);
+  in.collision = nullptr;
+  EXPECT_EQ(preplan(in, PreplanOptions{}).status, PreplanStatus::kInvalidInput);
+  in = streetInput(w);
+  in.targets.clear();
+  EXPECT_EQ(preplan(in, PreplanOptions{}).status, PreplanStatus::kInvalidInput);
+  in = streetInput(w);
+  in.chaser = {-5, 0, 1};
+  EXPECT_EQ(preplan(in, PreplanOptions{}).status, PreplanStatus::kInvalidInput);
+  PreplanOptions bad;
+  bad.r_c = 0.4;
+  const PreplanResult r = preplan(streetInput(w), bad);
+  EXPECT_EQ(r.status, PreplanStatus::kInvalidInput);
+  EXPECT_NE(r.message.find("r_c"), std::string::npos);
+}
+
+TEST(Preplanner, ExactPsiQuadratureAlsoMeetsEveryConstraint) {
+  const World& w = streetWorld();
+  const PreplanInput in = streetInput(w);
+  PreplanOptions o;
+  o.psi_integration = "exact";
+  o.quadrature_points = 4;
+  const PreplanResult r = preplan(in, o);
+  ASSERT_EQ(r.status, PreplanStatus::kOptimal) << r.statusString();
+  expectViewpointProperties(in, o, r, o.d_l, o.d_u);
+  o.prune_by_bounds = false;
+  EXPECT_NEAR(preplan(in, o).cost, r.cost, kCostTol * r.cost);
+}
+
+TEST(Preplanner, GraphvizExportListsNodesAndEdges) {
+  const World& w = streetWorld();
+  PreplanInput in = streetInput(w);
+  in.targets.resize(2);
+  const PreplanResult r = preplan(in, PreplanOptions{});
+  ASSERT_TRUE(r.usable());
+  std::ostringstream os;
+  writeGraphviz(r, os);
+  const std::string dot = os.str();
+  EXPECT_NE(dot.find("digraph"), std::string::npos);
+  EXPECT_NE(dot.find("v0"), std::string::npos);
+  EXPECT_NE(dot.find("color=red"), std::string::npos);
+  std::size_t arrows = 0;
+  for (std::size_t p = dot.find("->"); p != std::string::npos; p = dot.find("->", p + 2)) ++arrows;
+  EXPECT_EQ(arrows, r.graph.edgeCount());
+}
+
+}  // namespace
+}  // namespace cinechaser
