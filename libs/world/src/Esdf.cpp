@@ -1,6 +1,7 @@
 #include <cinechaser/world/Esdf.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -11,61 +12,56 @@
 namespace cinechaser {
 namespace {
 
-constexpr float kInf = std::numeric_limits<float>::infinity();
+// Squared distances in cells^2 are integers: the whole transform runs in exact integer
+// arithmetic (no rounding anywhere before the final square root).
+using Sq = std::int32_t;
+constexpr Sq kNone = std::numeric_limits<Sq>::max();  // no feature on the line (yet)
 
 // Workspace for the 1D squared-distance transform (Felzenszwalb & Huttenlocher 2012):
-// d[q] = min_p ( (q - p)^2 + f[p] ), over finite f[p]; +inf when all f are infinite.
+// d[q] = min_p ( (q - p)^2 + f[p] ) over p with f[p] != kNone; kNone when there is none.
+// Intersections s = num / den (den > 0) are kept as exact fractions.
 struct Edt1d {
   std::vector<int> v;
-  std::vector<float> z;
-  std::vector<float> d;
+  std::vector<std::int64_t> zn, zd;
+  std::vector<Sq> d;
   void resize(int n) {
     v.resize(n);
-    z.resize(n + 1);
+    zn.resize(n + 1);
+    zd.resize(n + 1);
     d.resize(n);
   }
   // f and out may alias: out is written from the internal buffer d.
-  void run(const float* f, int n, float* out) {
+  void run(const Sq* f, int n, Sq* out) {
     int k = -1;
     for (int q = 0; q < n; ++q) {
-      if (f[q] == kInf) continue;
-      if (k < 0) {
-        k = 0;
-        v[0] = q;
-        z[0] = -kInf;
-        z[1] = kInf;
-        continue;
-      }
-      float s;
-      while (true) {
+      if (f[q] == kNone) continue;
+      const std::int64_t fq = std::int64_t(f[q]) + std::int64_t(q) * q;
+      std::int64_t num = 0, den = 1;
+      while (k >= 0) {
         const int p = v[k];
-        s = ((f[q] + float(q) * q) - (f[p] + float(p) * p)) / (2.0f * (q - p));
-        if (s <= z[k] && k > 0) {
+        num = fq - (std::int64_t(f[p]) + std::int64_t(p) * p);
+        den = 2 * std::int64_t(q - p);
+        // Pop parabola k when the new intersection lies at or before z[k] (z[0] = -inf).
+        if (k > 0 && num * zd[k] <= zn[k] * den) {
           --k;
         } else {
           break;
         }
       }
-      if (s <= z[k]) {  // k == 0 and the new parabola dominates everywhere
-        v[0] = q;
-        z[0] = -kInf;
-        z[1] = kInf;
-        continue;
-      }
       ++k;
       v[k] = q;
-      z[k] = s;
-      z[k + 1] = kInf;
+      zn[k] = num;
+      zd[k] = den;
     }
     if (k < 0) {
-      std::fill(out, out + n, kInf);
+      std::fill(out, out + n, kNone);
       return;
     }
     int j = 0;
     for (int q = 0; q < n; ++q) {
-      while (z[j + 1] < q) ++j;
-      const float dq = float(q - v[j]);
-      d[q] = dq * dq + f[v[j]];
+      while (j < k && zn[j + 1] < std::int64_t(q) * zd[j + 1]) ++j;
+      const std::int64_t dq = q - v[j];
+      d[q] = static_cast<Sq>(dq * dq + f[v[j]]);
     }
     std::copy(d.begin(), d.begin() + n, out);
   }
@@ -90,37 +86,37 @@ void parallelFor(int n, int threads, Fn fn) {
 
 // Squared distance (in cells^2) from every cell to the nearest cell where is_feature(cell).
 template <typename IsFeature>
-void squaredEdt(const GridGeometry& g, IsFeature is_feature, std::vector<float>& out, int threads) {
+void squaredEdt(const GridGeometry& g, IsFeature is_feature, std::vector<Sq>& out, int threads) {
   const int nx = g.nx, ny = g.ny, nz = g.nz;
-  out.assign(g.size(), kInf);
+  out.assign(g.size(), kNone);
   // Pass 1, along x (contiguous): exact 1D distance by two scans.
   parallelFor(nz, threads, [&](int k0, int k1) {
     for (int k = k0; k < k1; ++k)
       for (int j = 0; j < ny; ++j) {
-        float* row = out.data() + g.index(0, j, k);
+        Sq* row = out.data() + g.index(0, j, k);
         const std::size_t base = g.index(0, j, k);
         int last = -1;
         for (int i = 0; i < nx; ++i) {
           if (is_feature(base + i)) last = i;
-          if (last >= 0) row[i] = float(i - last);
+          if (last >= 0) row[i] = i - last;
         }
         last = -1;
         for (int i = nx - 1; i >= 0; --i) {
           if (is_feature(base + i)) last = i;
-          if (last >= 0) row[i] = std::min(row[i], float(last - i));
+          if (last >= 0) row[i] = std::min(row[i], last - i);
         }
         for (int i = 0; i < nx; ++i)
-          if (row[i] != kInf) row[i] *= row[i];
+          if (row[i] != kNone) row[i] *= row[i];
       }
   });
   // Pass 2, along y, one z-slice at a time (slice fits in cache).
   parallelFor(nz, threads, [&](int k0, int k1) {
     Edt1d edt;
     edt.resize(ny);
-    std::vector<float> col(ny);
+    std::vector<Sq> col(ny);
     for (int k = k0; k < k1; ++k)
       for (int i = 0; i < nx; ++i) {
-        float* base = out.data() + g.index(i, 0, k);
+        Sq* base = out.data() + g.index(i, 0, k);
         for (int j = 0; j < ny; ++j) col[j] = base[static_cast<std::size_t>(j) * nx];
         edt.run(col.data(), ny, col.data());
         for (int j = 0; j < ny; ++j) base[static_cast<std::size_t>(j) * nx] = col[j];
@@ -130,8 +126,8 @@ void squaredEdt(const GridGeometry& g, IsFeature is_feature, std::vector<float>&
   parallelFor(ny, threads, [&](int j0, int j1) {
     Edt1d edt;
     edt.resize(nz);
-    std::vector<float> block(static_cast<std::size_t>(nz) * nx);
-    std::vector<float> col(nz);
+    std::vector<Sq> block(static_cast<std::size_t>(nz) * nx);
+    std::vector<Sq> col(nz);
     for (int j = j0; j < j1; ++j) {
       for (int k = 0; k < nz; ++k)
         std::copy_n(out.data() + g.index(0, j, k), nx, block.data() + static_cast<std::size_t>(k) * nx);
@@ -164,7 +160,7 @@ Esdf Esdf::compute(const OccupancyGrid& grid, const EsdfOptions& options) {
   const int threads = options.threads > 0 ? options.threads
                                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 
-  std::vector<float> to_occ;
+  std::vector<Sq> to_occ;
   squaredEdt(g, [&](std::size_t idx) { return cells[idx] == OccupancyGrid::kOccupied; }, to_occ, threads);
   const std::size_t n_occ = grid.countOccupied();
   e.dist_.resize(g.size());
@@ -172,17 +168,18 @@ Esdf Esdf::compute(const OccupancyGrid& grid, const EsdfOptions& options) {
     std::fill(e.dist_.begin(), e.dist_.end(), cap);
     return e;
   }
-  std::vector<float> to_free;
+  std::vector<Sq> to_free;
   if (n_occ < g.size())
     squaredEdt(g, [&](std::size_t idx) { return cells[idx] != OccupancyGrid::kOccupied; }, to_free, threads);
   parallelFor(g.nz, threads, [&](int k0, int k1) {
     const std::size_t slice = static_cast<std::size_t>(g.nx) * g.ny;
     for (std::size_t idx = k0 * slice; idx < k1 * slice; ++idx) {
       if (cells[idx] == OccupancyGrid::kOccupied) {
-        const float d = to_free.empty() ? kInf : to_free[idx];
-        e.dist_[idx] = -std::min(cap, std::sqrt(d) * res);
+        const Sq d = to_free.empty() ? kNone : to_free[idx];
+        e.dist_[idx] = d == kNone ? -cap : -std::min(cap, std::sqrt(static_cast<float>(d)) * res);
       } else {
-        e.dist_[idx] = std::min(cap, std::sqrt(to_occ[idx]) * res);
+        const Sq d = to_occ[idx];
+        e.dist_[idx] = d == kNone ? cap : std::min(cap, std::sqrt(static_cast<float>(d)) * res);
       }
     }
   });
