@@ -68,7 +68,7 @@ void BM_Smoother(benchmark::State& state) {
   }
   std::vector<double> times, cpu;
   double gap = 0;
-  int not_optimal = 0;
+  int not_optimal = 0, fallbacks = 0;
   std::size_t i = 0;
   for (auto _ : state) {
     const double c0 = threadCpuSeconds();
@@ -77,6 +77,7 @@ void BM_Smoother(benchmark::State& state) {
     benchmark::DoNotOptimize(r.objective);
     times.push_back(r.solve_time);
     not_optimal += r.status != SmootherStatus::kOptimal;
+    fallbacks += r.used_fallback;
     gap = std::max(gap, std::abs(r.objective - ref_obj[i]) / std::max(1.0, ref_obj[i]));
     i = (i + 1) % p.inputs.size();
   }
@@ -87,6 +88,7 @@ void BM_Smoother(benchmark::State& state) {
   state.counters["max_rel_gap"] = gap;
   state.counters["active_cases"] = active_cases;
   state.counters["not_optimal"] = not_optimal;
+  state.counters["fallbacks"] = fallbacks;
 }
 
 void BM_InteriorPointReference(benchmark::State& state) {

@@ -50,6 +50,9 @@ TEST_P(SmootherCases, TightCorridorMatchesInteriorPointReference) {
     const SmootherResult r = smooth(in, o);
     ASSERT_EQ(r.status, SmootherStatus::kOptimal) << method << ": " << r.message;
     EXPECT_TRUE(r.certified);
+    if (method == "active_set") {
+      EXPECT_FALSE(r.used_fallback);
+    }
     EXPECT_LE(r.equality_residual, kEqualityTol);
     EXPECT_GE(r.containment_margin, -kContainTol);
 
