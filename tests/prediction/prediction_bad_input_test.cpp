@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 #include <stdexcept>
 
 #include "TestWorld.h"
@@ -186,6 +187,33 @@ TEST_F(BadInput, TimeLimitStopsTheSolver) {
   const PredictionResult r = predictTarget(moving({{9, 6.5, 1}}), opt);
   EXPECT_LT(r.solve_time, 0.01 + 0.05);
   expectFinite(r);
+}
+
+TEST_F(BadInput, RandomInputsNeverThrowOrProduceNaN) {
+  std::mt19937 rng(2024);
+  std::uniform_real_distribution<double> coord(-5.0, 15.0), dt(0.0, 0.6);
+  std::uniform_int_distribution<int> count(0, 12), pick(0, 9);
+  for (int trial = 0; trial < 200; ++trial) {
+    PredictionInput in;
+    in.esdf = &esdf_;
+    double t = 0;
+    for (int i = count(rng); i > 0; --i) {
+      t += pick(rng) == 0 ? 0.0 : dt(rng);  // some repeated timestamps
+      TPoint3D p(coord(rng), coord(rng), 0.2 * coord(rng));
+      if (pick(rng) == 0) p.y = kNaN;
+      in.observations.push_back({addSeconds(kT0, t), p});
+    }
+    for (int i = pick(rng) / 3; i > 0; --i) in.via_points.push_back({coord(rng), coord(rng), 0.2 * coord(rng)});
+    in.via_point_index = in.via_points.empty() ? 0 : static_cast<std::size_t>(pick(rng)) % (in.via_points.size() + 1);
+    in.t = addSeconds(kT0, t + dt(rng));
+    PredictionOptions opt = opt_;
+    opt.planar = trial % 2 == 0;
+    opt.solver = trial % 3 == 0 ? "covariant" : "ceres";
+    PredictionResult r;
+    ASSERT_NO_THROW(r = predictTarget(in, opt)) << "trial " << trial;
+    expectFinite(r);
+    EXPECT_LE(r.via_point_index, in.via_points.size());
+  }
 }
 
 TEST_F(BadInput, BrokenPreconditionsThrow) {

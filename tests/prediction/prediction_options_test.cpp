@@ -59,6 +59,7 @@ TEST(PredictionOptions, StrictLoadingRejectsTyposAndBrokenRules) {
   EXPECT_THROW(load("[prediction]\nnum_observations = 1\nnum_path_points = 3\n"), ConfigError);
   EXPECT_THROW(load("[prediction]\nmax_path_points = 5\n"), ConfigError);
   EXPECT_THROW(load("[prediction]\nhorizon = -1\n"), ConfigError);
+  EXPECT_THROW(load("[prediction]\nstationary_speed = 0\n"), ConfigError);
   EXPECT_THROW(load("[prediction]\nplanar = maybe\n"), ConfigError);
   try {
     load("[prediction]\nobstacle_epsilon = -0.1\n");

@@ -77,7 +77,7 @@ void PredictionOptions::validate(const std::string& section) const {
   nonNegative(future_spacing, "future_spacing");
   requireOption(max_path_points >= num_path_points, s, "max_path_points", max_path_points,
                 "must be >= num_path_points");
-  nonNegative(stationary_speed, "stationary_speed");
+  positive(stationary_speed, "stationary_speed");  // > 0: the times of eq. 7 divide by v_avg
   requireOption(solver == "ceres" || solver == "covariant", s, "solver", solver,
                 "must be 'ceres' or 'covariant'");
   requireOption(max_iterations >= 1, s, "max_iterations", max_iterations, "must be >= 1");
