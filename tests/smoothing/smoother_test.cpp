@@ -369,7 +369,7 @@ TEST(Smoother, DisjointBoxesAreInfeasible) {
   const auto r = smooth(in, defaults());
   EXPECT_EQ(r.status, SmootherStatus::kInfeasible) << r.message;
   expectNoTrajectory(r);
-  EXPECT_LT(r.solve_time, 0.1);  // proven by the dual active set, no fallback loop
+  EXPECT_FALSE(r.used_fallback);  // proven by the dual active set, no AL loop needed
 }
 
 TEST(Smoother, SizeMismatchThrows) {
