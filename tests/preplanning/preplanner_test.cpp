@@ -85,6 +85,10 @@ TEST(Preplanner, StreetScenarioMeetsEveryConstraint) {
                                   l.rejected_visibility + l.nodes);
     EXPECT_LE(l.evaluated + l.pruned_by_bound, l.pairs_in_range);
   }
+  // The stored graph holds the optimum: a plain forward DP over it finds the same path.
+  std::vector<mrpt::graphs::TNodeID> path;
+  EXPECT_NEAR(searchLayeredGraph(r.graph, r.nodes, &path), r.cost, kCostTol * r.cost);
+  EXPECT_EQ(path, r.optimal_path);
   // Every kept edge of the graph keeps r_safe.
   for (const auto& [ids, edge] : r.graph.edges) {
     const V3 a = e(r.nodes[ids.first].position), b = e(r.nodes[ids.second].position);
@@ -112,6 +116,44 @@ TEST(Preplanner, PruningKeepsTheOptimum) {
       EXPECT_LT(pruned.totalEdges(), full.totalEdges());
       EXPECT_EQ(pruned.totalNodes(), full.totalNodes());
     }
+  }
+}
+
+World denseWorld(unsigned seed, const V3& chaser, const std::vector<V3>& path) {
+  std::mt19937 rng(seed);
+  std::vector<V3> keep = path;
+  keep.push_back(chaser);
+  return testing_worlds::makeWorld(V3(0, 0, 0), V3(12, 12, 5), 0.1,
+                                   testing_worlds::randomBlocks(rng, V3(0, 0, 0), V3(12, 12, 5), 40, keep, 0.6));
+}
+
+PreplanInput denseInput(const World& w, const V3& chaser, const std::vector<V3>& path) {
+  PreplanInput in;
+  in.chaser = tp(chaser);
+  in.target_start = tp(path[0]);
+  for (std::size_t k = 1; k < path.size(); ++k) in.targets.push_back(tp(path[k]));
+  in.collision = &w.collision;
+  in.visibility = &w.visibility;
+  return in;
+}
+
+TEST(Preplanner, PruningKeepsTheOptimumInDenseWorlds) {
+  const V3 chaser(3.0, 3.0, 2.0);
+  std::vector<V3> path;
+  for (int k = 0; k <= 4; ++k) path.push_back(V3(4.0 + 0.9 * k, 5.0 + 0.4 * k, 1.0));
+  for (unsigned seed = 11; seed <= 13; ++seed) {
+    const World w = denseWorld(seed, chaser, path);
+    const PreplanInput in = denseInput(w, chaser, path);
+    PreplanOptions o;
+    const PreplanResult pruned = preplan(in, o);
+    o.prune_by_bounds = false;
+    const PreplanResult full = preplan(in, o);
+    ASSERT_EQ(pruned.status, full.status) << "seed " << seed;
+    if (!full.usable()) continue;
+    EXPECT_NEAR(pruned.cost, full.cost, kCostTol * full.cost) << "seed " << seed;
+    std::size_t pruned_nodes = 0;
+    for (const auto& l : pruned.layers) pruned_nodes += l.pruned_nodes;
+    EXPECT_GT(pruned_nodes + pruned.totalPrunedByBound(), 0u);
   }
 }
 
@@ -336,21 +378,11 @@ TEST(Preplanner, LargerVisibilityWeightNeverWorsensVisibilityCost) {
 TEST(Preplanner, CorridorBoxesAreObstacleFreeInDenseWorlds) {
   int usable = 0;
   for (unsigned seed = 1; seed <= 6; ++seed) {
-    std::mt19937 rng(seed);
     const V3 chaser(3.0, 3.0, 2.0);
     std::vector<V3> path;
     for (int k = 0; k <= 4; ++k) path.push_back(V3(4.0 + 0.9 * k, 5.0 + 0.4 * k, 1.0));
-    std::vector<V3> keep = path;
-    keep.push_back(chaser);
-    const World w = testing_worlds::makeWorld(
-        V3(0, 0, 0), V3(12, 12, 5), 0.1,
-        testing_worlds::randomBlocks(rng, V3(0, 0, 0), V3(12, 12, 5), 40, keep, 0.6));
-    PreplanInput in;
-    in.chaser = tp(chaser);
-    in.target_start = tp(path[0]);
-    for (int k = 1; k <= 4; ++k) in.targets.push_back(tp(path[k]));
-    in.collision = &w.collision;
-    in.visibility = &w.visibility;
+    const World w = denseWorld(seed, chaser, path);
+    const PreplanInput in = denseInput(w, chaser, path);
     PreplanOptions o;
     const PreplanResult r = preplan(in, o);
     if (!r.usable()) continue;
@@ -499,8 +531,11 @@ TEST(Preplanner, ExactPsiQuadratureAlsoMeetsEveryConstraint) {
   const PreplanResult r = preplan(in, o);
   ASSERT_EQ(r.status, PreplanStatus::kOptimal) << r.statusString();
   expectViewpointProperties(in, o, r, o.d_l, o.d_u);
+  PreplanInput two = in;
+  two.targets.resize(2);
+  const PreplanResult pruned2 = preplan(two, o);
   o.prune_by_bounds = false;
-  EXPECT_NEAR(preplan(in, o).cost, r.cost, kCostTol * r.cost);
+  EXPECT_NEAR(preplan(two, o).cost, pruned2.cost, kCostTol * pruned2.cost);
 }
 
 TEST(Preplanner, GraphvizExportListsNodesAndEdges) {

@@ -21,6 +21,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// Box certification budget (phi evaluations per box).
 constexpr std::size_t kBoxBudget = 50000;
+/// [m] stage A (the upper bound) keeps the nodes within this of d_des.
+constexpr double kBandDistance = 0.5;
 /// Times a corridor box is narrowed (halved) before giving up its certification.
 constexpr int kMaxBoxHalvings = 4;
 
@@ -160,7 +162,20 @@ class Planner {
       }
     }
     firstLayer();
-    for (int k = 2; k <= N_; ++k) connectLayer(k);
+    upper_ = kInf;
+    if (o_.prune_by_bounds && N_ >= 2 && o_.w_d > 0) {
+      // Stage A: the same exact DP restricted to nodes near d_des gives a feasible path, whose
+      // cost bounds the optimum from above (its stats and edges are not kept).
+      const std::vector<PreplanLayerStats> saved = stats_;
+      const std::size_t saved_edges = kept_.size();
+      band_ = o_.w_d * kBandDistance * kBandDistance;
+      for (int k = 2; k <= N_; ++k) connectLayer(k, true);
+      for (double b : layers_[N_].best) upper_ = std::min(upper_, b);
+      stats_ = saved;
+      kept_.resize(saved_edges);
+      computeCostToGo();
+    }
+    for (int k = 2; k <= N_; ++k) connectLayer(k, false);
     res.timings.graph_ms += msSince(t1);
     res.layers = stats_;
     const auto t2 = Clock::now();
@@ -519,7 +534,22 @@ class Planner {
   struct Offset {
     int d[3];
     double len, lb;
+    std::ptrdiff_t pad_delta;  ///< index shift in the padded reachability map
   };
+
+  /// Reachable nodes of layer k-1 on the lattice padded by the offset radius on every side,
+  /// so that every offset lookup stays inside the array (no bounds tests in the scan).
+  void buildReachMap(const LayerNodes& P) {
+    const int R = stencil_radius_;
+    for (int a = 0; a < 3; ++a) pad_n_[a] = lat_.n[a] + 2 * R;
+    reach_pad_.assign(static_cast<std::size_t>(pad_n_[0]) * pad_n_[1] * pad_n_[2], -1);
+    for (std::size_t i = 0; i < P.size(); ++i)
+      if (std::isfinite(P.best[i])) reach_pad_[padIndex(P.cell[i])] = static_cast<int>(i);
+  }
+  std::ptrdiff_t padIndex(const std::array<int, 3>& c) const {
+    const int R = stencil_radius_;
+    return (c[0] + R) + static_cast<std::ptrdiff_t>(pad_n_[0]) * ((c[1] + R) + static_cast<std::ptrdiff_t>(pad_n_[1]) * (c[2] + R));
+  }
 
   void buildOffsets(int k) {
     offsets_.clear();
@@ -537,15 +567,67 @@ class Planner {
           if (len * len > d2max * (1 + 1e-12)) continue;
           const double lb = costLowerBound(k, len);
           if (!std::isfinite(lb)) continue;  // proven inadmissible (e.g. zero length, paper c_v)
-          offsets_.push_back({{x, y, z}, len, lb});
+          offsets_.push_back({{x, y, z}, len, lb, 0});
         }
   }
 
-  void connectLayer(int k) {
+  /// Lower bounds H_k of the cost from any node of layer k to the end (every further edge
+  /// costs at least the smallest offset bound plus the smallest tracking term of its head).
+  void computeCostToGo() {
+    cost_to_go_.assign(N_ + 1, 0.0);
+    for (int m = N_; m >= 2; --m) {
+      buildOffsets(m);
+      double g = kInf;
+      for (const Offset& off : offsets_) g = std::min(g, off.lb);
+      double n = kInf;
+      for (double t : layers_[m].tracking) n = std::min(n, t);
+      cost_to_go_[m - 1] = cost_to_go_[m] + g + n;
+    }
+  }
+
+  /// Minimum best cost of the reachable nodes of P per coarse block of R^3 lattice cells.
+  void buildCoarseMin(const LayerNodes& P) {
+    const int R = std::max(1, stencil_radius_);
+    for (int a = 0; a < 3; ++a) coarse_n_[a] = lat_.n[a] / R + 1;
+    coarse_min_.assign(static_cast<std::size_t>(coarse_n_[0]) * coarse_n_[1] * coarse_n_[2], kInf);
+    for (std::size_t i = 0; i < P.size(); ++i) {
+      if (!std::isfinite(P.best[i])) continue;
+      double& m = coarse_min_[coarseIndex(P.cell[i][0] / R, P.cell[i][1] / R, P.cell[i][2] / R)];
+      m = std::min(m, P.best[i]);
+    }
+  }
+  std::size_t coarseIndex(int x, int y, int z) const {
+    return static_cast<std::size_t>(x) + static_cast<std::size_t>(coarse_n_[0]) * (y + static_cast<std::size_t>(coarse_n_[1]) * z);
+  }
+  /// min best cost over the reachable nodes of P within R lattice steps (per axis) of cell c.
+  double nearbyMin(const std::array<int, 3>& c) const {
+    const int R = std::max(1, stencil_radius_);
+    const int cx = c[0] / R, cy = c[1] / R, cz = c[2] / R;
+    double m = kInf;
+    for (int z = std::max(0, cz - 1); z <= std::min(coarse_n_[2] - 1, cz + 1); ++z)
+      for (int y = std::max(0, cy - 1); y <= std::min(coarse_n_[1] - 1, cy + 1); ++y)
+        for (int x = std::max(0, cx - 1); x <= std::min(coarse_n_[0] - 1, cx + 1); ++x)
+          m = std::min(m, coarse_min_[coarseIndex(x, y, z)]);
+    return m;
+  }
+
+  /// True when `lower` (a lower bound of a full path's cost) proves the path no better than
+  /// the stage-A path; the margin keeps that path itself (equal bounds, rounding) alive.
+  bool beyondUpper(double lower) const { return lower > upper_ + 1e-9 * std::max(1.0, std::abs(upper_)); }
+
+  void connectLayer(int k, bool band) {
     LayerNodes& L = layers_[k];
     LayerNodes& P = layers_[k - 1];
     PreplanLayerStats& st = stats_[k - 1];
     buildOffsets(k);
+    buildReachMap(P);
+    const bool bounded = !band && std::isfinite(upper_);
+    double g_min = kInf;
+    for (const Offset& off : offsets_) g_min = std::min(g_min, off.lb);
+    const double H = bounded ? cost_to_go_[k] : 0.0;
+    if (bounded) buildCoarseMin(P);
+    for (Offset& off : offsets_)
+      off.pad_delta = off.d[0] + static_cast<std::ptrdiff_t>(pad_n_[0]) * (off.d[1] + static_cast<std::ptrdiff_t>(pad_n_[1]) * off.d[2]);
     struct Cand {
       double lb;
       int i;
@@ -556,13 +638,24 @@ class Planner {
       const int j = static_cast<int>(jj);
       const auto& cj = L.cell[j];
       cands.clear();
+      L.best[j] = kInf;
+      L.pred[j] = -1;
+      if (band && L.tracking[j] > band_) continue;
+      if (bounded && beyondUpper(nearbyMin(cj) + g_min + L.tracking[j] + H)) {
+        ++st.pruned_nodes;
+        continue;
+      }
       std::size_t arg = 0;
+      const int* reach = reach_pad_.data() + padIndex(cj);
       for (const Offset& off : offsets_) {
-        const int ci = cj[0] - off.d[0], cy = cj[1] - off.d[1], cz = cj[2] - off.d[2];
-        if (ci < 0 || cy < 0 || cz < 0 || ci >= lat_.n[0] || cy >= lat_.n[1] || cz >= lat_.n[2]) continue;
-        const int i = P.node_of[lat_.index(ci, cy, cz)];
-        if (i < 0 || !std::isfinite(P.best[i])) continue;
+        const int i = reach[-off.pad_delta];
+        if (i < 0) continue;
         const double lb = P.best[i] + off.lb + L.tracking[j];
+        if (bounded && beyondUpper(lb + H)) {
+          ++st.pairs_in_range;
+          ++st.pruned_by_bound;
+          continue;
+        }
         if (!cands.empty() && lb < cands[arg].lb) arg = cands.size();
         cands.push_back({lb, i});
       }
@@ -659,6 +752,11 @@ class Planner {
   std::vector<PreplanLayerStats> stats_;
   std::vector<KeptEdge> kept_;
   std::vector<Offset> offsets_;
+  std::vector<int> reach_pad_;
+  double upper_ = kInf, band_ = kInf;
+  std::vector<double> cost_to_go_, coarse_min_;
+  int coarse_n_[3] = {0, 0, 0};
+  int pad_n_[3] = {0, 0, 0};
   std::vector<Stencil> stencils_;
   int stencil_radius_ = -1;
   std::vector<double> breaks_;
@@ -823,6 +921,34 @@ PreplanResult preplan(const PreplanInput& input, const PreplanOptions& options) 
   }
   res.timings.total_ms = msSince(t0);
   return res;
+}
+
+double searchLayeredGraph(const PreplanGraph& graph, const std::vector<PreplanNode>& nodes,
+                          std::vector<mrpt::graphs::TNodeID>* path) {
+  std::vector<double> best(nodes.size(), kInf);
+  std::vector<mrpt::graphs::TNodeID> pred(nodes.size(), 0);
+  if (nodes.empty()) return kInf;
+  best[0] = 0.0;
+  // Tails of earlier layers have smaller ids, so each tail is final before its edges are read.
+  for (const auto& [ids, e] : graph.edges) {
+    const double c = best[ids.first] + e.cost;
+    if (c < best[ids.second]) best[ids.second] = c, pred[ids.second] = ids.first;
+  }
+  int last = 0;
+  for (const auto& n : nodes) last = std::max(last, n.layer);
+  std::size_t arg = 0;
+  double opt = kInf;
+  for (std::size_t id = 0; id < nodes.size(); ++id)
+    if (nodes[id].layer == last && best[id] < opt) opt = best[id], arg = id;
+  if (path) {
+    path->clear();
+    if (std::isfinite(opt)) {
+      for (std::size_t id = arg; id != 0; id = pred[id]) path->push_back(id);
+      path->push_back(0);
+      std::reverse(path->begin(), path->end());
+    }
+  }
+  return opt;
 }
 
 void writeGraphviz(const PreplanResult& result, std::ostream& out) {

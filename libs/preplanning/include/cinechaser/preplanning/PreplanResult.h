@@ -58,6 +58,7 @@ struct PreplanLayerStats {
   std::size_t rejected_visibility = 0;   ///< psi <= visibility_threshold
   std::size_t nodes = 0;                 ///< |V_k|
   std::size_t reachable_nodes = 0;       ///< nodes with a finite best cost
+  std::size_t pruned_nodes = 0;          ///< nodes skipped: proven no better than the stage-A path (their pairs are not enumerated)
   std::size_t pairs_in_range = 0;        ///< (reachable tail, node) pairs with length <= d_max
   std::size_t pruned_by_bound = 0;       ///< pairs skipped: proven lower bound >= current best
   std::size_t evaluated = 0;             ///< pairs whose exact cost was computed

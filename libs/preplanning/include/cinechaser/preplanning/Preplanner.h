@@ -6,12 +6,19 @@
 #include <cinechaser/preplanning/PreplanResult.h>
 
 #include <ostream>
+#include <vector>
 
 namespace cinechaser {
 
 /// Computes sigma = argmin of eq. (5) over the layered graph and its corridor boxes.
 /// Never throws: bad input or invalid options give PreplanStatus::kInvalidInput.
 PreplanResult preplan(const PreplanInput& input, const PreplanOptions& options);
+
+/// Forward dynamic program over a layered graph whose node ids grow with the layer (as in
+/// PreplanResult): one pass over the edges in (tail, head) order, O(edges). Returns the least
+/// cost from node 0 to a node of the last layer (infinity if none) and, optionally, its path.
+double searchLayeredGraph(const PreplanGraph& graph, const std::vector<PreplanNode>& nodes,
+                          std::vector<mrpt::graphs::TNodeID>* path = nullptr);
 
 /// Graphviz export of result.graph (needs keep_graph): nodes named by layer, optimal path bold.
 void writeGraphviz(const PreplanResult& result, std::ostream& out);

@@ -1,0 +1,230 @@
+// Preplanner (paper §IV) at the Table II defaults on the default dense city world, and the
+// search of the same layered graph by our forward DP vs Boost Graph Library's
+// dijkstra_shortest_paths with a virtual sink (the authors' choice).
+// Run: build/bench/preplanner_benchmark --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+//
+// Inputs: a chase along the city's suggested target route (share/worlds/city.ini, aim point
+// 0.7 m above the 0.3 m target height), target at 0.6 m/s, H = 4 s, N = 4; the chaser of
+// replan i+1 is v_1 of replan i. All inputs are prepared outside the timed loops.
+#include <benchmark/benchmark.h>
+// GCC 12 reports a false -Wmaybe-uninitialized inside Boost's edge iterator (boost::optional).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <boost/graph/adjacency_list.hpp>
+#include <boost/graph/dijkstra_shortest_paths.hpp>
+#pragma GCC diagnostic pop
+#include <cinechaser/preplanning/Preplanner.h>
+#include <cinechaser/world/WorldMap.h>
+
+#include <algorithm>
+#include <ctime>
+#include <cmath>
+#include <vector>
+
+namespace cinechaser {
+namespace {
+
+const std::string kCity = std::string(CINECHASER_SHARE_DIR) + "/worlds/city.ini";
+constexpr double kAimZ = 1.0;       // [m] aim point height (target 0.3 m + 0.7 m)
+constexpr double kSpeed = 0.6;      // [m/s] target speed
+constexpr double kHorizon = 4.0;    // [s] H
+constexpr int kReplans = 100;
+
+struct City {
+  Esdf collision, visibility;
+  std::vector<PreplanInput> inputs;
+};
+
+mrpt::math::TPoint3D along(const std::vector<mrpt::math::TPoint3D>& route, double s) {
+  for (std::size_t i = 0; i + 1 < route.size(); ++i) {
+    const double len = (route[i + 1] - route[i]).norm();
+    if (s <= len || i + 2 == route.size()) {
+      const double u = std::min(1.0, s / len);
+      return route[i] + (route[i + 1] - route[i]) * u;
+    }
+    s -= len;
+  }
+  return route.back();
+}
+
+const City& city() {
+  static const City c = [] {
+    City out;
+    const WorldMap map = WorldMap::loadPrimitives(kCity);
+    RasterOptions ro;
+    out.collision = Esdf::compute(map.rasterize(ro));
+    ro.ignore_below_z = 0.0;  // the floor trap: psi uses the field without the ground
+    out.visibility = Esdf::compute(map.rasterize(ro));
+    const std::vector<mrpt::math::TPoint3D> route{
+        {-12.5, -12.5, kAimZ}, {0, -12.5, kAimZ}, {0, 2.2, kAimZ}, {11.5, 2.2, kAimZ}, {11.5, 11.5, kAimZ}};
+    double total = 0;
+    for (std::size_t i = 0; i + 1 < route.size(); ++i) total += (route[i + 1] - route[i]).norm();
+    const double step = kSpeed * kHorizon / 4;
+    const double ds = (total - kSpeed * kHorizon) / kReplans;
+    mrpt::math::TPoint3D chaser{-14.4, -12.5, 2.2};  // behind the start, over the street
+    const PreplanOptions opts;
+    for (int i = 0; i < kReplans; ++i) {
+      PreplanInput in;
+      in.chaser = chaser;
+      in.target_start = along(route, i * ds);
+      for (int k = 1; k <= 4; ++k) in.targets.push_back(along(route, i * ds + k * step));
+      in.collision = &out.collision;
+      in.visibility = &out.visibility;
+      out.inputs.push_back(in);
+      const PreplanResult r = preplan(in, opts);
+      if (r.usable()) chaser = r.viewpoints.front();
+    }
+    return out;
+  }();
+  return c;
+}
+
+/// [ms] CPU time of this thread (the machine is shared: wall time is dominated by other load).
+double threadCpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * ts.tv_sec + 1e-6 * ts.tv_nsec;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+void setGraphCounters(benchmark::State& state, const std::vector<PreplanResult>& results) {
+  std::vector<double> nodes, pairs, edges, pruned, usable;
+  for (const auto& r : results) {
+    nodes.push_back(static_cast<double>(r.totalNodes()));
+    pairs.push_back(static_cast<double>(r.totalPairs()));
+    edges.push_back(static_cast<double>(r.totalEdges()));
+    pruned.push_back(static_cast<double>(r.totalPrunedByBound()));
+    usable.push_back(r.status == PreplanStatus::kOptimal ? 1.0 : 0.0);
+  }
+  state.counters["nodes_median"] = median(nodes);
+  state.counters["pairs_median"] = median(pairs);
+  state.counters["edges_median"] = median(edges);
+  state.counters["pruned_median"] = median(pruned);
+  double opt = 0;
+  for (double u : usable) opt += u;
+  state.counters["optimal_share"] = opt / std::max<std::size_t>(1, usable.size());
+}
+
+/// One preplan per iteration, cycling over the 100 inputs. Arg: 1 = prune by bounds, 0 = full graph.
+void BM_PreplanCity(benchmark::State& state) {
+  const City& c = city();
+  PreplanOptions o;
+  o.prune_by_bounds = state.range(0) != 0;
+  o.keep_graph = state.range(1) != 0;
+  std::vector<double> ms;
+  std::vector<PreplanResult> last(c.inputs.size());
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const double t0 = threadCpuMs();
+    PreplanResult r = preplan(c.inputs[i], o);
+    ms.push_back(threadCpuMs() - t0);
+    benchmark::DoNotOptimize(r.cost);
+    last[i] = std::move(r);
+    i = (i + 1) % c.inputs.size();
+  }
+  state.counters["cpu_median_ms"] = median(ms);
+  std::sort(ms.begin(), ms.end());
+  state.counters["cpu_p90_ms"] = ms.empty() ? 0.0 : ms[ms.size() * 9 / 10];
+  std::vector<double> cand, graph, corr;
+  std::vector<PreplanResult> done;
+  for (auto& r : last)
+    if (!r.layers.empty()) {
+      cand.push_back(r.timings.candidates_ms);
+      graph.push_back(r.timings.graph_ms + r.timings.search_ms);
+      corr.push_back(r.timings.corridors_ms);
+      done.push_back(std::move(r));
+    }
+  state.counters["candidates_ms"] = median(cand);
+  state.counters["graph_dp_ms"] = median(graph);
+  state.counters["corridors_ms"] = median(corr);
+  setGraphCounters(state, done);
+}
+BENCHMARK(BM_PreplanCity)->Args({1, 0})->Args({1, 1})->Args({0, 1})->Unit(benchmark::kMillisecond)->Iterations(300);
+
+// ---------------------------------------------------------------- search on the same graph
+struct FullGraphs {
+  std::vector<PreplanResult> results;  // prune_by_bounds = false, keep_graph = true
+};
+
+const FullGraphs& fullGraphs() {
+  static const FullGraphs g = [] {
+    FullGraphs out;
+    PreplanOptions o;
+    o.prune_by_bounds = false;
+    const City& c = city();
+    for (std::size_t i = 0; i < c.inputs.size(); i += 5) {
+      PreplanResult r = preplan(c.inputs[i], o);
+      if (r.status == PreplanStatus::kOptimal) out.results.push_back(std::move(r));
+    }
+    return out;
+  }();
+  return g;
+}
+
+using BoostGraph = boost::adjacency_list<boost::vecS, boost::vecS, boost::directedS, boost::no_property,
+                                         boost::property<boost::edge_weight_t, double>>;
+
+BoostGraph toBoost(const PreplanResult& r) {
+  // Nodes 0..n-1 as in r.nodes, plus a virtual sink n fed by every last-layer node at cost 0.
+  const std::size_t n = r.nodes.size();
+  BoostGraph g(n + 1);
+  int last = 0;
+  for (const auto& node : r.nodes) last = std::max(last, node.layer);
+  for (const auto& [ids, e] : r.graph.edges) boost::add_edge(ids.first, ids.second, e.cost, g);
+  for (std::size_t id = 0; id < n; ++id)
+    if (r.nodes[id].layer == last) boost::add_edge(id, n, 0.0, g);
+  return g;
+}
+
+void BM_SearchForwardDp(benchmark::State& state) {
+  const FullGraphs& g = fullGraphs();
+  std::size_t i = 0;
+  std::vector<mrpt::graphs::TNodeID> path;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(searchLayeredGraph(g.results[i].graph, g.results[i].nodes, &path));
+    i = (i + 1) % g.results.size();
+  }
+  std::vector<double> nodes, edges;
+  for (const auto& r : g.results) {
+    nodes.push_back(static_cast<double>(r.nodes.size()));
+    edges.push_back(static_cast<double>(r.graph.edgeCount()));
+  }
+  state.counters["nodes_median"] = median(nodes);
+  state.counters["edges_median"] = median(edges);
+}
+BENCHMARK(BM_SearchForwardDp)->Unit(benchmark::kMicrosecond);
+
+void BM_SearchBoostDijkstra(benchmark::State& state) {
+  const FullGraphs& g = fullGraphs();
+  std::vector<BoostGraph> graphs;
+  for (const auto& r : g.results) graphs.push_back(toBoost(r));
+  // Same optimum as the forward DP (checked once, outside the timed loop).
+  for (std::size_t k = 0; k < graphs.size(); ++k) {
+    std::vector<double> dist(boost::num_vertices(graphs[k]));
+    boost::dijkstra_shortest_paths(graphs[k], 0, boost::distance_map(dist.data()));
+    const double dp = searchLayeredGraph(g.results[k].graph, g.results[k].nodes);
+    if (std::abs(dist.back() - dp) > 1e-9 * std::max(1.0, dp)) {
+      state.SkipWithError("Boost and the forward DP disagree");
+      return;
+    }
+  }
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const BoostGraph& bg = graphs[i];
+    std::vector<double> dist(boost::num_vertices(bg));
+    std::vector<std::size_t> pred(boost::num_vertices(bg));
+    boost::dijkstra_shortest_paths(bg, 0, boost::distance_map(dist.data()).predecessor_map(pred.data()));
+    benchmark::DoNotOptimize(dist.back());
+    i = (i + 1) % graphs.size();
+  }
+}
+BENCHMARK(BM_SearchBoostDijkstra)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace cinechaser
+
+BENCHMARK_MAIN();
