@@ -1,0 +1,161 @@
+#include <cinechaser/simulation/PlaybackOptions.h>
+
+#include <cmath>
+
+namespace cinechaser {
+namespace {
+
+bool oneOf(const std::string& v, std::initializer_list<const char*> allowed) {
+  for (const char* a : allowed)
+    if (v == a) return true;
+  return false;
+}
+
+}  // namespace
+
+void PlaybackOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) {
+  name = c.read_string(s, "name", name);
+  rawlog = c.read_string(s, "rawlog", rawlog);
+  MRPT_LOAD_CONFIG_VAR(duration, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(dt, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(tail, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(plan_sample_dt, double, c, s);
+  chaser_start = c.read_string(s, "chaser_start", chaser_start);
+  MRPT_LOAD_CONFIG_VAR(start_distance, double, c, s);
+  MRPT_LOAD_CONFIG_VAR_DEGREES(start_elevation, c, s);
+  via_points = c.read_string(s, "via_points", via_points);
+  MRPT_LOAD_CONFIG_VAR(via_point_spacing, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(via_point_turn, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(evaluate_prediction, bool, c, s);
+  MRPT_LOAD_CONFIG_VAR(progress, bool, c, s);
+}
+
+void PlaybackOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
+  MRPT_SAVE_CONFIG_VAR_COMMENT(name, "run name (empty: the INI file's stem)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(rawlog, "input rawlog (either format), relative to the INI's folder");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(duration, "[s] replay at most this long from the first observation (0: all)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(dt, "[s] navigation step between observations (sample spacing)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(tail, "[s] keep chasing this long after the last observation");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(plan_sample_dt, "[s] sampling of each replan's path in the record");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(chaser_start, "behind | x y z");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(start_distance, "[m] start distance behind the target (0: preplanner d_des)");
+  MRPT_SAVE_CONFIG_VAR_DEGREES_COMMENT("start_elevation", start_elevation, "[deg] start elevation above the aim point");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(via_points, "auto (along the observed path) | x y z; x y z; ...");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(via_point_spacing, "[m] auto via-points: at least one per this path length");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(via_point_turn, "[deg] auto via-points: also where the heading turned this much");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(evaluate_prediction, "ADE/FDE vs constant velocity ([prediction_eval])");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(progress, "print a progress line");
+}
+
+void PlaybackOptions::validate(const std::string& s) const {
+  requireOption(duration >= 0 && std::isfinite(duration), s, "duration", duration, "must be >= 0");
+  requireOption(dt > 0 && dt <= 1, s, "dt", dt, "must be in (0, 1] s");
+  requireOption(tail >= 0 && std::isfinite(tail), s, "tail", tail, "must be >= 0");
+  requireOption(plan_sample_dt > 0, s, "plan_sample_dt", plan_sample_dt, "must be > 0");
+  requireOption(start_distance >= 0, s, "start_distance", start_distance, "must be >= 0");
+  requireOption(std::abs(start_elevation) < M_PI / 2, s, "start_elevation", start_elevation * 180 / M_PI,
+                "must be within (-90, 90) degrees");
+  requireOption(via_point_spacing > 0, s, "via_point_spacing", via_point_spacing, "must be > 0");
+  requireOption(via_point_turn > 0 && via_point_turn <= 180, s, "via_point_turn", via_point_turn,
+                "must be in (0, 180] degrees");
+  if (chaser_start != "behind") parsePointList(chaser_start, s, "chaser_start");
+  if (via_points != "auto") {
+    requireOption(!parsePointList(via_points, s, "via_points").empty(), s, "via_points", via_points,
+                  "must be auto or at least one point");
+  }
+}
+
+void PlaybackTargetOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) {
+  source = c.read_string(s, "source", source);
+  sensor_label = c.read_string(s, "sensor_label", sensor_label);
+  MRPT_LOAD_CONFIG_VAR(landmark_id, int, c, s);
+  MRPT_LOAD_CONFIG_VAR(z_offset, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(min_period, double, c, s);
+  waypoints = c.read_string(s, "waypoints", waypoints);
+  MRPT_LOAD_CONFIG_VAR(speed, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(observation_rate, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(clearance, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(start_time, double, c, s);
+}
+
+void PlaybackTargetOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
+  MRPT_SAVE_CONFIG_VAR_COMMENT(source, "robot_pose | bearing_range | robot | planned");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(sensor_label, "robot_pose / bearing_range: sensor label (empty: any)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(landmark_id, "bearing_range: target landmark ID (-1: first measurement)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(z_offset, "[m] added to the z of every observation");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(min_period, "[s] at most one observation per this period (0: all)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(waypoints, "planned: x y z; ... visited in order (z: floor slice height)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(speed, "[m/s] planned: target speed");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(observation_rate, "[Hz] planned: observations per second");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(clearance, "[m] planned: min distance from occupied cells of the slice");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(start_time, "[s since epoch] planned: stamp of the first observation");
+}
+
+void PlaybackTargetOptions::validate(const std::string& s) const {
+  requireOption(oneOf(source, {"robot_pose", "bearing_range", "robot", "planned"}), s, "source", source,
+                "must be robot_pose, bearing_range, robot or planned");
+  requireOption(landmark_id >= -1, s, "landmark_id", landmark_id, "must be >= -1");
+  requireOption(std::isfinite(z_offset), s, "z_offset", z_offset, "must be finite");
+  requireOption(min_period >= 0 && std::isfinite(min_period), s, "min_period", min_period, "must be >= 0");
+  requireOption(speed > 0 && std::isfinite(speed), s, "speed", speed, "must be > 0");
+  requireOption(observation_rate > 0 && std::isfinite(observation_rate), s, "observation_rate", observation_rate,
+                "must be > 0");
+  requireOption(clearance >= 0 && std::isfinite(clearance), s, "clearance", clearance, "must be >= 0");
+  requireOption(std::isfinite(start_time), s, "start_time", start_time, "must be finite");
+  if (source == "planned") {
+    requireOption(parsePointList(waypoints, s, "waypoints").size() >= 2, s, "waypoints", waypoints,
+                  "source = planned needs at least two waypoints");
+  }
+}
+
+void PlaybackRobotOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) {
+  path = c.read_string(s, "path", path);
+  odometry = c.read_string(s, "odometry", odometry);
+  file = c.read_string(s, "file", file);
+}
+
+void PlaybackRobotOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
+  MRPT_SAVE_CONFIG_VAR_COMMENT(path, "odometry | scan_matched ([laser_map] ICP) | file");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(odometry, "auto | actions (CActionRobotMovement2D) | observations (CObservationOdometry)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(file, "path = file: CPose3DInterpolator text or CSV t,x,y,z");
+}
+
+void PlaybackRobotOptions::validate(const std::string& s) const {
+  requireOption(oneOf(path, {"odometry", "scan_matched", "file"}), s, "path", path,
+                "must be odometry, scan_matched or file");
+  requireOption(oneOf(odometry, {"auto", "actions", "observations"}), s, "odometry", odometry,
+                "must be auto, actions or observations");
+  requireOption(path != "file" || !file.empty(), s, "file", file, "path = file needs a file");
+}
+
+void PlaybackMapOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) {
+  source = c.read_string(s, "source", source);
+}
+
+void PlaybackMapOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
+  MRPT_SAVE_CONFIG_VAR_COMMENT(source, "world | laser_scans ([laser_map]) | scans_3d ([playback.octomap])");
+}
+
+void PlaybackMapOptions::validate(const std::string& s) const {
+  requireOption(oneOf(source, {"world", "laser_scans", "scans_3d"}), s, "source", source,
+                "must be world, laser_scans or scans_3d");
+}
+
+void PlaybackOctoMapOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) {
+  MRPT_LOAD_CONFIG_VAR(resolution, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(max_range, double, c, s);
+  sensor_label = c.read_string(s, "sensor_label", sensor_label);
+}
+
+void PlaybackOctoMapOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
+  MRPT_SAVE_CONFIG_VAR_COMMENT(resolution, "[m] OctoMap leaf size");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(max_range, "[m] returns farther than this only clear space");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(sensor_label, "insert only scans with this label (empty: all 3D scans)");
+}
+
+void PlaybackOctoMapOptions::validate(const std::string& s) const {
+  requireOption(resolution > 0.005 && resolution <= 2, s, "resolution", resolution, "must be in (0.005, 2] m");
+  requireOption(max_range > 0 && std::isfinite(max_range), s, "max_range", max_range, "must be > 0");
+}
+
+}  // namespace cinechaser

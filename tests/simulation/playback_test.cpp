@@ -1,0 +1,380 @@
+// Rawlog playback (issue 7): rawlogs written here in both formats replay with the expected
+// observations and plans; odometry, bearing-range and robot-pose sources give the true target;
+// truncated rawlogs fail naming the entry; the floor planner keeps out of walls; the shipped
+// SENA sequence replays with no collision.
+#include <cinechaser/io/InputFileError.h>
+#include <cinechaser/io/RawlogReader.h>
+#include <cinechaser/io/RunOutputFolder.h>
+#include <cinechaser/simulation/PlaybackFloorPath.h>
+#include <cinechaser/simulation/PlaybackRun.h>
+#include <gtest/gtest.h>
+#include <mrpt/io/CFileGZOutputStream.h>
+#include <mrpt/io/CFileOutputStream.h>
+#include <mrpt/obs/CActionCollection.h>
+#include <mrpt/obs/CActionRobotMovement2D.h>
+#include <mrpt/obs/CObservationBearingRange.h>
+#include <mrpt/obs/CObservationOdometry.h>
+#include <mrpt/obs/CObservationRobotPose.h>
+#include <mrpt/obs/CSensoryFrame.h>
+#include <mrpt/serialization/CArchive.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+using namespace cinechaser;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kTol = 1e-6;           // [m] exact geometry (float-free paths)
+constexpr double kPoseTol = 1e-3;       // [m] positions through MRPT's float measurements
+constexpr double kObsPeriod = 0.2;      // [s] 5 Hz observations
+constexpr int kObservations = 46;       // 9 s of motion
+constexpr double kSpeed = 0.6;          // [m/s]
+constexpr double kEpoch = 1.6e9;        // [s] stamp of the first observation
+
+/// The true target: along y = -2 from x = -2.7 at kSpeed, heading +x, z = 0.
+mrpt::math::TPoint3D truth(int k) { return {-2.7 + kSpeed * kObsPeriod * k, -2.0, 0.0}; }
+Timestamp stampOf(int k) { return timestampFromSeconds(kEpoch + kObsPeriod * k); }
+
+class PlaybackTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("cinechaser_playback_test_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    // A room with a pillar north of the target's line.
+    std::ofstream(dir_ / "room.ini") << "[bounds]\nmin = -6 -6 0\nmax = 6 6 4\n"
+                                        "[pillar]\ntype = box\ncenter = 0 0.4\nsize = 1.2 1.2\nheight = 3\n";
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  /// A playback INI over `rawlog` with the planner defaults and the room.
+  std::string writeIni(const std::string& rawlog, const std::string& target_section,
+                       const std::string& extra = "") {
+    const std::string path = (dir_ / "playback.ini").string();
+    std::ofstream(path) << "[include]\nfiles = " << CINECHASER_SOURCE_DIR << "/config/planner.ini\n"
+                        << "[playback]\nname = small\nrawlog = " << rawlog << "\ntail = 1.0\n"
+                        << "via_points = 2.7 -2 0.3\nevaluate_prediction = false\n"
+                        << "[playback.target]\n" << target_section << "\nz_offset = 0.3\n"
+                        << "[playback.map]\nsource = world\n"
+                        << "[world]\nsource = primitives\npath = room.ini\n"
+                        << "[world.collision]\nresolution = 0.2\n[world.visibility]\nresolution = 0.2\n"
+                        << extra;
+    return path;
+  }
+
+  fs::path dir_;
+};
+
+template <typename Archive>
+void writeRobotPose(Archive& ar, int k, const std::string& label, mrpt::obs::CSensoryFrame* frame = nullptr) {
+  auto o = mrpt::obs::CObservationRobotPose::Create();
+  o->sensorLabel = label;
+  o->timestamp = stampOf(k);
+  const auto p = truth(k);
+  o->pose.mean = mrpt::poses::CPose3D(p.x, p.y, p.z, 0, 0, 0);
+  if (frame)
+    frame->insert(o);
+  else
+    ar << *o;
+}
+
+/// Observations format: the target's CObservationRobotPose (label "target") and, interleaved,
+/// another robot's (label "other").
+void writeObservationsFormat(const std::string& path) {
+  mrpt::io::CFileGZOutputStream f(path);
+  auto ar = mrpt::serialization::archiveFrom(f);
+  for (int k = 0; k < kObservations; ++k) {
+    writeRobotPose(ar, k, "target");
+    writeRobotPose(ar, k, "other");
+  }
+}
+
+/// Actions/sensory-frames format: per frame an odometry action (the target's motion since the
+/// previous frame) and a sensory frame with the same CObservationRobotPose.
+void writeFramesFormat(const std::string& path, bool gzip) {
+  std::unique_ptr<mrpt::io::CStream> f;
+  if (gzip)
+    f = std::make_unique<mrpt::io::CFileGZOutputStream>(path);
+  else
+    f = std::make_unique<mrpt::io::CFileOutputStream>(path);
+  auto ar = mrpt::serialization::archiveFrom(*f);
+  for (int k = 0; k < kObservations; ++k) {
+    mrpt::obs::CActionCollection acts;
+    mrpt::obs::CActionRobotMovement2D move;
+    mrpt::obs::CActionRobotMovement2D::TMotionModelOptions mm;
+    const double step = k == 0 ? 0.0 : kSpeed * kObsPeriod;
+    move.computeFromOdometry(mrpt::poses::CPose2D(step, 0, 0), mm);
+    move.timestamp = stampOf(k);
+    acts.insert(move);
+    ar << acts;
+    mrpt::obs::CSensoryFrame sf;
+    writeRobotPose(ar, k, "target", &sf);
+    ar << sf;
+  }
+}
+
+/// Observations format: the observer robot's CObservationOdometry (standing at (1, -6), facing
+/// +y) and its CObservationBearingRange of the target (landmark 7) and of a decoy (landmark 3).
+void writeBearingRange(const std::string& path) {
+  mrpt::io::CFileGZOutputStream f(path);
+  auto ar = mrpt::serialization::archiveFrom(f);
+  const mrpt::poses::CPose3D observer(1.0, -6.0, 0.0, M_PI / 2, 0, 0);
+  const mrpt::poses::CPose3D sensor_on_robot(0.1, 0.0, 0.2, 0, 0, 0);
+  for (int k = 0; k < kObservations; ++k) {
+    mrpt::obs::CObservationOdometry odo;
+    odo.timestamp = stampOf(k) - std::chrono::milliseconds(20);
+    odo.odometry = mrpt::poses::CPose2D(0, 0, 0);  // the observer does not move
+    ar << odo;
+    mrpt::obs::CObservationBearingRange br;
+    br.sensorLabel = "beacons";
+    br.timestamp = stampOf(k);
+    br.sensorLocationOnRobot = sensor_on_robot;
+    mrpt::math::TPoint3D target = truth(k);
+    target.z = 0.0;
+    // The target in the sensor frame: robot pose at the origin of the odometry frame ...
+    double lx, ly, lz;
+    (observer + sensor_on_robot).inverseComposePoint(target.x, target.y, target.z, lx, ly, lz);
+    mrpt::obs::CObservationBearingRange::TMeasurement decoy{};
+    decoy.range = 1.0f;
+    decoy.landmarkID = 3;
+    mrpt::obs::CObservationBearingRange::TMeasurement m{};
+    m.range = static_cast<float>(std::sqrt(lx * lx + ly * ly + lz * lz));
+    m.yaw = static_cast<float>(std::atan2(ly, lx));
+    m.pitch = static_cast<float>(-std::asin(lz / m.range));
+    m.landmarkID = 7;
+    br.sensedData = {decoy, m};
+    ar << br;
+  }
+}
+
+std::vector<char> readBytes(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), {}};
+}
+
+void writeBytes(const std::string& path, const std::vector<char>& b, std::size_t n) {
+  std::ofstream(path, std::ios::binary).write(b.data(), static_cast<std::streamsize>(n));
+}
+
+std::size_t replanBound(double duration, double period) { return static_cast<std::size_t>(duration / period); }
+
+}  // namespace
+
+TEST_F(PlaybackTest, ObservationsFormatReplaysEveryObservationWithPlans) {
+  const std::string rawlog = (dir_ / "obs.rawlog").string();
+  writeObservationsFormat(rawlog);
+  const PlaybackScenario ps = loadPlaybackScenario(writeIni(rawlog, "source = robot_pose\nsensor_label = target"));
+  ASSERT_EQ(ps.observations.size(), static_cast<std::size_t>(kObservations));
+  EXPECT_EQ(ps.stats.entries, static_cast<std::size_t>(2 * kObservations));
+  EXPECT_EQ(ps.stats.target_candidates, static_cast<std::size_t>(kObservations));
+  for (int k = 0; k < kObservations; ++k) {
+    EXPECT_EQ(ps.observations[k].stamp, stampOf(k));
+    EXPECT_NEAR(ps.observations[k].position.x, truth(k).x, kTol);
+    EXPECT_NEAR(ps.observations[k].position.z, 0.3, kTol);  // z_offset
+  }
+  const RunRecord rec = replay(ps);
+  EXPECT_EQ(rec.observations.size(), static_cast<std::size_t>(kObservations));
+  // Samples every dt from the first observation to the last plus the tail.
+  const double span = kObsPeriod * (kObservations - 1);
+  EXPECT_EQ(rec.samples.size(), static_cast<std::size_t>(std::floor((span + 1.0) / 0.05 + 1e-9)) + 1);
+  std::size_t observed = 0;
+  for (const auto& s : rec.samples) observed += s.observed;
+  EXPECT_EQ(observed, static_cast<std::size_t>(kObservations));  // one observation per 0.2 s, ticks every 0.05 s
+  // At least one replan per replan period over the chase, at most one per navigation step.
+  EXPECT_GE(rec.replans.size(), replanBound(span, ps.scenario.chase.pipeline.replan_period));
+  EXPECT_LE(rec.replans.size(), rec.samples.size() + static_cast<std::size_t>(kObservations));
+  std::size_t adopted = 0;
+  for (const auto& r : rec.replans) adopted += r.ok;
+  EXPECT_GT(adopted, rec.replans.size() / 2);
+  const RunMetrics m = computeMetrics(rec);
+  EXPECT_EQ(m.collisions, 0);
+  EXPECT_GT(m.min_clearance_m, 0.0);
+}
+
+TEST_F(PlaybackTest, BothFormatsGiveTheSameRunAndOdometryIntegratesToTheTruth) {
+  const std::string obs = (dir_ / "obs.rawlog").string(), frames = (dir_ / "frames.rawlog").string();
+  writeObservationsFormat(obs);
+  writeFramesFormat(frames, true);
+  const PlaybackScenario a = loadPlaybackScenario(writeIni(obs, "source = robot_pose\nsensor_label = target"));
+  const PlaybackScenario b = loadPlaybackScenario(writeIni(frames, "source = robot_pose\nsensor_label = target"));
+  EXPECT_EQ(b.stats.entries, static_cast<std::size_t>(kObservations));  // action + frame pairs
+  ASSERT_EQ(a.observations.size(), b.observations.size());
+  const RunRecord ra = replay(a), rb = replay(b);
+  ASSERT_EQ(ra.replans.size(), rb.replans.size());
+  for (std::size_t i = 0; i < ra.replans.size(); ++i) {
+    EXPECT_EQ(ra.replans[i].t, rb.replans[i].t);
+    ASSERT_EQ(ra.replans[i].planned.size(), rb.replans[i].planned.size());
+    for (std::size_t j = 0; j < ra.replans[i].planned.size(); ++j)
+      EXPECT_NEAR(ra.replans[i].planned[j].x, rb.replans[i].planned[j].x, kTol);
+  }
+  // The same frames with the robot itself as the target: odometry increments from the first
+  // pose (the odometry frame's origin), so the path is the truth shifted by truth(0).
+  const PlaybackScenario c = loadPlaybackScenario(writeIni(frames, "source = robot"));
+  ASSERT_EQ(c.observations.size(), static_cast<std::size_t>(kObservations));
+  EXPECT_EQ(c.stats.odometry_source, "actions");
+  for (int k = 0; k < kObservations; ++k) {
+    EXPECT_NEAR(c.observations[k].position.x, truth(k).x - truth(0).x, kPoseTol) << k;
+    EXPECT_NEAR(c.observations[k].position.y, 0.0, kPoseTol) << k;
+  }
+}
+
+TEST_F(PlaybackTest, BearingRangeCombinedWithTheObserverPoseGivesTheTarget) {
+  const std::string rawlog = (dir_ / "br.rawlog").string();
+  writeBearingRange(rawlog);
+  // The observer's odometry starts at the identity: give its real pose through a path file.
+  const std::string path_file = (dir_ / "observer.txt").string();
+  {
+    std::ofstream f(path_file);
+    f.precision(17);
+    for (int k = -1; k <= kObservations; ++k)
+      f << kEpoch + kObsPeriod * k << " 1 -6 0 " << M_PI / 2 << " 0 0\n";
+  }
+  const PlaybackScenario ps = loadPlaybackScenario(
+      writeIni(rawlog, "source = bearing_range\nsensor_label = beacons\nlandmark_id = 7",
+               "[playback.robot]\npath = file\nfile = observer.txt\n"));
+  ASSERT_EQ(ps.observations.size(), static_cast<std::size_t>(kObservations));
+  for (int k = 0; k < kObservations; ++k) {
+    EXPECT_NEAR(ps.observations[k].position.x, truth(k).x, kPoseTol) << k;
+    EXPECT_NEAR(ps.observations[k].position.y, truth(k).y, kPoseTol) << k;
+    EXPECT_NEAR(ps.observations[k].position.z, 0.3, kPoseTol) << k;
+  }
+}
+
+TEST_F(PlaybackTest, RunFolderHoldsTheOutputsAndTheRawlogReplaysAgain) {
+  const std::string rawlog = (dir_ / "obs.rawlog").string();
+  writeObservationsFormat(rawlog);
+  const PlaybackScenario ps = loadPlaybackScenario(writeIni(rawlog, "source = robot_pose\nsensor_label = target"));
+  const PlaybackOutput out = runPlayback(ps, (dir_ / "out").string());
+  for (const char* f : {kMetricsJsonFile, kRunRawlogFile, kTopDownPngFile, kTimePlotsPngFile, "config.ini",
+                        kPlaybackInfoFile})
+    EXPECT_TRUE(fs::exists(fs::path(out.directory) / f)) << f;
+  for (const auto& e : fs::directory_iterator(dir_ / "out"))
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+  // The output rawlog replays: its target observations are the ones used.
+  const PlaybackScenario again = loadPlaybackScenario(writeIni(
+      (fs::path(out.directory) / kRunRawlogFile).string(), "source = robot_pose\nsensor_label = target_observation"));
+  ASSERT_EQ(again.observations.size(), ps.observations.size());
+  for (std::size_t k = 0; k < ps.observations.size(); ++k) {
+    EXPECT_EQ(again.observations[k].stamp, ps.observations[k].stamp);
+    EXPECT_NEAR(again.observations[k].position.x, ps.observations[k].position.x, kTol);
+  }
+}
+
+TEST_F(PlaybackTest, TruncatedRawlogFailsNamingTheEntry) {
+  for (const bool gzip : {true, false}) {
+    const std::string full = (dir_ / "full.rawlog").string(), cut = (dir_ / "cut.rawlog").string();
+    writeFramesFormat(full, gzip);
+    const auto bytes = readBytes(full);
+    writeBytes(cut, bytes, bytes.size() / 2 + 7);  // frames have equal sizes: off an object boundary
+    try {
+      loadPlaybackScenario(writeIni(cut, "source = robot_pose\nsensor_label = target"));
+      ADD_FAILURE() << "a truncated rawlog was accepted (gzip " << gzip << ")";
+    } catch (const InputFileError& e) {
+      EXPECT_EQ(e.where(), InputFileError::Where::kEntry) << e.what();
+      EXPECT_GT(e.index(), 0u);
+      EXPECT_LT(e.index(), static_cast<std::size_t>(2 * kObservations));
+      EXPECT_NE(std::string(e.what()).find("entry " + std::to_string(e.index())), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST_F(PlaybackTest, NoTargetObservationsIsAClearError) {
+  const std::string rawlog = (dir_ / "obs.rawlog").string();
+  writeObservationsFormat(rawlog);
+  try {
+    loadPlaybackScenario(writeIni(rawlog, "source = robot_pose\nsensor_label = drone"));
+    ADD_FAILURE() << "no error without target observations";
+  } catch (const InputFileError& e) {
+    const std::string w = e.what();
+    EXPECT_NE(w.find("no target observations"), std::string::npos) << w;
+    EXPECT_NE(w.find("other x" + std::to_string(kObservations)), std::string::npos) << w;  // the labels found
+  }
+}
+
+TEST_F(PlaybackTest, UnknownSectionsAndKeysAreErrors) {
+  const std::string rawlog = (dir_ / "obs.rawlog").string();
+  writeObservationsFormat(rawlog);
+  EXPECT_THROW(loadPlaybackScenario(writeIni(rawlog, "source = robot_pose", "[playbak]\nx = 1\n")), ConfigError);
+  EXPECT_THROW(loadPlaybackScenario(writeIni(rawlog, "source = robot_pose\nsensor_lable = target")), ConfigError);
+  EXPECT_THROW(loadPlaybackScenario(writeIni(rawlog, "source = camera")), ConfigError);
+  EXPECT_THROW(loadPlaybackScenario(writeIni(rawlog, "source = robot_pose"), {"playback.target.speed=-1"}),
+               ConfigError);
+}
+
+TEST(PlaybackFloorPath, GoesThroughTheDoorKeepingClearance) {
+  // 10 m x 6 m at 0.1 m, one layer; a wall at x in [4.9, 5.1] with a 1.2 m door at y in [2.4, 3.6].
+  GridGeometry g;
+  g.min = {0, 0, 0};
+  g.resolution = 0.1;
+  g.nx = 100;
+  g.ny = 60;
+  g.nz = 1;
+  OccupancyGrid grid(g);
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 49; i <= 50; ++i)
+      if (j < 24 || j >= 36) grid.setCell(i, j, 0, OccupancyGrid::kOccupied);
+  constexpr double kClearance = 0.3;
+  const FloorPathResult r = planFloorPath(grid, {{1.05, 0.55, 0.05}, {9.05, 0.55, 0.05}}, kClearance);
+  ASSERT_EQ(r.status, FloorPathResult::Status::kOk) << r.message;
+  // Brute force: every point of the path keeps the clearance from every occupied cell centre.
+  double min_d = 1e9;
+  for (std::size_t s = 0; s + 1 < r.path.size(); ++s)
+    for (int u = 0; u <= 100; ++u) {
+      const double x = r.path[s].x + u / 100.0 * (r.path[s + 1].x - r.path[s].x);
+      const double y = r.path[s].y + u / 100.0 * (r.path[s + 1].y - r.path[s].y);
+      for (int j = 0; j < g.ny; ++j)
+        for (int i = 0; i < g.nx; ++i)
+          if (grid.occupied(i, j, 0)) {
+            const auto c = g.cellCenter(i, j, 0);
+            min_d = std::min(min_d, std::hypot(c.x - x, c.y - y));
+          }
+    }
+  EXPECT_GE(min_d, kClearance - kTol);
+  EXPECT_NEAR(r.min_clearance, min_d, 0.5 * g.resolution);
+  // It is at least the detour through the door's passable gap, and not much more.
+  const double gap_low = 2.4 + kClearance;  // lowest passable y in the door (cell centres)
+  const double lower = std::hypot(5.0 - 1.05, gap_low - 0.55) + std::hypot(9.05 - 5.0, gap_low - 0.55);
+  EXPECT_GE(r.length, lower - g.resolution);
+  EXPECT_LE(r.length, 1.1 * lower);
+  EXPECT_NEAR(r.path.front().z, 0.05, kTol);
+}
+
+TEST(PlaybackFloorPath, BlockedWaypointAndNoPathAreStatuses) {
+  GridGeometry g;
+  g.resolution = 0.1;
+  g.nx = 40;
+  g.ny = 20;
+  g.nz = 1;
+  OccupancyGrid grid(g);
+  for (int j = 0; j < g.ny; ++j) grid.setCell(20, j, 0, OccupancyGrid::kOccupied);  // a closed wall
+  EXPECT_EQ(planFloorPath(grid, {{0.5, 1.0, 0.05}, {3.5, 1.0, 0.05}}, 0.2).status, FloorPathResult::Status::kNoPath);
+  EXPECT_EQ(planFloorPath(grid, {{2.05, 1.0, 0.05}, {3.5, 1.0, 0.05}}, 0.2).status,
+            FloorPathResult::Status::kBlockedWaypoint);
+  EXPECT_EQ(planFloorPath(grid, {{0.5, 1.0, 7.0}, {3.5, 1.0, 7.0}}, 0.2).status,
+            FloorPathResult::Status::kBlockedWaypoint);
+  EXPECT_THROW(planFloorPath(grid, {{0.5, 1.0, 0.05}}, 0.2), std::invalid_argument);
+  EXPECT_THROW(planFloorPath(OccupancyGrid(), {{0, 0, 0}, {1, 1, 0}}, 0.2), std::invalid_argument);
+}
+
+TEST(PlaybackShippedSequence, SenaFacultyReplaysWithoutCollision) {
+  const std::string ini = std::string(CINECHASER_SHARE_DIR) + "/playback/sena_faculty.ini";
+  if (std::system("dpkg -L mrpt-common > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "mrpt-common is not installed: no SENA rawlog (apt-get install mrpt-common)";
+  constexpr double kDuration = 25.0;  // [s] of the 58.8 s loop, to keep the test fast
+  const PlaybackScenario ps = loadPlaybackScenario(ini, {"playback.duration=" + std::to_string(kDuration)});
+  ASSERT_TRUE(ps.stats.laser.has_value());
+  EXPECT_EQ(ps.stats.laser->scans, ps.stats.classes.at("CObservation2DRangeScan"));  // every scan built the map
+  EXPECT_GT(ps.observations.size(), 80u);                    // ~3.8 Hz over kDuration
+  EXPECT_LE(secondsBetween(ps.observations.front().stamp, ps.observations.back().stamp), kDuration);
+  const RunRecord rec = replay(ps);
+  const RunMetrics m = computeMetrics(rec);
+  EXPECT_EQ(m.collisions, 0);
+  EXPECT_GT(m.min_clearance_m, 0.0);
+  EXPECT_GE(static_cast<std::size_t>(m.replans), replanBound(kDuration, ps.scenario.chase.pipeline.replan_period));
+  EXPECT_GT(m.flight_distance_m, 0.5 * ps.scenario.target.length());  // it followed the robot
+}
