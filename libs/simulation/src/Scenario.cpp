@@ -1,4 +1,5 @@
 #include <cinechaser/io/TrajectoryFiles.h>
+#include <cinechaser/simulation/ReactiveTarget.h>
 #include <cinechaser/simulation/Scenario.h>
 #include <cinechaser/simulation/ScriptedTarget.h>
 #include <cinechaser/world/WorldMap.h>
@@ -34,7 +35,19 @@ struct ScenarioOptions : public StageOptions {
   void validate(const std::string&) const override {}
 };
 
-PiecewiseLinearTrajectory targetMotion(const TargetOptions& t, const std::string& base_dir) {
+PiecewiseLinearTrajectory targetMotion(const TargetOptions& t, const std::string& base_dir,
+                                       const mrpt::config::CConfigFileBase& cfg, const OccupancyGrid& grid) {
+  if (t.type == "mrpt_nav") {  // MRPT's reactive navigator drives a diff-drive robot through the waypoints
+    ReactiveTargetOptions ro;
+    loadOptionsStrict(ro, cfg, "target.mrpt_nav");
+    const auto w = parsePointList(t.waypoints, "target", "waypoints");
+    const ReactiveTargetInput in{&grid, w.front(), {w.begin() + 1, w.end()}};
+    const ReactiveTargetResult res = simulateReactiveTarget(in, ro, cfg);
+    if (res.status != ReactiveTargetResult::Status::kCompleted)
+      throw std::runtime_error(std::string("[target] type = mrpt_nav: MRPT's navigator did not complete the route (") +
+                               toString(res.status) + "): " + res.message);
+    return res.trajectory;
+  }
   if (t.type == "scripted") {
     ScriptedTargetSpec spec;
     spec.waypoints = parsePointList(t.waypoints, "target", "waypoints");
@@ -68,9 +81,14 @@ PiecewiseLinearTrajectory targetMotion(const TargetOptions& t, const std::string
 }  // namespace
 
 const std::vector<std::string>& scenarioSections() {
-  static const std::vector<std::string> s = {"scenario", "world", "world.collision", "world.visibility",
-                                             "target", "camera", "simulation", "pipeline",
-                                             "prediction", "preplanner", "smoother"};
+  static const std::vector<std::string> s = [] {
+    std::vector<std::string> v = {"scenario", "world", "world.collision", "world.visibility", "target",
+                                  "target.mrpt_nav", "camera", "simulation", "pipeline", "prediction",
+                                  "preplanner", "smoother", "navigator"};
+    const auto& mrpt = reactiveNavigationSections();  // read by MRPT itself for [target] type = mrpt_nav
+    v.insert(v.end(), mrpt.begin(), mrpt.end());
+    return v;
+  }();
   return s;
 }
 
@@ -120,8 +138,11 @@ Scenario loadScenario(const mrpt::config::CConfigFileMemory& cfg, const std::str
   const auto& known = scenarioSections();
   for (const auto& s : sections)
     if (!s.empty() && std::find(known.begin(), known.end(), s) == known.end())
-      throw ConfigError("unknown section [" + s + "] (known sections: scenario, world, world.collision, "
-                        "world.visibility, target, camera, simulation, pipeline, prediction, preplanner, smoother)");
+    {
+      std::string list;
+      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+      throw ConfigError("unknown section [" + s + "] (known sections: " + list + ")");
+    }
   Scenario sc;
   ScenarioOptions so;
   so.name = default_name;
@@ -142,9 +163,9 @@ Scenario loadScenario(const mrpt::config::CConfigFileMemory& cfg, const std::str
   sc.collision = std::make_shared<const Esdf>(Esdf::compute(sc.collision_grid));
   sc.visibility = std::make_shared<const Esdf>(Esdf::compute(sc.visibility_grid));
 
-  sc.target = targetMotion(sc.target_options, base_dir);
+  sc.target = targetMotion(sc.target_options, base_dir, cfg, sc.collision_grid);
   sc.via_points = parsePointList(sc.target_options.via_points, "target", "via_points");
-  if (sc.via_points.empty() && sc.target_options.type == "scripted") {
+  if (sc.via_points.empty() && (sc.target_options.type == "scripted" || sc.target_options.type == "mrpt_nav")) {
     const auto w = parsePointList(sc.target_options.waypoints, "target", "waypoints");
     sc.via_points.assign(w.begin() + 1, w.end());
   }

@@ -71,7 +71,7 @@ void TargetOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c, c
 }
 
 void TargetOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
-  MRPT_SAVE_CONFIG_VAR_COMMENT(type, "scripted | csv | interpolator | rawlog");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(type, "scripted | csv | interpolator | rawlog | mrpt_nav");
   MRPT_SAVE_CONFIG_VAR_COMMENT(waypoints, "scripted: x y z; x y z; ... [m]");
   MRPT_SAVE_CONFIG_VAR_COMMENT(via_points, "via-points known to the drone (empty: scripted waypoints after the first)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(speed, "[m/s] scripted nominal speed");
@@ -82,12 +82,13 @@ void TargetOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std
 }
 
 void TargetOptions::validate(const std::string& s) const {
-  requireOption(type == "scripted" || type == "csv" || type == "interpolator" || type == "rawlog", s, "type",
-                type, "must be scripted, csv, interpolator or rawlog");
+  requireOption(type == "scripted" || type == "csv" || type == "interpolator" || type == "rawlog" ||
+                    type == "mrpt_nav",
+                s, "type", type, "must be scripted, csv, interpolator, rawlog or mrpt_nav");
   requireOption(speed > 0 && std::isfinite(speed), s, "speed", speed, "must be > 0");
-  if (type == "scripted") {
+  if (type == "scripted" || type == "mrpt_nav") {
     requireOption(parsePointList(waypoints, s, "waypoints").size() >= 2, s, "waypoints", waypoints,
-                  "needs at least 2 points for a scripted target");
+                  "needs at least 2 points (the start, then the route) for a " + type + " target");
   } else {
     requireOption(!file.empty(), s, "file", "(empty)", "is required for type " + type);
   }

@@ -30,7 +30,7 @@ struct SimulationOptions : public StageOptions {
 
 /// Where the target's motion comes from, INI section [target].
 struct TargetOptions : public StageOptions {
-  std::string type = "scripted";  ///< scripted | csv (t,x,y,z) | interpolator (CPose3DInterpolator text) | rawlog (CObservationRobotPose)
+  std::string type = "scripted";  ///< scripted | csv (t,x,y,z) | interpolator (CPose3DInterpolator text) | rawlog (CObservationRobotPose) | mrpt_nav (MRPT reactive navigator, [target.mrpt_nav])
   std::string waypoints = "";     ///< scripted: "x y z; x y z; ..." [m]
   std::string via_points = "";    ///< via-points G known to the drone, "x y z; ..." [m]; empty: the scripted waypoints after the first
   double speed = 0.5;             ///< [m/s] scripted: nominal speed
