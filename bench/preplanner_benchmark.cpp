@@ -92,8 +92,12 @@ double median(std::vector<double> v) {
 }
 
 void setGraphCounters(benchmark::State& state, const std::vector<PreplanResult>& results) {
-  std::vector<double> nodes, pairs, edges, pruned, usable;
+  std::vector<double> nodes, pairs, edges, pruned, usable, psi, pruned_nodes;
   for (const auto& r : results) {
+    psi.push_back(static_cast<double>(r.timings.psi_evaluations));
+    double pn = 0;
+    for (const auto& l : r.layers) pn += static_cast<double>(l.pruned_nodes);
+    pruned_nodes.push_back(pn);
     nodes.push_back(static_cast<double>(r.totalNodes()));
     pairs.push_back(static_cast<double>(r.totalPairs()));
     edges.push_back(static_cast<double>(r.totalEdges()));
@@ -104,6 +108,8 @@ void setGraphCounters(benchmark::State& state, const std::vector<PreplanResult>&
   state.counters["pairs_median"] = median(pairs);
   state.counters["edges_median"] = median(edges);
   state.counters["pruned_median"] = median(pruned);
+  state.counters["pruned_nodes_median"] = median(pruned_nodes);
+  state.counters["psi_calls_median"] = median(psi);
   double opt = 0;
   for (double u : usable) opt += u;
   state.counters["optimal_share"] = opt / std::max<std::size_t>(1, usable.size());

@@ -114,7 +114,12 @@ TEST(Preplanner, PruningKeepsTheOptimum) {
       EXPECT_NEAR(pruned.cost, full.cost, kCostTol * full.cost) << variant << " w_v=" << w_v;
       EXPECT_GT(pruned.totalPrunedByBound(), 0u);
       EXPECT_LT(pruned.totalEdges(), full.totalEdges());
-      EXPECT_EQ(pruned.totalNodes(), full.totalNodes());
+      // Pruned runs leave the psi of irrelevant nodes unchecked; the checked ones agree.
+      std::size_t unchecked = 0;
+      for (const auto& l : pruned.layers) unchecked += l.unchecked_visibility;
+      EXPECT_GT(unchecked, 0u);
+      EXPECT_LE(full.totalNodes(), pruned.totalNodes());
+      EXPECT_GE(full.totalNodes(), pruned.totalNodes() - unchecked);
     }
   }
 }

@@ -118,6 +118,7 @@ struct LayerNodes {
   std::vector<std::size_t> idx;
   std::vector<double> phi, psi, tracking, best;
   std::vector<int> pred;
+  std::vector<signed char> vis_state;  ///< 1 visible, -1 psi <= threshold, 0 not checked yet
   std::vector<int> node_of;  ///< lattice index -> local node index or -1
   std::size_t size() const { return pos.size(); }
 };
@@ -157,6 +158,7 @@ class Planner {
       if (layers_[k].size() == 0) {
         why = "V_" + std::to_string(k) + " is empty";
         res.timings.graph_ms += msSince(t1);
+        finishStats();
         res.layers = stats_;
         return false;
       }
@@ -177,6 +179,7 @@ class Planner {
     }
     for (int k = 2; k <= N_; ++k) connectLayer(k, false);
     res.timings.graph_ms += msSince(t1);
+    finishStats();
     res.layers = stats_;
     const auto t2 = Clock::now();
     const LayerNodes& last = layers_[N_];
@@ -318,12 +321,20 @@ class Planner {
             continue;
           }
           const std::size_t idx = lat_.index(ii, jj, kk);
-          const double psi = rawPsi(k, idx, ii, jj, kk);
-          if (!(psi > lv_.threshold)) {
-            ++st.rejected_visibility;
-            continue;
+          // With pruning, psi is checked when the node is first needed (ensureVisible);
+          // nodes proven irrelevant before that never cost a visibility() call.
+          double psi = kNaN;
+          signed char state = 0;
+          if (!o_.prune_by_bounds) {
+            psi = rawPsi(k, idx, ii, jj, kk);
+            if (!(psi > lv_.threshold)) {
+              ++st.rejected_visibility;
+              continue;
+            }
+            state = 1;
           }
           L.node_of[idx] = static_cast<int>(L.pos.size());
+          L.vis_state.push_back(state);
           L.pos.push_back(p);
           L.cell.push_back({ii, jj, kk});
           L.idx.push_back(idx);
@@ -334,6 +345,29 @@ class Planner {
           L.pred.push_back(-1);
         }
     st.nodes = L.size();
+  }
+
+  /// Checks (once) that node j of layer k sees its target: psi > threshold.
+  bool ensureVisible(int k, int j) {
+    LayerNodes& L = layers_[k];
+    if (L.vis_state[j] == 0) {
+      const auto& c = L.cell[j];
+      L.psi[j] = rawPsi(k, L.idx[j], c[0], c[1], c[2]);
+      L.vis_state[j] = L.psi[j] > lv_.threshold ? 1 : -1;
+    }
+    return L.vis_state[j] > 0;
+  }
+
+  /// Final node counts once the lazy visibility checks are done.
+  void finishStats() {
+    for (int k = 1; k <= N_; ++k) {
+      PreplanLayerStats& st = stats_[k - 1];
+      const LayerNodes& L = layers_[k];
+      for (signed char v : L.vis_state) {
+        if (v < 0) ++st.rejected_visibility, --st.nodes;
+        if (v == 0) ++st.unchecked_visibility;
+      }
+    }
   }
 
   // ---------------------------------------------------------------- edge costs
@@ -513,6 +547,7 @@ class Planner {
     const double d2max = o_.d_max * o_.d_max;
     for (std::size_t j = 0; j < L.size(); ++j) {
       if ((L.pos[j] - v0_).squaredNorm() > d2max) continue;
+      if (!ensureVisible(1, static_cast<int>(j))) continue;
       ++st.pairs_in_range;
       ++st.evaluated;
       PreplanEdge e;
@@ -659,6 +694,7 @@ class Planner {
         if (!cands.empty() && lb < cands[arg].lb) arg = cands.size();
         cands.push_back({lb, i});
       }
+      if (cands.empty() || !ensureVisible(k, j)) continue;
       st.pairs_in_range += cands.size();
       double best = kInf;
       int pred = -1;
@@ -704,6 +740,8 @@ class Planner {
   }
 
   void exportGraph(PreplanResult& res, const std::vector<int>& chain) {
+    // Nodes found invisible by the lazy check are left out; ids are renumbered densely.
+    std::vector<mrpt::graphs::TNodeID> remap(1, 0);
     res.nodes.clear();
     PreplanNode src;
     src.position = toTPoint(v0_);
@@ -712,9 +750,15 @@ class Planner {
     src.psi = kNaN;
     src.best_cost = 0;
     res.nodes.push_back(src);
+    const mrpt::graphs::TNodeID kDropped = std::numeric_limits<mrpt::graphs::TNodeID>::max();
     for (int k = 1; k <= N_; ++k) {
       const LayerNodes& L = layers_[k];
       for (std::size_t j = 0; j < L.size(); ++j) {
+        if (L.vis_state[j] < 0) {
+          remap.push_back(kDropped);
+          continue;
+        }
+        remap.push_back(res.nodes.size());
         PreplanNode n;
         n.position = toTPoint(L.pos[j]);
         n.layer = k;
@@ -724,6 +768,7 @@ class Planner {
         res.nodes.push_back(n);
       }
     }
+    for (KeptEdge& e : kept_) e.from = remap[e.from], e.to = remap[e.to];
     std::sort(kept_.begin(), kept_.end(), [](const KeptEdge& a, const KeptEdge& b) {
       return a.from != b.from ? a.from < b.from : a.to < b.to;
     });
@@ -731,7 +776,7 @@ class Planner {
     for (const KeptEdge& e : kept_) res.graph.insertEdgeAtEnd(e.from, e.to, e.e);
     res.optimal_path.clear();
     res.optimal_path.push_back(0);
-    for (int k = 1; k <= N_; ++k) res.optimal_path.push_back(globalId(k, chain[k]));
+    for (int k = 1; k <= N_; ++k) res.optimal_path.push_back(remap[globalId(k, chain[k])]);
   }
 
   const PreplanInput& in_;

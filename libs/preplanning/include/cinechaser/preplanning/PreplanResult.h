@@ -45,7 +45,7 @@ struct PreplanNode {
   mrpt::math::TPoint3D position{0, 0, 0};
   int layer = 0;          ///< 0 = source, k = V_k
   double phi = 0;         ///< [m] collision phi at the node
-  double psi = 0;         ///< [m] psi(node; x^_{p,k}) (layer >= 1)
+  double psi = 0;         ///< [m] psi(node; x^_{p,k}) (layer >= 1; NaN when never needed, see unchecked_visibility)
   double best_cost = 0;   ///< [-] optimal cost from v_0 (infinity: unreachable or pruned)
 };
 
@@ -55,8 +55,9 @@ struct PreplanLayerStats {
   std::size_t rejected_elevation = 0;    ///< of those: elevation outside [elevation_min, elevation_max]
   std::size_t rejected_bounds = 0;       ///< outside the map or the altitude bounds
   std::size_t rejected_clearance = 0;    ///< phi < r_safe
-  std::size_t rejected_visibility = 0;   ///< psi <= visibility_threshold
-  std::size_t nodes = 0;                 ///< |V_k|
+  std::size_t rejected_visibility = 0;   ///< psi <= visibility_threshold (among the checked ones)
+  std::size_t unchecked_visibility = 0;  ///< of the nodes: psi never needed (pruned or unreachable first; prune_by_bounds)
+  std::size_t nodes = 0;                 ///< |V_k| (including the unchecked ones)
   std::size_t reachable_nodes = 0;       ///< nodes with a finite best cost
   std::size_t pruned_nodes = 0;          ///< nodes skipped: proven no better than the stage-A path (their pairs are not enumerated)
   std::size_t pairs_in_range = 0;        ///< (reachable tail, node) pairs with length <= d_max
