@@ -9,12 +9,29 @@
 #include <cinechaser/world/RasterOptions.h>
 #include <mrpt/3rdparty/tclap/CmdLine.h>
 
+#include <csignal>
 #include <cstdio>
 #include <iostream>
 
 using namespace cinechaser;
 
 namespace {
+
+// SIGINT/SIGTERM set this flag; the progress callback checks it and stops the run. A run's
+// folder is built under a temporary name and renamed when complete, so an interrupted run
+// leaves no output and the runs finished before it stay complete. A second signal kills.
+volatile std::sig_atomic_t g_signal = 0;
+
+extern "C" void onSignal(int s) {
+  g_signal = s;
+  std::signal(s, SIG_DFL);
+}
+
+struct Interrupted : std::runtime_error {
+  Interrupted() : std::runtime_error("interrupted") {}
+};
+
+const char* signalName(int s) { return s == SIGINT ? "SIGINT" : s == SIGTERM ? "SIGTERM" : "a signal"; }
 
 void writeDefaults(const std::string& path) {
   mrpt::config::CConfigFileMemory cfg;
@@ -69,30 +86,57 @@ int main(int argc, char** argv) {
     }
     std::vector<SummaryColumn> columns;
     int failures = 0;
-    for (std::size_t i = 0; i < runs.size(); ++i) {
-      auto overrides = runs[i].overrides;
-      for (const auto& s : sets.getValue()) overrides.push_back(s);
-      Scenario sc = loadScenario(runs[i].ini_path, overrides);
-      if (!runs[i].label.empty()) sc.name = runs[i].label;
-      std::printf("[%zu/%zu] %s: %s; target path %.1f m over %.1f s\n", i + 1, runs.size(), sc.name.c_str(),
-                  sc.world_description.c_str(), sc.target.length(), sc.target.endTime() - sc.target.startTime());
-      std::fflush(stdout);
-      const bool show = !quiet.getValue() && sc.simulation.progress;
-      const RunOutput r = runScenario(sc, out_dir.getValue(), [&](double t, double total) {
-        if (!show) return;
-        std::fprintf(stderr, "\r  simulating %6.1f / %6.1f s (%3.0f%%)", t, total, total > 0 ? 100 * t / total : 100.0);
-        if (t >= total) std::fprintf(stderr, "\n");
-      });
-      printMetrics(r);
-      std::printf("  outputs: %s/\n", r.directory.c_str());
-      if (r.metrics.collisions > 0) ++failures;
-      columns.push_back({sc.name, r.metrics, runs[i].parameters});
+    std::signal(SIGINT, onSignal);
+    std::signal(SIGTERM, onSignal);
+    std::size_t completed = 0;
+    std::string current;
+    try {
+      for (std::size_t i = 0; i < runs.size(); ++i) {
+        if (g_signal) throw Interrupted();
+        current = runs[i].label.empty() ? runs[i].ini_path : runs[i].label;
+        auto overrides = runs[i].overrides;
+        for (const auto& s : sets.getValue()) overrides.push_back(s);
+        Scenario sc = loadScenario(runs[i].ini_path, overrides);
+        if (!runs[i].label.empty()) sc.name = runs[i].label;
+        std::printf("[%zu/%zu] %s: %s; target path %.1f m over %.1f s\n", i + 1, runs.size(),
+                    sc.name.c_str(), sc.world_description.c_str(), sc.target.length(),
+                    sc.target.endTime() - sc.target.startTime());
+        std::fflush(stdout);
+        current = sc.name;
+        const bool show = !quiet.getValue() && sc.simulation.progress;
+        const RunOutput r = runScenario(sc, out_dir.getValue(), [&](double t, double total) {
+          if (g_signal) throw Interrupted();
+          if (!show) return;
+          std::fprintf(stderr, "\r  simulating %6.1f / %6.1f s (%3.0f%%)", t, total,
+                       total > 0 ? 100 * t / total : 100.0);
+          if (t >= total) std::fprintf(stderr, "\n");
+        });
+        printMetrics(r);
+        std::printf("  outputs: %s/\n", r.directory.c_str());
+        if (r.metrics.collisions > 0) ++failures;
+        columns.push_back({sc.name, r.metrics, runs[i].parameters});
+        ++completed;
+      }
+    } catch (const Interrupted&) {
+      std::fprintf(
+          stderr,
+          "\ncinechaser: interrupted by %s: run '%s' stopped before writing, so it left no output; "
+          "%zu of %zu run(s) completed with complete outputs in %s/%s\n",
+          signalName(g_signal), current.c_str(), completed, runs.size(), out_dir.getValue().c_str(),
+          runs.size() > 1 ? " (no summary table written)" : "");
+      return 128 + g_signal;
     }
     if (runs.size() > 1) {
       const SummaryTable table(columns);
-      writeSummaryTable(table, out_dir.getValue() + "/summary.md", out_dir.getValue() + "/summary.csv");
+      writeSummaryTable(table, out_dir.getValue() + "/summary.md",
+                        out_dir.getValue() + "/summary.csv");
       std::printf("\n%s\nsummary: %s/summary.md, %s/summary.csv\n", table.markdown().c_str(),
                   out_dir.getValue().c_str(), out_dir.getValue().c_str());
+    }
+    if (g_signal) {  // arrived after the last run was written: everything is complete
+      std::fprintf(stderr, "cinechaser: interrupted by %s after all %zu run(s) completed; outputs are complete\n",
+                   signalName(g_signal), runs.size());
+      return 128 + g_signal;
     }
     if (failures > 0) {
       std::fprintf(stderr, "cinechaser: %d run(s) had collisions\n", failures);

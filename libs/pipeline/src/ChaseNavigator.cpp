@@ -141,6 +141,7 @@ void ChaseNavigator::newPipeline(Timestamp now, const mrpt::poses::CPose3D& pose
   start.position = {pose.x(), pose.y(), pose.z()};
   start.yaw = pose.yaw();
   pipeline_->reset(now, start);
+  pipeline_->setForcedReplanFailure(forced_failure_);
   for (const auto& o : history) pipeline_->addObservation(o);
   commanded_ = pipeline_->plan();
 }
@@ -229,8 +230,8 @@ void ChaseNavigator::navigationStep() {
         pending_.push_back([this, now, f = rep.fallback, s = rep.status] {
           if (listener_) listener_->onFallbackEngaged(now, f, s);
         });
-      const bool changed = rep.adopted || rep.fallback == StepReport::Fallback::kBrake ||
-                           rep.fallback == StepReport::Fallback::kHover;
+      const bool changed = rep.adopted || (rep.fallback != StepReport::Fallback::kNone &&
+                                           rep.fallback != StepReport::Fallback::kKeepLastPlan);
       if (changed) commanded_ = pipeline_->plan();
       last_report_ = std::move(rep);
       const double tracking = (before.position - Eigen::Vector3d(pose.x(), pose.y(), pose.z())).norm();
@@ -333,6 +334,12 @@ void ChaseNavigator::resetError() {
   requireState("resetError", {State::kError});
   state_ = State::kIdle;
   error_ = {};
+}
+
+void ChaseNavigator::setForcedReplanFailure(bool on) {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
+  forced_failure_ = on;
+  if (pipeline_) pipeline_->setForcedReplanFailure(on);
 }
 
 void ChaseNavigator::dispatchEvents() {

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -30,6 +31,7 @@ const char* toString(StepReport::Fallback f) {
     case StepReport::Fallback::kKeepLastPlan: return "keep_last_plan";
     case StepReport::Fallback::kBrake: return "brake";
     case StepReport::Fallback::kHover: return "hover";
+    case StepReport::Fallback::kEscape: return "escape";
   }
   return "?";
 }
@@ -89,9 +91,11 @@ bool ChasePipeline::addObservation(const TimedPoint& obs) {
         ++rejected_;
         return false;
       }
+      const mrpt::math::TPoint3D from = buffer_.back().position;
       buffer_.assign(outliers_.begin(), outliers_.end());
       outliers_.clear();
       force_prediction_ = true;
+      advanceViaPointsAfterJump(from, buffer_.back().position);
       if (logger_) logger_->logStr(mrpt::system::LVL_WARN, "target jump accepted; observation buffer reset\n");
       return true;
     }
@@ -110,6 +114,30 @@ bool ChasePipeline::addObservation(const TimedPoint& obs) {
     accumulated_error_ += (obs.position - prediction_->positionAt(obs.stamp)).norm();
   }
   return true;
+}
+
+void ChasePipeline::advanceViaPointsAfterJump(const mrpt::math::TPoint3D& from, const mrpt::math::TPoint3D& to) {
+  // The target may have jumped past via-points without coming within via_point_radius of
+  // them, and would then be forecast back towards a via-point behind it. It is taken to be on
+  // the leg of the route (from, g_i, g_i+1, ...) nearest to its new position, heading to that
+  // leg's end; via-points are only ever passed, never revisited.
+  const Eigen::Vector3d q = toEigen(to);
+  Eigen::Vector3d a = toEigen(from);
+  double best = std::numeric_limits<double>::infinity();
+  std::size_t best_index = via_index_;
+  for (std::size_t i = via_index_; i < via_points_.size(); ++i) {
+    const Eigen::Vector3d b = toEigen(via_points_[i]);
+    const double len2 = (b - a).squaredNorm();
+    const double u = len2 > 0 ? std::clamp((q - a).dot(b - a) / len2, 0.0, 1.0) : 0.0;
+    const double d = (a + u * (b - a) - q).norm();
+    if (d < best) best = d, best_index = i;
+    a = b;
+  }
+  if (best_index > via_index_ && logger_)
+    logger_->logStr(mrpt::system::LVL_WARN, "target jump passed " + std::to_string(best_index - via_index_) +
+                                                " via-point(s)\n");
+  if (best_index > via_index_) force_prediction_ = true;
+  via_index_ = best_index;
 }
 
 bool ChasePipeline::targetLost(Timestamp now) const {
@@ -195,6 +223,9 @@ void ChasePipeline::replan(Timestamp now, StepReport& report) {
   report.preplan = std::move(pre);
   if (!pre_ok) {
     report.total_ms = report.prediction_ms + 1e3 * total.Tac();
+    if (report.preplan->status == PreplanStatus::kHoldUnsafeStart &&
+        escapeUnsafeStart(now, state, "preplan: " + pre_status, report))
+      return;
     engageFallback(now, state, "preplan: " + pre_status, report);
     return;
   }
@@ -231,9 +262,13 @@ void ChasePipeline::replan(Timestamp now, StepReport& report) {
   if (sm_ok) {
     ReferencePlan candidate = ReferencePlan::smooth(now, sm.trajectory, sm.yaw);
     report.smoothing = std::move(sm);
-    if (opts_.pipeline.enforce_time_budget && report.total_ms > 1e3 * opts_.pipeline.time_budget) {
+    if (forced_failure_ ||
+        (opts_.pipeline.enforce_time_budget && report.total_ms > 1e3 * opts_.pipeline.time_budget)) {
       std::ostringstream os;
-      os << "replan took " << report.total_ms << " ms > budget " << 1e3 * opts_.pipeline.time_budget << " ms";
+      if (forced_failure_)
+        os << "injected fault: replan result discarded as over its time budget (took " << report.total_ms << " ms)";
+      else
+        os << "replan took " << report.total_ms << " ms > budget " << 1e3 * opts_.pipeline.time_budget << " ms";
       engageFallback(now, state, os.str(), report);
       return;
     }
@@ -285,6 +320,43 @@ bool ChasePipeline::extendFirstCorridor(SmootherInput& in, double T1, StepReport
     return false;
   }
   in.boxes.front() = grown;
+  return true;
+}
+
+bool ChasePipeline::escapeUnsafeStart(Timestamp now, const ChaserState& state, const std::string& why,
+                                      StepReport& report) {
+  // At rest only (a moving chaser brakes first). The straight path up the gradient must never
+  // get closer to obstacles than the start, and end at phi >= r_safe + kMargin.
+  constexpr double kMargin = 0.05, kStep = 0.02, kSpeed = 0.5;  // [m], [m], [m/s]
+  if (state.velocity.norm() > 1e-3) return false;
+  const mrpt::math::TPoint3D p0{state.position.x(), state.position.y(), state.position.z()};
+  Eigen::Vector3d g;
+  const double phi0 = collision_->distanceAndGradient(p0, &g);
+  if (!(g.norm() > 1e-9) || !(phi0 > 0)) return false;
+  g.normalize();
+  const double goal = opts_.preplanner.r_safe + kMargin;
+  double s = 0, phi = phi0;
+  for (; phi < goal; s += kStep) {
+    if (s > 2 * goal) return false;
+    const Eigen::Vector3d q = state.position + (s + kStep) * g;
+    phi = collision_->distance({q.x(), q.y(), q.z()});
+    if (phi < phi0 - 1e-6) return false;
+  }
+  // Rest to rest: a quintic Bezier with its first and last three control points coincident.
+  const double T = std::max(1.0, 1.875 * s / kSpeed);
+  Eigen::Matrix3Xd cp(3, 6);
+  const Eigen::Vector3d x1 = state.position + s * g;
+  for (int i = 0; i < 6; ++i) cp.col(i) = i < 3 ? state.position : x1;
+  ReferencePlan candidate =
+      ReferencePlan::smooth(now, PiecewisePolynomialTrajectory({0.0, T}, {cp}), YawProfile({0.0, T}, {state.yaw, state.yaw}));
+  if (candidate.minClearance(*collision_, now, opts_.pipeline.clearance_check_dt) < phi0 - 1e-6) return false;
+  plan_ = std::move(candidate);
+  have_plan_ = true;
+  report.fallback = StepReport::Fallback::kEscape;
+  std::ostringstream os;
+  os << why << "; fallback: escape " << s << " m up the distance gradient to phi = " << phi << " m";
+  report.status = os.str();
+  if (logger_) logger_->logStr(mrpt::system::LVL_WARN, report.status + "\n");
   return true;
 }
 

@@ -85,6 +85,9 @@ class ChaseNavigator : public mrpt::system::COutputLogger {
   void resume();
   /// ERROR -> IDLE.
   void resetError();
+  /// Fault injection (simulator, tests): while on, every replan is discarded as over its time
+  /// budget (ChasePipeline::setForcedReplanFailure); kept for pipelines built later.
+  void setForcedReplanFailure(bool on);
 
   State state() const { return state_; }
   const ErrorReason& errorReason() const { return error_; }
@@ -138,6 +141,7 @@ class ChaseNavigator : public mrpt::system::COutputLogger {
   ReferencePlan commanded_;
   std::optional<StepReport> last_report_;
   std::vector<std::function<void()>> pending_;
+  bool forced_failure_ = false;
 };
 
 const char* toString(ChaseNavigator::State s);

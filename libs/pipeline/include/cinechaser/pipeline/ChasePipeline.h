@@ -29,7 +29,9 @@ struct ChaseOptions {
 
 /// What one call to ChasePipeline::step() did.
 struct StepReport {
-  enum class Fallback { kNone, kKeepLastPlan, kBrake, kHover };
+  /// kEscape: the chaser was at rest closer than r_safe to an obstacle (no graph edge may leave
+  /// it); it moves straight up the distance gradient until phi >= r_safe + escape margin.
+  enum class Fallback { kNone, kKeepLastPlan, kBrake, kHover, kEscape };
   bool replanned = false;         ///< a replan was attempted at this step
   bool adopted = false;           ///< the new plan was adopted (all stages succeeded in budget)
   bool new_prediction = false;    ///< a prediction was computed and adopted
@@ -77,6 +79,9 @@ class ChasePipeline {
   const ReferencePlan& plan() const { return plan_; }
   /// Replaces the collision field (e.g. the map changed); the current plan is re-checked at the next step.
   void setCollisionField(const Esdf& collision) { collision_ = &collision; }
+  /// Fault injection (simulator, tests): while on, every replan's result is discarded as if it
+  /// had passed its time budget, and a fallback is engaged and reported.
+  void setForcedReplanFailure(bool on) { forced_failure_ = on; }
 
   std::size_t viaPointIndex() const { return via_index_; }
   const std::vector<mrpt::math::TPoint3D>& viaPoints() const { return via_points_; }
@@ -93,7 +98,9 @@ class ChasePipeline {
   void replan(Timestamp now, StepReport& report);
   bool extendFirstCorridor(SmootherInput& in, double T1, StepReport& report) const;
   void engageFallback(Timestamp now, const ChaserState& state, const std::string& why, StepReport& report);
+  bool escapeUnsafeStart(Timestamp now, const ChaserState& state, const std::string& why, StepReport& report);
   mrpt::math::TPoint3D aimAt(Timestamp t) const;
+  void advanceViaPointsAfterJump(const mrpt::math::TPoint3D& from, const mrpt::math::TPoint3D& to);
 
   const Esdf* collision_;
   const Esdf* visibility_;
@@ -114,6 +121,7 @@ class ChasePipeline {
   bool have_plan_ = false;  // plan_ came from the smoother
   Timestamp last_replan_{};
   bool replanned_once_ = false;
+  bool forced_failure_ = false;
 };
 
 }  // namespace cinechaser

@@ -1,4 +1,5 @@
 #pragma once
+#include <cinechaser/pipeline/ChaseEventListener.h>
 #include <cinechaser/pipeline/RunRecord.h>
 #include <cinechaser/simulation/Scenario.h>
 
@@ -17,11 +18,13 @@ struct SimulationFaults {
   std::vector<std::pair<double, mrpt::math::TPoint3D>> outliers;
   /// Observations in [t0, t1) are NaN.
   std::vector<std::pair<double, double>> nan_observations;
-  /// Replans in [t0, t1) have their stages forced to fail (time budget set to 0).
+  /// Replans in [t0, t1) fail: their results are discarded as over the time budget.
   std::vector<std::pair<double, double>> stage_failures;
   /// At time t the collision field is replaced by this one (the map changed).
   double map_change_time = -1;
   std::shared_ptr<const Esdf> changed_collision;
+  /// Receives the navigator's events (target lost, replan failed, fallback...); may be null.
+  ChaseEventListener* listener = nullptr;
 };
 
 /// Runs the closed-loop chase of a scenario: the target moves, is observed at the set rate
