@@ -13,7 +13,9 @@
 #include <mrpt/obs/CActionCollection.h>
 #include <mrpt/obs/CActionRobotMovement2D.h>
 #include <mrpt/obs/CObservationBearingRange.h>
+#include <mrpt/maps/CSimplePointsMap.h>
 #include <mrpt/obs/CObservationOdometry.h>
+#include <mrpt/obs/CObservationPointCloud.h>
 #include <mrpt/obs/CObservationRobotPose.h>
 #include <mrpt/obs/CSensoryFrame.h>
 #include <mrpt/serialization/CArchive.h>
@@ -306,6 +308,34 @@ TEST_F(PlaybackTest, UnknownSectionsAndKeysAreErrors) {
                ConfigError);
 }
 
+TEST_F(PlaybackTest, ThreeDScansBuildAnOctoMapWithTheWallAndFreeSpace) {
+  // One point cloud of a wall at x = 3.5 (y in [-3, 3], z in [0, 2.4]) seen from (0, 0, 1), then
+  // the target observations; no odometry, so the cloud is inserted at the identity.
+  const std::string rawlog = (dir_ / "cloud.rawlog").string();
+  {
+    mrpt::io::CFileGZOutputStream f(rawlog);
+    auto ar = mrpt::serialization::archiveFrom(f);
+    mrpt::obs::CObservationPointCloud pc;
+    pc.sensorLabel = "lidar";
+    pc.timestamp = stampOf(0);
+    pc.sensorPose = mrpt::poses::CPose3D(0, 0, 1, 0, 0, 0);
+    auto pts = mrpt::maps::CSimplePointsMap::Create();
+    for (double y = -3; y <= 3 + kTol; y += 0.05)
+      for (double z = 0; z <= 2.4 + kTol; z += 0.05) pts->insertPoint(3.5f, static_cast<float>(y), static_cast<float>(z - 1.0));
+    pc.pointcloud = pts;
+    ar << pc;
+    for (int k = 0; k < kObservations; ++k) writeRobotPose(ar, k, "target");
+  }
+  const std::string ini = writeIni(rawlog, "source = robot_pose\nsensor_label = target",
+                                   "[playback.octomap]\nresolution = 0.1\nmax_range = 8\n");
+  const PlaybackScenario ps = loadPlaybackScenario(ini, {"playback.map.source=scans_3d"});
+  EXPECT_EQ(ps.stats.scans_3d_inserted, 1u);
+  const OccupancyGrid& g = ps.scenario.collision_grid;
+  EXPECT_EQ(g.cellAt({3.5, 0.0, 1.0}), OccupancyGrid::kOccupied);  // the wall
+  EXPECT_EQ(g.cellAt({1.5, 0.0, 1.0}), OccupancyGrid::kFree);      // a ray crossed it
+  EXPECT_EQ(g.cellAt({5.0, 0.0, 1.0}, OccupancyGrid::kUnknown), OccupancyGrid::kUnknown);  // behind the wall
+}
+
 TEST(PlaybackFloorPath, GoesThroughTheDoorKeepingClearance) {
   // 10 m x 6 m at 0.1 m, one layer; a wall at x in [4.9, 5.1] with a 1.2 m door at y in [2.4, 3.6].
   GridGeometry g;
@@ -368,7 +398,7 @@ TEST(PlaybackShippedSequence, SenaFacultyReplaysWithoutCollision) {
   constexpr double kDuration = 25.0;  // [s] of the 58.8 s loop, to keep the test fast
   const PlaybackScenario ps = loadPlaybackScenario(ini, {"playback.duration=" + std::to_string(kDuration)});
   ASSERT_TRUE(ps.stats.laser.has_value());
-  EXPECT_EQ(ps.stats.laser->scans, ps.stats.classes.at("CObservation2DRangeScan"));  // every scan built the map
+  EXPECT_EQ(ps.stats.laser->scans, ps.stats.classes.at("mrpt::obs::CObservation2DRangeScan"));  // every scan built the map
   EXPECT_GT(ps.observations.size(), 80u);                    // ~3.8 Hz over kDuration
   EXPECT_LE(secondsBetween(ps.observations.front().stamp, ps.observations.back().stamp), kDuration);
   const RunRecord rec = replay(ps);

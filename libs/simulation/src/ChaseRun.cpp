@@ -69,22 +69,15 @@ std::vector<SuiteRun> loadSuite(const std::string& suite_path) {
   return runs;
 }
 
-RunOutput runScenario(const Scenario& sc, const std::string& out_dir, const ProgressCallback& progress) {
-  RunOutput out;
-  out.name = sc.name;
-  out.record = simulate(sc, progress);
-  out.metrics = computeMetrics(out.record);
+std::string writeFolderAtomically(const std::string& out_dir, const std::string& name,
+                                  const std::function<void(const std::string& dir)>& write) {
   fs::create_directories(out_dir);
-  const fs::path final_dir = fs::path(out_dir) / sc.name;
-  const fs::path tmp_dir = fs::path(out_dir) / (sc.name + ".tmp-" + std::to_string(::getpid()));
+  const fs::path final_dir = fs::path(out_dir) / name;
+  const fs::path tmp_dir = fs::path(out_dir) / (name + ".tmp-" + std::to_string(::getpid()));
   fs::remove_all(tmp_dir);
   fs::create_directories(tmp_dir);
   try {
-    const std::string d = tmp_dir.string() + "/";
-    FigureOptions fo;
-    fo.desired_distance_m = sc.chase.preplanner.d_des;
-    writeRunOutputFolder(tmp_dir.string(), out.record, &sc.collision_grid, fo);
-    writeFileAtomic(d + "config.ini", sc.config.getContent());
+    write(tmp_dir.string());
     fs::remove_all(final_dir);
     fs::rename(tmp_dir, final_dir);
   } catch (...) {
@@ -92,7 +85,20 @@ RunOutput runScenario(const Scenario& sc, const std::string& out_dir, const Prog
     fs::remove_all(tmp_dir, ec);
     throw;
   }
-  out.directory = final_dir.string();
+  return final_dir.string();
+}
+
+RunOutput runScenario(const Scenario& sc, const std::string& out_dir, const ProgressCallback& progress) {
+  RunOutput out;
+  out.name = sc.name;
+  out.record = simulate(sc, progress);
+  out.metrics = computeMetrics(out.record);
+  out.directory = writeFolderAtomically(out_dir, sc.name, [&](const std::string& dir) {
+    FigureOptions fo;
+    fo.desired_distance_m = sc.chase.preplanner.d_des;
+    writeRunOutputFolder(dir, out.record, &sc.collision_grid, fo);
+    writeFileAtomic(dir + "/config.ini", sc.config.getContent());
+  });
   return out;
 }
 

@@ -1,17 +1,15 @@
 #include <cinechaser/io/AtomicFile.h>
 #include <cinechaser/io/RunOutputFolder.h>
 #include <cinechaser/pipeline/ChaseNavigator.h>
+#include <cinechaser/simulation/ChaseRun.h>
 #include <cinechaser/simulation/PlaybackRun.h>
 #include <cinechaser/world/Visibility.h>
 
 #include <cmath>
-#include <filesystem>
 #include <iomanip>
 #include <sstream>
-#include <unistd.h>
 
 namespace cinechaser {
-namespace fs = std::filesystem;
 namespace {
 
 mrpt::math::TPoint3D toPoint(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
@@ -243,16 +241,11 @@ PlaybackOutput runPlayback(const PlaybackScenario& ps, const std::string& out_di
       out.prediction_note = std::string("prediction not evaluated: ") + e.what();
     }
   }
-  fs::create_directories(out_dir);
-  const fs::path final_dir = fs::path(out_dir) / sc.name;
-  const fs::path tmp_dir = fs::path(out_dir) / (sc.name + ".tmp-" + std::to_string(::getpid()));
-  fs::remove_all(tmp_dir);
-  fs::create_directories(tmp_dir);
-  try {
-    const std::string d = tmp_dir.string() + "/";
+  out.directory = writeFolderAtomically(out_dir, sc.name, [&](const std::string& dir) {
+    const std::string d = dir + "/";
     FigureOptions fo;
     fo.desired_distance_m = sc.chase.preplanner.d_des;
-    writeRunOutputFolder(tmp_dir.string(), out.record, &sc.collision_grid, fo);
+    writeRunOutputFolder(dir, out.record, &sc.collision_grid, fo);
     writeFileAtomic(d + "config.ini", sc.config.getContent());
     writeFileAtomic(d + kPlaybackInfoFile, playbackInfoText(ps));
     if (out.prediction) {
@@ -261,14 +254,7 @@ PlaybackOutput runPlayback(const PlaybackScenario& ps, const std::string& out_di
     } else if (!out.prediction_note.empty()) {
       writeFileAtomic(d + kPredictionMarkdownFile, out.prediction_note + "\n");
     }
-    fs::remove_all(final_dir);
-    fs::rename(tmp_dir, final_dir);
-  } catch (...) {
-    std::error_code ec;
-    fs::remove_all(tmp_dir, ec);
-    throw;
-  }
-  out.directory = final_dir.string();
+  });
   return out;
 }
 

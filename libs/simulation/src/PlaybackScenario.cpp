@@ -304,18 +304,7 @@ bool isPlaybackFile(const std::string& ini_path) {
 }
 
 void applyPlaybackOverrides(mrpt::config::CConfigFileMemory& cfg, const std::vector<std::string>& overrides) {
-  const auto& known = playbackSections();
-  for (const auto& o : overrides) {
-    const auto eq = o.find('=');
-    const std::string lhs = eq == std::string::npos ? o : o.substr(0, eq);
-    const auto dot = lhs.find_last_of('.');
-    if (eq == std::string::npos || dot == std::string::npos || dot == 0 || dot + 1 == lhs.size())
-      throw ConfigError("override '" + o + "': expected section.key=value");
-    const std::string section = lhs.substr(0, dot);
-    if (std::find(known.begin(), known.end(), section) == known.end())
-      throw ConfigError("override '" + o + "': unknown section [" + section + "] of a playback file");
-    cfg.write(section, lhs.substr(dot + 1), o.substr(eq + 1));
-  }
+  applyOverrides(cfg, overrides, playbackSections());
 }
 
 std::string resolvePlaybackPath(const std::string& base_dir, const std::string& value) {

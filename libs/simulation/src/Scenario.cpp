@@ -93,7 +93,11 @@ const std::vector<std::string>& scenarioSections() {
 }
 
 void applyOverrides(mrpt::config::CConfigFileMemory& cfg, const std::vector<std::string>& overrides) {
-  const auto& known = scenarioSections();
+  applyOverrides(cfg, overrides, scenarioSections());
+}
+
+void applyOverrides(mrpt::config::CConfigFileMemory& cfg, const std::vector<std::string>& overrides,
+                    const std::vector<std::string>& known) {
   for (const auto& o : overrides) {
     const auto eq = o.find('=');
     const std::string lhs = eq == std::string::npos ? o : o.substr(0, eq);

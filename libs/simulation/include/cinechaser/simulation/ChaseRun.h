@@ -2,6 +2,7 @@
 #include <cinechaser/pipeline/RunRecord.h>
 #include <cinechaser/simulation/Simulator.h>
 
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -31,6 +32,12 @@ struct RunOutput {
   RunRecord record;
   RunMetrics metrics;
 };
+
+/// Builds the folder `<out_dir>/<name>/` all or nothing: `write` fills `<out_dir>/<name>.tmp-<pid>/`
+/// (its argument), which then replaces any previous `<name>/`. If `write` throws, the temporary
+/// folder is removed and the exception passes on. Returns the final folder.
+std::string writeFolderAtomically(const std::string& out_dir, const std::string& name,
+                                  const std::function<void(const std::string& dir)>& write);
 
 /// Simulates `scenario` and writes into `<out_dir>/<name>/`: metrics.json, metrics.md,
 /// metrics.csv, samples.csv, replans.csv, run.rawlog, topdown.png, timeplots.png,

@@ -39,6 +39,9 @@ const std::vector<std::string>& scenarioSections();
 /// Applies "section.key=value" overrides (the section may contain dots; the key may not).
 /// Throws ConfigError for a malformed override or an unknown section.
 void applyOverrides(mrpt::config::CConfigFileMemory& cfg, const std::vector<std::string>& overrides);
+/// The same with another list of known sections (e.g. playbackSections()).
+void applyOverrides(mrpt::config::CConfigFileMemory& cfg, const std::vector<std::string>& overrides,
+                    const std::vector<std::string>& known_sections);
 
 /// Loads a scenario INI (layered with [include]), applies overrides and builds the fields.
 /// Throws ConfigError / MapLoadError / std::runtime_error with the file and what is wrong.
