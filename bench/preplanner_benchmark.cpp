@@ -17,7 +17,9 @@
 #include <cinechaser/world/WorldMap.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <ctime>
+#include <limits>
 #include <cmath>
 #include <vector>
 
@@ -113,6 +115,13 @@ void setGraphCounters(benchmark::State& state, const std::vector<PreplanResult>&
   double opt = 0;
   for (double u : usable) opt += u;
   state.counters["optimal_share"] = opt / std::max<std::size_t>(1, usable.size());
+  double relaxed = 0, hold = 0;
+  for (const auto& r : results) {
+    relaxed += r.status == PreplanStatus::kRelaxedVisibility || r.status == PreplanStatus::kRelaxedDistance;
+    hold += !r.usable();
+  }
+  state.counters["relaxed_share"] = relaxed / std::max<std::size_t>(1, results.size());
+  state.counters["hold_share"] = hold / std::max<std::size_t>(1, results.size());
 }
 
 /// One preplan per iteration, cycling over the 100 inputs. Arg: 1 = prune by bounds, 0 = full graph.
@@ -203,6 +212,51 @@ void BM_SearchForwardDp(benchmark::State& state) {
   state.counters["edges_median"] = median(edges);
 }
 BENCHMARK(BM_SearchForwardDp)->Unit(benchmark::kMicrosecond);
+
+/// The same forward DP on a flat edge list (tail-sorted arrays built outside the timed loop),
+/// i.e. with the graph in a layout as convenient as Boost's adjacency_list.
+struct FlatGraph {
+  std::vector<std::uint32_t> tail, head;
+  std::vector<double> cost;
+  std::vector<char> last;  // node is in the last layer
+};
+
+FlatGraph toFlat(const PreplanResult& r) {
+  FlatGraph f;
+  int last = 0;
+  for (const auto& n : r.nodes) last = std::max(last, n.layer);
+  for (const auto& n : r.nodes) f.last.push_back(n.layer == last);
+  for (const auto& [ids, e] : r.graph.edges) {  // multimap order: sorted by tail
+    f.tail.push_back(static_cast<std::uint32_t>(ids.first));
+    f.head.push_back(static_cast<std::uint32_t>(ids.second));
+    f.cost.push_back(e.cost);
+  }
+  return f;
+}
+
+void BM_SearchForwardDpFlat(benchmark::State& state) {
+  const FullGraphs& g = fullGraphs();
+  std::vector<FlatGraph> graphs;
+  for (const auto& r : g.results) graphs.push_back(toFlat(r));
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const FlatGraph& f = graphs[i];
+    std::vector<double> best(f.last.size(), std::numeric_limits<double>::infinity());
+    std::vector<std::uint32_t> pred(f.last.size(), 0);
+    best[0] = 0;
+    for (std::size_t q = 0; q < f.tail.size(); ++q) {
+      const double c = best[f.tail[q]] + f.cost[q];
+      if (c < best[f.head[q]]) best[f.head[q]] = c, pred[f.head[q]] = f.tail[q];
+    }
+    double opt = std::numeric_limits<double>::infinity();
+    for (std::size_t n = 0; n < best.size(); ++n)
+      if (f.last[n]) opt = std::min(opt, best[n]);
+    benchmark::DoNotOptimize(opt);
+    benchmark::DoNotOptimize(pred.data());
+    i = (i + 1) % graphs.size();
+  }
+}
+BENCHMARK(BM_SearchForwardDpFlat)->Unit(benchmark::kMicrosecond);
 
 void BM_SearchBoostDijkstra(benchmark::State& state) {
   const FullGraphs& g = fullGraphs();
