@@ -234,3 +234,16 @@ TEST(CityWorld, WritesTopViewPng) {
 
 }  // namespace
 }  // namespace cinechaser
+
+namespace cinechaser {
+namespace {
+
+// Regression: this line of sight, whose x component is a rounding error, once made the
+// accelerated traversal loop forever (boundary times lost to cancellation).
+TEST(CityWorld, NearlyAxisParallelLineOfSightTerminates) {
+  const mrpt::math::TPoint3D a{0.50000000000000011, 4.7000000000000002, 1}, b{0.5, 2.2000000000000002, 0.3};
+  EXPECT_EQ(visibility(city().phi_visibility, a, b), visibilityReference(city().phi_visibility, a, b));
+}
+
+}  // namespace
+}  // namespace cinechaser

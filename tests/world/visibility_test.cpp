@@ -182,3 +182,26 @@ TEST(Visibility, FieldEqualsPerRayDefinition) {
 
 }  // namespace
 }  // namespace cinechaser
+
+namespace cinechaser {
+namespace {
+
+// Regression: a ray whose x component is a rounding error (1e-16) once looped forever.
+TEST(Visibility, NearlyAxisParallelRaysTerminateAndMatchTheReference) {
+  const GridGeometry g = geometry(40, 40, 20, 0.1);
+  std::mt19937 rng(25);
+  const Esdf esdf = Esdf::compute(blockWorld(rng, 30, g));
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int n = 0; n < 2000; ++n) {
+    const mrpt::math::TPoint3D b{g.min.x + 4 * u(rng), g.min.y + 4 * u(rng), g.min.z + 2 * u(rng)};
+    mrpt::math::TPoint3D a{b.x + 1e-16 * (n % 3 - 1), b.y + 3 * u(rng) - 1.5, b.z + 1.5 * u(rng)};
+    if (n % 2) std::swap(a.x, a.z);
+    ASSERT_EQ(visibility(esdf, a, b), visibilityReference(esdf, a, b)) << a.asString() << " -> " << b.asString();
+  }
+  // The ray of the original report, on its own.
+  const mrpt::math::TPoint3D a{0.50000000000000011, -0.3, 1}, b{0.5, -1.8, 0.29999999999999999};
+  EXPECT_EQ(visibility(esdf, a, b), visibilityReference(esdf, a, b));
+}
+
+}  // namespace
+}  // namespace cinechaser

@@ -34,8 +34,7 @@ class Dda {
       }
       step_[ax] = d_[ax] > 0 ? 1 : -1;
       const double inv = 1.0 / d_[ax];
-      base_[ax] = (lo_[ax] - a_[ax]) * inv;
-      dt_[ax] = res_ * inv;
+      inv_d_[ax] = inv;
       double t0 = (lo_[ax] - a_[ax]) * inv;
       double t1 = (hi - a_[ax]) * inv;
       if (t0 > t1) std::swap(t0, t1);
@@ -54,6 +53,7 @@ class Dda {
       cell_[ax] = std::clamp(static_cast<int>(std::floor((p - lo_[ax]) / res_)), 0, n_[ax] - 1);
       idx_ += cell_[ax] * stride_[ax];
       updateTMax(ax);
+      t_max_[ax] = std::max(t_max_[ax], t);  // rounding must never step back
     }
     t_ = t;
   }
@@ -69,7 +69,7 @@ class Dda {
     cell_[ax] += step_[ax];
     if (cell_[ax] < 0 || cell_[ax] >= n_[ax]) return false;
     idx_ += step_[ax] * stride_[ax];
-    t_ = t_max_[ax];
+    t_ = std::max(t_, t_max_[ax]);
     updateTMax(ax);
     return true;
   }
@@ -81,12 +81,14 @@ class Dda {
       t_max_[ax] = std::numeric_limits<double>::infinity();
       return;
     }
+    // The boundary's offset is formed in metres first: exact enough even when |d| is tiny
+    // (a near-axis-parallel ray), where (lo - a)/d + boundary*res/d would cancel badly.
     const int boundary = step_[ax] > 0 ? cell_[ax] + 1 : cell_[ax];
-    t_max_[ax] = base_[ax] + boundary * dt_[ax];
+    t_max_[ax] = (lo_[ax] + boundary * res_ - a_[ax]) * inv_d_[ax];
   }
 
   const GridGeometry* g_ = nullptr;
-  double a_[3], d_[3], lo_[3], base_[3] = {0, 0, 0}, dt_[3] = {0, 0, 0};
+  double a_[3], d_[3], lo_[3], inv_d_[3] = {0, 0, 0};
   double res_ = 1;
   int n_[3];
   std::ptrdiff_t stride_[3];
