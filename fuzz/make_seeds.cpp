@@ -1,0 +1,30 @@
+#include <mrpt/io/CFileGZOutputStream.h>
+#include <mrpt/io/CFileOutputStream.h>
+#include <mrpt/obs/CObservationRobotPose.h>
+#include <mrpt/obs/CObservationComment.h>
+#include <mrpt/serialization/CArchive.h>
+#include <octomap/OcTree.h>
+#include <fstream>
+int main() {
+  using namespace mrpt::obs;
+  auto write = [](auto& out) {
+    auto ar = mrpt::serialization::archiveFrom(out);
+    for (int i = 0; i < 3; ++i) {
+      auto o = CObservationRobotPose::Create();
+      o->sensorLabel = "target";
+      o->timestamp = mrpt::Clock::fromDouble(1000.0 + 0.1 * i);
+      o->pose.mean = mrpt::poses::CPose3D(0.1 * i, 0, 0.3, 0, 0, 0);
+      ar << *o;
+    }
+    auto c = CObservationComment::Create();
+    c->text = "seed";
+    ar << *c;
+  };
+  { mrpt::io::CFileOutputStream f("poses.rawlog"); write(f); }
+  { mrpt::io::CFileGZOutputStream f("poses.rawlog.gz"); write(f); }
+  octomap::OcTree t(0.2);
+  for (double x = -0.4; x <= 0.4; x += 0.2)
+    for (double y = -0.4; y <= 0.4; y += 0.2) t.updateNode(octomap::point3d(x, y, 0.1), true);
+  t.updateNode(octomap::point3d(1, 1, 1), false);
+  t.writeBinary("small.bt");
+}

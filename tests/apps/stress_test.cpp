@@ -1,0 +1,57 @@
+// The CI version of the stress run (issue 9): 20 seeded random dense worlds, each with a random
+// target route through 3 random via-points (scripts/stress runs 200 with 4), through the
+// closed-loop simulator. No run may collide; every figure the full run reports is present.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include <sys/wait.h>
+
+namespace {
+
+constexpr int kWorlds = 20;
+constexpr int kViaPoints = 3;
+
+TEST(Stress, TwentyRandomDenseWorldsWithoutCollision) {
+  const std::string app = std::string(CINECHASER_BINARY_DIR) + "/apps/stress/cinechaser_stress";
+  ASSERT_TRUE(std::filesystem::exists(app)) << app;
+  const std::string dir = ::testing::TempDir() + "/stress_ci";
+  const std::string json = dir + "/stress.json", log = dir + "/stress.log";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string cmd = app + " --worlds " + std::to_string(kWorlds) + " --via-points " +
+                          std::to_string(kViaPoints) + " --dir " + dir + " --json " + json + " > " + log + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  std::stringstream out, js;
+  out << std::ifstream(log).rdbuf();
+  ASSERT_TRUE(WIFEXITED(status)) << out.str();
+  EXPECT_EQ(WEXITSTATUS(status), 0) << out.str();
+  js << std::ifstream(json).rdbuf();
+  const std::string text = js.str();
+  auto number = [&](const std::string& key) {
+    std::smatch m;
+    const std::regex re("\"" + key + "\": (-?[0-9.eE+-]+)");
+    EXPECT_TRUE(std::regex_search(text, m, re)) << key << " missing in " << json;
+    return m.empty() ? -1.0 : std::stod(m[1]);
+  };
+  EXPECT_EQ(number("worlds"), kWorlds);
+  EXPECT_EQ(number("collisions"), 0) << out.str();
+  EXPECT_EQ(number("worlds_with_collisions"), 0);
+  EXPECT_GT(number("replans"), kWorlds * 50);
+  EXPECT_GE(number("replan_failures"), 0);
+  EXPECT_GT(number("worst_replan_ms"), 0);
+  // Every world kept a positive clearance.
+  const std::regex per("\\{\"seed\": ([0-9]+), \"collisions\": ([0-9]+), \"min_clearance_m\": (-?[0-9.eE+-]+)");
+  int worlds = 0;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), per); it != std::sregex_iterator(); ++it, ++worlds)
+    EXPECT_GT(std::stod((*it)[3]), 0.0) << "seed " << (*it)[1];
+  EXPECT_EQ(worlds, kWorlds);
+  // The distributions are reported.
+  for (const char* k : {"occlusion_ratio", "mean_visibility_m", "replan_ms", "fallbacks"})
+    EXPECT_NE(text.find(std::string("\"") + k + "\": {"), std::string::npos) << k;
+}
+
+}  // namespace
