@@ -1,3 +1,8 @@
+// Writes the binary seeds of fuzz/corpus (run once; the outputs are committed):
+//   g++ -std=c++17 make_seeds.cpp -o make_seeds $(for m in io obs serialization poses system core math config
+//     containers typemeta rtti img tfest random opengl viz; do echo -n " -I/usr/include/mrpt/$m/include"; done)
+//     $(pkg-config --cflags eigen3) -lmrpt-obs -lmrpt-io -lmrpt-serialization -lmrpt-poses -lmrpt-system
+//     -lmrpt-rtti -lmrpt-core -lmrpt-math -loctomap -loctomath && ./make_seeds
 #include <mrpt/io/CFileGZOutputStream.h>
 #include <mrpt/io/CFileOutputStream.h>
 #include <mrpt/obs/CObservationRobotPose.h>

@@ -197,6 +197,15 @@ int soak(double duration, unsigned seed, RandomChaseSpec spec, const std::string
   const std::size_t tenth = std::max<std::size_t>(1, ms.size() / 10);
   const Distribution head = distribution({ms.begin(), ms.begin() + tenth});
   const Distribution tail = distribution({ms.end() - tenth, ms.end()});
+  // Median replan time in each tenth of the run (simulated time): a drift shows as a trend.
+  std::vector<double> tenths;
+  for (int k = 0; k < 10; ++k) {
+    std::vector<double> w;
+    for (const auto& r : rec.replans)
+      if (r.total_ms > 0 && r.t >= k * m.sim_duration_s / 10 && r.t < (k + 1) * m.sim_duration_s / 10)
+        w.push_back(r.total_ms);
+    tenths.push_back(distribution(w).median);
+  }
   const double rec_mb = recordMb(rec);
   // RSS after the first minute (warm caches) against the end; the run record grows with the
   // run (it keeps every sample), so its size is reported beside the RSS growth.
@@ -214,6 +223,9 @@ int soak(double duration, unsigned seed, RandomChaseSpec spec, const std::string
   std::printf("  replan time, first 10 %%: median %.2f ms, p95 %.2f ms; last 10 %%: median %.2f ms, p95 %.2f ms "
               "(drift of the median %+.1f %%)\n",
               head.median, head.p95, tail.median, tail.p95, 100 * (tail.median / head.median - 1));
+  std::printf("  replan time median per tenth of the run [ms]:");
+  for (double x : tenths) std::printf(" %.2f", x);
+  std::printf("\n");
   if (!json_path.empty()) {
     std::ofstream f(json_path);
     f << "{\n  \"sim_duration_s\": " << m.sim_duration_s << ",\n  \"wall_s\": " << wall_s
@@ -222,7 +234,9 @@ int soak(double duration, unsigned seed, RandomChaseSpec spec, const std::string
       << ",\n  \"collisions\": " << m.collisions << ",\n  \"min_clearance_m\": " << m.min_clearance_m
       << ",\n  \"rss_start_mb\": " << rss0 << ",\n  \"rss_end_mb\": " << rss1 << ",\n  \"record_growth_mb\": "
       << rec_growth << ",\n  \"replan_ms_first_tenth\": " << json(head) << ",\n  \"replan_ms_last_tenth\": "
-      << json(tail) << ",\n  \"rss_mb\": [";
+      << json(tail) << ",\n  \"replan_ms_median_per_tenth\": [";
+    for (std::size_t i = 0; i < tenths.size(); ++i) f << (i ? ", " : "") << tenths[i];
+    f << "],\n  \"rss_mb\": [";
     for (std::size_t i = 0; i < rss.size(); ++i) f << (i ? ", " : "") << "[" << rss[i].first << ", " << rss[i].second << "]";
     f << "]\n}\n";
   }
