@@ -55,7 +55,7 @@ endfunction()
 
 # Libraries, in dependency order (each may only use the ones above it).
 foreach(lib core world prediction preplanning smoothing pipeline io simulation)
-  if(EXISTS ${CMAKE_SOURCE_DIR}/libs/${lib}/CMakeLists.txt)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/libs/${lib}/CMakeLists.txt)  # CURRENT: fuzz/ adds this tree
     add_subdirectory(libs/${lib})
   endif()
 endforeach()
