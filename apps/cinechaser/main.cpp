@@ -10,6 +10,7 @@
 #include <mrpt/3rdparty/tclap/CmdLine.h>
 
 #include <csignal>
+#include <unistd.h>
 #include <cstdio>
 #include <iostream>
 
@@ -76,14 +77,7 @@ int main(int argc, char** argv) {
     }
     if (inputs.getValue().empty()) throw std::runtime_error("no scenario INI given (see --help)");
 
-    std::vector<SuiteRun> runs;
-    for (const auto& f : inputs.getValue()) {
-      if (isSuiteFile(f)) {
-        for (auto& r : loadSuite(f)) runs.push_back(std::move(r));
-      } else {
-        runs.push_back({"", f, {}, {}});
-      }
-    }
+    const std::vector<SuiteRun> runs = expandRunInputs(inputs.getValue());
     std::vector<SummaryColumn> columns;
     int failures = 0;
     std::signal(SIGINT, onSignal);
@@ -104,12 +98,18 @@ int main(int argc, char** argv) {
         std::fflush(stdout);
         current = sc.name;
         const bool show = !quiet.getValue() && sc.simulation.progress;
+        const bool tty = ::isatty(::fileno(stderr)) != 0;
+        int last_tenth = -1;
         const RunOutput r = runScenario(sc, out_dir.getValue(), [&](double t, double total) {
           if (g_signal) throw Interrupted();
           if (!show) return;
-          std::fprintf(stderr, "\r  simulating %6.1f / %6.1f s (%3.0f%%)", t, total,
-                       total > 0 ? 100 * t / total : 100.0);
-          if (t >= total) std::fprintf(stderr, "\n");
+          // On a terminal the line is redrawn; in a log, one line per 10 % of the run.
+          const int tenth = total > 0 ? static_cast<int>(10 * t / total) : 10;
+          if (!tty && tenth == last_tenth) return;
+          last_tenth = tenth;
+          std::fprintf(stderr, tty ? "\r  simulating %6.1f / %6.1f s (%3.0f%%)" : "  simulating %6.1f / %6.1f s (%3.0f%%)\n",
+                       t, total, total > 0 ? 100 * t / total : 100.0);
+          if (tty && t >= total) std::fprintf(stderr, "\n");
         });
         printMetrics(r);
         std::printf("  outputs: %s/\n", r.directory.c_str());

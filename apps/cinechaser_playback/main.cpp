@@ -86,14 +86,7 @@ int main(int argc, char** argv) {
     }
     if (inputs.getValue().empty()) throw std::runtime_error("no playback INI given (see --help)");
 
-    std::vector<SuiteRun> runs;
-    for (const auto& f : inputs.getValue()) {
-      if (isSuiteFile(f)) {
-        for (auto& r : loadSuite(f)) runs.push_back(std::move(r));
-      } else {
-        runs.push_back({"", f, {}, {}});
-      }
-    }
+    const std::vector<SuiteRun> runs = expandRunInputs(inputs.getValue());
     std::vector<SummaryColumn> columns;
     std::vector<PlaybackOutput> outputs;
     int failures = 0;

@@ -88,6 +88,18 @@ std::string writeFolderAtomically(const std::string& out_dir, const std::string&
   return final_dir.string();
 }
 
+std::vector<SuiteRun> expandRunInputs(const std::vector<std::string>& ini_files) {
+  std::vector<SuiteRun> runs;
+  for (const auto& f : ini_files) {
+    if (isSuiteFile(f)) {
+      for (auto& r : loadSuite(f)) runs.push_back(std::move(r));
+    } else {
+      runs.push_back({"", f, {}, {}});
+    }
+  }
+  return runs;
+}
+
 RunOutput runScenario(const Scenario& sc, const std::string& out_dir, const ProgressCallback& progress) {
   RunOutput out;
   out.name = sc.name;

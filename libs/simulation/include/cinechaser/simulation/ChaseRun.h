@@ -25,6 +25,10 @@ bool isSuiteFile(const std::string& ini_path);
 /// labels = A B (one per scenario; default: scenario file stems). Unknown keys: ConfigError.
 std::vector<SuiteRun> loadSuite(const std::string& suite_path);
 
+/// Expands a command line's INI files into runs: a suite file gives its runs, any other file
+/// one run with no label (the scenario's own name is used).
+std::vector<SuiteRun> expandRunInputs(const std::vector<std::string>& ini_files);
+
 /// What runScenario produced.
 struct RunOutput {
   std::string name;
