@@ -254,6 +254,21 @@ RandomChase generateRandomChase(unsigned seed, const RandomChaseSpec& spec, cons
         via.push_back(leg.back());
       }
     for (std::size_t i = 1; i < waypoints.size(); ++i) rc.route_length += waypoints[i].distanceTo(waypoints[i - 1]);
+    // Covers over the route (raised slabs the target walks under, hidden from above): they
+    // force the chaser down to a low line of sight or into an occlusion.
+    {
+      std::ofstream f(rc.world_ini, std::ios::app);
+      for (int c = 0; c < spec.route_covers && waypoints.size() >= 2; ++c) {
+        const std::size_t i = 1 + static_cast<std::size_t>(U(rng) * (waypoints.size() - 1)) % (waypoints.size() - 1);
+        const double u = U(rng);
+        const auto& a = waypoints[i - 1];
+        const auto& b = waypoints[i];
+        const double yaw = std::atan2(b.y - a.y, b.x - a.x) * 180 / M_PI;
+        f << "[cover" << c << "]\ntype = box\ncenter = " << a.x + u * (b.x - a.x) << " " << a.y + u * (b.y - a.y)
+          << "\nsize = " << 2.0 + 2.0 * U(rng) << " " << 1.6 + 0.8 * U(rng) << "\nbase_z = " << 1.8 + 0.8 * U(rng)
+          << "\nheight = 0.4\nyaw_deg = " << yaw << "\n\n";
+      }
+    }
     const double speed = spec.min_speed + (spec.max_speed - spec.min_speed) * U(rng);
     rc.scenario_ini = dir + "/chase_" + std::to_string(seed) + ".ini";
     {

@@ -16,6 +16,7 @@ struct RandomChaseSpec {
   double min_leg = 4.0;         ///< [m] least straight distance between consecutive via-points
   double min_speed = 0.3;       ///< [m/s] target speed, drawn in [min, max]
   double max_speed = 0.8;
+  int route_covers = 3;         ///< [-] raised slabs laid across the target's route (it passes under them)
   int loops = 1;                ///< [-] the route start -> via-points -> start repeated this often (soak)
   double target_height = 0.3;   ///< [m] z of the ground target
 };

@@ -217,9 +217,9 @@ int soak(double duration, unsigned seed, RandomChaseSpec spec, const std::string
   std::printf("  collisions %d, min clearance %.3f m, occlusion %.1f s (%.2f %%), mean psi %.3f m\n", m.collisions,
               m.min_clearance_m, m.occlusion_duration_s, 100 * m.occlusion_duration_s / m.sim_duration_s,
               m.mean_visibility_m);
-  std::printf("  RSS at t = %.0f s: %.1f MB, at the end: %.1f MB (growth %.1f MB; the run record grew by about %.1f MB "
-              "of it; growth beyond the record %.1f MB)\n",
-              t0, rss0, rss1, rss1 - rss0, rec_growth, rss1 - rss0 - rec_growth);
+  std::printf("  RSS at t = %.0f s: %.1f MB, at the end: %.1f MB (growth %.1f MB); the run record, which keeps every "
+              "sample and replan, grew by about %.1f MB meanwhile; growth not explained by it: %.1f MB\n",
+              t0, rss0, rss1, rss1 - rss0, rec_growth, std::max(0.0, rss1 - rss0 - rec_growth));
   std::printf("  replan time, first 10 %%: median %.2f ms, p95 %.2f ms; last 10 %%: median %.2f ms, p95 %.2f ms "
               "(drift of the median %+.1f %%)\n",
               head.median, head.p95, tail.median, tail.p95, 100 * (tail.median / head.median - 1));

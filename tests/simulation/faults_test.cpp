@@ -186,7 +186,7 @@ TEST(Faults, NanObservationsAreRejectedAndTheChaseResumes) {
 // ---------------------------------------------------------------- teleport
 
 TEST(Faults, TeleportingTargetIsAcceptedAfterConfirmationAndFollowed) {
-  // The target skips 8 s of its route at t = 8 s (a 5.6 m jump along the middle street).
+  // The target skips 8 s of its route at t = 8 s: a 3.8 m jump past its first via-point.
   Scenario sc = shortCity();
   constexpr double kSkip = 8.0, kJumpAt = kFaultStart, kJumpDt = 0.01;
   const PiecewiseLinearTrajectory orig = sc.target;
