@@ -88,7 +88,8 @@ mrpt::math::TPoint3D chaserStart(const Scenario& sc) {
     const mrpt::math::TPoint3D p{aim.x + dist * std::cos(so.start_elevation) * std::cos(a),
                                  aim.y + dist * std::cos(so.start_elevation) * std::sin(a),
                                  aim.z + dist * std::sin(so.start_elevation)};
-    if (sc.collision->distance(p) >= r_safe && visibility(*sc.visibility, p, aim) > 0) return p;
+    if (sc.collision->contains(p) && sc.collision->distance(p) >= r_safe && visibility(*sc.visibility, p, aim) > 0)
+      return p;
   }
   const double a = base;
   return {aim.x + dist * std::cos(so.start_elevation) * std::cos(a),
@@ -119,6 +120,7 @@ RunRecord simulate(const Scenario& sc, const ProgressCallback& progress, const S
   NavigatorOptions nav_opts;
   loadOptionsStrict(nav_opts, sc.config, "navigator");
   navigator.setOptions(sc.chase, nav_opts);
+  navigator.setEventListener(faults.listener);
   navigator.initialize();
   navigator.startChase(sc.via_points);
 
@@ -158,6 +160,7 @@ RunRecord simulate(const Scenario& sc, const ProgressCallback& progress, const S
         observed = true;
       }
     }
+    navigator.setForcedReplanFailure(inWindows(faults.stage_failures, t));
     navigator.navigationStep();
     const Esdf& collision = map.collisionField();
     if (navigator.lastStepReport() && (navigator.lastStepReport()->replanned ||
