@@ -116,6 +116,9 @@ ChaseOptions chaseOptions() {
   o.preplanner.keep_graph = false;
   o.preplanner.max_altitude = 3.5;
   o.pipeline.target_lost_timeout = 1.0;
+  // Wall-clock budgets make results depend on the machine (sanitizers, load); tests that
+  // exercise the budget turn it back on.
+  o.pipeline.enforce_time_budget = false;
   return o;
 }
 
@@ -315,6 +318,7 @@ TEST(ChaseNavigator, FailedReplansReportReplanFailedThenFallback) {
   Rig r;
   ChaseOptions co = chaseOptions();
   co.pipeline.time_budget = 1e-7;  // [s] no replan fits: every one fails
+  co.pipeline.enforce_time_budget = true;
   r.nav.setOptions(co, {});
   r.nav.initialize();
   ASSERT_TRUE(r.nav.startChase(kVia));

@@ -43,6 +43,7 @@ ChaseOptions testOptions() {
   o.preplanner.elevation_max = 40 * M_PI / 180;
   o.preplanner.keep_graph = false;
   o.preplanner.max_altitude = 3.5;
+  o.pipeline.enforce_time_budget = false;  // results must not depend on the machine's speed
   return o;
 }
 
@@ -115,7 +116,6 @@ LoopStats runLoop(ChasePipeline& p, double duration) {
                              (before.acceleration - after.acceleration).norm()});
     }
     if (r.fallback != StepReport::Fallback::kNone) ++s.fallbacks;
-    if (r.replanned && !r.adopted && std::getenv("PIPEDBG")) std::printf("t=%.2f %s\n", t, r.status.c_str());
     if (r.new_prediction) ++s.predictions;
     const auto& x = after.position;
     s.min_clearance = std::min(s.min_clearance, world().esdf.distance({x.x(), x.y(), x.z()}));
@@ -140,6 +140,7 @@ TEST(ChasePipeline, ChasesAndReplansContinuously) {
 TEST(ChasePipeline, ForcedStageFailureFallsBackAndStaysClear) {
   ChaseOptions o = testOptions();
   o.pipeline.time_budget = 1e-9;  // every replan is "too slow"
+  o.pipeline.enforce_time_budget = true;
   ChasePipeline p(world().esdf, world().esdf, {{15, 0, 0.3}}, o);
   const LoopStats s = runLoop(p, 5.0);
   EXPECT_GT(s.replans, 10);
