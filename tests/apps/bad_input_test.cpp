@@ -27,7 +27,7 @@ struct AppRun {
 };
 
 AppRun runApp(const std::string& args) {
-  const std::string log = ::testing::TempDir() + "/bad_input_app.log";
+  const std::string log = ::testing::TempDir() + "/bad_input_app_" + std::to_string(::getpid()) + ".log";
   const int status = std::system((kApp + " " + args + " > " + log + " 2>&1").c_str());
   AppRun r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -39,8 +39,10 @@ AppRun runApp(const std::string& args) {
 }
 
 // Lexically normal: MRPT's INI parser takes "//" in a value for the start of a comment.
+// One folder per process: ctest runs the tests of this file in parallel processes.
 std::string dir() {
-  const std::string d = fs::path(::testing::TempDir() + "/bad_input").lexically_normal().string();
+  const std::string d =
+      fs::path(::testing::TempDir() + "/bad_input_" + std::to_string(::getpid())).lexically_normal().string();
   fs::create_directories(d);
   return d;
 }
