@@ -19,21 +19,44 @@ set(CMAKE_EXE_LINKER_FLAGS_SANITIZE "-fsanitize=address,undefined" CACHE STRING 
 set(CMAKE_SHARED_LINKER_FLAGS_SANITIZE "-fsanitize=address,undefined" CACHE STRING "")
 
 find_package(MRPT 2.5 REQUIRED COMPONENTS maps graphs obs config poses system io serialization math
-             containers nav kinematics tclap slam opengl)
+             containers nav kinematics tclap slam)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 find_package(octomap REQUIRED)
 find_package(Ceres REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 
 include(GNUInstallDirs)
 set(CINECHASER_SHARE_DIR "${CMAKE_SOURCE_DIR}/share")
 set(CINECHASER_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data")
 
+# The libraries, bottom to top. A library may link only the libraries before it in this list;
+# cinechaser_add_library stops the configuration when one names a library at or after itself.
+set(CINECHASER_LIBRARIES core io world prediction preplanning smoothing pipeline simulation report)
+# The three stages sit side by side: none of them may use another.
+set(CINECHASER_STAGES prediction preplanning smoothing)
+
 # cinechaser_add_library(<name> DEPS <targets...>)
 # Sources: libs/<name>/src/*.cpp; public headers: libs/<name>/include/cinechaser/<name>/.
 function(cinechaser_add_library name)
   cmake_parse_arguments(ARG "" "" "DEPS;PRIVATE_DEPS" ${ARGN})
+  list(FIND CINECHASER_LIBRARIES ${name} level)
+  if(level LESS 0)
+    message(FATAL_ERROR "cinechaser: library '${name}' is not in CINECHASER_LIBRARIES")
+  endif()
+  foreach(dep ${ARG_DEPS} ${ARG_PRIVATE_DEPS})
+    if(dep MATCHES "^cinechaser::(.+)$")
+      set(dep_name ${CMAKE_MATCH_1})
+      list(FIND CINECHASER_LIBRARIES ${dep_name} dep_level)
+      if(dep_level LESS 0 OR NOT dep_level LESS level)
+        message(FATAL_ERROR "cinechaser: '${name}' may not link '${dep}': dependencies point down "
+                            "the list ${CINECHASER_LIBRARIES}")
+      endif()
+      if(name IN_LIST CINECHASER_STAGES AND dep_name IN_LIST CINECHASER_STAGES)
+        message(FATAL_ERROR "cinechaser: stage '${name}' may not link stage '${dep}'")
+      endif()
+    endif()
+  endforeach()
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
   if(NOT srcs)
     message(STATUS "cinechaser: library '${name}' has no sources yet; skipped")
@@ -53,8 +76,7 @@ function(cinechaser_add_library name)
   install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endfunction()
 
-# Libraries, in dependency order (each may only use the ones above it).
-foreach(lib core world prediction preplanning smoothing pipeline io simulation)
+foreach(lib ${CINECHASER_LIBRARIES})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/libs/${lib}/CMakeLists.txt)  # CURRENT: fuzz/ adds this tree
     add_subdirectory(libs/${lib})
   endif()

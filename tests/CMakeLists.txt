@@ -3,7 +3,7 @@ include(GoogleTest)
 
 # Every tests/<lib>/<thing>_test.cpp becomes one executable linked to cinechaser::<lib>.
 set(CINECHASER_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
-foreach(lib core world prediction preplanning smoothing pipeline simulation io apps)
+foreach(lib core io world prediction preplanning smoothing pipeline simulation report apps)
   file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${lib}/*_test.cpp)
   foreach(src ${tests})
     get_filename_component(name ${src} NAME_WE)

@@ -3,8 +3,9 @@
 //   cinechaser share/scenarios/table1/suite.ini --output-dir out
 //   cinechaser --write-default-config all.ini
 #include <cinechaser/io/AtomicFile.h>
-#include <cinechaser/io/SummaryTable.h>
-#include <cinechaser/simulation/ChaseRun.h>
+#include <cinechaser/report/SummaryTable.h>
+#include <cinechaser/report/ChaseRun.h>
+#include <cinechaser/simulation/Suite.h>
 #include <cinechaser/world/MapSourceOptions.h>
 #include <cinechaser/world/RasterOptions.h>
 #include <mrpt/3rdparty/tclap/CmdLine.h>
@@ -97,7 +98,7 @@ int main(int argc, char** argv) {
                     sc.target.endTime() - sc.target.startTime());
         std::fflush(stdout);
         current = sc.name;
-        const bool show = !quiet.getValue() && sc.simulation.progress;
+        const bool show = !quiet.getValue() && sc.simulation.harness.progress;
         const bool tty = ::isatty(::fileno(stderr)) != 0;
         int last_tenth = -1;
         const RunOutput r = runScenario(sc, out_dir.getValue(), [&](double t, double total) {

@@ -3,10 +3,11 @@
 //   cinechaser_playback share/playback/batch.ini --output-dir out      (a [suite] list: summary tables)
 //   cinechaser_playback --write-default-config all.ini
 #include <cinechaser/io/AtomicFile.h>
-#include <cinechaser/io/SummaryTable.h>
+#include <cinechaser/report/SummaryTable.h>
 #include <cinechaser/pipeline/NavigatorOptions.h>
-#include <cinechaser/simulation/ChaseRun.h>
-#include <cinechaser/simulation/PlaybackRun.h>
+#include <cinechaser/report/ChaseRun.h>
+#include <cinechaser/report/PredictionTables.h>
+#include <cinechaser/simulation/Suite.h>
 #include <cinechaser/world/MapSourceOptions.h>
 #include <cinechaser/world/RasterOptions.h>
 #include <mrpt/3rdparty/tclap/CmdLine.h>
@@ -88,7 +89,7 @@ int main(int argc, char** argv) {
 
     const std::vector<SuiteRun> runs = expandRunInputs(inputs.getValue());
     std::vector<SummaryColumn> columns;
-    std::vector<PlaybackOutput> outputs;
+    std::vector<PredictionSummaryRow> predictions;
     int failures = 0;
     for (std::size_t i = 0; i < runs.size(); ++i) {
       auto overrides = runs[i].overrides;
@@ -101,7 +102,7 @@ int main(int argc, char** argv) {
                   secondsBetween(ps.observations.front().stamp, ps.observations.back().stamp),
                   ps.target.source.c_str(), ps.scenario.via_points.size(), ps.scenario.world_description.c_str());
       std::fflush(stdout);
-      const bool show = !quiet.getValue() && ps.playback.progress;
+      const bool show = !quiet.getValue() && ps.playback.harness.progress;
       PlaybackOutput r = runPlayback(ps, out_dir.getValue(), [&](double t, double total) {
         if (show) progressLine(i, runs.size(), name, t, total);
       });
@@ -109,16 +110,16 @@ int main(int argc, char** argv) {
       printRun(r);
       if (r.metrics.collisions > 0) ++failures;
       columns.push_back({name, r.metrics, runs[i].parameters});
-      outputs.push_back(std::move(r));
+      predictions.push_back({name, std::move(r.prediction), r.prediction_note});
     }
     if (runs.size() > 1) {
       const std::string d = out_dir.getValue() + "/";
       const SummaryTable table(columns);
       writeSummaryTable(table, d + "summary.md", d + "summary.csv");
-      writeFileAtomic(d + "prediction_summary.md", predictionSummaryMarkdown(outputs));
-      writeFileAtomic(d + "prediction_summary.csv", predictionSummaryCsv(outputs));
+      writeFileAtomic(d + "prediction_summary.md", predictionSummaryMarkdown(predictions));
+      writeFileAtomic(d + "prediction_summary.csv", predictionSummaryCsv(predictions));
       std::printf("\n%s\n%s\nsummary: %ssummary.md, %ssummary.csv, %sprediction_summary.md, %sprediction_summary.csv\n",
-                  table.markdown().c_str(), predictionSummaryMarkdown(outputs).c_str(), d.c_str(), d.c_str(),
+                  table.markdown().c_str(), predictionSummaryMarkdown(predictions).c_str(), d.c_str(), d.c_str(),
                   d.c_str(), d.c_str());
     }
     if (failures > 0) {

@@ -1,1 +1,1 @@
-cinechaser_add_library(simulation DEPS cinechaser::io cinechaser::pipeline cinechaser::world cinechaser::core PRIVATE_DEPS mrpt::nav mrpt::kinematics)
+cinechaser_add_library(simulation DEPS cinechaser::pipeline cinechaser::prediction cinechaser::world cinechaser::io cinechaser::core PRIVATE_DEPS mrpt::nav mrpt::kinematics)

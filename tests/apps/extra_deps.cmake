@@ -1,6 +1,6 @@
 # tests/apps: the app binaries are run through std::system (so they must be built first);
 # fuzz_corpus_test replays the libFuzzer targets of fuzz/ over their corpus.
-target_link_libraries(${lib}_${name} PRIVATE cinechaser::simulation cinechaser::io)
+target_link_libraries(${lib}_${name} PRIVATE cinechaser::report)
 add_dependencies(${lib}_${name} cinechaser cinechaser_stress)
 if(name STREQUAL "fuzz_corpus_test")
   foreach(t ini octomap rawlog csv)

@@ -1,7 +1,7 @@
 #include <cinechaser/io/RawlogReader.h>
-#include <cinechaser/io/RunOutputFolder.h>
-#include <cinechaser/io/RunRawlog.h>
-#include <cinechaser/simulation/ChaseRun.h>
+#include <cinechaser/report/RunOutputFolder.h>
+#include <cinechaser/report/RunRawlog.h>
+#include <cinechaser/report/ChaseRun.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>

@@ -115,9 +115,9 @@ TEST_P(Dropout, ChaseCoastsOnTheForecastAndResumes) {
   if (len > timeout) {
     ASSERT_EQ(log.lost.size(), 1u);
     const double last_obs = kFaultStart - 1.0 / sc.simulation.observation_rate;
-    EXPECT_NEAR(log.lost[0], last_obs + timeout, sc.simulation.dt + 1e-9);
+    EXPECT_NEAR(log.lost[0], last_obs + timeout, sc.simulation.harness.dt + 1e-9);
     ASSERT_EQ(log.reacquired.size(), 1u);
-    EXPECT_NEAR(log.reacquired[0], kFaultStart + len, sc.simulation.dt + 1e-9);
+    EXPECT_NEAR(log.reacquired[0], kFaultStart + len, sc.simulation.harness.dt + 1e-9);
   } else {
     EXPECT_TRUE(log.lost.empty()) << "lost at " << log.lost[0];
   }
@@ -206,7 +206,7 @@ TEST(Faults, TeleportingTargetIsAcceptedAfterConfirmationAndFollowed) {
   const double confirm = sc.chase.pipeline.teleport_confirmations / sc.simulation.observation_rate;
   bool repredicted = false;
   for (const auto& r : rec.replans)
-    if (r.t > kJumpAt && r.t <= kJumpAt + confirm + 2 * sc.simulation.dt && r.new_prediction) repredicted = true;
+    if (r.t > kJumpAt && r.t <= kJumpAt + confirm + 2 * sc.simulation.harness.dt && r.new_prediction) repredicted = true;
   EXPECT_TRUE(repredicted);
   expectNormalAfter(sc, rec, kJumpAt + kRecoveryDelay);
 
@@ -318,7 +318,7 @@ TEST(Faults, ChaserStartingInsideRSafeGetsOutAndChases) {
   const double phi0 = sc.collision->distance(start);
   ASSERT_GT(phi0, 0.0);
   ASSERT_LT(phi0, r_safe) << "no building face near the target's start";
-  sc.simulation.chaser_start =
+  sc.simulation.harness.chaser_start =
       std::to_string(start.x) + " " + std::to_string(start.y) + " " + std::to_string(start.z);
   EventLog log;
   const RunRecord rec = run(sc, {}, log);

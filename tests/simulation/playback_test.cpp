@@ -4,10 +4,13 @@
 // SENA sequence replays with no collision.
 #include <cinechaser/io/InputFileError.h>
 #include <cinechaser/io/RawlogReader.h>
-#include <cinechaser/io/RunOutputFolder.h>
+#include <cinechaser/report/RunOutputFolder.h>
 #include <cinechaser/simulation/PlaybackFloorPath.h>
-#include <cinechaser/simulation/PlaybackRun.h>
+#include <cinechaser/report/ChaseRun.h>
 #include <gtest/gtest.h>
+#include <mrpt/system/os.h>
+
+#include <filesystem>
 #include <mrpt/io/CFileGZOutputStream.h>
 #include <mrpt/io/CFileOutputStream.h>
 #include <mrpt/obs/CActionCollection.h>
@@ -393,7 +396,8 @@ TEST(PlaybackFloorPath, BlockedWaypointAndNoPathAreStatuses) {
 
 TEST(PlaybackShippedSequence, SenaFacultyReplaysWithoutCollision) {
   const std::string ini = std::string(CINECHASER_SHARE_DIR) + "/playback/sena_faculty.ini";
-  if (std::system("dpkg -L mrpt-common > /dev/null 2>&1") != 0)
+  if (!std::filesystem::exists(mrpt::system::find_mrpt_shared_dir() +
+                               "/datasets/2006-01ENE-21-SENA_Telecom Faculty_one_loop_only.rawlog"))
     GTEST_SKIP() << "mrpt-common is not installed: no SENA rawlog (apt-get install mrpt-common)";
   constexpr double kDuration = 25.0;  // [s] of the 58.8 s loop, to keep the test fast
   const PlaybackScenario ps = loadPlaybackScenario(ini, {"playback.duration=" + std::to_string(kDuration)});

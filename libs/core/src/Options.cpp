@@ -212,4 +212,17 @@ void loadLayeredIni(const std::string& path, mrpt::config::CConfigFileMemory& ou
   loadLayeredImpl(path, out, source_dirs, stack);
 }
 
+void requireKnownSections(const mrpt::config::CConfigFileBase& cfg, const std::vector<std::string>& known,
+                          const std::string& file) {
+  std::vector<std::string> sections;
+  cfg.getAllSections(sections);
+  for (const auto& s : sections)
+    if (!s.empty() && std::find(known.begin(), known.end(), s) == known.end()) {
+      std::string list;
+      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+      throw ConfigError((file.empty() ? "" : file + ": ") + "unknown section [" + s + "] (known sections: " + list +
+                        ")");
+    }
+}
+
 }  // namespace cinechaser

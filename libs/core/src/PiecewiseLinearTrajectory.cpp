@@ -26,6 +26,21 @@ PiecewiseLinearTrajectory::PiecewiseLinearTrajectory(std::vector<double> times,
   }
 }
 
+PiecewiseLinearTrajectory PiecewiseLinearTrajectory::fromTimedPoints(const TimedPoints& pts) {
+  if (pts.empty()) throw std::invalid_argument("PiecewiseLinearTrajectory::fromTimedPoints: no point");
+  std::vector<double> times;
+  std::vector<mrpt::math::TPoint3D> points;
+  for (const auto& p : pts) {
+    times.push_back(secondsBetween(pts.front().stamp, p.stamp));
+    points.push_back(p.position);
+  }
+  if (times.size() == 1) {  // a single point: a stationary target
+    times.push_back(1.0);
+    points.push_back(points.front());
+  }
+  return PiecewiseLinearTrajectory(std::move(times), std::move(points));
+}
+
 double PiecewiseLinearTrajectory::startTime() const {
   if (empty()) throw std::logic_error("PiecewiseLinearTrajectory: empty");
   return times_.front();

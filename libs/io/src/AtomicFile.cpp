@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <stdexcept>
 #include <utility>
 
@@ -74,5 +75,25 @@ void writeFileAtomic(const std::string& path, const std::string& bytes) {
   if (::close(fd) != 0) throw osError("cannot close output", file.tempPath());
   file.commit();
 }
+
+std::string writeFolderAtomically(const std::string& out_dir, const std::string& name,
+                                  const std::function<void(const std::string& dir)>& write) {
+  std::filesystem::create_directories(out_dir);
+  const std::filesystem::path final_dir = std::filesystem::path(out_dir) / name;
+  const std::filesystem::path tmp_dir = std::filesystem::path(out_dir) / (name + ".tmp-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(tmp_dir);
+  std::filesystem::create_directories(tmp_dir);
+  try {
+    write(tmp_dir.string());
+    std::filesystem::remove_all(final_dir);
+    std::filesystem::rename(tmp_dir, final_dir);
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove_all(tmp_dir, ec);
+    throw;
+  }
+  return final_dir.string();
+}
+
 
 }  // namespace cinechaser

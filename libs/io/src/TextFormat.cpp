@@ -1,4 +1,4 @@
-#include "TextFormat.h"
+#include <cinechaser/io/TextFormat.h>
 
 #include <charconv>
 #include <cmath>

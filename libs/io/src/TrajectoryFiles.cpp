@@ -15,7 +15,7 @@
 #include <map>
 #include <set>
 
-#include "TextFormat.h"
+#include <cinechaser/io/TextFormat.h>
 
 namespace cinechaser {
 namespace {

@@ -14,51 +14,36 @@ bool oneOf(const std::string& v, std::initializer_list<const char*> allowed) {
 }  // namespace
 
 void PlaybackOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) {
+  harness.load(c, s);
   name = c.read_string(s, "name", name);
   rawlog = c.read_string(s, "rawlog", rawlog);
   MRPT_LOAD_CONFIG_VAR(duration, double, c, s);
-  MRPT_LOAD_CONFIG_VAR(dt, double, c, s);
   MRPT_LOAD_CONFIG_VAR(tail, double, c, s);
-  MRPT_LOAD_CONFIG_VAR(plan_sample_dt, double, c, s);
-  chaser_start = c.read_string(s, "chaser_start", chaser_start);
-  MRPT_LOAD_CONFIG_VAR(start_distance, double, c, s);
-  MRPT_LOAD_CONFIG_VAR_DEGREES(start_elevation, c, s);
   via_points = c.read_string(s, "via_points", via_points);
   MRPT_LOAD_CONFIG_VAR(via_point_spacing, double, c, s);
   MRPT_LOAD_CONFIG_VAR(via_point_turn, double, c, s);
   MRPT_LOAD_CONFIG_VAR(evaluate_prediction, bool, c, s);
-  MRPT_LOAD_CONFIG_VAR(progress, bool, c, s);
 }
 
 void PlaybackOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
+  harness.save(c, s);
   MRPT_SAVE_CONFIG_VAR_COMMENT(name, "run name (empty: the INI file's stem)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(rawlog, "input rawlog (either format), relative to the INI's folder");
   MRPT_SAVE_CONFIG_VAR_COMMENT(duration, "[s] replay at most this long from the first observation (0: all)");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(dt, "[s] navigation step between observations (sample spacing)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(tail, "[s] keep chasing this long after the last observation");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(plan_sample_dt, "[s] sampling of each replan's path in the record");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(chaser_start, "behind | x y z");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(start_distance, "[m] start distance behind the target (0: preplanner d_des)");
-  MRPT_SAVE_CONFIG_VAR_DEGREES_COMMENT("start_elevation", start_elevation, "[deg] start elevation above the aim point");
   MRPT_SAVE_CONFIG_VAR_COMMENT(via_points, "auto (along the observed path) | x y z; x y z; ...");
   MRPT_SAVE_CONFIG_VAR_COMMENT(via_point_spacing, "[m] auto via-points: at least one per this path length");
   MRPT_SAVE_CONFIG_VAR_COMMENT(via_point_turn, "[deg] auto via-points: also where the heading turned this much");
   MRPT_SAVE_CONFIG_VAR_COMMENT(evaluate_prediction, "ADE/FDE vs constant velocity ([prediction_eval])");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(progress, "print a progress line");
 }
 
 void PlaybackOptions::validate(const std::string& s) const {
+  harness.validate(s);
   requireOption(duration >= 0 && std::isfinite(duration), s, "duration", duration, "must be >= 0");
-  requireOption(dt > 0 && dt <= 1, s, "dt", dt, "must be in (0, 1] s");
   requireOption(tail >= 0 && std::isfinite(tail), s, "tail", tail, "must be >= 0");
-  requireOption(plan_sample_dt > 0, s, "plan_sample_dt", plan_sample_dt, "must be > 0");
-  requireOption(start_distance >= 0, s, "start_distance", start_distance, "must be >= 0");
-  requireOption(std::abs(start_elevation) < M_PI / 2, s, "start_elevation", start_elevation * 180 / M_PI,
-                "must be within (-90, 90) degrees");
   requireOption(via_point_spacing > 0, s, "via_point_spacing", via_point_spacing, "must be > 0");
   requireOption(via_point_turn > 0 && via_point_turn <= 180, s, "via_point_turn", via_point_turn,
                 "must be in (0, 180] degrees");
-  if (chaser_start != "behind") parsePointList(chaser_start, s, "chaser_start");
   if (via_points != "auto") {
     requireOption(!parsePointList(via_points, s, "via_points").empty(), s, "via_points", via_points,
                   "must be auto or at least one point");

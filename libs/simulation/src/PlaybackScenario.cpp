@@ -1,7 +1,6 @@
 #include <cinechaser/io/InputFileError.h>
 #include <cinechaser/io/RawlogReader.h>
 #include <cinechaser/io/TrajectoryFiles.h>
-#include <cinechaser/pipeline/NavigatorOptions.h>
 #include <cinechaser/simulation/PlaybackFloorPath.h>
 #include <cinechaser/simulation/PlaybackScenario.h>
 #include <cinechaser/world/WorldMap.h>
@@ -16,10 +15,9 @@
 #include <mrpt/obs/CObservationRobotPose.h>
 #include <mrpt/obs/CObservationVelodyneScan.h>
 #include <mrpt/poses/CPose3DInterpolator.h>
+#include <mrpt/system/os.h>
 
 #include <algorithm>
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <sstream>
 #include <unistd.h>
@@ -308,30 +306,19 @@ void applyPlaybackOverrides(mrpt::config::CConfigFileMemory& cfg, const std::vec
 }
 
 std::string resolvePlaybackPath(const std::string& base_dir, const std::string& value) {
-  const std::string kPrefix = "dpkg:";
+  const std::string kPrefix = "mrpt:";
   if (value.rfind(kPrefix, 0) != 0) return resolvePath(base_dir, value);
-  const std::string spec = value.substr(kPrefix.size());
-  const auto slash = spec.find('/');
-  const std::string package = spec.substr(0, slash);
-  const std::string name = slash == std::string::npos ? "" : spec.substr(slash + 1);
-  const bool valid_package = !package.empty() && std::all_of(package.begin(), package.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '+' || c == '-';
-  });
-  if (!valid_package || name.empty())
-    throw InputFileError(value, "expected dpkg:<package>/<file name>");
-  std::FILE* p = ::popen(("dpkg -L " + package + " 2>/dev/null").c_str(), "r");
-  if (!p) throw InputFileError(value, "cannot run dpkg -L " + package);
-  std::string found;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) {
-    std::string line(buf.data());
-    while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) line.pop_back();
-    if (found.empty() && fs::path(line).filename() == name && fs::is_regular_file(line)) found = line;
-  }
-  const int rc = ::pclose(p);
-  if (rc != 0) throw InputFileError(value, "Debian package '" + package + "' is not installed (dpkg -L failed)");
-  if (found.empty()) throw InputFileError(value, "package '" + package + "' installs no file named '" + name + "'");
-  return found;
+  const std::string rel = value.substr(kPrefix.size());
+  const std::string share = mrpt::system::find_mrpt_shared_dir();
+  if (rel.empty() || fs::path(rel).is_absolute())
+    throw InputFileError(value, "expected mrpt:<path inside MRPT's shared folder>, e.g. mrpt:datasets/<file>");
+  if (share.empty())
+    throw InputFileError(value, "MRPT's shared folder was not found (is Debian's mrpt-common installed?)");
+  const fs::path path = fs::path(share) / rel;
+  if (!fs::is_regular_file(path))
+    throw InputFileError(path.string(), "no such file in MRPT's shared folder (" + share +
+                                            "; Debian's mrpt-common installs the datasets)");
+  return path.string();
 }
 
 PlaybackScenario loadPlaybackScenario(const std::string& ini_path, const std::vector<std::string>& overrides) {
@@ -339,26 +326,10 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path, const std::ve
   std::map<std::string, std::string> dirs;
   loadLayeredIni(ini_path, cfg, &dirs);
   applyPlaybackOverrides(cfg, overrides);
-  {
-    std::vector<std::string> sections;
-    cfg.getAllSections(sections);
-    const auto& known = playbackSections();
-    for (const auto& s : sections)
-      if (!s.empty() && std::find(known.begin(), known.end(), s) == known.end()) {
-        std::string list;
-        for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-        throw ConfigError(ini_path + ": unknown section [" + s + "] (known sections: " + list + ")");
-      }
-  }
+  requireKnownSections(cfg, playbackSections(), ini_path);
   // Relative files are taken from the folder of the file that named them.
   auto fileOption = [&](const std::string& section, const std::string& key) {
-    const std::string v = cfg.read_string(section, key, "");
-    if (v.empty()) return std::string();
-    const auto it = dirs.find(section + "." + key);
-    const std::string resolved = resolvePlaybackPath(it != dirs.end() ? it->second : dirOf(ini_path), v);
-    const std::string abs = fs::absolute(resolved).lexically_normal().string();
-    cfg.write(section, key, abs);
-    return abs;
+    return resolveFileOption(cfg, dirs, section, key, dirOf(ini_path), resolvePlaybackPath);
   };
   PlaybackScenario ps;
   ps.rawlog_path = fileOption("playback", "rawlog");
@@ -377,12 +348,7 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path, const std::ve
   loadOptionsStrict(laser_opts, cfg, "laser_map");
   sc.name = ps.playback.name.empty() ? stemOf(ini_path) : ps.playback.name;
   sc.ini_path = ini_path;
-  sc.chase.load(cfg);
-  loadOptionsStrict(sc.camera, cfg, "camera");
-  {
-    NavigatorOptions nav;  // checked here so that a typo fails before the rawlog is read
-    loadOptionsStrict(nav, cfg, "navigator");
-  }
+  loadChaseSections(cfg, sc);  // before the rawlog is read, so that a typo fails early
   if (ps.rawlog_path.empty() && ps.target.source != "planned")
     throw ConfigError(ini_path + ": [playback] rawlog is empty (only [playback.target] source = planned needs none)");
 
@@ -430,9 +396,6 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path, const std::ve
   ps.robot_path = robot;
 
   // The map and the fields.
-  RasterOptions rc_opts, rv_opts;
-  loadOptionsStrict(rc_opts, cfg, "world.collision");
-  loadOptionsStrict(rv_opts, cfg, "world.visibility");
   if (ps.map.source == "laser_scans") {
     sc.collision_grid = builder->grid();
     sc.visibility_grid = sc.collision_grid;
@@ -442,46 +405,23 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path, const std::ve
        << g.resolution << " m, ICP " << (laser_opts.use_icp ? "on" : "off") << ")";
     sc.world_description = os.str();
   } else {
-    const WorldMap world = ps.map.source == "world" ? WorldMap::fromConfig(cfg, "world", dirOf(ini_path))
-                                                    : octoMapFromScans(rc, robot, octo_opts, ps.stats, ps.rawlog_path);
-    sc.world_description = world.description();
-    sc.collision_grid = world.rasterize(rc_opts);
-    sc.visibility_grid = world.rasterize(rv_opts);
+    rasterizeWorld(ps.map.source == "world" ? WorldMap::fromConfig(cfg, "world", dirOf(ini_path))
+                                            : octoMapFromScans(rc, robot, octo_opts, ps.stats, ps.rawlog_path),
+                   cfg, sc);
   }
-  sc.collision = std::make_shared<const Esdf>(Esdf::compute(sc.collision_grid));
-  sc.visibility = ps.map.source == "laser_scans" ? sc.collision
-                                                 : std::make_shared<const Esdf>(Esdf::compute(sc.visibility_grid));
+  computeFields(sc, ps.map.source == "laser_scans");
 
   // The target observations.
   ps.observations = filterObservations(targetCandidates(ps, rc, robot, ps.stats), ps.playback, ps.target, ps.stats);
   if (ps.observations.empty())
     throw InputFileError(ps.rawlog_path.empty() ? ini_path : ps.rawlog_path, noObservationMessage(ps, rc, robot, ps.stats));
-  {
-    std::vector<double> times;
-    std::vector<mrpt::math::TPoint3D> points;
-    for (const auto& o : ps.observations) {
-      times.push_back(secondsBetween(ps.observations.front().stamp, o.stamp));
-      points.push_back(o.position);
-    }
-    if (times.size() == 1) {  // a single observation: a stationary target
-      times.push_back(1.0);
-      points.push_back(points.front());
-    }
-    sc.target = PiecewiseLinearTrajectory(std::move(times), std::move(points));
-  }
+  sc.target = PiecewiseLinearTrajectory::fromTimedPoints(ps.observations);
   if (ps.playback.via_points == "auto") {
     sc.via_points = placeViaPoints(ps.observations, ps.playback.via_point_spacing, ps.playback.via_point_turn);
     if (sc.via_points.empty()) sc.via_points.push_back(ps.observations.back().position);
   } else {
     sc.via_points = parsePointList(ps.playback.via_points, "playback", "via_points");
   }
-  // The chaser's start, for chaserStart().
-  sc.simulation.chaser_start = ps.playback.chaser_start;
-  sc.simulation.start_distance = ps.playback.start_distance;
-  sc.simulation.start_elevation = ps.playback.start_elevation;
-  sc.simulation.dt = ps.playback.dt;
-  sc.simulation.plan_sample_dt = ps.playback.plan_sample_dt;
-  sc.simulation.progress = ps.playback.progress;
   sc.config.setContent(cfg.getContent());
   return ps;
 }

@@ -65,17 +65,7 @@ PiecewiseLinearTrajectory targetMotion(const TargetOptions& t, const std::string
                           : t.type == "interpolator" ? readTrajectoryPoseInterpolator(path)
                                                      : readTrajectoryRawlog(path, t.sensor_label);
   if (pts.empty()) throw ConfigError("[target] file = " + path + ": no trajectory points");
-  std::vector<double> times;
-  std::vector<mrpt::math::TPoint3D> points;
-  for (const auto& p : pts) {
-    times.push_back(secondsBetween(pts.front().stamp, p.stamp));
-    points.push_back(p.position);
-  }
-  if (times.size() == 1) {  // a single pose: a stationary target
-    times.push_back(1.0);
-    points.push_back(points.front());
-  }
-  return PiecewiseLinearTrajectory(std::move(times), std::move(points));
+  return PiecewiseLinearTrajectory::fromTimedPoints(pts);
 }
 
 }  // namespace
@@ -111,61 +101,66 @@ void applyOverrides(mrpt::config::CConfigFileMemory& cfg, const std::vector<std:
   }
 }
 
+std::string resolveFileOption(mrpt::config::CConfigFileMemory& cfg, const std::map<std::string, std::string>& dirs,
+                              const std::string& section, const std::string& key, const std::string& default_dir,
+                              const std::function<std::string(const std::string&, const std::string&)>& resolve) {
+  const std::string v = cfg.read_string(section, key, "");
+  if (v.empty()) return {};
+  const auto it = dirs.find(section + "." + key);
+  const std::string abs =
+      std::filesystem::absolute(resolve(it != dirs.end() ? it->second : default_dir, v)).lexically_normal().string();
+  cfg.write(section, key, abs);
+  return abs;
+}
+
+void loadChaseSections(const mrpt::config::CConfigFileBase& cfg, Scenario& sc) {
+  sc.chase.load(cfg);
+  loadOptionsStrict(sc.camera, cfg, "camera");
+  loadOptionsStrict(sc.navigator, cfg, "navigator");
+}
+
+void rasterizeWorld(const WorldMap& world, const mrpt::config::CConfigFileBase& cfg, Scenario& sc) {
+  RasterOptions rc, rv;
+  loadOptionsStrict(rc, cfg, "world.collision");
+  loadOptionsStrict(rv, cfg, "world.visibility");
+  sc.world_description = world.description();
+  sc.collision_grid = world.rasterize(rc);
+  sc.visibility_grid = world.rasterize(rv);
+}
+
+void computeFields(Scenario& sc, bool shared_field) {
+  sc.collision = std::make_shared<const Esdf>(Esdf::compute(sc.collision_grid));
+  sc.visibility = shared_field ? sc.collision : std::make_shared<const Esdf>(Esdf::compute(sc.visibility_grid));
+}
+
 Scenario loadScenario(const std::string& ini_path, const std::vector<std::string>& overrides) {
   mrpt::config::CConfigFileMemory cfg;
   std::map<std::string, std::string> dirs;
   loadLayeredIni(ini_path, cfg, &dirs);
   applyOverrides(cfg, overrides);
   // Relative map/target files are resolved against the folder of the file that named them.
-  std::string base = dirOf(ini_path);
-  Scenario sc;
-  {
-    auto it = dirs.find("world.path");
-    const std::string world_dir = it != dirs.end() ? it->second : base;
-    it = dirs.find("target.file");
-    const std::string target_dir = it != dirs.end() ? it->second : base;
-    // Rewrite relative paths to absolute-from-here so that the generic loader needs one base.
-    const std::string wp = cfg.read_string("world", "path", "");
-    if (!wp.empty()) cfg.write("world", "path", std::filesystem::absolute(resolvePath(world_dir, wp)).lexically_normal().string());
-    const std::string tf = cfg.read_string("target", "file", "");
-    if (!tf.empty()) cfg.write("target", "file", std::filesystem::absolute(resolvePath(target_dir, tf)).lexically_normal().string());
-  }
-  sc = loadScenario(cfg, base, stem(ini_path));
+  const std::string base = dirOf(ini_path);
+  resolveFileOption(cfg, dirs, "world", "path", base);
+  resolveFileOption(cfg, dirs, "target", "file", base);
+  Scenario sc = loadScenario(cfg, base, stem(ini_path));
   sc.ini_path = ini_path;
   return sc;
 }
 
 Scenario loadScenario(const mrpt::config::CConfigFileMemory& cfg, const std::string& base_dir,
                       const std::string& default_name) {
-  std::vector<std::string> sections;
-  cfg.getAllSections(sections);
-  const auto& known = scenarioSections();
-  for (const auto& s : sections)
-    if (!s.empty() && std::find(known.begin(), known.end(), s) == known.end())
-    {
-      std::string list;
-      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw ConfigError("unknown section [" + s + "] (known sections: " + list + ")");
-    }
+  requireKnownSections(cfg, scenarioSections(), "");
   Scenario sc;
   ScenarioOptions so;
   so.name = default_name;
   loadOptionsStrict(so, cfg, "scenario");
   sc.name = so.name;
-  sc.chase.load(cfg);
+  loadChaseSections(cfg, sc);
   loadOptionsStrict(sc.simulation, cfg, "simulation");
-  loadOptionsStrict(sc.camera, cfg, "camera");
   loadOptionsStrict(sc.target_options, cfg, "target");
 
-  const WorldMap world = WorldMap::fromConfig(cfg, "world", base_dir);
-  sc.world_description = world.description();
-  RasterOptions rc, rv;
-  loadOptionsStrict(rc, cfg, "world.collision");
-  loadOptionsStrict(rv, cfg, "world.visibility");
-  sc.collision_grid = world.rasterize(rc);
-  sc.visibility_grid = world.rasterize(rv);
-  sc.collision = std::make_shared<const Esdf>(Esdf::compute(sc.collision_grid));
-  sc.visibility = std::make_shared<const Esdf>(Esdf::compute(sc.visibility_grid));
+  rasterizeWorld(WorldMap::fromConfig(cfg, "world", base_dir), cfg, sc);
+  computeFields(sc);
 
   sc.target = targetMotion(sc.target_options, base_dir, cfg, sc.collision_grid);
   sc.via_points = parsePointList(sc.target_options.via_points, "target", "via_points");

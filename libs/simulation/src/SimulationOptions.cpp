@@ -5,7 +5,7 @@
 namespace cinechaser {
 
 void SimulationOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) {
-  MRPT_LOAD_CONFIG_VAR(dt, double, c, s);
+  harness.load(c, s);
   MRPT_LOAD_CONFIG_VAR(duration, double, c, s);
   MRPT_LOAD_CONFIG_VAR(tail, double, c, s);
   MRPT_LOAD_CONFIG_VAR(observation_rate, double, c, s);
@@ -15,15 +15,10 @@ void SimulationOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& 
   chaser_model = c.read_string(s, "chaser_model", chaser_model);
   MRPT_LOAD_CONFIG_VAR(tracking_frequency, double, c, s);
   MRPT_LOAD_CONFIG_VAR(tracking_damping, double, c, s);
-  chaser_start = c.read_string(s, "chaser_start", chaser_start);
-  MRPT_LOAD_CONFIG_VAR(start_distance, double, c, s);
-  MRPT_LOAD_CONFIG_VAR_DEGREES(start_elevation, c, s);
-  MRPT_LOAD_CONFIG_VAR(plan_sample_dt, double, c, s);
-  MRPT_LOAD_CONFIG_VAR(progress, bool, c, s);
 }
 
 void SimulationOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
-  MRPT_SAVE_CONFIG_VAR_COMMENT(dt, "[s] simulation step");
+  harness.save(c, s);
   MRPT_SAVE_CONFIG_VAR_COMMENT(duration, "[s] simulated time; 0: until the target path ends plus tail");
   MRPT_SAVE_CONFIG_VAR_COMMENT(tail, "[s] extra time after the target path ends");
   MRPT_SAVE_CONFIG_VAR_COMMENT(observation_rate, "[Hz] target observations per second");
@@ -33,15 +28,10 @@ void SimulationOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const
   MRPT_SAVE_CONFIG_VAR_COMMENT(chaser_model, "exact | second_order");
   MRPT_SAVE_CONFIG_VAR_COMMENT(tracking_frequency, "[rad/s] natural frequency of second_order tracking");
   MRPT_SAVE_CONFIG_VAR_COMMENT(tracking_damping, "damping ratio of second_order tracking");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(chaser_start, "behind | x y z");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(start_distance, "[m] start distance behind the target (0: preplanner d_des)");
-  MRPT_SAVE_CONFIG_VAR_DEGREES_COMMENT("start_elevation", start_elevation, "[deg] start elevation above the aim point");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(plan_sample_dt, "[s] sampling of each replan's path in the record");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(progress, "print a progress line");
 }
 
 void SimulationOptions::validate(const std::string& s) const {
-  requireOption(dt > 0 && dt <= 1, s, "dt", dt, "must be in (0, 1] s");
+  harness.validate(s);
   requireOption(duration >= 0 && std::isfinite(duration), s, "duration", duration, "must be >= 0");
   requireOption(tail >= 0, s, "tail", tail, "must be >= 0");
   requireOption(observation_rate > 0, s, "observation_rate", observation_rate, "must be > 0");
@@ -52,11 +42,6 @@ void SimulationOptions::validate(const std::string& s) const {
                 "must be exact or second_order");
   requireOption(tracking_frequency > 0, s, "tracking_frequency", tracking_frequency, "must be > 0");
   requireOption(tracking_damping > 0, s, "tracking_damping", tracking_damping, "must be > 0");
-  requireOption(start_distance >= 0, s, "start_distance", start_distance, "must be >= 0");
-  requireOption(std::abs(start_elevation) < M_PI / 2, s, "start_elevation", start_elevation * 180 / M_PI,
-                "must be within (-90, 90) degrees");
-  requireOption(plan_sample_dt > 0, s, "plan_sample_dt", plan_sample_dt, "must be > 0");
-  if (chaser_start != "behind") parsePointList(chaser_start, s, "chaser_start");
 }
 
 void TargetOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) {

@@ -66,6 +66,11 @@ void loadIniFileStrict(const std::string& path, mrpt::config::CConfigFileMemory&
 void loadLayeredIni(const std::string& path, mrpt::config::CConfigFileMemory& out,
                     std::map<std::string, std::string>* source_dirs = nullptr);
 
+/// Throws ConfigError naming `file` and the known sections when `cfg` has a section that is not
+/// in `known` (a typo in a section name must not be ignored).
+void requireKnownSections(const mrpt::config::CConfigFileBase& cfg, const std::vector<std::string>& known,
+                          const std::string& file);
+
 /// Resolves `path` against `base_dir` unless it is absolute or base_dir is empty.
 std::string resolvePath(const std::string& base_dir, const std::string& path);
 

@@ -1,4 +1,5 @@
 #pragma once
+#include <cinechaser/core/TimedPoint.h>
 #include <mrpt/math/TPoint3D.h>
 
 #include <vector>
@@ -13,6 +14,11 @@ class PiecewiseLinearTrajectory {
   /// Throws std::invalid_argument unless times are finite and strictly increasing and
   /// times.size() == points.size() >= 1.
   PiecewiseLinearTrajectory(std::vector<double> times, std::vector<mrpt::math::TPoint3D> points);
+
+  /// The observed path of `points` (time order, strictly increasing stamps), in seconds from
+  /// the first one. A single point becomes a target standing still for 1 s. Throws
+  /// std::invalid_argument for no point or stamps that do not increase.
+  static PiecewiseLinearTrajectory fromTimedPoints(const TimedPoints& points);
 
   bool empty() const { return times_.empty(); }
   std::size_t size() const { return times_.size(); }

@@ -2,6 +2,7 @@
 // All-or-nothing output files: data goes to "<path>.tmp-<pid>" in the same folder, which is
 // fsync'ed and renamed onto <path> only when complete. A reader (or a crash, SIGINT, an
 // exception) therefore sees either the complete new file, the previous file, or nothing.
+#include <functional>
 #include <string>
 
 namespace cinechaser {
@@ -34,5 +35,11 @@ class AtomicFile {
 /// Writes `bytes` to `path` atomically (see AtomicFile). Throws std::runtime_error on failure
 /// (for example a missing folder or a full disk), leaving any previous file untouched.
 void writeFileAtomic(const std::string& path, const std::string& bytes);
+
+/// Builds the folder `<out_dir>/<name>/` all or nothing: `write` fills `<out_dir>/<name>.tmp-<pid>/`
+/// (its argument), which then replaces any previous `<name>/`. If `write` throws, the temporary
+/// folder is removed and the exception passes on. Returns the final folder.
+std::string writeFolderAtomically(const std::string& out_dir, const std::string& name,
+                                  const std::function<void(const std::string& dir)>& write);
 
 }  // namespace cinechaser

@@ -3,6 +3,7 @@
 // the robot's path and the map come from. Sections [playback], [playback.target],
 // [playback.robot], [playback.map], [playback.octomap]; doc/playback.md has the tables.
 #include <cinechaser/core/Options.h>
+#include <cinechaser/simulation/ChaseHarness.h>
 
 #include <cmath>
 #include <string>
@@ -11,20 +12,15 @@ namespace cinechaser {
 
 /// The replay itself, INI section [playback].
 struct PlaybackOptions : public StageOptions {
+  HarnessOptions harness;         ///< dt (between observations), plan_sample_dt, chaser_start, start_distance, start_elevation, progress
   std::string name = "";          ///< run name (empty: the INI file's stem)
   std::string rawlog = "";        ///< input rawlog (either format); relative to the INI's folder; may be empty for [playback.target] source = planned
   double duration = 0.0;          ///< [s] replay at most this long from the first target observation (0: all of it)
-  double dt = 0.05;               ///< [s] navigation step between observations (= spacing of the recorded samples)
   double tail = 1.0;              ///< [s] keep chasing this long after the last observation
-  double plan_sample_dt = 0.2;    ///< [s] sampling of each replan's planned path in the run record
-  std::string chaser_start = "behind";  ///< behind: behind the target at start_distance; or "x y z" [m]
-  double start_distance = 0.0;    ///< [m] start distance behind the target (0: preplanner d_des)
-  double start_elevation = 30.0 * M_PI / 180;  ///< [rad] elevation of the start above the aim point (INI: degrees)
   std::string via_points = "auto";  ///< "auto": placed along the observed target path; else "x y z; ..." [m]
   double via_point_spacing = 4.0;  ///< [m] auto via-points: at least one per this much path length...
   double via_point_turn = 45.0;    ///< [deg] ...and where the heading turned this much since the last one
   bool evaluate_prediction = true;  ///< ADE/FDE of the predictor vs constant velocity over the observed path ([prediction_eval])
-  bool progress = true;           ///< print a progress line (apps only)
 
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override;
   void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;

@@ -37,7 +37,7 @@ struct PlaybackInputStats {
 
 /// A loaded playback. `scenario` carries the world, the fields, the chase options and the
 /// camera like a simulated scenario; its `target` is the observed path (observations joined
-/// linearly, seconds from the first one) and its `simulation` the chaser start options.
+/// linearly, seconds from the first one) and its `simulation` is unused (the harness options are [playback]'s).
 struct PlaybackScenario {
   Scenario scenario;
   PlaybackOptions playback;
@@ -60,9 +60,10 @@ bool isPlaybackFile(const std::string& ini_path);
 /// Applies "section.key=value" overrides (sections of playbackSections()); ConfigError otherwise.
 void applyPlaybackOverrides(mrpt::config::CConfigFileMemory& cfg, const std::vector<std::string>& overrides);
 
-/// Resolves a file option: "dpkg:<package>/<file name>" is the file of that name installed by
-/// the Debian package (found with `dpkg -L`); any other value is resolved against base_dir.
-/// Throws InputFileError when the package is not installed or has no such file.
+/// Resolves a file option: "mrpt:<path>" is the file at that path inside MRPT's shared folder
+/// (mrpt::system::find_mrpt_shared_dir(), /usr/share/mrpt/ on Debian, where mrpt-common
+/// installs datasets/); any other value is resolved against base_dir. Throws InputFileError
+/// when the folder or the file does not exist.
 std::string resolvePlaybackPath(const std::string& base_dir, const std::string& value);
 
 /// Loads a playback INI (layered with [include]), applies overrides, reads the rawlog once

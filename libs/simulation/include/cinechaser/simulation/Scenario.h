@@ -1,20 +1,25 @@
 #pragma once
 #include <cinechaser/pipeline/ChasePipeline.h>
+#include <cinechaser/pipeline/NavigatorOptions.h>
 #include <cinechaser/simulation/CameraModel.h>
 #include <cinechaser/simulation/SimulationOptions.h>
 #include <cinechaser/world/Esdf.h>
 #include <cinechaser/world/OccupancyGrid.h>
 #include <mrpt/config/CConfigFileMemory.h>
 
+#include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 namespace cinechaser {
 
+class WorldMap;
+
 /// A fully loaded chase scenario: world, fields, target motion and every option.
 /// INI sections: [scenario] (name), [world] (+ [world.collision], [world.visibility]),
-/// [target], [camera], [simulation], [pipeline], [prediction], [preplanner], [smoother].
+/// [target], [camera], [simulation], [pipeline], [prediction], [preplanner], [smoother], [navigator].
 /// Any other section is an error (a typo must not be ignored).
 struct Scenario {
   std::string name;                          ///< [scenario] name (default: the file's stem)
@@ -28,6 +33,7 @@ struct Scenario {
   std::vector<mrpt::math::TPoint3D> via_points;
   TargetOptions target_options;
   ChaseOptions chase;
+  NavigatorOptions navigator;                ///< [navigator]
   SimulationOptions simulation;
   CameraOptions camera;
   mrpt::config::CConfigFileMemory config;    ///< the merged configuration (after overrides)
@@ -42,6 +48,25 @@ void applyOverrides(mrpt::config::CConfigFileMemory& cfg, const std::vector<std:
 /// The same with another list of known sections (e.g. playbackSections()).
 void applyOverrides(mrpt::config::CConfigFileMemory& cfg, const std::vector<std::string>& overrides,
                     const std::vector<std::string>& known_sections);
+
+/// Resolves the file named by `[section] key` (if set) against the folder of the INI file that set
+/// it (`source_dirs`, from loadLayeredIni; else `default_dir`), writes the absolute path back
+/// into `cfg` and returns it (empty when unset). `resolve` maps (folder, value) to a path.
+std::string resolveFileOption(mrpt::config::CConfigFileMemory& cfg, const std::map<std::string, std::string>& source_dirs,
+                              const std::string& section, const std::string& key, const std::string& default_dir,
+                              const std::function<std::string(const std::string&, const std::string&)>& resolve =
+                                  resolvePath);
+
+/// The sections every run shares: [pipeline], [prediction], [preplanner], [smoother] into
+/// `chase`, [camera] and [navigator] (strict: ConfigError).
+void loadChaseSections(const mrpt::config::CConfigFileBase& cfg, Scenario& scenario);
+
+/// Rasterises `world` with [world.collision] and [world.visibility] into the scenario's grids.
+void rasterizeWorld(const WorldMap& world, const mrpt::config::CConfigFileBase& cfg, Scenario& scenario);
+
+/// Computes the scenario's two fields from its grids (one field when `shared_field`: the
+/// visibility field is then the collision field).
+void computeFields(Scenario& scenario, bool shared_field = false);
 
 /// Loads a scenario INI (layered with [include]), applies overrides and builds the fields.
 /// Throws ConfigError / MapLoadError / std::runtime_error with the file and what is wrong.

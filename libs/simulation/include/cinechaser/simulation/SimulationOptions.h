@@ -1,5 +1,6 @@
 #pragma once
 #include <cinechaser/core/Options.h>
+#include <cinechaser/simulation/ChaseHarness.h>
 
 #include <string>
 
@@ -7,7 +8,7 @@ namespace cinechaser {
 
 /// Options of the closed-loop simulator, INI section [simulation].
 struct SimulationOptions : public StageOptions {
-  double dt = 0.05;                   ///< [s] simulation step (pipeline step, samples)
+  HarnessOptions harness;             ///< dt, plan_sample_dt, chaser_start, start_distance, start_elevation, progress
   double duration = 0.0;              ///< [s] simulated time; 0: until the target path ends plus `tail`
   double tail = 2.0;                  ///< [s] extra time after the target path ends (duration = 0)
   double observation_rate = 10.0;     ///< [Hz] target observations per second
@@ -17,11 +18,6 @@ struct SimulationOptions : public StageOptions {
   std::string chaser_model = "exact";  ///< exact: the drone follows its reference exactly; second_order: PD tracking
   double tracking_frequency = 3.0;    ///< [rad/s] natural frequency of the second-order tracking model
   double tracking_damping = 0.9;      ///< [-] damping ratio of the second-order tracking model
-  std::string chaser_start = "behind";  ///< behind: behind the target at start_distance; or "x y z" [m]
-  double start_distance = 0.0;        ///< [m] start distance behind the target (0: preplanner d_des)
-  double start_elevation = 30.0 * M_PI / 180;  ///< [rad] elevation of the start above the aim point (INI: degrees)
-  double plan_sample_dt = 0.2;        ///< [s] sampling of each replan's path in the run record
-  bool progress = true;               ///< print a progress line (apps only)
 
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override;
   void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;

@@ -1,14 +1,12 @@
 #pragma once
 #include <cinechaser/pipeline/ChaseEventListener.h>
-#include <cinechaser/pipeline/RunRecord.h>
+#include <cinechaser/simulation/ChaseHarness.h>
+#include <cinechaser/simulation/RunRecord.h>
 #include <cinechaser/simulation/Scenario.h>
 
 #include <functional>
 
 namespace cinechaser {
-
-/// Called during a run with the simulated time and the total [s].
-using ProgressCallback = std::function<void(double t, double total)>;
 
 /// Injected faults, for reliability tests (none by default).
 struct SimulationFaults {
@@ -33,7 +31,7 @@ struct SimulationFaults {
 RunRecord simulate(const Scenario& scenario, const ProgressCallback& progress = {},
                    const SimulationFaults& faults = {});
 
-/// The chaser's start position for the scenario (the "behind" rule or the given point).
+/// The chaser's start position for the scenario ([simulation]'s chaser_start, see chaserStart).
 mrpt::math::TPoint3D chaserStart(const Scenario& scenario);
 
 }  // namespace cinechaser

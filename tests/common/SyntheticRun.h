@@ -1,56 +1,10 @@
 #pragma once
-// Helpers shared by the io tests: a private temporary folder and a synthetic run record.
-#include <cinechaser/core/Time.h>
-#include <cinechaser/pipeline/RunRecord.h>
-#include <gtest/gtest.h>
+// A synthetic run record with known metrics, for the tests of what reads or writes run records.
+#include <cinechaser/simulation/RunRecord.h>
 
-#include <algorithm>
 #include <cmath>
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <iterator>
-#include <stdexcept>
-#include <string>
-#include <vector>
 
 namespace cinechaser::testing {
-
-/// A fresh folder under the system temp dir, removed with its contents at destruction.
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (std::filesystem::temp_directory_path() / "cinechaser_io_XXXXXX").string();
-    if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-  const std::filesystem::path& path() const { return path_; }
-  /// Names of the entries in the folder, sorted.
-  std::vector<std::string> list() const {
-    std::vector<std::string> n;
-    for (const auto& e : std::filesystem::directory_iterator(path_)) n.push_back(e.path().filename().string());
-    std::sort(n.begin(), n.end());
-    return n;
-  }
-
- private:
-  std::filesystem::path path_;
-};
-
-inline void writeText(const std::string& path, const std::string& text) {
-  std::ofstream f(path, std::ios::binary);
-  f << text;
-}
-
-inline std::string readText(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
-}
 
 /// A run of `n` samples at 10 Hz: the target moves along +x at 0.5 m/s, the chaser 2 m behind
 /// (-x) and 1.5 m up; samples 10..14 are occluded, 20..22 out of the FOV; one replan per 5

@@ -1,4 +1,4 @@
-#include <cinechaser/io/Figures.h>
+#include <cinechaser/report/Figures.h>
 #include <gtest/gtest.h>
 
 #include <opencv2/imgcodecs.hpp>

@@ -1,7 +1,7 @@
 #pragma once
 // The output rawlog of a run: standard MRPT observation classes only (observations format,
 // gzip), so RawLogViewer and `rawlog-edit --info` open it. Labels and classes: doc/io.md.
-#include <cinechaser/pipeline/RunRecord.h>
+#include <cinechaser/simulation/RunRecord.h>
 
 #include <cstddef>
 #include <map>

@@ -2,7 +2,7 @@
 // Text outputs of one run: metrics.json, metrics.csv, metrics.md, samples.csv, replans.csv.
 // The `...Text` functions return the file contents; the `write...` functions write them with
 // writeFileAtomic (a file is complete or absent). Formats are described in doc/io.md.
-#include <cinechaser/pipeline/RunRecord.h>
+#include <cinechaser/simulation/RunRecord.h>
 
 #include <string>
 

@@ -1,7 +1,7 @@
 #pragma once
 // The summary of a suite of runs, shaped like Table I of the paper: one column per run,
 // one row per quantity.
-#include <cinechaser/pipeline/RunRecord.h>
+#include <cinechaser/simulation/RunRecord.h>
 
 #include <string>
 #include <utility>

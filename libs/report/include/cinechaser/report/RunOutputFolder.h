@@ -1,7 +1,7 @@
 #pragma once
 // Everything a run writes, into one folder, each file atomically.
-#include <cinechaser/io/Figures.h>
-#include <cinechaser/pipeline/RunRecord.h>
+#include <cinechaser/report/Figures.h>
+#include <cinechaser/simulation/RunRecord.h>
 #include <cinechaser/world/OccupancyGrid.h>
 
 #include <string>

@@ -1,6 +1,6 @@
 #include <cinechaser/core/Time.h>
 #include <cinechaser/io/AtomicFile.h>
-#include <cinechaser/io/RunRawlog.h>
+#include <cinechaser/report/RunRawlog.h>
 #include <mrpt/io/CFileGZOutputStream.h>
 #include <mrpt/maps/CSimplePointsMap.h>
 #include <mrpt/maps/registerAllClasses.h>

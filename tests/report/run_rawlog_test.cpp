@@ -1,5 +1,5 @@
 #include <cinechaser/io/RawlogReader.h>
-#include <cinechaser/io/RunRawlog.h>
+#include <cinechaser/report/RunRawlog.h>
 #include <cinechaser/core/Time.h>
 #include <gtest/gtest.h>
 #include <mrpt/maps/CSimplePointsMap.h>
@@ -11,6 +11,7 @@
 #include <regex>
 
 #include "IoTestUtil.h"
+#include "SyntheticRun.h"
 
 namespace cinechaser {
 namespace {

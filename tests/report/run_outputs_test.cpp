@@ -1,11 +1,12 @@
-#include <cinechaser/io/RunOutputs.h>
-#include <cinechaser/io/SummaryTable.h>
+#include <cinechaser/report/RunOutputs.h>
+#include <cinechaser/report/SummaryTable.h>
 #include <gtest/gtest.h>
 
 #include <limits>
 #include <sstream>
 
 #include "IoTestUtil.h"
+#include "SyntheticRun.h"
 #include "StrictJson.h"
 
 namespace cinechaser {
@@ -125,11 +126,18 @@ TEST(RunOutputs, SamplesAndReplansCsv) {
   }
   const auto p = parseCsv(replansCsvText(run));
   ASSERT_EQ(p.size(), run.replans.size() + 1);
+  const auto& ph = p[0];
+  auto pcol = [&](const std::string& name) {
+    const auto it = std::find(ph.begin(), ph.end(), name);
+    EXPECT_NE(it, ph.end()) << name;
+    return static_cast<std::size_t>(it - ph.begin());
+  };
   for (std::size_t r = 1; r < p.size(); ++r) {
     ASSERT_EQ(p[r].size(), p[0].size()) << "row " << r;
-    EXPECT_EQ(p[r][1], run.replans[r - 1].status);  // quoted status with a comma survives
-    EXPECT_EQ(std::stod(p[r][8]), run.replans[r - 1].total_ms);
-    EXPECT_EQ(p[r][9], "6");
+    EXPECT_EQ(p[r][pcol("status")], run.replans[r - 1].status);  // quoted status with a comma survives
+    EXPECT_EQ(p[r][pcol("replanned")], run.replans[r - 1].replanned ? "1" : "0");
+    EXPECT_EQ(std::stod(p[r][pcol("total_ms")]), run.replans[r - 1].total_ms);
+    EXPECT_EQ(p[r][pcol("planned_points")], "6");
   }
 }
 

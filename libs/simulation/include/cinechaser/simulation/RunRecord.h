@@ -23,9 +23,11 @@ struct RunSample {
   bool observed = false;               ///< an observation of the target was produced at this step
 };
 
-/// One replan of the receding-horizon loop.
+/// One replan of the receding-horizon loop, or a fallback engaged between replans (the kept
+/// plan stopped being clear): `replanned` tells which.
 struct ReplanRecord {
   double t = 0;                     ///< [s] since the run start
+  bool replanned = true;            ///< a replan ran at this step (false: only a fallback was engaged)
   std::string status;               ///< pipeline status text ("ok", "fallback:keep_last_plan", ...)
   bool ok = false;                  ///< all stages succeeded and the new plan was adopted
   bool fallback = false;            ///< a fallback was engaged
@@ -52,7 +54,7 @@ struct TimingStats {
 };
 TimingStats timingStats(std::vector<double> values);
 
-/// The metrics of issue 6 (keys of metrics.json).
+/// The metrics of a run (keys of metrics.json).
 struct RunMetrics {
   double target_mean_speed_mps = 0;   ///< [m/s] mean speed of the true target
   double mean_visibility_m = 0;       ///< [m] mean psi(x_c; x_p) over samples
@@ -62,14 +64,15 @@ struct RunMetrics {
   double min_clearance_m = 0;         ///< [m] min phi(x_c)
   int collisions = 0;                 ///< contiguous episodes with phi(x_c) <= 0
   double mean_tracking_distance_m = 0;  ///< [m] mean |x_c - aim|
-  int replans = 0;
+  int replans = 0;                    ///< replans that ran (fallbacks between replans are not replans)
   int replan_failures = 0;            ///< replans whose new plan was not adopted
-  int fallbacks = 0;
+  int fallbacks = 0;                  ///< fallbacks engaged, at a replan or between replans
   TimingStats timing_prediction_ms, timing_preplanning_ms, timing_smoothing_ms, timing_total_ms;
   double sim_duration_s = 0;          ///< [s] duration covered by the samples
 };
 
-/// Computes the metrics; each sample stands for the interval until the next one.
+/// Computes the metrics; each sample stands for the interval until the next one (the last one
+/// for the spacing before it). Timings are over the replans that ran.
 RunMetrics computeMetrics(const RunRecord& run);
 
 }  // namespace cinechaser

@@ -1,6 +1,6 @@
-#include <cinechaser/io/RunOutputFolder.h>
-#include <cinechaser/io/RunOutputs.h>
-#include <cinechaser/io/RunRawlog.h>
+#include <cinechaser/report/RunOutputFolder.h>
+#include <cinechaser/report/RunOutputs.h>
+#include <cinechaser/report/RunRawlog.h>
 
 #include <filesystem>
 #include <stdexcept>

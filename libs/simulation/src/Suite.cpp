@@ -1,11 +1,9 @@
-#include <cinechaser/io/AtomicFile.h>
-#include <cinechaser/io/RunOutputFolder.h>
-#include <cinechaser/simulation/ChaseRun.h>
+#include <cinechaser/core/Options.h>
+#include <cinechaser/simulation/Suite.h>
 
 #include <filesystem>
 #include <map>
 #include <sstream>
-#include <unistd.h>
 
 namespace cinechaser {
 namespace fs = std::filesystem;
@@ -69,25 +67,6 @@ std::vector<SuiteRun> loadSuite(const std::string& suite_path) {
   return runs;
 }
 
-std::string writeFolderAtomically(const std::string& out_dir, const std::string& name,
-                                  const std::function<void(const std::string& dir)>& write) {
-  fs::create_directories(out_dir);
-  const fs::path final_dir = fs::path(out_dir) / name;
-  const fs::path tmp_dir = fs::path(out_dir) / (name + ".tmp-" + std::to_string(::getpid()));
-  fs::remove_all(tmp_dir);
-  fs::create_directories(tmp_dir);
-  try {
-    write(tmp_dir.string());
-    fs::remove_all(final_dir);
-    fs::rename(tmp_dir, final_dir);
-  } catch (...) {
-    std::error_code ec;
-    fs::remove_all(tmp_dir, ec);
-    throw;
-  }
-  return final_dir.string();
-}
-
 std::vector<SuiteRun> expandRunInputs(const std::vector<std::string>& ini_files) {
   std::vector<SuiteRun> runs;
   for (const auto& f : ini_files) {
@@ -98,20 +77,6 @@ std::vector<SuiteRun> expandRunInputs(const std::vector<std::string>& ini_files)
     }
   }
   return runs;
-}
-
-RunOutput runScenario(const Scenario& sc, const std::string& out_dir, const ProgressCallback& progress) {
-  RunOutput out;
-  out.name = sc.name;
-  out.record = simulate(sc, progress);
-  out.metrics = computeMetrics(out.record);
-  out.directory = writeFolderAtomically(out_dir, sc.name, [&](const std::string& dir) {
-    FigureOptions fo;
-    fo.desired_distance_m = sc.chase.preplanner.d_des;
-    writeRunOutputFolder(dir, out.record, &sc.collision_grid, fo);
-    writeFileAtomic(dir + "/config.ini", sc.config.getContent());
-  });
-  return out;
 }
 
 }  // namespace cinechaser

@@ -1,10 +1,11 @@
-#include <cinechaser/io/RunOutputFolder.h>
+#include <cinechaser/report/RunOutputFolder.h>
 #include <cinechaser/io/TrajectoryFiles.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
 #include "IoTestUtil.h"
+#include "SyntheticRun.h"
 
 namespace cinechaser {
 namespace {

@@ -2,7 +2,7 @@
 // PNG figures of a run, drawn with OpenCV (core/imgproc/imgcodecs only): a top-down view
 // like Fig. 4 of the paper and time plots of phi(x_p), psi(x_c; x_p) and the tracking distance.
 #include <cinechaser/core/Options.h>
-#include <cinechaser/pipeline/RunRecord.h>
+#include <cinechaser/simulation/RunRecord.h>
 #include <cinechaser/world/OccupancyGrid.h>
 
 #include <opencv2/core.hpp>

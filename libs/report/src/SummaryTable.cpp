@@ -1,10 +1,10 @@
 #include <cinechaser/io/AtomicFile.h>
-#include <cinechaser/io/SummaryTable.h>
+#include <cinechaser/report/SummaryTable.h>
 
 #include <algorithm>
 #include <functional>
 
-#include "TextFormat.h"
+#include <cinechaser/io/TextFormat.h>
 
 namespace cinechaser {
 namespace {

@@ -1,5 +1,5 @@
 #include <cinechaser/io/AtomicFile.h>
-#include <cinechaser/io/Figures.h>
+#include <cinechaser/report/Figures.h>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -10,7 +10,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "TextFormat.h"
+#include <cinechaser/io/TextFormat.h>
 
 namespace cinechaser {
 

@@ -1,4 +1,4 @@
-#include <cinechaser/pipeline/RunRecord.h>
+#include <cinechaser/simulation/RunRecord.h>
 
 #include <algorithm>
 #include <cmath>
@@ -57,9 +57,10 @@ RunMetrics computeMetrics(const RunRecord& run) {
   }
   std::vector<double> tp, tpp, ts, tt;
   for (const auto& r : run.replans) {
+    if (r.fallback) ++m.fallbacks;
+    if (!r.replanned) continue;
     ++m.replans;
     if (!r.ok) ++m.replan_failures;
-    if (r.fallback) ++m.fallbacks;
     if (r.new_prediction) tp.push_back(r.prediction_ms);
     tpp.push_back(r.preplanning_ms);
     ts.push_back(r.smoothing_ms);

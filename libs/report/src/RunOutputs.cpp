@@ -1,12 +1,12 @@
 #include <cinechaser/io/AtomicFile.h>
-#include <cinechaser/io/RunOutputs.h>
+#include <cinechaser/report/RunOutputs.h>
 
 #include <cmath>
 #include <functional>
 #include <utility>
 #include <vector>
 
-#include "TextFormat.h"
+#include <cinechaser/io/TextFormat.h>
 
 namespace cinechaser {
 namespace {
@@ -135,10 +135,10 @@ std::string samplesCsvText(const RunRecord& run) {
 
 std::string replansCsvText(const RunRecord& run) {
   std::string s =
-      "t,status,ok,fallback,new_prediction,prediction_ms,preplanning_ms,smoothing_ms,total_ms,"
+      "t,status,replanned,ok,fallback,new_prediction,prediction_ms,preplanning_ms,smoothing_ms,total_ms,"
       "planned_points,viewpoints,predicted_points\n";
   for (const auto& r : run.replans) {
-    s += formatDouble(r.t) + "," + textformat::csvField(r.status) + "," + b01(r.ok) + "," +
+    s += formatDouble(r.t) + "," + textformat::csvField(r.status) + "," + b01(r.replanned) + "," + b01(r.ok) + "," +
          b01(r.fallback) + "," + b01(r.new_prediction) + "," + formatDouble(r.prediction_ms) + "," +
          formatDouble(r.preplanning_ms) + "," + formatDouble(r.smoothing_ms) + "," +
          formatDouble(r.total_ms) + "," + std::to_string(r.planned.size()) + "," +

@@ -1,0 +1,94 @@
+#include <cinechaser/io/AtomicFile.h>
+#include <cinechaser/io/TextFormat.h>
+#include <cinechaser/report/ChaseRun.h>
+#include <cinechaser/report/PredictionTables.h>
+#include <cinechaser/report/RunOutputFolder.h>
+
+#include <sstream>
+
+namespace cinechaser {
+namespace {
+
+std::string fixed(double v, int digits) { return textformat::formatFixed(v, digits); }
+
+}  // namespace
+
+RunOutput runScenario(const Scenario& sc, const std::string& out_dir, const ProgressCallback& progress) {
+  RunOutput out;
+  out.name = sc.name;
+  out.record = simulate(sc, progress);
+  out.metrics = computeMetrics(out.record);
+  out.directory = writeFolderAtomically(out_dir, sc.name, [&](const std::string& dir) {
+    FigureOptions fo;
+    fo.desired_distance_m = sc.chase.preplanner.d_des;
+    writeRunOutputFolder(dir, out.record, &sc.collision_grid, fo);
+    writeFileAtomic(dir + "/config.ini", sc.config.getContent());
+  });
+  return out;
+}
+
+std::string playbackInfoText(const PlaybackScenario& ps) {
+  const PlaybackInputStats& st = ps.stats;
+  std::ostringstream os;
+  os << "rawlog: " << (ps.rawlog_path.empty() ? "(none)" : ps.rawlog_path) << "\n";
+  os << "entries: " << st.entries << ", objects: " << st.objects << "\n";
+  for (const auto& [cls, n] : st.classes) os << "  " << cls << ": " << n << "\n";
+  os << "target source: " << ps.target.source;
+  if (!ps.target.sensor_label.empty()) os << " (label '" << ps.target.sensor_label << "')";
+  os << "\nrobot path: " << ps.robot.path << ", " << ps.robot_path.size() << " poses";
+  if (!st.odometry_source.empty()) os << " (odometry from " << st.odometry_source << ")";
+  os << "\n";
+  if (st.laser) {
+    const auto& l = *st.laser;
+    os << "2D scans: " << l.scans << ", odometry steps " << l.odometry_steps << ", ICP accepted " << l.icp_accepted
+       << ", rejected " << l.icp_rejected << ", correction mean " << fixed(l.mean_icp_correction, 3) << " m, max "
+       << fixed(l.max_icp_correction, 3) << " m\n";
+  }
+  if (st.floor_path_length)
+    os << "planned floor path: " << fixed(*st.floor_path_length, 2) << " m, min clearance "
+       << fixed(*st.floor_path_clearance, 2) << " m\n";
+  if (st.scans_3d_inserted) os << "3D scans inserted into the OctoMap: " << st.scans_3d_inserted << "\n";
+  os << "target candidates: " << st.target_candidates << ", kept: " << ps.observations.size()
+     << " (dropped: not finite " << st.dropped_not_finite << ", out of order " << st.dropped_out_of_order
+     << ", min_period " << st.dropped_min_period << ", after duration " << st.dropped_after_duration
+     << ", no robot pose " << st.dropped_no_robot_pose << ", no landmark " << st.dropped_no_landmark << ")\n";
+  if (!ps.observations.empty())
+    os << "observed span: " << fixed(secondsBetween(ps.observations.front().stamp, ps.observations.back().stamp), 2)
+       << " s, path length " << fixed(ps.scenario.target.length(), 2) << " m, via-points "
+       << ps.scenario.via_points.size() << "\n";
+  os << "map: " << ps.scenario.world_description << "\n";
+  return os.str();
+}
+
+PlaybackOutput runPlayback(const PlaybackScenario& ps, const std::string& out_dir, const ProgressCallback& progress) {
+  const Scenario& sc = ps.scenario;
+  PlaybackOutput out;
+  out.name = sc.name;
+  out.record = replay(ps, progress);
+  out.metrics = computeMetrics(out.record);
+  if (ps.playback.evaluate_prediction) {
+    try {
+      out.prediction = evaluatePredictions(ps.observations, sc.via_points, *sc.collision, sc.chase.prediction,
+                                           ps.prediction_eval, kPredictionHorizons);
+    } catch (const std::invalid_argument& e) {
+      out.prediction_note = std::string("prediction not evaluated: ") + e.what();
+    }
+  }
+  out.directory = writeFolderAtomically(out_dir, sc.name, [&](const std::string& dir) {
+    const std::string d = dir + "/";
+    FigureOptions fo;
+    fo.desired_distance_m = sc.chase.preplanner.d_des;
+    writeRunOutputFolder(dir, out.record, &sc.collision_grid, fo);
+    writeFileAtomic(d + "config.ini", sc.config.getContent());
+    writeFileAtomic(d + kPlaybackInfoFile, playbackInfoText(ps));
+    if (out.prediction) {
+      writeFileAtomic(d + kPredictionMarkdownFile, predictionMarkdown(*out.prediction));
+      writeFileAtomic(d + kPredictionCsvFile, predictionCsv(*out.prediction));
+    } else if (!out.prediction_note.empty()) {
+      writeFileAtomic(d + kPredictionMarkdownFile, out.prediction_note + "\n");
+    }
+  });
+  return out;
+}
+
+}  // namespace cinechaser

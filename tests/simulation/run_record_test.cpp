@@ -1,0 +1,103 @@
+// computeMetrics on a small record whose every metric is worked out by hand.
+#include <cinechaser/simulation/RunRecord.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace cinechaser {
+namespace {
+
+constexpr double kTol = 1e-12;
+
+RunSample sample(double t, mrpt::math::TPoint3D target, mrpt::math::TPoint3D chaser, double psi, double phi,
+                 bool los, bool fov) {
+  RunSample s;
+  s.t = t;
+  s.target = target;
+  s.aim = {target.x, target.y, target.z + 1};
+  s.chaser = chaser;
+  s.psi = psi;
+  s.phi_chaser = phi;
+  s.line_of_sight_free = los;
+  s.in_fov = fov;
+  return s;
+}
+
+ReplanRecord replan(bool replanned, bool ok, bool fallback, bool new_prediction, double pred, double pre, double sm,
+                    double total) {
+  ReplanRecord r;
+  r.replanned = replanned;
+  r.ok = ok;
+  r.fallback = fallback;
+  r.new_prediction = new_prediction;
+  r.prediction_ms = pred;
+  r.preplanning_ms = pre;
+  r.smoothing_ms = sm;
+  r.total_ms = total;
+  return r;
+}
+
+// Five samples at uneven times (each stands for the interval to the next; the last for the
+// spacing before it: 0.1, 0.2, 0.3, 0.4, 0.4 s) and four records: three replans that ran
+// (one failed, with a fallback) and one fallback engaged between replans.
+RunRecord handRecord() {
+  RunRecord run;
+  run.samples = {
+      sample(0.0, {0, 0, 0}, {0, 0, 1}, 1.0, 0.5, true, true),
+      sample(0.1, {1, 0, 0}, {3, 4, 1}, 0.0, -0.1, false, true),
+      sample(0.3, {1, 0, 0}, {3, 4, 1}, 0.0, -0.2, false, false),
+      sample(0.6, {1, 2, 0}, {3, 4, 3}, 0.5, 0.3, true, true),
+      sample(1.0, {1, 2, 0}, {3, 4, 3}, 0.0, -0.05, false, true),
+  };
+  run.replans = {
+      replan(true, true, false, true, 1, 2, 3, 6),
+      replan(true, false, true, false, 0, 4, 0, 5),
+      replan(false, false, true, false, 0, 0, 0, 0),
+      replan(true, true, false, true, 3, 6, 1, 10),
+  };
+  return run;
+}
+
+TEST(ComputeMetrics, MatchesHandComputedValues) {
+  const RunMetrics m = computeMetrics(handRecord());
+  EXPECT_NEAR(m.sim_duration_s, 1.0, kTol);
+  EXPECT_NEAR(m.occlusion_duration_s, 0.2 + 0.3 + 0.4, kTol);  // samples 1, 2 and 4
+  EXPECT_NEAR(m.out_of_fov_duration_s, 0.3, kTol);              // sample 2
+  EXPECT_NEAR(m.mean_visibility_m, (1.0 + 0.5) / 5, kTol);
+  EXPECT_NEAR(m.flight_distance_m, 5.0 + 2.0, kTol);            // (0,0,1)->(3,4,1)->(3,4,3)
+  EXPECT_NEAR(m.target_mean_speed_mps, (1.0 + 2.0) / 1.0, kTol);
+  EXPECT_NEAR(m.mean_tracking_distance_m, (0 + 2 * std::sqrt(20.0) + 2 * std::sqrt(12.0)) / 5, kTol);
+  EXPECT_NEAR(m.min_clearance_m, -0.2, kTol);
+  EXPECT_EQ(m.collisions, 2);  // samples 1-2, then sample 4
+  EXPECT_EQ(m.replans, 3);     // the fallback between replans is not a replan
+  EXPECT_EQ(m.replan_failures, 1);
+  EXPECT_EQ(m.fallbacks, 2);
+  // Timings over the replans that ran; prediction only where one was computed.
+  EXPECT_NEAR(m.timing_prediction_ms.median, 2.0, kTol);
+  EXPECT_NEAR(m.timing_prediction_ms.p95, 1 + 0.95 * 2, kTol);
+  EXPECT_NEAR(m.timing_prediction_ms.max, 3.0, kTol);
+  EXPECT_NEAR(m.timing_preplanning_ms.median, 4.0, kTol);
+  EXPECT_NEAR(m.timing_preplanning_ms.p95, 4 + 0.9 * 2, kTol);
+  EXPECT_NEAR(m.timing_smoothing_ms.median, 1.0, kTol);
+  EXPECT_NEAR(m.timing_total_ms.median, 6.0, kTol);
+  EXPECT_NEAR(m.timing_total_ms.p95, 6 + 0.9 * 4, kTol);
+  EXPECT_NEAR(m.timing_total_ms.max, 10.0, kTol);
+}
+
+TEST(ComputeMetrics, EmptyRecordHasUnknownNotZeroClearance) {
+  const RunMetrics m = computeMetrics(RunRecord{});
+  EXPECT_TRUE(std::isnan(m.min_clearance_m));
+  EXPECT_TRUE(std::isnan(m.mean_visibility_m));
+  EXPECT_EQ(m.replans, 0);
+  EXPECT_EQ(m.collisions, 0);
+}
+
+TEST(TimingStats, QuantilesInterpolateBetweenSortedValues) {
+  const TimingStats s = timingStats({4, 1, 3, 2});
+  EXPECT_NEAR(s.median, 2.5, kTol);
+  EXPECT_NEAR(s.p95, 3 + 0.85 * 1, kTol);
+  EXPECT_NEAR(s.max, 4, kTol);
+}
+
+}  // namespace
+}  // namespace cinechaser
