@@ -1,26 +1,13 @@
 // How to plug cinechaser::ChaseNavigator into your own drone (headless, tiny synthetic world).
 #include <cinechaser/pipeline/ChaseNavigator.h>
+#include <cinechaser/pipeline/SimulatedVehicle.h>
 
 #include <cstdio>
 
 using namespace cinechaser;
 
-// 1. Your vehicle: report its pose, accept references. This one tracks them perfectly.
-struct MyDrone : ChaseVehicle {
-  Timestamp now = timestampFromSeconds(0);
-  ReferencePlan plan;
-  bool getCurrentPoseAndTwist(mrpt::poses::CPose3D& pose, mrpt::math::TTwist3D& twist, Timestamp& t) override {
-    const ChaserState s = plan.stateAt(now);
-    pose = mrpt::poses::CPose3D(s.position.x(), s.position.y(), s.position.z(), s.yaw, 0, 0);
-    twist = mrpt::math::TTwist3D(s.velocity.x(), s.velocity.y(), s.velocity.z(), 0, 0, 0);
-    t = now;
-    return true;
-  }
-  bool sendReference(const ReferencePlan& p) override { return (plan = p, true); }
-  bool stop(const ReferencePlan& braking) override { return (plan = braking, true); }
-  bool emergencyStop() override { return (plan = ReferencePlan::hover(now, plan.stateAt(now)), true); }
-  Timestamp navigationTime() override { return now; }  // simulated clock
-};
+// 1. Your vehicle implements ChaseVehicle: it reports its pose and accepts references. Here
+//    the library's SimulatedVehicle stands in for it: it follows its references perfectly.
 
 // 2. Optional: react to navigation events.
 struct Printer : ChaseEventListener {
@@ -36,21 +23,22 @@ int main() {
   const Esdf phi = Esdf::compute(grid);
   FixedObstacles obstacles(phi, phi);
   ObservationQueue target;  // 4. push detections here
-  MyDrone drone;
   ChaserState start;  // the drone hovers behind the target's start
   start.position = {-4.2, -2, 1.5};
-  drone.plan = ReferencePlan::hover(drone.now, start);
+  SimulatedVehicle drone(timestampFromSeconds(0), start);
   Printer printer;
   ChaseNavigator nav(drone, obstacles, target);  // 5. wire, initialize, start, step
   nav.setEventListener(&printer);
   nav.initialize();
   nav.startChase({{1, -2, 0.3}, {3, -2, 0.3}});
   for (double t = 0; t <= 14; t += 0.05) {
-    drone.now = timestampFromSeconds(t);
-    target.push({drone.now, {-2 + 0.4 * (t < 12 ? t : 12), -2, 0.3}});  // the detector's output
+    const Timestamp now = timestampFromSeconds(t);
+    drone.setTime(now);  // the simulated clock; the drone flies to where its reference is
+    drone.track(now, 0.05);
+    target.push({now, {-2 + 0.4 * (t < 12 ? t : 12), -2, 0.3}});  // the detector's output
     nav.navigationStep();
   }
-  const auto p = drone.plan.stateAt(drone.now).position;
+  const auto p = drone.state().position;
   std::printf("state %s, drone at (%.2f %.2f %.2f), clearance %.2f m\n", toString(nav.state()), p.x(), p.y(),
               p.z(), phi.distance({p.x(), p.y(), p.z()}));
   return nav.state() == ChaseNavigator::State::kError ? 1 : 0;

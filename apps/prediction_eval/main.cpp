@@ -3,6 +3,8 @@
 // via-points along the path, replays it and prints ADE/FDE over 1, 2 and 4 s next to a
 // constant-velocity forecast.
 #include <cinechaser/core/Options.h>
+#include <cinechaser/io/AtomicFile.h>
+#include <cinechaser/report/PredictionTables.h>
 #include <cinechaser/prediction/PredictionEvaluation.h>
 #include <cinechaser/world/Esdf.h>
 #include <cinechaser/world/LaserScanMapBuilder.h>
@@ -14,9 +16,11 @@
 #include <exception>
 #include <fstream>
 #include <iostream>
+#include <mrpt/system/os.h>
 
 namespace {
-const char* kDefaultRawlog = "/usr/share/mrpt/datasets/2006-01ENE-21-SENA_Telecom Faculty_one_loop_only.rawlog";
+const std::string kDefaultRawlog =
+    mrpt::system::find_mrpt_shared_dir() + "/datasets/2006-01ENE-21-SENA_Telecom Faculty_one_loop_only.rawlog";
 }
 
 int main(int argc, char** argv) {
@@ -40,7 +44,7 @@ int main(int argc, char** argv) {
       map_opt.saveToConfigFile(out, "laser_map");
       pred_opt.saveToConfigFile(out, "prediction");
       eval_opt.saveToConfigFile(out, "prediction_eval");
-      std::ofstream(defaults.getValue()) << out.getContent();
+      cinechaser::writeFileAtomic(defaults.getValue(), out.getContent());
       return 0;
     }
     if (config.isSet()) {
@@ -70,25 +74,13 @@ int main(int argc, char** argv) {
     std::printf("path: %zu points over %.1f s; %zu via-points\n", path.size(),
                 cinechaser::secondsBetween(path.front().stamp, path.back().stamp), via.size());
 
-    const auto result = cinechaser::evaluatePredictions(path, via, esdf, pred_opt, eval_opt, {1.0, 2.0, 4.0});
+    const auto result = cinechaser::evaluatePredictions(path, via, esdf, pred_opt, eval_opt, cinechaser::kPredictionHorizons);
     std::printf("predictions: %zu (solver %s), solve time median %.3f ms, max %.3f ms; statuses:",
                 result.predictions, pred_opt.solver.c_str(), 1e3 * result.median_solve_time,
                 1e3 * result.max_solve_time);
     for (const auto& [name, count] : result.statuses) std::printf(" %s=%zu", name.c_str(), count);
-    std::printf("\n\n| horizon [s] | cases | subset | ADE pred [m] | ADE CV [m] | FDE pred [m] | FDE CV [m] |\n"
-                "|---|---|---|---|---|---|---|\n");
-    std::ofstream csv_file;
-    if (csv.isSet()) {
-      csv_file.open(csv.getValue());
-      csv_file << "horizon,subset,cases,ade_pred,ade_cv,fde_pred,fde_cv\n";
-    }
-    for (const auto& row : result.rows) {
-      std::printf("| %.0f | %zu | %s | %.3f | %.3f | %.3f | %.3f |\n", row.horizon, row.cases, row.subset.c_str(),
-                  row.ade, row.ade_cv, row.fde, row.fde_cv);
-      if (csv_file)
-        csv_file << row.horizon << "," << row.subset << "," << row.cases << "," << row.ade << "," << row.ade_cv
-                 << "," << row.fde << "," << row.fde_cv << "\n";
-    }
+    std::printf("\n\n%s", cinechaser::predictionMarkdown(result).c_str());
+    if (csv.isSet()) cinechaser::writeFileAtomic(csv.getValue(), cinechaser::predictionCsv(result));
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "prediction_eval: " << e.what() << "\n";

@@ -1,5 +1,6 @@
 #include <cinechaser/core/Options.h>
 #include <cinechaser/pipeline/ChaseNavigator.h>
+#include <cinechaser/pipeline/SimulatedVehicle.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -42,44 +43,47 @@ const Map& map() {
 }
 
 // A drone that tracks its reference perfectly, with switchable faults.
-struct MockDrone : ChaseVehicle {
-  Timestamp now = timestampFromSeconds(2000.0);
-  ReferencePlan plan;
+ChaserState startState() {
+  ChaserState s;
+  s.position = {-2.5, 0, 1.5};
+  return s;
+}
+
+// A drone on its reference (SimulatedVehicle), with injectable faults and command counts.
+struct MockDrone : SimulatedVehicle {
+  MockDrone() : SimulatedVehicle(timestampFromSeconds(2000.0), startState()) {}
   bool fail_state = false, reject_commands = false;
-  double pose_delay = 0;  // [s] age of the reported pose
+  double pose_delay = 0;   // [s] age of the reported pose
   double pose_offset = 0;  // [m] error of the reported pose along x
   int references = 0, setpoints = 0, stops = 0, emergencies = 0;
   ChaserState last_setpoint;
   bool getCurrentPoseAndTwist(mrpt::poses::CPose3D& pose, mrpt::math::TTwist3D& twist, Timestamp& t) override {
     if (fail_state) return false;
-    const ChaserState s = plan.stateAt(now);
-    pose = mrpt::poses::CPose3D(s.position.x() + pose_offset, s.position.y(), s.position.z(), s.yaw, 0, 0);
-    twist = mrpt::math::TTwist3D(s.velocity.x(), s.velocity.y(), s.velocity.z(), 0, 0, 0);
-    t = addSeconds(now, -pose_delay);
+    SimulatedVehicle::getCurrentPoseAndTwist(pose, twist, t);
+    pose.x_incr(pose_offset);
+    t = addSeconds(t, -pose_delay);
     return true;
   }
   bool sendReference(const ReferencePlan& p) override {
     ++references;
-    if (!reject_commands) plan = p;
+    if (!reject_commands) SimulatedVehicle::sendReference(p);
     return !reject_commands;
   }
   bool sendSetpoint(const ChaserState& s, Timestamp) override {
     ++setpoints;
     last_setpoint = s;
-    plan = ReferencePlan::hover(now, s);  // it is where it was told to be
+    SimulatedVehicle::sendReference(ReferencePlan::hover(navigationTime(), s));  // it is where it was told to be
     return !reject_commands;
   }
   bool stop(const ReferencePlan& braking) override {
     ++stops;
-    plan = braking;
+    SimulatedVehicle::stop(braking);
     return !reject_commands;
   }
   bool emergencyStop() override {
     ++emergencies;
-    plan = ReferencePlan::hover(now, plan.stateAt(now));
-    return true;
+    return SimulatedVehicle::emergencyStop();
   }
-  Timestamp navigationTime() override { return now; }
 };
 
 // Records every event as a name, with its time.
@@ -133,25 +137,24 @@ struct Rig {
   MockDrone drone;
   Recorder events;
   ChaseNavigator nav{drone, obstacles, queue};
-  Timestamp start = drone.now;
+  Timestamp start = drone.navigationTime();
   double t = 0;  // [s] since start
   std::vector<std::pair<double, double>> dropouts;  // no observation in [a, b)
 
   explicit Rig(NavigatorOptions nopts = {}) {
-    ChaserState s;
-    s.position = {-2.5, 0, 1.5};
-    drone.plan = ReferencePlan::hover(drone.now, s);
     nav.setOptions(chaseOptions(), nopts);
     nav.setEventListener(&events);
   }
-  Timestamp now() const { return drone.now; }
+  Timestamp now() { return drone.navigationTime(); }
   // Advances the clock by one period, observes the target and steps the navigator.
   void step() {
     t += kDt;
-    drone.now = addSeconds(start, t);
+    const Timestamp now = addSeconds(start, t);
+    drone.setTime(now);
+    drone.track(now, kDt);
     bool drop = false;
     for (const auto& [a, b] : dropouts) drop = drop || (t >= a && t < b);
-    if (!drop) queue.push({drone.now, targetAt(t)});
+    if (!drop) queue.push({now, targetAt(t)});
     nav.navigationStep();
   }
   void runUntil(double t_end, const std::function<bool()>& stop = {}) {
@@ -160,8 +163,8 @@ struct Rig {
       if (stop && stop()) return;
     }
   }
-  double clearance() const {
-    const auto p = drone.plan.stateAt(drone.now).position;
+  double clearance() {
+    const auto p = drone.plan().stateAt(now()).position;
     return map().phi.distance({p.x(), p.y(), p.z()});
   }
 };
@@ -310,7 +313,7 @@ TEST(ChaseNavigator, EventsInOrderDuringAChase) {
   // The end of the chase braked the drone to a stop.
   EXPECT_GE(r.drone.stops, 1);
   r.runUntil(r.t + 3.0);
-  EXPECT_LT(r.drone.plan.stateAt(r.now()).velocity.norm(), kRestSpeed);
+  EXPECT_LT(r.drone.plan().stateAt(r.now()).velocity.norm(), kRestSpeed);
   EXPECT_GT(r.clearance(), 0.0);
 }
 
@@ -330,7 +333,7 @@ TEST(ChaseNavigator, FailedReplansReportReplanFailedThenFallback) {
     EXPECT_EQ(seq[i + 1], "fallback:hover");  // never adopted a plan: it hovers where it started
   }
   EXPECT_EQ(r.nav.state(), State::kChasing);
-  EXPECT_LT(r.drone.plan.stateAt(r.now()).velocity.norm(), kRestSpeed);
+  EXPECT_LT(r.drone.plan().stateAt(r.now()).velocity.norm(), kRestSpeed);
 }
 
 TEST(ChaseNavigator, SuspendAndResumeMidChaseStopSafelyAndContinue) {
@@ -341,16 +344,16 @@ TEST(ChaseNavigator, SuspendAndResumeMidChaseStopSafelyAndContinue) {
   ASSERT_TRUE(r.nav.startChase(kVia));
   r.runUntil(9.0);  // via-point 0 reached, drone moving
   ASSERT_EQ(r.nav.viaPointsReached(), 1u);
-  const ChaserState before = r.drone.plan.stateAt(r.now());
+  const ChaserState before = r.drone.plan().stateAt(r.now());
   ASSERT_GT(before.velocity.norm(), 0.05) << "the drone should be moving mid-chase";
   const int stops = r.drone.stops;
   r.nav.suspend();
   EXPECT_EQ(r.drone.stops, stops + 1);
   // The braking stop starts from the current reference (continuous position and velocity) ...
-  const ChaserState b0 = r.drone.plan.stateAt(r.now());
+  const ChaserState b0 = r.drone.plan().stateAt(r.now());
   EXPECT_LT((b0.position - before.position).norm(), kStateTol);
   EXPECT_LT((b0.velocity - before.velocity).norm(), kStateTol);
-  EXPECT_EQ(r.drone.plan.kind(), ReferencePlan::Kind::kBrake);
+  EXPECT_EQ(r.drone.plan().kind(), ReferencePlan::Kind::kBrake);
   // ... and stops within v / a, staying clear; no new reference while suspended.
   const double t_stop = before.velocity.norm() / chaseOptions().pipeline.brake_deceleration;
   const int refs = r.drone.references;
@@ -362,14 +365,14 @@ TEST(ChaseNavigator, SuspendAndResumeMidChaseStopSafelyAndContinue) {
   });
   EXPECT_EQ(r.drone.references, refs);
   EXPECT_EQ(r.nav.state(), State::kSuspended);
-  EXPECT_LT(r.drone.plan.stateAt(r.now()).velocity.norm(), kRestSpeed);
+  EXPECT_LT(r.drone.plan().stateAt(r.now()).velocity.norm(), kRestSpeed);
   EXPECT_GT(min_clearance, chaseOptions().pipeline.plan_min_clearance);
-  const Eigen::Vector3d rest = r.drone.plan.stateAt(r.now()).position;
+  const Eigen::Vector3d rest = r.drone.plan().stateAt(r.now()).position;
   // Resume: the new reference starts at rest where the drone stopped, the chase goes on.
   r.nav.resume();
   EXPECT_EQ(r.nav.state(), State::kChasing);
   EXPECT_EQ(r.drone.references, refs + 1);
-  EXPECT_LT((r.drone.plan.stateAt(r.now()).position - rest).norm(), kStateTol);
+  EXPECT_LT((r.drone.plan().stateAt(r.now()).position - rest).norm(), kStateTol);
   EXPECT_EQ(r.nav.viaPointsReached(), 1u);  // progress kept
   r.runUntil(40.0, [&] { return r.nav.state() != State::kChasing; });
   EXPECT_EQ(r.nav.state(), State::kIdle);
@@ -383,16 +386,16 @@ TEST(ChaseNavigator, CancelMidChaseStopsAndAllowsANewChase) {
   r.nav.initialize();
   ASSERT_TRUE(r.nav.startChase(kVia));
   r.runUntil(6.0);
-  const ChaserState before = r.drone.plan.stateAt(r.now());
+  const ChaserState before = r.drone.plan().stateAt(r.now());
   ASSERT_GT(before.velocity.norm(), 0.05);
   r.nav.cancel();
   EXPECT_EQ(r.nav.state(), State::kIdle);
   EXPECT_EQ(r.events.names.back(), "ended:cancelled");
-  EXPECT_LT((r.drone.plan.stateAt(r.now()).velocity - before.velocity).norm(), kStateTol);
+  EXPECT_LT((r.drone.plan().stateAt(r.now()).velocity - before.velocity).norm(), kStateTol);
   const int refs = r.drone.references;
   r.runUntil(r.t + 2.0);
   EXPECT_EQ(r.drone.references, refs);  // IDLE: no commands
-  EXPECT_LT(r.drone.plan.stateAt(r.now()).velocity.norm(), kRestSpeed);
+  EXPECT_LT(r.drone.plan().stateAt(r.now()).velocity.norm(), kRestSpeed);
   EXPECT_GT(r.clearance(), chaseOptions().pipeline.plan_min_clearance);
   ASSERT_TRUE(r.nav.startChase({kVia.back()}));
   r.runUntil(r.t + 3.0);
