@@ -1,4 +1,4 @@
-# libFuzzer targets (issue 9), a separate build with clang:
+# libFuzzer targets, a separate build with clang:
 #   CC=clang CXX=clang++ cmake -S fuzz -B build-fuzz -G Ninja && cmake --build build-fuzz
 # scripts/fuzz does this and runs each target for a bounded time. The whole project is built
 # with -fsanitize=fuzzer-no-link,address (tests and benchmarks off); each target links

@@ -1,4 +1,4 @@
-// cinechaser_stress: reliability figures of the closed-loop chase (issue 9).
+// cinechaser_stress: reliability figures of the closed-loop chase.
 //   stress: cinechaser_stress --worlds 200 [--first-seed 1] [--dir D] [--json F]
 //     seeded random dense worlds, each with a random target route through random via-points;
 //     reports collisions, occlusion-ratio and visibility distributions, replan failures and

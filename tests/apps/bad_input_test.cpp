@@ -1,4 +1,4 @@
-// Bad input at every door of the cinechaser app (issue 9): each damaged or malformed file gets
+// Bad input at every door of the cinechaser app: each damaged or malformed file gets
 // a clear error naming the file and the problem, a non-zero exit, and no output folder.
 // A SIGINT/SIGTERM during a run stops it with a message, a non-zero exit and no partial output.
 #include <gtest/gtest.h>

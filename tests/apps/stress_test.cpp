@@ -1,4 +1,4 @@
-// The CI version of the stress run (issue 9): 20 seeded random dense worlds, each with a random
+// The CI version of the stress run: 20 seeded random dense worlds, each with a random
 // target route through 3 random via-points (scripts/stress runs 200 with 4), through the
 // closed-loop simulator. No run may collide; every figure the full run reports is present.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Faults in the closed loop (issue 9). Each scenario injects one fault into a simulated
+// Faults in the closed loop. Each scenario injects one fault into a simulated
 // chase and checks the three guarantees: the chaser stays collision-free (min_clearance_m > 0),
 // the pipeline reports what happened (navigator events, replan statuses, StepReport), and
 // normal chasing resumes once the inputs recover.

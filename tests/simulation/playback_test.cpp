@@ -1,4 +1,4 @@
-// Rawlog playback (issue 7): rawlogs written here in both formats replay with the expected
+// Rawlog playback: rawlogs written here in both formats replay with the expected
 // observations and plans; odometry, bearing-range and robot-pose sources give the true target;
 // truncated rawlogs fail naming the entry; the floor planner keeps out of walls; the shipped
 // SENA sequence replays with no collision.

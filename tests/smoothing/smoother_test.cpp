@@ -11,7 +11,7 @@ namespace {
 using qpref::buildReference;
 using qpref::makeCorridorCase;
 
-constexpr double kEqualityTol = 1e-6;      // [m, m/s, ...] required by the issue
+constexpr double kEqualityTol = 1e-6;      // [m, m/s, ...] equality residual a certified solution must meet
 constexpr double kObjectiveRelTol = 1e-3;  // required gap to the exact optimum
 constexpr double kCertifiedRelTol = 1e-7;  // a certified optimum matches the reference this well
 constexpr double kPositionTol = 1e-6;      // [m] trajectory vs the KKT reference

@@ -1,4 +1,4 @@
-// The default world share/worlds/city.ini: the properties issue 2 asks of it, checked on
+// The default world share/worlds/city.ini: the properties a default world must have, checked on
 // its rasterisation, plus a PNG top view (build/world/city_top.png) to inspect it.
 #include <cinechaser/world/Esdf.h>
 #include <cinechaser/world/Visibility.h>

@@ -8,7 +8,7 @@
 
 namespace cinechaser {
 
-/// metrics.json: one object with the keys of issue 6 (target_mean_speed_mps, ...,
+/// metrics.json: one object with the keys of RunMetrics (target_mean_speed_mps, ...,
 /// timing_ms {prediction, preplanning, smoothing, total} x {median, p95, max},
 /// sim_duration_s) plus "run" (the name). Numbers use the shortest round-trip form;
 /// NaN and +-Inf (e.g. min_clearance_m of a run without samples) are written as null.

@@ -1,5 +1,5 @@
 #pragma once
-// Options of the rawlog playback (issue 7): what to replay, where the target observations,
+// Options of the rawlog playback: what to replay, where the target observations,
 // the robot's path and the map come from. Sections [playback], [playback.target],
 // [playback.robot], [playback.map], [playback.octomap]; doc/playback.md has the tables.
 #include <cinechaser/core/Options.h>

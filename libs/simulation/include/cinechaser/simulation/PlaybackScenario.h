@@ -1,6 +1,6 @@
 #pragma once
 // A recorded sequence ready to replay: the target observations extracted from a rawlog (or
-// planned through a map), the robot's path, the map and every option (issue 7).
+// planned through a map), the robot's path, the map and every option.
 #include <cinechaser/prediction/PredictionEvaluation.h>
 #include <cinechaser/simulation/PlaybackOptions.h>
 #include <cinechaser/simulation/Scenario.h>
