@@ -27,6 +27,43 @@ struct DemoOptions : public StageOptions {
   }
 };
 
+enum class Mode { kFast, kExact };
+const ChoiceNames<Mode> kModeNames = {{Mode::kFast, "fast"}, {Mode::kExact, "exact"}};
+
+struct ChoiceOptions : public StageOptions {
+  Mode mode = Mode::kFast;  ///< fast | exact
+  void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override {
+    loadChoice(c, s, "mode", mode, kModeNames);
+  }
+  void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override {
+    saveChoice(c, s, "mode", mode, kModeNames, choiceList(kModeNames));
+  }
+  void validate(const std::string&) const override {}
+};
+
+TEST(Options, ChoicesParseStrictlyAndRoundTrip) {
+  EXPECT_EQ(parseChoice("exact", kModeNames, "demo", "mode"), Mode::kExact);
+  EXPECT_STREQ(choiceName(Mode::kFast, kModeNames), "fast");
+  EXPECT_EQ(choiceList(kModeNames), "fast | exact");
+  try {
+    parseChoice("Exact", kModeNames, "demo", "mode");  // spelled exactly, case included
+    ADD_FAILURE() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "[demo] mode = Exact: must be one of fast | exact");
+  }
+  ChoiceOptions a;
+  a.mode = Mode::kExact;
+  mrpt::config::CConfigFileMemory saved;
+  a.saveToConfigFile(saved, "demo");
+  const mrpt::config::CConfigFileMemory cfg(saved.getContent());
+  ChoiceOptions b;
+  loadOptionsStrict(b, cfg, "demo");
+  EXPECT_EQ(b.mode, Mode::kExact);
+  ChoiceOptions c;
+  loadOptionsStrict(c, mrpt::config::CConfigFileMemory("[other]\nx = 1\n"), "demo");
+  EXPECT_EQ(c.mode, Mode::kFast);  // absent: the default stays
+}
+
 TEST(Options, LoadsKnownKeys) {
   mrpt::config::CConfigFileMemory cfg("[demo]\nr_safe = 0.5\nn = 7\nplanar = false\n");
   DemoOptions o;

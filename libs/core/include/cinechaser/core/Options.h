@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace cinechaser {
@@ -41,6 +42,56 @@ void requireOption(bool ok, const std::string& section, const std::string& key, 
   std::ostringstream os;
   os << "[" << section << "] " << key << " = " << value << ": " << rule;
   throw ConfigError(os.str());
+}
+
+/// The allowed values of an enum option and their INI spelling, e.g.
+/// `{{Mode::kFast, "fast"}, {Mode::kExact, "exact"}}`.
+template <typename E>
+using ChoiceNames = std::vector<std::pair<E, const char*>>;
+
+/// "a | b | c": the spellings of `names`, in order.
+template <typename E>
+std::string choiceList(const ChoiceNames<E>& names) {
+  std::string out;
+  for (const auto& [value, name] : names) out += (out.empty() ? "" : " | ") + std::string(name);
+  return out;
+}
+
+/// The spelling of `value`; throws std::invalid_argument when `names` lacks it.
+template <typename E>
+const char* choiceName(E value, const ChoiceNames<E>& names) {
+  for (const auto& [v, name] : names)
+    if (v == value) return name;
+  throw std::invalid_argument("choiceName: value not in the list " + choiceList(names));
+}
+
+/// The value spelled `text` (exactly); throws ConfigError "[section] key = text: must be one
+/// of a | b | c" for any other text.
+template <typename E>
+E parseChoice(const std::string& text, const ChoiceNames<E>& names, const std::string& section,
+              const std::string& key) {
+  for (const auto& [value, name] : names)
+    if (text == name) return value;
+  requireOption(false, section, key, text, "must be one of " + choiceList(names));
+  return names.front().first;  // not reached
+}
+
+/// Reads `key` of `section` as one of `names` into `value` (kept when the key is absent).
+template <typename E>
+void loadChoice(const mrpt::config::CConfigFileBase& cfg, const std::string& section,
+                const std::string& key, E& value, const ChoiceNames<E>& names) {
+  const std::string text = cfg.read_string(section, key, choiceName(value, names));
+  value = parseChoice(text, names, section, key);
+}
+
+/// Writes `value` as its spelling, with the comment `comment` (as MRPT_SAVE_CONFIG_VAR_COMMENT).
+template <typename E>
+void saveChoice(mrpt::config::CConfigFileBase& cfg, const std::string& section,
+                const std::string& key, E value, const ChoiceNames<E>& names,
+                const std::string& comment) {
+  cfg.write(section, key, std::string(choiceName(value, names)),
+            mrpt::config::MRPT_SAVE_NAME_PADDING(), mrpt::config::MRPT_SAVE_VALUE_PADDING(),
+            comment);
 }
 
 /// Parses "x y z; x y z; ..." (commas or spaces between coordinates) into points.
