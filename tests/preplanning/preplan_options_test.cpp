@@ -24,14 +24,14 @@ TEST(PreplanOptions, DefaultsAreTableTwoAndValid) {
   EXPECT_DOUBLE_EQ(o.w_v, 1.0);
   EXPECT_NEAR(o.elevation_min, 20.0 * M_PI / 180, kAngleTol);
   EXPECT_NEAR(o.elevation_max, 70.0 * M_PI / 180, kAngleTol);
-  EXPECT_EQ(o.costVariant(), PreplanOptions::CostVariant::kPaper);
+  EXPECT_EQ(o.cost_variant, PreplanOptions::CostVariant::kPaper);
 }
 
 TEST(PreplanOptions, SavedFileLoadsBackAndAnglesAreDegrees) {
   PreplanOptions a;
   a.w_v = 5.0;
   a.elevation_min = 30.0 * M_PI / 180;  // saved as 30.000000 (MRPT writes 6 decimals)
-  a.cost_variant = "reference_code";
+  a.cost_variant = PreplanOptions::CostVariant::kReferenceCode;
   mrpt::config::CConfigFileMemory saved;
   a.saveToConfigFile(saved, "preplanner");
   std::string text;
@@ -42,7 +42,7 @@ TEST(PreplanOptions, SavedFileLoadsBackAndAnglesAreDegrees) {
   loadOptionsStrict(b, cfg, "preplanner");
   EXPECT_DOUBLE_EQ(b.w_v, 5.0);
   EXPECT_NEAR(b.elevation_min, 30.0 * M_PI / 180, kAngleTol);
-  EXPECT_EQ(b.costVariant(), PreplanOptions::CostVariant::kReferenceCode);
+  EXPECT_EQ(b.cost_variant, PreplanOptions::CostVariant::kReferenceCode);
 
   mrpt::config::CConfigFileMemory ini("[preplanner]\nelevation_max = 45\nN = 6\n");
   PreplanOptions c;
@@ -67,7 +67,7 @@ TEST(PreplanOptions, ValidatorNamesTheBrokenRule) {
   expectRejected("[preplanner]\nr_c = 0.3\n", "r_c");             // r_c must be < r_safe
   expectRejected("[preplanner]\nd_u = 0.8\n", "d_u");             // d_u <= d_l
   expectRejected("[preplanner]\nd_des = 5\n", "d_des");           // outside [d_l, d_u]
-  expectRejected("[preplanner]\ncost_variant = fancy\n", "cost_variant");
+  expectRejected("[preplanner]\ncost_variant = fancy\n", "cost_variant = fancy: must be one of paper | reference_code");
   expectRejected("[preplanner]\npsi_integration = mc\n", "psi_integration");
   expectRejected("[preplanner]\nelevation_min = 80\n", "elevation_max");  // max must exceed min
   expectRejected("[preplanner]\nresolution = 0\n", "resolution");
@@ -75,8 +75,13 @@ TEST(PreplanOptions, ValidatorNamesTheBrokenRule) {
   expectRejected("[preplanner]\nw_vv = 3\n", "w_vv");             // unknown key
   PreplanOptions o;
   o.r_c = 0.35;
-  EXPECT_NE(o.problem().find("r_c"), std::string::npos);
-  EXPECT_TRUE(PreplanOptions{}.problem().empty());
+  try {
+    o.validate("preplanner");
+    ADD_FAILURE() << "r_c = 0.35 >= r_safe accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("[preplanner] r_c = 0.35"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(PreplanOptions{}.validate("preplanner"));
 }
 
 }  // namespace

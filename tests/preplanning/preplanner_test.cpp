@@ -1,5 +1,5 @@
 #include <cinechaser/preplanning/Preplanner.h>
-#include <cinechaser/preplanning/SegmentClearance.h>
+#include <cinechaser/world/SegmentClearance.h>
 #include <cinechaser/world/Visibility.h>
 #include <gtest/gtest.h>
 
@@ -10,6 +10,7 @@
 #include <functional>
 #include <map>
 #include <random>
+#include <stdexcept>
 #include <sstream>
 
 namespace cinechaser {
@@ -102,7 +103,7 @@ TEST(Preplanner, PruningKeepsTheOptimum) {
   const World& w = streetWorld();
   const PreplanInput in = streetInput(w);
   for (double w_v : {1.0, 5.0}) {
-    for (const char* variant : {"paper", "reference_code"}) {
+    for (const auto variant : {PreplanOptions::CostVariant::kPaper, PreplanOptions::CostVariant::kReferenceCode}) {
       PreplanOptions o;
       o.w_v = w_v;
       o.cost_variant = variant;
@@ -111,7 +112,7 @@ TEST(Preplanner, PruningKeepsTheOptimum) {
       const PreplanResult full = preplan(in, o);
       ASSERT_EQ(pruned.status, PreplanStatus::kOptimal);
       ASSERT_EQ(full.status, PreplanStatus::kOptimal);
-      EXPECT_NEAR(pruned.cost, full.cost, kCostTol * full.cost) << variant << " w_v=" << w_v;
+      EXPECT_NEAR(pruned.cost, full.cost, kCostTol * full.cost) << toString(variant) << " w_v=" << w_v;
       EXPECT_GT(pruned.totalPrunedByBound(), 0u);
       EXPECT_LT(pruned.totalEdges(), full.totalEdges());
       // Pruned runs leave the psi of irrelevant nodes unchecked; the checked ones agree.
@@ -146,7 +147,10 @@ TEST(Preplanner, PruningKeepsTheOptimumInDenseWorlds) {
   const V3 chaser(3.0, 3.0, 2.0);
   std::vector<V3> path;
   for (int k = 0; k <= 4; ++k) path.push_back(V3(4.0 + 0.9 * k, 5.0 + 0.4 * k, 1.0));
-  for (unsigned seed = 11; seed <= 13; ++seed) {
+  constexpr unsigned kFirstSeed = 11, kLastSeed = 13;
+  constexpr int kMinCompared = 2;  // worlds with a path whose optimum is compared
+  int compared = 0;
+  for (unsigned seed = kFirstSeed; seed <= kLastSeed; ++seed) {
     const World w = denseWorld(seed, chaser, path);
     const PreplanInput in = denseInput(w, chaser, path);
     PreplanOptions o;
@@ -155,11 +159,13 @@ TEST(Preplanner, PruningKeepsTheOptimumInDenseWorlds) {
     const PreplanResult full = preplan(in, o);
     ASSERT_EQ(pruned.status, full.status) << "seed " << seed;
     if (!full.usable()) continue;
+    ++compared;
     EXPECT_NEAR(pruned.cost, full.cost, kCostTol * full.cost) << "seed " << seed;
     std::size_t pruned_nodes = 0;
     for (const auto& l : pruned.layers) pruned_nodes += l.pruned_nodes;
     EXPECT_GT(pruned_nodes + pruned.totalPrunedByBound(), 0u);
   }
+  EXPECT_GE(compared, kMinCompared) << "too few dense worlds had a path: nothing was compared";
 }
 
 // ------------------------------------------------------------------ brute force
@@ -195,7 +201,7 @@ struct Reference {
     const double I1 = integral(k - 1, a, b), I2 = integral(k, a, b);
     const double d = (b - e(in.targets[k - 1])).norm();
     const double tracking = o.w_d * (d - o.d_des) * (d - o.d_des);
-    if (o.cost_variant == "paper") {
+    if (o.cost_variant == PreplanOptions::CostVariant::kPaper) {
       if (!(I1 > 0 && I2 > 0)) return INFINITY;
       return len * len + o.w_v / std::sqrt(I1 * I2) + tracking;
     }
@@ -231,7 +237,7 @@ bool lessV(const V3& a, const V3& b) {
   return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
 }
 
-class BruteForce : public ::testing::TestWithParam<const char*> {};
+class BruteForce : public ::testing::TestWithParam<PreplanOptions::CostVariant> {};
 
 TEST_P(BruteForce, OptimumEqualsEnumerationOfAllPaths) {
   const World& w = streetWorld();
@@ -306,7 +312,9 @@ TEST_P(BruteForce, OptimumEqualsEnumerationOfAllPaths) {
   EXPECT_NEAR(pruned.cost, full.cost, kCostTol * full.cost);
 }
 
-INSTANTIATE_TEST_SUITE_P(Variants, BruteForce, ::testing::Values("paper", "reference_code"));
+INSTANTIATE_TEST_SUITE_P(Variants, BruteForce,
+                         ::testing::Values(PreplanOptions::CostVariant::kPaper,
+                                           PreplanOptions::CostVariant::kReferenceCode));
 
 TEST(Preplanner, ReferenceVariantChangesTheCostAsSpecified) {
   const World& w = streetWorld();
@@ -314,7 +322,7 @@ TEST(Preplanner, ReferenceVariantChangesTheCostAsSpecified) {
   PreplanOptions o;
   o.prune_by_bounds = false;
   const PreplanResult paper = preplan(in, o);
-  o.cost_variant = "reference_code";
+  o.cost_variant = PreplanOptions::CostVariant::kReferenceCode;
   const PreplanResult refc = preplan(in, o);
   ASSERT_EQ(paper.status, PreplanStatus::kOptimal);
   ASSERT_EQ(refc.status, PreplanStatus::kOptimal);
@@ -512,26 +520,33 @@ TEST(Preplanner, BadInputIsAStatusNotAnException) {
   in.targets[2].y = std::nan("");
   EXPECT_EQ(preplan(in, PreplanOptions{}).status, PreplanStatus::kInvalidInput);
   in = streetInput(w);
-  in.collision = nullptr;
-  EXPECT_EQ(preplan(in, PreplanOptions{}).status, PreplanStatus::kInvalidInput);
-  in = streetInput(w);
   in.targets.clear();
   EXPECT_EQ(preplan(in, PreplanOptions{}).status, PreplanStatus::kInvalidInput);
   in = streetInput(w);
   in.chaser = {-5, 0, 1};
   EXPECT_EQ(preplan(in, PreplanOptions{}).status, PreplanStatus::kInvalidInput);
+}
+
+TEST(Preplanner, InvalidOptionsAndMissingFieldsThrow) {
+  const World& w = streetWorld();
   PreplanOptions bad;
   bad.r_c = 0.4;
-  const PreplanResult r = preplan(streetInput(w), bad);
-  EXPECT_EQ(r.status, PreplanStatus::kInvalidInput);
-  EXPECT_NE(r.message.find("r_c"), std::string::npos);
+  try {
+    preplan(streetInput(w), bad);
+    ADD_FAILURE() << "invalid options accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("[preplanner] r_c = 0.4"), std::string::npos) << e.what();
+  }
+  PreplanInput in = streetInput(w);
+  in.collision = nullptr;
+  EXPECT_THROW(preplan(in, PreplanOptions{}), std::invalid_argument);
 }
 
 TEST(Preplanner, ExactPsiQuadratureAlsoMeetsEveryConstraint) {
   const World& w = streetWorld();
   const PreplanInput in = streetInput(w);
   PreplanOptions o;
-  o.psi_integration = "exact";
+  o.psi_integration = PreplanOptions::PsiIntegration::kExact;
   o.quadrature_points = 4;
   const PreplanResult r = preplan(in, o);
   ASSERT_EQ(r.status, PreplanStatus::kOptimal) << r.statusString();

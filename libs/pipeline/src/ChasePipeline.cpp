@@ -1,9 +1,10 @@
 #include <cinechaser/core/OrientedBox.h>
 #include <cinechaser/pipeline/ChasePipeline.h>
-#include <cinechaser/preplanning/SegmentClearance.h>
+#include <cinechaser/world/SegmentClearance.h>
 #include <mrpt/system/CTicTac.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -23,17 +24,6 @@ void ChaseOptions::save(mrpt::config::CConfigFileBase& cfg) const {
   prediction.saveToConfigFile(cfg, "prediction");
   preplanner.saveToConfigFile(cfg, "preplanner");
   smoother.saveToConfigFile(cfg, "smoother");
-}
-
-const char* toString(StepReport::Fallback f) {
-  switch (f) {
-    case StepReport::Fallback::kNone: return "none";
-    case StepReport::Fallback::kKeepLastPlan: return "keep_last_plan";
-    case StepReport::Fallback::kBrake: return "brake";
-    case StepReport::Fallback::kHover: return "hover";
-    case StepReport::Fallback::kEscape: return "escape";
-  }
-  return "?";
 }
 
 ChasePipeline::ChasePipeline(const Esdf& collision, const Esdf& visibility,
@@ -104,13 +94,13 @@ bool ChasePipeline::addObservation(const TimedPoint& obs) {
   buffer_.push_back(obs);
   while (static_cast<int>(buffer_.size()) > po.buffer_size) buffer_.pop_front();
   // Via-point progress (Alg. 1): g advances when the target comes within delta of it.
-  while (via_index_ < via_points_.size() &&
-         (obs.position - via_points_[via_index_]).norm() <= opts_.prediction.via_point_radius) {
-    ++via_index_;
+  const std::size_t reached = advanceViaPoints(obs.position, via_points_, via_index_, opts_.prediction);
+  if (reached > via_index_) {
+    via_index_ = reached;
     force_prediction_ = true;
   }
   // Accumulated prediction error (Alg. 1).
-  if (prediction_ && !prediction_->trajectory.empty()) {
+  if (prediction_ && prediction_->usable()) {
     accumulated_error_ += (obs.position - prediction_->positionAt(obs.stamp)).norm();
   }
   return true;
@@ -163,8 +153,9 @@ void ChasePipeline::runPrediction(Timestamp now, StepReport& report) {
   report.prediction_ms = 1e3 * tic.Tac();
   timelog_.registerUserMeasure("prediction", report.prediction_ms * 1e-3);
   via_index_ = std::max(via_index_, res.via_point_index);
-  if (res.trajectory.empty()) {
-    report.status = std::string("prediction: ") + toString(res.status) + " (" + res.message + ")";
+  if (!res.usable()) {
+    report.status = ReplanStatus::kNoForecast;
+    report.message = std::string("prediction: ") + toString(res.status) + " (" + res.message + ")";
     report.prediction = std::move(res);
     return;
   }
@@ -190,7 +181,8 @@ StepReport ChasePipeline::step(Timestamp now) {
     // Nothing to plan yet (or not due). Keep the plan only while it stays clear.
     if (have_plan_ && plan_.minClearance(*collision_, now, opts_.pipeline.clearance_check_dt) <
                           opts_.pipeline.plan_min_clearance) {
-      engageFallback(now, plan_.stateAt(now), "current plan lost its clearance", report);
+      engageFallback(now, plan_.stateAt(now), ReplanStatus::kPlanLostClearance, "current plan lost its clearance",
+                     report);
     }
     return report;
   }
@@ -226,7 +218,7 @@ void ChasePipeline::replan(Timestamp now, StepReport& report) {
     if (report.preplan->status == PreplanStatus::kHoldUnsafeStart &&
         escapeUnsafeStart(now, state, "preplan: " + pre_status, report))
       return;
-    engageFallback(now, state, "preplan: " + pre_status, report);
+    engageFallback(now, state, ReplanStatus::kPreplanFailed, "preplan: " + pre_status, report);
     return;
   }
 
@@ -269,41 +261,41 @@ void ChasePipeline::replan(Timestamp now, StepReport& report) {
         os << "injected fault: replan result discarded as over its time budget (took " << report.total_ms << " ms)";
       else
         os << "replan took " << report.total_ms << " ms > budget " << 1e3 * opts_.pipeline.time_budget << " ms";
-      engageFallback(now, state, os.str(), report);
+      engageFallback(now, state, forced_failure_ ? ReplanStatus::kInjectedFault : ReplanStatus::kOverTimeBudget,
+                     os.str(), report);
       return;
     }
     const double clearance = candidate.minClearance(*collision_, now, opts_.pipeline.clearance_check_dt);
     if (clearance < opts_.pipeline.plan_min_clearance) {
       std::ostringstream os;
       os << "smoothed plan clearance " << clearance << " m < " << opts_.pipeline.plan_min_clearance << " m";
-      engageFallback(now, state, os.str(), report);
+      engageFallback(now, state, ReplanStatus::kPlanUnsafe, os.str(), report);
       return;
     }
     plan_ = std::move(candidate);
     have_plan_ = true;
     report.adopted = true;
-    report.status = "ok";
+    report.status = ReplanStatus::kOk;
+    report.message.clear();  // a failed re-prediction before it is not the outcome
     return;
   }
   report.smoothing = std::move(sm);
-  engageFallback(now, state, "smoother: " + sm_status, report);
+  engageFallback(now, state, ReplanStatus::kSmootherFailed, "smoother: " + sm_status, report);
 }
 
 bool ChasePipeline::extendFirstCorridor(SmootherInput& in, double T1, StepReport& report) const {
-  // The initial state fixes the first three Bezier control points of piece 1:
-  // P0 = x0, P1 = x0 + v0 T/K, P2 = 2 P1 - P0 + a0 T^2 / (K (K-1)). When they leave box 1
-  // (the preplanner's box is only r_c wide), box 1 is grown along its own axes to hold them,
-  // and kept only if the grown box is certified collision-free.
+  // The initial state fixes the first three Bezier control points of piece 1 (the smoother's
+  // initialControlPoints). When they leave box 1 (the preplanner's box is only r_c wide), box 1
+  // is grown along its own axes to hold them, and kept only if the grown box is certified
+  // collision-free.
   if (in.boxes.empty()) return false;
-  const double K = opts_.smoother.K;
-  const Eigen::Vector3d x0 = toEigen(in.x0), v0 = toEigen(in.v0), a0 = toEigen(in.a0);
-  const Eigen::Vector3d p1 = x0 + v0 * T1 / K;
-  const Eigen::Vector3d p2 = 2 * p1 - x0 + a0 * T1 * T1 / (K * (K - 1));
+  const std::array<Eigen::Vector3d, 3> fixed =
+      initialControlPoints(toEigen(in.x0), toEigen(in.v0), toEigen(in.a0), T1, opts_.smoother.K);
   OrientedBox box = in.boxes.front();
   constexpr double kInset = 0.02;  // [m] fixed points are kept this far inside the grown faces
   Eigen::Vector3d lo = -box.half_extents, hi = box.half_extents;
   bool grow = false;
-  for (const Eigen::Vector3d& q : {x0, p1, p2}) {
+  for (const Eigen::Vector3d& q : fixed) {
     const Eigen::Vector3d l = box.toLocal(q);
     for (int a = 0; a < 3; ++a) {
       if (l(a) - kInset < lo(a)) lo(a) = l(a) - kInset, grow = true;
@@ -316,7 +308,7 @@ bool ChasePipeline::extendFirstCorridor(SmootherInput& in, double T1, StepReport
   grown.half_extents = 0.5 * (hi - lo);
   const BoxClearance c = certifyBoxClearance(*collision_, grown, opts_.pipeline.plan_min_clearance);
   if (!c.certified) {
-    report.status_detail = "first corridor could not be grown to hold the initial state";
+    report.detail = "first corridor could not be grown to hold the initial state";
     return false;
   }
   in.boxes.front() = grown;
@@ -355,13 +347,14 @@ bool ChasePipeline::escapeUnsafeStart(Timestamp now, const ChaserState& state, c
   report.fallback = StepReport::Fallback::kEscape;
   std::ostringstream os;
   os << why << "; fallback: escape " << s << " m up the distance gradient to phi = " << phi << " m";
-  report.status = os.str();
-  if (logger_) logger_->logStr(mrpt::system::LVL_WARN, report.status + "\n");
+  report.status = ReplanStatus::kPreplanFailed;
+  report.message = os.str();
+  if (logger_) logger_->logStr(mrpt::system::LVL_WARN, report.message + "\n");
   return true;
 }
 
-void ChasePipeline::engageFallback(Timestamp now, const ChaserState& state, const std::string& why,
-                                   StepReport& report) {
+void ChasePipeline::engageFallback(Timestamp now, const ChaserState& state, ReplanStatus status,
+                                   const std::string& why, StepReport& report) {
   const auto& po = opts_.pipeline;
   if (have_plan_ && plan_.kind() == ReferencePlan::Kind::kSmooth &&
       secondsBetween(plan_.start(), now) < plan_.duration() &&
@@ -376,9 +369,10 @@ void ChasePipeline::engageFallback(Timestamp now, const ChaserState& state, cons
     have_plan_ = false;
     report.fallback = StepReport::Fallback::kHover;
   }
-  report.status = why + (report.status_detail.empty() ? "" : " [" + report.status_detail + "]") +
-                  "; fallback: " + toString(report.fallback);
-  if (logger_) logger_->logStr(mrpt::system::LVL_WARN, report.status + "\n");
+  report.status = status;
+  report.message = why + (report.detail.empty() ? "" : " [" + report.detail + "]") +
+                   "; fallback: " + toString(report.fallback);
+  if (logger_) logger_->logStr(mrpt::system::LVL_WARN, report.message + "\n");
 }
 
 }  // namespace cinechaser

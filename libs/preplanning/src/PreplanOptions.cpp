@@ -5,12 +5,19 @@
 
 namespace cinechaser {
 
-PreplanOptions::CostVariant PreplanOptions::costVariant() const {
-  return cost_variant == "reference_code" ? CostVariant::kReferenceCode : CostVariant::kPaper;
-}
+namespace {
+using CostVariant = PreplanOptions::CostVariant;
+using PsiIntegration = PreplanOptions::PsiIntegration;
+const ChoiceNames<CostVariant> kCostVariantNames = {{CostVariant::kPaper, "paper"},
+                                                     {CostVariant::kReferenceCode, "reference_code"}};
+const ChoiceNames<PsiIntegration> kPsiIntegrationNames = {{PsiIntegration::kField, "field"},
+                                                           {PsiIntegration::kExact, "exact"}};
+}  // namespace
 
-PreplanOptions::PsiIntegration PreplanOptions::psiIntegration() const {
-  return psi_integration == "exact" ? PsiIntegration::kExact : PsiIntegration::kField;
+const char* toString(PreplanOptions::CostVariant variant) { return choiceName(variant, kCostVariantNames); }
+
+const char* toString(PreplanOptions::PsiIntegration integration) {
+  return choiceName(integration, kPsiIntegrationNames);
 }
 
 void PreplanOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& cfg,
@@ -30,8 +37,8 @@ void PreplanOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& cfg
   MRPT_LOAD_CONFIG_VAR(visibility_threshold, double, cfg, section);
   MRPT_LOAD_CONFIG_VAR(min_altitude, double, cfg, section);
   MRPT_LOAD_CONFIG_VAR(max_altitude, double, cfg, section);
-  MRPT_LOAD_CONFIG_VAR(cost_variant, string, cfg, section);
-  MRPT_LOAD_CONFIG_VAR(psi_integration, string, cfg, section);
+  loadChoice(cfg, section, "cost_variant", cost_variant, kCostVariantNames);
+  loadChoice(cfg, section, "psi_integration", psi_integration, kPsiIntegrationNames);
   MRPT_LOAD_CONFIG_VAR(quadrature_points, int, cfg, section);
   MRPT_LOAD_CONFIG_VAR(prune_by_bounds, bool, cfg, section);
   MRPT_LOAD_CONFIG_VAR(keep_graph, bool, cfg, section);
@@ -57,8 +64,9 @@ void PreplanOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const st
   MRPT_SAVE_CONFIG_VAR_COMMENT(visibility_threshold, "[m] candidates need psi > this");
   MRPT_SAVE_CONFIG_VAR_COMMENT(min_altitude, "[m] lowest viewpoint z");
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_altitude, "[m] highest viewpoint z");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(cost_variant, "paper | reference_code");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(psi_integration, "field | exact");
+  saveChoice(c, s, "cost_variant", cost_variant, kCostVariantNames, choiceList(kCostVariantNames));
+  saveChoice(c, s, "psi_integration", psi_integration, kPsiIntegrationNames,
+             choiceList(kPsiIntegrationNames));
   MRPT_SAVE_CONFIG_VAR_COMMENT(quadrature_points, "[-] Gauss-Legendre nodes per edge (psi_integration = exact)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(prune_by_bounds, "skip edges that provably cannot improve the optimum");
   MRPT_SAVE_CONFIG_VAR_COMMENT(keep_graph, "return the evaluated graph (CDirectedGraph)");
@@ -66,15 +74,6 @@ void PreplanOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const st
   MRPT_SAVE_CONFIG_VAR_COMMENT(relaxed_d_u, "[m] d_u of the distance relaxation");
   MRPT_SAVE_CONFIG_VAR_COMMENT(relaxed_psi_floor, "[m] lattice psi floor for c_v in relaxed modes");
   MRPT_SAVE_CONFIG_VAR_COMMENT(corridor_margin, "[m] certified phi lower bound of each corridor box");
-}
-
-std::string PreplanOptions::problem(const std::string& section) const {
-  try {
-    validate(section);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return {};
 }
 
 void PreplanOptions::validate(const std::string& section) const {
@@ -107,10 +106,6 @@ void PreplanOptions::validate(const std::string& section) const {
   requireOption(finite(min_altitude), s, "min_altitude", min_altitude, "must be finite");
   requireOption(finite(max_altitude) && max_altitude > min_altitude, s, "max_altitude", max_altitude,
                 "must be finite and > min_altitude");
-  requireOption(cost_variant == "paper" || cost_variant == "reference_code", s, "cost_variant", cost_variant,
-                "must be 'paper' or 'reference_code'");
-  requireOption(psi_integration == "field" || psi_integration == "exact", s, "psi_integration",
-                psi_integration, "must be 'field' or 'exact'");
   requireOption(quadrature_points >= 1 && quadrature_points <= 16, s, "quadrature_points", quadrature_points,
                 "must be in [1, 16]");
   requireOption(finite(relaxed_d_l) && relaxed_d_l > 0 && relaxed_d_l <= d_l, s, "relaxed_d_l", relaxed_d_l,

@@ -1,8 +1,8 @@
 #include <cinechaser/preplanning/Preplanner.h>
-#include <cinechaser/preplanning/SegmentClearance.h>
+#include <cinechaser/world/SegmentClearance.h>
 #include <cinechaser/world/Visibility.h>
 
-#include "TrilinearSegment.h"
+#include <cinechaser/world/TrilinearSegment.h>
 
 #include <algorithm>
 #include <array>
@@ -12,6 +12,7 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 #include <vector>
 
 namespace cinechaser {
@@ -42,15 +43,9 @@ double phiAt(const Esdf& esdf, const Eigen::Vector3d& p) {
   return esdf.distance<double>(q);
 }
 
-/// psi(x_c; x_p) by visibility(). Coordinates of x_c within kAxisSnap of x_p's are set equal:
-/// world's voxel traversal (756a334) loses its t_max to cancellation when a direction component
-/// is ~1e-15 and can then loop forever (reported); the change of psi is below any resolution.
-constexpr double kAxisSnap = 1e-9;  // [m]
+/// psi(x_c; x_p) by visibility().
 double psiOf(const Esdf& esdf, const Eigen::Vector3d& x_c, const Eigen::Vector3d& x_p) {
-  Eigen::Vector3d c = x_c;
-  for (int a = 0; a < 3; ++a)
-    if (std::abs(c[a] - x_p[a]) < kAxisSnap) c[a] = x_p[a];
-  return visibility(esdf, toTPoint(c), toTPoint(x_p));
+  return visibility(esdf, toTPoint(x_c), toTPoint(x_p));
 }
 
 /// Gauss-Legendre nodes and weights on [0, 1].
@@ -137,8 +132,8 @@ class Planner {
     targets_.push_back(eig(in.target_start ? *in.target_start : in.targets.front()));
     for (const auto& t : in.targets) targets_.push_back(eig(t));
     N_ = static_cast<int>(in.targets.size());
-    paper_ = o.costVariant() == PreplanOptions::CostVariant::kPaper;
-    exact_psi_ = o.psiIntegration() == PreplanOptions::PsiIntegration::kExact;
+    paper_ = o.cost_variant == PreplanOptions::CostVariant::kPaper;
+    exact_psi_ = o.psi_integration == PreplanOptions::PsiIntegration::kExact;
     if (exact_psi_) gaussLegendre(o.quadrature_points, gl_x_, gl_w_);
     for (const auto& t : targets_) psi_bound_.push_back(psiUpperBound(t));
   }
@@ -854,11 +849,7 @@ void buildCorridors(const Esdf& col, const Eigen::Vector3d& v0, const PreplanOpt
   }
 }
 
-std::string inputProblem(const PreplanInput& in, const PreplanOptions& o) {
-  std::string p = o.problem("preplanner");
-  if (!p.empty()) return "invalid options: " + p;
-  if (!in.collision || in.collision->empty()) return "no collision ESDF";
-  if (in.visibility && in.visibility->empty()) return "empty visibility ESDF";
+std::string inputProblem(const PreplanInput& in) {
   if (in.targets.empty()) return "no predicted target points";
   if (!finitePoint(in.chaser)) return "chaser position is not finite";
   for (std::size_t k = 0; k < in.targets.size(); ++k)
@@ -907,8 +898,13 @@ std::size_t PreplanResult::totalPrunedByBound() const {
 
 PreplanResult preplan(const PreplanInput& input, const PreplanOptions& options) {
   const auto t0 = Clock::now();
+  options.validate("preplanner");
+  if (!input.collision || input.collision->empty())
+    throw std::invalid_argument("preplan: input.collision must point to a non-empty Esdf");
+  if (input.visibility && input.visibility->empty())
+    throw std::invalid_argument("preplan: input.visibility points to an empty Esdf");
   PreplanResult res;
-  const std::string bad = inputProblem(input, options);
+  const std::string bad = inputProblem(input);
   if (!bad.empty()) {
     res.status = PreplanStatus::kInvalidInput;
     res.message = bad;

@@ -8,6 +8,11 @@ namespace cinechaser {
 /// Options of the preplanner (paper §IV, Table II defaults), INI section [preplanner].
 class PreplanOptions : public StageOptions {
  public:
+  /// Cost of eq. (5)-(6) (INI: paper | reference_code).
+  enum class CostVariant { kPaper, kReferenceCode };
+  /// How c_v integrates psi along an edge (INI: field | exact).
+  enum class PsiIntegration { kField, kExact };
+
   int N = 4;                         ///< [-] number of layers (the pipeline asks the predictor for N points)
   double resolution = 0.4;           ///< [m] spacing of the candidate lattice (world-anchored: points at resolution * integers)
   double d_des = 2.5;                ///< [m] desired tracking distance (eq. 5 tracking term)
@@ -23,8 +28,8 @@ class PreplanOptions : public StageOptions {
   double visibility_threshold = 0.0; ///< [m] a candidate needs psi(x; target) > this
   double min_altitude = 0.5;         ///< [m] lowest viewpoint z
   double max_altitude = 20.0;        ///< [m] highest viewpoint z
-  std::string cost_variant = "paper";      ///< paper: eq. (5)-(6); reference_code: mean psi and unsquared step length
-  std::string psi_integration = "field";   ///< field: exact integral of the trilinear psi field on the lattice; exact: Gauss-Legendre of exact psi
+  CostVariant cost_variant = CostVariant::kPaper;  ///< paper: eq. (5)-(6); reference_code: mean psi and unsquared step length
+  PsiIntegration psi_integration = PsiIntegration::kField;  ///< field: exact integral of the trilinear psi field on the lattice; exact: Gauss-Legendre of exact psi
   int quadrature_points = 5;         ///< [-] Gauss-Legendre nodes per edge for psi_integration = exact
   bool prune_by_bounds = true;       ///< skip edges whose proven cost lower bound cannot improve the optimum
   bool keep_graph = true;            ///< fill PreplanResult::graph with the evaluated admissible edges
@@ -33,16 +38,14 @@ class PreplanOptions : public StageOptions {
   double relaxed_psi_floor = 0.05;   ///< [m] in relaxed modes lattice psi is clamped from below to this for c_v
   double corridor_margin = 0.0;      ///< [m] phi lower bound each corridor box must be certified to keep
 
-  enum class CostVariant { kPaper, kReferenceCode };
-  enum class PsiIntegration { kField, kExact };
-  CostVariant costVariant() const;
-  PsiIntegration psiIntegration() const;
-
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& cfg, const std::string& section) override;
   void saveToConfigFile(mrpt::config::CConfigFileBase& cfg, const std::string& section) const override;
   void validate(const std::string& section) const override;
-  /// Like validate() but returns the message ("" when valid) instead of throwing.
-  std::string problem(const std::string& section = "preplanner") const;
 };
+
+/// INI spelling of a cost variant: "paper" or "reference_code".
+const char* toString(PreplanOptions::CostVariant variant);
+/// INI spelling of a psi integration: "field" or "exact".
+const char* toString(PreplanOptions::PsiIntegration integration);
 
 }  // namespace cinechaser

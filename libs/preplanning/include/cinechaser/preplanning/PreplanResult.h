@@ -17,9 +17,10 @@ enum class PreplanStatus {
   kRelaxedDistance,     ///< optimum after also widening [d_l, d_u] to [relaxed_d_l, relaxed_d_u]
   kHoldNoPath,          ///< no path even relaxed: hold at v_0 (viewpoints all v_0)
   kHoldUnsafeStart,     ///< phi(v_0) < r_safe, no edge can leave v_0: hold at v_0
-  kInvalidInput,        ///< NaN/empty input or invalid options; no viewpoints
+  kInvalidInput,        ///< bad data (NaN, no target point, chaser outside the map); no viewpoints
 };
 
+/// Name of a status in lower snake case, e.g. "optimal", "relaxed_visibility".
 const char* toString(PreplanStatus s);
 
 /// The three terms of eq. (5), summed over edges (weights applied).

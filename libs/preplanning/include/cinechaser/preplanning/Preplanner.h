@@ -11,7 +11,9 @@
 namespace cinechaser {
 
 /// Computes sigma = argmin of eq. (5) over the layered graph and its corridor boxes.
-/// Never throws: bad input or invalid options give PreplanStatus::kInvalidInput.
+/// Bad data (no target point, NaN, a chaser outside the map) gives PreplanStatus::kInvalidInput.
+/// Throws ConfigError (from options.validate("preplanner")) when the options break a rule,
+/// and std::invalid_argument when input.collision is null or empty or input.visibility is empty.
 PreplanResult preplan(const PreplanInput& input, const PreplanOptions& options);
 
 /// Forward dynamic program over a layered graph whose node ids grow with the layer (as in

@@ -1,6 +1,6 @@
-#include <cinechaser/preplanning/SegmentClearance.h>
+#include <cinechaser/world/SegmentClearance.h>
 
-#include "TrilinearSegment.h"
+#include <cinechaser/world/TrilinearSegment.h>
 
 #include <cmath>
 #include <limits>

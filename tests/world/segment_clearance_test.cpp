@@ -1,4 +1,4 @@
-#include <cinechaser/preplanning/SegmentClearance.h>
+#include <cinechaser/world/SegmentClearance.h>
 #include <gtest/gtest.h>
 
 #include "TestWorlds.h"

@@ -1,5 +1,5 @@
 #pragma once
-// Small synthetic worlds for the preplanner tests: occupied axis-aligned boxes on a voxel grid,
+// Small synthetic worlds for the preplanner and segment-clearance tests: occupied axis-aligned boxes on a voxel grid,
 // a collision ESDF with the floor and a visibility ESDF without it.
 #include <cinechaser/world/Esdf.h>
 #include <cinechaser/world/OccupancyGrid.h>
