@@ -72,8 +72,8 @@ int main(int argc, char** argv) {
 
     const auto result = cinechaser::evaluatePredictions(path, via, esdf, pred_opt, eval_opt, {1.0, 2.0, 4.0});
     std::printf("predictions: %zu (solver %s), solve time median %.3f ms, max %.3f ms; statuses:",
-                result.predictions, pred_opt.solver.c_str(), 1e3 * result.median_solve_time,
-                1e3 * result.max_solve_time);
+                result.predictions, cinechaser::toString(pred_opt.solver), result.median_solve_ms,
+                result.max_solve_ms);
     for (const auto& [name, count] : result.statuses) std::printf(" %s=%zu", name.c_str(), count);
     std::printf("\n\n| horizon [s] | cases | subset | ADE pred [m] | ADE CV [m] | FDE pred [m] | FDE CV [m] |\n"
                 "|---|---|---|---|---|---|---|\n");

@@ -47,7 +47,8 @@ void expectFinite(const PredictionResult& r) {
 }
 
 void expectHoldAt(const PredictionResult& r, const TPoint3D& p, double horizon) {
-  EXPECT_TRUE(isHold(r.status)) << toString(r.status);
+  EXPECT_TRUE(r.isHold()) << toString(r.status);
+  EXPECT_TRUE(r.usable());
   ASSERT_FALSE(r.trajectory.empty());
   EXPECT_DOUBLE_EQ(r.trajectory.endTime(), horizon);
   for (double tau : {0.0, 1.0, horizon}) EXPECT_NEAR((r.trajectory.position(tau) - p).norm(), 0.0, kTol);
@@ -55,8 +56,8 @@ void expectHoldAt(const PredictionResult& r, const TPoint3D& p, double horizon) 
 
 // A motion forecast (not a hold): it moves forward along +x.
 void expectMovingForecast(const PredictionResult& r, double horizon) {
-  ASSERT_FALSE(r.trajectory.empty());
-  EXPECT_FALSE(isHold(r.status)) << toString(r.status);
+  ASSERT_TRUE(r.usable());
+  EXPECT_FALSE(r.isHold()) << toString(r.status);
   EXPECT_GT(r.trajectory.position(horizon).x, r.trajectory.position(0).x + 0.5);
 }
 
@@ -66,6 +67,7 @@ TEST_F(BadInput, NoObservationGivesAnEmptyForecast) {
   const PredictionResult r = predictTarget(in, opt_);
   EXPECT_EQ(r.status, PredictionStatus::kTooFewObservations);
   EXPECT_TRUE(r.trajectory.empty());
+  EXPECT_FALSE(r.usable());
   EXPECT_FALSE(r.message.empty());
 }
 
@@ -110,7 +112,11 @@ TEST_F(BadInput, NaNAndInfObservationsAreDropped) {
   in.observations[20].position.y = kInf;
   in.observations[10].position.z = -kInf;
   const PredictionResult r = predictTarget(in, opt_);
-  EXPECT_EQ(r.status, PredictionStatus::kInvalidObservation);
+  // Dropping them is a warning: the outcome is that of the forecast from the rest.
+  EXPECT_EQ(r.status, PredictionStatus::kOk) << r.message;
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_EQ(r.warnings[0].code, PredictionWarningCode::kDroppedObservations);
+  EXPECT_NE(r.warnings[0].message.find("dropped 3"), std::string::npos) << r.warnings[0].message;
   EXPECT_EQ(r.observations_used.back().stamp, in.observations[29].stamp);
   expectMovingForecast(r, opt_.horizon);
   expectFinite(r);
@@ -122,6 +128,7 @@ TEST_F(BadInput, AllObservationsNaNGiveNoForecast) {
   const PredictionResult r = predictTarget(in, opt_);
   EXPECT_EQ(r.status, PredictionStatus::kTooFewObservations);
   EXPECT_TRUE(r.trajectory.empty());
+  EXPECT_TRUE(r.hasWarning(PredictionWarningCode::kDroppedObservations));
 }
 
 TEST_F(BadInput, NaNViaPointExtrapolates) {
@@ -145,7 +152,8 @@ TEST_F(BadInput, ViaPointOutsideTheMapExtrapolates) {
 TEST_F(BadInput, ViaPointInsideAnObstacleIsMovedOut) {
   PredictionInput in = moving({{6.5, 6.5, 1}});
   const PredictionResult r = predictTarget(in, opt_);
-  EXPECT_EQ(r.status, PredictionStatus::kViaPointInObstacle);
+  EXPECT_EQ(r.status, PredictionStatus::kOk) << r.message;
+  EXPECT_TRUE(r.hasWarning(PredictionWarningCode::kViaPointMoved));
   ASSERT_EQ(r.fixed_points.size(), 1u);
   const TPoint3D g = r.path[r.fixed_points[0]];
   EXPECT_GE(esdf_.distance(g), opt_.obstacle_epsilon);
@@ -158,8 +166,9 @@ TEST_F(BadInput, ObservationInsideAnObstacleStillForecasts) {
   in.observations = test::lineObservations(kT0, {4.7, 6.5, 1}, {0.5, 0, 0}, 31, 0.1);  // ends in the column
   in.t = in.observations.back().stamp;
   const PredictionResult r = predictTarget(in, opt_);
-  EXPECT_EQ(r.status, PredictionStatus::kObservationInObstacle);
-  ASSERT_FALSE(r.trajectory.empty());
+  EXPECT_TRUE(r.hasWarning(PredictionWarningCode::kObservationInObstacle)) << r.message;
+  EXPECT_NE(r.status, PredictionStatus::kViaPointInObstacle);
+  ASSERT_TRUE(r.usable());
   expectFinite(r);
 }
 
@@ -180,12 +189,12 @@ TEST_F(BadInput, NoViaPointsExtrapolates) {
 
 TEST_F(BadInput, TimeLimitStopsTheSolver) {
   PredictionOptions opt = opt_;
-  opt.solver = "covariant";
+  opt.solver = PredictionSolver::kCovariant;
   opt.covariant_max_iterations = 1000000;
   opt.covariant_tolerance = 1e-300;
   opt.max_solve_time = 0.01;
   const PredictionResult r = predictTarget(moving({{9, 6.5, 1}}), opt);
-  EXPECT_LT(r.solve_time, 0.01 + 0.05);
+  EXPECT_LT(r.solve_ms, 1e3 * (0.01 + 0.05));
   expectFinite(r);
 }
 
@@ -208,7 +217,7 @@ TEST_F(BadInput, RandomInputsNeverThrowOrProduceNaN) {
     in.t = addSeconds(kT0, t + dt(rng));
     PredictionOptions opt = opt_;
     opt.planar = trial % 2 == 0;
-    opt.solver = trial % 3 == 0 ? "covariant" : "ceres";
+    opt.solver = trial % 3 == 0 ? PredictionSolver::kCovariant : PredictionSolver::kCeres;
     PredictionResult r;
     ASSERT_NO_THROW(r = predictTarget(in, opt)) << "trial " << trial;
     expectFinite(r);
@@ -223,9 +232,15 @@ TEST_F(BadInput, BrokenPreconditionsThrow) {
   in = moving();
   in.via_point_index = 2;
   EXPECT_THROW(predictTarget(in, opt_), std::invalid_argument);
+  // Invalid options are a configuration error, named as in the INI file.
   PredictionOptions bad = opt_;
   bad.rho = 0;
-  EXPECT_THROW(predictTarget(moving(), bad), std::invalid_argument);
+  try {
+    predictTarget(moving(), bad);
+    ADD_FAILURE() << "invalid options accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("[prediction] rho = 0"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

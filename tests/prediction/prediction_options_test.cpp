@@ -15,7 +15,7 @@ TEST(PredictionOptions, DefaultsAreTableII) {
   EXPECT_EQ(o.num_path_points, 7);
   EXPECT_EQ(o.reprediction_tolerance, 1.0);
   EXPECT_EQ(o.via_point_radius, 0.5);
-  EXPECT_EQ(o.solverType(), PredictionSolver::kCeres);
+  EXPECT_EQ(o.solver, PredictionSolver::kCeres);
   EXPECT_NO_THROW(o.validate("prediction"));
 }
 
@@ -26,7 +26,7 @@ TEST(PredictionOptions, RoundTripsThroughIni) {
   a.num_observations = 5;
   a.num_path_points = 9;
   a.planar = true;
-  a.solver = "covariant";
+  a.solver = PredictionSolver::kCovariant;
   a.covariant_step = 0.3;
   mrpt::config::CConfigFileMemory saved;
   a.saveToConfigFile(saved, "prediction");
@@ -39,7 +39,7 @@ TEST(PredictionOptions, RoundTripsThroughIni) {
   EXPECT_EQ(b.num_observations, 5);
   EXPECT_EQ(b.num_path_points, 9);
   EXPECT_TRUE(b.planar);
-  EXPECT_EQ(b.solverType(), PredictionSolver::kCovariant);
+  EXPECT_EQ(b.solver, PredictionSolver::kCovariant);
   EXPECT_EQ(b.covariant_step, 0.3);
 }
 

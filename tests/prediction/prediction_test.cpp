@@ -92,8 +92,8 @@ TEST(Prediction, ObstacleBendsThePrediction) {
   const PredictionInput in = pillarInput(esdf);
   ASSERT_LT(minPhiAlong(esdf, {in.observations.back().position, in.via_points[0]}, 0), 0.0)
       << "the straight line to g must cross the pillar";
-  for (const char* solver : {"ceres", "covariant"}) {
-    SCOPED_TRACE(solver);
+  for (const PredictionSolver solver : {PredictionSolver::kCeres, PredictionSolver::kCovariant}) {
+    SCOPED_TRACE(toString(solver));
     PredictionOptions opt;
     opt.planar = true;
     opt.solver = solver;
@@ -124,7 +124,7 @@ TEST(Prediction, CeresAndCovariantAgreeOnTheOptimum) {
   ceres_opt.function_tolerance = 1e-14;
   ceres_opt.max_iterations = 500;
   PredictionOptions cov_opt = ceres_opt;
-  cov_opt.solver = "covariant";
+  cov_opt.solver = PredictionSolver::kCovariant;
   cov_opt.covariant_step = 0.05;
   cov_opt.covariant_max_iterations = 20000;
   cov_opt.covariant_tolerance = 1e-9;
@@ -207,7 +207,7 @@ TEST(Prediction, TimeKnotsFollowEq7) {
   opt.planar = true;
   opt.observation_spacing = 1.0;
   const PredictionResult r = predictTarget(in, opt);
-  ASSERT_FALSE(isHold(r.status)) << r.message;
+  ASSERT_FALSE(r.isHold()) << r.message;
   // Sampled 1 s apart, ending with the latest.
   ASSERT_EQ(r.observations_used.size(), 4u);
   for (int k = 0; k < 4; ++k)
@@ -305,6 +305,24 @@ TEST(Prediction, PlanarKeepsTheTargetHeight) {
   EXPECT_NEAR(r.planar_height, swz / sw, kTol);
   for (const auto& z : r.path) EXPECT_NEAR(z.z, r.planar_height, kTol);
   for (const auto& p : r.trajectory.points()) EXPECT_NEAR(p.z, r.planar_height, kTol);
+}
+
+TEST(Prediction, ViaPointRuleIsPlanarForGroundTargetsAnd3dOtherwise) {
+  PredictionOptions opt;
+  opt.via_point_radius = 0.5;
+  const mrpt::math::TPoint3D g{2.0, 0.0, 1.0};
+  const mrpt::math::TPoint3D below{2.3, 0.0, 0.0};  // 0.3 m away horizontally, 1 m below
+  opt.planar = false;
+  EXPECT_FALSE(viaPointReached(below, g, opt));
+  opt.planar = true;
+  EXPECT_TRUE(viaPointReached(below, g, opt));
+  EXPECT_FALSE(viaPointReached(below, {std::nan(""), 0.0, 1.0}, opt));
+  // advanceViaPoints passes every via-point reached, in order, and stops at the first one not.
+  const std::vector<mrpt::math::TPoint3D> via{{2.0, 0.0, 1.0}, {2.4, 0.0, 0.0}, {5.0, 0.0, 0.0}};
+  EXPECT_EQ(advanceViaPoints(below, via, 0, opt), 2u);
+  EXPECT_EQ(advanceViaPoints(below, via, 2, opt), 2u);
+  opt.planar = false;
+  EXPECT_EQ(advanceViaPoints(below, via, 0, opt), 0u);
 }
 
 }  // namespace

@@ -29,7 +29,7 @@ std::string str(const TPoint3D& p) {
 class Report {
  public:
   explicit Report(PredictionResult& r) : r_(r) {}
-  /// Records a problem; the first one recorded sets the status.
+  /// Records an outcome; the first one recorded sets the status.
   void note(PredictionStatus s, const std::string& text) {
     if (r_.status == PredictionStatus::kOk) r_.status = s;
     append(text);
@@ -39,12 +39,14 @@ class Report {
     r_.status = s;
     append(text);
   }
+  /// Records a problem that the forecast works around.
+  void warn(PredictionWarningCode code, const std::string& text) { r_.warnings.push_back({code, text}); }
+
+ private:
   void append(const std::string& text) {
     if (!r_.message.empty()) r_.message += "; ";
     r_.message += text;
   }
-
- private:
   PredictionResult& r_;
 };
 
@@ -120,6 +122,17 @@ bool moveOutOfObstacle(const Esdf& esdf, TPoint3D& p, double clearance, bool pla
 
 }  // namespace
 
+bool viaPointReached(const TPoint3D& position, const TPoint3D& via_point, const PredictionOptions& options) {
+  return isFinite(via_point) &&
+         stepLength(toEigen(position), toEigen(via_point), options.planar) <= options.via_point_radius;
+}
+
+std::size_t advanceViaPoints(const TPoint3D& position, const std::vector<TPoint3D>& via_points, std::size_t index,
+                             const PredictionOptions& options) {
+  while (index < via_points.size() && viaPointReached(position, via_points[index], options)) ++index;
+  return index;
+}
+
 PredictionResult predictTarget(const PredictionInput& in, const PredictionOptions& opt) {
   if (in.esdf == nullptr || in.esdf->empty())
     throw std::invalid_argument("predictTarget: input.esdf must point to a non-empty Esdf");
@@ -129,11 +142,7 @@ PredictionResult predictTarget(const PredictionInput& in, const PredictionOption
        << in.via_points.size();
     throw std::invalid_argument(os.str());
   }
-  try {
-    opt.validate("prediction");
-  } catch (const ConfigError& e) {
-    throw std::invalid_argument(std::string("predictTarget: ") + e.what());
-  }
+  opt.validate("prediction");
   const Esdf& esdf = *in.esdf;
   const double H = opt.horizon;
   const bool planar = opt.planar;
@@ -154,7 +163,7 @@ PredictionResult predictTarget(const PredictionInput& in, const PredictionOption
       ++non_finite;
   }
   if (non_finite > 0)
-    report.note(PredictionStatus::kInvalidObservation,
+    report.warn(PredictionWarningCode::kDroppedObservations,
                 "dropped " + std::to_string(non_finite) + " observation(s) with NaN/Inf coordinates");
   std::stable_sort(obs.begin(), obs.end(),
                    [](const TimedPoint& a, const TimedPoint& b) { return a.stamp < b.stamp; });
@@ -172,17 +181,12 @@ PredictionResult predictTarget(const PredictionInput& in, const PredictionOption
     obs.swap(distinct);
   }
   if (duplicates > 0 && obs.size() >= 2)
-    report.append("merged " + std::to_string(duplicates) + " observation(s) with a repeated timestamp");
+    report.warn(PredictionWarningCode::kMergedTimestamps,
+                "merged " + std::to_string(duplicates) + " observation(s) with a repeated timestamp");
 
   const std::size_t M = in.via_points.size();
   std::size_t idx = in.via_point_index;
-  auto advance = [&](const TimedPoint& o) {
-    while (idx < M && isFinite(in.via_points[idx])) {
-      const Vec3 g = toEigen(in.via_points[idx]);
-      if (stepLength(toEigen(o.position), g, planar) > opt.via_point_radius) break;
-      ++idx;
-    }
-  };
+  auto advance = [&](const TimedPoint& o) { idx = advanceViaPoints(o.position, in.via_points, idx, opt); };
 
   if (obs.empty()) {
     report.force(PredictionStatus::kTooFewObservations, "no usable observation: no forecast");
@@ -263,7 +267,7 @@ PredictionResult predictTarget(const PredictionInput& in, const PredictionOption
 
   for (std::size_t n = 0; n < n_obs; ++n) {
     if (esdf.distance(samples[n].position) < 0) {
-      report.note(PredictionStatus::kObservationInObstacle,
+      report.warn(PredictionWarningCode::kObservationInObstacle,
                   "observation " + std::to_string(n + 1) + " at " + str(samples[n].position) +
                       " lies inside an obstacle (phi < 0)");
       break;
@@ -308,7 +312,7 @@ PredictionResult predictTarget(const PredictionInput& in, const PredictionOption
                       which + " lies inside an obstacle and cannot be moved out; the path ends before it");
           break;
         }
-        report.note(PredictionStatus::kViaPointInObstacle,
+        report.warn(PredictionWarningCode::kViaPointMoved,
                     which + " lies inside an obstacle; moved to " + str(moved));
         g = moved;
       }
@@ -407,12 +411,12 @@ PredictionResult predictTarget(const PredictionInput& in, const PredictionOption
   PathSolveStats stats;
   if (prior_is_optimal)
     stats.converged = true;
-  else if (opt.solverType() == PredictionSolver::kCovariant)
+  else if (opt.solver == PredictionSolver::kCovariant)
     stats = solveCovariant(pp, opt);
   else
     stats = solveWithCeres(pp, opt);
   res.iterations = stats.iterations;
-  res.solve_time = stats.solve_time;
+  res.solve_ms = 1e3 * stats.solve_time;
   res.converged = stats.converged;
   res.cost = evaluateCost(pp, pp.z);
   res.num_observation_points = n_obs;

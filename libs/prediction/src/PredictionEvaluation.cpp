@@ -136,8 +136,8 @@ PredictionEvaluation evaluatePredictions(const TimedPoints& path, const std::vec
     via_index = r.via_point_index;
     ++out.predictions;
     ++out.statuses[toString(r.status)];
-    solve_times.push_back(r.solve_time);
-    out.max_solve_time = std::max(out.max_solve_time, r.solve_time);
+    solve_times.push_back(r.solve_ms);
+    out.max_solve_ms = std::max(out.max_solve_ms, r.solve_ms);
     if (r.trajectory.empty()) continue;
 
     // Constant velocity over the last observation_spacing (the observation nearest to it).
@@ -199,7 +199,7 @@ PredictionEvaluation evaluatePredictions(const TimedPoints& path, const std::vec
       }
       out.rows.push_back(row);
     }
-  out.median_solve_time = median(solve_times);
+  out.median_solve_ms = median(solve_times);
   return out;
 }
 

@@ -4,9 +4,12 @@
 
 namespace cinechaser {
 
-PredictionSolver PredictionOptions::solverType() const {
-  return solver == "covariant" ? PredictionSolver::kCovariant : PredictionSolver::kCeres;
-}
+namespace {
+const ChoiceNames<PredictionSolver> kSolverNames = {{PredictionSolver::kCeres, "ceres"},
+                                                     {PredictionSolver::kCovariant, "covariant"}};
+}  // namespace
+
+const char* toString(PredictionSolver solver) { return choiceName(solver, kSolverNames); }
 
 void PredictionOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& cfg,
                                            const std::string& section) {
@@ -23,7 +26,7 @@ void PredictionOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& 
   MRPT_LOAD_CONFIG_VAR(max_path_points, int, cfg, section);
   MRPT_LOAD_CONFIG_VAR(planar, bool, cfg, section);
   MRPT_LOAD_CONFIG_VAR(stationary_speed, double, cfg, section);
-  MRPT_LOAD_CONFIG_VAR(solver, string, cfg, section);
+  loadChoice(cfg, section, "solver", solver, kSolverNames);
   MRPT_LOAD_CONFIG_VAR(max_iterations, int, cfg, section);
   MRPT_LOAD_CONFIG_VAR(function_tolerance, double, cfg, section);
   MRPT_LOAD_CONFIG_VAR(covariant_max_iterations, int, cfg, section);
@@ -47,7 +50,7 @@ void PredictionOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_path_points, "[-] cap on the number of path points");
   MRPT_SAVE_CONFIG_VAR_COMMENT(planar, "ground target: keep the path at the target's height");
   MRPT_SAVE_CONFIG_VAR_COMMENT(stationary_speed, "[m/s] below this mean speed the forecast holds");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(solver, "ceres | covariant");
+  saveChoice(c, s, "solver", solver, kSolverNames, choiceList(kSolverNames));
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_iterations, "[-] Ceres iteration cap");
   MRPT_SAVE_CONFIG_VAR_COMMENT(function_tolerance, "[-] Ceres relative cost-change tolerance");
   MRPT_SAVE_CONFIG_VAR_COMMENT(covariant_max_iterations, "[-] covariant update cap");
@@ -78,8 +81,6 @@ void PredictionOptions::validate(const std::string& section) const {
   requireOption(max_path_points >= num_path_points, s, "max_path_points", max_path_points,
                 "must be >= num_path_points");
   positive(stationary_speed, "stationary_speed");  // > 0: the times of eq. 7 divide by v_avg
-  requireOption(solver == "ceres" || solver == "covariant", s, "solver", solver,
-                "must be 'ceres' or 'covariant'");
   requireOption(max_iterations >= 1, s, "max_iterations", max_iterations, "must be >= 1");
   positive(function_tolerance, "function_tolerance");
   requireOption(covariant_max_iterations >= 1, s, "covariant_max_iterations",

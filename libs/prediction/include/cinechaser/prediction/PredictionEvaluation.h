@@ -47,8 +47,8 @@ struct PredictionEvaluation {
   std::vector<HorizonErrors> rows;
   std::size_t predictions = 0;
   std::map<std::string, std::size_t> statuses;  ///< toString(status) -> count
-  double median_solve_time = 0;                 ///< [s]
-  double max_solve_time = 0;                    ///< [s]
+  double median_solve_ms = 0;                   ///< [ms] median wall-clock time of the solver
+  double max_solve_ms = 0;                      ///< [ms] largest wall-clock time of the solver
 };
 
 /// Replays `path` as observations: every prediction_period after min_history, predicts from the

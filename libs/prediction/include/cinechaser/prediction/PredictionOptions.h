@@ -5,8 +5,10 @@
 
 namespace cinechaser {
 
-/// Solver of eq. (1).
+/// Solver of eq. (1) (INI: ceres | covariant).
 enum class PredictionSolver { kCeres, kCovariant };
+/// INI spelling of a solver: "ceres" or "covariant".
+const char* toString(PredictionSolver solver);
 
 /// Options of the target predictor (paper §III), INI section [prediction].
 /// Defaults: the paper's Table II where it gives a value.
@@ -25,15 +27,13 @@ class PredictionOptions : public StageOptions {
   int max_path_points = 32;             ///< [-] cap on the number of path points z_n (spacing grows beyond it)
   bool planar = false;                  ///< ground target: the path keeps the target's (recency-weighted mean) height
   double stationary_speed = 0.05;       ///< [m/s] below this observed mean speed the forecast holds
-  std::string solver = "ceres";         ///< ceres (Levenberg-Marquardt) | covariant (the paper's eq. 3)
+  PredictionSolver solver = PredictionSolver::kCeres;  ///< ceres (Levenberg-Marquardt) | covariant (the paper's eq. 3)
   int max_iterations = 50;              ///< [-] Ceres iteration cap
   double function_tolerance = 1e-9;     ///< [-] Ceres stops when the relative cost change is below this
   int covariant_max_iterations = 300;   ///< [-] covariant update cap (the authors ran 100-300)
   double covariant_step = 0.1;          ///< [-] alpha of eq. 3 (1/rho would be a full step on the prior)
   double covariant_tolerance = 1e-6;    ///< [m] covariant update stops when no point moves more than this
   double max_solve_time = 0.05;         ///< [s] wall-clock limit of one solve
-
-  PredictionSolver solverType() const;
 
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& cfg, const std::string& section) override;
   void saveToConfigFile(mrpt::config::CConfigFileBase& cfg, const std::string& section) const override;

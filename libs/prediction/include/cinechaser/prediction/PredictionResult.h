@@ -10,27 +10,40 @@
 namespace cinechaser {
 
 /// Outcome of one prediction. Statuses other than kOk/kNotConverged describe bad input;
-/// the result is then a hold or the best forecast possible, as stated per value.
+/// the result is then a hold or the best forecast possible, as stated per value. Problems
+/// that leave the forecast as computed are warnings (PredictionWarning), not statuses.
 enum class PredictionStatus {
-  kOk,                     ///< eq. (1) solved toward g and converged
-  kNotConverged,           ///< iteration or time limit hit; the best iterate is returned
-  kNoViaPoints,            ///< G is empty: eq. (1) without the end constraint (obstacle-aware extrapolation)
-  kFinalViaPointReached,   ///< every via-point has been passed: hold at the latest observation
-  kTooFewObservations,     ///< fewer than 2 usable observations: hold at the one there is (empty if none)
-  kEqualTimestamps,        ///< the usable observations share one timestamp: hold at the latest given
-  kStationaryTarget,       ///< observed mean speed below stationary_speed: hold at the latest observation
-  kInvalidObservation,     ///< NaN/Inf observations were dropped; forecast from the rest
-  kInvalidViaPoint,        ///< g is NaN/Inf: forecast as for kNoViaPoints (a later one: the path ends before it)
-  kViaPointOutsideMap,     ///< g lies outside the ESDF box: forecast as for kInvalidViaPoint
-  kViaPointInObstacle,     ///< phi(g) < 0: g is moved out along grad phi (if that fails: as kInvalidViaPoint)
-  kObservationInObstacle,  ///< a sampled observation has phi < 0: forecast computed as usual
+  kOk,                    ///< eq. (1) solved toward g and converged
+  kNotConverged,          ///< iteration or time limit hit; the best iterate is returned
+  kNoViaPoints,           ///< G is empty: eq. (1) without the end constraint (obstacle-aware extrapolation)
+  kFinalViaPointReached,  ///< every via-point has been passed: hold at the latest observation
+  kTooFewObservations,    ///< fewer than 2 usable observations: hold at the one there is (empty if none)
+  kEqualTimestamps,       ///< the usable observations share one timestamp: hold at the latest given
+  kStationaryTarget,      ///< observed mean speed below stationary_speed: hold at the latest observation
+  kInvalidViaPoint,       ///< g is NaN/Inf: forecast as for kNoViaPoints (a later one: the path ends before it)
+  kViaPointOutsideMap,    ///< g lies outside the ESDF box: forecast as for kInvalidViaPoint
+  kViaPointInObstacle,    ///< phi(g) < 0 and g cannot be moved out: forecast as for kInvalidViaPoint
 };
 
-/// Name of a status, e.g. "kOk".
+/// Name of a status in lower snake case, e.g. "ok", "not_converged".
 const char* toString(PredictionStatus status);
 
-/// True for the statuses whose result is a hold (no motion forecast).
-bool isHold(PredictionStatus status);
+/// A problem of the input that the forecast works around (the status is unaffected).
+enum class PredictionWarningCode {
+  kDroppedObservations,   ///< NaN/Inf observations were dropped; forecast from the rest
+  kMergedTimestamps,      ///< observations with a repeated timestamp were merged (the last one kept)
+  kObservationInObstacle, ///< a sampled observation has phi < 0: forecast computed as usual
+  kViaPointMoved,         ///< phi(g) < 0: g was moved out along grad phi
+};
+
+/// Name of a warning code in lower snake case, e.g. "dropped_observations".
+const char* toString(PredictionWarningCode code);
+
+/// One warning of a prediction: its code and what was found, with the values.
+struct PredictionWarning {
+  PredictionWarningCode code = PredictionWarningCode::kDroppedObservations;
+  std::string message;
+};
 
 /// The terms of eq. (1) (all path points, fixed via-points included).
 struct PredictionCost {
@@ -45,7 +58,8 @@ struct PredictionCost {
 /// (reference_time); observation knots are negative, the forecast covers [0, horizon].
 struct PredictionResult {
   PredictionStatus status = PredictionStatus::kOk;
-  std::string message;  ///< what happened, one clause per problem found
+  std::string message;  ///< why the status is not kOk, one clause per problem (empty for kOk)
+  std::vector<PredictionWarning> warnings;  ///< problems worked around, in the order found
 
   Timestamp reference_time{};  ///< = input.t; tau = 0 here
   /// The path xi = z_1..z_{N_T} (eq. 1): first num_observation_points fit the observations,
@@ -71,8 +85,17 @@ struct PredictionResult {
   PredictionCost cost;          ///< eq. (1) at the returned path
   double min_clearance = 0;     ///< [m] min phi over the path points
   int iterations = 0;
-  double solve_time = 0;        ///< [s] wall-clock time of the solver
+  double solve_ms = 0;          ///< [ms] wall-clock time of the solver
   bool converged = false;
+
+  /// True when there is a forecast to aim at (trajectory set; a hold included). False only
+  /// without any usable observation (kTooFewObservations with none).
+  bool usable() const { return !trajectory.empty(); }
+  /// True when the forecast is a hold at one position (kFinalViaPointReached,
+  /// kTooFewObservations, kEqualTimestamps, kStationaryTarget): it predicts no motion.
+  bool isHold() const;
+  /// True when a warning with `code` was recorded.
+  bool hasWarning(PredictionWarningCode code) const;
 
   /// Forecast position at time `time` (clamped to [0, horizon] relative to reference_time);
   /// throws std::logic_error when trajectory is empty (no usable observation).
