@@ -2,7 +2,7 @@
 // on the same QP (tests/smoothing/QpReference.h), and the objective gap between them.
 //   Args: {N pieces, corridor half-width r_c [cm], method (0 active set, 1 AL)}
 // Each benchmark cycles over kCases fixed-seed corridors; counters give the median / p90 of
-// the thread CPU time per smooth() call and the median / max of its wall solve_time, the largest relative objective gap to the
+// the thread CPU time per smooth() call and the median / max of its wall solve_ms, the largest relative objective gap to the
 // reference, and how many cases had active boxes.
 #include <benchmark/benchmark.h>
 #include <cinechaser/smoothing/Smoother.h>
@@ -38,7 +38,7 @@ Prepared prepare(int N, double r_c) {
 SmootherOptions options(int method) {
   SmootherOptions o;
   o.max_speed = o.max_acceleration = 100;  // time the QP, not the limit handling
-  o.method = method == 0 ? "active_set" : "augmented_lagrangian";
+  o.method = method == 0 ? SmootherOptions::Method::kActiveSet : SmootherOptions::Method::kAugmentedLagrangian;
   return o;
 }
 
@@ -75,7 +75,7 @@ void BM_Smoother(benchmark::State& state) {
     const SmootherResult r = smooth(p.inputs[i], o);
     cpu.push_back(threadCpuSeconds() - c0);
     benchmark::DoNotOptimize(r.objective);
-    times.push_back(r.solve_time);
+    times.push_back(r.solve_ms);
     not_optimal += r.status != SmootherStatus::kOptimal;
     fallbacks += r.used_fallback;
     gap = std::max(gap, std::abs(r.objective - ref_obj[i]) / std::max(1.0, ref_obj[i]));
@@ -83,8 +83,8 @@ void BM_Smoother(benchmark::State& state) {
   }
   state.counters["cpu_median_ms"] = 1e3 * quantile(cpu, 0.5);
   state.counters["cpu_p90_ms"] = 1e3 * quantile(cpu, 0.9);
-  state.counters["wall_median_ms"] = 1e3 * quantile(times, 0.5);
-  state.counters["wall_max_ms"] = 1e3 * quantile(times, 1.0);
+  state.counters["wall_median_ms"] = quantile(times, 0.5);
+  state.counters["wall_max_ms"] = quantile(times, 1.0);
   state.counters["max_rel_gap"] = gap;
   state.counters["active_cases"] = active_cases;
   state.counters["not_optimal"] = not_optimal;

@@ -27,8 +27,8 @@ TEST(SmootherOptions, LoadsIniWithDegrees) {
   EXPECT_DOUBLE_EQ(o.lambda, 2.0);
   EXPECT_TRUE(o.jerk_continuity);
   EXPECT_NEAR(o.max_yaw_rate, M_PI / 4, 1e-12);
-  EXPECT_EQ(o.limit_policy, "report");
-  EXPECT_EQ(o.method, "augmented_lagrangian");
+  EXPECT_EQ(o.limit_policy, SmootherOptions::LimitPolicy::kReport);
+  EXPECT_EQ(o.method, SmootherOptions::Method::kAugmentedLagrangian);
 }
 
 TEST(SmootherOptions, SaveLoadRoundTrip) {
@@ -36,7 +36,7 @@ TEST(SmootherOptions, SaveLoadRoundTrip) {
   a.K = 8;
   a.max_speed = 2.5;
   a.max_yaw_rate = 0.7;
-  a.limit_policy = "report";
+  a.limit_policy = SmootherOptions::LimitPolicy::kReport;
   mrpt::config::CConfigFileMemory saved;
   a.saveToConfigFile(saved, "smoother");
   // MRPT's in-memory write() pads the keys; parse the text back as a file would be.
@@ -46,7 +46,7 @@ TEST(SmootherOptions, SaveLoadRoundTrip) {
   EXPECT_EQ(b.K, 8);
   EXPECT_DOUBLE_EQ(b.max_speed, 2.5);
   EXPECT_NEAR(b.max_yaw_rate, 0.7, kIniDigitsTol);
-  EXPECT_EQ(b.limit_policy, "report");
+  EXPECT_EQ(b.limit_policy, SmootherOptions::LimitPolicy::kReport);
 }
 
 TEST(SmootherOptions, RejectsBadValuesAndUnknownKeys) {

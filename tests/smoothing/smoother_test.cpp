@@ -45,12 +45,12 @@ TEST_P(SmootherCases, TightCorridorMatchesInteriorPointReference) {
   o.K = p.K;
   o.jerk_continuity = p.jerk_continuity;
   o.max_speed = o.max_acceleration = 100;  // limits are tested elsewhere
-  for (const std::string method : {"active_set", "augmented_lagrangian"}) {
+  for (const auto method : {SmootherOptions::Method::kActiveSet, SmootherOptions::Method::kAugmentedLagrangian}) {
     o.method = method;
     const SmootherResult r = smooth(in, o);
-    ASSERT_EQ(r.status, SmootherStatus::kOptimal) << method << ": " << r.message;
+    ASSERT_EQ(r.status, SmootherStatus::kOptimal) << toString(method) << ": " << r.message;
     EXPECT_TRUE(r.certified);
-    if (method == "active_set") {
+    if (method == SmootherOptions::Method::kActiveSet) {
       EXPECT_FALSE(r.used_fallback);
     }
     EXPECT_LE(r.equality_residual, kEqualityTol);
@@ -62,7 +62,7 @@ TEST_P(SmootherCases, TightCorridorMatchesInteriorPointReference) {
     EXPECT_GT(ip.active, 0) << "case should exercise active boxes";
     const double f_ref = ref.objective(ip.x);
     EXPECT_LE(relGap(r.objective, f_ref), kObjectiveRelTol);
-    EXPECT_LE(relGap(r.objective, f_ref), kCertifiedRelTol) << method << " " << r.objective << " vs " << f_ref;
+    EXPECT_LE(relGap(r.objective, f_ref), kCertifiedRelTol) << toString(method) << " " << r.objective << " vs " << f_ref;
     // The objective reported equals the reference formula evaluated on our curve.
     const Eigen::VectorXd c = qpref::toMonomial(ref, r.trajectory);
     EXPECT_LE(relGap(ref.objective(c), r.objective), kCertifiedRelTol);
@@ -185,7 +185,7 @@ TEST(Smoother, LimitsReported) {
   SmootherOptions o = defaults();
   o.max_speed = 2.0;
   o.max_acceleration = 100;
-  o.limit_policy = "report";
+  o.limit_policy = SmootherOptions::LimitPolicy::kReport;
   const SmootherResult r = smooth(fastCase(), o);
   ASSERT_EQ(r.status, SmootherStatus::kLimitsExceeded) << r.message;
   EXPECT_TRUE(r.usable());
@@ -199,7 +199,7 @@ TEST(Smoother, LimitsMetByTimeRescaling) {
   SmootherOptions o = defaults();
   o.max_speed = 2.0;
   o.max_acceleration = 3.0;
-  o.limit_policy = "rescale_time";
+  o.limit_policy = SmootherOptions::LimitPolicy::kRescaleTime;
   const SmootherResult r = smooth(in, o);
   ASSERT_EQ(r.status, SmootherStatus::kOptimalTimeRescaled) << r.message;
   EXPECT_GT(r.time_scale, 1.0);
@@ -381,8 +381,30 @@ TEST(Smoother, SizeMismatchThrows) {
 }
 
 TEST(Smoother, StatusNames) {
-  EXPECT_STREQ(toString(SmootherStatus::kOptimal), "Optimal");
-  EXPECT_STREQ(toString(SmootherStatus::kInitialStateOutsideCorridor), "InitialStateOutsideCorridor");
+  EXPECT_STREQ(toString(SmootherStatus::kOptimal), "optimal");
+  EXPECT_STREQ(toString(SmootherStatus::kInitialStateOutsideCorridor), "initial_state_outside_corridor");
+}
+
+TEST(Smoother, InvalidOptionsThrowConfigError) {
+  SmootherOptions bad = defaults();
+  bad.K = 3;
+  try {
+    smooth(makeCorridorCase(4, 0.2, 42), bad);
+    ADD_FAILURE() << "invalid options accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("[smoother] K = 3"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Smoother, InitialControlPointsMatchTheInitialState) {
+  // The first piece's derivatives at t = 0 are K/T (P1 - P0) and K(K-1)/T^2 (P2 - 2 P1 + P0).
+  const Eigen::Vector3d x0(1, 2, 3), v0(0.5, -1, 0.25), a0(-2, 0.5, 1);
+  constexpr double kT1 = 0.8;
+  constexpr int kK = 6;
+  const auto P = initialControlPoints(x0, v0, a0, kT1, kK);
+  EXPECT_LT((P[0] - x0).norm(), kEqualityTol);
+  EXPECT_LT((kK / kT1 * (P[1] - P[0]) - v0).norm(), kEqualityTol);
+  EXPECT_LT((kK * (kK - 1) / (kT1 * kT1) * (P[2] - 2 * P[1] + P[0]) - a0).norm(), kEqualityTol);
 }
 
 }  // namespace

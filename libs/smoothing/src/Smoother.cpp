@@ -2,6 +2,7 @@
 
 #include <Eigen/LU>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -130,20 +131,25 @@ Metrics measure(const PiecewisePolynomialTrajectory& tr, const SmootherInput& in
 
 }  // namespace
 
+std::array<Eigen::Vector3d, 3> initialControlPoints(const Eigen::Vector3d& x0, const Eigen::Vector3d& v0,
+                                                    const Eigen::Vector3d& a0, double T1, int K) {
+  return {x0, x0 + T1 / K * v0, x0 + 2.0 * T1 / K * v0 + T1 * T1 / (K * (K - 1.0)) * a0};
+}
+
 const char* toString(SmootherStatus s) {
   switch (s) {
-    case SmootherStatus::kOptimal: return "Optimal";
-    case SmootherStatus::kOptimalTimeRescaled: return "OptimalTimeRescaled";
-    case SmootherStatus::kLimitsExceeded: return "LimitsExceeded";
-    case SmootherStatus::kApproximate: return "Approximate";
-    case SmootherStatus::kNotConverged: return "NotConverged";
-    case SmootherStatus::kInfeasible: return "Infeasible";
-    case SmootherStatus::kInvalidKnots: return "InvalidKnots";
-    case SmootherStatus::kNonFiniteInput: return "NonFiniteInput";
-    case SmootherStatus::kDegenerateBox: return "DegenerateBox";
-    case SmootherStatus::kInitialStateOutsideCorridor: return "InitialStateOutsideCorridor";
+    case SmootherStatus::kOptimal: return "optimal";
+    case SmootherStatus::kOptimalTimeRescaled: return "optimal_time_rescaled";
+    case SmootherStatus::kLimitsExceeded: return "limits_exceeded";
+    case SmootherStatus::kApproximate: return "approximate";
+    case SmootherStatus::kNotConverged: return "not_converged";
+    case SmootherStatus::kInfeasible: return "infeasible";
+    case SmootherStatus::kInvalidKnots: return "invalid_knots";
+    case SmootherStatus::kNonFiniteInput: return "non_finite_input";
+    case SmootherStatus::kDegenerateBox: return "degenerate_box";
+    case SmootherStatus::kInitialStateOutsideCorridor: return "initial_state_outside_corridor";
   }
-  return "Unknown";
+  return "unknown";
 }
 
 SmootherResult smooth(const SmootherInput& in, const SmootherOptions& opt) {
@@ -159,10 +165,10 @@ SmootherResult smooth(const SmootherInput& in, const SmootherOptions& opt) {
 
   SmootherResult r;
   auto elapsed = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
   };
   if (!checkInput(in, r)) {
-    r.solve_time = elapsed();
+    r.solve_ms = elapsed();
     return r;
   }
 
@@ -172,7 +178,7 @@ SmootherResult smooth(const SmootherInput& in, const SmootherOptions& opt) {
   std::vector<Eigen::Vector3d> viewpoints;
   for (const auto& v : in.viewpoints) viewpoints.push_back(toEigen(v));
   QpSolveOptions qo;
-  qo.augmented_lagrangian_first = opt.method == "augmented_lagrangian";
+  qo.augmented_lagrangian_first = opt.method == SmootherOptions::Method::kAugmentedLagrangian;
   qo.max_active_set_iterations = opt.max_active_set_iterations;
   qo.max_al_iterations = opt.max_al_iterations;
   qo.max_ceres_iterations = opt.max_ceres_iterations;
@@ -190,8 +196,9 @@ SmootherResult smooth(const SmootherInput& in, const SmootherOptions& opt) {
     }
     // Control points fixed by the initial state must lie in box 1 (convex-hull condition).
     const double T1 = T[0];
-    const Eigen::Vector3d P1 = x0 + T1 / K * v0;
-    const Eigen::Vector3d P2 = x0 + 2.0 * T1 / K * v0 + T1 * T1 / (K * (K - 1.0)) * a0;
+    const std::array<Eigen::Vector3d, 3> fixed = initialControlPoints(x0, v0, a0, T1, K);
+    const Eigen::Vector3d& P1 = fixed[1];
+    const Eigen::Vector3d& P2 = fixed[2];
     if (!in.boxes[0].contains(P1, kContainTol) || !in.boxes[0].contains(P2, kContainTol)) {
       if (have) {  // keep the previous, less stretched solution
         r.message += "; further stretching pushes the initial control points out of box 1";
@@ -246,7 +253,7 @@ SmootherResult smooth(const SmootherInput& in, const SmootherOptions& opt) {
     os << "speed bound " << r.max_speed << " m/s (limit " << opt.max_speed
        << "), acceleration bound " << r.max_acceleration << " m/s^2 (limit "
        << opt.max_acceleration << ") at time scale " << scale;
-    if (opt.limit_policy == "report") {
+    if (opt.limit_policy == SmootherOptions::LimitPolicy::kReport) {
       r.message = os.str();
       break;
     }
@@ -275,7 +282,7 @@ SmootherResult smooth(const SmootherInput& in, const SmootherOptions& opt) {
     r.yaw_max_error = yaw.max_error;
     r.yaw_rate_limited = yaw.rate_limited;
   }
-  r.solve_time = elapsed();
+  r.solve_ms = elapsed();
   return r;
 }
 

@@ -5,6 +5,18 @@
 #include <cmath>
 
 namespace cinechaser {
+namespace {
+using LimitPolicy = SmootherOptions::LimitPolicy;
+using Method = SmootherOptions::Method;
+const ChoiceNames<LimitPolicy> kLimitPolicyNames = {{LimitPolicy::kRescaleTime, "rescale_time"},
+                                                    {LimitPolicy::kReport, "report"}};
+const ChoiceNames<Method> kMethodNames = {{Method::kActiveSet, "active_set"},
+                                          {Method::kAugmentedLagrangian, "augmented_lagrangian"}};
+}  // namespace
+
+const char* toString(SmootherOptions::LimitPolicy policy) { return choiceName(policy, kLimitPolicyNames); }
+
+const char* toString(SmootherOptions::Method method) { return choiceName(method, kMethodNames); }
 
 void SmootherOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
                                          const std::string& s) {
@@ -13,11 +25,11 @@ void SmootherOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
   MRPT_LOAD_CONFIG_VAR(jerk_continuity, bool, c, s);
   MRPT_LOAD_CONFIG_VAR(max_speed, double, c, s);
   MRPT_LOAD_CONFIG_VAR(max_acceleration, double, c, s);
-  MRPT_LOAD_CONFIG_VAR(limit_policy, string, c, s);
+  loadChoice(c, s, "limit_policy", limit_policy, kLimitPolicyNames);
   MRPT_LOAD_CONFIG_VAR(max_time_scale, double, c, s);
   MRPT_LOAD_CONFIG_VAR_DEGREES(max_yaw_rate, c, s);
   MRPT_LOAD_CONFIG_VAR(yaw_sample_dt, double, c, s);
-  MRPT_LOAD_CONFIG_VAR(method, string, c, s);
+  loadChoice(c, s, "method", method, kMethodNames);
   MRPT_LOAD_CONFIG_VAR(max_active_set_iterations, int, c, s);
   MRPT_LOAD_CONFIG_VAR(max_al_iterations, int, c, s);
   MRPT_LOAD_CONFIG_VAR(max_ceres_iterations, int, c, s);
@@ -31,11 +43,11 @@ void SmootherOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
   MRPT_SAVE_CONFIG_VAR_COMMENT(jerk_continuity, "[-] also make jerk continuous at inner knots");
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_speed, "[m/s] speed limit (hodograph control points)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_acceleration, "[m/s^2] acceleration limit");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(limit_policy, "[-] rescale_time or report");
+  saveChoice(c, s, "limit_policy", limit_policy, kLimitPolicyNames, "[-] " + choiceList(kLimitPolicyNames));
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_time_scale, "[-] largest stretch of the knot times");
   MRPT_SAVE_CONFIG_VAR_DEGREES_COMMENT("max_yaw_rate", max_yaw_rate, "[deg/s] yaw rate limit");
   MRPT_SAVE_CONFIG_VAR_COMMENT(yaw_sample_dt, "[s] sampling step of the yaw profile");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(method, "[-] active_set or augmented_lagrangian");
+  saveChoice(c, s, "method", method, kMethodNames, "[-] " + choiceList(kMethodNames));
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_active_set_iterations, "[-] active-set changes before AL fallback");
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_al_iterations, "[-] augmented-Lagrangian outer iterations");
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_ceres_iterations, "[-] trust-region iterations per Ceres solve");
@@ -48,16 +60,12 @@ void SmootherOptions::validate(const std::string& s) const {
   requireOption(std::isfinite(max_speed) && max_speed > 0, s, "max_speed", max_speed, "must be > 0");
   requireOption(std::isfinite(max_acceleration) && max_acceleration > 0, s, "max_acceleration",
                 max_acceleration, "must be > 0");
-  requireOption(limit_policy == "rescale_time" || limit_policy == "report", s, "limit_policy",
-                limit_policy, "must be rescale_time or report");
   requireOption(std::isfinite(max_time_scale) && max_time_scale >= 1, s, "max_time_scale",
                 max_time_scale, "must be >= 1");
   requireOption(std::isfinite(max_yaw_rate) && max_yaw_rate > 0, s, "max_yaw_rate",
                 mrpt::RAD2DEG(max_yaw_rate), "must be > 0 deg/s");
   requireOption(std::isfinite(yaw_sample_dt) && yaw_sample_dt > 0, s, "yaw_sample_dt",
                 yaw_sample_dt, "must be > 0");
-  requireOption(method == "active_set" || method == "augmented_lagrangian", s, "method", method,
-                "must be active_set or augmented_lagrangian");
   requireOption(max_active_set_iterations >= 1, s, "max_active_set_iterations",
                 max_active_set_iterations, "must be >= 1");
   requireOption(max_al_iterations >= 1, s, "max_al_iterations", max_al_iterations, "must be >= 1");

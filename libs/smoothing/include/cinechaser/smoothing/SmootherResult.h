@@ -21,7 +21,7 @@ enum class SmootherStatus {
   kInitialStateOutsideCorridor,  ///< x0 is not inside the first box
 };
 
-/// Short name of a status, e.g. "Optimal".
+/// Name of a status in lower snake case, e.g. "optimal", "not_converged".
 const char* toString(SmootherStatus status);
 
 struct SmootherResult {
@@ -44,7 +44,7 @@ struct SmootherResult {
   int ceres_iterations = 0;                ///< trust-region iterations over all Ceres solves
   int outer_iterations = 0;                ///< active-set changes + AL outer iterations
   bool used_fallback = false;              ///< the active-set iteration fell back to the AL loop
-  double solve_time = 0.0;                 ///< [s] wall time of smooth()
+  double solve_ms = 0.0;                   ///< [ms] wall time of smooth()
   double yaw_max_rate = 0.0;               ///< [rad/s] largest |r'| of the profile
   double yaw_max_error = 0.0;              ///< [rad] largest |r - bearing to target| at samples
   bool yaw_rate_limited = false;           ///< the rate limit changed the yaw somewhere
