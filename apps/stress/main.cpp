@@ -58,21 +58,6 @@ void print(const char* name, const Distribution& d, const char* unit) {
               name, d.min, d.p5, d.p25, d.median, d.p75, d.p95, d.max, d.mean, unit);
 }
 
-/// Why a replan failed: its status up to the first " (" or ";", numbers dropped.
-std::string failureReason(const std::string& status) {
-  std::string s = status.substr(0, status.find(';'));
-  s = s.substr(0, s.find(" ("));
-  std::string out;
-  for (char c : s)
-    if (!std::isdigit(static_cast<unsigned char>(c)) && c != '.' && c != '-') out += c;
-  return out;
-}
-
-std::string fallbackKind(const std::string& status) {
-  const auto p = status.rfind("fallback: ");
-  return p == std::string::npos ? std::string("?") : status.substr(p + 10);
-}
-
 /// [MB] resident set size of this process.
 double residentMb() {
   std::ifstream f("/proc/self/statm");
@@ -86,7 +71,7 @@ double recordMb(const RunRecord& r) {
   double b = r.samples.capacity() * sizeof(RunSample) + r.observations.capacity() * sizeof(TimedPoint) +
              r.replans.capacity() * sizeof(ReplanRecord);
   for (const auto& p : r.replans)
-    b += p.status.capacity() +
+    b += p.message.capacity() +
          (p.planned.capacity() + p.viewpoints.capacity() + p.predicted_target.capacity()) * sizeof(mrpt::math::TPoint3D);
   return b / (1024.0 * 1024.0);
 }
@@ -110,8 +95,8 @@ int stress(int worlds, unsigned first_seed, const RandomChaseSpec& spec, const s
     int fb = 0;
     double max_ms = 0;
     for (const auto& r : rec.replans) {
-      if (r.fallback) ++fallbacks[fallbackKind(r.status)], ++fb;
-      if (!r.ok) ++reasons[failureReason(r.status)];
+      if (r.fallback != ReplanFallback::kNone) ++fallbacks[toString(r.fallback)], ++fb;
+      if (!r.ok) ++reasons[toString(r.status)];
       if (r.total_ms > 0) all_ms.push_back(r.total_ms);
       max_ms = std::max(max_ms, r.total_ms);
     }

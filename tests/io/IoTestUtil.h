@@ -80,8 +80,9 @@ inline RunRecord syntheticRun(int n = 50) {
       ReplanRecord r;
       r.t = s.t;
       r.ok = i != 25;
-      r.fallback = i == 25;
-      r.status = r.ok ? "ok" : "fallback:keep_last_plan, \"stale\"";
+      r.fallback = i == 25 ? ReplanFallback::kKeepLastPlan : ReplanFallback::kNone;
+      r.status = r.ok ? ReplanStatus::kOk : ReplanStatus::kInjectedFault;
+      r.message = r.ok ? "" : "injected fault, \"stale\"; fallback: keep_last_plan";
       r.new_prediction = i % 10 == 0;
       r.prediction_ms = 0.4;
       r.preplanning_ms = 2 + 0.1 * i;

@@ -127,7 +127,8 @@ TEST(RunOutputs, SamplesAndReplansCsv) {
   ASSERT_EQ(p.size(), run.replans.size() + 1);
   for (std::size_t r = 1; r < p.size(); ++r) {
     ASSERT_EQ(p[r].size(), p[0].size()) << "row " << r;
-    EXPECT_EQ(p[r][1], run.replans[r - 1].status);  // quoted status with a comma survives
+    EXPECT_EQ(p[r][1], toString(run.replans[r - 1].status));
+    EXPECT_EQ(p[r][3], run.replans[r - 1].fallback != ReplanFallback::kNone ? "1" : "0");
     EXPECT_EQ(std::stod(p[r][8]), run.replans[r - 1].total_ms);
     EXPECT_EQ(p[r][9], "6");
   }

@@ -95,7 +95,7 @@ struct Recorder : ChaseEventListener {
   void onViaPointReached(Timestamp t, std::size_t i) override { add(t, "via" + std::to_string(i)); }
   void onTargetLost(Timestamp t) override { add(t, "lost"); }
   void onTargetReacquired(Timestamp t) override { add(t, "reacquired"); }
-  void onReplanFailed(Timestamp t, const std::string&) override { add(t, "replan_failed"); }
+  void onReplanFailed(Timestamp t, ReplanStatus, const std::string&) override { add(t, "replan_failed"); }
   void onFallbackEngaged(Timestamp t, StepReport::Fallback f, const std::string&) override {
     add(t, std::string("fallback:") + toString(f));
   }
@@ -275,8 +275,18 @@ TEST(ChaseNavigator, IllegalTransitionsAreRejectedAndLeaveTheStateUnchanged) {
   mrpt::config::CConfigFileMemory cfg;
   cfg.write("navigator", "finish_dela", "1");  // a typo
   EXPECT_THROW(r.nav.loadConfigFile(cfg), ConfigError);
+  mrpt::config::CConfigFileMemory unknown_mode;
+  unknown_mode.write("navigator", "command_mode", "velocity");  // not a choice
+  try {
+    r.nav.loadConfigFile(unknown_mode);
+    ADD_FAILURE() << "command_mode = velocity accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("[navigator] command_mode = velocity: must be one of trajectory | setpoint"),
+              std::string::npos)
+        << e.what();
+  }
   NavigatorOptions bad;
-  bad.command_mode = "velocity";
+  bad.max_pose_age = 0;
   EXPECT_THROW(r.nav.setOptions(co, bad), ConfigError);
 }
 
@@ -427,7 +437,7 @@ TEST(ChaseNavigator, VehicleFaultsEndInErrorWithAnEmergencyStop) {
 
 TEST(ChaseNavigator, SetpointModeSendsTheReferenceEveryStep) {
   NavigatorOptions no;
-  no.command_mode = "setpoint";
+  no.command_mode = NavigatorOptions::CommandMode::kSetpoint;
   Rig r(no);
   r.nav.initialize();
   ASSERT_TRUE(r.nav.startChase(kVia));

@@ -155,11 +155,26 @@ TEST(ChasePipeline, FailureAfterGoodPlansKeepsThenBrakes) {
   ChasePipeline good(world().esdf, world().esdf, {{15, 0, 0.3}}, testOptions());
   runLoop(good, 6.0);
   ASSERT_EQ(good.plan().kind(), ReferencePlan::Kind::kSmooth);
-  // Now the map changes: a wall appears across the chaser's path, so the last plan is no longer clear.
+  const Timestamp now = addSeconds(t0(), 6.0);
+  const double period = testOptions().pipeline.replan_period;
+
+  // 1. The next replan fails while the last plan is still clear: it is kept.
+  good.setForcedReplanFailure(true);
+  const Timestamp t_fail = addSeconds(now, period);
+  good.addObservation({t_fail, targetAt(6.0 + period)});
+  const ReferencePlan last = good.plan();
+  const StepReport kept = good.step(t_fail);
+  ASSERT_TRUE(kept.replanned);
+  EXPECT_FALSE(kept.adopted);
+  EXPECT_EQ(kept.status, ReplanStatus::kInjectedFault) << kept.message;
+  EXPECT_EQ(kept.fallback, StepReport::Fallback::kKeepLastPlan) << kept.message;
+  ASSERT_EQ(good.plan().kind(), ReferencePlan::Kind::kSmooth);
+  EXPECT_EQ(good.plan().start(), last.start());  // the very same plan
+
+  // 2. The map changes: a wall appears across the kept plan, which is no longer clear.
   OccupancyGrid changed = world().grid;
   const auto& g = changed.geometry();
-  const Timestamp now = addSeconds(t0(), 6.0);
-  const auto x = good.reference(now).position;
+  const auto x = good.reference(t_fail).position;
   for (int k = 0; k < g.nz; ++k)
     for (int j = 0; j < g.ny; ++j)
       for (int i = 0; i < g.nx; ++i) {
@@ -167,12 +182,33 @@ TEST(ChasePipeline, FailureAfterGoodPlansKeepsThenBrakes) {
         if (c.x > x.x() + 1.0 && c.x < x.x() + 1.4) changed.setCell(i, j, k, OccupancyGrid::kOccupied);
       }
   const Esdf changed_esdf = Esdf::compute(changed);
+  const Timestamp t_wall = addSeconds(t_fail, 0.01);
+  ASSERT_LT(good.plan().minClearance(changed_esdf, t_wall, testOptions().pipeline.clearance_check_dt),
+            testOptions().pipeline.plan_min_clearance);
   good.setCollisionField(changed_esdf);
-  const StepReport r = good.step(addSeconds(now, 0.01));
-  EXPECT_NE(r.fallback, StepReport::Fallback::kKeepLastPlan);
-  // Whatever happened, the reference from now on stays clear of the new wall.
+  const ChaserState moving = good.reference(t_wall);
+  ASSERT_GT(moving.velocity.norm(), 0.1);
+  const StepReport braked = good.step(t_wall);
+  EXPECT_FALSE(braked.replanned);  // no replan due: the kept plan is re-checked
+  EXPECT_EQ(braked.status, ReplanStatus::kPlanLostClearance) << braked.message;
+  EXPECT_EQ(braked.fallback, StepReport::Fallback::kBrake) << braked.message;
+
+  // 3. The braking plan starts from the state then (C1) and decelerates monotonically to rest.
   const ReferencePlan& plan = good.plan();
-  EXPECT_GT(plan.minClearance(changed_esdf, addSeconds(now, 0.01), 0.02), 0.0);
+  ASSERT_EQ(plan.kind(), ReferencePlan::Kind::kBrake);
+  EXPECT_LT((plan.stateAt(t_wall).position - moving.position).norm(), kContinuity);
+  EXPECT_LT((plan.stateAt(t_wall).velocity - moving.velocity).norm(), kContinuity);
+  EXPECT_GT(plan.duration(), 0.0);
+  double speed = moving.velocity.norm();
+  for (double s = kDt; s <= plan.duration() + kDt; s += kDt) {
+    const double v = plan.stateAt(addSeconds(t_wall, s)).velocity.norm();
+    EXPECT_LE(v, speed + kContinuity) << "s = " << s;
+    speed = v;
+  }
+  const ChaserState rest = plan.stateAt(addSeconds(t_wall, plan.duration() + 1.0));
+  EXPECT_EQ(rest.velocity.norm(), 0.0);
+  // The reference from now on stays clear of the new wall.
+  EXPECT_GT(plan.minClearance(changed_esdf, t_wall, 0.02), 0.0);
 }
 
 TEST(ReferencePlan, BrakeIsC1AndStops) {

@@ -30,12 +30,12 @@ const Scenario& shortCity() {
 struct EventLog : public ChaseEventListener {
   Timestamp start = timestampFromSeconds(1.0e9);  // simulate()'s fixed epoch
   std::vector<double> lost, reacquired, failed, fallbacks;
-  std::vector<std::string> failed_status;
+  std::vector<ReplanStatus> failed_status;
   std::vector<StepReport::Fallback> fallback_kind;
   double rel(Timestamp t) const { return secondsBetween(start, t); }
   void onTargetLost(Timestamp t) override { lost.push_back(rel(t)); }
   void onTargetReacquired(Timestamp t) override { reacquired.push_back(rel(t)); }
-  void onReplanFailed(Timestamp t, const std::string& s) override {
+  void onReplanFailed(Timestamp t, ReplanStatus s, const std::string&) override {
     failed.push_back(rel(t));
     failed_status.push_back(s);
   }
@@ -71,7 +71,7 @@ void expectNormalAfter(const Scenario& sc, const RunRecord& rec, double t_ok) {
   for (const auto& r : rec.replans) {
     if (r.t < t_ok) continue;
     ++replans;
-    EXPECT_TRUE(r.ok) << "replan at t = " << r.t << " s: " << r.status;
+    EXPECT_TRUE(r.ok) << "replan at t = " << r.t << " s: " << toString(r.status) << ": " << r.message;
     if (!r.predicted_target.empty()) {
       // The first aim point is H/N ahead; compare it with the true aim point then.
       const double ahead = sc.chase.prediction.horizon / sc.chase.preplanner.N;
@@ -247,8 +247,8 @@ TEST(Faults, ReplansOverTheirTimeBudgetFallBackAndTheChaseResumes) {
     if (r.t < kFaultStart || r.t >= kFaultStart + kLen) continue;
     ++in_window;
     EXPECT_FALSE(r.ok);
-    EXPECT_TRUE(r.fallback);
-    EXPECT_NE(r.status.find("over its time budget"), std::string::npos) << r.status;
+    EXPECT_NE(r.fallback, ReplanFallback::kNone) << r.message;
+    EXPECT_EQ(r.status, ReplanStatus::kInjectedFault) << r.message;
   }
   EXPECT_GE(in_window, static_cast<int>(kLen / sc.chase.pipeline.replan_period) - 1);
   EXPECT_EQ(log.failedIn(kFaultStart, kFaultStart + kLen), in_window);
@@ -260,14 +260,15 @@ TEST(Faults, ReplansOverTheirTimeBudgetFallBackAndTheChaseResumes) {
 
 /// Every replan failed with `status` and engaged a fallback; no plan was ever adopted, so the
 /// chaser hovered, collision-free, where it started.
-void expectEveryReplanFailedInPlace(const RunRecord& rec, const EventLog& log, const std::string& status) {
+void expectEveryReplanFailedInPlace(const RunRecord& rec, const EventLog& log, ReplanStatus status) {
   expectCollisionFree(rec);
   ASSERT_FALSE(rec.replans.empty());
   for (const auto& r : rec.replans) {
     EXPECT_FALSE(r.ok);
-    EXPECT_TRUE(r.fallback);
-    EXPECT_NE(r.status.find(status), std::string::npos) << r.status;
+    EXPECT_NE(r.fallback, ReplanFallback::kNone) << r.message;
+    EXPECT_EQ(r.status, status) << r.message;
   }
+  EXPECT_EQ(log.failed_status, std::vector<ReplanStatus>(rec.replans.size(), status));
   EXPECT_EQ(log.failed.size(), rec.replans.size());
   EXPECT_EQ(log.fallbacks.size(), rec.replans.size());
   EXPECT_NEAR(computeMetrics(rec).flight_distance_m, 0.0, 1e-9);
@@ -279,19 +280,19 @@ TEST(Faults, WallClockBudgetThatNoReplanMeetsKeepsTheChaserSafeInPlace) {
   sc.chase.pipeline.time_budget = 1e-7;  // [s] no replan can finish in 0.1 us
   sc.simulation.duration = 4.0;
   EventLog log;
-  expectEveryReplanFailedInPlace(run(sc, {}, log), log, "> budget");
+  expectEveryReplanFailedInPlace(run(sc, {}, log), log, ReplanStatus::kOverTimeBudget);
 }
 
 TEST(Faults, SmootherThatCannotConvergeIsReportedAndTheChaserStaysSafe) {
   // One active-set change, one AL iteration of one Ceres step: the corridor QP is never solved.
   Scenario sc = shortCity();
-  sc.chase.smoother.method = "active_set";
+  sc.chase.smoother.method = SmootherOptions::Method::kActiveSet;
   sc.chase.smoother.max_active_set_iterations = 1;
   sc.chase.smoother.max_al_iterations = 1;
   sc.chase.smoother.max_ceres_iterations = 1;
   sc.simulation.duration = 6.0;
   EventLog log;
-  expectEveryReplanFailedInPlace(run(sc, {}, log), log, "smoother: NotConverged");
+  expectEveryReplanFailedInPlace(run(sc, {}, log), log, ReplanStatus::kSmootherFailed);
 }
 
 // ---------------------------------------------------------------- start too close
@@ -325,8 +326,8 @@ TEST(Faults, ChaserStartingInsideRSafeGetsOutAndChases) {
   expectCollisionFree(rec);
   // Reported: the preplanner refused the unsafe start and the pipeline escaped up the gradient.
   ASSERT_FALSE(rec.replans.empty());
-  EXPECT_NE(rec.replans.front().status.find("hold_unsafe_start"), std::string::npos) << rec.replans.front().status;
-  EXPECT_NE(rec.replans.front().status.find("fallback: escape"), std::string::npos) << rec.replans.front().status;
+  EXPECT_EQ(rec.replans.front().status, ReplanStatus::kPreplanFailed) << rec.replans.front().message;
+  EXPECT_EQ(rec.replans.front().fallback, ReplanFallback::kEscape) << rec.replans.front().message;
   ASSERT_FALSE(log.fallback_kind.empty());
   EXPECT_EQ(log.fallback_kind.front(), StepReport::Fallback::kEscape);
   constexpr double kClearanceSlack = 0.02;  // [m] it never went closer than it started
@@ -428,7 +429,7 @@ TEST(Faults, TargetWalkingThroughAnObstacleIsReportedAndTheChaseResumes) {
   expectCollisionFree(rec);
   expectNormalAfter(sc, rec, kOut + kRecoveryDelay);
 
-  // Reported by the pipeline: observations inside the obstacle give a prediction status saying so.
+  // Reported by the pipeline: observations inside the obstacle give a prediction warning saying so.
   ChasePipeline p(*sc.collision, *sc.visibility, sc.via_points, sc.chase);
   const Timestamp t0 = timestampFromSeconds(100);
   ChaserState s;
@@ -437,7 +438,8 @@ TEST(Faults, TargetWalkingThroughAnObstacleIsReportedAndTheChaseResumes) {
   for (int i = 0; i <= 40; ++i) p.addObservation({addSeconds(t0, 0.1 * i), sc.target.position(kIn + 0.1 * i)});
   const StepReport rep = p.step(addSeconds(t0, 4.0));
   ASSERT_TRUE(rep.prediction.has_value());
-  EXPECT_EQ(rep.prediction->status, PredictionStatus::kObservationInObstacle) << toString(rep.prediction->status);
+  EXPECT_TRUE(rep.prediction->hasWarning(PredictionWarningCode::kObservationInObstacle))
+      << toString(rep.prediction->status) << ": " << rep.prediction->message;
 }
 
 TEST(Faults, NoFeasibleViewpointForSeveralReplansHoldsSafelyAndResumes) {
@@ -457,11 +459,11 @@ TEST(Faults, NoFeasibleViewpointForSeveralReplansHoldsSafelyAndResumes) {
   // Reported: several consecutive replans failed in the preplanner and engaged a fallback.
   int run_len = 0, longest = 0;
   for (const auto& r : rec.replans) {
-    const bool pre_fail = !r.ok && r.status.find("preplan: ") != std::string::npos;
+    const bool pre_fail = !r.ok && r.status == ReplanStatus::kPreplanFailed;
     run_len = pre_fail ? run_len + 1 : 0;
     longest = std::max(longest, run_len);
     if (pre_fail) {
-      EXPECT_TRUE(r.fallback) << r.status;
+      EXPECT_NE(r.fallback, ReplanFallback::kNone) << r.message;
     }
   }
   EXPECT_GE(longest, 5);

@@ -138,8 +138,8 @@ std::string replansCsvText(const RunRecord& run) {
       "t,status,ok,fallback,new_prediction,prediction_ms,preplanning_ms,smoothing_ms,total_ms,"
       "planned_points,viewpoints,predicted_points\n";
   for (const auto& r : run.replans) {
-    s += formatDouble(r.t) + "," + textformat::csvField(r.status) + "," + b01(r.ok) + "," +
-         b01(r.fallback) + "," + b01(r.new_prediction) + "," + formatDouble(r.prediction_ms) + "," +
+    s += formatDouble(r.t) + "," + textformat::csvField(toString(r.status)) + "," + b01(r.ok) + "," +
+         b01(r.fallback != ReplanFallback::kNone) + "," + b01(r.new_prediction) + "," + formatDouble(r.prediction_ms) + "," +
          formatDouble(r.preplanning_ms) + "," + formatDouble(r.smoothing_ms) + "," +
          formatDouble(r.total_ms) + "," + std::to_string(r.planned.size()) + "," +
          std::to_string(r.viewpoints.size()) + "," + std::to_string(r.predicted_target.size()) + "\n";

@@ -16,10 +16,10 @@ const char* toString(ChaseEndReason r) {
 
 const char* toString(ChaseNavigator::State s) {
   switch (s) {
-    case ChaseNavigator::State::kIdle: return "IDLE";
-    case ChaseNavigator::State::kChasing: return "CHASING";
-    case ChaseNavigator::State::kSuspended: return "SUSPENDED";
-    case ChaseNavigator::State::kError: return "ERROR";
+    case ChaseNavigator::State::kIdle: return "idle";
+    case ChaseNavigator::State::kChasing: return "chasing";
+    case ChaseNavigator::State::kSuspended: return "suspended";
+    case ChaseNavigator::State::kError: return "error";
   }
   return "?";
 }
@@ -196,7 +196,7 @@ void ChaseNavigator::updateProgress(Timestamp now) {
 }
 
 bool ChaseNavigator::command(Timestamp now, bool plan_changed) {
-  if (nav_opts_.command_mode == "setpoint") return vehicle_.sendSetpoint(commanded_.stateAt(now), now);
+  if (nav_opts_.command_mode == NavigatorOptions::CommandMode::kSetpoint) return vehicle_.sendSetpoint(commanded_.stateAt(now), now);
   return !plan_changed || vehicle_.sendReference(commanded_);
 }
 
@@ -223,12 +223,12 @@ void ChaseNavigator::navigationStep() {
       const ChaserState before = commanded_.stateAt(now);
       StepReport rep = pipeline_->step(now);
       if (rep.replanned && !rep.adopted)
-        pending_.push_back([this, now, s = rep.status] {
-          if (listener_) listener_->onReplanFailed(now, s);
+        pending_.push_back([this, now, s = rep.status, m = rep.message] {
+          if (listener_) listener_->onReplanFailed(now, s, m);
         });
       if (rep.fallback != StepReport::Fallback::kNone)
-        pending_.push_back([this, now, f = rep.fallback, s = rep.status] {
-          if (listener_) listener_->onFallbackEngaged(now, f, s);
+        pending_.push_back([this, now, f = rep.fallback, m = rep.message] {
+          if (listener_) listener_->onFallbackEngaged(now, f, m);
         });
       const bool changed = rep.adopted || (rep.fallback != StepReport::Fallback::kNone &&
                                            rep.fallback != StepReport::Fallback::kKeepLastPlan);

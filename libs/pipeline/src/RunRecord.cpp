@@ -59,7 +59,7 @@ RunMetrics computeMetrics(const RunRecord& run) {
   for (const auto& r : run.replans) {
     ++m.replans;
     if (!r.ok) ++m.replan_failures;
-    if (r.fallback) ++m.fallbacks;
+    if (r.fallback != ReplanFallback::kNone) ++m.fallbacks;
     if (r.new_prediction) tp.push_back(r.prediction_ms);
     tpp.push_back(r.preplanning_ms);
     ts.push_back(r.smoothing_ms);

@@ -95,8 +95,9 @@ RunRecord replay(const PlaybackScenario& ps, const ProgressCallback& progress) {
     ReplanRecord r;
     r.t = secondsBetween(rec.start, now);
     r.status = rep->status;
+    r.message = rep->message;
     r.ok = rep->adopted;
-    r.fallback = rep->fallback != StepReport::Fallback::kNone;
+    r.fallback = rep->fallback;
     r.new_prediction = rep->new_prediction;
     r.prediction_ms = rep->prediction_ms;
     r.preplanning_ms = rep->preplanning_ms;

@@ -169,8 +169,9 @@ RunRecord simulate(const Scenario& sc, const ProgressCallback& progress, const S
       ReplanRecord r;
       r.t = t;
       r.status = rep.status;
+      r.message = rep.message;
       r.ok = rep.adopted;
-      r.fallback = rep.fallback != StepReport::Fallback::kNone;
+      r.fallback = rep.fallback;
       r.new_prediction = rep.new_prediction;
       r.prediction_ms = rep.prediction_ms;
       r.preplanning_ms = rep.preplanning_ms;

@@ -34,16 +34,17 @@ class ChaseEventListener {
   virtual void onTargetLost(Timestamp t) { (void)t; }
   /// An observation arrived after onTargetLost.
   virtual void onTargetReacquired(Timestamp t) { (void)t; }
-  /// A replan was attempted and not adopted; `status` says which stage failed and why.
-  virtual void onReplanFailed(Timestamp t, const std::string& status) {
+  /// A replan was attempted and not adopted; `status` says what failed, `message` why.
+  virtual void onReplanFailed(Timestamp t, ReplanStatus status, const std::string& message) {
     (void)t;
     (void)status;
+    (void)message;
   }
-  /// The pipeline engaged a fallback (keep last plan, brake, hover).
-  virtual void onFallbackEngaged(Timestamp t, StepReport::Fallback fallback, const std::string& status) {
+  /// The pipeline engaged a fallback (keep last plan, brake, hover, escape); `message` says why.
+  virtual void onFallbackEngaged(Timestamp t, StepReport::Fallback fallback, const std::string& message) {
     (void)t;
     (void)fallback;
-    (void)status;
+    (void)message;
   }
 };
 

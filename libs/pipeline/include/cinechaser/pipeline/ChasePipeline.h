@@ -1,6 +1,7 @@
 #pragma once
 #include <cinechaser/pipeline/PipelineOptions.h>
 #include <cinechaser/pipeline/ReferencePlan.h>
+#include <cinechaser/pipeline/ReplanStatus.h>
 #include <cinechaser/prediction/Prediction.h>
 #include <cinechaser/preplanning/Preplanner.h>
 #include <cinechaser/smoothing/Smoother.h>
@@ -29,15 +30,14 @@ struct ChaseOptions {
 
 /// What one call to ChasePipeline::step() did.
 struct StepReport {
-  /// kEscape: the chaser was at rest closer than r_safe to an obstacle (no graph edge may leave
-  /// it); it moves straight up the distance gradient until phi >= r_safe + escape margin.
-  enum class Fallback { kNone, kKeepLastPlan, kBrake, kHover, kEscape };
+  using Fallback = ReplanFallback;
   bool replanned = false;         ///< a replan was attempted at this step
   bool adopted = false;           ///< the new plan was adopted (all stages succeeded in budget)
   bool new_prediction = false;    ///< a prediction was computed and adopted
-  Fallback fallback = Fallback::kNone;
-  std::string status;             ///< one line: "ok", or what failed and which fallback was used
-  std::string status_detail;      ///< extra diagnostic of the replan (may be empty)
+  ReplanStatus status = ReplanStatus::kNotDue;  ///< the outcome of the step
+  Fallback fallback = Fallback::kNone;          ///< the fallback engaged instead of a new plan
+  std::string message;            ///< the outcome in words: what failed, why, and the fallback (empty when not due or ok)
+  std::string detail;             ///< extra diagnostic of the replan (may be empty)
   bool first_corridor_extended = false;  ///< box 1 was grown to hold the initial state's control points
   double prediction_ms = 0, preplanning_ms = 0, smoothing_ms = 0, total_ms = 0;
   std::optional<PredictionResult> prediction;  ///< when a prediction ran
@@ -46,14 +46,13 @@ struct StepReport {
   std::vector<mrpt::math::TPoint3D> aim_points;  ///< predicted aim points at t_1..t_N (when replanned)
 };
 
-const char* toString(StepReport::Fallback f);
-
 /// The receding-horizon chase loop (paper Alg. 1): observation buffer, via-point progress,
 /// re-prediction on accumulated error or forecast age, and a preplan + smoothing on every
 /// replan (at a fixed period and whenever a new prediction arrives). Each replan starts
 /// from the state of the current reference at that time, so the executed reference is
 /// continuous to acceleration. Failures never throw: they engage a fallback (keep the last
-/// plan while it stays clear, else brake to a stop) and are reported.
+/// plan while it stays clear, else brake to a stop) and are reported (StepReport::status).
+/// The options are validated once, in the constructor (ConfigError).
 class ChasePipeline {
  public:
   /// `collision` holds phi for clearance (floor included); `visibility` the field for psi
@@ -97,7 +96,8 @@ class ChasePipeline {
   void runPrediction(Timestamp now, StepReport& report);
   void replan(Timestamp now, StepReport& report);
   bool extendFirstCorridor(SmootherInput& in, double T1, StepReport& report) const;
-  void engageFallback(Timestamp now, const ChaserState& state, const std::string& why, StepReport& report);
+  void engageFallback(Timestamp now, const ChaserState& state, ReplanStatus status, const std::string& why,
+                      StepReport& report);
   bool escapeUnsafeStart(Timestamp now, const ChaserState& state, const std::string& why, StepReport& report);
   mrpt::math::TPoint3D aimAt(Timestamp t) const;
   void advanceViaPointsAfterJump(const mrpt::math::TPoint3D& from, const mrpt::math::TPoint3D& to);

@@ -1,6 +1,7 @@
 #pragma once
 // What a chase run (simulation or rawlog playback) records, and the metrics computed from it.
 #include <cinechaser/core/TimedPoint.h>
+#include <cinechaser/pipeline/ReplanStatus.h>
 #include <mrpt/math/TPoint3D.h>
 
 #include <string>
@@ -26,9 +27,10 @@ struct RunSample {
 /// One replan of the receding-horizon loop.
 struct ReplanRecord {
   double t = 0;                     ///< [s] since the run start
-  std::string status;               ///< pipeline status text ("ok", "fallback:keep_last_plan", ...)
+  ReplanStatus status = ReplanStatus::kNotDue;  ///< the pipeline's outcome of the step
+  std::string message;              ///< the outcome in words (StepReport::message)
   bool ok = false;                  ///< all stages succeeded and the new plan was adopted
-  bool fallback = false;            ///< a fallback was engaged
+  ReplanFallback fallback = ReplanFallback::kNone;  ///< the fallback engaged (kNone: none)
   bool new_prediction = false;      ///< prediction was (re)computed at this replan
   double prediction_ms = 0, preplanning_ms = 0, smoothing_ms = 0, total_ms = 0;
   std::vector<mrpt::math::TPoint3D> planned;           ///< sampled planned chaser path
