@@ -46,7 +46,8 @@ Scene makeScene(int scene, int solver) {
   s.input.esdf = s.esdf.get();
   s.input.t = s.input.observations.back().stamp;
   s.options.planar = scene == 1 || scene == 3;
-  s.options.solver = solver == 0 ? cinechaser::PredictionSolver::kCeres : cinechaser::PredictionSolver::kCovariant;
+  s.options.solver =
+      solver == 0 ? cinechaser::PredictionSolver::kCeres : cinechaser::PredictionSolver::kCovariant;
   if (solver == 2) s.options.covariant_max_iterations = 100;
   if (solver == 3) {
     s.options.covariant_max_iterations = 3000;
@@ -66,8 +67,10 @@ void BM_Predict(benchmark::State& state) {
   state.counters["iters"] = r.iterations;
   state.counters["converged"] = r.converged;
   state.counters["points"] = static_cast<double>(r.path.size());
-  state.SetLabel(std::string(cinechaser::toString(s.options.solver)) + (state.range(1) > 0 ? "/" + std::to_string(s.options.covariant_max_iterations) : "") +
-                 " " + cinechaser::toString(r.status));
+  state.SetLabel(
+      std::string(cinechaser::toString(s.options.solver)) +
+      (state.range(1) > 0 ? "/" + std::to_string(s.options.covariant_max_iterations) : "") + " " +
+      cinechaser::toString(r.status));
 }
 BENCHMARK(BM_Predict)
     ->ArgsProduct({{0, 1, 2, 3, 4}, {0, 1, 2, 3}})

@@ -2,8 +2,8 @@
 // on the same QP (tests/smoothing/QpReference.h), and the objective gap between them.
 //   Args: {N pieces, corridor half-width r_c [cm], method (0 active set, 1 AL)}
 // Each benchmark cycles over kCases fixed-seed corridors; counters give the median / p90 of
-// the thread CPU time per smooth() call and the median / max of its wall solve_ms, the largest relative objective gap to the
-// reference, and how many cases had active boxes.
+// the thread CPU time per smooth() call and the median / max of its wall solve_ms, the largest
+// relative objective gap to the reference, and how many cases had active boxes.
 #include <benchmark/benchmark.h>
 #include <cinechaser/smoothing/Smoother.h>
 
@@ -38,7 +38,8 @@ Prepared prepare(int N, double r_c) {
 SmootherOptions options(int method) {
   SmootherOptions o;
   o.max_speed = o.max_acceleration = 100;  // time the QP, not the limit handling
-  o.method = method == 0 ? SmootherOptions::Method::kActiveSet : SmootherOptions::Method::kAugmentedLagrangian;
+  o.method = method == 0 ? SmootherOptions::Method::kActiveSet
+                         : SmootherOptions::Method::kAugmentedLagrangian;
   return o;
 }
 

@@ -1,6 +1,6 @@
 #pragma once
-// Small synthetic worlds for the preplanner and segment-clearance tests: occupied axis-aligned boxes on a voxel grid,
-// a collision ESDF with the floor and a visibility ESDF without it.
+// Small synthetic worlds for the preplanner and segment-clearance tests: occupied axis-aligned
+// boxes on a voxel grid, a collision ESDF with the floor and a visibility ESDF without it.
 #include <cinechaser/world/Esdf.h>
 #include <cinechaser/world/OccupancyGrid.h>
 #include <Eigen/Core>
@@ -26,8 +26,8 @@ inline void fill(OccupancyGrid& grid, const Block& b) {
     for (int j = 0; j < g.ny; ++j)
       for (int i = 0; i < g.nx; ++i) {
         const auto c = g.cellCenter(i, j, k);
-        if (c.x >= b.lo.x() && c.x <= b.hi.x() && c.y >= b.lo.y() && c.y <= b.hi.y() && c.z >= b.lo.z() &&
-            c.z <= b.hi.z())
+        if (c.x >= b.lo.x() && c.x <= b.hi.x() && c.y >= b.lo.y() && c.y <= b.hi.y() &&
+            c.z >= b.lo.z() && c.z <= b.hi.z())
           grid.setCell(i, j, k, OccupancyGrid::kOccupied);
       }
 }
@@ -36,7 +36,8 @@ inline void fill(OccupancyGrid& grid, const Block& b) {
 inline World makeWorld(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double res,
                        const std::vector<Block>& blocks, bool floor = true) {
   World w;
-  const GridGeometry g = GridGeometry::covering({lo.x(), lo.y(), lo.z()}, {hi.x(), hi.y(), hi.z()}, res);
+  const GridGeometry g =
+      GridGeometry::covering({lo.x(), lo.y(), lo.z()}, {hi.x(), hi.y(), hi.z()}, res);
   w.collision_grid = OccupancyGrid(g);
   w.visibility_grid = OccupancyGrid(g);
   for (const Block& b : blocks) {
@@ -54,8 +55,9 @@ inline World makeWorld(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, dou
 }
 
 /// Random pillars and floating boxes that keep `keep_free` points (with radius) free.
-inline std::vector<Block> randomBlocks(std::mt19937& rng, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
-                                       int count, const std::vector<Eigen::Vector3d>& keep_free,
+inline std::vector<Block> randomBlocks(std::mt19937& rng, const Eigen::Vector3d& lo,
+                                       const Eigen::Vector3d& hi, int count,
+                                       const std::vector<Eigen::Vector3d>& keep_free,
                                        double free_radius) {
   std::uniform_real_distribution<double> ux(lo.x(), hi.x()), uy(lo.y(), hi.y()), uz(lo.z(), hi.z());
   std::uniform_real_distribution<double> size(0.3, 1.2), height(0.5, hi.z() - lo.z());

@@ -95,7 +95,9 @@ struct Recorder : ChaseEventListener {
   void onViaPointReached(Timestamp t, std::size_t i) override { add(t, "via" + std::to_string(i)); }
   void onTargetLost(Timestamp t) override { add(t, "lost"); }
   void onTargetReacquired(Timestamp t) override { add(t, "reacquired"); }
-  void onReplanFailed(Timestamp t, ReplanStatus, const std::string&) override { add(t, "replan_failed"); }
+  void onReplanFailed(Timestamp t, ReplanStatus, const std::string&) override {
+    add(t, "replan_failed");
+  }
   void onFallbackEngaged(Timestamp t, StepReport::Fallback f, const std::string&) override {
     add(t, std::string("fallback:") + toString(f));
   }
@@ -281,7 +283,8 @@ TEST(ChaseNavigator, IllegalTransitionsAreRejectedAndLeaveTheStateUnchanged) {
     r.nav.loadConfigFile(unknown_mode);
     ADD_FAILURE() << "command_mode = velocity accepted";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("[navigator] command_mode = velocity: must be one of trajectory | setpoint"),
+    EXPECT_NE(std::string(e.what()).find(
+                  "[navigator] command_mode = velocity: must be one of trajectory | setpoint"),
               std::string::npos)
         << e.what();
   }

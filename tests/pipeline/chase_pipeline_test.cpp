@@ -183,8 +183,9 @@ TEST(ChasePipeline, FailureAfterGoodPlansKeepsThenBrakes) {
       }
   const Esdf changed_esdf = Esdf::compute(changed);
   const Timestamp t_wall = addSeconds(t_fail, 0.01);
-  ASSERT_LT(good.plan().minClearance(changed_esdf, t_wall, testOptions().pipeline.clearance_check_dt),
-            testOptions().pipeline.plan_min_clearance);
+  ASSERT_LT(
+      good.plan().minClearance(changed_esdf, t_wall, testOptions().pipeline.clearance_check_dt),
+      testOptions().pipeline.plan_min_clearance);
   good.setCollisionField(changed_esdf);
   const ChaserState moving = good.reference(t_wall);
   ASSERT_GT(moving.velocity.norm(), 0.1);

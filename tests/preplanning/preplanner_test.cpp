@@ -10,8 +10,8 @@
 #include <functional>
 #include <map>
 #include <random>
-#include <stdexcept>
 #include <sstream>
+#include <stdexcept>
 
 namespace cinechaser {
 namespace {
@@ -103,7 +103,8 @@ TEST(Preplanner, PruningKeepsTheOptimum) {
   const World& w = streetWorld();
   const PreplanInput in = streetInput(w);
   for (double w_v : {1.0, 5.0}) {
-    for (const auto variant : {PreplanOptions::CostVariant::kPaper, PreplanOptions::CostVariant::kReferenceCode}) {
+    for (const auto variant :
+         {PreplanOptions::CostVariant::kPaper, PreplanOptions::CostVariant::kReferenceCode}) {
       PreplanOptions o;
       o.w_v = w_v;
       o.cost_variant = variant;
@@ -112,7 +113,8 @@ TEST(Preplanner, PruningKeepsTheOptimum) {
       const PreplanResult full = preplan(in, o);
       ASSERT_EQ(pruned.status, PreplanStatus::kOptimal);
       ASSERT_EQ(full.status, PreplanStatus::kOptimal);
-      EXPECT_NEAR(pruned.cost, full.cost, kCostTol * full.cost) << toString(variant) << " w_v=" << w_v;
+      EXPECT_NEAR(pruned.cost, full.cost, kCostTol * full.cost)
+          << toString(variant) << " w_v=" << w_v;
       EXPECT_GT(pruned.totalPrunedByBound(), 0u);
       EXPECT_LT(pruned.totalEdges(), full.totalEdges());
       // Pruned runs leave the psi of irrelevant nodes unchecked; the checked ones agree.

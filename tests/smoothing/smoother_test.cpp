@@ -45,7 +45,8 @@ TEST_P(SmootherCases, TightCorridorMatchesInteriorPointReference) {
   o.K = p.K;
   o.jerk_continuity = p.jerk_continuity;
   o.max_speed = o.max_acceleration = 100;  // limits are tested elsewhere
-  for (const auto method : {SmootherOptions::Method::kActiveSet, SmootherOptions::Method::kAugmentedLagrangian}) {
+  for (const auto method :
+       {SmootherOptions::Method::kActiveSet, SmootherOptions::Method::kAugmentedLagrangian}) {
     o.method = method;
     const SmootherResult r = smooth(in, o);
     ASSERT_EQ(r.status, SmootherStatus::kOptimal) << toString(method) << ": " << r.message;
@@ -62,7 +63,8 @@ TEST_P(SmootherCases, TightCorridorMatchesInteriorPointReference) {
     EXPECT_GT(ip.active, 0) << "case should exercise active boxes";
     const double f_ref = ref.objective(ip.x);
     EXPECT_LE(relGap(r.objective, f_ref), kObjectiveRelTol);
-    EXPECT_LE(relGap(r.objective, f_ref), kCertifiedRelTol) << toString(method) << " " << r.objective << " vs " << f_ref;
+    EXPECT_LE(relGap(r.objective, f_ref), kCertifiedRelTol)
+        << toString(method) << " " << r.objective << " vs " << f_ref;
     // The objective reported equals the reference formula evaluated on our curve.
     const Eigen::VectorXd c = qpref::toMonomial(ref, r.trajectory);
     EXPECT_LE(relGap(ref.objective(c), r.objective), kCertifiedRelTol);
@@ -382,7 +384,8 @@ TEST(Smoother, SizeMismatchThrows) {
 
 TEST(Smoother, StatusNames) {
   EXPECT_STREQ(toString(SmootherStatus::kOptimal), "optimal");
-  EXPECT_STREQ(toString(SmootherStatus::kInitialStateOutsideCorridor), "initial_state_outside_corridor");
+  EXPECT_STREQ(toString(SmootherStatus::kInitialStateOutsideCorridor),
+               "initial_state_outside_corridor");
 }
 
 TEST(Smoother, InvalidOptionsThrowConfigError) {

@@ -11,9 +11,9 @@ namespace {
 using testing_worlds::Block;
 using testing_worlds::makeWorld;
 
-constexpr double kRound = 1e-6;       // [m] float storage / double rounding of phi
-constexpr int kDenseSamples = 4000;   // samples per segment of the brute-force minimum
-constexpr double kSampleGap = 2e-3;   // [m] sampled min may exceed the exact min by at most this
+constexpr double kRound = 1e-6;      // [m] float storage / double rounding of phi
+constexpr int kDenseSamples = 4000;  // samples per segment of the brute-force minimum
+constexpr double kSampleGap = 2e-3;  // [m] sampled min may exceed the exact min by at most this
 
 double phi(const Esdf& e, const Eigen::Vector3d& p) { return e.distance(toTPoint(p)); }
 
@@ -82,7 +82,8 @@ TEST_F(ClearanceWorld, LipschitzBoundHoldsAboveItsLevel) {
       const Eigen::Vector3d a(u(rng), u(rng), uz(rng));
       const Eigen::Vector3d b = a + Eigen::Vector3d(step(rng), step(rng), step(rng));
       if (std::min(segmentMinDistance(world_.collision, a, b), 1e9) < level) continue;
-      ASSERT_LE(std::abs(phi(world_.collision, a) - phi(world_.collision, b)), L * (a - b).norm() + kRound);
+      ASSERT_LE(std::abs(phi(world_.collision, a) - phi(world_.collision, b)),
+                L * (a - b).norm() + kRound);
     }
   }
 }
@@ -101,8 +102,9 @@ TEST_F(ClearanceWorld, CertifiedBoxesAreClearAtDenseSamples) {
     for (int i = 0; i <= kS; ++i)
       for (int j = 0; j <= kS; ++j)
         for (int k = 0; k <= kS; ++k) {
-          const Eigen::Vector3d l = (Eigen::Vector3d(i, j, k) * (2.0 / kS) - Eigen::Vector3d::Ones())
-                                        .cwiseProduct(box.half_extents);
+          const Eigen::Vector3d l =
+              (Eigen::Vector3d(i, j, k) * (2.0 / kS) - Eigen::Vector3d::Ones())
+                  .cwiseProduct(box.half_extents);
           sampled = std::min(sampled, phi(world_.collision, box.fromLocal(l)));
         }
     if (c.certified) {

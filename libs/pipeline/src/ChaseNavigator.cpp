@@ -16,10 +16,14 @@ const char* toString(ChaseEndReason r) {
 
 const char* toString(ChaseNavigator::State s) {
   switch (s) {
-    case ChaseNavigator::State::kIdle: return "idle";
-    case ChaseNavigator::State::kChasing: return "chasing";
-    case ChaseNavigator::State::kSuspended: return "suspended";
-    case ChaseNavigator::State::kError: return "error";
+    case ChaseNavigator::State::kIdle:
+      return "idle";
+    case ChaseNavigator::State::kChasing:
+      return "chasing";
+    case ChaseNavigator::State::kSuspended:
+      return "suspended";
+    case ChaseNavigator::State::kError:
+      return "error";
   }
   return "?";
 }
@@ -196,7 +200,8 @@ void ChaseNavigator::updateProgress(Timestamp now) {
 }
 
 bool ChaseNavigator::command(Timestamp now, bool plan_changed) {
-  if (nav_opts_.command_mode == NavigatorOptions::CommandMode::kSetpoint) return vehicle_.sendSetpoint(commanded_.stateAt(now), now);
+  if (nav_opts_.command_mode == NavigatorOptions::CommandMode::kSetpoint)
+    return vehicle_.sendSetpoint(commanded_.stateAt(now), now);
   return !plan_changed || vehicle_.sendReference(commanded_);
 }
 

@@ -94,7 +94,8 @@ bool ChasePipeline::addObservation(const TimedPoint& obs) {
   buffer_.push_back(obs);
   while (static_cast<int>(buffer_.size()) > po.buffer_size) buffer_.pop_front();
   // Via-point progress (Alg. 1): g advances when the target comes within delta of it.
-  const std::size_t reached = advanceViaPoints(obs.position, via_points_, via_index_, opts_.prediction);
+  const std::size_t reached =
+      advanceViaPoints(obs.position, via_points_, via_index_, opts_.prediction);
   if (reached > via_index_) {
     via_index_ = reached;
     force_prediction_ = true;
@@ -181,8 +182,8 @@ StepReport ChasePipeline::step(Timestamp now) {
     // Nothing to plan yet (or not due). Keep the plan only while it stays clear.
     if (have_plan_ && plan_.minClearance(*collision_, now, opts_.pipeline.clearance_check_dt) <
                           opts_.pipeline.plan_min_clearance) {
-      engageFallback(now, plan_.stateAt(now), ReplanStatus::kPlanLostClearance, "current plan lost its clearance",
-                     report);
+      engageFallback(now, plan_.stateAt(now), ReplanStatus::kPlanLostClearance,
+                     "current plan lost its clearance", report);
     }
     return report;
   }
@@ -261,7 +262,8 @@ void ChasePipeline::replan(Timestamp now, StepReport& report) {
         os << "injected fault: replan result discarded as over its time budget (took " << report.total_ms << " ms)";
       else
         os << "replan took " << report.total_ms << " ms > budget " << 1e3 * opts_.pipeline.time_budget << " ms";
-      engageFallback(now, state, forced_failure_ ? ReplanStatus::kInjectedFault : ReplanStatus::kOverTimeBudget,
+      engageFallback(now, state,
+                     forced_failure_ ? ReplanStatus::kInjectedFault : ReplanStatus::kOverTimeBudget,
                      os.str(), report);
       return;
     }

@@ -9,7 +9,9 @@ const ChoiceNames<CommandMode> kCommandModeNames = {{CommandMode::kTrajectory, "
                                                     {CommandMode::kSetpoint, "setpoint"}};
 }  // namespace
 
-const char* toString(NavigatorOptions::CommandMode mode) { return choiceName(mode, kCommandModeNames); }
+const char* toString(NavigatorOptions::CommandMode mode) {
+  return choiceName(mode, kCommandModeNames);
+}
 
 void NavigatorOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) {
   loadChoice(c, s, "command_mode", command_mode, kCommandModeNames);
@@ -19,8 +21,9 @@ void NavigatorOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c
 }
 
 void NavigatorOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
-  saveChoice(c, s, "command_mode", command_mode, kCommandModeNames,
-             "trajectory: send each new reference plan | setpoint: send the reference state every step");
+  saveChoice(
+      c, s, "command_mode", command_mode, kCommandModeNames,
+      "trajectory: send each new reference plan | setpoint: send the reference state every step");
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_pose_age, "[s] a vehicle pose older than this is an error");
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_tracking_error, "[m] vehicle-to-reference distance that aborts the chase (0: not checked)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(finish_delay, "[s] the chase ends this long after the final via-point is reached (<0: only cancel ends it)");

@@ -40,7 +40,9 @@ class Report {
     append(text);
   }
   /// Records a problem that the forecast works around.
-  void warn(PredictionWarningCode code, const std::string& text) { r_.warnings.push_back({code, text}); }
+  void warn(PredictionWarningCode code, const std::string& text) {
+    r_.warnings.push_back({code, text});
+  }
 
  private:
   void append(const std::string& text) {
@@ -122,14 +124,16 @@ bool moveOutOfObstacle(const Esdf& esdf, TPoint3D& p, double clearance, bool pla
 
 }  // namespace
 
-bool viaPointReached(const TPoint3D& position, const TPoint3D& via_point, const PredictionOptions& options) {
-  return isFinite(via_point) &&
-         stepLength(toEigen(position), toEigen(via_point), options.planar) <= options.via_point_radius;
+bool viaPointReached(const TPoint3D& position, const TPoint3D& via_point,
+                     const PredictionOptions& options) {
+  return isFinite(via_point) && stepLength(toEigen(position), toEigen(via_point), options.planar) <=
+                                    options.via_point_radius;
 }
 
-std::size_t advanceViaPoints(const TPoint3D& position, const std::vector<TPoint3D>& via_points, std::size_t index,
-                             const PredictionOptions& options) {
-  while (index < via_points.size() && viaPointReached(position, via_points[index], options)) ++index;
+std::size_t advanceViaPoints(const TPoint3D& position, const std::vector<TPoint3D>& via_points,
+                             std::size_t index, const PredictionOptions& options) {
+  while (index < via_points.size() && viaPointReached(position, via_points[index], options))
+    ++index;
   return index;
 }
 
@@ -163,8 +167,9 @@ PredictionResult predictTarget(const PredictionInput& in, const PredictionOption
       ++non_finite;
   }
   if (non_finite > 0)
-    report.warn(PredictionWarningCode::kDroppedObservations,
-                "dropped " + std::to_string(non_finite) + " observation(s) with NaN/Inf coordinates");
+    report.warn(
+        PredictionWarningCode::kDroppedObservations,
+        "dropped " + std::to_string(non_finite) + " observation(s) with NaN/Inf coordinates");
   std::stable_sort(obs.begin(), obs.end(),
                    [](const TimedPoint& a, const TimedPoint& b) { return a.stamp < b.stamp; });
   std::size_t duplicates = 0;
@@ -181,12 +186,15 @@ PredictionResult predictTarget(const PredictionInput& in, const PredictionOption
     obs.swap(distinct);
   }
   if (duplicates > 0 && obs.size() >= 2)
-    report.warn(PredictionWarningCode::kMergedTimestamps,
-                "merged " + std::to_string(duplicates) + " observation(s) with a repeated timestamp");
+    report.warn(
+        PredictionWarningCode::kMergedTimestamps,
+        "merged " + std::to_string(duplicates) + " observation(s) with a repeated timestamp");
 
   const std::size_t M = in.via_points.size();
   std::size_t idx = in.via_point_index;
-  auto advance = [&](const TimedPoint& o) { idx = advanceViaPoints(o.position, in.via_points, idx, opt); };
+  auto advance = [&](const TimedPoint& o) {
+    idx = advanceViaPoints(o.position, in.via_points, idx, opt);
+  };
 
   if (obs.empty()) {
     report.force(PredictionStatus::kTooFewObservations, "no usable observation: no forecast");

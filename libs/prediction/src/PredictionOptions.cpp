@@ -6,7 +6,7 @@ namespace cinechaser {
 
 namespace {
 const ChoiceNames<PredictionSolver> kSolverNames = {{PredictionSolver::kCeres, "ceres"},
-                                                     {PredictionSolver::kCovariant, "covariant"}};
+                                                    {PredictionSolver::kCovariant, "covariant"}};
 }  // namespace
 
 const char* toString(PredictionSolver solver) { return choiceName(solver, kSolverNames); }

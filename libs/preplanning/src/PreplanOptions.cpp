@@ -8,13 +8,15 @@ namespace cinechaser {
 namespace {
 using CostVariant = PreplanOptions::CostVariant;
 using PsiIntegration = PreplanOptions::PsiIntegration;
-const ChoiceNames<CostVariant> kCostVariantNames = {{CostVariant::kPaper, "paper"},
-                                                     {CostVariant::kReferenceCode, "reference_code"}};
+const ChoiceNames<CostVariant> kCostVariantNames = {
+    {CostVariant::kPaper, "paper"}, {CostVariant::kReferenceCode, "reference_code"}};
 const ChoiceNames<PsiIntegration> kPsiIntegrationNames = {{PsiIntegration::kField, "field"},
-                                                           {PsiIntegration::kExact, "exact"}};
+                                                          {PsiIntegration::kExact, "exact"}};
 }  // namespace
 
-const char* toString(PreplanOptions::CostVariant variant) { return choiceName(variant, kCostVariantNames); }
+const char* toString(PreplanOptions::CostVariant variant) {
+  return choiceName(variant, kCostVariantNames);
+}
 
 const char* toString(PreplanOptions::PsiIntegration integration) {
   return choiceName(integration, kPsiIntegrationNames);
@@ -104,8 +106,8 @@ void PreplanOptions::validate(const std::string& section) const {
                 "elevation_max", mrpt::RAD2DEG(elevation_max), "must be in (elevation_min, 90 deg]");
   requireOption(finite(visibility_threshold), s, "visibility_threshold", visibility_threshold, "must be finite");
   requireOption(finite(min_altitude), s, "min_altitude", min_altitude, "must be finite");
-  requireOption(finite(max_altitude) && max_altitude > min_altitude, s, "max_altitude", max_altitude,
-                "must be finite and > min_altitude");
+  requireOption(finite(max_altitude) && max_altitude > min_altitude, s, "max_altitude",
+                max_altitude, "must be finite and > min_altitude");
   requireOption(quadrature_points >= 1 && quadrature_points <= 16, s, "quadrature_points", quadrature_points,
                 "must be in [1, 16]");
   requireOption(finite(relaxed_d_l) && relaxed_d_l > 0 && relaxed_d_l <= d_l, s, "relaxed_d_l", relaxed_d_l,

@@ -131,23 +131,34 @@ Metrics measure(const PiecewisePolynomialTrajectory& tr, const SmootherInput& in
 
 }  // namespace
 
-std::array<Eigen::Vector3d, 3> initialControlPoints(const Eigen::Vector3d& x0, const Eigen::Vector3d& v0,
+std::array<Eigen::Vector3d, 3> initialControlPoints(const Eigen::Vector3d& x0,
+                                                    const Eigen::Vector3d& v0,
                                                     const Eigen::Vector3d& a0, double T1, int K) {
   return {x0, x0 + T1 / K * v0, x0 + 2.0 * T1 / K * v0 + T1 * T1 / (K * (K - 1.0)) * a0};
 }
 
 const char* toString(SmootherStatus s) {
   switch (s) {
-    case SmootherStatus::kOptimal: return "optimal";
-    case SmootherStatus::kOptimalTimeRescaled: return "optimal_time_rescaled";
-    case SmootherStatus::kLimitsExceeded: return "limits_exceeded";
-    case SmootherStatus::kApproximate: return "approximate";
-    case SmootherStatus::kNotConverged: return "not_converged";
-    case SmootherStatus::kInfeasible: return "infeasible";
-    case SmootherStatus::kInvalidKnots: return "invalid_knots";
-    case SmootherStatus::kNonFiniteInput: return "non_finite_input";
-    case SmootherStatus::kDegenerateBox: return "degenerate_box";
-    case SmootherStatus::kInitialStateOutsideCorridor: return "initial_state_outside_corridor";
+    case SmootherStatus::kOptimal:
+      return "optimal";
+    case SmootherStatus::kOptimalTimeRescaled:
+      return "optimal_time_rescaled";
+    case SmootherStatus::kLimitsExceeded:
+      return "limits_exceeded";
+    case SmootherStatus::kApproximate:
+      return "approximate";
+    case SmootherStatus::kNotConverged:
+      return "not_converged";
+    case SmootherStatus::kInfeasible:
+      return "infeasible";
+    case SmootherStatus::kInvalidKnots:
+      return "invalid_knots";
+    case SmootherStatus::kNonFiniteInput:
+      return "non_finite_input";
+    case SmootherStatus::kDegenerateBox:
+      return "degenerate_box";
+    case SmootherStatus::kInitialStateOutsideCorridor:
+      return "initial_state_outside_corridor";
   }
   return "unknown";
 }
@@ -165,7 +176,8 @@ SmootherResult smooth(const SmootherInput& in, const SmootherOptions& opt) {
 
   SmootherResult r;
   auto elapsed = [&] {
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start)
+        .count();
   };
   if (!checkInput(in, r)) {
     r.solve_ms = elapsed();

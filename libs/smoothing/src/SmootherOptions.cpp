@@ -14,7 +14,9 @@ const ChoiceNames<Method> kMethodNames = {{Method::kActiveSet, "active_set"},
                                           {Method::kAugmentedLagrangian, "augmented_lagrangian"}};
 }  // namespace
 
-const char* toString(SmootherOptions::LimitPolicy policy) { return choiceName(policy, kLimitPolicyNames); }
+const char* toString(SmootherOptions::LimitPolicy policy) {
+  return choiceName(policy, kLimitPolicyNames);
+}
 
 const char* toString(SmootherOptions::Method method) { return choiceName(method, kMethodNames); }
 
@@ -43,7 +45,8 @@ void SmootherOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
   MRPT_SAVE_CONFIG_VAR_COMMENT(jerk_continuity, "[-] also make jerk continuous at inner knots");
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_speed, "[m/s] speed limit (hodograph control points)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_acceleration, "[m/s^2] acceleration limit");
-  saveChoice(c, s, "limit_policy", limit_policy, kLimitPolicyNames, "[-] " + choiceList(kLimitPolicyNames));
+  saveChoice(c, s, "limit_policy", limit_policy, kLimitPolicyNames,
+             "[-] " + choiceList(kLimitPolicyNames));
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_time_scale, "[-] largest stretch of the knot times");
   MRPT_SAVE_CONFIG_VAR_DEGREES_COMMENT("max_yaw_rate", max_yaw_rate, "[deg/s] yaw rate limit");
   MRPT_SAVE_CONFIG_VAR_COMMENT(yaw_sample_dt, "[s] sampling step of the yaw profile");

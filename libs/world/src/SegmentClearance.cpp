@@ -23,11 +23,14 @@ double phiAt(const Esdf& esdf, const Eigen::Vector3d& p) {
 double segmentMinDistance(const Esdf& esdf, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   std::vector<double> breaks;
   double m = std::numeric_limits<double>::infinity();
-  detail::forEachTrilinearPiece(esdf.geometry(), a, b, breaks, [&](const detail::TrilinearPiece& p) {
-    double v[8];
-    detail::pieceCorners(p, [&](int i, int j, int k) { return static_cast<double>(esdf.cellDistance(i, j, k)); }, v);
-    m = std::min(m, detail::cubicMin(detail::pieceCubic(p, v), p.s1 - p.s0));
-  });
+  detail::forEachTrilinearPiece(
+      esdf.geometry(), a, b, breaks, [&](const detail::TrilinearPiece& p) {
+        double v[8];
+        detail::pieceCorners(
+            p, [&](int i, int j, int k) { return static_cast<double>(esdf.cellDistance(i, j, k)); },
+            v);
+        m = std::min(m, detail::cubicMin(detail::pieceCubic(p, v), p.s1 - p.s0));
+      });
   return m;
 }
 

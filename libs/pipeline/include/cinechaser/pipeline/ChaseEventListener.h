@@ -41,7 +41,8 @@ class ChaseEventListener {
     (void)message;
   }
   /// The pipeline engaged a fallback (keep last plan, brake, hover, escape); `message` says why.
-  virtual void onFallbackEngaged(Timestamp t, StepReport::Fallback fallback, const std::string& message) {
+  virtual void onFallbackEngaged(Timestamp t, StepReport::Fallback fallback,
+                                 const std::string& message) {
     (void)t;
     (void)fallback;
     (void)message;

@@ -36,8 +36,9 @@ struct StepReport {
   bool new_prediction = false;    ///< a prediction was computed and adopted
   ReplanStatus status = ReplanStatus::kNotDue;  ///< the outcome of the step
   Fallback fallback = Fallback::kNone;          ///< the fallback engaged instead of a new plan
-  std::string message;            ///< the outcome in words: what failed, why, and the fallback (empty when not due or ok)
-  std::string detail;             ///< extra diagnostic of the replan (may be empty)
+  std::string message;  ///< the outcome in words: what failed, why, and the fallback (empty when
+                        ///< not due or ok)
+  std::string detail;   ///< extra diagnostic of the replan (may be empty)
   bool first_corridor_extended = false;  ///< box 1 was grown to hold the initial state's control points
   double prediction_ms = 0, preplanning_ms = 0, smoothing_ms = 0, total_ms = 0;
   std::optional<PredictionResult> prediction;  ///< when a prediction ran
@@ -96,8 +97,8 @@ class ChasePipeline {
   void runPrediction(Timestamp now, StepReport& report);
   void replan(Timestamp now, StepReport& report);
   bool extendFirstCorridor(SmootherInput& in, double T1, StepReport& report) const;
-  void engageFallback(Timestamp now, const ChaserState& state, ReplanStatus status, const std::string& why,
-                      StepReport& report);
+  void engageFallback(Timestamp now, const ChaserState& state, ReplanStatus status,
+                      const std::string& why, StepReport& report);
   bool escapeUnsafeStart(Timestamp now, const ChaserState& state, const std::string& why, StepReport& report);
   mrpt::math::TPoint3D aimAt(Timestamp t) const;
   void advanceViaPointsAfterJump(const mrpt::math::TPoint3D& from, const mrpt::math::TPoint3D& to);

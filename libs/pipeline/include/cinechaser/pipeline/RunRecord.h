@@ -28,7 +28,7 @@ struct RunSample {
 struct ReplanRecord {
   double t = 0;                     ///< [s] since the run start
   ReplanStatus status = ReplanStatus::kNotDue;  ///< the pipeline's outcome of the step
-  std::string message;              ///< the outcome in words (StepReport::message)
+  std::string message;                          ///< the outcome in words (StepReport::message)
   bool ok = false;                  ///< all stages succeeded and the new plan was adopted
   ReplanFallback fallback = ReplanFallback::kNone;  ///< the fallback engaged (kNone: none)
   bool new_prediction = false;      ///< prediction was (re)computed at this replan

@@ -27,7 +27,8 @@ class PredictionOptions : public StageOptions {
   int max_path_points = 32;             ///< [-] cap on the number of path points z_n (spacing grows beyond it)
   bool planar = false;                  ///< ground target: the path keeps the target's (recency-weighted mean) height
   double stationary_speed = 0.05;       ///< [m/s] below this observed mean speed the forecast holds
-  PredictionSolver solver = PredictionSolver::kCeres;  ///< ceres (Levenberg-Marquardt) | covariant (the paper's eq. 3)
+  PredictionSolver solver =
+      PredictionSolver::kCeres;  ///< ceres (Levenberg-Marquardt) | covariant (the paper's eq. 3)
   int max_iterations = 50;              ///< [-] Ceres iteration cap
   double function_tolerance = 1e-9;     ///< [-] Ceres stops when the relative cost change is below this
   int covariant_max_iterations = 300;   ///< [-] covariant update cap (the authors ran 100-300)

@@ -13,16 +13,19 @@ namespace cinechaser {
 /// the result is then a hold or the best forecast possible, as stated per value. Problems
 /// that leave the forecast as computed are warnings (PredictionWarning), not statuses.
 enum class PredictionStatus {
-  kOk,                    ///< eq. (1) solved toward g and converged
-  kNotConverged,          ///< iteration or time limit hit; the best iterate is returned
-  kNoViaPoints,           ///< G is empty: eq. (1) without the end constraint (obstacle-aware extrapolation)
+  kOk,            ///< eq. (1) solved toward g and converged
+  kNotConverged,  ///< iteration or time limit hit; the best iterate is returned
+  kNoViaPoints,   ///< G is empty: eq. (1) without the end constraint (obstacle-aware extrapolation)
   kFinalViaPointReached,  ///< every via-point has been passed: hold at the latest observation
-  kTooFewObservations,    ///< fewer than 2 usable observations: hold at the one there is (empty if none)
+  kTooFewObservations,    ///< fewer than 2 usable observations: hold at the one there is (empty if
+                          ///< none)
   kEqualTimestamps,       ///< the usable observations share one timestamp: hold at the latest given
-  kStationaryTarget,      ///< observed mean speed below stationary_speed: hold at the latest observation
-  kInvalidViaPoint,       ///< g is NaN/Inf: forecast as for kNoViaPoints (a later one: the path ends before it)
-  kViaPointOutsideMap,    ///< g lies outside the ESDF box: forecast as for kInvalidViaPoint
-  kViaPointInObstacle,    ///< phi(g) < 0 and g cannot be moved out: forecast as for kInvalidViaPoint
+  kStationaryTarget,      ///< observed mean speed below stationary_speed: hold at the latest
+                          ///< observation
+  kInvalidViaPoint,     ///< g is NaN/Inf: forecast as for kNoViaPoints (a later one: the path ends
+                        ///< before it)
+  kViaPointOutsideMap,  ///< g lies outside the ESDF box: forecast as for kInvalidViaPoint
+  kViaPointInObstacle,  ///< phi(g) < 0 and g cannot be moved out: forecast as for kInvalidViaPoint
 };
 
 /// Name of a status in lower snake case, e.g. "ok", "not_converged".
@@ -30,10 +33,10 @@ const char* toString(PredictionStatus status);
 
 /// A problem of the input that the forecast works around (the status is unaffected).
 enum class PredictionWarningCode {
-  kDroppedObservations,   ///< NaN/Inf observations were dropped; forecast from the rest
-  kMergedTimestamps,      ///< observations with a repeated timestamp were merged (the last one kept)
-  kObservationInObstacle, ///< a sampled observation has phi < 0: forecast computed as usual
-  kViaPointMoved,         ///< phi(g) < 0: g was moved out along grad phi
+  kDroppedObservations,  ///< NaN/Inf observations were dropped; forecast from the rest
+  kMergedTimestamps,     ///< observations with a repeated timestamp were merged (the last one kept)
+  kObservationInObstacle,  ///< a sampled observation has phi < 0: forecast computed as usual
+  kViaPointMoved,          ///< phi(g) < 0: g was moved out along grad phi
 };
 
 /// Name of a warning code in lower snake case, e.g. "dropped_observations".
@@ -85,7 +88,7 @@ struct PredictionResult {
   PredictionCost cost;          ///< eq. (1) at the returned path
   double min_clearance = 0;     ///< [m] min phi over the path points
   int iterations = 0;
-  double solve_ms = 0;          ///< [ms] wall-clock time of the solver
+  double solve_ms = 0;  ///< [ms] wall-clock time of the solver
   bool converged = false;
 
   /// True when there is a forecast to aim at (trajectory set; a hold included). False only

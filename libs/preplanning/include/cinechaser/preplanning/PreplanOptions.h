@@ -28,8 +28,11 @@ class PreplanOptions : public StageOptions {
   double visibility_threshold = 0.0; ///< [m] a candidate needs psi(x; target) > this
   double min_altitude = 0.5;         ///< [m] lowest viewpoint z
   double max_altitude = 20.0;        ///< [m] highest viewpoint z
-  CostVariant cost_variant = CostVariant::kPaper;  ///< paper: eq. (5)-(6); reference_code: mean psi and unsquared step length
-  PsiIntegration psi_integration = PsiIntegration::kField;  ///< field: exact integral of the trilinear psi field on the lattice; exact: Gauss-Legendre of exact psi
+  CostVariant cost_variant = CostVariant::kPaper;  ///< paper: eq. (5)-(6); reference_code: mean psi
+                                                   ///< and unsquared step length
+  PsiIntegration psi_integration =
+      PsiIntegration::kField;  ///< field: exact integral of the trilinear psi field on the lattice;
+                               ///< exact: Gauss-Legendre of exact psi
   int quadrature_points = 5;         ///< [-] Gauss-Legendre nodes per edge for psi_integration = exact
   bool prune_by_bounds = true;       ///< skip edges whose proven cost lower bound cannot improve the optimum
   bool keep_graph = true;            ///< fill PreplanResult::graph with the evaluated admissible edges

@@ -12,12 +12,12 @@ namespace cinechaser {
 
 /// Outcome of a preplan. The relaxations are tried in this order (see doc/preplanning.md).
 enum class PreplanStatus {
-  kOptimal,             ///< exact optimum of eq. (5) under the nominal constraints
-  kRelaxedVisibility,   ///< optimum after dropping the candidate visibility requirement
-  kRelaxedDistance,     ///< optimum after also widening [d_l, d_u] to [relaxed_d_l, relaxed_d_u]
-  kHoldNoPath,          ///< no path even relaxed: hold at v_0 (viewpoints all v_0)
-  kHoldUnsafeStart,     ///< phi(v_0) < r_safe, no edge can leave v_0: hold at v_0
-  kInvalidInput,        ///< bad data (NaN, no target point, chaser outside the map); no viewpoints
+  kOptimal,            ///< exact optimum of eq. (5) under the nominal constraints
+  kRelaxedVisibility,  ///< optimum after dropping the candidate visibility requirement
+  kRelaxedDistance,    ///< optimum after also widening [d_l, d_u] to [relaxed_d_l, relaxed_d_u]
+  kHoldNoPath,         ///< no path even relaxed: hold at v_0 (viewpoints all v_0)
+  kHoldUnsafeStart,    ///< phi(v_0) < r_safe, no edge can leave v_0: hold at v_0
+  kInvalidInput,       ///< bad data (NaN, no target point, chaser outside the map); no viewpoints
 };
 
 /// Name of a status in lower snake case, e.g. "optimal", "relaxed_visibility".

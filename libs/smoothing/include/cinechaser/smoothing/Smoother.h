@@ -14,13 +14,15 @@ namespace cinechaser {
 /// (so the continuous curve is inside, by the convex hull), solved with Ceres; then the
 /// speed/acceleration limits and the yaw. Bad data gives a status. Throws ConfigError (from
 /// options.validate("smoother")) when the options break a rule, and std::invalid_argument if
-/// the sizes disagree (knots.size() != boxes.size() + 1, viewpoints.size() != boxes.size(), no box).
+/// the sizes disagree (knots.size() != boxes.size() + 1, viewpoints.size() != boxes.size(), no
+/// box).
 SmootherResult smooth(const SmootherInput& input, const SmootherOptions& options);
 
 /// The control points P0, P1, P2 of the first Bezier piece (degree K, duration T1 [s]) that
 /// the initial state fixes: P0 = x0, P1 = x0 + T1/K v0, P2 = x0 + 2 T1/K v0 + T1^2/(K(K-1)) a0.
 /// smooth() needs them inside box 1 (convex-hull condition), else kInfeasible.
-std::array<Eigen::Vector3d, 3> initialControlPoints(const Eigen::Vector3d& x0, const Eigen::Vector3d& v0,
+std::array<Eigen::Vector3d, 3> initialControlPoints(const Eigen::Vector3d& x0,
+                                                    const Eigen::Vector3d& v0,
                                                     const Eigen::Vector3d& a0, double T1, int K);
 
 }  // namespace cinechaser

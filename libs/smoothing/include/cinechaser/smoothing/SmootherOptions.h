@@ -8,7 +8,8 @@ namespace cinechaser {
 /// Options of the smooth planner, INI section [smoother] (paper §V, Table II defaults).
 /// The corridor half-width r_c belongs to the preplanner, which builds the boxes.
 struct SmootherOptions : public StageOptions {
-  /// What to do when the optimum exceeds the speed/acceleration limits (INI: rescale_time | report).
+  /// What to do when the optimum exceeds the speed/acceleration limits (INI: rescale_time |
+  /// report).
   enum class LimitPolicy { kRescaleTime, kReport };
   /// How the corridor QP is solved (INI: active_set | augmented_lagrangian).
   enum class Method { kActiveSet, kAugmentedLagrangian };
@@ -18,11 +19,13 @@ struct SmootherOptions : public StageOptions {
   bool jerk_continuity = false;     ///< [-] also make jerk continuous at inner knots (C3, else C2)
   double max_speed = 4.0;           ///< [m/s] speed limit, checked on hodograph control points
   double max_acceleration = 5.0;    ///< [m/s^2] acceleration limit, checked the same way
-  LimitPolicy limit_policy = LimitPolicy::kRescaleTime;  ///< [-] rescale_time (stretch knots, re-solve) or report
+  LimitPolicy limit_policy =
+      LimitPolicy::kRescaleTime;    ///< [-] rescale_time (stretch knots, re-solve) or report
   double max_time_scale = 3.0;      ///< [-] largest stretch of the knot times rescaling may apply
   double max_yaw_rate = 1.5707963267948966;  ///< [rad/s] yaw rate limit (INI in deg/s)
   double yaw_sample_dt = 0.02;      ///< [s] sampling step of the yaw profile
-  Method method = Method::kActiveSet;  ///< [-] active_set or augmented_lagrangian (Ceres inner solves)
+  Method method =
+      Method::kActiveSet;  ///< [-] active_set or augmented_lagrangian (Ceres inner solves)
   int max_active_set_iterations = 50;  ///< [-] active-set changes before falling back to the AL loop
   int max_al_iterations = 40;       ///< [-] augmented-Lagrangian outer iterations
   int max_ceres_iterations = 200;   ///< [-] trust-region iterations per Ceres solve

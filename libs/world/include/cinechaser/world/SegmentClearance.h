@@ -31,9 +31,10 @@ bool segmentIsClear(const Esdf& esdf, const Eigen::Vector3d& a, const Eigen::Vec
 /// Result of a box certification.
 struct BoxClearance {
   bool certified = false;  ///< phi >= level proven on the whole box
-  double lower_bound = 0;  ///< [m] if certified: a proven lower bound of phi over the box (>= level)
-  double witness = 0;      ///< [m] if not certified: the smallest phi met at a box point (or the
-                           ///< last bound when the evaluation budget ran out)
+  double lower_bound =
+      0;               ///< [m] if certified: a proven lower bound of phi over the box (>= level)
+  double witness = 0;  ///< [m] if not certified: the smallest phi met at a box point (or the
+                       ///< last bound when the evaluation budget ran out)
   std::size_t evaluations = 0;
 };
 

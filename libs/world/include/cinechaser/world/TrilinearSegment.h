@@ -24,8 +24,8 @@ struct TrilinearPiece {
 
 /// Calls f(const TrilinearPiece&) for consecutive pieces covering s in [0, 1].
 template <class F>
-void forEachTrilinearPiece(const GridGeometry& g, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                           std::vector<double>& breaks, F&& f) {
+void forEachTrilinearPiece(const GridGeometry& g, const Eigen::Vector3d& a,
+                           const Eigen::Vector3d& b, std::vector<double>& breaks, F&& f) {
   const double r = g.resolution;
   const double mins[3] = {g.min.x, g.min.y, g.min.z};
   const int n[3] = {g.nx, g.ny, g.nz};
@@ -127,7 +127,8 @@ inline double cubicIntegral(const std::array<double, 4>& c, double T) {
 template <class V>
 void pieceCorners(const TrilinearPiece& p, V&& value, double out[8]) {
   for (int c = 0; c < 8; ++c)
-    out[c] = value((c & 1) ? p.i1[0] : p.i0[0], (c & 2) ? p.i1[1] : p.i0[1], (c & 4) ? p.i1[2] : p.i0[2]);
+    out[c] = value((c & 1) ? p.i1[0] : p.i0[0], (c & 2) ? p.i1[1] : p.i0[1],
+                   (c & 4) ? p.i1[2] : p.i0[2]);
 }
 
 }  // namespace detail
