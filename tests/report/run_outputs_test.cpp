@@ -134,8 +134,10 @@ TEST(RunOutputs, SamplesAndReplansCsv) {
   };
   for (std::size_t r = 1; r < p.size(); ++r) {
     ASSERT_EQ(p[r].size(), p[0].size()) << "row " << r;
-    EXPECT_EQ(p[r][pcol("status")], run.replans[r - 1].status);  // quoted status with a comma survives
+    EXPECT_EQ(p[r][pcol("status")], toString(run.replans[r - 1].status));
     EXPECT_EQ(p[r][pcol("replanned")], run.replans[r - 1].replanned ? "1" : "0");
+    EXPECT_EQ(p[r][pcol("fallback")], toString(run.replans[r - 1].fallback));
+    EXPECT_EQ(p[r][pcol("message")], run.replans[r - 1].message);  // quoted text with a comma survives
     EXPECT_EQ(std::stod(p[r][pcol("total_ms")]), run.replans[r - 1].total_ms);
     EXPECT_EQ(p[r][pcol("planned_points")], "6");
   }

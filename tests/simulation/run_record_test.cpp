@@ -28,7 +28,7 @@ ReplanRecord replan(bool replanned, bool ok, bool fallback, bool new_prediction,
   ReplanRecord r;
   r.replanned = replanned;
   r.ok = ok;
-  r.fallback = fallback;
+  r.fallback = fallback ? ReplanFallback::kKeepLastPlan : ReplanFallback::kNone;
   r.new_prediction = new_prediction;
   r.prediction_ms = pred;
   r.preplanning_ms = pre;

@@ -68,9 +68,10 @@ void recordStep(const ChaseNavigator& navigator, double t, Timestamp now, double
   ReplanRecord r;
   r.t = t;
   r.status = rep->status;
+  r.message = rep->message;
   r.replanned = rep->replanned;
   r.ok = rep->adopted;
-  r.fallback = rep->fallback != StepReport::Fallback::kNone;
+  r.fallback = rep->fallback;
   r.new_prediction = rep->new_prediction;
   r.prediction_ms = rep->prediction_ms;
   r.preplanning_ms = rep->preplanning_ms;

@@ -57,7 +57,7 @@ RunMetrics computeMetrics(const RunRecord& run) {
   }
   std::vector<double> tp, tpp, ts, tt;
   for (const auto& r : run.replans) {
-    if (r.fallback) ++m.fallbacks;
+    if (r.fallback != ReplanFallback::kNone) ++m.fallbacks;
     if (!r.replanned) continue;
     ++m.replans;
     if (!r.ok) ++m.replan_failures;
