@@ -1,3 +1,3 @@
 cinechaser_add_library(world
-  DEPS cinechaser::core mrpt::maps mrpt::obs mrpt::config Eigen3::Eigen
+  DEPS cinechaser::core cinechaser::io mrpt::maps mrpt::obs mrpt::config Eigen3::Eigen
   PRIVATE_DEPS octomap octomath mrpt::slam Threads::Threads)

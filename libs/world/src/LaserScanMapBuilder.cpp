@@ -1,15 +1,12 @@
+#include <cinechaser/io/RawlogReader.h>
 #include <cinechaser/world/LaserScanMapBuilder.h>
 #include <cinechaser/world/WorldMap.h>
-#include <mrpt/io/CFileGZInputStream.h>
-#include <mrpt/maps/registerAllClasses.h>
 #include <mrpt/obs/CActionCollection.h>
 #include <mrpt/obs/CActionRobotMovement2D.h>
 #include <mrpt/obs/CObservation2DRangeScan.h>
 #include <mrpt/obs/CObservationOdometry.h>
-#include <mrpt/obs/CRawlog.h>
 #include <mrpt/obs/CSensoryFrame.h>
 #include <mrpt/poses/CPose3D.h>
-#include <mrpt/serialization/CArchive.h>
 #include <mrpt/slam/CICP.h>
 
 #include <algorithm>
@@ -20,11 +17,12 @@
 namespace cinechaser {
 
 struct LaserScanMapBuilder::Scan {
-  Eigen::Vector2d origin;              ///< sensor position, map frame
-  std::vector<Eigen::Vector2d> hits;   ///< valid returns within max_range, map frame
+  Eigen::Vector2d origin;             ///< sensor position, map frame
+  std::vector<Eigen::Vector2d> hits;  ///< valid returns within max_range, map frame
 };
 
-void LaserScanMapOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) {
+void LaserScanMapOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
+                                             const std::string& s) {
   MRPT_LOAD_CONFIG_VAR(resolution, double, c, s);
   MRPT_LOAD_CONFIG_VAR(wall_bottom, double, c, s);
   MRPT_LOAD_CONFIG_VAR(wall_top, double, c, s);
@@ -41,7 +39,8 @@ void LaserScanMapOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase
   MRPT_LOAD_CONFIG_VAR(path_height, double, c, s);
 }
 
-void LaserScanMapOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
+void LaserScanMapOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
+                                           const std::string& s) const {
   MRPT_SAVE_CONFIG_VAR_COMMENT(resolution, "[m] voxel edge of the grid");
   MRPT_SAVE_CONFIG_VAR_COMMENT(wall_bottom, "[m] walls are extruded from this height");
   MRPT_SAVE_CONFIG_VAR_COMMENT(wall_top, "[m] up to this height");
@@ -59,24 +58,27 @@ void LaserScanMapOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, con
 }
 
 void LaserScanMapOptions::validate(const std::string& s) const {
-  requireOption(std::isfinite(resolution) && resolution > 0, s, "resolution", resolution, "must be > 0");
+  requireOption(std::isfinite(resolution) && resolution > 0, s, "resolution", resolution,
+                "must be > 0");
   requireOption(std::isfinite(wall_bottom), s, "wall_bottom", wall_bottom, "must be finite");
   requireOption(std::isfinite(wall_top) && wall_top > wall_bottom, s, "wall_top", wall_top,
                 "must be > wall_bottom");
   requireOption(std::isfinite(margin) && margin >= 0, s, "margin", margin, "must be >= 0");
-  requireOption(std::isfinite(max_range) && max_range > 0, s, "max_range", max_range, "must be > 0");
+  requireOption(std::isfinite(max_range) && max_range > 0, s, "max_range", max_range,
+                "must be > 0");
   requireOption(min_hits >= 1, s, "min_hits", min_hits, "must be >= 1");
   requireOption(min_hit_ratio >= 0 && min_hit_ratio <= 1, s, "min_hit_ratio", min_hit_ratio,
                 "must be in [0, 1]");
   requireOption(std::isfinite(icp_threshold_distance) && icp_threshold_distance > 0, s,
                 "icp_threshold_distance", icp_threshold_distance, "must be > 0");
-  requireOption(std::isfinite(icp_threshold_angle) && icp_threshold_angle > 0, s, "icp_threshold_angle",
-                icp_threshold_angle, "must be > 0");
-  requireOption(icp_max_iterations >= 1, s, "icp_max_iterations", icp_max_iterations, "must be >= 1");
-  requireOption(icp_min_goodness >= 0 && icp_min_goodness <= 1, s, "icp_min_goodness", icp_min_goodness,
-                "must be in [0, 1]");
-  requireOption(std::isfinite(icp_max_correction) && icp_max_correction > 0, s, "icp_max_correction",
-                icp_max_correction, "must be > 0");
+  requireOption(std::isfinite(icp_threshold_angle) && icp_threshold_angle > 0, s,
+                "icp_threshold_angle", icp_threshold_angle, "must be > 0");
+  requireOption(icp_max_iterations >= 1, s, "icp_max_iterations", icp_max_iterations,
+                "must be >= 1");
+  requireOption(icp_min_goodness >= 0 && icp_min_goodness <= 1, s, "icp_min_goodness",
+                icp_min_goodness, "must be in [0, 1]");
+  requireOption(std::isfinite(icp_max_correction) && icp_max_correction > 0, s,
+                "icp_max_correction", icp_max_correction, "must be > 0");
   requireOption(std::isfinite(path_height), s, "path_height", path_height, "must be finite");
 }
 
@@ -99,7 +101,8 @@ void LaserScanMapBuilder::addScan(const mrpt::obs::CObservation2DRangeScan& raw)
 
   const mrpt::poses::CPose2D odometry =
       odometry_poses_.empty() ? pending_increment_ : odometry_poses_.back() + pending_increment_;
-  const mrpt::poses::CPose2D predicted = poses_.empty() ? pending_increment_ : poses_.back() + pending_increment_;
+  const mrpt::poses::CPose2D predicted =
+      poses_.empty() ? pending_increment_ : poses_.back() + pending_increment_;
   pending_increment_ = mrpt::poses::CPose2D();
   mrpt::poses::CPose2D pose = predicted;
 
@@ -132,7 +135,8 @@ void LaserScanMapBuilder::addScan(const mrpt::obs::CObservation2DRangeScan& raw)
   for (std::size_t i = 0; i < scan.getScanSize(); ++i) {
     if (!scan.getScanRangeValidity(i)) continue;
     const double r = scan.getScanRange(i), a = scan.getScanAngle(i);
-    const mrpt::math::TPoint3D p = sensor.composePoint(mrpt::math::TPoint3D(r * std::cos(a), r * std::sin(a), 0));
+    const mrpt::math::TPoint3D p =
+        sensor.composePoint(mrpt::math::TPoint3D(r * std::cos(a), r * std::sin(a), 0));
     s->hits.emplace_back(p.x, p.y);
   }
   scans_.push_back(std::move(s));
@@ -161,11 +165,14 @@ OccupancyGrid LaserScanMapBuilder::grid() const {
     }
   }
   const double m = options_.margin;
-  const GridGeometry g = GridGeometry::covering({lo.x() - m, lo.y() - m, options_.wall_bottom},
-                                                {hi.x() + m, hi.y() + m, options_.wall_top}, options_.resolution);
+  const GridGeometry g =
+      GridGeometry::covering({lo.x() - m, lo.y() - m, options_.wall_bottom},
+                             {hi.x() + m, hi.y() + m, options_.wall_top}, options_.resolution);
   const double res = g.resolution;
   std::vector<int> hits(static_cast<std::size_t>(g.nx) * g.ny, 0), passes(hits.size(), 0);
-  auto column = [&](int i, int j) { return static_cast<std::size_t>(i) + static_cast<std::size_t>(g.nx) * j; };
+  auto column = [&](int i, int j) {
+    return static_cast<std::size_t>(i) + static_cast<std::size_t>(g.nx) * j;
+  };
   auto cellOf = [&](const Eigen::Vector2d& p) {
     return std::array<int, 2>{static_cast<int>(std::floor((p.x() - g.min.x) / res)),
                               static_cast<int>(std::floor((p.y() - g.min.y) / res))};
@@ -205,22 +212,17 @@ OccupancyGrid LaserScanMapBuilder::grid() const {
   for (int j = 0; j < g.ny; ++j)
     for (int i = 0; i < g.nx; ++i) {
       const int h = hits[column(i, j)];
-      if (h < options_.min_hits || h < options_.min_hit_ratio * (h + passes[column(i, j)])) continue;
+      if (h < options_.min_hits || h < options_.min_hit_ratio * (h + passes[column(i, j)]))
+        continue;
       for (int k = 0; k < g.nz; ++k) grid.setCell(i, j, k, OccupancyGrid::kOccupied);
     }
   return grid;
 }
 
-LaserScanMapBuilder LaserScanMapBuilder::fromRawlog(const std::string& path, const LaserScanMapOptions& options) {
-  mrpt::maps::registerAllClasses_mrpt_maps();
-  mrpt::io::CFileGZInputStream file;
-  if (!file.open(path)) throw MapLoadError("cannot open rawlog '" + path + "'");
-  auto archive = mrpt::serialization::archiveFrom(file);
+LaserScanMapBuilder LaserScanMapBuilder::fromRawlog(const std::string& path,
+                                                    const LaserScanMapOptions& options) {
+  RawlogReader reader(path);
   LaserScanMapBuilder builder(options);
-  mrpt::obs::CActionCollection::Ptr actions;
-  mrpt::obs::CSensoryFrame::Ptr frame;
-  mrpt::obs::CObservation::Ptr observation;
-  std::size_t entry = 0;
   std::optional<mrpt::poses::CPose2D> last_odometry;
   auto handle = [&](const mrpt::obs::CObservation::Ptr& o) {
     if (auto scan = std::dynamic_pointer_cast<mrpt::obs::CObservation2DRangeScan>(o)) {
@@ -230,14 +232,20 @@ LaserScanMapBuilder LaserScanMapBuilder::fromRawlog(const std::string& path, con
       last_odometry = odo->odometry;
     }
   };
-  while (mrpt::obs::CRawlog::getActionObservationPairOrObservation(archive, actions, frame, observation, entry)) {
+  RawlogReader::Entry entry;
+  while (reader.next(entry)) {
+    // A sensory frame with no action before it (the SENA loop starts so) is skipped, as
+    // CRawlog::getActionObservationPairOrObservation skips it: the map and the path are those
+    // that reader gave.
+    if (entry.frame && !entry.actions) continue;
     ++builder.stats_.rawlog_entries;
-    if (actions) {
-      if (auto move = actions->getBestMovementEstimation()) builder.addOdometry(move->poseChange->getMeanVal());
+    if (entry.actions) {
+      if (auto move = entry.actions->getBestMovementEstimation())
+        builder.addOdometry(move->poseChange->getMeanVal());
     }
-    if (frame)
-      for (const auto& o : *frame) handle(o);
-    if (observation) handle(observation);
+    if (entry.frame)
+      for (const auto& o : *entry.frame) handle(o);
+    if (entry.observation) handle(entry.observation);
   }
   if (builder.stats_.scans == 0)
     throw MapLoadError("rawlog '" + path + "' holds no 2D laser scan (" +

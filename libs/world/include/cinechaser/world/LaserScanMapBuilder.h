@@ -20,20 +20,23 @@ namespace cinechaser {
 
 /// Options of LaserScanMapBuilder (INI section [laser_map]).
 struct LaserScanMapOptions : public StageOptions {
-  double resolution = 0.1;               ///< [m] voxel edge of the grid
-  double wall_bottom = 0.0;              ///< [m] walls are extruded from this height...
-  double wall_top = 2.0;                 ///< [m] ...up to this height (the grid spans exactly this)
-  double margin = 1.0;                   ///< [m] free border added around the laser hits
-  double max_range = 30.0;               ///< [m] returns farther than this are ignored
-  int min_hits = 2;                      ///< [-] a column is a wall when at least this many returns end in it...
-  double min_hit_ratio = 0.2;            ///< [-] ...and they are at least this share of the beams that end in or cross it
+  double resolution = 0.1;   ///< [m] voxel edge of the grid
+  double wall_bottom = 0.0;  ///< [m] walls are extruded from this height...
+  double wall_top = 2.0;     ///< [m] ...up to this height (the grid spans exactly this)
+  double margin = 1.0;       ///< [m] free border added around the laser hits
+  double max_range = 30.0;   ///< [m] returns farther than this are ignored
+  int min_hits = 2;  ///< [-] a column is a wall when at least this many returns end in it...
+  double min_hit_ratio =
+      0.2;  ///< [-] ...and they are at least this share of the beams that end in or cross it
   bool use_icp = true;                   ///< correct odometry by scan-to-map ICP (mrpt::slam::CICP)
   double icp_threshold_distance = 0.75;  ///< [m] ICP's initial pairing distance
   double icp_threshold_angle = 15.0;     ///< [deg] ICP's initial pairing angle
   int icp_max_iterations = 80;           ///< [-] ICP iteration cap
-  double icp_min_goodness = 0.4;         ///< [-] an alignment pairing fewer points than this share is rejected (odometry kept)
-  double icp_max_correction = 1.0;       ///< [m] an alignment moving the pose farther than this from odometry is rejected
-  double path_height = 0.5;              ///< [m] z of the path points returned by path()
+  double icp_min_goodness =
+      0.4;  ///< [-] an alignment pairing fewer points than this share is rejected (odometry kept)
+  double icp_max_correction =
+      1.0;  ///< [m] an alignment moving the pose farther than this from odometry is rejected
+  double path_height = 0.5;  ///< [m] z of the path points returned by path()
 
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override;
   void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;
@@ -47,8 +50,9 @@ struct LaserScanMapStats {
   std::size_t odometry_steps = 0;  ///< odometry increments applied
   std::size_t icp_accepted = 0;
   std::size_t icp_rejected = 0;
-  double mean_icp_correction = 0;  ///< [m] mean |ICP pose - odometry-predicted pose| over accepted alignments
-  double max_icp_correction = 0;   ///< [m]
+  double mean_icp_correction =
+      0;  ///< [m] mean |ICP pose - odometry-predicted pose| over accepted alignments
+  double max_icp_correction = 0;  ///< [m]
 };
 
 /// Incremental builder: feed it odometry increments and scans in time order. The pose of a
@@ -64,9 +68,12 @@ class LaserScanMapBuilder {
   LaserScanMapBuilder& operator=(LaserScanMapBuilder&&) noexcept;
 
   /// Reads every 2D scan and the odometry of a rawlog (actions/sensory-frames or
-  /// observations format; CActionRobotMovement2D or CObservationOdometry). Throws
-  /// MapLoadError when the file is missing or holds no 2D scan.
-  static LaserScanMapBuilder fromRawlog(const std::string& path, const LaserScanMapOptions& options = {});
+  /// observations format; CActionRobotMovement2D or CObservationOdometry) with RawlogReader,
+  /// skipping a sensory frame that has no action before it (as CRawlog does).
+  /// Throws InputFileError when the file is missing, empty, truncated or corrupt (naming the
+  /// entry where it broke), MapLoadError when it holds no 2D scan. Prints nothing.
+  static LaserScanMapBuilder fromRawlog(const std::string& path,
+                                        const LaserScanMapOptions& options = {});
 
   /// Odometry motion since the previous call (accumulated until the next scan).
   void addOdometry(const mrpt::poses::CPose2D& increment);
