@@ -3,6 +3,7 @@
 #include <cinechaser/world/Esdf.h>
 #include <cinechaser/world/WorldMap.h>
 #include <gtest/gtest.h>
+#include <mrpt/maps/COctoMap.h>
 #include <mrpt/maps/CSimpleMap.h>
 #include <mrpt/maps/CSimplePointsMap.h>
 #include <mrpt/obs/CObservation2DRangeScan.h>
@@ -17,6 +18,8 @@
 #include <random>
 #include <set>
 
+#include "ScratchFiles.h"
+
 namespace cinechaser {
 namespace {
 
@@ -28,22 +31,12 @@ constexpr double kBoundsTol = 0.5;  // [m] geb079 bounds vs its README
 
 const std::string kGeb079 = std::string(CINECHASER_SHARED_DATA_DIR) + "/geb079.bt";
 
-fs::path tempDir() {
-  const fs::path d = fs::temp_directory_path() /
-                     ("cinechaser_world_map_test_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
-}
+fs::path tempDir() { return test::scratchDir("cinechaser_world_map_test"); }
 
-std::string readBytes(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-}
+std::string readBytes(const std::string& path) { return test::readBytes(path); }
 
 std::string writeFile(const std::string& name, const std::string& bytes) {
-  const std::string p = (tempDir() / name).string();
-  std::ofstream(p, std::ios::binary) << bytes;
-  return p;
+  return test::writeBytes(tempDir(), name, bytes);
 }
 
 /// A small octree: scattered free and occupied voxels plus a pruned 0.8 m occupied cube.
@@ -58,7 +51,8 @@ octomap::OcTree makeTree() {
   for (int i = 0; i < 8; ++i)  // an aligned 8x8x8 block: pruned into one leaf of 0.8 m
     for (int j = 0; j < 8; ++j)
       for (int k = 0; k < 8; ++k)
-        tree.updateNode(octomap::point3d(1.65f + i * kLeaf, 0.05f + j * kLeaf, 0.05f + k * kLeaf), true);
+        tree.updateNode(octomap::point3d(1.65f + i * kLeaf, 0.05f + j * kLeaf, 0.05f + k * kLeaf),
+                        true);
   tree.updateInnerOccupancy();
   tree.prune();
   return tree;
@@ -83,7 +77,8 @@ void expectThrowsWith(F&& f, const std::vector<std::string>& parts) {
     ADD_FAILURE() << "no exception";
   } catch (const std::exception& e) {
     for (const auto& s : parts)
-      EXPECT_NE(std::string(e.what()).find(s), std::string::npos) << "'" << s << "' not in: " << e.what();
+      EXPECT_NE(std::string(e.what()).find(s), std::string::npos)
+          << "'" << s << "' not in: " << e.what();
   }
 }
 
@@ -103,7 +98,8 @@ TEST(WorldMapOctoMap, NativeResolutionMatchesTreeCellByCell) {
   for (int k = 0; k < g.nz; ++k)
     for (int j = 0; j < g.ny; ++j)
       for (int i = 0; i < g.nx; ++i) {
-        ASSERT_EQ(grid.cell(i, j, k), treeState(tree, g.cellCenter(i, j, k))) << i << " " << j << " " << k;
+        ASSERT_EQ(grid.cell(i, j, k), treeState(tree, g.cellCenter(i, j, k)))
+            << i << " " << j << " " << k;
         occupied += grid.occupied(i, j, k);
       }
   EXPECT_GE(occupied, 512u);  // the pruned block alone
@@ -174,8 +170,7 @@ TEST(WorldMapOctoMap, RegionBoxCropsTheSameCells) {
   EXPECT_EQ(gb.nz, 6);
   for (int k = 0; k < gb.nz; ++k)
     for (int j = 0; j < gb.ny; ++j)
-      for (int i = 0; i < gb.nx; ++i)
-        ASSERT_EQ(b.cell(i, j, k), a.cellAt(gb.cellCenter(i, j, k)));
+      for (int i = 0; i < gb.nx; ++i) ASSERT_EQ(b.cell(i, j, k), a.cellAt(gb.cellCenter(i, j, k)));
 }
 
 TEST(WorldMapOctoMap, Geb079LoadsSilentlyWithItsBounds) {
@@ -222,27 +217,91 @@ TEST(WorldMapOctoMap, TruncatedFilesAreDetected) {
   }
 }
 
+/// Every cell of `a` equals the cell of `b` (same geometry).
+void expectSameGrid(const OccupancyGrid& a, const OccupancyGrid& b) {
+  const auto& g = a.geometry();
+  ASSERT_EQ(g.nx, b.geometry().nx);
+  ASSERT_EQ(g.ny, b.geometry().ny);
+  ASSERT_EQ(g.nz, b.geometry().nz);
+  EXPECT_EQ(g.min, b.geometry().min);
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i)
+        ASSERT_EQ(a.cell(i, j, k), b.cell(i, j, k)) << i << " " << j << " " << k;
+}
+
+TEST(WorldMapOctoMap, InMemoryOctoMapGivesTheGridOfItsSavedFile) {
+  // Two identical MRPT octomaps with log-odds leaves (not yet maximum likelihood): scattered
+  // voxel updates, repeated ones near the threshold, rays, and an aligned block that prunes.
+  auto makeOctoMap = [] {
+    mrpt::maps::COctoMap octo(kLeaf);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int n = 0; n < 400; ++n) octo.updateVoxel(u(rng), u(rng), 0.5 * u(rng), n % 3 == 0);
+    for (int n = 0; n < 50; ++n) octo.updateVoxel(-0.55, 0.45, 0.05, n % 2 == 0);
+    for (int n = 0; n < 20; ++n) octo.insertRay(2.0f, 0.1f * n - 1.0f, 0.3f, -1.5f, 0.0f, 0.3f);
+    for (int i = 0; i < 8; ++i)
+      for (int j = 0; j < 8; ++j)
+        for (int k = 0; k < 8; ++k)
+          octo.updateVoxel(1.65 + i * kLeaf, 0.05 + j * kLeaf, 0.05 + k * kLeaf, true);
+    return octo;
+  };
+  const WorldMap in_memory = WorldMap::fromOctoMap(makeOctoMap(), "test octree");
+  const std::string prefix = (tempDir() / "in_memory").string();
+  makeOctoMap().saveMetricMapRepresentationToFile(prefix);
+  const WorldMap from_file = WorldMap::loadOctoMap(prefix + "_binary.bt");
+  EXPECT_EQ(in_memory.source(), WorldMap::Source::kOctoMap);
+  EXPECT_DOUBLE_EQ(in_memory.nativeResolution(), from_file.nativeResolution());
+  EXPECT_EQ(in_memory.bounds().min, from_file.bounds().min);
+  EXPECT_EQ(in_memory.bounds().max, from_file.bounds().max);
+  EXPECT_EQ(in_memory.description().rfind("test octree (OcTree, ", 0), 0u)
+      << in_memory.description();
+  for (const double res : {kLeaf, 2 * kLeaf, 0.25}) {
+    for (const bool unknown_is_occupied : {false, true}) {
+      SCOPED_TRACE(std::to_string(res) +
+                   (unknown_is_occupied ? " unknown occupied" : " unknown kept"));
+      RasterOptions o;
+      o.resolution = res;
+      o.unknown_is_occupied = unknown_is_occupied;
+      const OccupancyGrid grid = in_memory.rasterize(o);
+      EXPECT_GT(grid.countOccupied(), 0u);
+      expectSameGrid(grid, from_file.rasterize(o));
+    }
+  }
+}
+
+TEST(WorldMapOctoMap, EmptyInMemoryOctoMapIsRejected) {
+  const mrpt::maps::COctoMap octo(kLeaf);
+  expectThrowsWith([&] { WorldMap::fromOctoMap(octo, "empty octree"); },
+                   {"empty octree", "empty tree"});
+}
+
 TEST(WorldMapOctoMap, NonOcTreeFilesAreRejected) {
-  expectThrowsWith([&] { WorldMap::loadOctoMap(writeFile("empty.bt", "")); }, {"empty.bt", "empty"});
+  expectThrowsWith([&] { WorldMap::loadOctoMap(writeFile("empty.bt", "")); },
+                   {"empty.bt", "empty"});
   expectThrowsWith([&] { WorldMap::loadOctoMap(writeFile("text.bt", "hello world\n1 2 3\n")); },
                    {"text.bt", "not an OctoMap binary OcTree"});
-  expectThrowsWith([&] { WorldMap::loadOctoMap(writeFile("full.bt", "# Octomap OcTree file\nid OcTree\n")); },
-                   {"full.bt", ".ot"});
+  expectThrowsWith(
+      [&] { WorldMap::loadOctoMap(writeFile("full.bt", "# Octomap OcTree file\nid OcTree\n")); },
+      {"full.bt", ".ot"});
   const auto tree = makeTree();
   std::string bytes = readBytes(writeTree(tree, "good.bt"));
   std::string color = bytes;
   color.replace(color.find("id OcTree"), 9, "id ColorOcTree");
-  expectThrowsWith([&] { WorldMap::loadOctoMap(writeFile("color.bt", color)); }, {"color.bt", "'ColorOcTree'"});
+  expectThrowsWith([&] { WorldMap::loadOctoMap(writeFile("color.bt", color)); },
+                   {"color.bt", "'ColorOcTree'"});
   std::string longer = bytes + "xx";
   expectThrowsWith([&] { WorldMap::loadOctoMap(writeFile("longer.bt", longer)); },
                    {"longer.bt", "2 unexpected bytes"});
   std::string wrong_size = bytes;
   const auto s = wrong_size.find("size ") + 5;
   wrong_size.insert(s, "1");  // "size 1NNN": more nodes than the data holds
-  expectThrowsWith([&] { WorldMap::loadOctoMap(writeFile("size.bt", wrong_size)); }, {"size.bt", "nodes"});
+  expectThrowsWith([&] { WorldMap::loadOctoMap(writeFile("size.bt", wrong_size)); },
+                   {"size.bt", "nodes"});
   std::string bad_res = bytes;
   bad_res.replace(bad_res.find("res "), 4, "res -");
-  expectThrowsWith([&] { WorldMap::loadOctoMap(writeFile("res.bt", bad_res)); }, {"res.bt", "resolution"});
+  expectThrowsWith([&] { WorldMap::loadOctoMap(writeFile("res.bt", bad_res)); },
+                   {"res.bt", "resolution"});
 }
 
 // ------------------------------------------------------------------ point clouds
@@ -309,7 +368,8 @@ TEST(WorldMapPoints, NonFinitePointsAreSkippedAndCounted) {
   pts.insertPoint(1, 1, 1);
   pts.insertPoint(std::nanf(""), 0, 0);
   const WorldMap map = WorldMap::fromPointCloud(pts, "cloud");
-  EXPECT_NE(map.description().find("1 non-finite points skipped"), std::string::npos) << map.description();
+  EXPECT_NE(map.description().find("1 non-finite points skipped"), std::string::npos)
+      << map.description();
   EXPECT_DOUBLE_EQ(map.bounds().max.x, 1.0);
 }
 
@@ -401,8 +461,9 @@ TEST(WorldMapOptions, BadValuesNameSectionKeyAndValue) {
   expectThrowsWith([&] { load("[world.collision]\nregion = sphere\n"); }, {"region = sphere"});
   expectThrowsWith([&] { load("[world.collision]\nregion = box\nregion_min = 0 0\n"); },
                    {"region_min = 0 0", "three numbers"});
-  expectThrowsWith([&] { load("[world.collision]\nregion = box\nregion_min = 0 0 0\nregion_max = 1 -1 1\n"); },
-                   {"region_max = 1 -1 1", "must exceed"});
+  expectThrowsWith(
+      [&] { load("[world.collision]\nregion = box\nregion_min = 0 0 0\nregion_max = 1 -1 1\n"); },
+      {"region_max = 1 -1 1", "must exceed"});
   expectThrowsWith([&] { load("[world.collision]\nignore_below_z = floor\n"); },
                    {"ignore_below_z = floor", "number"});
   expectThrowsWith([&] { load("[world.collision]\nunknown_is_occupied = maybe\n"); },
@@ -416,7 +477,8 @@ TEST(WorldMapOptions, BadValuesNameSectionKeyAndValue) {
 TEST(WorldMapOptions, RelativePathsAreTakenFromTheIniFolder) {
   const fs::path dir = tempDir() / "cfg";
   fs::create_directories(dir / "maps");
-  std::ofstream(dir / "maps" / "w.ini") << "[b]\ntype = box\ncenter = 0 0\nsize = 1 1\nheight = 2\n";
+  std::ofstream(dir / "maps" / "w.ini")
+      << "[b]\ntype = box\ncenter = 0 0\nsize = 1 1\nheight = 2\n";
   std::ofstream(dir / "scene.ini") << "[world]\nsource = primitives\npath = maps/w.ini\n";
   const WorldMap map = WorldMap::loadFromConfigFile((dir / "scene.ini").string());
   EXPECT_EQ(map.source(), WorldMap::Source::kPrimitives);
@@ -451,8 +513,9 @@ TEST(WorldMapQueries, OutsideTheGridHasDocumentedValues) {
   RasterOptions o;
   o.resolution = 0.1;
   const auto grid = map.rasterize(o);
-  EXPECT_EQ(grid.cellAt({5, 0, 0.5}), OccupancyGrid::kUnknown);                         // default
-  EXPECT_EQ(grid.cellAt({5, 0, 0.5}, OccupancyGrid::kOccupied), OccupancyGrid::kOccupied);  // caller's
+  EXPECT_EQ(grid.cellAt({5, 0, 0.5}), OccupancyGrid::kUnknown);  // default
+  EXPECT_EQ(grid.cellAt({5, 0, 0.5}, OccupancyGrid::kOccupied),
+            OccupancyGrid::kOccupied);  // caller's
   EXPECT_EQ(grid.cellAt({0, 0, 0.5}), OccupancyGrid::kOccupied);
   // The ESDF clamps outside points to the grid box: phi there is the face value.
   const Esdf esdf = Esdf::compute(grid);

@@ -256,8 +256,7 @@ std::string noObservationMessage(const PlaybackScenario& ps, const RawlogContent
   return os.str();
 }
 
-/// The 3D scans inserted into an OctoMap at the robot's poses, saved as .bt and loaded back
-/// with the project's checked OctoMap reader.
+/// The 3D scans inserted into an OctoMap at the robot's poses.
 WorldMap octoMapFromScans(const RawlogContent& rc, const PosePath& robot, const PlaybackOctoMapOptions& oo,
                           PlaybackInputStats& stats, const std::string& rawlog) {
   mrpt::maps::COctoMap octo(oo.resolution);
@@ -272,19 +271,7 @@ WorldMap octoMapFromScans(const RawlogContent& rc, const PosePath& robot, const 
     throw InputFileError(rawlog, "[playback.map] source = scans_3d: no 3D scan (CObservation3DRangeScan, "
                                  "CObservationPointCloud, CObservationVelodyneScan) could be inserted (" +
                                      std::to_string(rc.scans_3d.size()) + " found)");
-  const fs::path dir = fs::temp_directory_path() / ("cinechaser_octo_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  const std::string prefix = (dir / "scans").string();
-  try {
-    octo.saveMetricMapRepresentationToFile(prefix);
-    WorldMap map = WorldMap::loadOctoMap(prefix + "_binary.bt");
-    fs::remove_all(dir);
-    return map;
-  } catch (...) {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-    throw;
-  }
+  return WorldMap::fromOctoMap(octo, "octomap of the 3D scans of '" + rawlog + "'");
 }
 
 }  // namespace

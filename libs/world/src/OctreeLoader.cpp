@@ -12,7 +12,7 @@
 namespace cinechaser {
 namespace {
 
-constexpr const char* kBinaryHeader = "# Octomap OcTree binary file";
+constexpr const char* kBinaryHeader = kOctoMapBinaryHeader;
 constexpr const char* kFullHeader = "# Octomap OcTree file";
 constexpr int kTreeDepth = 16;
 
@@ -63,6 +63,11 @@ std::unique_ptr<octomap::OcTree> readOcTreeFile(const std::string& path) {
   if (!f) fail(path, "cannot be opened for reading");
   const std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   if (f.bad()) fail(path, "read error");
+  return readOcTreeBytes(bytes, path);
+}
+
+std::unique_ptr<octomap::OcTree> readOcTreeBytes(const std::string& bytes,
+                                                 const std::string& path) {
   if (bytes.empty()) fail(path, "file is empty (not an OctoMap binary OcTree)");
 
   // First line, exactly as octomap's AbstractOccupancyOcTree::readBinary checks it.
@@ -85,7 +90,8 @@ std::unique_ptr<octomap::OcTree> readOcTreeFile(const std::string& path) {
   while (pos < bytes.size() && !have_data) {
     const std::size_t eol = bytes.find('\n', pos);
     if (eol == std::string::npos)
-      fail(path, "truncated: the header ends inside the line '" + printable(bytes.substr(pos)) + "'");
+      fail(path,
+           "truncated: the header ends inside the line '" + printable(bytes.substr(pos)) + "'");
     std::istringstream line(bytes.substr(pos, eol - pos));
     pos = eol + 1;
     std::string key;

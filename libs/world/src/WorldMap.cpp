@@ -4,12 +4,16 @@
 #include <cinechaser/world/WorldMap.h>
 #include <mrpt/config/CConfigFileMemory.h>
 #include <mrpt/io/CFileGZInputStream.h>
+#include <mrpt/io/CMemoryStream.h>
+#include <mrpt/maps/COctoMap.h>
 #include <mrpt/maps/CSimpleMap.h>
 #include <mrpt/maps/CSimplePointsMap.h>
 #include <mrpt/serialization/CArchive.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -22,7 +26,7 @@ struct WorldMap::Impl {
   std::string description;
   mrpt::math::TBoundingBox bounds;
   double native_resolution = 0;
-  std::unique_ptr<octomap::OcTree> tree;    // kOctoMap
+  std::unique_ptr<octomap::OcTree> tree;     // kOctoMap
   std::vector<mrpt::math::TPoint3D> points;  // kPointCloud
   PrimitiveWorld primitives;                 // kPrimitives
 };
@@ -37,7 +41,8 @@ constexpr double kFaceTol = 1e-6;
 void requireFile(const std::string& kind, const std::string& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw MapLoadError(kind + " '" + path + "': file does not exist");
-  if (!fs::is_regular_file(path, ec)) throw MapLoadError(kind + " '" + path + "': not a regular file");
+  if (!fs::is_regular_file(path, ec))
+    throw MapLoadError(kind + " '" + path + "': not a regular file");
 }
 
 /// Cell index range [lo, hi] of the cells whose interior overlaps [a, b] on one axis.
@@ -128,20 +133,52 @@ std::string withFile(const std::string& ini_path, const ConfigError& e) {
 
 // ---------------------------------------------------------------- loaders
 
-WorldMap WorldMap::loadOctoMap(const std::string& bt_path) {
-  auto impl = std::make_shared<Impl>();
-  impl->source = Source::kOctoMap;
-  impl->tree = readOcTreeFile(bt_path);
-  impl->native_resolution = impl->tree->getResolution();
+namespace {
+
+WorldMap::Impl octoMapImpl(std::unique_ptr<octomap::OcTree> tree, const std::string& name) {
+  WorldMap::Impl impl;
+  impl.source = WorldMap::Source::kOctoMap;
+  impl.tree = std::move(tree);
+  impl.native_resolution = impl.tree->getResolution();
   double x0, y0, z0, x1, y1, z1;
-  impl->tree->getMetricMin(x0, y0, z0);
-  impl->tree->getMetricMax(x1, y1, z1);
-  impl->bounds = {{x0, y0, z0}, {x1, y1, z1}};
+  impl.tree->getMetricMin(x0, y0, z0);
+  impl.tree->getMetricMax(x1, y1, z1);
+  impl.bounds = {{x0, y0, z0}, {x1, y1, z1}};
   std::ostringstream os;
-  os << "octomap '" << bt_path << "' (OcTree, " << impl->native_resolution << " m leaves, "
-     << impl->tree->size() << " nodes)";
-  impl->description = os.str();
-  return WorldMap(std::move(impl));
+  os << name << " (OcTree, " << impl.native_resolution << " m leaves, " << impl.tree->size()
+     << " nodes)";
+  impl.description = os.str();
+  return impl;
+}
+
+}  // namespace
+
+WorldMap WorldMap::loadOctoMap(const std::string& bt_path) {
+  return WorldMap(
+      std::make_shared<Impl>(octoMapImpl(readOcTreeFile(bt_path), "octomap '" + bt_path + "'")));
+}
+
+WorldMap WorldMap::fromOctoMap(const mrpt::maps::COctoMap& octo, const std::string& description) {
+  if (octo.size() == 0) throw MapLoadError(description + ": holds an empty tree");
+  // MRPT's installed headers do not expose the tree of a COctoMap; its serialization (class
+  // version 3) ends with the tree as the bytes of a .bt file (octomap's writeBinary), a
+  // length-prefixed string. Those bytes go through the checked reader, as a file would.
+  mrpt::io::CMemoryStream buffer;
+  auto archive = mrpt::serialization::archiveFrom(buffer);
+  archive << octo;
+  const std::string all(static_cast<const char*>(buffer.getRawBufferData()),
+                        static_cast<std::size_t>(buffer.getTotalBytesCount()));
+  const std::size_t start = all.find(kOctoMapBinaryHeader);
+  std::uint32_t length = 0;
+  if (start != std::string::npos && start >= sizeof(length))
+    std::memcpy(&length, all.data() + start - sizeof(length), sizeof(length));  // little endian
+  if (start == std::string::npos || start < sizeof(length) || start + length > all.size() ||
+      all.size() - (start + length) > 1)
+    throw MapLoadError(description +
+                       ": the serialized mrpt::maps::COctoMap does not end with its binary tree "
+                       "(an MRPT version with another COctoMap format?)");
+  return WorldMap(std::make_shared<Impl>(
+      octoMapImpl(readOcTreeBytes(all.substr(start, length), description), description)));
 }
 
 WorldMap WorldMap::loadPointCloud(const std::string& xyz_path) {

@@ -11,6 +11,7 @@
 #include <string>
 
 namespace mrpt::maps {
+class COctoMap;
 class CPointsMap;
 class CSimpleMap;
 }  // namespace mrpt::maps
@@ -40,6 +41,11 @@ class WorldMap {
   /// OctoMap binary tree (.bt) read with octomap::OcTree; nothing is printed. Throws
   /// MapLoadError for a missing, truncated or non-OcTree file.
   static WorldMap loadOctoMap(const std::string& bt_path);
+  /// An in-memory MRPT OctoMap: the map loadOctoMap gives for the .bt file it would save.
+  /// As MRPT's own serialization and file saving do, this turns the map's leaves to maximum
+  /// likelihood and prunes it. Throws MapLoadError for an empty tree.
+  static WorldMap fromOctoMap(const mrpt::maps::COctoMap& octomap,
+                              const std::string& description = "in-memory octomap");
   /// Text file with one "x y z" point per line (MRPT's CPointsMap text format).
   static WorldMap loadPointCloud(const std::string& xyz_path);
   /// Any MRPT point cloud (non-finite points are skipped and counted in description()).
