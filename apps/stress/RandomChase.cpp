@@ -1,12 +1,12 @@
 #include "RandomChase.h"
 
 #include <cinechaser/simulation/Simulator.h>
+#include <cinechaser/world/GridPath.h>
 #include <cinechaser/world/PrimitiveWorld.h>
 
 #include <algorithm>
 #include <cmath>
 #include <fstream>
-#include <queue>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -28,11 +28,16 @@ struct ClearanceGrid {
   int n = 0;
   std::vector<double> c;
   double covered = 0;  // [-] part of the ground (at z) inside solids
-  double at(int i, int j) const { return (i < 0 || j < 0 || i >= n || j >= n) ? -1.0 : c[j * n + i]; }
-  double atPoint(double x, double y) const {
-    return at(static_cast<int>(std::floor((x + h) / kCell)), static_cast<int>(std::floor((y + h) / kCell)));
+  double at(int i, int j) const {
+    return (i < 0 || j < 0 || i >= n || j >= n) ? -1.0 : c[j * n + i];
   }
-  mrpt::math::TPoint3D center(int i, int j, double z) const { return {-h + (i + 0.5) * kCell, -h + (j + 0.5) * kCell, z}; }
+  double atPoint(double x, double y) const {
+    return at(static_cast<int>(std::floor((x + h) / kCell)),
+              static_cast<int>(std::floor((y + h) / kCell)));
+  }
+  mrpt::math::TPoint3D center(int i, int j, double z) const {
+    return {-h + (i + 0.5) * kCell, -h + (j + 0.5) * kCell, z};
+  }
 };
 
 ClearanceGrid clearanceGrid(const PrimitiveWorld& w, double h, double z) {
@@ -50,57 +55,39 @@ ClearanceGrid clearanceGrid(const PrimitiveWorld& w, double h, double z) {
   for (int j = 0; j < g.n; ++j)
     for (int i = 0; i < g.n; ++i) {
       const auto p = g.center(i, j, z);
-      double best = std::min({p.x + h, h - p.x, p.y + h, h - p.y}) - kBorderMargin + kRouteClearance;
-      const int ci = static_cast<int>((p.x + h) / kOccCell), cj = static_cast<int>((p.y + h) / kOccCell);
+      double best =
+          std::min({p.x + h, h - p.x, p.y + h, h - p.y}) - kBorderMargin + kRouteClearance;
+      const int ci = static_cast<int>((p.x + h) / kOccCell),
+                cj = static_cast<int>((p.y + h) / kOccCell);
       for (int b = std::max(0, cj - win); b < std::min(m, cj + win); ++b)
         for (int a = std::max(0, ci - win); a < std::min(m, ci + win); ++a)
           if (occ[b * m + a])
-            best = std::min(best, std::hypot(-h + (a + 0.5) * kOccCell - p.x, -h + (b + 0.5) * kOccCell - p.y) -
-                                      0.5 * kOccCell);
+            best = std::min(
+                best, std::hypot(-h + (a + 0.5) * kOccCell - p.x, -h + (b + 0.5) * kOccCell - p.y) -
+                          0.5 * kOccCell);
       g.c[j * g.n + i] = best;
     }
   return g;
 }
 
-/// A* on the 8-connected grid over cells with clearance >= kRouteClearance; empty if none.
-std::vector<std::pair<int, int>> route(const ClearanceGrid& g, std::pair<int, int> s, std::pair<int, int> e) {
-  const int n = g.n;
-  auto id = [n](int i, int j) { return j * n + i; };
-  std::vector<double> cost(static_cast<std::size_t>(n) * n, 1e18);
-  std::vector<int> parent(static_cast<std::size_t>(n) * n, -1);
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
-  auto heur = [&](int i, int j) { return std::hypot(i - e.first, j - e.second); };
-  cost[id(s.first, s.second)] = 0;
-  open.push({heur(s.first, s.second), id(s.first, s.second)});
-  while (!open.empty()) {
-    const auto [f, u] = open.top();
-    open.pop();
-    const int ui = u % n, uj = u / n;
-    if (f > cost[u] + heur(ui, uj) + 1e-9) continue;
-    if (ui == e.first && uj == e.second) break;
-    for (int dj = -1; dj <= 1; ++dj)
-      for (int di = -1; di <= 1; ++di) {
-        if (!di && !dj) continue;
-        const int vi = ui + di, vj = uj + dj;
-        if (g.at(vi, vj) < kRouteClearance) continue;
-        const double nc = cost[u] + std::hypot(di, dj);
-        if (nc < cost[id(vi, vj)]) {
-          cost[id(vi, vj)] = nc;
-          parent[id(vi, vj)] = u;
-          open.push({nc + heur(vi, vj), id(vi, vj)});
-        }
-      }
-  }
-  std::vector<std::pair<int, int>> path;
-  int u = id(e.first, e.second);
-  if (parent[u] < 0 && u != id(s.first, s.second)) return path;
-  for (; u >= 0; u = parent[u]) path.push_back({u % n, u / n});
-  std::reverse(path.begin(), path.end());
-  return path;
+/// The cells of the grid with clearance >= kRouteClearance.
+PassabilityMask routeMask(const ClearanceGrid& g) {
+  PassabilityMask mask{g.n, g.n, std::vector<std::uint8_t>(g.c.size())};
+  for (std::size_t k = 0; k < g.c.size(); ++k) mask.passable[k] = g.c[k] >= kRouteClearance;
+  return mask;
 }
 
-bool segmentClear(const ClearanceGrid& g, const mrpt::math::TPoint3D& a, const mrpt::math::TPoint3D& b) {
+/// A shortest 8-connected route over the mask's cells (corners may be cut); empty if none.
+std::vector<std::pair<int, int>> route(const PassabilityMask& mask, std::pair<int, int> s,
+                                       std::pair<int, int> e) {
+  GridPathOptions options;
+  options.heuristic = GridPathOptions::Heuristic::kEuclidean;
+  options.cut_corners = true;
+  return findGridPath(mask, s, e, options);
+}
+
+bool segmentClear(const ClearanceGrid& g, const mrpt::math::TPoint3D& a,
+                  const mrpt::math::TPoint3D& b) {
   const double len = std::hypot(b.x - a.x, b.y - a.y);
   const int steps = std::max(1, static_cast<int>(std::ceil(len / 0.05)));
   for (int s = 0; s <= steps; ++s) {
@@ -111,7 +98,8 @@ bool segmentClear(const ClearanceGrid& g, const mrpt::math::TPoint3D& a, const m
 }
 
 /// Greedy line-of-sight shortcut of a cell path (first and last points kept).
-std::vector<mrpt::math::TPoint3D> shortcut(const ClearanceGrid& g, const std::vector<std::pair<int, int>>& cells,
+std::vector<mrpt::math::TPoint3D> shortcut(const ClearanceGrid& g,
+                                           const std::vector<std::pair<int, int>>& cells,
                                            double z) {
   std::vector<mrpt::math::TPoint3D> pts;
   for (const auto& [i, j] : cells) pts.push_back(g.center(i, j, z));
@@ -129,7 +117,8 @@ std::vector<mrpt::math::TPoint3D> shortcut(const ClearanceGrid& g, const std::ve
 std::string pointList(const std::vector<mrpt::math::TPoint3D>& pts) {
   std::ostringstream os;
   os.precision(10);
-  for (std::size_t i = 0; i < pts.size(); ++i) os << (i ? "; " : "") << pts[i].x << " " << pts[i].y << " " << pts[i].z;
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    os << (i ? "; " : "") << pts[i].x << " " << pts[i].y << " " << pts[i].z;
   return os.str();
 }
 
@@ -146,11 +135,13 @@ World randomWorld(std::mt19937& rng, const RandomChaseSpec& spec) {
   auto uni = [&](double a, double b) { return a + (b - a) * U(rng); };
   std::ostringstream os;
   os.precision(6);
-  os << "# random dense world (cinechaser_stress)\n[bounds]\nmin = " << -h << " " << -h << " -0.2\nmax = " << h << " "
-     << h << " 7\n\n[ground]\ntype = ground\nz = 0\nthickness = 0.2\nmin = " << -h << " " << -h << "\nmax = " << h
-     << " " << h << "\n\n";
+  os << "# random dense world (cinechaser_stress)\n[bounds]\nmin = " << -h << " " << -h
+     << " -0.2\nmax = " << h << " " << h
+     << " 7\n\n[ground]\ntype = ground\nz = 0\nthickness = 0.2\nmin = " << -h << " " << -h
+     << "\nmax = " << h << " " << h << "\n\n";
   std::vector<mrpt::math::TBoundingBox> placed;
-  const int wanted = spec.min_obstacles + static_cast<int>(U(rng) * (spec.max_obstacles - spec.min_obstacles + 1));
+  const int wanted =
+      spec.min_obstacles + static_cast<int>(U(rng) * (spec.max_obstacles - spec.min_obstacles + 1));
   int count = 0;
   for (int tries = 0; tries < 5000 && count < wanted; ++tries) {
     // Most solids are axis-aligned (their box is their footprint), some are turned.
@@ -166,32 +157,35 @@ World randomWorld(std::mt19937& rng, const RandomChaseSpec& spec) {
       const double sx = uni(1.0, 4.5), sy = uni(1.0, 4.5);
       ex = turned ? 0.5 * std::hypot(sx, sy) : 0.5 * (yaw > 45 ? sy : sx);
       ey = turned ? 0.5 * std::hypot(sx, sy) : 0.5 * (yaw > 45 ? sx : sy);
-      sec << "type = box\ncenter = " << cx << " " << cy << "\nsize = " << sx << " " << sy << "\nheight = "
-          << uni(1.5, 6.0) << "\nyaw_deg = " << yaw << "\n";
+      sec << "type = box\ncenter = " << cx << " " << cy << "\nsize = " << sx << " " << sy
+          << "\nheight = " << uni(1.5, 6.0) << "\nyaw_deg = " << yaw << "\n";
     } else if (r < 0.7) {
       const double rad = uni(0.3, 1.2);
       ex = ey = rad;
-      sec << "type = cylinder\ncenter = " << cx << " " << cy << "\nradius = " << rad << "\nheight = " << uni(1.5, 6.0)
-          << "\n";
+      sec << "type = cylinder\ncenter = " << cx << " " << cy << "\nradius = " << rad
+          << "\nheight = " << uni(1.5, 6.0) << "\n";
     } else if (r < 0.88) {
       const double sx = uni(2.5, 4.5), sy = uni(2.5, 4.5);
       ex = turned ? 0.5 * std::hypot(sx, sy) : 0.5 * (yaw > 45 ? sy : sx);
       ey = turned ? 0.5 * std::hypot(sx, sy) : 0.5 * (yaw > 45 ? sx : sy);
-      sec << "type = L\ncenter = " << cx << " " << cy << "\nsize = " << sx << " " << sy << "\nthickness = "
-          << uni(0.8, 1.2) << "\nheight = " << uni(1.5, 5.0) << "\nyaw_deg = " << yaw << "\n";
+      sec << "type = L\ncenter = " << cx << " " << cy << "\nsize = " << sx << " " << sy
+          << "\nthickness = " << uni(0.8, 1.2) << "\nheight = " << uni(1.5, 5.0)
+          << "\nyaw_deg = " << yaw << "\n";
     } else {
       const double sx = uni(0.8, 1.6), sy = uni(3.0, 6.0), base = uni(2.2, 3.5);
       ex = ey = 0.5 * std::hypot(sx, sy);
       raised = true;
-      sec << "type = box\ncenter = " << cx << " " << cy << "\nsize = " << sx << " " << sy << "\nbase_z = " << base
-          << "\nheight = " << uni(0.4, 0.8) << "\nyaw_deg = " << yaw << "\n";
+      sec << "type = box\ncenter = " << cx << " " << cy << "\nsize = " << sx << " " << sy
+          << "\nbase_z = " << base << "\nheight = " << uni(0.4, 0.8) << "\nyaw_deg = " << yaw
+          << "\n";
     }
     if (!raised) {
       const mrpt::math::TBoundingBox bb({cx - ex - kGapInflation, cy - ey - kGapInflation, 0},
                                         {cx + ex + kGapInflation, cy + ey + kGapInflation, 1});
       bool overlap = false;
       for (const auto& o : placed)
-        overlap |= bb.min.x < o.max.x && o.min.x < bb.max.x && bb.min.y < o.max.y && o.min.y < bb.max.y;
+        overlap |=
+            bb.min.x < o.max.x && o.min.x < bb.max.x && bb.min.y < o.max.y && o.min.y < bb.max.y;
       if (overlap) continue;
       placed.push_back(bb);
     }
@@ -218,12 +212,15 @@ RandomChase generateRandomChase(unsigned seed, const RandomChaseSpec& spec, cons
     rc.obstacles = world.obstacles;
     const ClearanceGrid g = clearanceGrid(pw, spec.half_extent, z);
     rc.footprint_fraction = g.covered;
+    const PassabilityMask mask = routeMask(g);
     std::vector<std::pair<int, int>> free_cells;
     for (int j = 0; j < g.n; ++j)
       for (int i = 0; i < g.n; ++i)
         if (g.at(i, j) >= kViaClearance) free_cells.push_back({i, j});
     if (free_cells.size() < 10) continue;
-    auto pick = [&] { return free_cells[static_cast<std::size_t>(U(rng) * free_cells.size()) % free_cells.size()]; };
+    auto pick = [&] {
+      return free_cells[static_cast<std::size_t>(U(rng) * free_cells.size()) % free_cells.size()];
+    };
     // Start and via-points, consecutive ones at least min_leg apart and connected.
     std::vector<std::pair<int, int>> stops{pick()};
     std::vector<std::vector<mrpt::math::TPoint3D>> legs;
@@ -232,9 +229,10 @@ RandomChase generateRandomChase(unsigned seed, const RandomChaseSpec& spec, cons
       ok = false;
       for (int t = 0; t < 60 && !ok; ++t) {
         const auto c = pick();
-        const auto a = g.center(stops.back().first, stops.back().second, z), b = g.center(c.first, c.second, z);
+        const auto a = g.center(stops.back().first, stops.back().second, z),
+                   b = g.center(c.first, c.second, z);
         if (a.distanceTo(b) < spec.min_leg) continue;
-        const auto cells = route(g, stops.back(), c);
+        const auto cells = route(mask, stops.back(), c);
         if (cells.size() < 2) continue;
         legs.push_back(shortcut(g, cells, z));
         stops.push_back(c);
@@ -243,7 +241,7 @@ RandomChase generateRandomChase(unsigned seed, const RandomChaseSpec& spec, cons
     }
     if (!ok) continue;
     if (spec.loops > 1) {  // close the loop back to the start
-      const auto cells = route(g, stops.back(), stops.front());
+      const auto cells = route(mask, stops.back(), stops.front());
       if (cells.size() < 2) continue;
       legs.push_back(shortcut(g, cells, z));
     }
@@ -253,35 +251,40 @@ RandomChase generateRandomChase(unsigned seed, const RandomChaseSpec& spec, cons
         waypoints.insert(waypoints.end(), leg.begin() + 1, leg.end());
         via.push_back(leg.back());
       }
-    for (std::size_t i = 1; i < waypoints.size(); ++i) rc.route_length += waypoints[i].distanceTo(waypoints[i - 1]);
+    for (std::size_t i = 1; i < waypoints.size(); ++i)
+      rc.route_length += waypoints[i].distanceTo(waypoints[i - 1]);
     // Covers over the route (raised slabs the target walks under, hidden from above): they
     // force the chaser down to a low line of sight or into an occlusion.
     {
       std::ofstream f(rc.world_ini, std::ios::app);
       for (int c = 0; c < spec.route_covers && waypoints.size() >= 2; ++c) {
-        const std::size_t i = 1 + static_cast<std::size_t>(U(rng) * (waypoints.size() - 1)) % (waypoints.size() - 1);
+        const std::size_t i =
+            1 + static_cast<std::size_t>(U(rng) * (waypoints.size() - 1)) % (waypoints.size() - 1);
         const double u = U(rng);
         const auto& a = waypoints[i - 1];
         const auto& b = waypoints[i];
         const double yaw = std::atan2(b.y - a.y, b.x - a.x) * 180 / M_PI;
-        f << "[cover" << c << "]\ntype = box\ncenter = " << a.x + u * (b.x - a.x) << " " << a.y + u * (b.y - a.y)
-          << "\nsize = " << 2.0 + 2.0 * U(rng) << " " << 1.6 + 0.8 * U(rng) << "\nbase_z = " << 1.8 + 0.8 * U(rng)
-          << "\nheight = 0.4\nyaw_deg = " << yaw << "\n\n";
+        f << "[cover" << c << "]\ntype = box\ncenter = " << a.x + u * (b.x - a.x) << " "
+          << a.y + u * (b.y - a.y) << "\nsize = " << 2.0 + 2.0 * U(rng) << " " << 1.6 + 0.8 * U(rng)
+          << "\nbase_z = " << 1.8 + 0.8 * U(rng) << "\nheight = 0.4\nyaw_deg = " << yaw << "\n\n";
       }
     }
     const double speed = spec.min_speed + (spec.max_speed - spec.min_speed) * U(rng);
     rc.scenario_ini = dir + "/chase_" + std::to_string(seed) + ".ini";
     {
       std::ofstream f(rc.scenario_ini);
-      f << "# random chase " << seed << " (cinechaser_stress); world " << rc.world_ini << "\n[include]\nfiles = "
-        << planner_ini << "\n\n[scenario]\nname = random_" << seed << "\n\n[world]\nsource = primitives\npath = world_"
-        << seed << ".ini\n\n[world.collision]\nresolution = 0.1\n\n[world.visibility]\nresolution = 0.1\n"
-        << "ignore_below_z = 0.05\n\n[target]\ntype = scripted\nwaypoints = " << pointList(waypoints)
-        << "\nvia_points = " << pointList(via) << "\nspeed = " << speed
+      f << "# random chase " << seed << " (cinechaser_stress); world " << rc.world_ini
+        << "\n[include]\nfiles = " << planner_ini << "\n\n[scenario]\nname = random_" << seed
+        << "\n\n[world]\nsource = primitives\npath = world_" << seed
+        << ".ini\n\n[world.collision]\nresolution = 0.1\n\n[world.visibility]\nresolution = 0.1\n"
+        << "ignore_below_z = 0.05\n\n[target]\ntype = scripted\nwaypoints = "
+        << pointList(waypoints) << "\nvia_points = " << pointList(via) << "\nspeed = " << speed
         << "\n\n[simulation]\ndt = 0.05\ntail = 1\nobservation_rate = 10\nseed = " << seed << "\n";
     }
     rc.scenario = loadScenario(rc.scenario_ini);
-    if (rc.scenario.collision->distance(chaserStart(rc.scenario)) < rc.scenario.chase.preplanner.r_safe) continue;
+    if (rc.scenario.collision->distance(chaserStart(rc.scenario)) <
+        rc.scenario.chase.preplanner.r_safe)
+      continue;
     return rc;
   }
   throw std::runtime_error("random chase " + std::to_string(seed) + ": no usable world in " +

@@ -1,9 +1,9 @@
 #include <cinechaser/simulation/PlaybackFloorPath.h>
+#include <cinechaser/world/GridPath.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <queue>
 #include <sstream>
 #include <stdexcept>
 
@@ -15,18 +15,23 @@ struct Slice {
   int nx = 0, ny = 0;
   double res = 0;
   double x0 = 0, y0 = 0, z = 0;
-  std::vector<std::uint8_t> blocked;   // occupied or unknown
-  std::vector<std::uint8_t> passable;  // free and >= clearance from every blocked cell
+  std::vector<std::uint8_t> blocked;  // occupied or unknown
+  PassabilityMask passable;           // free and >= clearance from every blocked cell
 
-  std::size_t at(int i, int j) const { return static_cast<std::size_t>(i) + static_cast<std::size_t>(nx) * j; }
+  std::size_t at(int i, int j) const {
+    return static_cast<std::size_t>(i) + static_cast<std::size_t>(nx) * j;
+  }
   bool inside(int i, int j) const { return i >= 0 && j >= 0 && i < nx && j < ny; }
-  mrpt::math::TPoint3D centre(int i, int j) const { return {x0 + (i + 0.5) * res, y0 + (j + 0.5) * res, z}; }
+  mrpt::math::TPoint3D centre(int i, int j) const {
+    return {x0 + (i + 0.5) * res, y0 + (j + 0.5) * res, z};
+  }
   std::pair<int, int> cellOf(double x, double y) const {
-    return {static_cast<int>(std::floor((x - x0) / res)), static_cast<int>(std::floor((y - y0) / res))};
+    return {static_cast<int>(std::floor((x - x0) / res)),
+            static_cast<int>(std::floor((y - y0) / res))};
   }
   bool passableAt(double x, double y) const {
     const auto [i, j] = cellOf(x, y);
-    return inside(i, j) && passable[at(i, j)];
+    return passable.passableAt(i, j);
   }
   /// Every point of the segment, sampled at a quarter cell, lies in a passable cell.
   bool segmentPassable(const mrpt::math::TPoint3D& a, const mrpt::math::TPoint3D& b) const {
@@ -64,8 +69,9 @@ Slice makeSlice(const OccupancyGrid& grid, int k, double clearance) {
   s.z = g.cellCenter(0, 0, k).z;
   s.blocked.assign(static_cast<std::size_t>(s.nx) * s.ny, 0);
   for (int j = 0; j < s.ny; ++j)
-    for (int i = 0; i < s.nx; ++i) s.blocked[s.at(i, j)] = grid.cell(i, j, k) != OccupancyGrid::kFree;
-  s.passable.assign(s.blocked.size(), 1);
+    for (int i = 0; i < s.nx; ++i)
+      s.blocked[s.at(i, j)] = grid.cell(i, j, k) != OccupancyGrid::kFree;
+  s.passable = {s.nx, s.ny, std::vector<std::uint8_t>(s.blocked.size(), 1)};
   const int r = static_cast<int>(std::ceil(clearance / s.res));
   for (int j = 0; j < s.ny; ++j)
     for (int i = 0; i < s.nx; ++i) {
@@ -74,56 +80,10 @@ Slice makeSlice(const OccupancyGrid& grid, int k, double clearance) {
         for (int di = -r; di <= r; ++di) {
           const int a = i + di, b = j + dj;
           if (s.inside(a, b) && ((di == 0 && dj == 0) || std::hypot(di, dj) * s.res < clearance))
-            s.passable[s.at(a, b)] = 0;
+            s.passable.passable[s.at(a, b)] = 0;
         }
     }
   return s;
-}
-
-/// A* (8-connected, octile heuristic) between two passable cells; empty when unreachable.
-std::vector<std::pair<int, int>> aStar(const Slice& s, std::pair<int, int> from, std::pair<int, int> to) {
-  const std::size_t n = s.passable.size();
-  std::vector<double> g(n, std::numeric_limits<double>::infinity());
-  std::vector<std::int64_t> parent(n, -1);
-  std::vector<std::uint8_t> closed(n, 0);
-  auto h = [&](int i, int j) {
-    const double dx = std::abs(i - to.first), dy = std::abs(j - to.second);
-    return (std::max(dx, dy) + (std::sqrt(2.0) - 1) * std::min(dx, dy)) * s.res;
-  };
-  using Item = std::pair<double, std::size_t>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
-  const std::size_t start = s.at(from.first, from.second), goal = s.at(to.first, to.second);
-  g[start] = 0;
-  open.push({h(from.first, from.second), start});
-  while (!open.empty()) {
-    const std::size_t cur = open.top().second;
-    open.pop();
-    if (closed[cur]) continue;
-    closed[cur] = 1;
-    if (cur == goal) break;
-    const int ci = static_cast<int>(cur % s.nx), cj = static_cast<int>(cur / s.nx);
-    for (int dj = -1; dj <= 1; ++dj)
-      for (int di = -1; di <= 1; ++di) {
-        if (di == 0 && dj == 0) continue;
-        const int a = ci + di, b = cj + dj;
-        if (!s.inside(a, b) || !s.passable[s.at(a, b)]) continue;
-        // No corner cutting: a diagonal step needs both side cells passable.
-        if (di != 0 && dj != 0 && (!s.passable[s.at(ci + di, cj)] || !s.passable[s.at(ci, cj + dj)])) continue;
-        const std::size_t nb = s.at(a, b);
-        const double cost = g[cur] + ((di != 0 && dj != 0) ? std::sqrt(2.0) : 1.0) * s.res;
-        if (cost < g[nb]) {
-          g[nb] = cost;
-          parent[nb] = static_cast<std::int64_t>(cur);
-          open.push({cost + h(a, b), nb});
-        }
-      }
-  }
-  std::vector<std::pair<int, int>> cells;
-  if (!closed[goal]) return cells;
-  for (std::int64_t c = static_cast<std::int64_t>(goal); c >= 0; c = parent[static_cast<std::size_t>(c)])
-    cells.push_back({static_cast<int>(c % s.nx), static_cast<int>(c / s.nx)});
-  std::reverse(cells.begin(), cells.end());
-  return cells;
 }
 
 std::string pointText(const mrpt::math::TPoint3D& p) {
@@ -136,23 +96,31 @@ std::string pointText(const mrpt::math::TPoint3D& p) {
 
 const char* toString(FloorPathResult::Status s) {
   switch (s) {
-    case FloorPathResult::Status::kOk: return "ok";
-    case FloorPathResult::Status::kBlockedWaypoint: return "blocked_waypoint";
-    case FloorPathResult::Status::kNoPath: return "no_path";
+    case FloorPathResult::Status::kOk:
+      return "ok";
+    case FloorPathResult::Status::kBlockedWaypoint:
+      return "blocked_waypoint";
+    case FloorPathResult::Status::kNoPath:
+      return "no_path";
   }
   return "?";
 }
 
-FloorPathResult planFloorPath(const OccupancyGrid& grid, const std::vector<mrpt::math::TPoint3D>& waypoints,
+FloorPathResult planFloorPath(const OccupancyGrid& grid,
+                              const std::vector<mrpt::math::TPoint3D>& waypoints,
                               double clearance) {
   const GridGeometry& geom = grid.geometry();
   if (geom.empty()) throw std::invalid_argument("planFloorPath: empty grid");
   if (waypoints.size() < 2)
-    throw std::invalid_argument("planFloorPath: needs at least 2 waypoints, got " + std::to_string(waypoints.size()));
-  if (!(clearance >= 0)) throw std::invalid_argument("planFloorPath: clearance " + std::to_string(clearance) + " < 0");
+    throw std::invalid_argument("planFloorPath: needs at least 2 waypoints, got " +
+                                std::to_string(waypoints.size()));
+  if (!(clearance >= 0))
+    throw std::invalid_argument("planFloorPath: clearance " + std::to_string(clearance) + " < 0");
   for (std::size_t w = 0; w < waypoints.size(); ++w)
-    if (!std::isfinite(waypoints[w].x) || !std::isfinite(waypoints[w].y) || !std::isfinite(waypoints[w].z))
-      throw std::invalid_argument("planFloorPath: waypoint " + std::to_string(w) + " is not finite");
+    if (!std::isfinite(waypoints[w].x) || !std::isfinite(waypoints[w].y) ||
+        !std::isfinite(waypoints[w].z))
+      throw std::invalid_argument("planFloorPath: waypoint " + std::to_string(w) +
+                                  " is not finite");
 
   FloorPathResult res;
   res.slice = geom.cellOf(waypoints.front()).at(2);
@@ -165,22 +133,26 @@ FloorPathResult planFloorPath(const OccupancyGrid& grid, const std::vector<mrpt:
   std::vector<std::pair<int, int>> cells;
   for (std::size_t w = 0; w < waypoints.size(); ++w) {
     const auto c = s.cellOf(waypoints[w].x, waypoints[w].y);
-    if (!s.inside(c.first, c.second) || !s.passable[s.at(c.first, c.second)]) {
+    if (!s.passable.passableAt(c.first, c.second)) {
       res.status = FloorPathResult::Status::kBlockedWaypoint;
       res.message = "waypoint " + std::to_string(w) + " " + pointText(waypoints[w]) +
-                    (s.inside(c.first, c.second) ? " is occupied, unknown or closer than the clearance to an obstacle"
-                                                 : " is outside the map");
+                    (s.inside(c.first, c.second)
+                         ? " is occupied, unknown or closer than the clearance to an obstacle"
+                         : " is outside the map");
       return res;
     }
     if (w == 0) {
       cells.push_back(c);
       continue;
     }
-    const auto leg = aStar(s, cells.back(), c);
+    GridPathOptions search;  // octile, no corner cutting, costs in metres
+    search.step_cost = s.res;
+    const auto leg = findGridPath(s.passable, cells.back(), c, search);
     if (leg.empty()) {
       res.status = FloorPathResult::Status::kNoPath;
-      res.message = "no free floor path from waypoint " + std::to_string(w - 1) + " " + pointText(waypoints[w - 1]) +
-                    " to waypoint " + std::to_string(w) + " " + pointText(waypoints[w]);
+      res.message = "no free floor path from waypoint " + std::to_string(w - 1) + " " +
+                    pointText(waypoints[w - 1]) + " to waypoint " + std::to_string(w) + " " +
+                    pointText(waypoints[w]);
       return res;
     }
     cells.insert(cells.end(), leg.begin() + 1, leg.end());
@@ -205,7 +177,8 @@ FloorPathResult planFloorPath(const OccupancyGrid& grid, const std::vector<mrpt:
     const int n = std::max(1, static_cast<int>(std::ceil(len / (0.5 * s.res))));
     for (int k = 0; k <= n; ++k) {
       const double u = static_cast<double>(k) / n;
-      res.min_clearance = std::min(res.min_clearance, s.clearanceAt(p.x + u * (q.x - p.x), p.y + u * (q.y - p.y), cap));
+      res.min_clearance = std::min(
+          res.min_clearance, s.clearanceAt(p.x + u * (q.x - p.x), p.y + u * (q.y - p.y), cap));
     }
   }
   return res;
