@@ -1,4 +1,3 @@
 add_executable(cinechaser_stress main.cpp RandomChase.cpp)
 target_link_libraries(cinechaser_stress PRIVATE cinechaser::simulation mrpt::tclap)
 target_compile_options(cinechaser_stress PRIVATE -Wall -Wextra -Wshadow)
-target_compile_definitions(cinechaser_stress PRIVATE CINECHASER_SOURCE_DIR="${cinechaser_SOURCE_DIR}")

@@ -1,9 +1,10 @@
-// cinechaser_stress: reliability figures of the closed-loop chase (issue 9).
-//   stress: cinechaser_stress --worlds 200 [--first-seed 1] [--dir D] [--json F]
+// cinechaser_stress: reliability figures of the closed-loop chase.
+//   stress: cinechaser_stress --planner config/planner.ini --worlds 200 [--first-seed 1] [--dir D]
+//   [--json F]
 //     seeded random dense worlds, each with a random target route through random via-points;
 //     reports collisions, occlusion-ratio and visibility distributions, replan failures and
 //     fallbacks, and the worst replan time. Exit code 2 when any run collided.
-//   soak:   cinechaser_stress --soak 3600 [--first-seed 1] [--json F]
+//   soak:   cinechaser_stress --planner config/planner.ini --soak 3600 [--first-seed 1] [--json F]
 //     one chase of that many simulated seconds on a looping route; reports resident memory
 //     over the run and the replan time at its start and end.
 // Every world is written as a scenario file (chase_<seed>.ini) that the cinechaser app re-runs.
@@ -13,6 +14,7 @@
 #include <mrpt/3rdparty/tclap/CmdLine.h>
 #include <mrpt/system/CTicTac.h>
 
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -20,7 +22,6 @@
 #include <fstream>
 #include <map>
 #include <sstream>
-#include <unistd.h>
 
 using namespace cinechaser;
 
@@ -48,14 +49,17 @@ Distribution distribution(std::vector<double> v) {
 
 std::string json(const Distribution& d) {
   std::ostringstream os;
-  os << "{\"min\": " << d.min << ", \"p5\": " << d.p5 << ", \"p25\": " << d.p25 << ", \"median\": " << d.median
-     << ", \"p75\": " << d.p75 << ", \"p95\": " << d.p95 << ", \"max\": " << d.max << ", \"mean\": " << d.mean << "}";
+  os << "{\"min\": " << d.min << ", \"p5\": " << d.p5 << ", \"p25\": " << d.p25
+     << ", \"median\": " << d.median << ", \"p75\": " << d.p75 << ", \"p95\": " << d.p95
+     << ", \"max\": " << d.max << ", \"mean\": " << d.mean << "}";
   return os.str();
 }
 
 void print(const char* name, const Distribution& d, const char* unit) {
-  std::printf("  %-26s min %.3f | p5 %.3f | p25 %.3f | median %.3f | p75 %.3f | p95 %.3f | max %.3f | mean %.3f %s\n",
-              name, d.min, d.p5, d.p25, d.median, d.p75, d.p95, d.max, d.mean, unit);
+  std::printf(
+      "  %-26s min %.3f | p5 %.3f | p25 %.3f | median %.3f | p75 %.3f | p95 %.3f | max %.3f | mean "
+      "%.3f %s\n",
+      name, d.min, d.p5, d.p25, d.median, d.p75, d.p95, d.max, d.mean, unit);
 }
 
 /// Why a replan failed: its status up to the first " (" or ";", numbers dropped.
@@ -83,11 +87,13 @@ double residentMb() {
 
 /// [MB] heap held by a run record (vector capacities and strings).
 double recordMb(const RunRecord& r) {
-  double b = r.samples.capacity() * sizeof(RunSample) + r.observations.capacity() * sizeof(TimedPoint) +
+  double b = r.samples.capacity() * sizeof(RunSample) +
+             r.observations.capacity() * sizeof(TimedPoint) +
              r.replans.capacity() * sizeof(ReplanRecord);
   for (const auto& p : r.replans)
     b += p.status.capacity() +
-         (p.planned.capacity() + p.viewpoints.capacity() + p.predicted_target.capacity()) * sizeof(mrpt::math::TPoint3D);
+         (p.planned.capacity() + p.viewpoints.capacity() + p.predicted_target.capacity()) *
+             sizeof(mrpt::math::TPoint3D);
   return b / (1024.0 * 1024.0);
 }
 
@@ -100,7 +106,9 @@ int stress(int worlds, unsigned first_seed, const RandomChaseSpec& spec, const s
   unsigned worst_seed = 0;
   std::ostringstream per_world;
   mrpt::system::CTicTac wall;
-  std::printf("seed obst cover route_m dur_s | coll min_clear_m occl_ratio mean_psi_m | replans fail fallbacks | max_ms\n");
+  std::printf(
+      "seed obst cover route_m dur_s | coll min_clear_m occl_ratio mean_psi_m | replans fail "
+      "fallbacks | max_ms\n");
   for (int w = 0; w < worlds; ++w) {
     const unsigned seed = first_seed + static_cast<unsigned>(w);
     const RandomChase rc = generateRandomChase(seed, spec, dir, planner);
@@ -125,47 +133,55 @@ int stress(int worlds, unsigned first_seed, const RandomChaseSpec& spec, const s
     visibility.push_back(m.mean_visibility_m);
     clearance.push_back(m.min_clearance_m);
     world_max_ms.push_back(max_ms);
-    std::printf("%4u %4d %5.2f %7.1f %5.1f | %4d %11.3f %10.3f %10.3f | %7d %4d %9d | %6.1f%s\n", seed, rc.obstacles,
-                rc.footprint_fraction, rc.route_length, m.sim_duration_s, m.collisions, m.min_clearance_m,
-                occlusion.back(), m.mean_visibility_m, m.replans, m.replan_failures, fb, max_ms,
-                m.collisions ? "  <-- COLLISION" : "");
+    std::printf("%4u %4d %5.2f %7.1f %5.1f | %4d %11.3f %10.3f %10.3f | %7d %4d %9d | %6.1f%s\n",
+                seed, rc.obstacles, rc.footprint_fraction, rc.route_length, m.sim_duration_s,
+                m.collisions, m.min_clearance_m, occlusion.back(), m.mean_visibility_m, m.replans,
+                m.replan_failures, fb, max_ms, m.collisions ? "  <-- COLLISION" : "");
     std::fflush(stdout);
-    per_world << (w ? ",\n    " : "") << "{\"seed\": " << seed << ", \"collisions\": " << m.collisions
-              << ", \"min_clearance_m\": " << m.min_clearance_m << ", \"occlusion_ratio\": " << occlusion.back()
-              << ", \"mean_visibility_m\": " << m.mean_visibility_m << ", \"replans\": " << m.replans
-              << ", \"replan_failures\": " << m.replan_failures << ", \"fallbacks\": " << fb
-              << ", \"max_replan_ms\": " << max_ms << "}";
+    per_world << (w ? ",\n    " : "") << "{\"seed\": " << seed
+              << ", \"collisions\": " << m.collisions
+              << ", \"min_clearance_m\": " << m.min_clearance_m
+              << ", \"occlusion_ratio\": " << occlusion.back()
+              << ", \"mean_visibility_m\": " << m.mean_visibility_m
+              << ", \"replans\": " << m.replans << ", \"replan_failures\": " << m.replan_failures
+              << ", \"fallbacks\": " << fb << ", \"max_replan_ms\": " << max_ms << "}";
   }
-  const Distribution occ = distribution(occlusion), vis = distribution(visibility), clr = distribution(clearance),
-                     ms = distribution(all_ms);
-  std::printf("\n%d worlds (%d redrawn for lack of a route or a clear start), %.0f s simulated in %.0f s\n", worlds,
-              redraws, sim_s, wall.Tac());
-  std::printf("  collisions: %d (in %d worlds); lowest min clearance %.3f m\n", collisions, collided_worlds, clr.min);
+  const Distribution occ = distribution(occlusion), vis = distribution(visibility),
+                     clr = distribution(clearance), ms = distribution(all_ms);
+  std::printf(
+      "\n%d worlds (%d redrawn for lack of a route or a clear start), %.0f s simulated in %.0f s\n",
+      worlds, redraws, sim_s, wall.Tac());
+  std::printf("  collisions: %d (in %d worlds); lowest min clearance %.3f m\n", collisions,
+              collided_worlds, clr.min);
   print("occlusion ratio", occ, "");
   print("mean visibility psi", vis, "m");
   print("min clearance", clr, "m");
-  std::printf("  replans %d, failures %d (%.2f %%)\n", replans, failures, replans ? 100.0 * failures / replans : 0.0);
+  std::printf("  replans %d, failures %d (%.2f %%)\n", replans, failures,
+              replans ? 100.0 * failures / replans : 0.0);
   for (const auto& [k, n] : fallbacks) std::printf("    fallback %-16s %d\n", k.c_str(), n);
   for (const auto& [k, n] : reasons) std::printf("    failed: %-60s %d\n", k.c_str(), n);
-  std::printf("  replan time: median %.2f ms, p95 %.2f ms, worst %.2f ms (seed %u)\n", ms.median, ms.p95, worst_ms,
-              worst_seed);
+  std::printf("  replan time: median %.2f ms, p95 %.2f ms, worst %.2f ms (seed %u)\n", ms.median,
+              ms.p95, worst_ms, worst_seed);
   if (!json_path.empty()) {
     std::ofstream f(json_path);
-    f << "{\n  \"worlds\": " << worlds << ",\n  \"redrawn\": " << redraws << ",\n  \"collisions\": " << collisions
-      << ",\n  \"worlds_with_collisions\": " << collided_worlds << ",\n  \"min_clearance_m\": " << json(clr)
-      << ",\n  \"occlusion_ratio\": " << json(occ) << ",\n  \"mean_visibility_m\": " << json(vis)
-      << ",\n  \"replans\": " << replans << ",\n  \"replan_failures\": " << failures << ",\n  \"fallbacks\": {";
+    f << "{\n  \"worlds\": " << worlds << ",\n  \"redrawn\": " << redraws
+      << ",\n  \"collisions\": " << collisions
+      << ",\n  \"worlds_with_collisions\": " << collided_worlds
+      << ",\n  \"min_clearance_m\": " << json(clr) << ",\n  \"occlusion_ratio\": " << json(occ)
+      << ",\n  \"mean_visibility_m\": " << json(vis) << ",\n  \"replans\": " << replans
+      << ",\n  \"replan_failures\": " << failures << ",\n  \"fallbacks\": {";
     bool first = true;
-    for (const auto& [k, n] : fallbacks) f << (first ? "" : ", ") << "\"" << k << "\": " << n, first = false;
+    for (const auto& [k, n] : fallbacks)
+      f << (first ? "" : ", ") << "\"" << k << "\": " << n, first = false;
     f << "},\n  \"replan_ms\": " << json(ms) << ",\n  \"worst_replan_ms\": " << worst_ms
-      << ",\n  \"worst_replan_seed\": " << worst_seed << ",\n  \"per_world\": [\n    " << per_world.str()
-      << "\n  ]\n}\n";
+      << ",\n  \"worst_replan_seed\": " << worst_seed << ",\n  \"per_world\": [\n    "
+      << per_world.str() << "\n  ]\n}\n";
   }
   return collisions > 0 ? 2 : 0;
 }
 
-int soak(double duration, unsigned seed, RandomChaseSpec spec, const std::string& dir, const std::string& planner,
-         const std::string& json_path) {
+int soak(double duration, unsigned seed, RandomChaseSpec spec, const std::string& dir,
+         const std::string& planner, const std::string& json_path) {
   // Size the loop count from one lap, then regenerate (same seed: the same world and route).
   spec.loops = 2;
   RandomChase rc = generateRandomChase(seed, spec, dir, planner);
@@ -175,8 +191,8 @@ int soak(double duration, unsigned seed, RandomChaseSpec spec, const std::string
   rc = generateRandomChase(seed, spec, dir, planner);
   Scenario& sc = rc.scenario;
   sc.simulation.duration = duration;
-  std::printf("soak: world %u, lap %.1f m at %.2f m/s (%d laps), %.0f s simulated\n", seed, lap, speed, spec.loops,
-              duration);
+  std::printf("soak: world %u, lap %.1f m at %.2f m/s (%d laps), %.0f s simulated\n", seed, lap,
+              speed, spec.loops, duration);
   std::vector<std::pair<double, double>> rss;  // (t, MB)
   double next = 0;
   constexpr double kRssPeriod = 60.0;  // [s] simulated
@@ -202,7 +218,8 @@ int soak(double duration, unsigned seed, RandomChaseSpec spec, const std::string
   for (int k = 0; k < 10; ++k) {
     std::vector<double> w;
     for (const auto& r : rec.replans)
-      if (r.total_ms > 0 && r.t >= k * m.sim_duration_s / 10 && r.t < (k + 1) * m.sim_duration_s / 10)
+      if (r.total_ms > 0 && r.t >= k * m.sim_duration_s / 10 &&
+          r.t < (k + 1) * m.sim_duration_s / 10)
         w.push_back(r.total_ms);
     tenths.push_back(distribution(w).median);
   }
@@ -212,17 +229,23 @@ int soak(double duration, unsigned seed, RandomChaseSpec spec, const std::string
   const double rss0 = rss.size() > 1 ? rss[1].second : rss.front().second, rss1 = rss.back().second;
   const double t0 = rss.size() > 1 ? rss[1].first : rss.front().first;
   const double rec_growth = rec_mb * (1.0 - t0 / std::max(1.0, m.sim_duration_s));
-  std::printf("  simulated %.0f s in %.0f s wall; observations %zu, replans %d (failed %d, fallbacks %d)\n",
-              m.sim_duration_s, wall_s, rec.observations.size(), m.replans, m.replan_failures, m.fallbacks);
-  std::printf("  collisions %d, min clearance %.3f m, occlusion %.1f s (%.2f %%), mean psi %.3f m\n", m.collisions,
-              m.min_clearance_m, m.occlusion_duration_s, 100 * m.occlusion_duration_s / m.sim_duration_s,
-              m.mean_visibility_m);
-  std::printf("  RSS at t = %.0f s: %.1f MB, at the end: %.1f MB (growth %.1f MB); the run record, which keeps every "
-              "sample and replan, grew by about %.1f MB meanwhile; growth not explained by it: %.1f MB\n",
-              t0, rss0, rss1, rss1 - rss0, rec_growth, std::max(0.0, rss1 - rss0 - rec_growth));
-  std::printf("  replan time, first 10 %%: median %.2f ms, p95 %.2f ms; last 10 %%: median %.2f ms, p95 %.2f ms "
-              "(drift of the median %+.1f %%)\n",
-              head.median, head.p95, tail.median, tail.p95, 100 * (tail.median / head.median - 1));
+  std::printf(
+      "  simulated %.0f s in %.0f s wall; observations %zu, replans %d (failed %d, fallbacks %d)\n",
+      m.sim_duration_s, wall_s, rec.observations.size(), m.replans, m.replan_failures, m.fallbacks);
+  std::printf(
+      "  collisions %d, min clearance %.3f m, occlusion %.1f s (%.2f %%), mean psi %.3f m\n",
+      m.collisions, m.min_clearance_m, m.occlusion_duration_s,
+      100 * m.occlusion_duration_s / m.sim_duration_s, m.mean_visibility_m);
+  std::printf(
+      "  RSS at t = %.0f s: %.1f MB, at the end: %.1f MB (growth %.1f MB); the run record, which "
+      "keeps every "
+      "sample and replan, grew by about %.1f MB meanwhile; growth not explained by it: %.1f MB\n",
+      t0, rss0, rss1, rss1 - rss0, rec_growth, std::max(0.0, rss1 - rss0 - rec_growth));
+  std::printf(
+      "  replan time, first 10 %%: median %.2f ms, p95 %.2f ms; last 10 %%: median %.2f ms, p95 "
+      "%.2f ms "
+      "(drift of the median %+.1f %%)\n",
+      head.median, head.p95, tail.median, tail.p95, 100 * (tail.median / head.median - 1));
   std::printf("  replan time median per tenth of the run [ms]:");
   for (double x : tenths) std::printf(" %.2f", x);
   std::printf("\n");
@@ -231,13 +254,16 @@ int soak(double duration, unsigned seed, RandomChaseSpec spec, const std::string
     f << "{\n  \"sim_duration_s\": " << m.sim_duration_s << ",\n  \"wall_s\": " << wall_s
       << ",\n  \"observations\": " << rec.observations.size() << ",\n  \"replans\": " << m.replans
       << ",\n  \"replan_failures\": " << m.replan_failures << ",\n  \"fallbacks\": " << m.fallbacks
-      << ",\n  \"collisions\": " << m.collisions << ",\n  \"min_clearance_m\": " << m.min_clearance_m
-      << ",\n  \"rss_start_mb\": " << rss0 << ",\n  \"rss_end_mb\": " << rss1 << ",\n  \"record_growth_mb\": "
-      << rec_growth << ",\n  \"replan_ms_first_tenth\": " << json(head) << ",\n  \"replan_ms_last_tenth\": "
-      << json(tail) << ",\n  \"replan_ms_median_per_tenth\": [";
+      << ",\n  \"collisions\": " << m.collisions
+      << ",\n  \"min_clearance_m\": " << m.min_clearance_m << ",\n  \"rss_start_mb\": " << rss0
+      << ",\n  \"rss_end_mb\": " << rss1 << ",\n  \"record_growth_mb\": " << rec_growth
+      << ",\n  \"replan_ms_first_tenth\": " << json(head)
+      << ",\n  \"replan_ms_last_tenth\": " << json(tail)
+      << ",\n  \"replan_ms_median_per_tenth\": [";
     for (std::size_t i = 0; i < tenths.size(); ++i) f << (i ? ", " : "") << tenths[i];
     f << "],\n  \"rss_mb\": [";
-    for (std::size_t i = 0; i < rss.size(); ++i) f << (i ? ", " : "") << "[" << rss[i].first << ", " << rss[i].second << "]";
+    for (std::size_t i = 0; i < rss.size(); ++i)
+      f << (i ? ", " : "") << "[" << rss[i].first << ", " << rss[i].second << "]";
     f << "]\n}\n";
   }
   return m.collisions > 0 ? 2 : 0;
@@ -247,16 +273,22 @@ int soak(double duration, unsigned seed, RandomChaseSpec spec, const std::string
 
 int main(int argc, char** argv) {
   try {
-    TCLAP::CmdLine cmd("cinechaser_stress: random dense worlds (stress) or one long looping chase (soak)", ' ', "0.1");
-    TCLAP::ValueArg<int> worlds("", "worlds", "number of random worlds (stress)", false, 20, "N", cmd);
-    TCLAP::ValueArg<double> soak_s("", "soak", "soak: simulated seconds of one looping chase", false, 0, "SECONDS", cmd);
+    TCLAP::CmdLine cmd(
+        "cinechaser_stress: random dense worlds (stress) or one long looping chase (soak)", ' ',
+        "0.1");
+    TCLAP::ValueArg<int> worlds("", "worlds", "number of random worlds (stress)", false, 20, "N",
+                                cmd);
+    TCLAP::ValueArg<double> soak_s("", "soak", "soak: simulated seconds of one looping chase",
+                                   false, 0, "SECONDS", cmd);
     TCLAP::ValueArg<unsigned> seed("", "first-seed", "seed of the first world", false, 1, "S", cmd);
     TCLAP::ValueArg<int> vias("", "via-points", "random via-points per route", false, 4, "K", cmd);
-    TCLAP::ValueArg<std::string> dir("", "dir", "folder for the generated worlds and scenarios", false,
-                                     "/tmp/cinechaser_stress", "DIR", cmd);
-    TCLAP::ValueArg<std::string> planner("", "planner", "planner INI every scenario includes", false,
-                                         std::string(CINECHASER_SOURCE_DIR) + "/config/planner.ini", "FILE", cmd);
-    TCLAP::ValueArg<std::string> json_out("", "json", "write the figures as JSON to FILE", false, "", "FILE", cmd);
+    TCLAP::ValueArg<std::string> dir("", "dir", "folder for the generated worlds and scenarios",
+                                     false, "/tmp/cinechaser_stress", "DIR", cmd);
+    TCLAP::ValueArg<std::string> planner("", "planner",
+                                         "planner INI every scenario includes (config/planner.ini)",
+                                         true, "", "FILE", cmd);
+    TCLAP::ValueArg<std::string> json_out("", "json", "write the figures as JSON to FILE", false,
+                                          "", "FILE", cmd);
     cmd.parse(argc, argv);
     if (worlds.getValue() < 1) throw std::runtime_error("--worlds must be >= 1");
     if (vias.getValue() < 1) throw std::runtime_error("--via-points must be >= 1");
@@ -265,10 +297,13 @@ int main(int argc, char** argv) {
     spec.via_points = vias.getValue();
     const std::string planner_ini = std::filesystem::absolute(planner.getValue()).string();
     if (soak_s.getValue() > 0)
-      return soak(soak_s.getValue(), seed.getValue(), spec, dir.getValue(), planner_ini, json_out.getValue());
-    return stress(worlds.getValue(), seed.getValue(), spec, dir.getValue(), planner_ini, json_out.getValue());
+      return soak(soak_s.getValue(), seed.getValue(), spec, dir.getValue(), planner_ini,
+                  json_out.getValue());
+    return stress(worlds.getValue(), seed.getValue(), spec, dir.getValue(), planner_ini,
+                  json_out.getValue());
   } catch (const TCLAP::ArgException& e) {
-    std::fprintf(stderr, "cinechaser_stress: bad argument %s: %s\n", e.argId().c_str(), e.error().c_str());
+    std::fprintf(stderr, "cinechaser_stress: bad argument %s: %s\n", e.argId().c_str(),
+                 e.error().c_str());
     return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "cinechaser_stress: error: %s\n", e.what());

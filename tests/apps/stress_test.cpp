@@ -23,7 +23,9 @@ TEST(Stress, TwentyRandomDenseWorldsWithoutCollision) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const std::string cmd = app + " --worlds " + std::to_string(kWorlds) + " --via-points " +
-                          std::to_string(kViaPoints) + " --dir " + dir + " --json " + json + " > " + log + " 2>&1";
+                          std::to_string(kViaPoints) + " --planner " +
+                          std::string(CINECHASER_SOURCE_DIR) + "/config/planner.ini --dir " + dir +
+                          " --json " + json + " > " + log + " 2>&1";
   const int status = std::system(cmd.c_str());
   std::stringstream out, js;
   out << std::ifstream(log).rdbuf();
