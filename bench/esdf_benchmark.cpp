@@ -39,7 +39,8 @@ bool prepare(benchmark::State& state, const OccupancyGrid*& g) {
     state.SkipWithError("geb079.bt not found");
     return false;
   }
-  state.SetLabel(std::string(kCaseNames[state.range(0)]) + " " + std::to_string(g->geometry().size()) + " cells");
+  state.SetLabel(std::string(kCaseNames[state.range(0)]) + " " +
+                 std::to_string(g->geometry().size()) + " cells");
   return true;
 }
 
@@ -194,7 +195,8 @@ void BM_VisibilityFieldPerRay(benchmark::State& state) {
     for (int k = 0; k < local.nz; ++k)
       for (int j = 0; j < local.ny; ++j)
         for (int i = 0; i < local.nx; ++i)
-          psi[local.index(i, j, k)] = static_cast<float>(visibility(e, local.cellCenter(i, j, k), kFieldTarget));
+          psi[local.index(i, j, k)] =
+              static_cast<float>(visibility(e, local.cellCenter(i, j, k), kFieldTarget));
     benchmark::DoNotOptimize(psi.data());
   }
   state.SetLabel(std::to_string(local.size()) + " cells");

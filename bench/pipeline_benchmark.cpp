@@ -1,6 +1,7 @@
 // One receding-horizon replan (prediction + preplan + smoothing) of the chase pipeline on the
 // default city, at the paper's parameters, along the short test route (tests/data).
-//   build/bench/pipeline_benchmark --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//   build/bench/pipeline_benchmark --benchmark_repetitions=5
+//   --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 #include <cinechaser/simulation/Scenario.h>
 #include <cinechaser/simulation/Simulator.h>
@@ -11,7 +12,8 @@ namespace cinechaser {
 namespace {
 
 const Scenario& scenario() {
-  static const Scenario sc = loadScenario(std::string(CINECHASER_SOURCE_DIR) + "/tests/data/short_city.ini");
+  static const Scenario sc =
+      loadScenario(std::string(CINECHASER_SOURCE_DIR) + "/tests/data/short_city.ini");
   return sc;
 }
 
@@ -39,7 +41,8 @@ void BM_PipelineReplan(benchmark::State& state) {
     state.PauseTiming();
     if (t + period > sc.target.endTime()) restart();
     const double t_next = t + period;
-    for (double to = t + 0.1; to <= t_next + 1e-9; to += 0.1) p->addObservation({addSeconds(t0, to), sc.target.position(to)});
+    for (double to = t + 0.1; to <= t_next + 1e-9; to += 0.1)
+      p->addObservation({addSeconds(t0, to), sc.target.position(to)});
     t = t_next;
     state.ResumeTiming();
     const StepReport r = p->step(addSeconds(t0, t));

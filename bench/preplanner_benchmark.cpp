@@ -1,7 +1,8 @@
 // Preplanner (paper §IV) at the Table II defaults on the default dense city world, and the
 // search of the same layered graph by our forward DP vs Boost Graph Library's
 // dijkstra_shortest_paths with a virtual sink (the authors' choice).
-// Run: build/bench/preplanner_benchmark --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+// Run: build/bench/preplanner_benchmark --benchmark_repetitions=3
+// --benchmark_report_aggregates_only=true
 //
 // Inputs: a chase along the city's suggested target route (share/worlds/city.ini, aim point
 // 0.7 m above the 0.3 m target height), target at 0.6 m/s, H = 4 s, N = 4; the chaser of
@@ -17,19 +18,19 @@
 #include <cinechaser/world/WorldMap.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <ctime>
 #include <limits>
-#include <cmath>
 #include <vector>
 
 namespace cinechaser {
 namespace {
 
 const std::string kCity = std::string(CINECHASER_SHARE_DIR) + "/worlds/city.ini";
-constexpr double kAimZ = 1.0;       // [m] aim point height (target 0.3 m + 0.7 m)
-constexpr double kSpeed = 0.6;      // [m/s] target speed
-constexpr double kHorizon = 4.0;    // [s] H
+constexpr double kAimZ = 1.0;     // [m] aim point height (target 0.3 m + 0.7 m)
+constexpr double kSpeed = 0.6;    // [m/s] target speed
+constexpr double kHorizon = 4.0;  // [s] H
 constexpr int kReplans = 100;
 
 struct City {
@@ -57,8 +58,11 @@ const City& city() {
     out.collision = Esdf::compute(map.rasterize(ro));
     ro.ignore_below_z = 0.0;  // the floor trap: psi uses the field without the ground
     out.visibility = Esdf::compute(map.rasterize(ro));
-    const std::vector<mrpt::math::TPoint3D> route{
-        {-12.5, -12.5, kAimZ}, {0, -12.5, kAimZ}, {0, 2.2, kAimZ}, {11.5, 2.2, kAimZ}, {11.5, 11.5, kAimZ}};
+    const std::vector<mrpt::math::TPoint3D> route{{-12.5, -12.5, kAimZ},
+                                                  {0, -12.5, kAimZ},
+                                                  {0, 2.2, kAimZ},
+                                                  {11.5, 2.2, kAimZ},
+                                                  {11.5, 11.5, kAimZ}};
     double total = 0;
     for (std::size_t i = 0; i + 1 < route.size(); ++i) total += (route[i + 1] - route[i]).norm();
     const double step = kSpeed * kHorizon / 4;
@@ -117,14 +121,16 @@ void setGraphCounters(benchmark::State& state, const std::vector<PreplanResult>&
   state.counters["optimal_share"] = opt / std::max<std::size_t>(1, usable.size());
   double relaxed = 0, hold = 0;
   for (const auto& r : results) {
-    relaxed += r.status == PreplanStatus::kRelaxedVisibility || r.status == PreplanStatus::kRelaxedDistance;
+    relaxed += r.status == PreplanStatus::kRelaxedVisibility ||
+               r.status == PreplanStatus::kRelaxedDistance;
     hold += !r.usable();
   }
   state.counters["relaxed_share"] = relaxed / std::max<std::size_t>(1, results.size());
   state.counters["hold_share"] = hold / std::max<std::size_t>(1, results.size());
 }
 
-/// One preplan per iteration, cycling over the 100 inputs. Arg: 1 = prune by bounds, 0 = full graph.
+/// One preplan per iteration, cycling over the 100 inputs. Arg: 1 = prune by bounds, 0 = full
+/// graph.
 void BM_PreplanCity(benchmark::State& state) {
   const City& c = city();
   PreplanOptions o;
@@ -158,7 +164,12 @@ void BM_PreplanCity(benchmark::State& state) {
   state.counters["corridors_ms"] = median(corr);
   setGraphCounters(state, done);
 }
-BENCHMARK(BM_PreplanCity)->Args({1, 0})->Args({1, 1})->Args({0, 1})->Unit(benchmark::kMillisecond)->Iterations(300);
+BENCHMARK(BM_PreplanCity)
+    ->Args({1, 0})
+    ->Args({1, 1})
+    ->Args({0, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(300);
 
 // ---------------------------------------------------------------- search on the same graph
 struct FullGraphs {
@@ -180,8 +191,9 @@ const FullGraphs& fullGraphs() {
   return g;
 }
 
-using BoostGraph = boost::adjacency_list<boost::vecS, boost::vecS, boost::directedS, boost::no_property,
-                                         boost::property<boost::edge_weight_t, double>>;
+using BoostGraph =
+    boost::adjacency_list<boost::vecS, boost::vecS, boost::directedS, boost::no_property,
+                          boost::property<boost::edge_weight_t, double>>;
 
 BoostGraph toBoost(const PreplanResult& r) {
   // Nodes 0..n-1 as in r.nodes, plus a virtual sink n fed by every last-layer node at cost 0.
@@ -277,7 +289,8 @@ void BM_SearchBoostDijkstra(benchmark::State& state) {
     const BoostGraph& bg = graphs[i];
     std::vector<double> dist(boost::num_vertices(bg));
     std::vector<std::size_t> pred(boost::num_vertices(bg));
-    boost::dijkstra_shortest_paths(bg, 0, boost::distance_map(dist.data()).predecessor_map(pred.data()));
+    boost::dijkstra_shortest_paths(bg, 0,
+                                   boost::distance_map(dist.data()).predecessor_map(pred.data()));
     benchmark::DoNotOptimize(dist.back());
     i = (i + 1) % graphs.size();
   }

@@ -15,7 +15,8 @@ const std::string& scratchDir() {
     Scratch() {
       const char* tmp = std::getenv("TMPDIR");
       dir = std::string(tmp && *tmp ? tmp : "/tmp") + "/cinechaser_fuzz_XXXXXX";
-      if (!::mkdtemp(dir.data())) throw std::logic_error("fuzz: cannot create a scratch folder in " + dir);
+      if (!::mkdtemp(dir.data()))
+        throw std::logic_error("fuzz: cannot create a scratch folder in " + dir);
     }
     ~Scratch() {
       std::error_code ec;
@@ -27,7 +28,8 @@ const std::string& scratchDir() {
 }
 
 void noteRejected(const char* target, const std::exception& e) {
-  if (std::getenv("CINECHASER_FUZZ_VERBOSE")) std::fprintf(stderr, "[%s] rejected: %s\n", target, e.what());
+  if (std::getenv("CINECHASER_FUZZ_VERBOSE"))
+    std::fprintf(stderr, "[%s] rejected: %s\n", target, e.what());
 }
 
 std::string writeScratch(const std::string& name, const std::uint8_t* data, std::size_t size) {

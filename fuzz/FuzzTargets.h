@@ -30,7 +30,7 @@ int csvReader(const std::uint8_t* data, std::size_t size);      ///< readTraject
 #ifdef CINECHASER_FUZZ_REPLAY
 #define CINECHASER_FUZZ_ENTRY(fn)
 #else
-#define CINECHASER_FUZZ_ENTRY(fn)                                                       \
+#define CINECHASER_FUZZ_ENTRY(fn)                                                     \
   extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) { \
     return cinechaser::fuzz::fn(data, size);                                          \
   }

@@ -13,7 +13,8 @@ int csvReader(const std::uint8_t* data, std::size_t size) {
     if (pts.empty()) throw std::logic_error("csv: no points and no error");
     for (std::size_t i = 0; i < pts.size(); ++i) {
       if (!isFinite(pts[i].position)) throw std::logic_error("csv: non-finite point returned");
-      if (i && !(pts[i].stamp > pts[i - 1].stamp)) throw std::logic_error("csv: stamps not increasing");
+      if (i && !(pts[i].stamp > pts[i - 1].stamp))
+        throw std::logic_error("csv: stamps not increasing");
     }
   } catch (const InputFileError& e) {
     noteRejected("csv", e);

@@ -16,10 +16,12 @@ constexpr double kMaxCells = 4e6;  // larger grids are skipped (memory and time 
 // Files an input may name by relative path: a small world and a short trajectory.
 void writeFixtures() {
   static const bool done = [] {
-    std::ofstream(scratchDir() + "/world.ini") << "[bounds]\nmin = -2 -2 -0.2\nmax = 2 2 2\n"
-                                                  "[ground]\ntype = ground\nz = 0\nthickness = 0.2\nmin = -2 -2\nmax = 2 2\n"
-                                                  "[b]\ntype = box\ncenter = 0.5 0.5\nsize = 0.6 0.6\nheight = 1\n";
-    std::ofstream(scratchDir() + "/target.csv") << "t,x,y,z\n0,-1,-1,0.3\n1,-0.5,-1,0.3\n2,0,-1,0.3\n";
+    std::ofstream(scratchDir() + "/world.ini")
+        << "[bounds]\nmin = -2 -2 -0.2\nmax = 2 2 2\n"
+           "[ground]\ntype = ground\nz = 0\nthickness = 0.2\nmin = -2 -2\nmax = 2 2\n"
+           "[b]\ntype = box\ncenter = 0.5 0.5\nsize = 0.6 0.6\nheight = 1\n";
+    std::ofstream(scratchDir() + "/target.csv")
+        << "t,x,y,z\n0,-1,-1,0.3\n1,-0.5,-1,0.3\n2,0,-1,0.3\n";
     return true;
   }();
   (void)done;
@@ -35,8 +37,10 @@ bool affordable(const mrpt::config::CConfigFileMemory& cfg, const std::string& t
     if (!(res >= 0.05)) return false;
     if (cfg.read_string(s, "region", "map") == "box") {
       double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-      std::sscanf(cfg.read_string(s, "region_min", "0 0 0").c_str(), "%lf %lf %lf", &lo[0], &lo[1], &lo[2]);
-      std::sscanf(cfg.read_string(s, "region_max", "0 0 0").c_str(), "%lf %lf %lf", &hi[0], &hi[1], &hi[2]);
+      std::sscanf(cfg.read_string(s, "region_min", "0 0 0").c_str(), "%lf %lf %lf", &lo[0], &lo[1],
+                  &lo[2]);
+      std::sscanf(cfg.read_string(s, "region_max", "0 0 0").c_str(), "%lf %lf %lf", &hi[0], &hi[1],
+                  &hi[2]);
       double cells = 1;
       for (int a = 0; a < 3; ++a) cells *= std::abs(hi[a] - lo[a]) / res + 2;
       if (!(cells <= kMaxCells)) return false;

@@ -1,12 +1,14 @@
 // Writes the binary seeds of fuzz/corpus (run once; the outputs are committed):
-//   g++ -std=c++17 make_seeds.cpp -o make_seeds $(for m in io obs serialization poses system core math config
-//     containers typemeta rtti img tfest random opengl viz; do echo -n " -I/usr/include/mrpt/$m/include"; done)
-//     $(pkg-config --cflags eigen3) -lmrpt-obs -lmrpt-io -lmrpt-serialization -lmrpt-poses -lmrpt-system
-//     -lmrpt-rtti -lmrpt-core -lmrpt-math -loctomap -loctomath && ./make_seeds
+//   g++ -std=c++17 make_seeds.cpp -o make_seeds $(for m in io obs serialization poses system core
+//   math config
+//     containers typemeta rtti img tfest random opengl viz; do echo -n "
+//     -I/usr/include/mrpt/$m/include"; done)
+//     $(pkg-config --cflags eigen3) -lmrpt-obs -lmrpt-io -lmrpt-serialization -lmrpt-poses
+//     -lmrpt-system -lmrpt-rtti -lmrpt-core -lmrpt-math -loctomap -loctomath && ./make_seeds
 #include <mrpt/io/CFileGZOutputStream.h>
 #include <mrpt/io/CFileOutputStream.h>
-#include <mrpt/obs/CObservationRobotPose.h>
 #include <mrpt/obs/CObservationComment.h>
+#include <mrpt/obs/CObservationRobotPose.h>
 #include <mrpt/serialization/CArchive.h>
 #include <octomap/OcTree.h>
 #include <fstream>
@@ -25,8 +27,14 @@ int main() {
     c->text = "seed";
     ar << *c;
   };
-  { mrpt::io::CFileOutputStream f("poses.rawlog"); write(f); }
-  { mrpt::io::CFileGZOutputStream f("poses.rawlog.gz"); write(f); }
+  {
+    mrpt::io::CFileOutputStream f("poses.rawlog");
+    write(f);
+  }
+  {
+    mrpt::io::CFileGZOutputStream f("poses.rawlog.gz");
+    write(f);
+  }
   octomap::OcTree t(0.2);
   for (double x = -0.4; x <= 0.4; x += 0.2)
     for (double y = -0.4; y <= 0.4; y += 0.2) t.updateNode(octomap::point3d(x, y, 0.1), true);

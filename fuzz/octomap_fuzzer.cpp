@@ -10,8 +10,10 @@ int octomapLoader(const std::uint8_t* data, std::size_t size) {
   try {
     const WorldMap map = WorldMap::loadOctoMap(path);
     const auto b = map.bounds();
-    if (!(map.nativeResolution() > 0) || b.min.x > b.max.x || b.min.y > b.max.y || b.min.z > b.max.z)
-      throw std::logic_error("octomap: loaded with a bad resolution or bounds: " + map.description());
+    if (!(map.nativeResolution() > 0) || b.min.x > b.max.x || b.min.y > b.max.y ||
+        b.min.z > b.max.z)
+      throw std::logic_error("octomap: loaded with a bad resolution or bounds: " +
+                             map.description());
   } catch (const MapLoadError& e) {
     noteRejected("octomap", e);
   }

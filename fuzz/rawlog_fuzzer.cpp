@@ -13,7 +13,8 @@ int rawlogReader(const std::uint8_t* data, std::size_t size) {
     RawlogReader::Entry e;
     std::size_t n = 0;
     while (reader.next(e)) {
-      if (!e.observation && !e.frame) throw std::logic_error("rawlog: an entry with neither observation nor frame");
+      if (!e.observation && !e.frame)
+        throw std::logic_error("rawlog: an entry with neither observation nor frame");
       if (++n > 100000) break;
     }
   } catch (const InputFileError& e) {

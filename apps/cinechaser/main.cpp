@@ -3,15 +3,15 @@
 //   cinechaser share/scenarios/table1/suite.ini --output-dir out
 //   cinechaser --write-default-config all.ini
 #include <cinechaser/io/AtomicFile.h>
-#include <cinechaser/report/SummaryTable.h>
 #include <cinechaser/report/ChaseRun.h>
+#include <cinechaser/report/SummaryTable.h>
 #include <cinechaser/simulation/Suite.h>
 #include <cinechaser/world/MapSourceOptions.h>
 #include <cinechaser/world/RasterOptions.h>
 #include <mrpt/3rdparty/tclap/CmdLine.h>
 
-#include <csignal>
 #include <unistd.h>
+#include <csignal>
 #include <cstdio>
 #include <iostream>
 
@@ -33,7 +33,9 @@ struct Interrupted : std::runtime_error {
   Interrupted() : std::runtime_error("interrupted") {}
 };
 
-const char* signalName(int s) { return s == SIGINT ? "SIGINT" : s == SIGTERM ? "SIGTERM" : "a signal"; }
+const char* signalName(int s) {
+  return s == SIGINT ? "SIGINT" : s == SIGTERM ? "SIGTERM" : "a signal";
+}
 
 void writeDefaults(const std::string& path) {
   mrpt::config::CConfigFileMemory cfg;
@@ -44,29 +46,37 @@ void writeDefaults(const std::string& path) {
   CameraOptions().saveToConfigFile(cfg, "camera");
   SimulationOptions().saveToConfigFile(cfg, "simulation");
   ChaseOptions().save(cfg);
-  writeFileAtomic(path, "# cinechaser: every option with its default and meaning.\n" + cfg.getContent());
+  writeFileAtomic(path,
+                  "# cinechaser: every option with its default and meaning.\n" + cfg.getContent());
 }
 
 void printMetrics(const RunOutput& r) {
   const auto& m = r.metrics;
-  std::printf("  %-22s mean psi %.3f m | occlusion %.2f s | out of FOV %.2f s | flight %.1f m | "
-              "min clearance %.3f m | collisions %d | replans %d (failed %d, fallbacks %d) | "
-              "replan median %.2f ms, max %.2f ms\n",
-              r.name.c_str(), m.mean_visibility_m, m.occlusion_duration_s, m.out_of_fov_duration_s,
-              m.flight_distance_m, m.min_clearance_m, m.collisions, m.replans, m.replan_failures, m.fallbacks,
-              m.timing_total_ms.median, m.timing_total_ms.max);
+  std::printf(
+      "  %-22s mean psi %.3f m | occlusion %.2f s | out of FOV %.2f s | flight %.1f m | "
+      "min clearance %.3f m | collisions %d | replans %d (failed %d, fallbacks %d) | "
+      "replan median %.2f ms, max %.2f ms\n",
+      r.name.c_str(), m.mean_visibility_m, m.occlusion_duration_s, m.out_of_fov_duration_s,
+      m.flight_distance_m, m.min_clearance_m, m.collisions, m.replans, m.replan_failures,
+      m.fallbacks, m.timing_total_ms.median, m.timing_total_ms.max);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   try {
-    TCLAP::CmdLine cmd("cinechaser: visibility-aware chase planner for a camera drone (Jeon & Kim, ICRA 2020)", ' ', "0.1");
-    TCLAP::UnlabeledMultiArg<std::string> inputs("ini", "scenario or suite INI files", false, "file.ini", cmd);
-    TCLAP::ValueArg<std::string> out_dir("o", "output-dir", "folder for the outputs", false, "output", "dir", cmd);
-    TCLAP::ValueArg<std::string> defaults("", "write-default-config", "write every option with its comment to FILE and exit",
+    TCLAP::CmdLine cmd(
+        "cinechaser: visibility-aware chase planner for a camera drone (Jeon & Kim, ICRA 2020)",
+        ' ', "0.1");
+    TCLAP::UnlabeledMultiArg<std::string> inputs("ini", "scenario or suite INI files", false,
+                                                 "file.ini", cmd);
+    TCLAP::ValueArg<std::string> out_dir("o", "output-dir", "folder for the outputs", false,
+                                         "output", "dir", cmd);
+    TCLAP::ValueArg<std::string> defaults("", "write-default-config",
+                                          "write every option with its comment to FILE and exit",
                                           false, "", "FILE", cmd);
-    TCLAP::MultiArg<std::string> sets("", "set", "override an option: section.key=value (repeatable)", false,
+    TCLAP::MultiArg<std::string> sets("", "set",
+                                      "override an option: section.key=value (repeatable)", false,
                                       "section.key=value", cmd);
     TCLAP::SwitchArg quiet("q", "quiet", "no progress line", cmd);
     cmd.parse(argc, argv);
@@ -108,7 +118,9 @@ int main(int argc, char** argv) {
           const int tenth = total > 0 ? static_cast<int>(10 * t / total) : 10;
           if (!tty && tenth == last_tenth) return;
           last_tenth = tenth;
-          std::fprintf(stderr, tty ? "\r  simulating %6.1f / %6.1f s (%3.0f%%)" : "  simulating %6.1f / %6.1f s (%3.0f%%)\n",
+          std::fprintf(stderr,
+                       tty ? "\r  simulating %6.1f / %6.1f s (%3.0f%%)"
+                           : "  simulating %6.1f / %6.1f s (%3.0f%%)\n",
                        t, total, total > 0 ? 100 * t / total : 100.0);
           if (tty && t >= total) std::fprintf(stderr, "\n");
         });
@@ -135,8 +147,10 @@ int main(int argc, char** argv) {
                   out_dir.getValue().c_str(), out_dir.getValue().c_str());
     }
     if (g_signal) {  // arrived after the last run was written: everything is complete
-      std::fprintf(stderr, "cinechaser: interrupted by %s after all %zu run(s) completed; outputs are complete\n",
-                   signalName(g_signal), runs.size());
+      std::fprintf(
+          stderr,
+          "cinechaser: interrupted by %s after all %zu run(s) completed; outputs are complete\n",
+          signalName(g_signal), runs.size());
       return 128 + g_signal;
     }
     if (failures > 0) {

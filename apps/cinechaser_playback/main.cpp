@@ -1,12 +1,12 @@
 // cinechaser_playback: replays recorded sequences (MRPT rawlogs) through the chase planner.
-//   cinechaser_playback share/playback/sena_faculty.ini --output-dir out [--set playback.duration=20 ...]
-//   cinechaser_playback share/playback/batch.ini --output-dir out      (a [suite] list: summary tables)
-//   cinechaser_playback --write-default-config all.ini
+//   cinechaser_playback share/playback/sena_faculty.ini --output-dir out [--set
+//   playback.duration=20 ...] cinechaser_playback share/playback/batch.ini --output-dir out      (a
+//   [suite] list: summary tables) cinechaser_playback --write-default-config all.ini
 #include <cinechaser/io/AtomicFile.h>
-#include <cinechaser/report/SummaryTable.h>
 #include <cinechaser/pipeline/NavigatorOptions.h>
 #include <cinechaser/report/ChaseRun.h>
 #include <cinechaser/report/PredictionTables.h>
+#include <cinechaser/report/SummaryTable.h>
 #include <cinechaser/simulation/Suite.h>
 #include <cinechaser/world/MapSourceOptions.h>
 #include <cinechaser/world/RasterOptions.h>
@@ -34,13 +34,16 @@ void writeDefaults(const std::string& path) {
   ChaseOptions().save(cfg);
   NavigatorOptions().saveToConfigFile(cfg, "navigator");
   PredictionEvaluationOptions().saveToConfigFile(cfg, "prediction_eval");
-  writeFileAtomic(path, "# cinechaser_playback: every option with its default and meaning.\n" + cfg.getContent());
+  writeFileAtomic(path, "# cinechaser_playback: every option with its default and meaning.\n" +
+                            cfg.getContent());
 }
 
 /// "[#####.....] 3/8 name  12.0/58.8 s" on stderr (the run bar of a batch, the time of a run).
-void progressLine(std::size_t run, std::size_t runs, const std::string& name, double t, double total) {
+void progressLine(std::size_t run, std::size_t runs, const std::string& name, double t,
+                  double total) {
   constexpr int kWidth = 30;
-  const double frac = (static_cast<double>(run) + (total > 0 ? std::min(1.0, t / total) : 1.0)) / runs;
+  const double frac =
+      (static_cast<double>(run) + (total > 0 ? std::min(1.0, t / total) : 1.0)) / runs;
   const int filled = static_cast<int>(frac * kWidth + 0.5);
   std::fprintf(stderr, "\r[%s%s] %zu/%zu %-24s %6.1f / %6.1f s", std::string(filled, '#').c_str(),
                std::string(kWidth - filled, '.').c_str(), run + 1, runs, name.c_str(), t, total);
@@ -48,16 +51,19 @@ void progressLine(std::size_t run, std::size_t runs, const std::string& name, do
 
 void printRun(const PlaybackOutput& r) {
   const auto& m = r.metrics;
-  std::printf("  %s: mean psi %.3f m | occlusion %.2f s | out of FOV %.2f s | flight %.1f m | min clearance %.3f m | "
-              "collisions %d | replans %d (failed %d, fallbacks %d) | replan median %.2f ms, max %.2f ms | %.1f s\n",
-              r.name.c_str(), m.mean_visibility_m, m.occlusion_duration_s, m.out_of_fov_duration_s, m.flight_distance_m,
-              m.min_clearance_m, m.collisions, m.replans, m.replan_failures, m.fallbacks, m.timing_total_ms.median,
-              m.timing_total_ms.max, m.sim_duration_s);
+  std::printf(
+      "  %s: mean psi %.3f m | occlusion %.2f s | out of FOV %.2f s | flight %.1f m | min "
+      "clearance %.3f m | "
+      "collisions %d | replans %d (failed %d, fallbacks %d) | replan median %.2f ms, max %.2f ms | "
+      "%.1f s\n",
+      r.name.c_str(), m.mean_visibility_m, m.occlusion_duration_s, m.out_of_fov_duration_s,
+      m.flight_distance_m, m.min_clearance_m, m.collisions, m.replans, m.replan_failures,
+      m.fallbacks, m.timing_total_ms.median, m.timing_total_ms.max, m.sim_duration_s);
   if (r.prediction) {
     for (const auto& row : r.prediction->rows)
       if (row.subset == "all")
-        std::printf("  prediction %.0f s: %zu cases, ADE %.3f m (CV %.3f), FDE %.3f m (CV %.3f)\n", row.horizon,
-                    row.cases, row.ade, row.ade_cv, row.fde, row.fde_cv);
+        std::printf("  prediction %.0f s: %zu cases, ADE %.3f m (CV %.3f), FDE %.3f m (CV %.3f)\n",
+                    row.horizon, row.cases, row.ade, row.ade_cv, row.fde, row.fde_cv);
   } else if (!r.prediction_note.empty()) {
     std::printf("  %s\n", r.prediction_note.c_str());
   }
@@ -68,14 +74,18 @@ void printRun(const PlaybackOutput& r) {
 
 int main(int argc, char** argv) {
   try {
-    TCLAP::CmdLine cmd("cinechaser_playback: replays MRPT rawlogs through the chase planner and evaluates it", ' ',
-                       "0.1");
-    TCLAP::UnlabeledMultiArg<std::string> inputs("ini", "playback INI files, or [suite] lists of them", false,
-                                                 "file.ini", cmd);
-    TCLAP::ValueArg<std::string> out_dir("o", "output-dir", "folder for the outputs", false, "output", "dir", cmd);
+    TCLAP::CmdLine cmd(
+        "cinechaser_playback: replays MRPT rawlogs through the chase planner and evaluates it", ' ',
+        "0.1");
+    TCLAP::UnlabeledMultiArg<std::string> inputs(
+        "ini", "playback INI files, or [suite] lists of them", false, "file.ini", cmd);
+    TCLAP::ValueArg<std::string> out_dir("o", "output-dir", "folder for the outputs", false,
+                                         "output", "dir", cmd);
     TCLAP::ValueArg<std::string> defaults("", "write-default-config",
-                                          "write every option with its comment to FILE and exit", false, "", "FILE", cmd);
-    TCLAP::MultiArg<std::string> sets("", "set", "override an option: section.key=value (repeatable)", false,
+                                          "write every option with its comment to FILE and exit",
+                                          false, "", "FILE", cmd);
+    TCLAP::MultiArg<std::string> sets("", "set",
+                                      "override an option: section.key=value (repeatable)", false,
                                       "section.key=value", cmd);
     TCLAP::SwitchArg quiet("q", "quiet", "no progress line", cmd);
     cmd.parse(argc, argv);
@@ -97,10 +107,12 @@ int main(int argc, char** argv) {
       PlaybackScenario ps = loadPlaybackScenario(runs[i].ini_path, overrides);
       if (!runs[i].label.empty()) ps.scenario.name = runs[i].label;
       const auto& name = ps.scenario.name;
-      std::printf("[%zu/%zu] %s: %zu target observations over %.1f s (%s), %zu via-points; map: %s\n", i + 1,
-                  runs.size(), name.c_str(), ps.observations.size(),
-                  secondsBetween(ps.observations.front().stamp, ps.observations.back().stamp),
-                  ps.target.source.c_str(), ps.scenario.via_points.size(), ps.scenario.world_description.c_str());
+      std::printf(
+          "[%zu/%zu] %s: %zu target observations over %.1f s (%s), %zu via-points; map: %s\n",
+          i + 1, runs.size(), name.c_str(), ps.observations.size(),
+          secondsBetween(ps.observations.front().stamp, ps.observations.back().stamp),
+          ps.target.source.c_str(), ps.scenario.via_points.size(),
+          ps.scenario.world_description.c_str());
       std::fflush(stdout);
       const bool show = !quiet.getValue() && ps.playback.harness.progress;
       PlaybackOutput r = runPlayback(ps, out_dir.getValue(), [&](double t, double total) {
@@ -118,9 +130,11 @@ int main(int argc, char** argv) {
       writeSummaryTable(table, d + "summary.md", d + "summary.csv");
       writeFileAtomic(d + "prediction_summary.md", predictionSummaryMarkdown(predictions));
       writeFileAtomic(d + "prediction_summary.csv", predictionSummaryCsv(predictions));
-      std::printf("\n%s\n%s\nsummary: %ssummary.md, %ssummary.csv, %sprediction_summary.md, %sprediction_summary.csv\n",
-                  table.markdown().c_str(), predictionSummaryMarkdown(predictions).c_str(), d.c_str(), d.c_str(),
-                  d.c_str(), d.c_str());
+      std::printf(
+          "\n%s\n%s\nsummary: %ssummary.md, %ssummary.csv, %sprediction_summary.md, "
+          "%sprediction_summary.csv\n",
+          table.markdown().c_str(), predictionSummaryMarkdown(predictions).c_str(), d.c_str(),
+          d.c_str(), d.c_str(), d.c_str());
     }
     if (failures > 0) {
       std::fprintf(stderr, "cinechaser_playback: %d run(s) had collisions\n", failures);
@@ -128,7 +142,8 @@ int main(int argc, char** argv) {
     }
     return 0;
   } catch (const TCLAP::ArgException& e) {
-    std::fprintf(stderr, "cinechaser_playback: bad argument %s: %s\n", e.argId().c_str(), e.error().c_str());
+    std::fprintf(stderr, "cinechaser_playback: bad argument %s: %s\n", e.argId().c_str(),
+                 e.error().c_str());
     return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "cinechaser_playback: error: %s\n", e.what());

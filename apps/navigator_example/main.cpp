@@ -11,7 +11,9 @@ using namespace cinechaser;
 
 // 2. Optional: react to navigation events.
 struct Printer : ChaseEventListener {
-  void onViaPointReached(Timestamp, std::size_t i) override { std::printf("via-point %zu reached\n", i); }
+  void onViaPointReached(Timestamp, std::size_t i) override {
+    std::printf("via-point %zu reached\n", i);
+  }
 };
 
 int main() {
@@ -23,7 +25,7 @@ int main() {
   const Esdf phi = Esdf::compute(grid);
   FixedObstacles obstacles(phi, phi);
   ObservationQueue target;  // 4. push detections here
-  ChaserState start;  // the drone hovers behind the target's start
+  ChaserState start;        // the drone hovers behind the target's start
   start.position = {-4.2, -2, 1.5};
   SimulatedVehicle drone(timestampFromSeconds(0), start);
   Printer printer;
@@ -39,7 +41,7 @@ int main() {
     nav.navigationStep();
   }
   const auto p = drone.state().position;
-  std::printf("state %s, drone at (%.2f %.2f %.2f), clearance %.2f m\n", toString(nav.state()), p.x(), p.y(),
-              p.z(), phi.distance({p.x(), p.y(), p.z()}));
+  std::printf("state %s, drone at (%.2f %.2f %.2f), clearance %.2f m\n", toString(nav.state()),
+              p.x(), p.y(), p.z(), phi.distance({p.x(), p.y(), p.z()}));
   return nav.state() == ChaseNavigator::State::kError ? 1 : 0;
 }

@@ -4,35 +4,39 @@
 // constant-velocity forecast.
 #include <cinechaser/core/Options.h>
 #include <cinechaser/io/AtomicFile.h>
-#include <cinechaser/report/PredictionTables.h>
 #include <cinechaser/prediction/PredictionEvaluation.h>
+#include <cinechaser/report/PredictionTables.h>
 #include <cinechaser/world/Esdf.h>
 #include <cinechaser/world/LaserScanMapBuilder.h>
 #include <mrpt/3rdparty/tclap/CmdLine.h>
 #include <mrpt/config/CConfigFileMemory.h>
 
+#include <mrpt/system/os.h>
 #include <chrono>
 #include <cstdio>
 #include <exception>
 #include <fstream>
 #include <iostream>
-#include <mrpt/system/os.h>
 
 namespace {
 const std::string kDefaultRawlog =
-    mrpt::system::find_mrpt_shared_dir() + "/datasets/2006-01ENE-21-SENA_Telecom Faculty_one_loop_only.rawlog";
+    mrpt::system::find_mrpt_shared_dir() +
+    "/datasets/2006-01ENE-21-SENA_Telecom Faculty_one_loop_only.rawlog";
 }
 
 int main(int argc, char** argv) {
   try {
     TCLAP::CmdLine cmd("Evaluates target prediction on a recorded 2D-laser rawlog", ' ', "0.1");
-    TCLAP::ValueArg<std::string> rawlog("r", "rawlog", "rawlog with 2D scans and odometry", false, kDefaultRawlog,
-                                        "file", cmd);
-    TCLAP::ValueArg<std::string> config("c", "config", "INI with [laser_map], [prediction], [prediction_eval]",
+    TCLAP::ValueArg<std::string> rawlog("r", "rawlog", "rawlog with 2D scans and odometry", false,
+                                        kDefaultRawlog, "file", cmd);
+    TCLAP::ValueArg<std::string> config("c", "config",
+                                        "INI with [laser_map], [prediction], [prediction_eval]",
                                         false, "", "file", cmd);
-    TCLAP::ValueArg<std::string> defaults("", "write-defaults", "write the default options to this INI and exit",
-                                          false, "", "file", cmd);
-    TCLAP::ValueArg<std::string> csv("", "csv", "also write the table as CSV", false, "", "file", cmd);
+    TCLAP::ValueArg<std::string> defaults("", "write-defaults",
+                                          "write the default options to this INI and exit", false,
+                                          "", "file", cmd);
+    TCLAP::ValueArg<std::string> csv("", "csv", "also write the table as CSV", false, "", "file",
+                                     cmd);
     cmd.parse(argc, argv);
 
     cinechaser::LaserScanMapOptions map_opt;
@@ -59,22 +63,26 @@ int main(int argc, char** argv) {
     const auto builder = cinechaser::LaserScanMapBuilder::fromRawlog(rawlog.getValue(), map_opt);
     const cinechaser::OccupancyGrid grid = builder.grid();
     const cinechaser::Esdf esdf = cinechaser::Esdf::compute(grid);
-    const double build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double build_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto& st = builder.stats();
     const auto& g = grid.geometry();
-    std::printf("rawlog: %zu entries, %zu scans, %zu odometry steps; ICP %s: %zu accepted, %zu rejected, "
-                "correction mean %.3f m max %.3f m\n",
-                st.rawlog_entries, st.scans, st.odometry_steps, map_opt.use_icp ? "on" : "off", st.icp_accepted,
-                st.icp_rejected, st.mean_icp_correction, st.max_icp_correction);
-    std::printf("map: %d x %d x %d cells at %.2f m, %zu occupied; built in %.2f s\n", g.nx, g.ny, g.nz, g.resolution,
-                grid.countOccupied(), build_s);
+    std::printf(
+        "rawlog: %zu entries, %zu scans, %zu odometry steps; ICP %s: %zu accepted, %zu rejected, "
+        "correction mean %.3f m max %.3f m\n",
+        st.rawlog_entries, st.scans, st.odometry_steps, map_opt.use_icp ? "on" : "off",
+        st.icp_accepted, st.icp_rejected, st.mean_icp_correction, st.max_icp_correction);
+    std::printf("map: %d x %d x %d cells at %.2f m, %zu occupied; built in %.2f s\n", g.nx, g.ny,
+                g.nz, g.resolution, grid.countOccupied(), build_s);
 
     const cinechaser::TimedPoints path = builder.path();
-    const auto via = cinechaser::placeViaPoints(path, eval_opt.via_point_spacing, eval_opt.via_point_turn);
+    const auto via =
+        cinechaser::placeViaPoints(path, eval_opt.via_point_spacing, eval_opt.via_point_turn);
     std::printf("path: %zu points over %.1f s; %zu via-points\n", path.size(),
                 cinechaser::secondsBetween(path.front().stamp, path.back().stamp), via.size());
 
-    const auto result = cinechaser::evaluatePredictions(path, via, esdf, pred_opt, eval_opt, cinechaser::kPredictionHorizons);
+    const auto result = cinechaser::evaluatePredictions(path, via, esdf, pred_opt, eval_opt,
+                                                        cinechaser::kPredictionHorizons);
     std::printf("predictions: %zu (solver %s), solve time median %.3f ms, max %.3f ms; statuses:",
                 result.predictions, cinechaser::toString(pred_opt.solver), result.median_solve_ms,
                 result.max_solve_ms);

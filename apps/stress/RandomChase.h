@@ -9,27 +9,27 @@ namespace cinechaser {
 
 /// Shape of the random chases.
 struct RandomChaseSpec {
-  double half_extent = 9.0;     ///< [m] the world is [-h, h]^2 (plus a 7 m tall air space)
-  int min_obstacles = 28;       ///< [-] solids per world, drawn in [min, max]
+  double half_extent = 9.0;  ///< [m] the world is [-h, h]^2 (plus a 7 m tall air space)
+  int min_obstacles = 28;    ///< [-] solids per world, drawn in [min, max]
   int max_obstacles = 45;
-  int via_points = 4;           ///< [-] random via-points the target passes (after its start)
-  double min_leg = 4.0;         ///< [m] least straight distance between consecutive via-points
-  double min_speed = 0.3;       ///< [m/s] target speed, drawn in [min, max]
+  int via_points = 4;      ///< [-] random via-points the target passes (after its start)
+  double min_leg = 4.0;    ///< [m] least straight distance between consecutive via-points
+  double min_speed = 0.3;  ///< [m/s] target speed, drawn in [min, max]
   double max_speed = 0.8;
-  int route_covers = 3;         ///< [-] raised slabs laid across the target's route (it passes under them)
-  int loops = 1;                ///< [-] the route start -> via-points -> start repeated this often (soak)
-  double target_height = 0.3;   ///< [m] z of the ground target
+  int route_covers = 3;  ///< [-] raised slabs laid across the target's route (it passes under them)
+  int loops = 1;         ///< [-] the route start -> via-points -> start repeated this often (soak)
+  double target_height = 0.3;  ///< [m] z of the ground target
 };
 
 /// What generateRandomChase wrote and how hard it was.
 struct RandomChase {
-  std::string scenario_ini;     ///< the scenario file (includes config/planner.ini)
-  std::string world_ini;        ///< the primitive world it names
+  std::string scenario_ini;  ///< the scenario file (includes config/planner.ini)
+  std::string world_ini;     ///< the primitive world it names
   int obstacles = 0;
   double footprint_fraction = 0;  ///< [-] part of the ground covered by solids
   double route_length = 0;        ///< [m] target path length
-  int attempts = 0;               ///< [-] worlds drawn until one had a route and a clear chaser start
-  Scenario scenario;              ///< the loaded scenario
+  int attempts = 0;   ///< [-] worlds drawn until one had a route and a clear chaser start
+  Scenario scenario;  ///< the loaded scenario
 };
 
 /// Draws world `seed` (deterministic), routes a target through it on a clearance grid (A*,

@@ -77,7 +77,8 @@ double recordMb(const RunRecord& r) {
              r.replans.capacity() * sizeof(ReplanRecord);
   for (const auto& p : r.replans)
     b += p.message.capacity() +
-         (p.planned.capacity() + p.viewpoints.capacity() + p.predicted_target.capacity()) * sizeof(mrpt::math::TPoint3D);
+         (p.planned.capacity() + p.viewpoints.capacity() + p.predicted_target.capacity()) *
+             sizeof(mrpt::math::TPoint3D);
   return b / (1024.0 * 1024.0);
 }
 

@@ -27,7 +27,8 @@ struct AppRun {
 };
 
 AppRun runApp(const std::string& args) {
-  const std::string log = ::testing::TempDir() + "/bad_input_app_" + std::to_string(::getpid()) + ".log";
+  const std::string log =
+      ::testing::TempDir() + "/bad_input_app_" + std::to_string(::getpid()) + ".log";
   const int status = std::system((kApp + " " + args + " > " + log + " 2>&1").c_str());
   AppRun r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -41,8 +42,9 @@ AppRun runApp(const std::string& args) {
 // Lexically normal: MRPT's INI parser takes "//" in a value for the start of a comment.
 // One folder per process: ctest runs the tests of this file in parallel processes.
 std::string dir() {
-  const std::string d =
-      fs::path(::testing::TempDir() + "/bad_input_" + std::to_string(::getpid())).lexically_normal().string();
+  const std::string d = fs::path(::testing::TempDir() + "/bad_input_" + std::to_string(::getpid()))
+                            .lexically_normal()
+                            .string();
   fs::create_directories(d);
   return d;
 }
@@ -62,18 +64,20 @@ std::string read(const std::string& path) {
 
 /// The planner defaults on a small world (fast to load): [include] and [world] sections.
 std::string smallWorldBase() {
-  const std::string world = write("small_world.ini",
-                                  "[bounds]\nmin = -4 -4 -0.2\nmax = 4 4 4\n[ground]\ntype = ground\nz = 0\n"
-                                  "thickness = 0.2\nmin = -4 -4\nmax = 4 4\n[b]\ntype = box\ncenter = 2 2\n"
-                                  "size = 1 1\nheight = 2\n");
-  return "[include]\nfiles = " + kSource + "/config/planner.ini\n[world]\nsource = primitives\npath = " + world +
-         "\n";
+  const std::string world =
+      write("small_world.ini",
+            "[bounds]\nmin = -4 -4 -0.2\nmax = 4 4 4\n[ground]\ntype = ground\nz = 0\n"
+            "thickness = 0.2\nmin = -4 -4\nmax = 4 4\n[b]\ntype = box\ncenter = 2 2\n"
+            "size = 1 1\nheight = 2\n");
+  return "[include]\nfiles = " + kSource +
+         "/config/planner.ini\n[world]\nsource = primitives\npath = " + world + "\n";
 }
 
 /// A scenario on the small world whose target comes from `target_file` (type csv/rawlog).
-std::string scenarioWithTarget(const std::string& name, const std::string& type, const std::string& target_file) {
-  return write(name + ".ini", smallWorldBase() + "[target]\ntype = " + type + "\nfile = " + target_file +
-                                  "\nvia_points = 1 0 0.3\n");
+std::string scenarioWithTarget(const std::string& name, const std::string& type,
+                               const std::string& target_file) {
+  return write(name + ".ini", smallWorldBase() + "[target]\ntype = " + type +
+                                  "\nfile = " + target_file + "\nvia_points = 1 0 0.3\n");
 }
 
 /// The app rejects `ini` with a non-zero exit, a message containing every `parts`, and no output.
@@ -83,7 +87,8 @@ void expectRejected(const std::string& ini, const std::vector<std::string>& part
   const AppRun r = runApp(ini + " --output-dir " + out + " -q");
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("cinechaser: error: "), std::string::npos) << r.output;
-  for (const auto& p : parts) EXPECT_NE(r.output.find(p), std::string::npos) << "missing '" << p << "' in: " << r.output;
+  for (const auto& p : parts)
+    EXPECT_NE(r.output.find(p), std::string::npos) << "missing '" << p << "' in: " << r.output;
   EXPECT_FALSE(fs::exists(out)) << "an output folder was written for a rejected input";
 }
 
@@ -91,20 +96,30 @@ TEST(BadInput, AppBinaryExists) { ASSERT_TRUE(fs::exists(kApp)) << kApp; }
 
 TEST(BadInput, IniWithDuplicateSectionOrKeyTypo) {
   const std::string base = smallWorldBase();
-  expectRejected(write("dup_section.ini", base + "[target]\nspeed = 0.5\n[simulation]\ndt = 0.05\n[target]\nspeed = 1\n"),
-                 {"dup_section.ini:", "duplicate section [target]"});
-  expectRejected(write("dup_key.ini", base + "[target]\nspeed = 0.5\nspeed = 1\n"), {"duplicate key 'speed'"});
-  expectRejected(write("key_typo.ini", base + "[preplanner]\nw_vv = 5\n"), {"[preplanner]", "w_vv"});
-  expectRejected(write("section_typo.ini", base + "[smoothr]\nK = 6\n"), {"unknown section [smoothr]"});
+  expectRejected(
+      write("dup_section.ini",
+            base + "[target]\nspeed = 0.5\n[simulation]\ndt = 0.05\n[target]\nspeed = 1\n"),
+      {"dup_section.ini:", "duplicate section [target]"});
+  expectRejected(write("dup_key.ini", base + "[target]\nspeed = 0.5\nspeed = 1\n"),
+                 {"duplicate key 'speed'"});
+  expectRejected(write("key_typo.ini", base + "[preplanner]\nw_vv = 5\n"),
+                 {"[preplanner]", "w_vv"});
+  expectRejected(write("section_typo.ini", base + "[smoothr]\nK = 6\n"),
+                 {"unknown section [smoothr]"});
 }
 
 TEST(BadInput, CsvMissingColumnTextInNumberUnsortedTimes) {
-  expectRejected(scenarioWithTarget("csv_col", "csv", write("no_z.csv", "t,x,y\n0,0,0\n1,1,0\n")), {"no_z.csv", "z"});
-  expectRejected(scenarioWithTarget("csv_text", "csv", write("text.csv", "t,x,y,z\n0,0,0,0.3\n1,one,0,0.3\n")),
-                 {"text.csv", "line 3"});
-  expectRejected(scenarioWithTarget("csv_order", "csv", write("unsorted.csv", "t,x,y,z\n0,0,0,0.3\n2,1,0,0.3\n1,2,0,0.3\n")),
-                 {"unsorted.csv", "line 4"});
-  expectRejected(scenarioWithTarget("csv_empty", "csv", write("header_only.csv", "t,x,y,z\n")), {"header_only.csv"});
+  expectRejected(scenarioWithTarget("csv_col", "csv", write("no_z.csv", "t,x,y\n0,0,0\n1,1,0\n")),
+                 {"no_z.csv", "z"});
+  expectRejected(
+      scenarioWithTarget("csv_text", "csv", write("text.csv", "t,x,y,z\n0,0,0,0.3\n1,one,0,0.3\n")),
+      {"text.csv", "line 3"});
+  expectRejected(
+      scenarioWithTarget("csv_order", "csv",
+                         write("unsorted.csv", "t,x,y,z\n0,0,0,0.3\n2,1,0,0.3\n1,2,0,0.3\n")),
+      {"unsorted.csv", "line 4"});
+  expectRejected(scenarioWithTarget("csv_empty", "csv", write("header_only.csv", "t,x,y,z\n")),
+                 {"header_only.csv"});
 }
 
 TEST(BadInput, TruncatedRawlogAndWrongClass) {
@@ -113,10 +128,12 @@ TEST(BadInput, TruncatedRawlogAndWrongClass) {
   // The intact file loads (its three poses), so the failures below are the damage's.
   {
     const std::string ini = scenarioWithTarget("rawlog_ok", "rawlog", write("poses.rawlog", good));
-    const AppRun r = runApp(ini + " --output-dir " + dir() + "/out_ok -q --set simulation.duration=0.5");
+    const AppRun r =
+        runApp(ini + " --output-dir " + dir() + "/out_ok -q --set simulation.duration=0.5");
     EXPECT_EQ(r.exit_code, 0) << r.output;
   }
-  expectRejected(scenarioWithTarget("rawlog_cut", "rawlog", write("cut.rawlog", good.substr(0, good.size() / 2))),
+  expectRejected(scenarioWithTarget("rawlog_cut", "rawlog",
+                                    write("cut.rawlog", good.substr(0, good.size() / 2))),
                  {"cut.rawlog", "entry"});
   std::string wrong = good;
   const auto at = wrong.find("CObservationRobotPose");
@@ -132,11 +149,15 @@ TEST(BadInput, OctomapWithBadHeader) {
   std::string bad = bt;
   bad.replace(bad.find("OcTree"), 6, "OcTreX");
   const std::string map = write("bad_header.bt", bad);
-  const std::string ini = write("bt.ini", "[include]\nfiles = " + kSource + "/config/planner.ini\n[world]\nsource = "
-                                          "octomap\npath = " + map + "\n[target]\nwaypoints = 0 0 0.3; 1 0 0.3\n");
+  const std::string ini = write("bt.ini", "[include]\nfiles = " + kSource +
+                                              "/config/planner.ini\n[world]\nsource = "
+                                              "octomap\npath = " +
+                                              map + "\n[target]\nwaypoints = 0 0 0.3; 1 0 0.3\n");
   expectRejected(ini, {"bad_header.bt"});
-  expectRejected(write("bt_missing.ini", "[world]\nsource = octomap\npath = nowhere.bt\n[target]\nwaypoints = 0 0 0; 1 0 0\n"),
-                 {"nowhere.bt"});
+  expectRejected(
+      write("bt_missing.ini",
+            "[world]\nsource = octomap\npath = nowhere.bt\n[target]\nwaypoints = 0 0 0; 1 0 0\n"),
+      {"nowhere.bt"});
 }
 
 /// Sends `sig` to a run of the eight-run suite after `delay` and returns its exit code and output.
@@ -144,8 +165,9 @@ AppRun interrupted(int sig, double delay, const std::string& out) {
   const std::string log = ::testing::TempDir() + "/signal_app.log";
   const pid_t pid = fork();
   if (pid == 0) {
-    const std::string cmd = "exec " + kApp + " " + kSource + "/share/scenarios/table1/suite.ini --output-dir " + out +
-                            " -q > " + log + " 2>&1";
+    const std::string cmd = "exec " + kApp + " " + kSource +
+                            "/share/scenarios/table1/suite.ini --output-dir " + out + " -q > " +
+                            log + " 2>&1";
     execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
@@ -166,7 +188,8 @@ TEST(Interrupt, SigintAndSigtermLeaveCompleteOutputsOrNoneAndSaySo) {
     fs::remove_all(out);
     const AppRun r = interrupted(sig, kDelay, out);
     EXPECT_EQ(r.exit_code, 128 + sig) << r.output;
-    EXPECT_NE(r.output.find(sig == SIGINT ? "interrupted by SIGINT" : "interrupted by SIGTERM"), std::string::npos)
+    EXPECT_NE(r.output.find(sig == SIGINT ? "interrupted by SIGINT" : "interrupted by SIGTERM"),
+              std::string::npos)
         << r.output;
     EXPECT_NE(r.output.find("left no output"), std::string::npos) << r.output;
     // Either nothing, or only complete run folders (each with its metrics), no temporary folder.

@@ -27,7 +27,8 @@ std::vector<fs::path> inputs(const fs::path& dir) {
   std::vector<fs::path> out;
   if (fs::is_directory(dir))
     for (const auto& e : fs::directory_iterator(dir))
-      if (e.is_regular_file() && e.path().filename().string().front() != '.') out.push_back(e.path());
+      if (e.is_regular_file() && e.path().filename().string().front() != '.')
+        out.push_back(e.path());
   std::sort(out.begin(), out.end());
   return out;
 }
@@ -40,7 +41,8 @@ TEST_P(FuzzCorpus, EveryInputIsLoadedOrRejectedWithItsError) {
   for (const auto& p : inputs(root / "regressions" / GetParam().name)) all.push_back(p);
   for (const auto& p : all) {
     std::ifstream f(p, std::ios::binary);
-    const std::vector<std::uint8_t> data((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    const std::vector<std::uint8_t> data((std::istreambuf_iterator<char>(f)),
+                                         std::istreambuf_iterator<char>());
     EXPECT_NO_THROW(GetParam().target(data.data(), data.size())) << p;
   }
 }
@@ -48,7 +50,9 @@ TEST_P(FuzzCorpus, EveryInputIsLoadedOrRejectedWithItsError) {
 INSTANTIATE_TEST_SUITE_P(Fuzz, FuzzCorpus,
                          ::testing::Values(Case{"ini", &iniLoader}, Case{"octomap", &octomapLoader},
                                            Case{"rawlog", &rawlogReader}, Case{"csv", &csvReader}),
-                         [](const ::testing::TestParamInfo<Case>& c) { return std::string(c.param.name); });
+                         [](const ::testing::TestParamInfo<Case>& c) {
+                           return std::string(c.param.name);
+                         });
 
 }  // namespace
 }  // namespace cinechaser::fuzz

@@ -40,8 +40,7 @@ TEST(PredictionEvalApp, TruncatedRawlogExitsNonZeroNamingTheEntry) {
   EXPECT_NE(WEXITSTATUS(status), 0) << out;
   const std::string prefix = "prediction_eval: '" + cut + "', entry ";
   EXPECT_EQ(out.rfind(prefix, 0), 0u) << out;
-  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << "one line expected:\n"
-                                                                     << out;
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << "one line expected:\n" << out;
   fs::remove_all(dir);
 }
 

@@ -32,7 +32,8 @@ class TempDir {
   /// Names of the entries in the folder, sorted.
   std::vector<std::string> list() const {
     std::vector<std::string> n;
-    for (const auto& e : std::filesystem::directory_iterator(path_)) n.push_back(e.path().filename().string());
+    for (const auto& e : std::filesystem::directory_iterator(path_))
+      n.push_back(e.path().filename().string());
     std::sort(n.begin(), n.end());
     return n;
   }

@@ -45,7 +45,8 @@ class StrictJsonParser {
     throw std::runtime_error("JSON error at offset " + std::to_string(i_) + ": " + what);
   }
   void ws() {
-    while (i_ < t_.size() && (t_[i_] == ' ' || t_[i_] == '\t' || t_[i_] == '\n' || t_[i_] == '\r')) ++i_;
+    while (i_ < t_.size() && (t_[i_] == ' ' || t_[i_] == '\t' || t_[i_] == '\n' || t_[i_] == '\r'))
+      ++i_;
   }
   char peek() const { return i_ < t_.size() ? t_[i_] : '\0'; }
   void expect(char c) {
@@ -83,9 +84,12 @@ class StrictJsonParser {
   double num() {
     const std::size_t s = i_;
     if (peek() == '-') ++i_;
-    if (peek() == '0') ++i_;
-    else if (std::isdigit(static_cast<unsigned char>(peek()))) while (std::isdigit(static_cast<unsigned char>(peek()))) ++i_;
-    else fail("bad number");
+    if (peek() == '0')
+      ++i_;
+    else if (std::isdigit(static_cast<unsigned char>(peek())))
+      while (std::isdigit(static_cast<unsigned char>(peek()))) ++i_;
+    else
+      fail("bad number");
     if (peek() == '.') {
       ++i_;
       if (!std::isdigit(static_cast<unsigned char>(peek()))) fail("bad fraction");
@@ -114,12 +118,26 @@ class StrictJsonParser {
       const char e = peek();
       ++i_;
       switch (e) {
-        case '"': case '\\': case '/': out += e; break;
-        case 'b': out += '\b'; break;
-        case 'f': out += '\f'; break;
-        case 'n': out += '\n'; break;
-        case 'r': out += '\r'; break;
-        case 't': out += '\t'; break;
+        case '"':
+        case '\\':
+        case '/':
+          out += e;
+          break;
+        case 'b':
+          out += '\b';
+          break;
+        case 'f':
+          out += '\f';
+          break;
+        case 'n':
+          out += '\n';
+          break;
+        case 'r':
+          out += '\r';
+          break;
+        case 't':
+          out += '\t';
+          break;
         case 'u': {
           if (i_ + 4 > t_.size()) fail("bad \\u escape");
           const long cp = std::strtol(t_.substr(i_, 4).c_str(), nullptr, 16);
@@ -128,7 +146,8 @@ class StrictJsonParser {
           out += static_cast<char>(cp);
           break;
         }
-        default: fail("bad escape");
+        default:
+          fail("bad escape");
       }
     }
   }
@@ -145,7 +164,10 @@ class StrictJsonParser {
       ws();
       v.array.push_back(value());
       ws();
-      if (peek() == ',') { ++i_; continue; }
+      if (peek() == ',') {
+        ++i_;
+        continue;
+      }
       expect(']');
       return v;
     }
@@ -169,7 +191,10 @@ class StrictJsonParser {
       v.object[k] = value();
       v.key_order.push_back(k);
       ws();
-      if (peek() == ',') { ++i_; continue; }
+      if (peek() == ',') {
+        ++i_;
+        continue;
+      }
       expect('}');
       return v;
     }

@@ -87,7 +87,8 @@ TEST(Options, UnknownKeyNamesSectionAndKey) {
     loadOptionsStrict(o, cfg, "demo");
     FAIL() << "no exception";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("[demo] unknown key 'r_saef'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("[demo] unknown key 'r_saef'"), std::string::npos)
+        << e.what();
   }
 }
 
@@ -125,7 +126,8 @@ TEST(Options, StrictFileRejectsDuplicates) {
     loadIniFileStrict(path, cfg);
     FAIL() << "no exception";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find(":5: duplicate section [a]"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(":5: duplicate section [a]"), std::string::npos)
+        << e.what();
   }
   {
     std::ofstream f(path);

@@ -21,13 +21,14 @@ namespace {
 using testing::TempDir;
 using testing::writeText;
 
-constexpr double kTimeTol = 1e-6;   // [s] Clock round trip (100 ns ticks)
-constexpr double kPosTol = 1e-12;   // [m] CSV/rawlog doubles are exact
-constexpr double kTextTol = 1e-6;   // [m] CPose3DInterpolator text has 6 decimals
+constexpr double kTimeTol = 1e-6;  // [s] Clock round trip (100 ns ticks)
+constexpr double kPosTol = 1e-12;  // [m] CSV/rawlog doubles are exact
+constexpr double kTextTol = 1e-6;  // [m] CPose3DInterpolator text has 6 decimals
 
 /// Runs `f`, expects an InputFileError at `where`/`index` whose text contains `needle`.
 template <typename F>
-void expectInputError(F&& f, InputFileError::Where where, std::size_t index, const std::string& needle) {
+void expectInputError(F&& f, InputFileError::Where where, std::size_t index,
+                      const std::string& needle) {
   try {
     f();
     ADD_FAILURE() << "no InputFileError (expected '" << needle << "')";
@@ -43,7 +44,9 @@ void expectInputError(F&& f, InputFileError::Where where, std::size_t index, con
 TEST(TrajectoryCsv, ReadsColumnsInAnyOrderWithExtras) {
   TempDir d;
   const auto p = d.file("traj.csv");
-  writeText(p, "# recorded target\nid,z,x,t,y,note\n7,0.5,1.25,10.0,-2,\"a, b\"\r\n8, 0.25 ,1.5,10.5,-2.5,c\n\n");
+  writeText(p,
+            "# recorded target\nid,z,x,t,y,note\n7,0.5,1.25,10.0,-2,\"a, b\"\r\n8, 0.25 "
+            ",1.5,10.5,-2.5,c\n\n");
   const auto pts = readTrajectoryCsv(p);
   ASSERT_EQ(pts.size(), 2u);
   EXPECT_NEAR(mrpt::Clock::toDouble(pts[0].stamp), 10.0, kTimeTol);
@@ -97,7 +100,8 @@ TEST(TrajectoryPoseInterpolator, ReadsWhatMrptWrites) {
   TempDir d;
   mrpt::poses::CPose3DInterpolator path;
   for (int i = 0; i < 12; ++i)  // more rows than columns (an old MRPT loader read only 7)
-    path.insert(mrpt::Clock::fromDouble(2000 + 0.25 * i), mrpt::math::TPose3D(0.5 * i, -0.125 * i, 1, 0.1, 0, 0));
+    path.insert(mrpt::Clock::fromDouble(2000 + 0.25 * i),
+                mrpt::math::TPose3D(0.5 * i, -0.125 * i, 1, 0.1, 0, 0));
   ASSERT_TRUE(path.saveToTextFile(d.file("path.txt")));
   const auto pts = readTrajectoryPoseInterpolator(d.file("path.txt"));
   ASSERT_EQ(pts.size(), 12u);
@@ -115,15 +119,19 @@ TEST(TrajectoryPoseInterpolator, Errors) {
   TempDir d;
   const auto p = d.file("bad.txt");
   using W = InputFileError::Where;
-  expectInputError([&] { readTrajectoryPoseInterpolator(d.file("missing.txt")); }, W::kFile, 0, "cannot open");
+  expectInputError([&] { readTrajectoryPoseInterpolator(d.file("missing.txt")); }, W::kFile, 0,
+                   "cannot open");
   writeText(p, "");
   expectInputError([&] { readTrajectoryPoseInterpolator(p); }, W::kFile, 0, "empty file");
   writeText(p, "this is not a pose file\n");
-  expectInputError([&] { readTrajectoryPoseInterpolator(p); }, W::kFile, 0, "not a CPose3DInterpolator text file");
+  expectInputError([&] { readTrajectoryPoseInterpolator(p); }, W::kFile, 0,
+                   "not a CPose3DInterpolator text file");
   writeText(p, "1 2 3 4 5\n2 3 4 5 6\n");
-  expectInputError([&] { readTrajectoryPoseInterpolator(p); }, W::kFile, 0, "not a CPose3DInterpolator text file");
+  expectInputError([&] { readTrajectoryPoseInterpolator(p); }, W::kFile, 0,
+                   "not a CPose3DInterpolator text file");
   writeText(p, "1 0 0 0 0 0 0\n2 nan 0 0 0 0 0\n");
-  expectInputError([&] { readTrajectoryPoseInterpolator(p); }, W::kFile, 0, "pose 2 (in time order): non-finite");
+  expectInputError([&] { readTrajectoryPoseInterpolator(p); }, W::kFile, 0,
+                   "pose 2 (in time order): non-finite");
 }
 
 // ---------------------------------------------------------------- rawlogs
@@ -215,7 +223,8 @@ TEST(TrajectoryRawlog, EveryTruncationOfAGzipRawlogIsAnError) {
   int cuts = 0;
   for (std::size_t n = 1; n < full.size(); n += 7, ++cuts) {
     writeText(d.file("cut.rawlog"), full.substr(0, n));
-    EXPECT_THROW(readTrajectoryRawlog(d.file("cut.rawlog"), "target"), InputFileError) << "cut at " << n;
+    EXPECT_THROW(readTrajectoryRawlog(d.file("cut.rawlog"), "target"), InputFileError)
+        << "cut at " << n;
   }
   EXPECT_GT(cuts, 10);
 }
@@ -241,13 +250,14 @@ TEST(TrajectoryRawlog, UnknownClassNamesTheEntryAndClass) {
   const std::string cls = "CObservationRobotPose";
   std::size_t pos = 0;
   for (int k = 0; k <= 3; ++k) {
-    pos = std::search(bytes.begin() + pos + (k ? 1 : 0), bytes.end(), cls.begin(), cls.end()) - bytes.begin();
+    pos = std::search(bytes.begin() + pos + (k ? 1 : 0), bytes.end(), cls.begin(), cls.end()) -
+          bytes.begin();
     ASSERT_LT(pos, bytes.size());
   }
   bytes[pos + cls.size() - 1] = 'X';
   writeGz(d.file("cls.rawlog"), bytes);
-  expectInputError([&] { readTrajectoryRawlog(d.file("cls.rawlog"), "target"); }, InputFileError::Where::kEntry,
-                   3, "CObservationRobotPosX");
+  expectInputError([&] { readTrajectoryRawlog(d.file("cls.rawlog"), "target"); },
+                   InputFileError::Where::kEntry, 3, "CObservationRobotPosX");
 }
 
 TEST(TrajectoryRawlog, OtherObjectsAreSkippedAndMissingLabelListsTheFoundOnes) {
@@ -268,8 +278,8 @@ TEST(TrajectoryRawlog, OtherObjectsAreSkippedAndMissingLabelListsTheFoundOnes) {
   EXPECT_EQ(n, 2);
   EXPECT_EQ(reader.objectsSkipped(), 1u);
   EXPECT_EQ(reader.objectsRead(), 3u);
-  expectInputError([&] { readTrajectoryRawlog(d.file("mixed.rawlog"), "target"); }, InputFileError::Where::kFile,
-                   0, "CObservationRobotPose labels found: 'gps'");
+  expectInputError([&] { readTrajectoryRawlog(d.file("mixed.rawlog"), "target"); },
+                   InputFileError::Where::kFile, 0, "CObservationRobotPose labels found: 'gps'");
 }
 
 TEST(TrajectoryRawlog, UnsortedStampsAndMissingFile) {
@@ -277,15 +287,16 @@ TEST(TrajectoryRawlog, UnsortedStampsAndMissingFile) {
   {
     mrpt::io::CFileGZOutputStream out(d.file("unsorted.rawlog"));
     auto arch = mrpt::serialization::archiveFrom(out);
-    arch << *robotPoseObs("target", 2, 0) << *robotPoseObs("target", 3, 0) << *robotPoseObs("target", 1, 0);
+    arch << *robotPoseObs("target", 2, 0) << *robotPoseObs("target", 3, 0)
+         << *robotPoseObs("target", 1, 0);
   }
   expectInputError([&] { readTrajectoryRawlog(d.file("unsorted.rawlog"), "target"); },
                    InputFileError::Where::kEntry, 2, "not after the previous time");
-  expectInputError([&] { readTrajectoryRawlog(d.file("missing.rawlog"), "target"); }, InputFileError::Where::kFile,
-                   0, "cannot open");
+  expectInputError([&] { readTrajectoryRawlog(d.file("missing.rawlog"), "target"); },
+                   InputFileError::Where::kFile, 0, "cannot open");
   writeText(d.file("empty.rawlog"), "");
-  expectInputError([&] { readTrajectoryRawlog(d.file("empty.rawlog"), "target"); }, InputFileError::Where::kFile,
-                   0, "empty file");
+  expectInputError([&] { readTrajectoryRawlog(d.file("empty.rawlog"), "target"); },
+                   InputFileError::Where::kFile, 0, "empty file");
 }
 
 }  // namespace
@@ -298,7 +309,8 @@ namespace {
 TEST(RawlogReaderOnMrptDatasets, ShippedRawlogsReadToTheEnd) {
   const std::string dir = "/usr/share/mrpt/datasets/";
   const std::string sena = dir + "2006-01ENE-21-SENA_Telecom Faculty_one_loop_only.rawlog";
-  if (!std::filesystem::exists(sena)) GTEST_SKIP() << "mrpt-common datasets not installed (" << sena << ")";
+  if (!std::filesystem::exists(sena))
+    GTEST_SKIP() << "mrpt-common datasets not installed (" << sena << ")";
   {
     RawlogReader reader(sena);
     RawlogReader::Entry e;
@@ -308,7 +320,7 @@ TEST(RawlogReaderOnMrptDatasets, ShippedRawlogsReadToTheEnd) {
       ++frames;
       with_actions += e.actions != nullptr;
     }
-    EXPECT_EQ(frames, 225u);        // the first frame has no action before it
+    EXPECT_EQ(frames, 225u);  // the first frame has no action before it
     EXPECT_EQ(with_actions, 224u);
     EXPECT_EQ(reader.objectsRead(), 449u);
     EXPECT_EQ(reader.objectsSkipped(), 0u);

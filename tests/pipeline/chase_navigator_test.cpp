@@ -15,10 +15,10 @@ namespace {
 
 using State = ChaseNavigator::State;
 
-constexpr double kDt = 0.05;          // [s] navigation period of the tests
-constexpr double kStateTol = 1e-9;    // [m, m/s] reference continuity at suspend/resume
-constexpr double kRestSpeed = 1e-9;   // [m/s] "stopped"
-constexpr double kTimeTol = 1e-9;     // [s]
+constexpr double kDt = 0.05;         // [s] navigation period of the tests
+constexpr double kStateTol = 1e-9;   // [m, m/s] reference continuity at suspend/resume
+constexpr double kRestSpeed = 1e-9;  // [m/s] "stopped"
+constexpr double kTimeTol = 1e-9;    // [s]
 
 // 24 m x 10 m x 4 m: a floor and one block south of the target's street (y = 0).
 struct Map {
@@ -57,7 +57,8 @@ struct MockDrone : SimulatedVehicle {
   double pose_offset = 0;  // [m] error of the reported pose along x
   int references = 0, setpoints = 0, stops = 0, emergencies = 0;
   ChaserState last_setpoint;
-  bool getCurrentPoseAndTwist(mrpt::poses::CPose3D& pose, mrpt::math::TTwist3D& twist, Timestamp& t) override {
+  bool getCurrentPoseAndTwist(mrpt::poses::CPose3D& pose, mrpt::math::TTwist3D& twist,
+                              Timestamp& t) override {
     if (fail_state) return false;
     SimulatedVehicle::getCurrentPoseAndTwist(pose, twist, t);
     pose.x_incr(pose_offset);
@@ -72,7 +73,8 @@ struct MockDrone : SimulatedVehicle {
   bool sendSetpoint(const ChaserState& s, Timestamp) override {
     ++setpoints;
     last_setpoint = s;
-    SimulatedVehicle::sendReference(ReferencePlan::hover(navigationTime(), s));  // it is where it was told to be
+    SimulatedVehicle::sendReference(
+        ReferencePlan::hover(navigationTime(), s));  // it is where it was told to be
     return !reject_commands;
   }
   bool stop(const ReferencePlan& braking) override {
@@ -95,7 +97,9 @@ struct Recorder : ChaseEventListener {
     names.push_back(n);
   }
   void onChaseStarted(Timestamp t) override { add(t, "started"); }
-  void onChaseEnded(Timestamp t, ChaseEndReason r) override { add(t, std::string("ended:") + toString(r)); }
+  void onChaseEnded(Timestamp t, ChaseEndReason r) override {
+    add(t, std::string("ended:") + toString(r));
+  }
   void onViaPointReached(Timestamp t, std::size_t i) override { add(t, "via" + std::to_string(i)); }
   void onTargetLost(Timestamp t) override { add(t, "lost"); }
   void onTargetReacquired(Timestamp t) override { add(t, "reacquired"); }
@@ -140,7 +144,7 @@ struct Rig {
   Recorder events;
   ChaseNavigator nav{drone, obstacles, queue};
   Timestamp start = drone.navigationTime();
-  double t = 0;  // [s] since start
+  double t = 0;                                     // [s] since start
   std::vector<std::pair<double, double>> dropouts;  // no observation in [a, b)
 
   explicit Rig(NavigatorOptions nopts = {}) {
@@ -196,42 +200,43 @@ TEST(ChaseNavigator, EveryLegalTransition) {
   NavigatorOptions no;
   no.finish_delay = 0.0;
   Rig r(no);
-  r.nav.initialize();                                   // IDLE -> IDLE (initialized)
-  ASSERT_TRUE(r.nav.startChase(kVia));                  // IDLE -> CHASING
+  r.nav.initialize();                   // IDLE -> IDLE (initialized)
+  ASSERT_TRUE(r.nav.startChase(kVia));  // IDLE -> CHASING
   EXPECT_EQ(r.nav.state(), State::kChasing);
   r.runUntil(2.0);
-  r.nav.suspend();                                      // CHASING -> SUSPENDED
+  r.nav.suspend();  // CHASING -> SUSPENDED
   EXPECT_EQ(r.nav.state(), State::kSuspended);
   r.runUntil(2.5);
-  r.nav.resume();                                       // SUSPENDED -> CHASING
+  r.nav.resume();  // SUSPENDED -> CHASING
   EXPECT_EQ(r.nav.state(), State::kChasing);
-  r.nav.cancel();                                       // CHASING -> IDLE
+  r.nav.cancel();  // CHASING -> IDLE
   EXPECT_EQ(r.nav.state(), State::kIdle);
   ASSERT_TRUE(r.nav.startChase(kVia));
   r.nav.suspend();
-  r.nav.cancel();                                       // SUSPENDED -> IDLE
+  r.nav.cancel();  // SUSPENDED -> IDLE
   EXPECT_EQ(r.nav.state(), State::kIdle);
   ASSERT_TRUE(r.nav.startChase(kVia));
-  r.runUntil(30.0, [&] { return r.nav.state() != State::kChasing; });  // CHASING -> IDLE (completed)
+  r.runUntil(30.0,
+             [&] { return r.nav.state() != State::kChasing; });  // CHASING -> IDLE (completed)
   EXPECT_EQ(r.nav.state(), State::kIdle);
   EXPECT_EQ(r.nav.viaPointsReached(), kVia.size());
   EXPECT_EQ(r.events.names.back(), "ended:completed");
   ASSERT_TRUE(r.nav.startChase(kVia));
   r.drone.fail_state = true;
-  r.step();                                             // CHASING -> ERROR
+  r.step();  // CHASING -> ERROR
   EXPECT_EQ(r.nav.state(), State::kError);
   EXPECT_EQ(r.nav.errorReason().code, ChaseNavigator::ErrorCode::kVehicleState);
-  r.nav.resetError();                                   // ERROR -> IDLE
+  r.nav.resetError();  // ERROR -> IDLE
   EXPECT_EQ(r.nav.state(), State::kIdle);
   EXPECT_EQ(r.nav.errorReason().code, ChaseNavigator::ErrorCode::kNone);
   r.drone.fail_state = false;
   ASSERT_TRUE(r.nav.startChase(kVia));
   r.nav.suspend();
   r.drone.fail_state = true;
-  r.step();                                             // SUSPENDED -> ERROR
+  r.step();  // SUSPENDED -> ERROR
   EXPECT_EQ(r.nav.state(), State::kError);
   r.nav.resetError();
-  r.nav.initialize();                                   // re-initialize in IDLE
+  r.nav.initialize();  // re-initialize in IDLE
   EXPECT_EQ(r.nav.state(), State::kIdle);
 }
 
@@ -241,9 +246,12 @@ TEST(ChaseNavigator, IllegalTransitionsAreRejectedAndLeaveTheStateUnchanged) {
   const ChaseOptions co = chaseOptions();
   const NavigatorOptions no;
   const std::vector<std::pair<std::string, std::function<void()>>> commands = {
-      {"initialize", [&] { r.nav.initialize(); }},     {"startChase", [&] { r.nav.startChase(kVia); }},
-      {"suspend", [&] { r.nav.suspend(); }},           {"resume", [&] { r.nav.resume(); }},
-      {"cancel", [&] { r.nav.cancel(); }},             {"resetError", [&] { r.nav.resetError(); }},
+      {"initialize", [&] { r.nav.initialize(); }},
+      {"startChase", [&] { r.nav.startChase(kVia); }},
+      {"suspend", [&] { r.nav.suspend(); }},
+      {"resume", [&] { r.nav.resume(); }},
+      {"cancel", [&] { r.nav.cancel(); }},
+      {"resetError", [&] { r.nav.resetError(); }},
       {"setOptions", [&] { r.nav.setOptions(co, no); }}};
   const std::map<State, std::vector<std::string>> legal = {
       {State::kIdle, {"initialize", "startChase", "setOptions"}},
@@ -252,8 +260,10 @@ TEST(ChaseNavigator, IllegalTransitionsAreRejectedAndLeaveTheStateUnchanged) {
       {State::kError, {"resetError"}}};
   const auto enter = [&](State s) {
     if (r.nav.state() != State::kIdle) {
-      if (r.nav.state() == State::kError) r.nav.resetError();
-      else r.nav.cancel();
+      if (r.nav.state() == State::kError)
+        r.nav.resetError();
+      else
+        r.nav.cancel();
     }
     r.drone.fail_state = false;
     if (s == State::kIdle) return;
@@ -305,9 +315,11 @@ TEST(ChaseNavigator, EventsInOrderDuringAChase) {
   ASSERT_TRUE(r.nav.startChase(kVia));
   r.runUntil(40.0, [&] { return r.nav.state() != State::kChasing; });
   ASSERT_EQ(r.nav.state(), State::kIdle);
-  const std::vector<std::string> expected = {"started", "via0", "lost", "reacquired", "via1", "ended:completed"};
+  const std::vector<std::string> expected = {"started",    "via0", "lost",
+                                             "reacquired", "via1", "ended:completed"};
   EXPECT_EQ(r.events.only(expected), expected);
-  for (std::size_t i = 1; i < r.events.times.size(); ++i) EXPECT_LE(r.events.times[i - 1], r.events.times[i]);
+  for (std::size_t i = 1; i < r.events.times.size(); ++i)
+    EXPECT_LE(r.events.times[i - 1], r.events.times[i]);
   // Times: lost one timeout after the last observation before the dropout, re-acquired at its end,
   // ended finish_delay after the final via-point.
   const auto at = [&](const std::string& n) {
@@ -321,8 +333,10 @@ TEST(ChaseNavigator, EventsInOrderDuringAChase) {
   EXPECT_GE(at("ended:completed") - at("via1"), no.finish_delay - kTimeTol);
   EXPECT_LT(at("ended:completed") - at("via1"), no.finish_delay + kDt + kTimeTol);
   // The target reached each via-point when the event fired (within the prediction's radius).
-  EXPECT_LE(std::abs(targetAt(at("via0")).x - kVia[0].x), chaseOptions().prediction.via_point_radius + kTimeTol);
-  EXPECT_LE(std::abs(targetAt(at("via1")).x - kVia[1].x), chaseOptions().prediction.via_point_radius + kTimeTol);
+  EXPECT_LE(std::abs(targetAt(at("via0")).x - kVia[0].x),
+            chaseOptions().prediction.via_point_radius + kTimeTol);
+  EXPECT_LE(std::abs(targetAt(at("via1")).x - kVia[1].x),
+            chaseOptions().prediction.via_point_radius + kTimeTol);
   // The end of the chase braked the drone to a stop.
   EXPECT_GE(r.drone.stops, 1);
   r.runUntil(r.t + 3.0);
@@ -339,7 +353,8 @@ TEST(ChaseNavigator, FailedReplansReportReplanFailedThenFallback) {
   r.nav.initialize();
   ASSERT_TRUE(r.nav.startChase(kVia));
   r.runUntil(3.0);
-  const auto seq = r.events.only({"replan_failed", "fallback:hover", "fallback:brake", "fallback:keep_last_plan"});
+  const auto seq = r.events.only(
+      {"replan_failed", "fallback:hover", "fallback:brake", "fallback:keep_last_plan"});
   ASSERT_GE(seq.size(), 4u);
   for (std::size_t i = 0; i + 1 < seq.size(); i += 2) {
     EXPECT_EQ(seq[i], "replan_failed");
@@ -390,8 +405,9 @@ TEST(ChaseNavigator, SuspendAndResumeMidChaseStopSafelyAndContinue) {
   r.runUntil(40.0, [&] { return r.nav.state() != State::kChasing; });
   EXPECT_EQ(r.nav.state(), State::kIdle);
   EXPECT_EQ(r.nav.viaPointsReached(), kVia.size());
-  EXPECT_EQ(r.events.only({"via0", "via1"}), (std::vector<std::string>{"via0", "via1"}));  // no repeats
-  EXPECT_GT(r.drone.references, refs + 1);  // it replanned after resuming
+  EXPECT_EQ(r.events.only({"via0", "via1"}),
+            (std::vector<std::string>{"via0", "via1"}));  // no repeats
+  EXPECT_GT(r.drone.references, refs + 1);                // it replanned after resuming
 }
 
 TEST(ChaseNavigator, CancelMidChaseStopsAndAllowsANewChase) {
@@ -425,7 +441,8 @@ TEST(ChaseNavigator, VehicleFaultsEndInErrorWithAnEmergencyStop) {
       {[](MockDrone& d) { d.fail_state = true; }, ChaseNavigator::ErrorCode::kVehicleState},
       {[](MockDrone& d) { d.pose_delay = 1.0; }, ChaseNavigator::ErrorCode::kStalePose},
       {[](MockDrone& d) { d.pose_offset = 2.5; }, ChaseNavigator::ErrorCode::kTrackingError},
-      {[](MockDrone& d) { d.reject_commands = true; }, ChaseNavigator::ErrorCode::kCommandRejected}};
+      {[](MockDrone& d) { d.reject_commands = true; },
+       ChaseNavigator::ErrorCode::kCommandRejected}};
   for (const auto& f : faults) {
     Rig r;
     r.nav.initialize();

@@ -63,7 +63,7 @@ TEST(ChasePipeline, RejectsBadObservations) {
   p.reset(t0(), startState());
   EXPECT_TRUE(p.addObservation({t0(), {0, 0, 0.3}}));
   EXPECT_FALSE(p.addObservation({addSeconds(t0(), 0.1), {std::nan(""), 0, 0.3}}));
-  EXPECT_FALSE(p.addObservation({t0(), {0, 0, 0.3}}));  // not newer
+  EXPECT_FALSE(p.addObservation({t0(), {0, 0, 0.3}}));                   // not newer
   EXPECT_FALSE(p.addObservation({addSeconds(t0(), 0.2), {6, 0, 0.3}}));  // 6 m in 0.2 s: outlier
   EXPECT_TRUE(p.addObservation({addSeconds(t0(), 0.3), {0.15, 0, 0.3}}));
   EXPECT_EQ(p.rejectedObservations(), 3u);
@@ -126,11 +126,11 @@ LoopStats runLoop(ChasePipeline& p, double duration) {
 TEST(ChasePipeline, ChasesAndReplansContinuously) {
   ChasePipeline p(world().esdf, world().esdf, {{7, 0, 0.3}, {15, 0, 0.3}}, testOptions());
   const LoopStats s = runLoop(p, 16.0);
-  EXPECT_GE(s.replans, 60);               // >= 5 Hz over 16 s minus start-up
+  EXPECT_GE(s.replans, 60);  // >= 5 Hz over 16 s minus start-up
   EXPECT_GE(s.adopted, s.replans * 9 / 10);
   EXPECT_GE(s.predictions, 10);
   EXPECT_GT(s.min_clearance, 0.2);
-  EXPECT_LE(s.max_jump, kContinuity);     // each replan starts from the reference state
+  EXPECT_LE(s.max_jump, kContinuity);  // each replan starts from the reference state
   // The chaser followed: it ends within d_u of the target.
   const auto x = p.reference(addSeconds(t0(), 16.0)).position;
   const auto tp = targetAt(16.0);
@@ -148,7 +148,8 @@ TEST(ChasePipeline, ForcedStageFailureFallsBackAndStaysClear) {
   EXPECT_EQ(s.fallbacks, s.replans);
   EXPECT_GT(s.min_clearance, 0.3);
   // Never adopted a plan: the chaser hovers where it started.
-  EXPECT_NEAR((p.reference(addSeconds(t0(), 5.0)).position - startState().position).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((p.reference(addSeconds(t0(), 5.0)).position - startState().position).norm(), 0.0,
+              1e-12);
 }
 
 TEST(ChasePipeline, FailureAfterGoodPlansKeepsThenBrakes) {
@@ -179,7 +180,8 @@ TEST(ChasePipeline, FailureAfterGoodPlansKeepsThenBrakes) {
     for (int j = 0; j < g.ny; ++j)
       for (int i = 0; i < g.nx; ++i) {
         const auto c = g.cellCenter(i, j, k);
-        if (c.x > x.x() + 1.0 && c.x < x.x() + 1.4) changed.setCell(i, j, k, OccupancyGrid::kOccupied);
+        if (c.x > x.x() + 1.0 && c.x < x.x() + 1.4)
+          changed.setCell(i, j, k, OccupancyGrid::kOccupied);
       }
   const Esdf changed_esdf = Esdf::compute(changed);
   const Timestamp t_wall = addSeconds(t_fail, 0.01);

@@ -13,8 +13,8 @@ struct Box {
 };
 
 /// A grid over [lo, hi] at `resolution` with the given boxes occupied, and its ESDF.
-inline Esdf makeWorld(const mrpt::math::TPoint3D& lo, const mrpt::math::TPoint3D& hi, double resolution,
-                      const std::vector<Box>& boxes) {
+inline Esdf makeWorld(const mrpt::math::TPoint3D& lo, const mrpt::math::TPoint3D& hi,
+                      double resolution, const std::vector<Box>& boxes) {
   const GridGeometry g = GridGeometry::covering(lo, hi, resolution);
   OccupancyGrid grid(g);
   for (int k = 0; k < g.nz; ++k)
@@ -22,7 +22,8 @@ inline Esdf makeWorld(const mrpt::math::TPoint3D& lo, const mrpt::math::TPoint3D
       for (int i = 0; i < g.nx; ++i) {
         const auto c = g.cellCenter(i, j, k);
         for (const auto& b : boxes)
-          if (c.x >= b.lo.x && c.x <= b.hi.x && c.y >= b.lo.y && c.y <= b.hi.y && c.z >= b.lo.z && c.z <= b.hi.z)
+          if (c.x >= b.lo.x && c.x <= b.hi.x && c.y >= b.lo.y && c.y <= b.hi.y && c.z >= b.lo.z &&
+              c.z <= b.hi.z)
             grid.setCell(i, j, k, OccupancyGrid::kOccupied);
       }
   return Esdf::compute(grid);

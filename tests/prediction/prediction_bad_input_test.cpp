@@ -51,7 +51,8 @@ void expectHoldAt(const PredictionResult& r, const TPoint3D& p, double horizon) 
   EXPECT_TRUE(r.usable());
   ASSERT_FALSE(r.trajectory.empty());
   EXPECT_DOUBLE_EQ(r.trajectory.endTime(), horizon);
-  for (double tau : {0.0, 1.0, horizon}) EXPECT_NEAR((r.trajectory.position(tau) - p).norm(), 0.0, kTol);
+  for (double tau : {0.0, 1.0, horizon})
+    EXPECT_NEAR((r.trajectory.position(tau) - p).norm(), 0.0, kTol);
 }
 
 // A motion forecast (not a hold): it moves forward along +x.
@@ -163,7 +164,8 @@ TEST_F(BadInput, ViaPointInsideAnObstacleIsMovedOut) {
 
 TEST_F(BadInput, ObservationInsideAnObstacleStillForecasts) {
   PredictionInput in = moving();
-  in.observations = test::lineObservations(kT0, {4.7, 6.5, 1}, {0.5, 0, 0}, 31, 0.1);  // ends in the column
+  in.observations =
+      test::lineObservations(kT0, {4.7, 6.5, 1}, {0.5, 0, 0}, 31, 0.1);  // ends in the column
   in.t = in.observations.back().stamp;
   const PredictionResult r = predictTarget(in, opt_);
   EXPECT_TRUE(r.hasWarning(PredictionWarningCode::kObservationInObstacle)) << r.message;
@@ -212,8 +214,11 @@ TEST_F(BadInput, RandomInputsNeverThrowOrProduceNaN) {
       if (pick(rng) == 0) p.y = kNaN;
       in.observations.push_back({addSeconds(kT0, t), p});
     }
-    for (int i = pick(rng) / 3; i > 0; --i) in.via_points.push_back({coord(rng), coord(rng), 0.2 * coord(rng)});
-    in.via_point_index = in.via_points.empty() ? 0 : static_cast<std::size_t>(pick(rng)) % (in.via_points.size() + 1);
+    for (int i = pick(rng) / 3; i > 0; --i)
+      in.via_points.push_back({coord(rng), coord(rng), 0.2 * coord(rng)});
+    in.via_point_index = in.via_points.empty()
+                             ? 0
+                             : static_cast<std::size_t>(pick(rng)) % (in.via_points.size() + 1);
     in.t = addSeconds(kT0, t + dt(rng));
     PredictionOptions opt = opt_;
     opt.planar = trial % 2 == 0;

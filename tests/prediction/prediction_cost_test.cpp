@@ -11,10 +11,10 @@
 namespace cinechaser {
 namespace {
 
-constexpr double kTol = 1e-12;      // exact formulas
-constexpr double kFdStep = 1e-6;    // [m] central finite-difference step
-constexpr double kFdTol = 1e-6;     // absolute error allowed on a Jacobian entry
-constexpr double kKinkGuard = 1e-4; // stay this far (in cells, or metres of phi) from kinks
+constexpr double kTol = 1e-12;       // exact formulas
+constexpr double kFdStep = 1e-6;     // [m] central finite-difference step
+constexpr double kFdTol = 1e-6;      // absolute error allowed on a Jacobian entry
+constexpr double kKinkGuard = 1e-4;  // stay this far (in cells, or metres of phi) from kinks
 
 TEST(ChompCost, MatchesRatliffsHinge) {
   const double eps = 0.5;
@@ -30,14 +30,16 @@ TEST(ChompCost, MatchesRatliffsHinge) {
     const double r = chompCostRoot(phi, eps);
     EXPECT_NEAR(r * r, chompCost(phi, eps), 1e-12) << phi;
     EXPECT_NEAR(chompCostDerivative(phi, eps),
-                (chompCost(phi + kFdStep, eps) - chompCost(phi - kFdStep, eps)) / (2 * kFdStep), 1e-6)
+                (chompCost(phi + kFdStep, eps) - chompCost(phi - kFdStep, eps)) / (2 * kFdStep),
+                1e-6)
         << phi;
   }
 }
 
 TEST(ObstacleResidual, JacobianMatchesFiniteDifferences) {
-  const Esdf esdf = test::makeWorld({0, 0, 0}, {4, 4, 2}, 0.1,
-                                    {test::Box{{1, 1, 0}, {1.6, 2.5, 1.2}}, test::Box{{2.5, 0.5, 0.4}, {3, 3, 2}}});
+  const Esdf esdf = test::makeWorld(
+      {0, 0, 0}, {4, 4, 2}, 0.1,
+      {test::Box{{1, 1, 0}, {1.6, 2.5, 1.2}}, test::Box{{2.5, 0.5, 0.4}, {3, 3, 2}}});
   ObstacleResidual functor{&esdf, 0.5, 0.2};
   ceres::AutoDiffCostFunction<ObstacleResidual, 1, 3> cost(new ObstacleResidual(functor));
   std::mt19937 rng(42);

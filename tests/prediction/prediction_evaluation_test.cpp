@@ -12,11 +12,12 @@ namespace {
 
 using mrpt::math::TPoint3D;
 
-constexpr double kTol = 1e-6;       // [m]
+constexpr double kTol = 1e-6;  // [m]
 // [m] 6 % of the 1 m observed step: g is rarely a whole number of steps ahead, and eq. (1)'s
 // second differences then stretch the whole chain, the fitted points included (doc/prediction.md).
 constexpr double kSpacingTol = 6e-2;
-const char* kSenaRawlog = "/usr/share/mrpt/datasets/2006-01ENE-21-SENA_Telecom Faculty_one_loop_only.rawlog";
+const char* kSenaRawlog =
+    "/usr/share/mrpt/datasets/2006-01ENE-21-SENA_Telecom Faculty_one_loop_only.rawlog";
 
 // 10 Hz along +x for 6 m at 1 m/s, then along +y for 6 m.
 TimedPoints lPath() {
@@ -31,7 +32,8 @@ TimedPoints lPath() {
 
 TEST(PlaceViaPoints, AtTheTurnEverySpacingAndAtTheEnd) {
   const auto via = placeViaPoints(lPath(), 4.0, 45.0);
-  // x = 4 (spacing), the turn shortly after the corner (heading over 0.5 m chords), y = ..., the end.
+  // x = 4 (spacing), the turn shortly after the corner (heading over 0.5 m chords), y = ..., the
+  // end.
   ASSERT_GE(via.size(), 3u);
   EXPECT_NEAR(via[0].x, 4.0, kTol);
   EXPECT_NEAR(via[0].y, 0.0, kTol);
@@ -43,11 +45,13 @@ TEST(PlaceViaPoints, AtTheTurnEverySpacingAndAtTheEnd) {
 
 TEST(EvaluatePredictions, ExactOnAStraightConstantSpeedPath) {
   const Esdf esdf = test::makeWorld({-1, -1, 0}, {14, 2, 1}, 0.1, {});
-  TimedPoints path = test::lineObservations(timestampFromSeconds(100.0), {0, 0, 0.5}, {1, 0, 0}, 121, 0.1);
+  TimedPoints path =
+      test::lineObservations(timestampFromSeconds(100.0), {0, 0, 0.5}, {1, 0, 0}, 121, 0.1);
   PredictionOptions opt;
   opt.planar = true;
   PredictionEvaluationOptions eval;
-  const auto res = evaluatePredictions(path, placeViaPoints(path, 4.0, 45.0), esdf, opt, eval, {1, 2, 4});
+  const auto res =
+      evaluatePredictions(path, placeViaPoints(path, 4.0, 45.0), esdf, opt, eval, {1, 2, 4});
   EXPECT_GT(res.predictions, 10u);
   for (const auto& row : res.rows) {
     if (row.subset != "all") continue;
@@ -60,7 +64,8 @@ TEST(EvaluatePredictions, ExactOnAStraightConstantSpeedPath) {
 }
 
 TEST(SenaRawlog, MapPathAndForecastBeatConstantVelocityAt4s) {
-  if (!std::filesystem::exists(kSenaRawlog)) GTEST_SKIP() << "mrpt-common is not installed: no " << kSenaRawlog;
+  if (!std::filesystem::exists(kSenaRawlog))
+    GTEST_SKIP() << "mrpt-common is not installed: no " << kSenaRawlog;
   LaserScanMapOptions map_opt;
   map_opt.wall_top = 0.6;  // few layers: the test needs the plan view only
   const auto builder = LaserScanMapBuilder::fromRawlog(kSenaRawlog, map_opt);
@@ -71,12 +76,14 @@ TEST(SenaRawlog, MapPathAndForecastBeatConstantVelocityAt4s) {
   const Esdf esdf = Esdf::compute(grid);
   TimedPoints path = builder.path();
   for (auto& p : path) p.position.z = 0.3;
-  for (const auto& p : path) EXPECT_GT(esdf.distance(p.position), 0.0) << "the robot drove through a wall";
+  for (const auto& p : path)
+    EXPECT_GT(esdf.distance(p.position), 0.0) << "the robot drove through a wall";
   PredictionOptions opt;
   opt.planar = true;
   const PredictionEvaluationOptions eval;
-  const auto res = evaluatePredictions(path, placeViaPoints(path, eval.via_point_spacing, eval.via_point_turn),
-                                       esdf, opt, eval, {4.0});
+  const auto res =
+      evaluatePredictions(path, placeViaPoints(path, eval.via_point_spacing, eval.via_point_turn),
+                          esdf, opt, eval, {4.0});
   ASSERT_EQ(res.rows.front().subset, "all");
   EXPECT_GT(res.rows.front().cases, 50u);
   EXPECT_LT(res.rows.front().ade, res.rows.front().ade_cv);

@@ -30,7 +30,8 @@ TEST(PredictionOptions, RoundTripsThroughIni) {
   a.covariant_step = 0.3;
   mrpt::config::CConfigFileMemory saved;
   a.saveToConfigFile(saved, "prediction");
-  // Parse the text as a file would be (MRPT's in-memory write() pads keys, so read it back as text).
+  // Parse the text as a file would be (MRPT's in-memory write() pads keys, so read it back as
+  // text).
   const mrpt::config::CConfigFileMemory cfg(saved.getContent());
   PredictionOptions b;
   loadOptionsStrict(b, cfg, "prediction");
@@ -65,7 +66,8 @@ TEST(PredictionOptions, StrictLoadingRejectsTyposAndBrokenRules) {
     load("[prediction]\nobstacle_epsilon = -0.1\n");
     FAIL() << "no exception";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("[prediction] obstacle_epsilon = -0.1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("[prediction] obstacle_epsilon = -0.1"), std::string::npos)
+        << e.what();
   }
 }
 

@@ -4,7 +4,6 @@
 #include <cinechaser/prediction/PredictionCost.h>
 #include <gtest/gtest.h>
 
-
 #include <cmath>
 #include <random>
 
@@ -16,10 +15,11 @@ namespace {
 using mrpt::math::TPoint3D;
 using test::Box;
 
-constexpr double kTol = 1e-6;            // [m] exact-arithmetic agreement (converged solves)
-constexpr double kAgreeTol = 1e-3;       // [m] Ceres vs covariant optimum
-constexpr double kGradTol = 1e-5;        // [m] norm of the eq. (1) gradient at a converged optimum
-constexpr double kUnevenTol = 5e-3;      // [m] along-track error when g is not a whole number of steps away
+constexpr double kTol = 1e-6;       // [m] exact-arithmetic agreement (converged solves)
+constexpr double kAgreeTol = 1e-3;  // [m] Ceres vs covariant optimum
+constexpr double kGradTol = 1e-5;   // [m] norm of the eq. (1) gradient at a converged optimum
+constexpr double kUnevenTol =
+    5e-3;  // [m] along-track error when g is not a whole number of steps away
 // [m] how far inside the CHOMP band a converged point may sit: at the optimum 1/rho (eps - phi)/eps
 // balances the smoothness pull (a few mm here), since the hinge's slope vanishes at phi = eps.
 constexpr double kMarginTol = 1e-2;
@@ -28,10 +28,11 @@ const Timestamp kT0 = timestampFromSeconds(1000.0);
 
 Esdf emptyWorld() { return test::makeWorld({0, 0, 0}, {20, 10, 2}, 0.1, {}); }
 
-PredictionInput lineInput(const Esdf& esdf, const TPoint3D& start, const TPoint3D& v, double duration,
-                          std::vector<TPoint3D> via, double dt_pred) {
+PredictionInput lineInput(const Esdf& esdf, const TPoint3D& start, const TPoint3D& v,
+                          double duration, std::vector<TPoint3D> via, double dt_pred) {
   PredictionInput in;
-  in.observations = test::lineObservations(kT0, start, v, static_cast<int>(std::lround(duration / 0.1)) + 1, 0.1);
+  in.observations =
+      test::lineObservations(kT0, start, v, static_cast<int>(std::lround(duration / 0.1)) + 1, 0.1);
   in.via_points = std::move(via);
   in.esdf = &esdf;
   in.t = addSeconds(in.observations.back().stamp, dt_pred);
@@ -41,7 +42,8 @@ PredictionInput lineInput(const Esdf& esdf, const TPoint3D& start, const TPoint3
 double minPhiAlong(const Esdf& esdf, const std::vector<TPoint3D>& path, std::size_t from) {
   double m = std::numeric_limits<double>::infinity();
   for (std::size_t k = from; k + 1 < path.size(); ++k)
-    for (int s = 0; s <= 50; ++s) m = std::min(m, esdf.distance(path[k] + (path[k + 1] - path[k]) * (s / 50.0)));
+    for (int s = 0; s <= 50; ++s)
+      m = std::min(m, esdf.distance(path[k] + (path[k + 1] - path[k]) * (s / 50.0)));
   return m;
 }
 
@@ -78,10 +80,11 @@ TEST(Prediction, StraightLineWithUnevenSpacingStaysOnTheLine) {
   }
 }
 
-
 // A 1 m x 2 m pillar, floor to ceiling, whose centre is 0.6 m to the left of the target's line
 // y = 4: the straight line to g crosses it, and the field pushes the path to the right.
-Esdf pillarWorld() { return test::makeWorld({0, 0, 0}, {12, 8, 2}, 0.1, {Box{{5, 3.6, -1}, {6, 5.6, 3}}}); }
+Esdf pillarWorld() {
+  return test::makeWorld({0, 0, 0}, {12, 8, 2}, 0.1, {Box{{5, 3.6, -1}, {6, 5.6, 3}}});
+}
 
 PredictionInput pillarInput(const Esdf& esdf) {
   return lineInput(esdf, {0.5, 4, 1}, {0.5, 0, 0}, 3.0, {{10, 4, 1}}, 0.0);
@@ -98,7 +101,8 @@ TEST(Prediction, ObstacleBendsThePrediction) {
     opt.planar = true;
     opt.solver = solver;
     const PredictionResult r = predictTarget(in, opt);
-    ASSERT_TRUE(r.status == PredictionStatus::kOk || r.status == PredictionStatus::kNotConverged) << r.message;
+    ASSERT_TRUE(r.status == PredictionStatus::kOk || r.status == PredictionStatus::kNotConverged)
+        << r.message;
     EXPECT_LT(r.cost.total(), r.initial_cost.total());
     int beside = 0;
     for (const auto& z : r.path) {
@@ -134,15 +138,16 @@ TEST(Prediction, CeresAndCovariantAgreeOnTheOptimum) {
   ASSERT_EQ(a.path.size(), b.path.size());
   EXPECT_GT(a.initial_cost.obstacle, 0.0) << "the scene must involve the obstacle term";
   double worst = 0;
-  for (std::size_t k = 0; k < a.path.size(); ++k) worst = std::max(worst, (a.path[k] - b.path[k]).norm());
+  for (std::size_t k = 0; k < a.path.size(); ++k)
+    worst = std::max(worst, (a.path[k] - b.path[k]).norm());
   EXPECT_LT(worst, kAgreeTol);
   EXPECT_LE(a.cost.total(), b.cost.total() + kTol);
   EXPECT_NEAR(a.cost.total(), b.cost.total(), kAgreeTol * kAgreeTol);
 }
 
 // Gradient of eq. (1) with respect to path point k, with the given observation weights.
-Eigen::Vector3d eq1Gradient(const PredictionResult& r, const std::vector<double>& weights, std::size_t k,
-                            const Esdf& esdf, const PredictionOptions& opt) {
+Eigen::Vector3d eq1Gradient(const PredictionResult& r, const std::vector<double>& weights,
+                            std::size_t k, const Esdf& esdf, const PredictionOptions& opt) {
   Eigen::Vector3d g = Eigen::Vector3d::Zero();
   if (k < r.num_observation_points)
     g += weights[k] * (toEigen(r.path[k]) - toEigen(r.observations_used[k].position));
@@ -175,7 +180,8 @@ TEST(Prediction, RecencyWeightsAreExpGammaN) {
   ASSERT_EQ(r.status, PredictionStatus::kOk) << r.message;
   ASSERT_GT(r.iterations, 0);
   ASSERT_EQ(r.observation_weights.size(), 6u);
-  for (std::size_t n = 1; n <= 6; ++n) EXPECT_DOUBLE_EQ(r.observation_weights[n - 1], std::exp(0.3 * n));
+  for (std::size_t n = 1; n <= 6; ++n)
+    EXPECT_DOUBLE_EQ(r.observation_weights[n - 1], std::exp(0.3 * n));
   // The solver optimised with exactly these weights: eq. (1)'s gradient vanishes with them,
   // and not with the unit weights the authors' integer division produced.
   const std::vector<double> unit(6, 1.0);
@@ -189,7 +195,8 @@ TEST(Prediction, RecencyWeightsAreExpGammaN) {
   // And the reported observation term is 1/2 sum exp(gamma n) |z_n - x_n|^2.
   double obs_cost = 0;
   for (std::size_t n = 0; n < 6; ++n)
-    obs_cost += 0.5 * std::exp(0.3 * (n + 1)) * (r.path[n] - r.observations_used[n].position).sqrNorm();
+    obs_cost +=
+        0.5 * std::exp(0.3 * (n + 1)) * (r.path[n] - r.observations_used[n].position).sqrNorm();
   EXPECT_NEAR(r.cost.observation, obs_cost, kTol);
 }
 
@@ -211,7 +218,8 @@ TEST(Prediction, TimeKnotsFollowEq7) {
   // Sampled 1 s apart, ending with the latest.
   ASSERT_EQ(r.observations_used.size(), 4u);
   for (int k = 0; k < 4; ++k)
-    EXPECT_NEAR(secondsBetween(r.observations_used[k].stamp, in.observations.back().stamp), 3.0 - k, kTol);
+    EXPECT_NEAR(secondsBetween(r.observations_used[k].stamp, in.observations.back().stamp), 3.0 - k,
+                kTol);
   double travelled = 0;
   for (int k = 1; k < 4; ++k)
     travelled += (r.observations_used[k].position - r.observations_used[k - 1].position).norm();
@@ -222,7 +230,8 @@ TEST(Prediction, TimeKnotsFollowEq7) {
     if (k < 4) {
       EXPECT_NEAR(r.knot_times[k], secondsBetween(in.t, r.observations_used[k].stamp), kTol);
     } else {
-      EXPECT_NEAR(r.knot_times[k], r.knot_times[k - 1] + (r.path[k] - r.path[k - 1]).norm() / v_avg, kTol);
+      EXPECT_NEAR(r.knot_times[k], r.knot_times[k - 1] + (r.path[k] - r.path[k - 1]).norm() / v_avg,
+                  kTol);
     }
     if (r.knot_times[k] > 0 && r.knot_times[k] < opt.horizon) {  // eq. 8 passes through the knots
       EXPECT_NEAR((r.trajectory.position(r.knot_times[k]) - r.path[k]).norm(), 0.0, kTol);
@@ -235,7 +244,8 @@ TEST(Prediction, ViaPointAdvancesWhenTheTargetComesWithinDelta) {
   const TPoint3D start{1, 5, 1}, v{0.5, 0, 0};
   PredictionOptions opt;
   {  // passes 0.3 m from g_0 at x = 2.5: g becomes g_1
-    const PredictionInput in = lineInput(esdf, start, v, 4.0, {{2.5, 5.3, 1}, {8, 5, 1}, {12, 5, 1}}, 0.0);
+    const PredictionInput in =
+        lineInput(esdf, start, v, 4.0, {{2.5, 5.3, 1}, {8, 5, 1}, {12, 5, 1}}, 0.0);
     const PredictionResult r = predictTarget(in, opt);
     EXPECT_EQ(r.via_point_index, 1u);
     EXPECT_EQ(r.via_points_advanced, 1u);
@@ -251,7 +261,8 @@ TEST(Prediction, ViaPointAdvancesWhenTheTargetComesWithinDelta) {
     EXPECT_NEAR((r.path[r.fixed_points[0]] - in.via_points[0]).norm(), 0.0, kTol);
   }
   {  // two via-points passed in one call
-    const PredictionInput in = lineInput(esdf, start, v, 4.0, {{2.5, 5.2, 1}, {2.6, 4.9, 1}, {9, 5, 1}}, 0.0);
+    const PredictionInput in =
+        lineInput(esdf, start, v, 4.0, {{2.5, 5.2, 1}, {2.6, 4.9, 1}, {9, 5, 1}}, 0.0);
     const PredictionResult r = predictTarget(in, opt);
     EXPECT_EQ(r.via_point_index, 2u);
     EXPECT_EQ(r.via_points_advanced, 2u);
@@ -268,7 +279,8 @@ TEST(Prediction, ViaPointAdvancesWhenTheTargetComesWithinDelta) {
 TEST(Prediction, ContinuesThroughTheNextViaPointThenHolds) {
   const Esdf esdf = emptyWorld();
   // 0.5 m/s; g_0 is 1 m ahead, g_1 0.5 m to the side: both reached within H = 4 s (2 m).
-  const PredictionInput in = lineInput(esdf, {1, 5, 1}, {0.5, 0, 0}, 3.0, {{3.5, 5, 1}, {3.5, 5.5, 1}}, 0.0);
+  const PredictionInput in =
+      lineInput(esdf, {1, 5, 1}, {0.5, 0, 0}, 3.0, {{3.5, 5, 1}, {3.5, 5.5, 1}}, 0.0);
   const PredictionOptions opt;
   const PredictionResult r = predictTarget(in, opt);
   ASSERT_EQ(r.status, PredictionStatus::kOk) << r.message;
@@ -283,7 +295,8 @@ TEST(Prediction, ContinuesThroughTheNextViaPointThenHolds) {
   }
   EXPECT_NEAR((r.trajectory.position(opt.horizon) - in.via_points[1]).norm(), 0.0, kTol);
   // A far g: only g is on the path.
-  const PredictionInput far = lineInput(esdf, {1, 5, 1}, {0.5, 0, 0}, 3.0, {{12, 5, 1}, {12, 9, 1}}, 0.0);
+  const PredictionInput far =
+      lineInput(esdf, {1, 5, 1}, {0.5, 0, 0}, 3.0, {{12, 5, 1}, {12, 9, 1}}, 0.0);
   EXPECT_EQ(predictTarget(far, opt).via_points_used, 1u);
 }
 

@@ -64,16 +64,16 @@ void expectRejected(const std::string& ini_text, const std::string& key) {
 }
 
 TEST(PreplanOptions, ValidatorNamesTheBrokenRule) {
-  expectRejected("[preplanner]\nr_c = 0.3\n", "r_c");             // r_c must be < r_safe
-  expectRejected("[preplanner]\nd_u = 0.8\n", "d_u");             // d_u <= d_l
-  expectRejected("[preplanner]\nd_des = 5\n", "d_des");           // outside [d_l, d_u]
+  expectRejected("[preplanner]\nr_c = 0.3\n", "r_c");    // r_c must be < r_safe
+  expectRejected("[preplanner]\nd_u = 0.8\n", "d_u");    // d_u <= d_l
+  expectRejected("[preplanner]\nd_des = 5\n", "d_des");  // outside [d_l, d_u]
   expectRejected("[preplanner]\ncost_variant = fancy\n",
                  "cost_variant = fancy: must be one of paper | reference_code");
   expectRejected("[preplanner]\npsi_integration = mc\n", "psi_integration");
   expectRejected("[preplanner]\nelevation_min = 80\n", "elevation_max");  // max must exceed min
   expectRejected("[preplanner]\nresolution = 0\n", "resolution");
   expectRejected("[preplanner]\nrelaxed_d_u = 3\n", "relaxed_d_u");
-  expectRejected("[preplanner]\nw_vv = 3\n", "w_vv");             // unknown key
+  expectRejected("[preplanner]\nw_vv = 3\n", "w_vv");  // unknown key
   PreplanOptions o;
   o.r_c = 0.35;
   try {

@@ -20,9 +20,10 @@ using testing_worlds::Block;
 using testing_worlds::World;
 using V3 = Eigen::Vector3d;
 
-constexpr double kGeomTol = 1e-9;    // [m] exact geometric relations (lattice points, distances)
-constexpr double kCostTol = 1e-9;    // [-] the same optimum computed two ways by the preplanner
-constexpr double kRefTol = 2e-4;     // [-] relative: preplanner cost vs the independent dense quadrature
+constexpr double kGeomTol = 1e-9;  // [m] exact geometric relations (lattice points, distances)
+constexpr double kCostTol = 1e-9;  // [-] the same optimum computed two ways by the preplanner
+constexpr double kRefTol =
+    2e-4;  // [-] relative: preplanner cost vs the independent dense quadrature
 constexpr int kRefSubintervals = 256;  // composite 3-point Gauss per edge in the reference integral
 
 V3 e(const mrpt::math::TPoint3D& p) { return {p.x, p.y, p.z}; }
@@ -31,8 +32,9 @@ mrpt::math::TPoint3D tp(const V3& v) { return {v.x(), v.y(), v.z()}; }
 const World& streetWorld() {
   static const World w = testing_worlds::makeWorld(
       V3(0, 0, 0), V3(14, 14, 6), 0.1,
-      {Block{V3(3, 8.5, 0), V3(4, 10, 4)}, Block{V3(6, 3, 0), V3(8, 5, 3)}, Block{V3(9, 7.5, 0), V3(9.5, 8, 5)},
-       Block{V3(5, 5.8, 3.3), V3(6, 6.6, 4.3)}, Block{V3(4.6, 8.2, 0), V3(5.2, 8.8, 2.5)}});
+      {Block{V3(3, 8.5, 0), V3(4, 10, 4)}, Block{V3(6, 3, 0), V3(8, 5, 3)},
+       Block{V3(9, 7.5, 0), V3(9.5, 8, 5)}, Block{V3(5, 5.8, 3.3), V3(6, 6.6, 4.3)},
+       Block{V3(4.6, 8.2, 0), V3(5.2, 8.8, 2.5)}});
   return w;
 }
 
@@ -46,8 +48,8 @@ PreplanInput streetInput(const World& w) {
   return in;
 }
 
-void expectViewpointProperties(const PreplanInput& in, const PreplanOptions& o, const PreplanResult& r,
-                               double d_l, double d_u) {
+void expectViewpointProperties(const PreplanInput& in, const PreplanOptions& o,
+                               const PreplanResult& r, double d_l, double d_u) {
   ASSERT_EQ(r.viewpoints.size(), in.targets.size());
   V3 prev = e(in.chaser);
   for (std::size_t k = 0; k < r.viewpoints.size(); ++k) {
@@ -60,7 +62,8 @@ void expectViewpointProperties(const PreplanInput& in, const PreplanOptions& o, 
     EXPECT_LE(elev, o.elevation_max + kGeomTol);
     EXPECT_GE(v.z(), o.min_altitude);
     EXPECT_LE(v.z(), o.max_altitude);
-    for (int a = 0; a < 3; ++a) EXPECT_NEAR(v[a] / o.resolution, std::round(v[a] / o.resolution), kGeomTol);
+    for (int a = 0; a < 3; ++a)
+      EXPECT_NEAR(v[a] / o.resolution, std::round(v[a] / o.resolution), kGeomTol);
     if (r.status == PreplanStatus::kOptimal) {
       EXPECT_GT(visibility(*in.visibility, tp(v), tp(t)), o.visibility_threshold) << "k=" << k + 1;
     }
@@ -131,8 +134,9 @@ World denseWorld(unsigned seed, const V3& chaser, const std::vector<V3>& path) {
   std::mt19937 rng(seed);
   std::vector<V3> keep = path;
   keep.push_back(chaser);
-  return testing_worlds::makeWorld(V3(0, 0, 0), V3(12, 12, 5), 0.1,
-                                   testing_worlds::randomBlocks(rng, V3(0, 0, 0), V3(12, 12, 5), 40, keep, 0.6));
+  return testing_worlds::makeWorld(
+      V3(0, 0, 0), V3(12, 12, 5), 0.1,
+      testing_worlds::randomBlocks(rng, V3(0, 0, 0), V3(12, 12, 5), 40, keep, 0.6));
 }
 
 PreplanInput denseInput(const World& w, const V3& chaser, const std::vector<V3>& path) {
@@ -178,7 +182,8 @@ struct Reference {
 
   Reference(const PreplanInput& input, const PreplanOptions& opts) : in(input), o(opts) {
     const double h = o.resolution;
-    const GridGeometry g = GridGeometry::covering({-0.5 * h, -0.5 * h, -0.5 * h}, {14.0, 14.0, 6.0}, h);
+    const GridGeometry g =
+        GridGeometry::covering({-0.5 * h, -0.5 * h, -0.5 * h}, {14.0, 14.0, 6.0}, h);
     std::vector<mrpt::math::TPoint3D> targets{*in.target_start};
     for (const auto& t : in.targets) targets.push_back(t);
     for (const auto& t : targets) fields.push_back(computeVisibilityField(*in.visibility, t, g));
@@ -226,7 +231,8 @@ struct Reference {
           if (d < o.d_l || d > o.d_u) continue;
           const double el = std::asin((p.z() - t.z()) / d);
           if (el < o.elevation_min || el > o.elevation_max) continue;
-          if (!in.collision->contains(tp(p)) || p.z() < o.min_altitude || p.z() > o.max_altitude) continue;
+          if (!in.collision->contains(tp(p)) || p.z() < o.min_altitude || p.z() > o.max_altitude)
+            continue;
           if (in.collision->distance(tp(p)) < o.r_safe) continue;
           if (!(visibility(*in.visibility, tp(p), tp(t)) > o.visibility_threshold)) continue;
           out.push_back(p);
@@ -270,7 +276,8 @@ TEST_P(BruteForce, OptimumEqualsEnumerationOfAllPaths) {
     std::sort(layers[k].begin(), layers[k].end(), lessV);
     std::sort(got.begin(), got.end(), lessV);
     ASSERT_EQ(got.size(), layers[k].size()) << "layer " << k;
-    for (std::size_t i = 0; i < got.size(); ++i) ASSERT_LT((got[i] - layers[k][i]).norm(), kGeomTol);
+    for (std::size_t i = 0; i < got.size(); ++i)
+      ASSERT_LT((got[i] - layers[k][i]).norm(), kGeomTol);
   }
   // Every admissible pair, with its reference cost.
   std::vector<std::map<std::pair<int, int>, double>> cost(4);
@@ -303,7 +310,8 @@ TEST_P(BruteForce, OptimumEqualsEnumerationOfAllPaths) {
   std::size_t checked = 0;
   for (const auto& [ids, edge] : full.graph.edges) {
     const int k = full.nodes[ids.second].layer;
-    const double c = ref.edgeCost(k, e(full.nodes[ids.first].position), e(full.nodes[ids.second].position));
+    const double c =
+        ref.edgeCost(k, e(full.nodes[ids.first].position), e(full.nodes[ids.second].position));
     ASSERT_NEAR(edge.cost, c, kRefTol * c) << "edge " << ids.first << "->" << ids.second;
     ++checked;
   }
@@ -334,7 +342,8 @@ TEST(Preplanner, ReferenceVariantChangesTheCostAsSpecified) {
     const auto range = refc.graph.getEdges(ids.first, ids.second);
     ASSERT_NE(range.first, range.second);
     const PreplanEdge& re = range.first->second;
-    const double len = (e(paper.nodes[ids.first].position) - e(paper.nodes[ids.second].position)).norm();
+    const double len =
+        (e(paper.nodes[ids.first].position) - e(paper.nodes[ids.second].position)).norm();
     // Unsquared step length; mean psi = integral / length, so c_v(reference) = length * c_v(paper).
     EXPECT_NEAR(re.interval, len, kGeomTol);
     EXPECT_NEAR(pe.interval, len * len, kGeomTol);
@@ -343,7 +352,8 @@ TEST(Preplanner, ReferenceVariantChangesTheCostAsSpecified) {
     ++common;
   }
   EXPECT_GT(common, 1000u);
-  // Zero-length edges (same lattice point in consecutive layers) exist only in the reference variant.
+  // Zero-length edges (same lattice point in consecutive layers) exist only in the reference
+  // variant.
   EXPECT_GT(refc.graph.edgeCount(), paper.graph.edgeCount());
 }
 
@@ -402,7 +412,8 @@ TEST(Preplanner, CorridorBoxesAreObstacleFreeInDenseWorlds) {
     const PreplanResult r = preplan(in, o);
     if (!r.usable()) continue;
     ++usable;
-    expectViewpointProperties(in, o, r, r.status == PreplanStatus::kRelaxedDistance ? o.relaxed_d_l : o.d_l,
+    expectViewpointProperties(in, o, r,
+                              r.status == PreplanStatus::kRelaxedDistance ? o.relaxed_d_l : o.d_l,
                               r.status == PreplanStatus::kRelaxedDistance ? o.relaxed_d_u : o.d_u);
     ASSERT_EQ(r.corridors.size(), 4u);
     V3 prev = chaser;
@@ -418,8 +429,10 @@ TEST(Preplanner, CorridorBoxesAreObstacleFreeInDenseWorlds) {
           for (int l = 0; l <= kS; ++l) {
             const V3 loc = (V3(i, j, l) * (2.0 / kS) - V3::Ones()).cwiseProduct(box.half_extents);
             const V3 x = box.fromLocal(loc);
-            ASSERT_GE(w.collision.distance(tp(x)), o.corridor_margin) << "seed " << seed << " box " << k;
-            ASSERT_NE(w.collision_grid.cellAt(tp(x), OccupancyGrid::kFree), OccupancyGrid::kOccupied);
+            ASSERT_GE(w.collision.distance(tp(x)), o.corridor_margin)
+                << "seed " << seed << " box " << k;
+            ASSERT_NE(w.collision_grid.cellAt(tp(x), OccupancyGrid::kFree),
+                      OccupancyGrid::kOccupied);
             // A_k x <= b_k describes the same box.
             const Eigen::Matrix<double, 6, 1> s = r.A[k] * x - r.b[k];
             ASSERT_LE(s.maxCoeff(), kGeomTol);

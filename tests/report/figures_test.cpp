@@ -30,7 +30,8 @@ OccupancyGrid testWorld() {
       for (int j = 0; j < g.ny; ++j)
         for (int i = 0; i < g.nx; ++i) {
           const auto c = g.cellCenter(i, j, k);
-          if (c.x > x0 && c.x < x1 && c.y > y0 && c.y < y1 && c.z < top) grid.setCell(i, j, k, OccupancyGrid::kOccupied);
+          if (c.x > x0 && c.x < x1 && c.y > y0 && c.y < y1 && c.z < top)
+            grid.setCell(i, j, k, OccupancyGrid::kOccupied);
         }
   };
   fill(6, 8, 4, 6, 3.0);
@@ -61,7 +62,8 @@ RunRecord curvedRun() {
 }
 
 void maybeKeep(const std::string& name, const cv::Mat& img) {
-  if (const char* dir = std::getenv("CINECHASER_FIGURE_DIR")) writePng(std::string(dir) + "/" + name, img);
+  if (const char* dir = std::getenv("CINECHASER_FIGURE_DIR"))
+    writePng(std::string(dir) + "/" + name, img);
 }
 
 bool near(const cv::Vec3b& a, const cv::Vec3b& b) {
@@ -162,7 +164,8 @@ TEST(Figures, TimePlotsMapSeriesIntoTheirPanels) {
   }
   EXPECT_TRUE(found);
   // Occlusion (samples 120..149) is shaded: light red at mid-height of the psi panel.
-  const cv::Point2d o = fig.frames[1].toPixel(13.5, 0.5 * (fig.frames[1].y_min + fig.frames[1].y_max));
+  const cv::Point2d o =
+      fig.frames[1].toPixel(13.5, 0.5 * (fig.frames[1].y_min + fig.frames[1].y_max));
   const auto shade = fig.image.at<cv::Vec3b>(int(o.y), int(o.x));
   EXPECT_TRUE(shade[2] > 240 && shade[0] < 215) << shade;
   EXPECT_THROW(renderTimePlots(RunRecord{}, opt, "x"), std::invalid_argument);

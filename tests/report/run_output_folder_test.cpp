@@ -1,5 +1,5 @@
-#include <cinechaser/report/RunOutputFolder.h>
 #include <cinechaser/io/TrajectoryFiles.h>
+#include <cinechaser/report/RunOutputFolder.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -13,9 +13,10 @@ namespace {
 TEST(RunOutputFolder, WritesEveryFileAndNoTemporaries) {
   testing::TempDir d;
   const std::string dir = d.file("out/run1");
-  const auto written = writeRunOutputFolder(dir, testing::syntheticRun(40), nullptr, FigureOptions{});
-  const std::vector<std::string> names = {kMetricsJsonFile, kMetricsCsvFile, kMetricsMarkdownFile,
-                                          kSamplesCsvFile,  kReplansCsvFile, kRunRawlogFile,
+  const auto written =
+      writeRunOutputFolder(dir, testing::syntheticRun(40), nullptr, FigureOptions{});
+  const std::vector<std::string> names = {kMetricsJsonFile, kMetricsCsvFile,  kMetricsMarkdownFile,
+                                          kSamplesCsvFile,  kReplansCsvFile,  kRunRawlogFile,
                                           kTopDownPngFile,  kTimePlotsPngFile};
   ASSERT_EQ(written.size(), names.size());
   std::vector<std::string> on_disk;

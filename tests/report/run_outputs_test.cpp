@@ -6,8 +6,8 @@
 #include <sstream>
 
 #include "IoTestUtil.h"
-#include "SyntheticRun.h"
 #include "StrictJson.h"
+#include "SyntheticRun.h"
 
 namespace cinechaser {
 namespace {
@@ -26,10 +26,14 @@ std::vector<std::vector<std::string>> parseCsv(const std::string& text) {
     bool q = false;
     for (std::size_t i = 0; i < line.size(); ++i) {
       const char c = line[i];
-      if (q && c == '"' && i + 1 < line.size() && line[i + 1] == '"') f.back() += line[++i];
-      else if (c == '"') q = !q;
-      else if (c == ',' && !q) f.emplace_back();
-      else f.back() += c;
+      if (q && c == '"' && i + 1 < line.size() && line[i + 1] == '"')
+        f.back() += line[++i];
+      else if (c == '"')
+        q = !q;
+      else if (c == ',' && !q)
+        f.emplace_back();
+      else
+        f.back() += c;
     }
     rows.push_back(f);
   }
@@ -38,11 +42,14 @@ std::vector<std::vector<std::string>> parseCsv(const std::string& text) {
 
 TEST(StrictJsonChecker, RejectsInvalidJson) {
   // The checker itself must fail on what a careless writer produces.
-  for (const char* bad : {"{\"a\": nan}", "{\"a\": NaN}", "{\"a\": inf}", "{\"a\": 1,}", "{\"a\": 1} x",
-                          "{\"a\": 1, \"a\": 2}", "{\"a\": .5}", "{\"a\": 01}", "{'a': 1}", "[1 2]"}) {
+  for (const char* bad :
+       {"{\"a\": nan}", "{\"a\": NaN}", "{\"a\": inf}", "{\"a\": 1,}", "{\"a\": 1} x",
+        "{\"a\": 1, \"a\": 2}", "{\"a\": .5}", "{\"a\": 01}", "{'a': 1}", "[1 2]"}) {
     EXPECT_THROW(StrictJsonParser::parse(bad), std::runtime_error) << bad;
   }
-  EXPECT_EQ(StrictJsonParser::parse("{\"a\": [1, -2.5e3, null, true, \"x\\\"y\"]}").at("a").array.size(), 5u);
+  EXPECT_EQ(
+      StrictJsonParser::parse("{\"a\": [1, -2.5e3, null, true, \"x\\\"y\"]}").at("a").array.size(),
+      5u);
 }
 
 TEST(RunOutputs, MetricsJsonHasTheIssueKeysAndRoundTrips) {
@@ -137,7 +144,8 @@ TEST(RunOutputs, SamplesAndReplansCsv) {
     EXPECT_EQ(p[r][pcol("status")], toString(run.replans[r - 1].status));
     EXPECT_EQ(p[r][pcol("replanned")], run.replans[r - 1].replanned ? "1" : "0");
     EXPECT_EQ(p[r][pcol("fallback")], toString(run.replans[r - 1].fallback));
-    EXPECT_EQ(p[r][pcol("message")], run.replans[r - 1].message);  // quoted text with a comma survives
+    EXPECT_EQ(p[r][pcol("message")],
+              run.replans[r - 1].message);  // quoted text with a comma survives
     EXPECT_EQ(std::stod(p[r][pcol("total_ms")]), run.replans[r - 1].total_ms);
     EXPECT_EQ(p[r][pcol("planned_points")], "6");
   }
@@ -203,7 +211,8 @@ TEST(SummaryTable, ShapedLikeTableOne) {
 
   const std::string md = t.markdown();
   EXPECT_EQ(md.substr(0, md.find('\n')), "| run | A | A |");
-  EXPECT_NE(md.find("\n|---|---:|---:|\n| target speed [m/s] | 0.36 | 0.36 |\n"), std::string::npos) << md;
+  EXPECT_NE(md.find("\n|---|---:|---:|\n| target speed [m/s] | 0.36 | 0.36 |\n"), std::string::npos)
+      << md;
   const auto csv = parseCsv(t.csv());
   ASSERT_EQ(csv.size(), t.rows());
   for (std::size_t r = 0; r < csv.size(); ++r) {

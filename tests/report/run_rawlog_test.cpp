@@ -1,6 +1,6 @@
+#include <cinechaser/core/Time.h>
 #include <cinechaser/io/RawlogReader.h>
 #include <cinechaser/report/RunRawlog.h>
-#include <cinechaser/core/Time.h>
 #include <gtest/gtest.h>
 #include <mrpt/maps/CSimplePointsMap.h>
 #include <mrpt/obs/CObservationPointCloud.h>
@@ -24,9 +24,12 @@ TEST(RunRawlog, ReadsBackWithTheExpectedEntriesPerLabel) {
   testing::TempDir d;
   const auto path = d.file("run.rawlog");
   const auto written = writeRunRawlog(path, run);
-  const std::map<std::string, std::size_t> expected = {
-      {kRawlogTargetObservation, 25}, {kRawlogTargetTruth, 50}, {kRawlogDrone, 50},
-      {kRawlogPlan, 10},              {kRawlogViewpoints, 10},  {kRawlogPrediction, 10}};
+  const std::map<std::string, std::size_t> expected = {{kRawlogTargetObservation, 25},
+                                                       {kRawlogTargetTruth, 50},
+                                                       {kRawlogDrone, 50},
+                                                       {kRawlogPlan, 10},
+                                                       {kRawlogViewpoints, 10},
+                                                       {kRawlogPrediction, 10}};
   EXPECT_EQ(written, expected);
   EXPECT_EQ(d.list(), std::vector<std::string>{"run.rawlog"});
 
@@ -84,7 +87,8 @@ TEST(RunRawlog, EmptyPlanStillGivesOnePlanEntryPerReplan) {
 }
 
 TEST(RunRawlog, UnwritableFolderThrows) {
-  EXPECT_THROW(writeRunRawlog("/nonexistent_dir_cinechaser/run.rawlog", testing::syntheticRun(5)), std::runtime_error);
+  EXPECT_THROW(writeRunRawlog("/nonexistent_dir_cinechaser/run.rawlog", testing::syntheticRun(5)),
+               std::runtime_error);
 }
 
 /// `rawlog-edit --info` from the file's folder (it mishandles absolute paths; REFERENCE.md).
@@ -93,14 +97,19 @@ TEST(RunRawlog, RawlogEditInfoOpensIt) {
     GTEST_SKIP() << "rawlog-edit not installed (Debian package mrpt-apps)";
   testing::TempDir d;
   writeRunRawlog(d.file("run.rawlog"), testing::syntheticRun(20));
-  const std::string cmd = "cd '" + d.path().string() + "' && rawlog-edit --info -i run.rawlog > info.txt 2>&1";
+  const std::string cmd =
+      "cd '" + d.path().string() + "' && rawlog-edit --info -i run.rawlog > info.txt 2>&1";
   const int rc = std::system(cmd.c_str());
   const std::string out = testing::readText(d.file("info.txt"));
   ASSERT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("Observations format               : Yes"), std::string::npos) << out;
-  EXPECT_NE(out.find("Overall number of objects         : 62"), std::string::npos) << out;  // 20+20+10+3*4
-  for (const auto& [label, n] : std::vector<std::pair<std::string, int>>{
-           {kRawlogDrone, 20}, {kRawlogTargetTruth, 20}, {kRawlogTargetObservation, 10}, {kRawlogPlan, 4}}) {
+  EXPECT_NE(out.find("Overall number of objects         : 62"), std::string::npos)
+      << out;  // 20+20+10+3*4
+  for (const auto& [label, n] :
+       std::vector<std::pair<std::string, int>>{{kRawlogDrone, 20},
+                                                {kRawlogTargetTruth, 20},
+                                                {kRawlogTargetObservation, 10},
+                                                {kRawlogPlan, 4}}) {
     const std::regex line(" " + label + " /\\s+" + std::to_string(n) + " /");
     EXPECT_TRUE(std::regex_search(out, line)) << label << "\n" << out;
   }

@@ -1,7 +1,7 @@
 #include <cinechaser/io/RawlogReader.h>
+#include <cinechaser/report/ChaseRun.h>
 #include <cinechaser/report/RunOutputFolder.h>
 #include <cinechaser/report/RunRawlog.h>
-#include <cinechaser/report/ChaseRun.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -29,7 +29,8 @@ TEST(EndToEnd, ShortCityChaseIsSafeAndKeepsTheTargetInView) {
   EXPECT_LE(m.out_of_fov_duration_s, kMaxOutOfFovFraction * m.sim_duration_s);
   EXPECT_GT(m.mean_visibility_m, 0.3);
   EXPECT_NEAR(m.mean_tracking_distance_m, shortCity().chase.preplanner.d_des, 0.6);
-  EXPECT_GE(m.replans, static_cast<int>(m.sim_duration_s / shortCity().chase.pipeline.replan_period) - 5);
+  EXPECT_GE(m.replans,
+            static_cast<int>(m.sim_duration_s / shortCity().chase.pipeline.replan_period) - 5);
   EXPECT_EQ(m.replan_failures, 0);
   EXPECT_NEAR(m.target_mean_speed_mps, shortCity().target.length() / m.sim_duration_s, 1e-9);
 }
@@ -73,8 +74,8 @@ TEST(EndToEnd, RunOutputsAreCompleteAndTheRawlogReadsBack) {
   const std::string out = ::testing::TempDir() + "/e2e_out";
   std::filesystem::remove_all(out);
   const RunOutput r = runScenario(sc, out);
-  for (const char* f : {"metrics.json", "metrics.md", "metrics.csv", "samples.csv", "replans.csv", "run.rawlog",
-                        "topdown.png", "timeplots.png", "config.ini"})
+  for (const char* f : {"metrics.json", "metrics.md", "metrics.csv", "samples.csv", "replans.csv",
+                        "run.rawlog", "topdown.png", "timeplots.png", "config.ini"})
     EXPECT_TRUE(std::filesystem::exists(r.directory + "/" + f)) << f;
   // No temporary folder or file is left behind.
   for (const auto& e : std::filesystem::recursive_directory_iterator(out))
@@ -98,8 +99,9 @@ TEST(EndToEnd, BadScenarioFilesGiveClearErrors) {
     std::ofstream(dir + "/" + name) << text;
     return dir + "/" + name;
   };
-  const std::string base = "[include]\nfiles = " + std::string(CINECHASER_SOURCE_DIR) + "/config/planner.ini " +
-                           std::string(CINECHASER_SOURCE_DIR) + "/config/city_world.ini\n";
+  const std::string base = "[include]\nfiles = " + std::string(CINECHASER_SOURCE_DIR) +
+                           "/config/planner.ini " + std::string(CINECHASER_SOURCE_DIR) +
+                           "/config/city_world.ini\n";
   auto message = [](const std::string& path, const std::vector<std::string>& overrides = {}) {
     try {
       loadScenario(path, overrides);
@@ -108,16 +110,22 @@ TEST(EndToEnd, BadScenarioFilesGiveClearErrors) {
     }
     return std::string("(no error)");
   };
-  EXPECT_NE(message(write("typo.ini", base + "[preplaner]\nw_v = 5\n")).find("unknown section [preplaner]"),
+  EXPECT_NE(message(write("typo.ini", base + "[preplaner]\nw_v = 5\n"))
+                .find("unknown section [preplaner]"),
             std::string::npos);
-  EXPECT_NE(message(write("key.ini", base + "[target]\nwaypoints = 0 0 0; 1 0 0\nsped = 1\n")).find("unknown key 'sped'"),
+  EXPECT_NE(message(write("key.ini", base + "[target]\nwaypoints = 0 0 0; 1 0 0\nsped = 1\n"))
+                .find("unknown key 'sped'"),
             std::string::npos);
-  EXPECT_NE(message(write("val.ini", base + "[target]\nwaypoints = 0 0 0; 1 0 0\nspeed = -1\n")).find("[target] speed = -1"),
+  EXPECT_NE(message(write("val.ini", base + "[target]\nwaypoints = 0 0 0; 1 0 0\nspeed = -1\n"))
+                .find("[target] speed = -1"),
             std::string::npos);
-  EXPECT_NE(message(write("file.ini", base + "[target]\ntype = csv\nfile = nowhere.csv\n")).find("nowhere.csv"),
+  EXPECT_NE(message(write("file.ini", base + "[target]\ntype = csv\nfile = nowhere.csv\n"))
+                .find("nowhere.csv"),
             std::string::npos);
-  EXPECT_NE(message(kScenario, {"preplanner.w_v"}).find("expected section.key=value"), std::string::npos);
-  EXPECT_NE(message(kScenario, {"nosuch.w_v=1"}).find("unknown section [nosuch]"), std::string::npos);
+  EXPECT_NE(message(kScenario, {"preplanner.w_v"}).find("expected section.key=value"),
+            std::string::npos);
+  EXPECT_NE(message(kScenario, {"nosuch.w_v=1"}).find("unknown section [nosuch]"),
+            std::string::npos);
   EXPECT_NE(message(dir + "/missing.ini").find("missing.ini"), std::string::npos);
 }
 

@@ -13,11 +13,12 @@
 namespace cinechaser {
 namespace {
 
-constexpr double kRecoveryDelay = 4.0;        // [s] allowed after a fault ends before "normal" is checked
-constexpr double kMinRecoveredVisible = 0.8;  // fraction of recovered samples with a free line of sight
-constexpr double kTrackingBand = 1.5;         // [m] recovered mean tracking distance within d_des +- this
-constexpr double kForecastTol = 1.5;          // [m] forecast of a recovered replan vs the true target
-constexpr double kFaultStart = 8.0;           // [s] when the injected fault starts (short city)
+constexpr double kRecoveryDelay = 4.0;  // [s] allowed after a fault ends before "normal" is checked
+constexpr double kMinRecoveredVisible =
+    0.8;                               // fraction of recovered samples with a free line of sight
+constexpr double kTrackingBand = 1.5;  // [m] recovered mean tracking distance within d_des +- this
+constexpr double kForecastTol = 1.5;   // [m] forecast of a recovered replan vs the true target
+constexpr double kFaultStart = 8.0;    // [s] when the injected fault starts (short city)
 
 const std::string kShortCity = std::string(CINECHASER_TEST_DATA_DIR) + "/short_city.ini";
 
@@ -71,13 +72,16 @@ void expectNormalAfter(const Scenario& sc, const RunRecord& rec, double t_ok) {
   for (const auto& r : rec.replans) {
     if (r.t < t_ok) continue;
     ++replans;
-    EXPECT_TRUE(r.ok) << "replan at t = " << r.t << " s: " << toString(r.status) << ": " << r.message;
+    EXPECT_TRUE(r.ok) << "replan at t = " << r.t << " s: " << toString(r.status) << ": "
+                      << r.message;
     if (!r.predicted_target.empty()) {
       // The first aim point is H/N ahead; compare it with the true aim point then.
       const double ahead = sc.chase.prediction.horizon / sc.chase.preplanner.N;
-      auto truth = sc.target.position(std::min(sc.target.endTime(), sc.target.startTime() + r.t + ahead));
+      auto truth =
+          sc.target.position(std::min(sc.target.endTime(), sc.target.startTime() + r.t + ahead));
       truth.z += sc.chase.pipeline.target_height;
-      EXPECT_LT(r.predicted_target.front().distanceTo(truth), kForecastTol) << "replan at t = " << r.t << " s";
+      EXPECT_LT(r.predicted_target.front().distanceTo(truth), kForecastTol)
+          << "replan at t = " << r.t << " s";
     }
   }
   EXPECT_GT(replans, 5) << "too few replans after t = " << t_ok << " s";
@@ -192,7 +196,8 @@ TEST(Faults, TeleportingTargetIsAcceptedAfterConfirmationAndFollowed) {
   const PiecewiseLinearTrajectory orig = sc.target;
   std::vector<double> tt;
   std::vector<mrpt::math::TPoint3D> pp;
-  for (double t = orig.startTime(); t <= kJumpAt; t += 0.05) tt.push_back(t), pp.push_back(orig.position(t));
+  for (double t = orig.startTime(); t <= kJumpAt; t += 0.05)
+    tt.push_back(t), pp.push_back(orig.position(t));
   for (double t = kJumpAt + kJumpDt; t + kSkip <= orig.endTime(); t += 0.05)
     tt.push_back(t), pp.push_back(orig.position(t + kSkip));
   sc.target = PiecewiseLinearTrajectory(tt, pp);
@@ -206,7 +211,9 @@ TEST(Faults, TeleportingTargetIsAcceptedAfterConfirmationAndFollowed) {
   const double confirm = sc.chase.pipeline.teleport_confirmations / sc.simulation.observation_rate;
   bool repredicted = false;
   for (const auto& r : rec.replans)
-    if (r.t > kJumpAt && r.t <= kJumpAt + confirm + 2 * sc.simulation.harness.dt && r.new_prediction) repredicted = true;
+    if (r.t > kJumpAt && r.t <= kJumpAt + confirm + 2 * sc.simulation.harness.dt &&
+        r.new_prediction)
+      repredicted = true;
   EXPECT_TRUE(repredicted);
   expectNormalAfter(sc, rec, kJumpAt + kRecoveryDelay);
 
@@ -260,7 +267,8 @@ TEST(Faults, ReplansOverTheirTimeBudgetFallBackAndTheChaseResumes) {
 
 /// Every replan failed with `status` and engaged a fallback; no plan was ever adopted, so the
 /// chaser hovered, collision-free, where it started.
-void expectEveryReplanFailedInPlace(const RunRecord& rec, const EventLog& log, ReplanStatus status) {
+void expectEveryReplanFailedInPlace(const RunRecord& rec, const EventLog& log,
+                                    ReplanStatus status) {
   expectCollisionFree(rec);
   ASSERT_FALSE(rec.replans.empty());
   for (const auto& r : rec.replans) {
@@ -326,7 +334,8 @@ TEST(Faults, ChaserStartingInsideRSafeGetsOutAndChases) {
   expectCollisionFree(rec);
   // Reported: the preplanner refused the unsafe start and the pipeline escaped up the gradient.
   ASSERT_FALSE(rec.replans.empty());
-  EXPECT_EQ(rec.replans.front().status, ReplanStatus::kPreplanFailed) << rec.replans.front().message;
+  EXPECT_EQ(rec.replans.front().status, ReplanStatus::kPreplanFailed)
+      << rec.replans.front().message;
   EXPECT_EQ(rec.replans.front().fallback, ReplanFallback::kEscape) << rec.replans.front().message;
   ASSERT_FALSE(log.fallback_kind.empty());
   EXPECT_EQ(log.fallback_kind.front(), StepReport::Fallback::kEscape);
@@ -357,7 +366,8 @@ TEST(Faults, ObstacleAddedOnThePlannedPathIsAvoided) {
     return r.samples.back().chaser;
   };
   const mrpt::math::TPoint3D c = at(nominal, kChange + kAhead);
-  ASSERT_GT(at(nominal, kChange).distanceTo(c), kHalf * std::sqrt(3.0) + 0.3) << "the chaser is too slow here";
+  ASSERT_GT(at(nominal, kChange).distanceTo(c), kHalf * std::sqrt(3.0) + 0.3)
+      << "the chaser is too slow here";
   OccupancyGrid changed = sc.collision_grid;
   const GridGeometry& g = changed.geometry();
   int added = 0;
@@ -365,7 +375,8 @@ TEST(Faults, ObstacleAddedOnThePlannedPathIsAvoided) {
     for (int j = 0; j < g.ny; ++j)
       for (int i = 0; i < g.nx; ++i) {
         const auto p = g.cellCenter(i, j, k);
-        if (std::abs(p.x - c.x) <= kHalf && std::abs(p.y - c.y) <= kHalf && std::abs(p.z - c.z) <= kHalf) {
+        if (std::abs(p.x - c.x) <= kHalf && std::abs(p.y - c.y) <= kHalf &&
+            std::abs(p.z - c.z) <= kHalf) {
           added += changed.cell(i, j, k) != OccupancyGrid::kOccupied;
           changed.setCell(i, j, k, OccupancyGrid::kOccupied);
         }
@@ -377,7 +388,8 @@ TEST(Faults, ObstacleAddedOnThePlannedPathIsAvoided) {
   // The nominal run would fly into it.
   double nominal_min = 1e9;
   for (const auto& s : nominal.samples)
-    if (s.t >= kChange) nominal_min = std::min(nominal_min, f.changed_collision->distance(s.chaser));
+    if (s.t >= kChange)
+      nominal_min = std::min(nominal_min, f.changed_collision->distance(s.chaser));
   ASSERT_LE(nominal_min, 0.0);
   EventLog log;
   const RunRecord rec = run(sc, f, log);
@@ -398,8 +410,8 @@ TEST(Faults, ObstacleAddedOnThePlannedPathIsAvoided) {
 // ---------------------------------------------------------------- synthetic worlds
 
 /// A scenario on a primitive world written to a temporary file, with the planner defaults.
-Scenario syntheticScenario(const std::string& name, const std::string& world, const std::string& target,
-                           const std::string& extra = "") {
+Scenario syntheticScenario(const std::string& name, const std::string& world,
+                           const std::string& target, const std::string& extra = "") {
   const std::string dir = ::testing::TempDir() + "/faults_" + name;
   std::filesystem::create_directories(dir);
   std::ofstream(dir + "/world.ini") << world;
@@ -408,8 +420,10 @@ Scenario syntheticScenario(const std::string& name, const std::string& world, co
       << "[world]\nsource = primitives\npath = world.ini\n"
       << "[world.collision]\nresolution = 0.1\n"
       << "[world.visibility]\nresolution = 0.1\nignore_below_z = 0.05\n"
-      << "[target]\ntype = scripted\n" << target << "\n"
-      << "[simulation]\ndt = 0.05\ntail = 2\nobservation_rate = 10\nseed = 3\n" << extra;
+      << "[target]\ntype = scripted\n"
+      << target << "\n"
+      << "[simulation]\ndt = 0.05\ntail = 2\nobservation_rate = 10\nseed = 3\n"
+      << extra;
   return loadScenario(dir + "/scenario.ini");
 }
 
@@ -435,7 +449,8 @@ TEST(Faults, TargetWalkingThroughAnObstacleIsReportedAndTheChaseResumes) {
   ChaserState s;
   s.position = {-2.5, 0.0, 2.8};
   p.reset(t0, s);
-  for (int i = 0; i <= 40; ++i) p.addObservation({addSeconds(t0, 0.1 * i), sc.target.position(kIn + 0.1 * i)});
+  for (int i = 0; i <= 40; ++i)
+    p.addObservation({addSeconds(t0, 0.1 * i), sc.target.position(kIn + 0.1 * i)});
   const StepReport rep = p.step(addSeconds(t0, 4.0));
   ASSERT_TRUE(rep.prediction.has_value());
   EXPECT_TRUE(rep.prediction->hasWarning(PredictionWarningCode::kObservationInObstacle))
@@ -450,7 +465,8 @@ TEST(Faults, NoFeasibleViewpointForSeveralReplansHoldsSafelyAndResumes) {
       "[bounds]\nmin = -10 -5 -0.2\nmax = 10 5 14.6\n"
       "[ground]\ntype = ground\nz = 0\nthickness = 0.2\nmin = -10 -5\nmax = 10 5\n"
       "[tower]\ntype = box\ncenter = 0 2.6\nsize = 2 1.6\nheight = 8\n",
-      "waypoints = -6 0 0.3; -1 0 0.3; -1 0 13.5; -1 0 0.3; 6 0 0.3\nspeed = 1.0\npauses = 0 0 4 0 0\n");
+      "waypoints = -6 0 0.3; -1 0 0.3; -1 0 13.5; -1 0 0.3; 6 0 0.3\nspeed = 1.0\npauses = 0 0 4 0 "
+      "0\n");
   const auto& pre = sc.chase.preplanner;
   ASSERT_GT(13.5, pre.max_altitude + pre.relaxed_d_u + pre.r_safe);
   EventLog log;

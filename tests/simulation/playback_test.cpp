@@ -4,24 +4,24 @@
 // SENA sequence replays with no collision.
 #include <cinechaser/io/InputFileError.h>
 #include <cinechaser/io/RawlogReader.h>
+#include <cinechaser/report/ChaseRun.h>
 #include <cinechaser/report/RunOutputFolder.h>
 #include <cinechaser/simulation/PlaybackFloorPath.h>
-#include <cinechaser/report/ChaseRun.h>
 #include <gtest/gtest.h>
 #include <mrpt/system/os.h>
 
-#include <filesystem>
 #include <mrpt/io/CFileGZOutputStream.h>
 #include <mrpt/io/CFileOutputStream.h>
+#include <mrpt/maps/CSimplePointsMap.h>
 #include <mrpt/obs/CActionCollection.h>
 #include <mrpt/obs/CActionRobotMovement2D.h>
 #include <mrpt/obs/CObservationBearingRange.h>
-#include <mrpt/maps/CSimplePointsMap.h>
 #include <mrpt/obs/CObservationOdometry.h>
 #include <mrpt/obs/CObservationPointCloud.h>
 #include <mrpt/obs/CObservationRobotPose.h>
 #include <mrpt/obs/CSensoryFrame.h>
 #include <mrpt/serialization/CArchive.h>
+#include <filesystem>
 
 #include <cstdlib>
 #include <filesystem>
@@ -33,12 +33,12 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr double kTol = 1e-6;           // [m] exact geometry (float-free paths)
-constexpr double kPoseTol = 1e-3;       // [m] positions through MRPT's float measurements
-constexpr double kObsPeriod = 0.2;      // [s] 5 Hz observations
-constexpr int kObservations = 46;       // 9 s of motion
-constexpr double kSpeed = 0.6;          // [m/s]
-constexpr double kEpoch = 1.6e9;        // [s] stamp of the first observation
+constexpr double kTol = 1e-6;       // [m] exact geometry (float-free paths)
+constexpr double kPoseTol = 1e-3;   // [m] positions through MRPT's float measurements
+constexpr double kObsPeriod = 0.2;  // [s] 5 Hz observations
+constexpr int kObservations = 46;   // 9 s of motion
+constexpr double kSpeed = 0.6;      // [m/s]
+constexpr double kEpoch = 1.6e9;    // [s] stamp of the first observation
 
 /// The true target: along y = -2 from x = -2.7 at kSpeed, heading +x, z = 0.
 mrpt::math::TPoint3D truth(int k) { return {-2.7 + kSpeed * kObsPeriod * k, -2.0, 0.0}; }
@@ -47,13 +47,15 @@ Timestamp stampOf(int k) { return timestampFromSeconds(kEpoch + kObsPeriod * k);
 class PlaybackTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("cinechaser_playback_test_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("cinechaser_playback_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     // A room with a pillar north of the target's line.
-    std::ofstream(dir_ / "room.ini") << "[bounds]\nmin = -6 -6 0\nmax = 6 6 4\n"
-                                        "[pillar]\ntype = box\ncenter = 0 0.4\nsize = 1.2 1.2\nheight = 3\n";
+    std::ofstream(dir_ / "room.ini")
+        << "[bounds]\nmin = -6 -6 0\nmax = 6 6 4\n"
+           "[pillar]\ntype = box\ncenter = 0 0.4\nsize = 1.2 1.2\nheight = 3\n";
   }
   void TearDown() override { fs::remove_all(dir_); }
 
@@ -61,14 +63,16 @@ class PlaybackTest : public ::testing::Test {
   std::string writeIni(const std::string& rawlog, const std::string& target_section,
                        const std::string& extra = "") {
     const std::string path = (dir_ / "playback.ini").string();
-    std::ofstream(path) << "[include]\nfiles = " << CINECHASER_SOURCE_DIR << "/config/planner.ini\n"
-                        << "[playback]\nname = small\nrawlog = " << rawlog << "\ntail = 1.0\n"
-                        << "via_points = 2.7 -2 0.3\nevaluate_prediction = false\n"
-                        << "[playback.target]\n" << target_section << "\nz_offset = 0.3\n"
-                        << "[playback.map]\nsource = world\n"
-                        << "[world]\nsource = primitives\npath = room.ini\n"
-                        << "[world.collision]\nresolution = 0.2\n[world.visibility]\nresolution = 0.2\n"
-                        << extra;
+    std::ofstream(path)
+        << "[include]\nfiles = " << CINECHASER_SOURCE_DIR << "/config/planner.ini\n"
+        << "[playback]\nname = small\nrawlog = " << rawlog << "\ntail = 1.0\n"
+        << "via_points = 2.7 -2 0.3\nevaluate_prediction = false\n"
+        << "[playback.target]\n"
+        << target_section << "\nz_offset = 0.3\n"
+        << "[playback.map]\nsource = world\n"
+        << "[world]\nsource = primitives\npath = room.ini\n"
+        << "[world.collision]\nresolution = 0.2\n[world.visibility]\nresolution = 0.2\n"
+        << extra;
     return path;
   }
 
@@ -76,7 +80,8 @@ class PlaybackTest : public ::testing::Test {
 };
 
 template <typename Archive>
-void writeRobotPose(Archive& ar, int k, const std::string& label, mrpt::obs::CSensoryFrame* frame = nullptr) {
+void writeRobotPose(Archive& ar, int k, const std::string& label,
+                    mrpt::obs::CSensoryFrame* frame = nullptr) {
   auto o = mrpt::obs::CObservationRobotPose::Create();
   o->sensorLabel = label;
   o->timestamp = stampOf(k);
@@ -166,14 +171,17 @@ void writeBytes(const std::string& path, const std::vector<char>& b, std::size_t
   std::ofstream(path, std::ios::binary).write(b.data(), static_cast<std::streamsize>(n));
 }
 
-std::size_t replanBound(double duration, double period) { return static_cast<std::size_t>(duration / period); }
+std::size_t replanBound(double duration, double period) {
+  return static_cast<std::size_t>(duration / period);
+}
 
 }  // namespace
 
 TEST_F(PlaybackTest, ObservationsFormatReplaysEveryObservationWithPlans) {
   const std::string rawlog = (dir_ / "obs.rawlog").string();
   writeObservationsFormat(rawlog);
-  const PlaybackScenario ps = loadPlaybackScenario(writeIni(rawlog, "source = robot_pose\nsensor_label = target"));
+  const PlaybackScenario ps =
+      loadPlaybackScenario(writeIni(rawlog, "source = robot_pose\nsensor_label = target"));
   ASSERT_EQ(ps.observations.size(), static_cast<std::size_t>(kObservations));
   EXPECT_EQ(ps.stats.entries, static_cast<std::size_t>(2 * kObservations));
   EXPECT_EQ(ps.stats.target_candidates, static_cast<std::size_t>(kObservations));
@@ -186,10 +194,12 @@ TEST_F(PlaybackTest, ObservationsFormatReplaysEveryObservationWithPlans) {
   EXPECT_EQ(rec.observations.size(), static_cast<std::size_t>(kObservations));
   // Samples every dt from the first observation to the last plus the tail.
   const double span = kObsPeriod * (kObservations - 1);
-  EXPECT_EQ(rec.samples.size(), static_cast<std::size_t>(std::floor((span + 1.0) / 0.05 + 1e-9)) + 1);
+  EXPECT_EQ(rec.samples.size(),
+            static_cast<std::size_t>(std::floor((span + 1.0) / 0.05 + 1e-9)) + 1);
   std::size_t observed = 0;
   for (const auto& s : rec.samples) observed += s.observed;
-  EXPECT_EQ(observed, static_cast<std::size_t>(kObservations));  // one observation per 0.2 s, ticks every 0.05 s
+  EXPECT_EQ(observed, static_cast<std::size_t>(
+                          kObservations));  // one observation per 0.2 s, ticks every 0.05 s
   // At least one replan per replan period over the chase, at most one per navigation step.
   EXPECT_GE(rec.replans.size(), replanBound(span, ps.scenario.chase.pipeline.replan_period));
   EXPECT_LE(rec.replans.size(), rec.samples.size() + static_cast<std::size_t>(kObservations));
@@ -202,11 +212,14 @@ TEST_F(PlaybackTest, ObservationsFormatReplaysEveryObservationWithPlans) {
 }
 
 TEST_F(PlaybackTest, BothFormatsGiveTheSameRunAndOdometryIntegratesToTheTruth) {
-  const std::string obs = (dir_ / "obs.rawlog").string(), frames = (dir_ / "frames.rawlog").string();
+  const std::string obs = (dir_ / "obs.rawlog").string(),
+                    frames = (dir_ / "frames.rawlog").string();
   writeObservationsFormat(obs);
   writeFramesFormat(frames, true);
-  const PlaybackScenario a = loadPlaybackScenario(writeIni(obs, "source = robot_pose\nsensor_label = target"));
-  const PlaybackScenario b = loadPlaybackScenario(writeIni(frames, "source = robot_pose\nsensor_label = target"));
+  const PlaybackScenario a =
+      loadPlaybackScenario(writeIni(obs, "source = robot_pose\nsensor_label = target"));
+  const PlaybackScenario b =
+      loadPlaybackScenario(writeIni(frames, "source = robot_pose\nsensor_label = target"));
   EXPECT_EQ(b.stats.entries, static_cast<std::size_t>(kObservations));  // action + frame pairs
   ASSERT_EQ(a.observations.size(), b.observations.size());
   const RunRecord ra = replay(a), rb = replay(b);
@@ -253,16 +266,18 @@ TEST_F(PlaybackTest, BearingRangeCombinedWithTheObserverPoseGivesTheTarget) {
 TEST_F(PlaybackTest, RunFolderHoldsTheOutputsAndTheRawlogReplaysAgain) {
   const std::string rawlog = (dir_ / "obs.rawlog").string();
   writeObservationsFormat(rawlog);
-  const PlaybackScenario ps = loadPlaybackScenario(writeIni(rawlog, "source = robot_pose\nsensor_label = target"));
+  const PlaybackScenario ps =
+      loadPlaybackScenario(writeIni(rawlog, "source = robot_pose\nsensor_label = target"));
   const PlaybackOutput out = runPlayback(ps, (dir_ / "out").string());
-  for (const char* f : {kMetricsJsonFile, kRunRawlogFile, kTopDownPngFile, kTimePlotsPngFile, "config.ini",
-                        kPlaybackInfoFile})
+  for (const char* f : {kMetricsJsonFile, kRunRawlogFile, kTopDownPngFile, kTimePlotsPngFile,
+                        "config.ini", kPlaybackInfoFile})
     EXPECT_TRUE(fs::exists(fs::path(out.directory) / f)) << f;
   for (const auto& e : fs::directory_iterator(dir_ / "out"))
     EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
   // The output rawlog replays: its target observations are the ones used.
-  const PlaybackScenario again = loadPlaybackScenario(writeIni(
-      (fs::path(out.directory) / kRunRawlogFile).string(), "source = robot_pose\nsensor_label = target_observation"));
+  const PlaybackScenario again =
+      loadPlaybackScenario(writeIni((fs::path(out.directory) / kRunRawlogFile).string(),
+                                    "source = robot_pose\nsensor_label = target_observation"));
   ASSERT_EQ(again.observations.size(), ps.observations.size());
   for (std::size_t k = 0; k < ps.observations.size(); ++k) {
     EXPECT_EQ(again.observations[k].stamp, ps.observations[k].stamp);
@@ -275,7 +290,8 @@ TEST_F(PlaybackTest, TruncatedRawlogFailsNamingTheEntry) {
     const std::string full = (dir_ / "full.rawlog").string(), cut = (dir_ / "cut.rawlog").string();
     writeFramesFormat(full, gzip);
     const auto bytes = readBytes(full);
-    writeBytes(cut, bytes, bytes.size() / 2 + 7);  // frames have equal sizes: off an object boundary
+    writeBytes(cut, bytes,
+               bytes.size() / 2 + 7);  // frames have equal sizes: off an object boundary
     try {
       loadPlaybackScenario(writeIni(cut, "source = robot_pose\nsensor_label = target"));
       ADD_FAILURE() << "a truncated rawlog was accepted (gzip " << gzip << ")";
@@ -283,7 +299,8 @@ TEST_F(PlaybackTest, TruncatedRawlogFailsNamingTheEntry) {
       EXPECT_EQ(e.where(), InputFileError::Where::kEntry) << e.what();
       EXPECT_GT(e.index(), 0u);
       EXPECT_LT(e.index(), static_cast<std::size_t>(2 * kObservations));
-      EXPECT_NE(std::string(e.what()).find("entry " + std::to_string(e.index())), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("entry " + std::to_string(e.index())), std::string::npos)
+          << e.what();
     }
   }
 }
@@ -297,18 +314,22 @@ TEST_F(PlaybackTest, NoTargetObservationsIsAClearError) {
   } catch (const InputFileError& e) {
     const std::string w = e.what();
     EXPECT_NE(w.find("no target observations"), std::string::npos) << w;
-    EXPECT_NE(w.find("other x" + std::to_string(kObservations)), std::string::npos) << w;  // the labels found
+    EXPECT_NE(w.find("other x" + std::to_string(kObservations)), std::string::npos)
+        << w;  // the labels found
   }
 }
 
 TEST_F(PlaybackTest, UnknownSectionsAndKeysAreErrors) {
   const std::string rawlog = (dir_ / "obs.rawlog").string();
   writeObservationsFormat(rawlog);
-  EXPECT_THROW(loadPlaybackScenario(writeIni(rawlog, "source = robot_pose", "[playbak]\nx = 1\n")), ConfigError);
-  EXPECT_THROW(loadPlaybackScenario(writeIni(rawlog, "source = robot_pose\nsensor_lable = target")), ConfigError);
-  EXPECT_THROW(loadPlaybackScenario(writeIni(rawlog, "source = camera")), ConfigError);
-  EXPECT_THROW(loadPlaybackScenario(writeIni(rawlog, "source = robot_pose"), {"playback.target.speed=-1"}),
+  EXPECT_THROW(loadPlaybackScenario(writeIni(rawlog, "source = robot_pose", "[playbak]\nx = 1\n")),
                ConfigError);
+  EXPECT_THROW(loadPlaybackScenario(writeIni(rawlog, "source = robot_pose\nsensor_lable = target")),
+               ConfigError);
+  EXPECT_THROW(loadPlaybackScenario(writeIni(rawlog, "source = camera")), ConfigError);
+  EXPECT_THROW(
+      loadPlaybackScenario(writeIni(rawlog, "source = robot_pose"), {"playback.target.speed=-1"}),
+      ConfigError);
 }
 
 TEST_F(PlaybackTest, ThreeDScansBuildAnOctoMapWithTheWallAndFreeSpace) {
@@ -324,7 +345,8 @@ TEST_F(PlaybackTest, ThreeDScansBuildAnOctoMapWithTheWallAndFreeSpace) {
     pc.sensorPose = mrpt::poses::CPose3D(0, 0, 1, 0, 0, 0);
     auto pts = mrpt::maps::CSimplePointsMap::Create();
     for (double y = -3; y <= 3 + kTol; y += 0.05)
-      for (double z = 0; z <= 2.4 + kTol; z += 0.05) pts->insertPoint(3.5f, static_cast<float>(y), static_cast<float>(z - 1.0));
+      for (double z = 0; z <= 2.4 + kTol; z += 0.05)
+        pts->insertPoint(3.5f, static_cast<float>(y), static_cast<float>(z - 1.0));
     pc.pointcloud = pts;
     ar << pc;
     for (int k = 0; k < kObservations; ++k) writeRobotPose(ar, k, "target");
@@ -336,7 +358,8 @@ TEST_F(PlaybackTest, ThreeDScansBuildAnOctoMapWithTheWallAndFreeSpace) {
   const OccupancyGrid& g = ps.scenario.collision_grid;
   EXPECT_EQ(g.cellAt({3.5, 0.0, 1.0}), OccupancyGrid::kOccupied);  // the wall
   EXPECT_EQ(g.cellAt({1.5, 0.0, 1.0}), OccupancyGrid::kFree);      // a ray crossed it
-  EXPECT_EQ(g.cellAt({5.0, 0.0, 1.0}, OccupancyGrid::kUnknown), OccupancyGrid::kUnknown);  // behind the wall
+  EXPECT_EQ(g.cellAt({5.0, 0.0, 1.0}, OccupancyGrid::kUnknown),
+            OccupancyGrid::kUnknown);  // behind the wall
 }
 
 TEST(PlaybackFloorPath, GoesThroughTheDoorKeepingClearance) {
@@ -352,7 +375,8 @@ TEST(PlaybackFloorPath, GoesThroughTheDoorKeepingClearance) {
     for (int i = 49; i <= 50; ++i)
       if (j < 24 || j >= 36) grid.setCell(i, j, 0, OccupancyGrid::kOccupied);
   constexpr double kClearance = 0.3;
-  const FloorPathResult r = planFloorPath(grid, {{1.05, 0.55, 0.05}, {9.05, 0.55, 0.05}}, kClearance);
+  const FloorPathResult r =
+      planFloorPath(grid, {{1.05, 0.55, 0.05}, {9.05, 0.55, 0.05}}, kClearance);
   ASSERT_EQ(r.status, FloorPathResult::Status::kOk) << r.message;
   // Brute force: every point of the path keeps the clearance from every occupied cell centre.
   double min_d = 1e9;
@@ -371,7 +395,8 @@ TEST(PlaybackFloorPath, GoesThroughTheDoorKeepingClearance) {
   EXPECT_NEAR(r.min_clearance, min_d, 0.5 * g.resolution);
   // It is at least the detour through the door's passable gap, and not much more.
   const double gap_low = 2.4 + kClearance;  // lowest passable y in the door (cell centres)
-  const double lower = std::hypot(5.0 - 1.05, gap_low - 0.55) + std::hypot(9.05 - 5.0, gap_low - 0.55);
+  const double lower =
+      std::hypot(5.0 - 1.05, gap_low - 0.55) + std::hypot(9.05 - 5.0, gap_low - 0.55);
   EXPECT_GE(r.length, lower - g.resolution);
   EXPECT_LE(r.length, 1.1 * lower);
   EXPECT_NEAR(r.path.front().z, 0.05, kTol);
@@ -385,7 +410,8 @@ TEST(PlaybackFloorPath, BlockedWaypointAndNoPathAreStatuses) {
   g.nz = 1;
   OccupancyGrid grid(g);
   for (int j = 0; j < g.ny; ++j) grid.setCell(20, j, 0, OccupancyGrid::kOccupied);  // a closed wall
-  EXPECT_EQ(planFloorPath(grid, {{0.5, 1.0, 0.05}, {3.5, 1.0, 0.05}}, 0.2).status, FloorPathResult::Status::kNoPath);
+  EXPECT_EQ(planFloorPath(grid, {{0.5, 1.0, 0.05}, {3.5, 1.0, 0.05}}, 0.2).status,
+            FloorPathResult::Status::kNoPath);
   EXPECT_EQ(planFloorPath(grid, {{2.05, 1.0, 0.05}, {3.5, 1.0, 0.05}}, 0.2).status,
             FloorPathResult::Status::kBlockedWaypoint);
   EXPECT_EQ(planFloorPath(grid, {{0.5, 1.0, 7.0}, {3.5, 1.0, 7.0}}, 0.2).status,
@@ -400,15 +426,18 @@ TEST(PlaybackShippedSequence, SenaFacultyReplaysWithoutCollision) {
                                "/datasets/2006-01ENE-21-SENA_Telecom Faculty_one_loop_only.rawlog"))
     GTEST_SKIP() << "mrpt-common is not installed: no SENA rawlog (apt-get install mrpt-common)";
   constexpr double kDuration = 25.0;  // [s] of the 58.8 s loop, to keep the test fast
-  const PlaybackScenario ps = loadPlaybackScenario(ini, {"playback.duration=" + std::to_string(kDuration)});
+  const PlaybackScenario ps =
+      loadPlaybackScenario(ini, {"playback.duration=" + std::to_string(kDuration)});
   ASSERT_TRUE(ps.stats.laser.has_value());
-  EXPECT_EQ(ps.stats.laser->scans, ps.stats.classes.at("mrpt::obs::CObservation2DRangeScan"));  // every scan built the map
-  EXPECT_GT(ps.observations.size(), 80u);                    // ~3.8 Hz over kDuration
+  EXPECT_EQ(ps.stats.laser->scans,
+            ps.stats.classes.at("mrpt::obs::CObservation2DRangeScan"));  // every scan built the map
+  EXPECT_GT(ps.observations.size(), 80u);                                // ~3.8 Hz over kDuration
   EXPECT_LE(secondsBetween(ps.observations.front().stamp, ps.observations.back().stamp), kDuration);
   const RunRecord rec = replay(ps);
   const RunMetrics m = computeMetrics(rec);
   EXPECT_EQ(m.collisions, 0);
   EXPECT_GT(m.min_clearance_m, 0.0);
-  EXPECT_GE(static_cast<std::size_t>(m.replans), replanBound(kDuration, ps.scenario.chase.pipeline.replan_period));
+  EXPECT_GE(static_cast<std::size_t>(m.replans),
+            replanBound(kDuration, ps.scenario.chase.pipeline.replan_period));
   EXPECT_GT(m.flight_distance_m, 0.5 * ps.scenario.target.length());  // it followed the robot
 }

@@ -43,8 +43,10 @@ const CityFixture& city() {
 // The robot polygon of [CReactiveNavigationSystem] (robot frame).
 mrpt::math::TPolygon2D robotShape(const mrpt::config::CConfigFileBase& cfg) {
   std::vector<double> xs, ys;
-  cfg.read_vector("CReactiveNavigationSystem", "RobotModel_shape2D_xs", std::vector<double>(), xs, true);
-  cfg.read_vector("CReactiveNavigationSystem", "RobotModel_shape2D_ys", std::vector<double>(), ys, true);
+  cfg.read_vector("CReactiveNavigationSystem", "RobotModel_shape2D_xs", std::vector<double>(), xs,
+                  true);
+  cfg.read_vector("CReactiveNavigationSystem", "RobotModel_shape2D_ys", std::vector<double>(), ys,
+                  true);
   mrpt::math::TPolygon2D poly;
   for (std::size_t i = 0; i < xs.size(); ++i) poly.emplace_back(xs[i], ys[i]);
   return poly;
@@ -52,7 +54,8 @@ mrpt::math::TPolygon2D robotShape(const mrpt::config::CConfigFileBase& cfg) {
 
 // Brute force: an occupied cell of the slice at height z (its centre, as MRPT senses it)
 // inside the robot polygon placed at `pose`.
-bool collides(const OccupancyGrid& grid, double z, const mrpt::math::TPolygon2D& shape, const mrpt::math::TPose2D& pose) {
+bool collides(const OccupancyGrid& grid, double z, const mrpt::math::TPolygon2D& shape,
+              const mrpt::math::TPose2D& pose) {
   const GridGeometry& g = grid.geometry();
   const int k = g.cellOf({0, 0, z})[2];
   double r = 0;
@@ -84,7 +87,8 @@ TEST(ReactiveTarget, ReachesEveryWaypointOfTheDefaultRouteWithoutCollision) {
   for (std::size_t i = 0; i < pts.size() && next < in.waypoints.size(); ++i)
     if (std::hypot(pts[i].x - in.waypoints[next].x, pts[i].y - in.waypoints[next].y) <=
         f.opts.waypoint_radius + kReachTol) {
-      EXPECT_LE(std::abs(times[i] - res.waypoint_times[next]), f.opts.dt + kReachTol) << "waypoint " << next;
+      EXPECT_LE(std::abs(times[i] - res.waypoint_times[next]), f.opts.dt + kReachTol)
+          << "waypoint " << next;
       ++next;
     }
   EXPECT_EQ(next, in.waypoints.size());
@@ -99,8 +103,8 @@ TEST(ReactiveTarget, ReachesEveryWaypointOfTheDefaultRouteWithoutCollision) {
       const auto& p1 = res.poses[i + 1];
       const mrpt::math::TPose2D p{p0.x + a * (p1.x - p0.x), p0.y + a * (p1.y - p0.y),
                                   p0.phi + a * mrpt::math::wrapToPi(p1.phi - p0.phi)};
-      ASSERT_FALSE(collides(f.grid, in.start.z, shape, p)) << "collision at t = " << times[i] << " s, pose "
-                                                          << p.asString();
+      ASSERT_FALSE(collides(f.grid, in.start.z, shape, p))
+          << "collision at t = " << times[i] << " s, pose " << p.asString();
       ++checked;
     }
   }
@@ -108,8 +112,9 @@ TEST(ReactiveTarget, ReachesEveryWaypointOfTheDefaultRouteWithoutCollision) {
   // The motion is MRPT's: it moves at up to robotMax_V_mps and takes its own time.
   const double v_max = f.cfg.read_double("CAbstractPTGBasedReactive", "robotMax_V_mps", 0, true);
   for (std::size_t i = 0; i + 1 < pts.size(); ++i)
-    EXPECT_LE(std::hypot(pts[i + 1].x - pts[i].x, pts[i + 1].y - pts[i].y) / (times[i + 1] - times[i]),
-              v_max * (1 + kSpeedTol));
+    EXPECT_LE(
+        std::hypot(pts[i + 1].x - pts[i].x, pts[i + 1].y - pts[i].y) / (times[i + 1] - times[i]),
+        v_max * (1 + kSpeedTol));
 }
 
 TEST(ReactiveTarget, BadInputIsRejected) {
@@ -130,7 +135,8 @@ TEST(ReactiveTarget, BlockedRouteIsReportedNotHidden) {
   ReactiveTargetOptions o = f.opts;
   o.timeout = 20;
   const mrpt::math::TPoint3D inside{-2.2, -1.5, 0.3};  // centre of the 2 m x 5 m block b04_box
-  ASSERT_TRUE(collides(f.grid, inside.z, robotShape(f.cfg), {inside.x, inside.y, 0}));  // the check can fail
+  ASSERT_TRUE(collides(f.grid, inside.z, robotShape(f.cfg),
+                       {inside.x, inside.y, 0}));  // the check can fail
   const ReactiveTargetInput in{&f.grid, {-12.5, -12.5, 0.3}, {inside}};
   const ReactiveTargetResult res = simulateReactiveTarget(in, o, f.cfg);
   EXPECT_NE(res.status, ReactiveTargetResult::Status::kCompleted);
@@ -140,8 +146,9 @@ TEST(ReactiveTarget, BlockedRouteIsReportedNotHidden) {
 
 TEST(ReactiveTarget, DroneChasesTheMrptTargetWithoutCollision) {
   // The scenario of the suite, on the first two via-points (a short route keeps it fast).
-  const Scenario sc = loadScenario(kScenario, {"target.waypoints=-12.5 -12.5 0.3; 0 -12.5 0.3; 0 -10 0.3; 0 -4 0.3",
-                                               "target.via_points=0 -12.5 0.3; 0 -4 0.3"});
+  const Scenario sc =
+      loadScenario(kScenario, {"target.waypoints=-12.5 -12.5 0.3; 0 -12.5 0.3; 0 -10 0.3; 0 -4 0.3",
+                               "target.via_points=0 -12.5 0.3; 0 -4 0.3"});
   ASSERT_EQ(sc.target_options.type, "mrpt_nav");
   EXPECT_NEAR(sc.target.position(sc.target.endTime()).y, -4, sc.simulation.harness.dt + 0.4);
   const RunRecord rec = simulate(sc);

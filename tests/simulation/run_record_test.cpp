@@ -9,8 +9,8 @@ namespace {
 
 constexpr double kTol = 1e-12;
 
-RunSample sample(double t, mrpt::math::TPoint3D target, mrpt::math::TPoint3D chaser, double psi, double phi,
-                 bool los, bool fov) {
+RunSample sample(double t, mrpt::math::TPoint3D target, mrpt::math::TPoint3D chaser, double psi,
+                 double phi, bool los, bool fov) {
   RunSample s;
   s.t = t;
   s.target = target;
@@ -23,8 +23,8 @@ RunSample sample(double t, mrpt::math::TPoint3D target, mrpt::math::TPoint3D cha
   return s;
 }
 
-ReplanRecord replan(bool replanned, bool ok, bool fallback, bool new_prediction, double pred, double pre, double sm,
-                    double total) {
+ReplanRecord replan(bool replanned, bool ok, bool fallback, bool new_prediction, double pred,
+                    double pre, double sm, double total) {
   ReplanRecord r;
   r.replanned = replanned;
   r.ok = ok;
@@ -62,11 +62,12 @@ TEST(ComputeMetrics, MatchesHandComputedValues) {
   const RunMetrics m = computeMetrics(handRecord());
   EXPECT_NEAR(m.sim_duration_s, 1.0, kTol);
   EXPECT_NEAR(m.occlusion_duration_s, 0.2 + 0.3 + 0.4, kTol);  // samples 1, 2 and 4
-  EXPECT_NEAR(m.out_of_fov_duration_s, 0.3, kTol);              // sample 2
+  EXPECT_NEAR(m.out_of_fov_duration_s, 0.3, kTol);             // sample 2
   EXPECT_NEAR(m.mean_visibility_m, (1.0 + 0.5) / 5, kTol);
-  EXPECT_NEAR(m.flight_distance_m, 5.0 + 2.0, kTol);            // (0,0,1)->(3,4,1)->(3,4,3)
+  EXPECT_NEAR(m.flight_distance_m, 5.0 + 2.0, kTol);  // (0,0,1)->(3,4,1)->(3,4,3)
   EXPECT_NEAR(m.target_mean_speed_mps, (1.0 + 2.0) / 1.0, kTol);
-  EXPECT_NEAR(m.mean_tracking_distance_m, (0 + 2 * std::sqrt(20.0) + 2 * std::sqrt(12.0)) / 5, kTol);
+  EXPECT_NEAR(m.mean_tracking_distance_m, (0 + 2 * std::sqrt(20.0) + 2 * std::sqrt(12.0)) / 5,
+              kTol);
   EXPECT_NEAR(m.min_clearance_m, -0.2, kTol);
   EXPECT_EQ(m.collisions, 2);  // samples 1-2, then sample 4
   EXPECT_EQ(m.replans, 3);     // the fallback between replans is not a replan

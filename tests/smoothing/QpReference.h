@@ -118,7 +118,8 @@ inline ReferenceQp buildReference(const SmootherInput& in, int K, int continuity
     const double T = q.T[static_cast<std::size_t>(k)];
     for (int d = 0; d <= continuity; ++d)
       for (int a = 0; a < 3; ++a) {
-        for (int j = d; j <= K; ++j) q.E(row, q.var(k, a, j)) = factorialRatio(j, d) * std::pow(T, j - d);
+        for (int j = d; j <= K; ++j)
+          q.E(row, q.var(k, a, j)) = factorialRatio(j, d) * std::pow(T, j - d);
         q.E(row, q.var(k + 1, a, d)) = -factorialRatio(d, d);
         ++row;
       }
@@ -212,8 +213,8 @@ inline IpResult solveInteriorPoint(const ReferenceQp& q, double tol = 1e-11, int
     const double aa = std::min(maxStep(s, ds), maxStep(z, dz));
     const double mu_aff = (s + aa * ds).dot(z + aa * dz) / p;
     const double sigma = std::pow(mu_aff / mu, 3);
-    const Eigen::VectorXd rc = -s.cwiseProduct(z) - ds.cwiseProduct(dz) +
-                               Eigen::VectorXd::Constant(p, sigma * mu);
+    const Eigen::VectorXd rc =
+        -s.cwiseProduct(z) - ds.cwiseProduct(dz) + Eigen::VectorXd::Constant(p, sigma * mu);
     direction(rc, dx, dy, ds, dz);
     const double a = std::min(1.0, 0.995 * std::min(maxStep(s, ds), maxStep(z, dz)));
     x += a * dx;

@@ -50,9 +50,10 @@ TEST(SmootherOptions, SaveLoadRoundTrip) {
 }
 
 TEST(SmootherOptions, RejectsBadValuesAndUnknownKeys) {
-  const char* bad[] = {"K = 3",           "lambda = -1",          "max_speed = 0",
-                       "limit_policy = x", "method = ipopt",       "max_time_scale = 0.5",
-                       "max_yaw_rate = 0", "equality_tolerance = 1e-3", "r_c = 0.2"};
+  const char* bad[] = {
+      "K = 3",          "lambda = -1",          "max_speed = 0",    "limit_policy = x",
+      "method = ipopt", "max_time_scale = 0.5", "max_yaw_rate = 0", "equality_tolerance = 1e-3",
+      "r_c = 0.2"};
   for (const char* line : bad) {
     mrpt::config::CConfigFileMemory cfg(std::string("[smoother]\n") + line + "\n");
     SmootherOptions o;

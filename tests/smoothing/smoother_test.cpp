@@ -11,7 +11,8 @@ namespace {
 using qpref::buildReference;
 using qpref::makeCorridorCase;
 
-constexpr double kEqualityTol = 1e-6;      // [m, m/s, ...] equality residual a certified solution must meet
+constexpr double kEqualityTol =
+    1e-6;  // [m, m/s, ...] equality residual a certified solution must meet
 constexpr double kObjectiveRelTol = 1e-3;  // required gap to the exact optimum
 constexpr double kCertifiedRelTol = 1e-7;  // a certified optimum matches the reference this well
 constexpr double kPositionTol = 1e-6;      // [m] trajectory vs the KKT reference
@@ -147,8 +148,8 @@ TEST(Smoother, JerkIntegralMatchesQuadrature) {
   for (std::size_t k = 0; k < r.trajectory.numPieces(); ++k) {
     const double T = r.trajectory.pieceDuration(k);
     for (int i = 0; i < 5; ++i)
-      integral += 0.5 * T * wg[i] *
-                  r.trajectory.derivativeInPiece(k, 0.5 * (xg[i] + 1.0), 3).squaredNorm();
+      integral +=
+          0.5 * T * wg[i] * r.trajectory.derivativeInPiece(k, 0.5 * (xg[i] + 1.0), 3).squaredNorm();
   }
   EXPECT_LE(relGap(r.jerk_integral, integral), 1e-10);
   double wp = 0;
@@ -172,8 +173,9 @@ TEST(Smoother, LargeLambdaPassesThroughViewpoints) {
     previous = r.waypoint_error;
     last_max = 0;
     for (std::size_t k = 0; k < in.viewpoints.size(); ++k)
-      last_max = std::max(last_max, (r.trajectory.derivative(in.knots[k + 1], 0) -
-                                     toEigen(in.viewpoints[k])).norm());
+      last_max = std::max(
+          last_max,
+          (r.trajectory.derivative(in.knots[k + 1], 0) - toEigen(in.viewpoints[k])).norm());
   }
   EXPECT_LT(last_max, 1e-4);  // [m] error ~ 1/lambda; ~1e-5 m expected at lambda = 5e6
 }
@@ -270,7 +272,8 @@ TEST(Smoother, YawPointsAtTargetAndUnwraps) {
   for (std::size_t i = 0; i < times.size(); ++i)
     EXPECT_NEAR(std::remainder(r.yaw.samples()[i] - bearing(r, in, times[i]), 2 * M_PI), 0.0, 1e-9);
   for (std::size_t i = 1; i < times.size(); ++i)  // unwrapped: no 2 pi jumps
-    EXPECT_LT(std::abs(r.yaw.samples()[i] - r.yaw.samples()[i - 1]), o.max_yaw_rate * o.yaw_sample_dt + 1e-12);
+    EXPECT_LT(std::abs(r.yaw.samples()[i] - r.yaw.samples()[i - 1]),
+              o.max_yaw_rate * o.yaw_sample_dt + 1e-12);
   EXPECT_GT(r.yaw.yaw(in.knots.back()) - r.yaw.yaw(0.0), 6.0);
   EXPECT_LE(r.yaw_max_error, 1e-9);
 }
@@ -288,7 +291,8 @@ TEST(Smoother, YawRespectsRateLimit) {
     ASSERT_LE(std::abs(r.yaw.yawRate(t)), o.max_yaw_rate * (1 + 1e-12));
     const double h = 1e-4;  // finite differences of yaw(t) obey the limit too
     if (t > h && t < 4.0 - h) {
-      EXPECT_LE(std::abs((r.yaw.yaw(t + h) - r.yaw.yaw(t - h)) / (2 * h)), o.max_yaw_rate * (1 + 1e-9));
+      EXPECT_LE(std::abs((r.yaw.yaw(t + h) - r.yaw.yaw(t - h)) / (2 * h)),
+                o.max_yaw_rate * (1 + 1e-9));
     }
   }
   EXPECT_GT(r.yaw_max_error, 0.1);

@@ -8,8 +8,8 @@
 namespace cinechaser {
 namespace {
 
-constexpr double kFdStep = 1e-5;   // [s] central-difference step
-constexpr double kFdTol = 1e-6;    // relative agreement of derivatives with differences
+constexpr double kFdStep = 1e-5;  // [s] central-difference step
+constexpr double kFdTol = 1e-6;   // relative agreement of derivatives with differences
 constexpr double kExactTol = 1e-12;
 
 PiecewisePolynomialTrajectory randomTrajectory(unsigned seed, int K, int N) {
@@ -20,7 +20,8 @@ PiecewisePolynomialTrajectory randomTrajectory(unsigned seed, int K, int N) {
   for (int k = 0; k < N; ++k) {
     knots.push_back(knots.back() + 0.5 + 0.5 * (u(rng) + 1.0));
     Eigen::Matrix3Xd P(3, K + 1);
-    for (int i = 0; i <= K; ++i) P.col(i) = Eigen::Vector3d(u(rng), u(rng), u(rng)) + Eigen::Vector3d(k, 0, 0);
+    for (int i = 0; i <= K; ++i)
+      P.col(i) = Eigen::Vector3d(u(rng), u(rng), u(rng)) + Eigen::Vector3d(k, 0, 0);
     pieces.push_back(P);
   }
   return PiecewisePolynomialTrajectory(knots, pieces);
@@ -57,8 +58,9 @@ TEST(PiecewisePolynomialTrajectory, PositionIsTheBernsteinSum) {
 TEST(PiecewisePolynomialTrajectory, HighDegreeUsesTheSameFormulas) {
   const auto tr = randomTrajectory(9, 20, 1);  // beyond the small-buffer size
   for (int s = 0; s <= 10; ++s)
-    EXPECT_LE((tr.derivativeInPiece(0, s / 10.0, 0) - bernsteinSum(tr.controlPoints(0), s / 10.0)).norm(),
-              1e-10);
+    EXPECT_LE(
+        (tr.derivativeInPiece(0, s / 10.0, 0) - bernsteinSum(tr.controlPoints(0), s / 10.0)).norm(),
+        1e-10);
   const auto H = tr.hodographControlPoints(0, 2);
   EXPECT_LE((tr.derivativeInPiece(0, 1.0, 2) - H.col(H.cols() - 1)).norm(), 1e-6 * (1 + H.norm()));
 }
@@ -70,8 +72,9 @@ TEST(PiecewisePolynomialTrajectory, DerivativesMatchFiniteDifferences) {
       const double t = tr.startTime() + (tr.endTime() - tr.startTime()) * s / 40.0;
       if (std::abs(t - tr.knots()[1]) < 10 * kFdStep) continue;
       for (int order = 1; order <= 3; ++order) {
-        const Eigen::Vector3d fd = (tr.derivative(t + kFdStep, order - 1) -
-                                    tr.derivative(t - kFdStep, order - 1)) / (2 * kFdStep);
+        const Eigen::Vector3d fd =
+            (tr.derivative(t + kFdStep, order - 1) - tr.derivative(t - kFdStep, order - 1)) /
+            (2 * kFdStep);
         const Eigen::Vector3d d = tr.derivative(t, order);
         EXPECT_LE((fd - d).norm(), kFdTol * (1 + d.norm())) << "order " << order << " t " << t;
       }

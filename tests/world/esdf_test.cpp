@@ -9,9 +9,9 @@
 namespace cinechaser {
 namespace {
 
-constexpr double kExact = 1e-5;     // [m] float storage of exact distances
-constexpr double kFdTol = 1e-5;     // gradient vs central differences
-constexpr double kFdStep = 1e-6;    // [m]
+constexpr double kExact = 1e-5;   // [m] float storage of exact distances
+constexpr double kFdTol = 1e-5;   // gradient vs central differences
+constexpr double kFdStep = 1e-6;  // [m]
 
 OccupancyGrid randomGrid(std::mt19937& rng, int nx, int ny, int nz, double fill, double res = 0.1) {
   GridGeometry g;
@@ -33,11 +33,13 @@ double bruteForce(const OccupancyGrid& grid, int i, int j, int k) {
     for (int b = 0; b < g.ny; ++b)
       for (int a = 0; a < g.nx; ++a)
         if (grid.occupied(a, b, c) != self_occ)
-          best = std::min(best, std::sqrt(double((a - i) * (a - i) + (b - j) * (b - j) + (c - k) * (c - k))));
+          best = std::min(
+              best, std::sqrt(double((a - i) * (a - i) + (b - j) * (b - j) + (c - k) * (c - k))));
   return (self_occ ? -1.0 : 1.0) * best * g.resolution;
 }
 
-class EsdfBruteForce : public ::testing::TestWithParam<std::tuple<int, int, int, double, unsigned>> {};
+class EsdfBruteForce
+    : public ::testing::TestWithParam<std::tuple<int, int, int, double, unsigned>> {};
 
 TEST_P(EsdfBruteForce, ExactAtVoxelCentres) {
   const auto [nx, ny, nz, fill, seed] = GetParam();
@@ -57,15 +59,12 @@ TEST_P(EsdfBruteForce, ExactAtVoxelCentres) {
       }
 }
 
-INSTANTIATE_TEST_SUITE_P(RandomWorlds, EsdfBruteForce,
-                         ::testing::Values(std::make_tuple(9, 7, 5, 0.05, 1u),
-                                           std::make_tuple(12, 11, 10, 0.02, 2u),
-                                           std::make_tuple(10, 10, 10, 0.3, 3u),
-                                           std::make_tuple(1, 13, 6, 0.1, 4u),
-                                           std::make_tuple(17, 1, 1, 0.2, 5u),
-                                           std::make_tuple(6, 6, 6, 0.0, 6u),
-                                           std::make_tuple(5, 4, 3, 1.0, 7u),
-                                           std::make_tuple(20, 3, 8, 0.01, 8u)));
+INSTANTIATE_TEST_SUITE_P(
+    RandomWorlds, EsdfBruteForce,
+    ::testing::Values(std::make_tuple(9, 7, 5, 0.05, 1u), std::make_tuple(12, 11, 10, 0.02, 2u),
+                      std::make_tuple(10, 10, 10, 0.3, 3u), std::make_tuple(1, 13, 6, 0.1, 4u),
+                      std::make_tuple(17, 1, 1, 0.2, 5u), std::make_tuple(6, 6, 6, 0.0, 6u),
+                      std::make_tuple(5, 4, 3, 1.0, 7u), std::make_tuple(20, 3, 8, 0.01, 8u)));
 
 TEST(Esdf, CapAppliesToBothSigns) {
   GridGeometry g;
@@ -111,7 +110,8 @@ TEST(Esdf, OutsideTheGridIsClampedToTheFaceValues) {
   const Esdf esdf = Esdf::compute(grid);
   const auto& g = grid.geometry();
   const auto corner = g.cellCenter(0, 0, 0);
-  EXPECT_DOUBLE_EQ(esdf.distance({corner.x - 5, corner.y - 5, corner.z - 5}), esdf.cellDistance(0, 0, 0));
+  EXPECT_DOUBLE_EQ(esdf.distance({corner.x - 5, corner.y - 5, corner.z - 5}),
+                   esdf.cellDistance(0, 0, 0));
   const auto far = g.cellCenter(5, 5, 5);
   EXPECT_DOUBLE_EQ(esdf.distance({far.x + 7, far.y + 1, far.z + 100}), esdf.cellDistance(5, 5, 5));
   Eigen::Vector3d grad;

@@ -27,7 +27,8 @@ double bruteForce(const OccupancyGrid& grid, int i, int j, int k, double radius)
     for (int b = std::max(0, j - r); b <= std::min(g.ny - 1, j + r); ++b)
       for (int a = std::max(0, i - r); a <= std::min(g.nx - 1, i + r); ++a)
         if (grid.occupied(a, b, c))
-          best = std::min(best, std::sqrt(double((a - i) * (a - i) + (b - j) * (b - j) + (c - k) * (c - k))));
+          best = std::min(
+              best, std::sqrt(double((a - i) * (a - i) + (b - j) * (b - j) + (c - k) * (c - k))));
   return best * g.resolution;
 }
 
@@ -35,8 +36,8 @@ double bruteForce(const OccupancyGrid& grid, int i, int j, int k, double radius)
 /// DynamicEDT3D propagates obstacles between neighbours and is not always exact: where it
 /// reports more than we do, a brute-force search must confirm our value, and such cells
 /// must be rare.
-void expectEqualUpToCap(const Esdf& ours, const std::vector<float>& theirs, const OccupancyGrid& grid,
-                        double cap) {
+void expectEqualUpToCap(const Esdf& ours, const std::vector<float>& theirs,
+                        const OccupancyGrid& grid, double cap) {
   constexpr double kMaxInexactFraction = 1e-3;
   const auto& g = grid.geometry();
   std::size_t compared = 0, capped = 0, inexact = 0;
@@ -62,15 +63,17 @@ void expectEqualUpToCap(const Esdf& ours, const std::vector<float>& theirs, cons
       }
   EXPECT_GT(compared, g.size() / 4);
   EXPECT_LE(inexact, kMaxInexactFraction * compared);
-  std::printf("%zu free cells below the %.2f m cap (%zu where DynamicEDT3D overestimates), %zu beyond\n",
-              compared, cap, inexact, capped);
+  std::printf(
+      "%zu free cells below the %.2f m cap (%zu where DynamicEDT3D overestimates), %zu beyond\n",
+      compared, cap, inexact, capped);
 }
 
 class EsdfVsDynamicEdtCity : public ::testing::TestWithParam<double> {};
 
 TEST_P(EsdfVsDynamicEdtCity, EqualOnTheDefaultWorld) {
   const double cap = GetParam();
-  const WorldMap map = WorldMap::loadPrimitives(std::string(CINECHASER_SHARE_DIR) + "/worlds/city.ini");
+  const WorldMap map =
+      WorldMap::loadPrimitives(std::string(CINECHASER_SHARE_DIR) + "/worlds/city.ini");
   RasterOptions o;
   o.resolution = 0.2;
   const OccupancyGrid grid = map.rasterize(o);
@@ -103,7 +106,8 @@ TEST(EsdfVsDynamicEdtOctomap, EqualOnGeb079) {
     const auto hi = g.max();
     DynamicEDTOctomap ref(static_cast<float>(kCap), &tree,
                           octomap::point3d(g.min.x + half, g.min.y + half, g.min.z + half),
-                          octomap::point3d(hi.x - half, hi.y - half, hi.z - half), unknown_occupied);
+                          octomap::point3d(hi.x - half, hi.y - half, hi.z - half),
+                          unknown_occupied);
     ref.update(true);
     std::vector<float> theirs(g.size());
     for (int k = 0; k < g.nz; ++k)

@@ -25,7 +25,8 @@ void expectError(const std::string& text, const std::vector<std::string>& parts)
     ADD_FAILURE() << "no exception for:\n" << text;
   } catch (const ConfigError& e) {
     for (const auto& s : parts)
-      EXPECT_NE(std::string(e.what()).find(s), std::string::npos) << "'" << s << "' not in: " << e.what();
+      EXPECT_NE(std::string(e.what()).find(s), std::string::npos)
+          << "'" << s << "' not in: " << e.what();
   }
 }
 
@@ -89,7 +90,8 @@ TEST(PrimitiveWorld, NonConvexFootprintsMatchTheirDefinitions) {
       const double x = cx + u(rng), y = cy + u(rng);
       double lx, ly;
       toLocal(cx, cy, yaw, x, y, lx, ly);
-      if (std::abs(std::abs(lx) - 0.5 * sx) < 1e-9 || std::abs(std::abs(ly) - 0.5 * sy) < 1e-9) continue;
+      if (std::abs(std::abs(lx) - 0.5 * sx) < 1e-9 || std::abs(std::abs(ly) - 0.5 * sy) < 1e-9)
+        continue;
       const bool in_rect = std::abs(lx) <= 0.5 * sx && std::abs(ly) <= 0.5 * sy;
       const bool l_ref = in_rect && (ly <= -0.5 * sy + t || lx <= -0.5 * sx + t);
       const bool u_ref = in_rect && (ly <= -0.5 * sy + t || std::abs(lx) >= 0.5 * sx - t);
@@ -113,7 +115,8 @@ TEST(PrimitiveWorld, RasterisedVolumesMatch) {
       {PrimitiveWorld::box("b", 0.3, -0.2, 2.0, 1.0, 1.5, 0.4), 2.0, 6.0},
       {PrimitiveWorld::cylinder("c", 0.1, 0.2, 0.9, 1.5), M_PI * 0.81, 2 * M_PI * 0.9},
       {PrimitiveWorld::lShape("l", 0, 0, 3, 2, t, 1.5, 1.0), 3 * t + 2 * t - t * t, 10},
-      {PrimitiveWorld::uShape("u", 0, 0, 3, 2, t, 1.5, -0.7), 3 * t + 2 * (2 * t - t * t), 10 + 2 * (2 - t)},
+      {PrimitiveWorld::uShape("u", 0, 0, 3, 2, t, 1.5, -0.7), 3 * t + 2 * (2 * t - t * t),
+       10 + 2 * (2 - t)},
       {PrimitiveWorld::tShape("t", 0, 0, 3, 2, t, 1.5, 2.2), 3 * t + 2 * t - t * t, 10}};
   for (const auto& c : cases) {
     PrimitiveWorld w;
@@ -135,11 +138,15 @@ TEST(PrimitiveWorld, StrictErrorsNameSectionKeyAndValue) {
   expectError(box + "colour = red\n", {"test.ini", "[b1]", "unknown key 'colour'", "type box"});
   expectError("[b1]\ntype = pyramid\ncenter = 0 0\n", {"[b1] type = pyramid", "unknown type"});
   expectError("[b1]\ncenter = 0 0\n", {"[b1] type", "required"});
-  expectError("[b1]\ntype = box\ncenter = 0 0\nsize = 1 1\nheight = -2\n", {"[b1] height = -2", "> 0"});
-  expectError("[b1]\ntype = box\ncenter = 0 0\nsize = 1 1 1\nheight = 2\n", {"[b1] size = 1 1 1", "expected 2"});
-  expectError("[b1]\ntype = box\ncenter = 0 zero\nsize = 1 1\nheight = 2\n", {"[b1] center", "zero"});
+  expectError("[b1]\ntype = box\ncenter = 0 0\nsize = 1 1\nheight = -2\n",
+              {"[b1] height = -2", "> 0"});
+  expectError("[b1]\ntype = box\ncenter = 0 0\nsize = 1 1 1\nheight = 2\n",
+              {"[b1] size = 1 1 1", "expected 2"});
+  expectError("[b1]\ntype = box\ncenter = 0 zero\nsize = 1 1\nheight = 2\n",
+              {"[b1] center", "zero"});
   expectError("[b1]\ntype = box\nsize = 1 1\nheight = 2\n", {"[b1] center", "required"});
-  expectError("[b1]\ntype = box\ncenter = 0 0\nsize = 1 0\nheight = 2\n", {"[b1] size = 1 0", "> 0"});
+  expectError("[b1]\ntype = box\ncenter = 0 0\nsize = 1 0\nheight = 2\n",
+              {"[b1] size = 1 0", "> 0"});
   expectError("[c1]\ntype = cylinder\ncenter = 0 0\nradius = 1\nheight = 2\nyaw_deg = 10\n",
               {"[c1]", "unknown key 'yaw_deg'", "type cylinder"});
   expectError("[u1]\ntype = U\ncenter = 0 0\nsize = 2 3\nthickness = 1\nheight = 2\n",
@@ -150,7 +157,8 @@ TEST(PrimitiveWorld, StrictErrorsNameSectionKeyAndValue) {
               {"[k1] parts", "expected 4"});
   expectError("[g1]\ntype = ground\nmin = 0 0\nmax = -1 1\n", {"[g1] max = -1 1", "must exceed"});
   expectError("[bounds]\nmin = 0 0 0\nmax = 1 1 0\n" + box, {"[bounds] max = 1 1 0"});
-  expectError("[bounds]\nmin = 0 0 0\nmax = 1 1 1\ncolour = red\n", {"[bounds]", "unknown key 'colour'"});
+  expectError("[bounds]\nmin = 0 0 0\nmax = 1 1 1\ncolour = red\n",
+              {"[bounds]", "unknown key 'colour'"});
   expectError("[bounds]\nmin = 0 0 0\nmax = 1 1 1\n", {"test.ini", "no primitive"});
   expectError(box + "yaw_deg = inf\n", {"[b1] yaw_deg = inf"});
 }
@@ -166,7 +174,8 @@ TEST(PrimitiveWorld, FileErrorsNameTheFile) {
     EXPECT_NE(std::string(e.what()).find(p), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("duplicate key 'type'"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(PrimitiveWorld::loadFromFile((dir / "cinechaser_missing.ini").string()), ConfigError);
+  EXPECT_THROW(PrimitiveWorld::loadFromFile((dir / "cinechaser_missing.ini").string()),
+               ConfigError);
   std::filesystem::remove(p);
 }
 

@@ -9,9 +9,9 @@
 namespace cinechaser {
 namespace {
 
-constexpr double kExact = 0.0;         // psi is a min over stored floats: bit-identical
-constexpr double kSampleStep = 1e-4;   // [m] dense sampling step of the reference traversal
-constexpr double kBoxTol = 1e-9;       // [m] segment-voxel touching tolerance
+constexpr double kExact = 0.0;        // psi is a min over stored floats: bit-identical
+constexpr double kSampleStep = 1e-4;  // [m] dense sampling step of the reference traversal
+constexpr double kBoxTol = 1e-9;      // [m] segment-voxel touching tolerance
 
 OccupancyGrid blockWorld(std::mt19937& rng, int n_blocks, const GridGeometry& g) {
   OccupancyGrid grid(g);
@@ -20,7 +20,8 @@ OccupancyGrid blockWorld(std::mt19937& rng, int n_blocks, const GridGeometry& g)
     const int i0 = ux(rng), j0 = uy(rng), k0 = uz(rng), s = us(rng);
     for (int k = k0; k < std::min(g.nz, k0 + s); ++k)
       for (int j = j0; j < std::min(g.ny, j0 + s); ++j)
-        for (int i = i0; i < std::min(g.nx, i0 + s); ++i) grid.setCell(i, j, k, OccupancyGrid::kOccupied);
+        for (int i = i0; i < std::min(g.nx, i0 + s); ++i)
+          grid.setCell(i, j, k, OccupancyGrid::kOccupied);
   }
   return grid;
 }
@@ -96,11 +97,13 @@ TEST(Visibility, AcceleratedEqualsPlainTraversal) {
           << a.asString() << " -> " << b.asString();
     }
     // Degenerate ties: endpoints on voxel corners, faces and centres.
-    std::uniform_int_distribution<int> ci(0, g.nx - 1), cj(0, g.ny - 1), ck(0, g.nz - 1), half(0, 1);
+    std::uniform_int_distribution<int> ci(0, g.nx - 1), cj(0, g.ny - 1), ck(0, g.nz - 1),
+        half(0, 1);
     for (int n = 0; n < 2000; ++n) {
       auto snap = [&]() {
         const double o = half(rng) ? 0.5 * g.resolution : 0.0;
-        return mrpt::math::TPoint3D{g.min.x + ci(rng) * g.resolution + o, g.min.y + cj(rng) * g.resolution,
+        return mrpt::math::TPoint3D{g.min.x + ci(rng) * g.resolution + o,
+                                    g.min.y + cj(rng) * g.resolution,
                                     g.min.z + ck(rng) * g.resolution + o};
       };
       const auto a = snap(), b = snap();
@@ -121,7 +124,8 @@ TEST(Visibility, NonPositiveExactlyWhenTheLineOfSightCrossesAnObstacle) {
   for (int n = 0; n < 3000; ++n) {
     const mrpt::math::TPoint3D a{ux(rng), uy(rng), uz(rng)}, b{ux(rng), uy(rng), uz(rng)};
     bool crosses = false;
-    for (std::size_t idx : traverseVoxels(g, a, b)) crosses |= grid.cellAtIndex(idx) == OccupancyGrid::kOccupied;
+    for (std::size_t idx : traverseVoxels(g, a, b))
+      crosses |= grid.cellAtIndex(idx) == OccupancyGrid::kOccupied;
     const double psi = visibility(esdf, a, b);
     ASSERT_EQ(psi <= 0, crosses);
     (crosses ? blocked : clear)++;
@@ -174,7 +178,8 @@ TEST(Visibility, FieldEqualsPerRayDefinition) {
           continue;
         }
         ++computed;
-        ASSERT_EQ(f.at(i, j, k), static_cast<float>(visibilityReference(esdf, c, target))) << c.asString();
+        ASSERT_EQ(f.at(i, j, k), static_cast<float>(visibilityReference(esdf, c, target)))
+            << c.asString();
         ASSERT_NEAR(f.interpolate(c), f.at(i, j, k), 1e-6);
       }
   EXPECT_GT(computed, 500);
@@ -196,7 +201,8 @@ TEST(Visibility, NearlyAxisParallelRaysTerminateAndMatchTheReference) {
     const mrpt::math::TPoint3D b{g.min.x + 4 * u(rng), g.min.y + 4 * u(rng), g.min.z + 2 * u(rng)};
     mrpt::math::TPoint3D a{b.x + 1e-16 * (n % 3 - 1), b.y + 3 * u(rng) - 1.5, b.z + 1.5 * u(rng)};
     if (n % 2) std::swap(a.x, a.z);
-    ASSERT_EQ(visibility(esdf, a, b), visibilityReference(esdf, a, b)) << a.asString() << " -> " << b.asString();
+    ASSERT_EQ(visibility(esdf, a, b), visibilityReference(esdf, a, b))
+        << a.asString() << " -> " << b.asString();
   }
   // The ray of the original report, on its own.
   const mrpt::math::TPoint3D a{0.50000000000000011, -0.3, 1}, b{0.5, -1.8, 0.29999999999999999};

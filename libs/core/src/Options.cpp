@@ -5,10 +5,10 @@
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
-#include <sstream>
 #include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
 #include <vector>
 
 namespace cinechaser {
@@ -71,8 +71,7 @@ void loadOptionsStrict(StageOptions& opts, const mrpt::config::CConfigFileBase& 
       }
       const std::string v = stripComment(cfg.read_string(section, raw_key, ""));
       const std::string& def = it->second;
-      if (v.empty())
-        throw ConfigError("[" + section + "] " + k + " has an empty value");
+      if (v.empty()) throw ConfigError("[" + section + "] " + k + " has an empty value");
       const bool def_bool = isBoolWord(def);
       if (def_bool && !(isBoolWord(v) || v == "0" || v == "1"))
         throw ConfigError("[" + section + "] " + k + " = " + v + ": expected true or false");
@@ -96,24 +95,27 @@ std::vector<double> parseNumberList(const std::string& text, const std::string& 
     char* end = nullptr;
     const double v = std::strtod(tok.c_str(), &end);
     if (!end || *end != '\0' || !std::isfinite(v))
-      throw ConfigError("[" + section + "] " + key + " = " + text + ": '" + tok + "' is not a finite number");
+      throw ConfigError("[" + section + "] " + key + " = " + text + ": '" + tok +
+                        "' is not a finite number");
     out.push_back(v);
   }
   return out;
 }
 
-std::vector<mrpt::math::TPoint3D> parsePointList(const std::string& text, const std::string& section,
+std::vector<mrpt::math::TPoint3D> parsePointList(const std::string& text,
+                                                 const std::string& section,
                                                  const std::string& key) {
   std::vector<mrpt::math::TPoint3D> out;
   std::size_t start = 0;
   while (start <= text.size()) {
     const auto semi = text.find(';', start);
-    const std::string part = trim(text.substr(start, semi == std::string::npos ? std::string::npos : semi - start));
+    const std::string part =
+        trim(text.substr(start, semi == std::string::npos ? std::string::npos : semi - start));
     if (!part.empty()) {
       const auto v = parseNumberList(part, section, key);
       if (v.size() != 3)
-        throw ConfigError("[" + section + "] " + key + ": point '" + part + "' must have 3 coordinates, has " +
-                          std::to_string(v.size()));
+        throw ConfigError("[" + section + "] " + key + ": point '" + part +
+                          "' must have 3 coordinates, has " + std::to_string(v.size()));
       out.push_back({v[0], v[1], v[2]});
     }
     if (semi == std::string::npos) break;
@@ -137,19 +139,21 @@ void loadIniFileStrict(const std::string& path, mrpt::config::CConfigFileMemory&
     if (t[0] == '[') {
       const auto close = t.find(']');
       if (close == std::string::npos)
-        throw ConfigError(path + ":" + std::to_string(lineno) + ": malformed section header '" + t + "'");
+        throw ConfigError(path + ":" + std::to_string(lineno) + ": malformed section header '" + t +
+                          "'");
       section = trim(t.substr(1, close - 1));
       if (!sections.insert(lower(section)).second)
-        throw ConfigError(path + ":" + std::to_string(lineno) + ": duplicate section [" + section + "]");
+        throw ConfigError(path + ":" + std::to_string(lineno) + ": duplicate section [" + section +
+                          "]");
       keys_in_section.clear();
       continue;
     }
     const auto eq = t.find('=');
     if (eq == std::string::npos)
-      throw ConfigError(path + ":" + std::to_string(lineno) + ": expected 'key = value', got '" + t + "'");
+      throw ConfigError(path + ":" + std::to_string(lineno) + ": expected 'key = value', got '" +
+                        t + "'");
     const std::string key = trim(t.substr(0, eq));
-    if (key.empty())
-      throw ConfigError(path + ":" + std::to_string(lineno) + ": empty key");
+    if (key.empty()) throw ConfigError(path + ":" + std::to_string(lineno) + ": empty key");
     if (!keys_in_section.insert(lower(key)).second)
       throw ConfigError(path + ":" + std::to_string(lineno) + ": duplicate key '" + key + "' in [" +
                         section + "]");
@@ -171,7 +175,8 @@ std::string dirOf(const std::string& path) {
 }
 
 void loadLayeredImpl(const std::string& path, mrpt::config::CConfigFileMemory& out,
-                     std::map<std::string, std::string>* source_dirs, std::vector<std::string>& stack) {
+                     std::map<std::string, std::string>* source_dirs,
+                     std::vector<std::string>& stack) {
   if (stack.size() > 16) throw ConfigError("'" + path + "': more than 16 levels of [include]");
   if (std::find(stack.begin(), stack.end(), path) != stack.end())
     throw ConfigError("'" + path + "': [include] cycle");
@@ -184,7 +189,8 @@ void loadLayeredImpl(const std::string& path, mrpt::config::CConfigFileMemory& o
     own.getAllKeys("include", keys);
     for (const auto& k : keys)
       if (trim(k) != "files")
-        throw ConfigError("'" + path + "': [include] unknown key '" + trim(k) + "' (known keys: files)");
+        throw ConfigError("'" + path + "': [include] unknown key '" + trim(k) +
+                          "' (known keys: files)");
     std::istringstream files(own.read_string("include", "files", ""));
     std::string f;
     while (files >> f) loadLayeredImpl(resolvePath(dir, f), out, source_dirs, stack);
@@ -212,16 +218,16 @@ void loadLayeredIni(const std::string& path, mrpt::config::CConfigFileMemory& ou
   loadLayeredImpl(path, out, source_dirs, stack);
 }
 
-void requireKnownSections(const mrpt::config::CConfigFileBase& cfg, const std::vector<std::string>& known,
-                          const std::string& file) {
+void requireKnownSections(const mrpt::config::CConfigFileBase& cfg,
+                          const std::vector<std::string>& known, const std::string& file) {
   std::vector<std::string> sections;
   cfg.getAllSections(sections);
   for (const auto& s : sections)
     if (!s.empty() && std::find(known.begin(), known.end(), s) == known.end()) {
       std::string list;
       for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw ConfigError((file.empty() ? "" : file + ": ") + "unknown section [" + s + "] (known sections: " + list +
-                        ")");
+      throw ConfigError((file.empty() ? "" : file + ": ") + "unknown section [" + s +
+                        "] (known sections: " + list + ")");
     }
 }
 

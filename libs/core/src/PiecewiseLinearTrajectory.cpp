@@ -27,7 +27,8 @@ PiecewiseLinearTrajectory::PiecewiseLinearTrajectory(std::vector<double> times,
 }
 
 PiecewiseLinearTrajectory PiecewiseLinearTrajectory::fromTimedPoints(const TimedPoints& pts) {
-  if (pts.empty()) throw std::invalid_argument("PiecewiseLinearTrajectory::fromTimedPoints: no point");
+  if (pts.empty())
+    throw std::invalid_argument("PiecewiseLinearTrajectory::fromTimedPoints: no point");
   std::vector<double> times;
   std::vector<mrpt::math::TPoint3D> points;
   for (const auto& p : pts) {

@@ -10,7 +10,8 @@ double secondsBetween(Timestamp a, Timestamp b) {
 }
 
 Timestamp addSeconds(Timestamp t, double seconds) {
-  return t + std::chrono::duration_cast<mrpt::Clock::duration>(std::chrono::duration<double>(seconds));
+  return t +
+         std::chrono::duration_cast<mrpt::Clock::duration>(std::chrono::duration<double>(seconds));
 }
 
 Timestamp timestampFromSeconds(double seconds_since_epoch) {

@@ -80,7 +80,8 @@ std::string writeFolderAtomically(const std::string& out_dir, const std::string&
                                   const std::function<void(const std::string& dir)>& write) {
   std::filesystem::create_directories(out_dir);
   const std::filesystem::path final_dir = std::filesystem::path(out_dir) / name;
-  const std::filesystem::path tmp_dir = std::filesystem::path(out_dir) / (name + ".tmp-" + std::to_string(::getpid()));
+  const std::filesystem::path tmp_dir =
+      std::filesystem::path(out_dir) / (name + ".tmp-" + std::to_string(::getpid()));
   std::filesystem::remove_all(tmp_dir);
   std::filesystem::create_directories(tmp_dir);
   try {
@@ -94,6 +95,5 @@ std::string writeFolderAtomically(const std::string& out_dir, const std::string&
   }
   return final_dir.string();
 }
-
 
 }  // namespace cinechaser

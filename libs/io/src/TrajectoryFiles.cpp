@@ -75,14 +75,16 @@ TimedPoints readTrajectoryCsv(const std::string& path) {
       std::map<std::string, std::size_t> index;
       for (std::size_t i = 0; i < fields.size(); ++i) {
         if (!index.emplace(fields[i], i).second)
-          throw InputFileError::atLine(path, line_no, "duplicate column '" + fields[i] + "' in header");
+          throw InputFileError::atLine(path, line_no,
+                                       "duplicate column '" + fields[i] + "' in header");
       }
       for (std::size_t c = 0; c < kColumns.size(); ++c) {
         const auto it = index.find(kColumns[c]);
         if (it == index.end()) {
           throw InputFileError::atLine(path, line_no,
                                        std::string("missing column '") + kColumns[c] +
-                                           "' (the header must name t,x,y,z; found '" + stripped + "')");
+                                           "' (the header must name t,x,y,z; found '" + stripped +
+                                           "')");
         }
         col[c] = it->second;
       }
@@ -92,31 +94,33 @@ TimedPoints readTrajectoryCsv(const std::string& path) {
     }
 
     if (fields.size() != n_fields) {
-      throw InputFileError::atLine(path, line_no,
-                                   std::to_string(fields.size()) + " fields, the header has " +
-                                       std::to_string(n_fields));
+      throw InputFileError::atLine(
+          path, line_no,
+          std::to_string(fields.size()) + " fields, the header has " + std::to_string(n_fields));
     }
     std::array<double, 4> v{};
     for (std::size_t c = 0; c < kColumns.size(); ++c) {
       const std::string& text = fields[col[c]];
       if (text.empty())
-        throw InputFileError::atLine(path, line_no, std::string("empty field '") + kColumns[c] + "'");
+        throw InputFileError::atLine(path, line_no,
+                                     std::string("empty field '") + kColumns[c] + "'");
       char* end = nullptr;
       errno = 0;
       v[c] = std::strtod(text.c_str(), &end);
       if (end != text.c_str() + text.size()) {
-        throw InputFileError::atLine(path, line_no,
-                                     std::string("column '") + kColumns[c] + "': '" + text +
-                                         "' is not a number");
+        throw InputFileError::atLine(
+            path, line_no,
+            std::string("column '") + kColumns[c] + "': '" + text + "' is not a number");
       }
       if (!std::isfinite(v[c])) {
-        throw InputFileError::atLine(path, line_no,
-                                     std::string("column '") + kColumns[c] + "': '" + text +
-                                         "' is not a finite number");
+        throw InputFileError::atLine(
+            path, line_no,
+            std::string("column '") + kColumns[c] + "': '" + text + "' is not a finite number");
       }
     }
-    appendChecked(out, v[0], {v[1], v[2], v[3]},
-                  [&](const std::string& what) { return InputFileError::atLine(path, line_no, what); });
+    appendChecked(out, v[0], {v[1], v[2], v[3]}, [&](const std::string& what) {
+      return InputFileError::atLine(path, line_no, what);
+    });
   }
   if (in.bad()) throw InputFileError(path, "read error");
   if (!have_header) throw InputFileError(path, "no header row (expected t,x,y,z)");
@@ -131,12 +135,15 @@ TimedPoints readTrajectoryPoseInterpolator(const std::string& path) {
   try {
     ok = interp.loadFromTextFile(path);
   } catch (const std::exception& ex) {
-    throw InputFileError(path, "not a CPose3DInterpolator text file (expected 7 columns "
-                               "'t x y z yaw pitch roll'): " + std::string(ex.what()).substr(0, 200));
+    throw InputFileError(path,
+                         "not a CPose3DInterpolator text file (expected 7 columns "
+                         "'t x y z yaw pitch roll'): " +
+                             std::string(ex.what()).substr(0, 200));
   }
   if (!ok || interp.empty()) {
-    throw InputFileError(path, "not a CPose3DInterpolator text file (expected rows of 7 numbers "
-                               "'t x y z yaw pitch roll')");
+    throw InputFileError(path,
+                         "not a CPose3DInterpolator text file (expected rows of 7 numbers "
+                         "'t x y z yaw pitch roll')");
   }
   TimedPoints out;
   out.reserve(interp.size());
@@ -144,8 +151,10 @@ TimedPoints readTrajectoryPoseInterpolator(const std::string& path) {
   for (const auto& [stamp, pose] : interp) {
     ++row;
     const double t = mrpt::Clock::toDouble(stamp);
-    const bool angles_ok = std::isfinite(pose.yaw) && std::isfinite(pose.pitch) && std::isfinite(pose.roll);
-    if (!angles_ok) throw InputFileError(path, "pose " + std::to_string(row) + " has non-finite angles");
+    const bool angles_ok =
+        std::isfinite(pose.yaw) && std::isfinite(pose.pitch) && std::isfinite(pose.roll);
+    if (!angles_ok)
+      throw InputFileError(path, "pose " + std::to_string(row) + " has non-finite angles");
     appendChecked(out, t, pose.translation(), [&](const std::string& what) {
       return InputFileError(path, "pose " + std::to_string(row) + " (in time order): " + what);
     });
@@ -165,8 +174,9 @@ TimedPoints readTrajectoryRawlog(const std::string& path, const std::string& sen
     if (pose->sensorLabel != sensor_label) return;
     const double t = mrpt::Clock::toDouble(pose->timestamp);
     const auto& m = pose->pose.mean;
-    appendChecked(out, t, {m.x(), m.y(), m.z()},
-                  [&](const std::string& what) { return InputFileError::atEntry(path, entry, what); });
+    appendChecked(out, t, {m.x(), m.y(), m.z()}, [&](const std::string& what) {
+      return InputFileError::atEntry(path, entry, what);
+    });
   };
   while (reader.next(e)) {
     if (e.observation) consider(e.observation, e.index);

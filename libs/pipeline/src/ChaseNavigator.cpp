@@ -7,9 +7,12 @@ namespace cinechaser {
 
 const char* toString(ChaseEndReason r) {
   switch (r) {
-    case ChaseEndReason::kCompleted: return "completed";
-    case ChaseEndReason::kCancelled: return "cancelled";
-    case ChaseEndReason::kError: return "error";
+    case ChaseEndReason::kCompleted:
+      return "completed";
+    case ChaseEndReason::kCancelled:
+      return "cancelled";
+    case ChaseEndReason::kError:
+      return "error";
   }
   return "?";
 }
@@ -30,19 +33,30 @@ const char* toString(ChaseNavigator::State s) {
 
 const char* toString(ChaseNavigator::ErrorCode e) {
   switch (e) {
-    case ChaseNavigator::ErrorCode::kNone: return "none";
-    case ChaseNavigator::ErrorCode::kVehicleState: return "vehicle_state";
-    case ChaseNavigator::ErrorCode::kStalePose: return "stale_pose";
-    case ChaseNavigator::ErrorCode::kTrackingError: return "tracking_error";
-    case ChaseNavigator::ErrorCode::kCommandRejected: return "command_rejected";
-    case ChaseNavigator::ErrorCode::kException: return "exception";
+    case ChaseNavigator::ErrorCode::kNone:
+      return "none";
+    case ChaseNavigator::ErrorCode::kVehicleState:
+      return "vehicle_state";
+    case ChaseNavigator::ErrorCode::kStalePose:
+      return "stale_pose";
+    case ChaseNavigator::ErrorCode::kTrackingError:
+      return "tracking_error";
+    case ChaseNavigator::ErrorCode::kCommandRejected:
+      return "command_rejected";
+    case ChaseNavigator::ErrorCode::kException:
+      return "exception";
   }
   return "?";
 }
 
-ChaseNavigator::ChaseNavigator(ChaseVehicle& vehicle, ObstacleSource& obstacles, TargetSource& target)
-    : mrpt::system::COutputLogger("ChaseNavigator"), vehicle_(vehicle), obstacles_(obstacles), target_(target) {
-  logging_enable_console_output = false;  // libraries do not print; register a callback to see the log
+ChaseNavigator::ChaseNavigator(ChaseVehicle& vehicle, ObstacleSource& obstacles,
+                               TargetSource& target)
+    : mrpt::system::COutputLogger("ChaseNavigator"),
+      vehicle_(vehicle),
+      obstacles_(obstacles),
+      target_(target) {
+  logging_enable_console_output =
+      false;  // libraries do not print; register a callback to see the log
 }
 
 ChaseNavigator::~ChaseNavigator() = default;
@@ -50,7 +64,8 @@ ChaseNavigator::~ChaseNavigator() = default;
 void ChaseNavigator::requireState(const char* command, std::initializer_list<State> legal) const {
   if (std::find(legal.begin(), legal.end(), state_) != legal.end()) return;
   std::ostringstream os;
-  os << "ChaseNavigator::" << command << "(): illegal in state " << toString(state_) << " (legal in:";
+  os << "ChaseNavigator::" << command << "(): illegal in state " << toString(state_)
+     << " (legal in:";
   for (State s : legal) os << " " << toString(s);
   os << ")";
   throw IllegalTransition(os.str());
@@ -58,8 +73,8 @@ void ChaseNavigator::requireState(const char* command, std::initializer_list<Sta
 
 void ChaseNavigator::requireInitialized(const char* command) const {
   if (!initialized_)
-    throw IllegalTransition(std::string("ChaseNavigator::") + command + "(): illegal in state " + toString(state_) +
-                            " before initialize()");
+    throw IllegalTransition(std::string("ChaseNavigator::") + command + "(): illegal in state " +
+                            toString(state_) + " before initialize()");
 }
 
 void ChaseNavigator::loadConfigFile(const mrpt::config::CConfigFileBase& cfg) {
@@ -99,7 +114,8 @@ void ChaseNavigator::initialize() {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
   requireState("initialize", {State::kIdle});
   if (obstacles_.collisionField().empty() || obstacles_.visibilityField().empty())
-    throw std::invalid_argument("ChaseNavigator::initialize(): the obstacle source has an empty distance field");
+    throw std::invalid_argument(
+        "ChaseNavigator::initialize(): the obstacle source has an empty distance field");
   nav_opts_.validate("navigator");
   initialized_ = true;
   logStr(mrpt::system::LVL_INFO, "initialized\n");
@@ -111,7 +127,8 @@ bool ChaseNavigator::startChase(const std::vector<mrpt::math::TPoint3D>& via_poi
   requireState("startChase", {State::kIdle});
   for (std::size_t i = 0; i < via_points.size(); ++i)
     if (!isFinite(via_points[i]))
-      throw std::invalid_argument("ChaseNavigator::startChase(): via-point " + std::to_string(i) + " is not finite");
+      throw std::invalid_argument("ChaseNavigator::startChase(): via-point " + std::to_string(i) +
+                                  " is not finite");
   const Timestamp now = vehicle_.navigationTime();
   via_points_ = via_points;
   via_offset_ = via_reached_ = 0;
@@ -127,8 +144,10 @@ bool ChaseNavigator::startChase(const std::vector<mrpt::math::TPoint3D>& via_poi
     pending_.push_back([this, now] {
       if (listener_) listener_->onChaseStarted(now);
     });
-    logStr(mrpt::system::LVL_INFO, "chase started through " + std::to_string(via_points_.size()) + " via-points\n");
-    if (!command(now, true)) fail(now, ErrorCode::kCommandRejected, "the vehicle rejected the first reference");
+    logStr(mrpt::system::LVL_INFO,
+           "chase started through " + std::to_string(via_points_.size()) + " via-points\n");
+    if (!command(now, true))
+      fail(now, ErrorCode::kCommandRejected, "the vehicle rejected the first reference");
   }
   dispatchEvents();
   return state_ == State::kChasing;
@@ -137,10 +156,11 @@ bool ChaseNavigator::startChase(const std::vector<mrpt::math::TPoint3D>& via_poi
 void ChaseNavigator::newPipeline(Timestamp now, const mrpt::poses::CPose3D& pose,
                                  const std::vector<TimedPoint>& history) {
   via_offset_ = via_reached_;
-  std::vector<mrpt::math::TPoint3D> remaining(via_points_.begin() + static_cast<std::ptrdiff_t>(via_offset_),
-                                              via_points_.end());
-  pipeline_ = std::make_unique<ChasePipeline>(obstacles_.collisionField(), obstacles_.visibilityField(),
-                                              std::move(remaining), chase_opts_, this);
+  std::vector<mrpt::math::TPoint3D> remaining(
+      via_points_.begin() + static_cast<std::ptrdiff_t>(via_offset_), via_points_.end());
+  pipeline_ =
+      std::make_unique<ChasePipeline>(obstacles_.collisionField(), obstacles_.visibilityField(),
+                                      std::move(remaining), chase_opts_, this);
   ChaserState start;
   start.position = {pose.x(), pose.y(), pose.z()};
   start.yaw = pose.yaw();
@@ -181,10 +201,12 @@ void ChaseNavigator::updateProgress(Timestamp now) {
       if (listener_) listener_->onViaPointReached(now, i);
     });
   }
-  if (!via_points_.empty() && via_reached_ == via_points_.size() && !completed_at_) completed_at_ = now;
+  if (!via_points_.empty() && via_reached_ == via_points_.size() && !completed_at_)
+    completed_at_ = now;
   if (!pipeline_->observations().empty()) target_seen_ = true;
-  const bool lost = target_seen_ ? pipeline_->targetLost(now)
-                                 : secondsBetween(chase_start_, now) > chase_opts_.pipeline.target_lost_timeout;
+  const bool lost =
+      target_seen_ ? pipeline_->targetLost(now)
+                   : secondsBetween(chase_start_, now) > chase_opts_.pipeline.target_lost_timeout;
   if (lost && !target_lost_) {
     logStr(mrpt::system::LVL_WARN, "target lost\n");
     pending_.push_back([this, now] {
@@ -239,11 +261,13 @@ void ChaseNavigator::navigationStep() {
                                            rep.fallback != StepReport::Fallback::kKeepLastPlan);
       if (changed) commanded_ = pipeline_->plan();
       last_report_ = std::move(rep);
-      const double tracking = (before.position - Eigen::Vector3d(pose.x(), pose.y(), pose.z())).norm();
+      const double tracking =
+          (before.position - Eigen::Vector3d(pose.x(), pose.y(), pose.z())).norm();
       if (nav_opts_.max_tracking_error > 0 && tracking > nav_opts_.max_tracking_error) {
         std::ostringstream os;
-        os << "vehicle is " << tracking << " m from its reference > max_tracking_error = "
-           << nav_opts_.max_tracking_error << " m";
+        os << "vehicle is " << tracking
+           << " m from its reference > max_tracking_error = " << nav_opts_.max_tracking_error
+           << " m";
         fail(now, ErrorCode::kTrackingError, os.str());
       } else if (!command(now, changed)) {
         fail(now, ErrorCode::kCommandRejected, "the vehicle rejected the reference");
@@ -262,12 +286,14 @@ void ChaseNavigator::navigationStep() {
 
 void ChaseNavigator::brakeToStop(Timestamp now) {
   const ChaserState s = commanded_.stateAt(now);
-  commanded_ = s.velocity.norm() > 1e-6 ? ReferencePlan::brake(now, s, chase_opts_.pipeline.brake_deceleration)
-                                        : ReferencePlan::hover(now, s);
-  const double clearance =
-      commanded_.minClearance(obstacles_.collisionField(), now, chase_opts_.pipeline.clearance_check_dt);
+  commanded_ = s.velocity.norm() > 1e-6
+                   ? ReferencePlan::brake(now, s, chase_opts_.pipeline.brake_deceleration)
+                   : ReferencePlan::hover(now, s);
+  const double clearance = commanded_.minClearance(obstacles_.collisionField(), now,
+                                                   chase_opts_.pipeline.clearance_check_dt);
   if (clearance < chase_opts_.pipeline.plan_min_clearance)
-    logStr(mrpt::system::LVL_WARN, "braking stop keeps only " + std::to_string(clearance) + " m clearance\n");
+    logStr(mrpt::system::LVL_WARN,
+           "braking stop keeps only " + std::to_string(clearance) + " m clearance\n");
 }
 
 void ChaseNavigator::finish(Timestamp now, ChaseEndReason reason) {
@@ -325,11 +351,13 @@ void ChaseNavigator::resume() {
   const Timestamp now = vehicle_.navigationTime();
   mrpt::poses::CPose3D pose;
   if (readVehicle(now, pose)) {
-    const std::vector<TimedPoint> history(pipeline_->observations().begin(), pipeline_->observations().end());
+    const std::vector<TimedPoint> history(pipeline_->observations().begin(),
+                                          pipeline_->observations().end());
     newPipeline(now, pose, history);
     state_ = State::kChasing;
     logStr(mrpt::system::LVL_INFO, "chase resumed\n");
-    if (!command(now, true)) fail(now, ErrorCode::kCommandRejected, "the vehicle rejected the reference");
+    if (!command(now, true))
+      fail(now, ErrorCode::kCommandRejected, "the vehicle rejected the reference");
   }
   dispatchEvents();
 }

@@ -29,13 +29,17 @@ void ChaseOptions::save(mrpt::config::CConfigFileBase& cfg) const {
 ChasePipeline::ChasePipeline(const Esdf& collision, const Esdf& visibility,
                              std::vector<mrpt::math::TPoint3D> via_points, ChaseOptions options,
                              mrpt::system::COutputLogger* logger)
-    : collision_(&collision), visibility_(&visibility), via_points_(std::move(via_points)),
-      opts_(std::move(options)), logger_(logger) {
+    : collision_(&collision),
+      visibility_(&visibility),
+      via_points_(std::move(via_points)),
+      opts_(std::move(options)),
+      logger_(logger) {
   if (collision.empty() || visibility.empty())
     throw std::invalid_argument("ChasePipeline: empty distance field");
   for (std::size_t i = 0; i < via_points_.size(); ++i)
     if (!isFinite(via_points_[i]))
-      throw std::invalid_argument("ChasePipeline: via-point " + std::to_string(i) + " is not finite");
+      throw std::invalid_argument("ChasePipeline: via-point " + std::to_string(i) +
+                                  " is not finite");
   opts_.pipeline.validate("pipeline");
   opts_.prediction.validate("prediction");
   opts_.preplanner.validate("preplanner");
@@ -74,7 +78,8 @@ bool ChasePipeline::addObservation(const TimedPoint& obs) {
       const bool consistent =
           outliers_.empty() ||
           (obs.position - outliers_.back().position).norm() <=
-              po.max_target_speed * secondsBetween(outliers_.back().stamp, obs.stamp) + po.outlier_margin;
+              po.max_target_speed * secondsBetween(outliers_.back().stamp, obs.stamp) +
+                  po.outlier_margin;
       if (!consistent) outliers_.clear();
       outliers_.push_back(obs);
       if (static_cast<int>(outliers_.size()) < po.teleport_confirmations) {
@@ -86,7 +91,8 @@ bool ChasePipeline::addObservation(const TimedPoint& obs) {
       outliers_.clear();
       force_prediction_ = true;
       advanceViaPointsAfterJump(from, buffer_.back().position);
-      if (logger_) logger_->logStr(mrpt::system::LVL_WARN, "target jump accepted; observation buffer reset\n");
+      if (logger_)
+        logger_->logStr(mrpt::system::LVL_WARN, "target jump accepted; observation buffer reset\n");
       return true;
     }
   }
@@ -107,7 +113,8 @@ bool ChasePipeline::addObservation(const TimedPoint& obs) {
   return true;
 }
 
-void ChasePipeline::advanceViaPointsAfterJump(const mrpt::math::TPoint3D& from, const mrpt::math::TPoint3D& to) {
+void ChasePipeline::advanceViaPointsAfterJump(const mrpt::math::TPoint3D& from,
+                                              const mrpt::math::TPoint3D& to) {
   // The target may have jumped past via-points without coming within via_point_radius of
   // them, and would then be forecast back towards a via-point behind it. It is taken to be on
   // the leg of the route (from, g_i, g_i+1, ...) nearest to its new position, heading to that
@@ -125,14 +132,16 @@ void ChasePipeline::advanceViaPointsAfterJump(const mrpt::math::TPoint3D& from, 
     a = b;
   }
   if (best_index > via_index_ && logger_)
-    logger_->logStr(mrpt::system::LVL_WARN, "target jump passed " + std::to_string(best_index - via_index_) +
-                                                " via-point(s)\n");
+    logger_->logStr(
+        mrpt::system::LVL_WARN,
+        "target jump passed " + std::to_string(best_index - via_index_) + " via-point(s)\n");
   if (best_index > via_index_) force_prediction_ = true;
   via_index_ = best_index;
 }
 
 bool ChasePipeline::targetLost(Timestamp now) const {
-  return buffer_.empty() || secondsBetween(buffer_.back().stamp, now) > opts_.pipeline.target_lost_timeout;
+  return buffer_.empty() ||
+         secondsBetween(buffer_.back().stamp, now) > opts_.pipeline.target_lost_timeout;
 }
 
 bool ChasePipeline::predictionDue(Timestamp now) const {
@@ -177,7 +186,8 @@ mrpt::math::TPoint3D ChasePipeline::aimAt(Timestamp t) const {
 StepReport ChasePipeline::step(Timestamp now) {
   StepReport report;
   if (predictionDue(now)) runPrediction(now, report);
-  const bool periodic = !replanned_once_ || secondsBetween(last_replan_, now) >= opts_.pipeline.replan_period - 1e-9;
+  const bool periodic =
+      !replanned_once_ || secondsBetween(last_replan_, now) >= opts_.pipeline.replan_period - 1e-9;
   if (!prediction_ || !(report.new_prediction || periodic)) {
     // Nothing to plan yet (or not due). Keep the plan only while it stays clear.
     if (have_plan_ && plan_.minClearance(*collision_, now, opts_.pipeline.clearance_check_dt) <
@@ -251,26 +261,31 @@ void ChasePipeline::replan(Timestamp now, StepReport& report) {
   report.total_ms = report.prediction_ms + 1e3 * total.Tac();
   timelog_.registerUserMeasure("total", report.total_ms * 1e-3);
   const bool sm_ok = sm.usable();
-  const std::string sm_status = std::string(toString(sm.status)) + (sm.message.empty() ? "" : " (" + sm.message + ")");
+  const std::string sm_status =
+      std::string(toString(sm.status)) + (sm.message.empty() ? "" : " (" + sm.message + ")");
   if (sm_ok) {
     ReferencePlan candidate = ReferencePlan::smooth(now, sm.trajectory, sm.yaw);
     report.smoothing = std::move(sm);
-    if (forced_failure_ ||
-        (opts_.pipeline.enforce_time_budget && report.total_ms > 1e3 * opts_.pipeline.time_budget)) {
+    if (forced_failure_ || (opts_.pipeline.enforce_time_budget &&
+                            report.total_ms > 1e3 * opts_.pipeline.time_budget)) {
       std::ostringstream os;
       if (forced_failure_)
-        os << "injected fault: replan result discarded as over its time budget (took " << report.total_ms << " ms)";
+        os << "injected fault: replan result discarded as over its time budget (took "
+           << report.total_ms << " ms)";
       else
-        os << "replan took " << report.total_ms << " ms > budget " << 1e3 * opts_.pipeline.time_budget << " ms";
+        os << "replan took " << report.total_ms << " ms > budget "
+           << 1e3 * opts_.pipeline.time_budget << " ms";
       engageFallback(now, state,
                      forced_failure_ ? ReplanStatus::kInjectedFault : ReplanStatus::kOverTimeBudget,
                      os.str(), report);
       return;
     }
-    const double clearance = candidate.minClearance(*collision_, now, opts_.pipeline.clearance_check_dt);
+    const double clearance =
+        candidate.minClearance(*collision_, now, opts_.pipeline.clearance_check_dt);
     if (clearance < opts_.pipeline.plan_min_clearance) {
       std::ostringstream os;
-      os << "smoothed plan clearance " << clearance << " m < " << opts_.pipeline.plan_min_clearance << " m";
+      os << "smoothed plan clearance " << clearance << " m < " << opts_.pipeline.plan_min_clearance
+         << " m";
       engageFallback(now, state, ReplanStatus::kPlanUnsafe, os.str(), report);
       return;
     }
@@ -317,8 +332,8 @@ bool ChasePipeline::extendFirstCorridor(SmootherInput& in, double T1, StepReport
   return true;
 }
 
-bool ChasePipeline::escapeUnsafeStart(Timestamp now, const ChaserState& state, const std::string& why,
-                                      StepReport& report) {
+bool ChasePipeline::escapeUnsafeStart(Timestamp now, const ChaserState& state,
+                                      const std::string& why, StepReport& report) {
   // At rest only (a moving chaser brakes first). The straight path up the gradient must never
   // get closer to obstacles than the start, and end at phi >= r_safe + kMargin.
   constexpr double kMargin = 0.05, kStep = 0.02, kSpeed = 0.5;  // [m], [m], [m/s]
@@ -342,8 +357,10 @@ bool ChasePipeline::escapeUnsafeStart(Timestamp now, const ChaserState& state, c
   const Eigen::Vector3d x1 = state.position + s * g;
   for (int i = 0; i < 6; ++i) cp.col(i) = i < 3 ? state.position : x1;
   ReferencePlan candidate =
-      ReferencePlan::smooth(now, PiecewisePolynomialTrajectory({0.0, T}, {cp}), YawProfile({0.0, T}, {state.yaw, state.yaw}));
-  if (candidate.minClearance(*collision_, now, opts_.pipeline.clearance_check_dt) < phi0 - 1e-6) return false;
+      ReferencePlan::smooth(now, PiecewisePolynomialTrajectory({0.0, T}, {cp}),
+                            YawProfile({0.0, T}, {state.yaw, state.yaw}));
+  if (candidate.minClearance(*collision_, now, opts_.pipeline.clearance_check_dt) < phi0 - 1e-6)
+    return false;
   plan_ = std::move(candidate);
   have_plan_ = true;
   report.fallback = StepReport::Fallback::kEscape;

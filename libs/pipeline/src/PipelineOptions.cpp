@@ -2,7 +2,8 @@
 
 namespace cinechaser {
 
-void PipelineOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) {
+void PipelineOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
+                                         const std::string& s) {
   MRPT_LOAD_CONFIG_VAR(replan_period, double, c, s);
   MRPT_LOAD_CONFIG_VAR(max_prediction_age, double, c, s);
   MRPT_LOAD_CONFIG_VAR(target_height, double, c, s);
@@ -18,35 +19,47 @@ void PipelineOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
   MRPT_LOAD_CONFIG_VAR(target_lost_timeout, double, c, s);
 }
 
-void PipelineOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
-  MRPT_SAVE_CONFIG_VAR_COMMENT(replan_period, "[s] replan at least this often; also on every new prediction");
+void PipelineOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
+                                       const std::string& s) const {
+  MRPT_SAVE_CONFIG_VAR_COMMENT(replan_period,
+                               "[s] replan at least this often; also on every new prediction");
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_prediction_age, "[s] re-predict when the forecast is this old");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(target_height, "[m] aim point = target position + (0,0,target_height)");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(time_budget, "[s] a slower replan is discarded and a fallback engaged");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(enforce_time_budget, "apply time_budget (off: reproducible simulations)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(target_height,
+                               "[m] aim point = target position + (0,0,target_height)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(time_budget,
+                               "[s] a slower replan is discarded and a fallback engaged");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(enforce_time_budget,
+                               "apply time_budget (off: reproducible simulations)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(brake_deceleration, "[m/s^2] deceleration of the braking fallback");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(plan_min_clearance, "[m] plans must keep phi >= this along their remaining path");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(plan_min_clearance,
+                               "[m] plans must keep phi >= this along their remaining path");
   MRPT_SAVE_CONFIG_VAR_COMMENT(clearance_check_dt, "[s] sampling step of plan clearance checks");
   MRPT_SAVE_CONFIG_VAR_COMMENT(buffer_size, "observations kept in the buffer");
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_target_speed, "[m/s] speed bound of the outlier gate");
   MRPT_SAVE_CONFIG_VAR_COMMENT(outlier_margin, "[m] margin of the outlier gate");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(teleport_confirmations, "consecutive consistent outliers accepted as a target jump");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(target_lost_timeout, "[s] no observation for this long: target reported lost");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(teleport_confirmations,
+                               "consecutive consistent outliers accepted as a target jump");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(target_lost_timeout,
+                               "[s] no observation for this long: target reported lost");
 }
 
 void PipelineOptions::validate(const std::string& s) const {
   requireOption(replan_period > 0, s, "replan_period", replan_period, "must be > 0");
   requireOption(max_prediction_age > 0, s, "max_prediction_age", max_prediction_age, "must be > 0");
-  requireOption(std::isfinite(target_height) && target_height >= 0, s, "target_height", target_height, "must be >= 0");
+  requireOption(std::isfinite(target_height) && target_height >= 0, s, "target_height",
+                target_height, "must be >= 0");
   requireOption(time_budget > 0, s, "time_budget", time_budget, "must be > 0");
   requireOption(brake_deceleration > 0, s, "brake_deceleration", brake_deceleration, "must be > 0");
-  requireOption(plan_min_clearance >= 0, s, "plan_min_clearance", plan_min_clearance, "must be >= 0");
+  requireOption(plan_min_clearance >= 0, s, "plan_min_clearance", plan_min_clearance,
+                "must be >= 0");
   requireOption(clearance_check_dt > 0, s, "clearance_check_dt", clearance_check_dt, "must be > 0");
   requireOption(buffer_size >= 2, s, "buffer_size", buffer_size, "must be >= 2");
   requireOption(max_target_speed > 0, s, "max_target_speed", max_target_speed, "must be > 0");
   requireOption(outlier_margin > 0, s, "outlier_margin", outlier_margin, "must be > 0");
-  requireOption(teleport_confirmations >= 1, s, "teleport_confirmations", teleport_confirmations, "must be >= 1");
-  requireOption(target_lost_timeout > 0, s, "target_lost_timeout", target_lost_timeout, "must be > 0");
+  requireOption(teleport_confirmations >= 1, s, "teleport_confirmations", teleport_confirmations,
+                "must be >= 1");
+  requireOption(target_lost_timeout > 0, s, "target_lost_timeout", target_lost_timeout,
+                "must be > 0");
 }
 
 }  // namespace cinechaser

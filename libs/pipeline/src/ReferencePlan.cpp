@@ -17,7 +17,8 @@ ReferencePlan ReferencePlan::hover(Timestamp t0, const ChaserState& state) {
   return p;
 }
 
-ReferencePlan ReferencePlan::smooth(Timestamp t0, PiecewisePolynomialTrajectory trajectory, YawProfile yaw) {
+ReferencePlan ReferencePlan::smooth(Timestamp t0, PiecewisePolynomialTrajectory trajectory,
+                                    YawProfile yaw) {
   if (trajectory.empty()) throw std::invalid_argument("ReferencePlan::smooth: empty trajectory");
   ReferencePlan p;
   p.kind_ = Kind::kSmooth;
@@ -32,7 +33,8 @@ ReferencePlan ReferencePlan::smooth(Timestamp t0, PiecewisePolynomialTrajectory 
 }
 
 ReferencePlan ReferencePlan::brake(Timestamp t0, const ChaserState& state, double deceleration) {
-  if (!(deceleration > 0)) throw std::invalid_argument("ReferencePlan::brake: deceleration must be > 0");
+  if (!(deceleration > 0))
+    throw std::invalid_argument("ReferencePlan::brake: deceleration must be > 0");
   ReferencePlan p;
   p.kind_ = Kind::kBrake;
   p.t0_ = t0;

@@ -2,8 +2,8 @@
 
 namespace cinechaser {
 
-SimulatedVehicle::SimulatedVehicle(Timestamp t0, const ChaserState& start, TrackingModel model, double frequency,
-                                   double damping)
+SimulatedVehicle::SimulatedVehicle(Timestamp t0, const ChaserState& start, TrackingModel model,
+                                   double frequency, double damping)
     : model_(model),
       frequency_(frequency),
       damping_(damping),
@@ -31,8 +31,8 @@ void SimulatedVehicle::track(Timestamp t, double dt) {
   tracked_ = true;
 }
 
-bool SimulatedVehicle::getCurrentPoseAndTwist(mrpt::poses::CPose3D& pose, mrpt::math::TTwist3D& twist,
-                                              Timestamp& t) {
+bool SimulatedVehicle::getCurrentPoseAndTwist(mrpt::poses::CPose3D& pose,
+                                              mrpt::math::TTwist3D& twist, Timestamp& t) {
   const auto& p = state_.position;
   const auto& v = state_.velocity;
   pose = mrpt::poses::CPose3D(p.x(), p.y(), p.z(), state_.yaw, 0, 0);

@@ -1,7 +1,7 @@
 // eq. (1) as a Ceres least-squares problem: analytic linear residuals for the observation
 // and second-difference terms, an AutoDiff residual on the templated ESDF for f_obs.
-#include <cinechaser/prediction/PredictionCost.h>
 #include <ceres/ceres.h>
+#include <cinechaser/prediction/PredictionCost.h>
 
 #include <array>
 #include <cmath>

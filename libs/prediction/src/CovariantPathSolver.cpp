@@ -66,7 +66,8 @@ PathSolveStats solveCovariant(PathProblem& p, const PredictionOptions& options) 
     stats.converged = step.rowwise().norm().maxCoeff() < options.covariant_tolerance;
   }
   p.z = best_z;
-  stats.solve_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  stats.solve_time =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return stats;
 }
 

@@ -70,7 +70,8 @@ PredictionCost evaluatePriorCost(const PathProblem& p, const std::vector<Eigen::
 
 PredictionCost evaluateCost(const PathProblem& p, const std::vector<Eigen::Vector3d>& z) {
   PredictionCost c = evaluatePriorCost(p, z);
-  for (const auto& zn : z) c.obstacle += chompCost(p.esdf->distance(toTPoint(zn)), p.epsilon) / p.rho;
+  for (const auto& zn : z)
+    c.obstacle += chompCost(p.esdf->distance(toTPoint(zn)), p.epsilon) / p.rho;
   return c;
 }
 

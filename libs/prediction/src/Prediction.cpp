@@ -72,7 +72,8 @@ std::vector<std::size_t> sampleObservations(const TimedPoints& obs, int n_o, dou
   const std::size_t last = obs.size() - 1;
   std::vector<std::size_t> picks{last};
   if (spacing <= 0) {
-    for (std::size_t k = 1; k < static_cast<std::size_t>(n_o) && k <= last; ++k) picks.push_back(last - k);
+    for (std::size_t k = 1; k < static_cast<std::size_t>(n_o) && k <= last; ++k)
+      picks.push_back(last - k);
   } else {
     const double span = secondsBetween(obs.front().stamp, obs.back().stamp);
     const double s = std::min(spacing, span / (n_o - 1));
@@ -142,8 +143,8 @@ PredictionResult predictTarget(const PredictionInput& in, const PredictionOption
     throw std::invalid_argument("predictTarget: input.esdf must point to a non-empty Esdf");
   if (in.via_point_index > in.via_points.size()) {
     std::ostringstream os;
-    os << "predictTarget: via_point_index = " << in.via_point_index << " exceeds via_points.size() = "
-       << in.via_points.size();
+    os << "predictTarget: via_point_index = " << in.via_point_index
+       << " exceeds via_points.size() = " << in.via_points.size();
     throw std::invalid_argument(os.str());
   }
   opt.validate("prediction");
@@ -206,8 +207,9 @@ PredictionResult predictTarget(const PredictionInput& in, const PredictionOption
     res.via_points_advanced = idx - in.via_point_index;
     res.observations_used = obs;
     if (duplicates > 0)
-      report.force(PredictionStatus::kEqualTimestamps,
-                   "all " + std::to_string(duplicates + 1) + " observations share one timestamp: hold");
+      report.force(
+          PredictionStatus::kEqualTimestamps,
+          "all " + std::to_string(duplicates + 1) + " observations share one timestamp: hold");
     else
       report.force(PredictionStatus::kTooFewObservations, "a single observation: hold");
     makeHold(res, obs.front().position, esdf, H);
@@ -215,7 +217,8 @@ PredictionResult predictTarget(const PredictionInput& in, const PredictionOption
   }
 
   // 2. Sample N_o observations; observed mean speed (eq. 7) and mean step.
-  const std::vector<std::size_t> picks = sampleObservations(obs, opt.num_observations, opt.observation_spacing);
+  const std::vector<std::size_t> picks =
+      sampleObservations(obs, opt.num_observations, opt.observation_spacing);
   const std::size_t n_obs = picks.size();
   for (std::size_t k : picks) res.observations_used.push_back(obs[k]);
   const TimedPoints& samples = res.observations_used;
@@ -226,7 +229,8 @@ PredictionResult predictTarget(const PredictionInput& in, const PredictionOption
   const double v_avg = travelled / span;
   const double mean_step = travelled / static_cast<double>(n_obs - 1);
   res.mean_speed = v_avg;
-  for (std::size_t n = 1; n <= n_obs; ++n) res.observation_weights.push_back(std::exp(opt.gamma * n));
+  for (std::size_t n = 1; n <= n_obs; ++n)
+    res.observation_weights.push_back(std::exp(opt.gamma * n));
 
   // 3. Via-point progress over the sampled window, in time order.
   for (const auto& o : obs)
@@ -237,14 +241,15 @@ PredictionResult predictTarget(const PredictionInput& in, const PredictionOption
   const TPoint3D latest = samples.back().position;
   if (!(v_avg >= opt.stationary_speed)) {
     std::ostringstream os;
-    os << "observed mean speed " << v_avg << " m/s is below stationary_speed " << opt.stationary_speed
-       << ": hold";
+    os << "observed mean speed " << v_avg << " m/s is below stationary_speed "
+       << opt.stationary_speed << ": hold";
     report.force(PredictionStatus::kStationaryTarget, os.str());
     makeHold(res, latest, esdf, H);
     return res;
   }
   if (M > 0 && idx == M) {
-    report.force(PredictionStatus::kFinalViaPointReached, "the last via-point has been passed: hold");
+    report.force(PredictionStatus::kFinalViaPointReached,
+                 "the last via-point has been passed: hold");
     makeHold(res, latest, esdf, H);
     return res;
   }
@@ -306,18 +311,21 @@ PredictionResult predictTarget(const PredictionInput& in, const PredictionOption
       if (planar) g.z = h;
       const std::string which = "via-point " + std::to_string(j) + " " + str(in.via_points[j]);
       if (!isFinite(g)) {
-        report.note(PredictionStatus::kInvalidViaPoint, which + " is not finite; the path ends before it");
+        report.note(PredictionStatus::kInvalidViaPoint,
+                    which + " is not finite; the path ends before it");
         break;
       }
       if (!esdf.contains(g)) {
-        report.note(PredictionStatus::kViaPointOutsideMap, which + " lies outside the map; the path ends before it");
+        report.note(PredictionStatus::kViaPointOutsideMap,
+                    which + " lies outside the map; the path ends before it");
         break;
       }
       if (esdf.distance(g) < 0) {
         TPoint3D moved = g;
         if (!moveOutOfObstacle(esdf, moved, opt.obstacle_epsilon, planar)) {
-          report.note(PredictionStatus::kViaPointInObstacle,
-                      which + " lies inside an obstacle and cannot be moved out; the path ends before it");
+          report.note(
+              PredictionStatus::kViaPointInObstacle,
+              which + " lies inside an obstacle and cannot be moved out; the path ends before it");
           break;
         }
         report.warn(PredictionWarningCode::kViaPointMoved,
@@ -330,7 +338,9 @@ PredictionResult predictTarget(const PredictionInput& in, const PredictionOption
       if (along >= reach) break;
     }
   }
-  if (M == 0) report.note(PredictionStatus::kNoViaPoints, "no via-points: extrapolating with eq. (1) without g");
+  if (M == 0)
+    report.note(PredictionStatus::kNoViaPoints,
+                "no via-points: extrapolating with eq. (1) without g");
   res.via_points_used = anchors.size();
 
   // 6. Future points of the initial guess.
@@ -375,7 +385,8 @@ PredictionResult predictTarget(const PredictionInput& in, const PredictionOption
       const Vec3 seg = anchors[j] - prev;
       const double L = seg.norm();
       const double rest = L - (m[j] - 1) * d;  // the last step when the others are d
-      const double step = d > 0 && rest >= 0 && rest <= 1.5 * d ? d : L / m[j];  // else: capped, uniform
+      const double step =
+          d > 0 && rest >= 0 && rest <= 1.5 * d ? d : L / m[j];  // else: capped, uniform
       for (int i = 1; i <= m[j]; ++i) {
         pp.z.push_back(i == m[j] || L < 1e-9 ? anchors[j] : Vec3(prev + seg * (step * i / L)));
         pp.fixed.push_back(i == m[j] ? 1 : 0);
@@ -393,7 +404,8 @@ PredictionResult predictTarget(const PredictionInput& in, const PredictionOption
       return res;
     }
     u.normalize();
-    const int m = std::min(cap, std::max(n_future_min, static_cast<int>(std::ceil(reach / mean_step)) + 1));
+    const int m =
+        std::min(cap, std::max(n_future_min, static_cast<int>(std::ceil(reach / mean_step)) + 1));
     for (int i = 1; i <= m; ++i) {
       pp.z.push_back(z_last + u * (mean_step * i));
       pp.fixed.push_back(0);
@@ -407,7 +419,8 @@ PredictionResult predictTarget(const PredictionInput& in, const PredictionOption
   {
     std::vector<Vec3> prior = priorOptimum(pp);
     const PredictionCost prior_cost = evaluateCost(pp, prior);
-    if (prior_cost.total() <= res.initial_cost.total() + 1e-12) {  // ties (rounding): take the minimiser
+    if (prior_cost.total() <=
+        res.initial_cost.total() + 1e-12) {  // ties (rounding): take the minimiser
       pp.z.swap(prior);
       res.initial_cost = prior_cost;
       // With every free point clear of the CHOMP band, the prior's minimiser minimises eq. (1).
@@ -438,7 +451,8 @@ PredictionResult predictTarget(const PredictionInput& in, const PredictionOption
     if (k < n_obs)
       res.knot_times.push_back(secondsBetween(in.t, samples[k].stamp));
     else
-      res.knot_times.push_back(res.knot_times.back() + stepLength(pp.z[k - 1], pp.z[k], planar) / v_avg);
+      res.knot_times.push_back(res.knot_times.back() +
+                               stepLength(pp.z[k - 1], pp.z[k], planar) / v_avg);
   }
   std::vector<double> kt;
   std::vector<TPoint3D> kp;
@@ -461,8 +475,9 @@ PredictionResult predictTarget(const PredictionInput& in, const PredictionOption
   res.trajectory = PiecewiseLinearTrajectory(tt, tp);
 
   if (res.status == PredictionStatus::kOk && !res.converged)
-    report.note(PredictionStatus::kNotConverged,
-                "solver stopped after " + std::to_string(res.iterations) + " iterations without converging");
+    report.note(PredictionStatus::kNotConverged, "solver stopped after " +
+                                                     std::to_string(res.iterations) +
+                                                     " iterations without converging");
   return res;
 }
 

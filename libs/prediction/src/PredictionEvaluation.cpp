@@ -12,7 +12,8 @@ namespace cinechaser {
 
 using mrpt::math::TPoint3D;
 
-void PredictionEvaluationOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) {
+void PredictionEvaluationOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
+                                                     const std::string& s) {
   MRPT_LOAD_CONFIG_VAR(via_point_spacing, double, c, s);
   MRPT_LOAD_CONFIG_VAR(via_point_turn, double, c, s);
   MRPT_LOAD_CONFIG_VAR(prediction_period, double, c, s);
@@ -21,13 +22,16 @@ void PredictionEvaluationOptions::loadFromConfigFile(const mrpt::config::CConfig
   MRPT_LOAD_CONFIG_VAR(bend_clearance, double, c, s);
 }
 
-void PredictionEvaluationOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
-  MRPT_SAVE_CONFIG_VAR_COMMENT(via_point_spacing, "[m] a via-point at least every this much path length");
+void PredictionEvaluationOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
+                                                   const std::string& s) const {
+  MRPT_SAVE_CONFIG_VAR_COMMENT(via_point_spacing,
+                               "[m] a via-point at least every this much path length");
   MRPT_SAVE_CONFIG_VAR_COMMENT(via_point_turn, "[deg] and wherever the heading turned this much");
   MRPT_SAVE_CONFIG_VAR_COMMENT(prediction_period, "[s] time between two predictions");
   MRPT_SAVE_CONFIG_VAR_COMMENT(min_history, "[s] observed history before the first prediction");
   MRPT_SAVE_CONFIG_VAR_COMMENT(error_step, "[s] sampling of the displacement error");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(bend_clearance, "[m] obstacle-bent: constant velocity gets below this phi");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(bend_clearance,
+                               "[m] obstacle-bent: constant velocity gets below this phi");
 }
 
 void PredictionEvaluationOptions::validate(const std::string& s) const {
@@ -37,22 +41,26 @@ void PredictionEvaluationOptions::validate(const std::string& s) const {
   positive(via_point_spacing, "via_point_spacing");
   positive(via_point_turn, "via_point_turn");
   positive(prediction_period, "prediction_period");
-  requireOption(std::isfinite(min_history) && min_history >= 0, s, "min_history", min_history, "must be >= 0");
+  requireOption(std::isfinite(min_history) && min_history >= 0, s, "min_history", min_history,
+                "must be >= 0");
   positive(error_step, "error_step");
-  requireOption(std::isfinite(bend_clearance), s, "bend_clearance", bend_clearance, "must be finite");
+  requireOption(std::isfinite(bend_clearance), s, "bend_clearance", bend_clearance,
+                "must be finite");
 }
 
 std::vector<TPoint3D> placeViaPoints(const TimedPoints& path, double spacing, double turn_deg) {
   std::vector<TPoint3D> via;
   if (path.size() < 2) return via;
-  constexpr double kChord = 0.5;  // [m] headings are taken over chords at least this long (odometry noise)
+  constexpr double kChord =
+      0.5;  // [m] headings are taken over chords at least this long (odometry noise)
   const double turn = turn_deg * M_PI / 180.0;
-  auto headingAt = [&](std::size_t i) {  // direction of travel into point i, NaN if it has not moved
-    std::size_t j = i;
-    while (j > 0 && (path[i].position - path[j].position).norm() < kChord) --j;
-    const TPoint3D d = path[i].position - path[j].position;
-    return std::hypot(d.x, d.y) < kChord ? std::nan("") : std::atan2(d.y, d.x);
-  };
+  auto headingAt =
+      [&](std::size_t i) {  // direction of travel into point i, NaN if it has not moved
+        std::size_t j = i;
+        while (j > 0 && (path[i].position - path[j].position).norm() < kChord) --j;
+        const TPoint3D d = path[i].position - path[j].position;
+        return std::hypot(d.x, d.y) < kChord ? std::nan("") : std::atan2(d.y, d.x);
+      };
   double along = 0, ref_heading = std::nan("");
   for (std::size_t i = 1; i < path.size(); ++i) {
     const TPoint3D d = path[i].position - path[i - 1].position;
@@ -67,7 +75,8 @@ std::vector<TPoint3D> placeViaPoints(const TimedPoints& path, double spacing, do
       ref_heading = heading;
     }
   }
-  if (via.empty() || (via.back() - path.back().position).norm() > 1e-9) via.push_back(path.back().position);
+  if (via.empty() || (via.back() - path.back().position).norm() > 1e-9)
+    via.push_back(path.back().position);
   return via;
 }
 
@@ -84,9 +93,11 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
-PredictionEvaluation evaluatePredictions(const TimedPoints& path, const std::vector<TPoint3D>& via_points,
-                                         const Esdf& esdf, const PredictionOptions& options,
-                                         const PredictionEvaluationOptions& eval, const std::vector<double>& horizons) {
+PredictionEvaluation evaluatePredictions(const TimedPoints& path,
+                                         const std::vector<TPoint3D>& via_points, const Esdf& esdf,
+                                         const PredictionOptions& options,
+                                         const PredictionEvaluationOptions& eval,
+                                         const std::vector<double>& horizons) {
   eval.validate("prediction_eval");
   double h_max = 0;
   for (double h : horizons) {
@@ -108,8 +119,8 @@ PredictionEvaluation evaluatePredictions(const TimedPoints& path, const std::vec
   const PiecewiseLinearTrajectory truth(times, points);
   if (truth.endTime() < eval.min_history + h_max) {
     std::ostringstream os;
-    os << "evaluatePredictions: path lasts " << truth.endTime() << " s, less than min_history + horizon = "
-       << eval.min_history + h_max << " s";
+    os << "evaluatePredictions: path lasts " << truth.endTime()
+       << " s, less than min_history + horizon = " << eval.min_history + h_max << " s";
     throw std::invalid_argument(os.str());
   }
 
@@ -144,8 +155,10 @@ PredictionEvaluation evaluatePredictions(const TimedPoints& path, const std::vec
     const double back = options.observation_spacing > 0 ? options.observation_spacing : 1.0;
     std::size_t j = i;
     while (j > 0 && times[i] - times[j] < back) --j;
-    if (j > 0 && std::abs(times[i] - times[j - 1] - back) < std::abs(times[i] - times[j] - back)) --j;
-    const TPoint3D v = j < i ? (points[i] - points[j]) * (1.0 / (times[i] - times[j])) : TPoint3D(0, 0, 0);
+    if (j > 0 && std::abs(times[i] - times[j - 1] - back) < std::abs(times[i] - times[j] - back))
+      --j;
+    const TPoint3D v =
+        j < i ? (points[i] - points[j]) * (1.0 / (times[i] - times[j])) : TPoint3D(0, 0, 0);
 
     for (std::size_t hi = 0; hi < horizons.size(); ++hi) {
       const double h = horizons[hi];
@@ -167,9 +180,10 @@ PredictionEvaluation evaluatePredictions(const TimedPoints& path, const std::vec
       }
       // Turning: the recorded direction over the horizon's last second differs from v by > kTurn.
       const TPoint3D late = truth.position(t + h) - truth.position(t + h - std::min(h, 1.0));
-      const double cos_turn = late.norm() > 1e-6 && v.norm() > 1e-6
-                                  ? (late.x * v.x + late.y * v.y + late.z * v.z) / (late.norm() * v.norm())
-                                  : 1.0;
+      const double cos_turn =
+          late.norm() > 1e-6 && v.norm() > 1e-6
+              ? (late.x * v.x + late.y * v.y + late.z * v.z) / (late.norm() * v.norm())
+              : 1.0;
       const std::string shape = cos_turn < std::cos(kTurn) ? "turning" : "straight";
       std::vector<std::string> keys{"all", shape};
       if (min_phi_cv < eval.bend_clearance) keys.push_back("obstacle-bent");

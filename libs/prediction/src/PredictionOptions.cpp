@@ -41,12 +41,17 @@ void PredictionOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
   MRPT_SAVE_CONFIG_VAR_COMMENT(gamma, "[-] observation n (1 = oldest) weighs exp(gamma n)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(rho, "[-] the obstacle term weighs 1/rho");
   MRPT_SAVE_CONFIG_VAR_COMMENT(num_observations, "[-] N_o: observations sampled from the buffer");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(num_path_points, "[-] N_T: least number of path points, observations included");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(reprediction_tolerance, "[m] re-predict when an observation is this far from the forecast");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(observation_spacing, "[s] time between sampled observations (0: latest N_o)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(num_path_points,
+                               "[-] N_T: least number of path points, observations included");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(reprediction_tolerance,
+                               "[m] re-predict when an observation is this far from the forecast");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(observation_spacing,
+                               "[s] time between sampled observations (0: latest N_o)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(obstacle_epsilon, "[m] epsilon of the CHOMP hinge");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(via_point_radius, "[m] delta: g advances when an observation is this close");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(future_spacing, "[-] future point spacing / observed mean step (0: paper's N_T)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(via_point_radius,
+                               "[m] delta: g advances when an observation is this close");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(future_spacing,
+                               "[-] future point spacing / observed mean step (0: paper's N_T)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_path_points, "[-] cap on the number of path points");
   MRPT_SAVE_CONFIG_VAR_COMMENT(planar, "ground target: keep the path at the target's height");
   MRPT_SAVE_CONFIG_VAR_COMMENT(stationary_speed, "[m/s] below this mean speed the forecast holds");

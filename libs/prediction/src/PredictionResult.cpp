@@ -45,7 +45,8 @@ const char* toString(PredictionWarningCode code) {
 bool PredictionResult::isHold() const {
   return status == PredictionStatus::kFinalViaPointReached ||
          status == PredictionStatus::kTooFewObservations ||
-         status == PredictionStatus::kEqualTimestamps || status == PredictionStatus::kStationaryTarget;
+         status == PredictionStatus::kEqualTimestamps ||
+         status == PredictionStatus::kStationaryTarget;
 }
 
 bool PredictionResult::hasWarning(PredictionWarningCode code) const {

@@ -50,7 +50,8 @@ void PreplanOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& cfg
   MRPT_LOAD_CONFIG_VAR(corridor_margin, double, cfg, section);
 }
 
-void PreplanOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
+void PreplanOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
+                                      const std::string& s) const {
   MRPT_SAVE_CONFIG_VAR_COMMENT(N, "[-] N: number of layers (predicted target points)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(resolution, "[m] candidate lattice spacing");
   MRPT_SAVE_CONFIG_VAR_COMMENT(d_des, "[m] desired tracking distance");
@@ -61,21 +62,26 @@ void PreplanOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const st
   MRPT_SAVE_CONFIG_VAR_COMMENT(r_c, "[m] corridor half-width, < r_safe");
   MRPT_SAVE_CONFIG_VAR_COMMENT(w_d, "[-] tracking-distance weight");
   MRPT_SAVE_CONFIG_VAR_COMMENT(w_v, "[-] visibility weight");
-  MRPT_SAVE_CONFIG_VAR_DEGREES_COMMENT("elevation_min", elevation_min, "[deg] smallest line-of-sight elevation");
-  MRPT_SAVE_CONFIG_VAR_DEGREES_COMMENT("elevation_max", elevation_max, "[deg] largest line-of-sight elevation");
+  MRPT_SAVE_CONFIG_VAR_DEGREES_COMMENT("elevation_min", elevation_min,
+                                       "[deg] smallest line-of-sight elevation");
+  MRPT_SAVE_CONFIG_VAR_DEGREES_COMMENT("elevation_max", elevation_max,
+                                       "[deg] largest line-of-sight elevation");
   MRPT_SAVE_CONFIG_VAR_COMMENT(visibility_threshold, "[m] candidates need psi > this");
   MRPT_SAVE_CONFIG_VAR_COMMENT(min_altitude, "[m] lowest viewpoint z");
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_altitude, "[m] highest viewpoint z");
   saveChoice(c, s, "cost_variant", cost_variant, kCostVariantNames, choiceList(kCostVariantNames));
   saveChoice(c, s, "psi_integration", psi_integration, kPsiIntegrationNames,
              choiceList(kPsiIntegrationNames));
-  MRPT_SAVE_CONFIG_VAR_COMMENT(quadrature_points, "[-] Gauss-Legendre nodes per edge (psi_integration = exact)");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(prune_by_bounds, "skip edges that provably cannot improve the optimum");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(quadrature_points,
+                               "[-] Gauss-Legendre nodes per edge (psi_integration = exact)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(prune_by_bounds,
+                               "skip edges that provably cannot improve the optimum");
   MRPT_SAVE_CONFIG_VAR_COMMENT(keep_graph, "return the evaluated graph (CDirectedGraph)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(relaxed_d_l, "[m] d_l of the distance relaxation");
   MRPT_SAVE_CONFIG_VAR_COMMENT(relaxed_d_u, "[m] d_u of the distance relaxation");
   MRPT_SAVE_CONFIG_VAR_COMMENT(relaxed_psi_floor, "[m] lattice psi floor for c_v in relaxed modes");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(corridor_margin, "[m] certified phi lower bound of each corridor box");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(corridor_margin,
+                               "[m] certified phi lower bound of each corridor box");
 }
 
 void PreplanOptions::validate(const std::string& section) const {
@@ -87,14 +93,14 @@ void PreplanOptions::validate(const std::string& section) const {
   auto nonNegative = [&](double v, const char* key) {
     requireOption(finite(v) && v >= 0, s, key, v, "must be finite and >= 0");
   };
-  requireOption(N >= 1 && N <= 100, s, "N", N,
-                "must be in [1, 100]");
+  requireOption(N >= 1 && N <= 100, s, "N", N, "must be in [1, 100]");
   positive(resolution, "resolution");
   positive(d_max, "d_max");
   requireOption(d_max <= 50 * resolution, s, "d_max", d_max, "must be <= 50 * resolution");
   positive(d_l, "d_l");
   requireOption(finite(d_u) && d_u > d_l, s, "d_u", d_u, "must be finite and > d_l");
-  requireOption(finite(d_des) && d_des >= d_l && d_des <= d_u, s, "d_des", d_des, "must be in [d_l, d_u]");
+  requireOption(finite(d_des) && d_des >= d_l && d_des <= d_u, s, "d_des", d_des,
+                "must be in [d_l, d_u]");
   positive(r_safe, "r_safe");
   requireOption(finite(r_c) && r_c > 0 && r_c < r_safe, s, "r_c", r_c, "must be in (0, r_safe)");
   nonNegative(w_d, "w_d");
@@ -102,21 +108,24 @@ void PreplanOptions::validate(const std::string& section) const {
   const double half_pi = 0.5 * M_PI + 1e-12;
   requireOption(finite(elevation_min) && elevation_min >= -half_pi, s, "elevation_min",
                 mrpt::RAD2DEG(elevation_min), "must be >= -90 deg");
-  requireOption(finite(elevation_max) && elevation_max > elevation_min && elevation_max <= half_pi, s,
-                "elevation_max", mrpt::RAD2DEG(elevation_max), "must be in (elevation_min, 90 deg]");
-  requireOption(finite(visibility_threshold), s, "visibility_threshold", visibility_threshold, "must be finite");
+  requireOption(finite(elevation_max) && elevation_max > elevation_min && elevation_max <= half_pi,
+                s, "elevation_max", mrpt::RAD2DEG(elevation_max),
+                "must be in (elevation_min, 90 deg]");
+  requireOption(finite(visibility_threshold), s, "visibility_threshold", visibility_threshold,
+                "must be finite");
   requireOption(finite(min_altitude), s, "min_altitude", min_altitude, "must be finite");
   requireOption(finite(max_altitude) && max_altitude > min_altitude, s, "max_altitude",
                 max_altitude, "must be finite and > min_altitude");
-  requireOption(quadrature_points >= 1 && quadrature_points <= 16, s, "quadrature_points", quadrature_points,
-                "must be in [1, 16]");
-  requireOption(finite(relaxed_d_l) && relaxed_d_l > 0 && relaxed_d_l <= d_l, s, "relaxed_d_l", relaxed_d_l,
-                "must be in (0, d_l]");
+  requireOption(quadrature_points >= 1 && quadrature_points <= 16, s, "quadrature_points",
+                quadrature_points, "must be in [1, 16]");
+  requireOption(finite(relaxed_d_l) && relaxed_d_l > 0 && relaxed_d_l <= d_l, s, "relaxed_d_l",
+                relaxed_d_l, "must be in (0, d_l]");
   requireOption(finite(relaxed_d_u) && relaxed_d_u >= d_u, s, "relaxed_d_u", relaxed_d_u,
                 "must be finite and >= d_u");
   positive(relaxed_psi_floor, "relaxed_psi_floor");
   nonNegative(corridor_margin, "corridor_margin");
-  requireOption(corridor_margin < r_safe, s, "corridor_margin", corridor_margin, "must be < r_safe");
+  requireOption(corridor_margin < r_safe, s, "corridor_margin", corridor_margin,
+                "must be < r_safe");
 }
 
 }  // namespace cinechaser

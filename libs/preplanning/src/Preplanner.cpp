@@ -87,9 +87,12 @@ struct Lattice {
   int n[3] = {0, 0, 0};
   std::size_t size() const { return static_cast<std::size_t>(n[0]) * n[1] * n[2]; }
   std::size_t index(int i, int j, int k) const {
-    return static_cast<std::size_t>(i) + static_cast<std::size_t>(n[0]) * (j + static_cast<std::size_t>(n[1]) * k);
+    return static_cast<std::size_t>(i) +
+           static_cast<std::size_t>(n[0]) * (j + static_cast<std::size_t>(n[1]) * k);
   }
-  Eigen::Vector3d point(int i, int j, int k) const { return h * Eigen::Vector3d(lo[0] + i, lo[1] + j, lo[2] + k); }
+  Eigen::Vector3d point(int i, int j, int k) const {
+    return h * Eigen::Vector3d(lo[0] + i, lo[1] + j, lo[2] + k);
+  }
   /// Trilinear geometry whose cell centres are the lattice points.
   GridGeometry geometry() const {
     GridGeometry g;
@@ -114,7 +117,7 @@ struct LayerNodes {
   std::vector<double> phi, psi, tracking, best;
   std::vector<int> pred;
   std::vector<signed char> vis_state;  ///< 1 visible, -1 psi <= threshold, 0 not checked yet
-  std::vector<int> node_of;  ///< lattice index -> local node index or -1
+  std::vector<int> node_of;            ///< lattice index -> local node index or -1
   std::size_t size() const { return pos.size(); }
 };
 
@@ -180,7 +183,8 @@ class Planner {
     const LayerNodes& last = layers_[N_];
     int best = -1;
     for (std::size_t j = 0; j < last.size(); ++j)
-      if (std::isfinite(last.best[j]) && (best < 0 || last.best[j] < last.best[best])) best = static_cast<int>(j);
+      if (std::isfinite(last.best[j]) && (best < 0 || last.best[j] < last.best[best]))
+        best = static_cast<int>(j);
     if (best < 0) {
       why = "no path through the layered graph";
       res.timings.search_ms += msSince(t2);
@@ -219,7 +223,8 @@ class Planner {
   void buildLattice() {
     const double h = o_.resolution;
     const double s_lo = std::sin(o_.elevation_min), s_hi = std::sin(o_.elevation_max);
-    const double z_lo = std::min(lv_.d_l * s_lo, lv_.d_u * s_lo), z_hi = std::max(lv_.d_l * s_hi, lv_.d_u * s_hi);
+    const double z_lo = std::min(lv_.d_l * s_lo, lv_.d_u * s_lo),
+                 z_hi = std::max(lv_.d_l * s_hi, lv_.d_u * s_hi);
     Eigen::Vector3d lo = v0_, hi = v0_;
     for (int k = 1; k <= N_; ++k) {
       const Eigen::Vector3d& t = targets_[k];
@@ -232,11 +237,13 @@ class Planner {
       L.lo[a] = static_cast<int>(std::floor(lo[a] / h)) - 1;
       L.n[a] = static_cast<int>(std::ceil(hi[a] / h)) + 1 - L.lo[a] + 1;
     }
-    const bool same = L.h == lat_.h && std::equal(L.lo, L.lo + 3, lat_.lo) && std::equal(L.n, L.n + 3, lat_.n);
+    const bool same =
+        L.h == lat_.h && std::equal(L.lo, L.lo + 3, lat_.lo) && std::equal(L.n, L.n + 3, lat_.n);
     if (!same) {
       lat_ = L;
       geom_ = lat_.geometry();
-      psi_.assign(targets_.size(), std::vector<float>(lat_.size(), std::numeric_limits<float>::quiet_NaN()));
+      psi_.assign(targets_.size(),
+                  std::vector<float>(lat_.size(), std::numeric_limits<float>::quiet_NaN()));
       stencils_.clear();
     }
   }
@@ -291,7 +298,8 @@ class Planner {
     int rlo[3], rhi[3];
     for (int a = 0; a < 3; ++a) {
       rlo[a] = std::max(0, static_cast<int>(std::ceil((t[a] - lv_.d_u) / h)) - lat_.lo[a]);
-      rhi[a] = std::min(lat_.n[a] - 1, static_cast<int>(std::floor((t[a] + lv_.d_u) / h)) - lat_.lo[a]);
+      rhi[a] =
+          std::min(lat_.n[a] - 1, static_cast<int>(std::floor((t[a] + lv_.d_u) / h)) - lat_.lo[a]);
     }
     for (int kk = rlo[2]; kk <= rhi[2]; ++kk)
       for (int jj = rlo[1]; jj <= rhi[1]; ++jj)
@@ -381,8 +389,8 @@ class Planner {
   }
 
   /// Psi integrals over a general segment on the lattice field (pieces + exact cubic integral).
-  void fieldIntegrals(int m1, int m2, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double& I1,
-                      double& I2) {
+  void fieldIntegrals(int m1, int m2, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                      double& I1, double& I2) {
     const double len = (b - a).norm();
     I1 = I2 = 0.0;
     if (!paper_ && len == 0.0) {
@@ -394,7 +402,8 @@ class Planner {
       double v[8];
       for (int pass = 0; pass < 2; ++pass) {
         const int m = pass == 0 ? m1 : m2;
-        detail::pieceCorners(p, [&](int i, int j, int k) { return fieldPsi(m, lat_.index(i, j, k)); }, v);
+        detail::pieceCorners(
+            p, [&](int i, int j, int k) { return fieldPsi(m, lat_.index(i, j, k)); }, v);
         const double I = len * detail::cubicIntegral(detail::pieceCubic(p, v), p.s1 - p.s0);
         (pass == 0 ? I1 : I2) += I;
       }
@@ -406,15 +415,16 @@ class Planner {
       double v[8];
       for (int pass = 0; pass < 2; ++pass) {
         const int m = pass == 0 ? m1 : m2;
-        detail::pieceCorners(p, [&](int i, int j, int k) { return fieldPsi(m, lat_.index(i, j, k)); }, v);
+        detail::pieceCorners(
+            p, [&](int i, int j, int k) { return fieldPsi(m, lat_.index(i, j, k)); }, v);
         (pass == 0 ? I1 : I2) = detail::pieceCubic(p, v)[0];
       }
     });
   }
 
   /// Psi integrals by Gauss-Legendre quadrature of the exact psi.
-  void exactIntegrals(int m1, int m2, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double& I1,
-                      double& I2) {
+  void exactIntegrals(int m1, int m2, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                      double& I1, double& I2) {
     const double len = (b - a).norm();
     I1 = I2 = 0.0;
     if (!paper_ && len == 0.0) {
@@ -442,17 +452,20 @@ class Planner {
     const Eigen::Vector3d d(dx, dy, dz);
     const double len = lat_.h * d.norm();
     std::map<std::int64_t, double> acc;
-    detail::forEachTrilinearPiece(g, Eigen::Vector3d::Zero(), d, breaks_, [&](const detail::TrilinearPiece& p) {
-      for (int c = 0; c < 8; ++c) {
-        double v[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-        v[c] = 1.0;
-        const double w = len * detail::cubicIntegral(detail::pieceCubic(p, v), p.s1 - p.s0);
-        if (w == 0.0) continue;
-        const std::int64_t ox = ((c & 1) ? p.i1[0] : p.i0[0]) - R, oy = ((c & 2) ? p.i1[1] : p.i0[1]) - R,
-                           oz = ((c & 4) ? p.i1[2] : p.i0[2]) - R;
-        acc[ox + static_cast<std::int64_t>(lat_.n[0]) * (oy + static_cast<std::int64_t>(lat_.n[1]) * oz)] += w;
-      }
-    });
+    detail::forEachTrilinearPiece(
+        g, Eigen::Vector3d::Zero(), d, breaks_, [&](const detail::TrilinearPiece& p) {
+          for (int c = 0; c < 8; ++c) {
+            double v[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+            v[c] = 1.0;
+            const double w = len * detail::cubicIntegral(detail::pieceCubic(p, v), p.s1 - p.s0);
+            if (w == 0.0) continue;
+            const std::int64_t ox = ((c & 1) ? p.i1[0] : p.i0[0]) - R,
+                               oy = ((c & 2) ? p.i1[1] : p.i0[1]) - R,
+                               oz = ((c & 4) ? p.i1[2] : p.i0[2]) - R;
+            acc[ox + static_cast<std::int64_t>(lat_.n[0]) *
+                         (oy + static_cast<std::int64_t>(lat_.n[1]) * oz)] += w;
+          }
+        });
     for (const auto& [off, w] : acc) {
       s.offset.push_back(off);
       s.weight.push_back(w);
@@ -474,7 +487,8 @@ class Planner {
       I1 = fieldPsi(k - 1, P.idx[i]);
       I2 = fieldPsi(k, P.idx[i]);
     } else {
-      const Stencil& s = stencil(L.cell[j][0] - P.cell[i][0], L.cell[j][1] - P.cell[i][1], L.cell[j][2] - P.cell[i][2]);
+      const Stencil& s = stencil(L.cell[j][0] - P.cell[i][0], L.cell[j][1] - P.cell[i][1],
+                                 L.cell[j][2] - P.cell[i][2]);
       I1 = I2 = 0.0;
       const std::int64_t base = static_cast<std::int64_t>(P.idx[i]);
       for (std::size_t q = 0; q < s.offset.size(); ++q) {
@@ -521,7 +535,8 @@ class Planner {
   double costLowerBound(int k, double len) const {
     const double interval = paper_ ? len * len : len;
     if (o_.w_v == 0.0) return interval;
-    const double P = std::max(psi_bound_[k - 1], lv_.psi_floor) * std::max(psi_bound_[k], lv_.psi_floor);
+    const double P =
+        std::max(psi_bound_[k - 1], lv_.psi_floor) * std::max(psi_bound_[k], lv_.psi_floor);
     if (!(P > 0.0)) return kInf;  // every psi <= 0: c_v infinite
     if (!std::isfinite(P)) return interval;
     if (paper_) return len > 0 ? interval + o_.w_v / (len * std::sqrt(P)) : kInf;
@@ -578,7 +593,8 @@ class Planner {
   }
   std::ptrdiff_t padIndex(const std::array<int, 3>& c) const {
     const int R = stencil_radius_;
-    return (c[0] + R) + static_cast<std::ptrdiff_t>(pad_n_[0]) * ((c[1] + R) + static_cast<std::ptrdiff_t>(pad_n_[1]) * (c[2] + R));
+    return (c[0] + R) + static_cast<std::ptrdiff_t>(pad_n_[0]) *
+                            ((c[1] + R) + static_cast<std::ptrdiff_t>(pad_n_[1]) * (c[2] + R));
   }
 
   void buildOffsets(int k) {
@@ -588,7 +604,8 @@ class Planner {
       stencil_radius_ = R;
       stencils_.clear();
     }
-    if (stencils_.empty()) stencils_.assign(static_cast<std::size_t>(2 * R + 1) * (2 * R + 1) * (2 * R + 1), Stencil{});
+    if (stencils_.empty())
+      stencils_.assign(static_cast<std::size_t>(2 * R + 1) * (2 * R + 1) * (2 * R + 1), Stencil{});
     const double d2max = o_.d_max * o_.d_max;
     for (int z = -R; z <= R; ++z)
       for (int y = -R; y <= R; ++y)
@@ -627,7 +644,8 @@ class Planner {
     }
   }
   std::size_t coarseIndex(int x, int y, int z) const {
-    return static_cast<std::size_t>(x) + static_cast<std::size_t>(coarse_n_[0]) * (y + static_cast<std::size_t>(coarse_n_[1]) * z);
+    return static_cast<std::size_t>(x) + static_cast<std::size_t>(coarse_n_[0]) *
+                                             (y + static_cast<std::size_t>(coarse_n_[1]) * z);
   }
   /// min best cost over the reachable nodes of P within R lattice steps (per axis) of cell c.
   double nearbyMin(const std::array<int, 3>& c) const {
@@ -643,7 +661,9 @@ class Planner {
 
   /// True when `lower` (a lower bound of a full path's cost) proves the path no better than
   /// the stage-A path; the margin keeps that path itself (equal bounds, rounding) alive.
-  bool beyondUpper(double lower) const { return lower > upper_ + 1e-9 * std::max(1.0, std::abs(upper_)); }
+  bool beyondUpper(double lower) const {
+    return lower > upper_ + 1e-9 * std::max(1.0, std::abs(upper_));
+  }
 
   void connectLayer(int k, bool band) {
     LayerNodes& L = layers_[k];
@@ -657,7 +677,8 @@ class Planner {
     const double H = bounded ? cost_to_go_[k] : 0.0;
     if (bounded) buildCoarseMin(P);
     for (Offset& off : offsets_)
-      off.pad_delta = off.d[0] + static_cast<std::ptrdiff_t>(pad_n_[0]) * (off.d[1] + static_cast<std::ptrdiff_t>(pad_n_[1]) * off.d[2]);
+      off.pad_delta = off.d[0] + static_cast<std::ptrdiff_t>(pad_n_[0]) *
+                                     (off.d[1] + static_cast<std::ptrdiff_t>(pad_n_[1]) * off.d[2]);
     struct Cand {
       double lb;
       int i;
@@ -805,8 +826,8 @@ class Planner {
 };
 
 /// Corridor box of segment a->b, certified phi >= margin, narrowed if needed.
-void addCorridor(const Esdf& col, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const PreplanOptions& o,
-                 PreplanResult& res) {
+void addCorridor(const Esdf& col, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                 const PreplanOptions& o, PreplanResult& res) {
   OrientedBox box = OrientedBox::aroundSegment(a, b, o.r_c);
   BoxClearance c = certifyBoxClearance(col, box, o.corridor_margin, kBoxBudget);
   bool shrunk = false;
@@ -834,7 +855,8 @@ void addCorridor(const Esdf& col, const Eigen::Vector3d& a, const Eigen::Vector3
   res.segment_clearance.push_back(segmentMinDistance(col, a, b));
 }
 
-void buildCorridors(const Esdf& col, const Eigen::Vector3d& v0, const PreplanOptions& o, PreplanResult& res) {
+void buildCorridors(const Esdf& col, const Eigen::Vector3d& v0, const PreplanOptions& o,
+                    PreplanResult& res) {
   res.corridors.clear();
   res.A.clear();
   res.b.clear();
@@ -853,9 +875,11 @@ std::string inputProblem(const PreplanInput& in) {
   if (in.targets.empty()) return "no predicted target points";
   if (!finitePoint(in.chaser)) return "chaser position is not finite";
   for (std::size_t k = 0; k < in.targets.size(); ++k)
-    if (!finitePoint(in.targets[k])) return "target point " + std::to_string(k + 1) + " is not finite";
+    if (!finitePoint(in.targets[k]))
+      return "target point " + std::to_string(k + 1) + " is not finite";
   if (in.target_start && !finitePoint(*in.target_start)) return "target start point is not finite";
-  if (!in.collision->contains(in.chaser)) return "chaser " + in.chaser.asString() + " is outside the map";
+  if (!in.collision->contains(in.chaser))
+    return "chaser " + in.chaser.asString() + " is outside the map";
   return {};
 }
 
@@ -863,17 +887,25 @@ std::string inputProblem(const PreplanInput& in) {
 
 const char* toString(PreplanStatus s) {
   switch (s) {
-    case PreplanStatus::kOptimal: return "optimal";
-    case PreplanStatus::kRelaxedVisibility: return "relaxed_visibility";
-    case PreplanStatus::kRelaxedDistance: return "relaxed_distance";
-    case PreplanStatus::kHoldNoPath: return "hold_no_path";
-    case PreplanStatus::kHoldUnsafeStart: return "hold_unsafe_start";
-    case PreplanStatus::kInvalidInput: return "invalid_input";
+    case PreplanStatus::kOptimal:
+      return "optimal";
+    case PreplanStatus::kRelaxedVisibility:
+      return "relaxed_visibility";
+    case PreplanStatus::kRelaxedDistance:
+      return "relaxed_distance";
+    case PreplanStatus::kHoldNoPath:
+      return "hold_no_path";
+    case PreplanStatus::kHoldUnsafeStart:
+      return "hold_unsafe_start";
+    case PreplanStatus::kInvalidInput:
+      return "invalid_input";
   }
   return "unknown";
 }
 
-std::string PreplanResult::statusString() const { return std::string(toString(status)) + ": " + message; }
+std::string PreplanResult::statusString() const {
+  return std::string(toString(status)) + ": " + message;
+}
 
 std::size_t PreplanResult::totalNodes() const {
   std::size_t n = 0;
@@ -936,8 +968,10 @@ PreplanResult preplan(const PreplanInput& input, const PreplanOptions& options) 
   }
   const Level levels[3] = {
       {PreplanStatus::kOptimal, options.visibility_threshold, options.d_l, options.d_u, -kInf},
-      {PreplanStatus::kRelaxedVisibility, -kInf, options.d_l, options.d_u, options.relaxed_psi_floor},
-      {PreplanStatus::kRelaxedDistance, -kInf, options.relaxed_d_l, options.relaxed_d_u, options.relaxed_psi_floor}};
+      {PreplanStatus::kRelaxedVisibility, -kInf, options.d_l, options.d_u,
+       options.relaxed_psi_floor},
+      {PreplanStatus::kRelaxedDistance, -kInf, options.relaxed_d_l, options.relaxed_d_u,
+       options.relaxed_psi_floor}};
   Planner planner(input, options);
   std::string reasons;
   bool ok = false;
@@ -945,7 +979,8 @@ PreplanResult preplan(const PreplanInput& input, const PreplanOptions& options) 
     std::string why;
     if (planner.solve(lv, res, why)) {
       res.status = lv.status;
-      res.message = reasons.empty() ? "exact optimum" : "exact optimum after relaxation (" + reasons + ")";
+      res.message =
+          reasons.empty() ? "exact optimum" : "exact optimum after relaxation (" + reasons + ")";
       ok = true;
       break;
     }
@@ -1000,20 +1035,22 @@ void writeGraphviz(const PreplanResult& result, std::ostream& out) {
     if (id < on_path.size()) on_path[id] = true;
   auto name = [&](std::size_t id) {
     const PreplanNode& n = result.nodes[id];
-    return n.layer == 0 ? std::string("v0") : "L" + std::to_string(n.layer) + "_" + std::to_string(id);
+    return n.layer == 0 ? std::string("v0")
+                        : "L" + std::to_string(n.layer) + "_" + std::to_string(id);
   };
   out << "digraph preplan {\n  rankdir=LR;\n";
   for (std::size_t id = 0; id < result.nodes.size(); ++id) {
     const PreplanNode& n = result.nodes[id];
-    out << "  \"" << name(id) << "\" [label=\"" << name(id) << "\\n(" << n.position.x << ", " << n.position.y
-        << ", " << n.position.z << ")\\nbest " << n.best_cost << "\"";
+    out << "  \"" << name(id) << "\" [label=\"" << name(id) << "\\n(" << n.position.x << ", "
+        << n.position.y << ", " << n.position.z << ")\\nbest " << n.best_cost << "\"";
     if (on_path[id]) out << ", style=bold, color=red";
     out << "];\n";
   }
   for (const auto& [ids, e] : result.graph.edges) {
-    const bool path_edge = ids.first < on_path.size() && ids.second < on_path.size() && on_path[ids.first] &&
-                           on_path[ids.second];
-    out << "  \"" << name(ids.first) << "\" -> \"" << name(ids.second) << "\" [label=\"" << e.cost << "\"";
+    const bool path_edge = ids.first < on_path.size() && ids.second < on_path.size() &&
+                           on_path[ids.first] && on_path[ids.second];
+    out << "  \"" << name(ids.first) << "\" -> \"" << name(ids.second) << "\" [label=\"" << e.cost
+        << "\"";
     if (path_edge) out << ", style=bold, color=red";
     out << "];\n";
   }

@@ -13,7 +13,8 @@ std::string fixed(double v, int digits) { return textformat::formatFixed(v, digi
 
 }  // namespace
 
-RunOutput runScenario(const Scenario& sc, const std::string& out_dir, const ProgressCallback& progress) {
+RunOutput runScenario(const Scenario& sc, const std::string& out_dir,
+                      const ProgressCallback& progress) {
   RunOutput out;
   out.name = sc.name;
   out.record = simulate(sc, progress);
@@ -40,27 +41,31 @@ std::string playbackInfoText(const PlaybackScenario& ps) {
   os << "\n";
   if (st.laser) {
     const auto& l = *st.laser;
-    os << "2D scans: " << l.scans << ", odometry steps " << l.odometry_steps << ", ICP accepted " << l.icp_accepted
-       << ", rejected " << l.icp_rejected << ", correction mean " << fixed(l.mean_icp_correction, 3) << " m, max "
-       << fixed(l.max_icp_correction, 3) << " m\n";
+    os << "2D scans: " << l.scans << ", odometry steps " << l.odometry_steps << ", ICP accepted "
+       << l.icp_accepted << ", rejected " << l.icp_rejected << ", correction mean "
+       << fixed(l.mean_icp_correction, 3) << " m, max " << fixed(l.max_icp_correction, 3) << " m\n";
   }
   if (st.floor_path_length)
     os << "planned floor path: " << fixed(*st.floor_path_length, 2) << " m, min clearance "
        << fixed(*st.floor_path_clearance, 2) << " m\n";
-  if (st.scans_3d_inserted) os << "3D scans inserted into the OctoMap: " << st.scans_3d_inserted << "\n";
+  if (st.scans_3d_inserted)
+    os << "3D scans inserted into the OctoMap: " << st.scans_3d_inserted << "\n";
   os << "target candidates: " << st.target_candidates << ", kept: " << ps.observations.size()
-     << " (dropped: not finite " << st.dropped_not_finite << ", out of order " << st.dropped_out_of_order
-     << ", min_period " << st.dropped_min_period << ", after duration " << st.dropped_after_duration
-     << ", no robot pose " << st.dropped_no_robot_pose << ", no landmark " << st.dropped_no_landmark << ")\n";
+     << " (dropped: not finite " << st.dropped_not_finite << ", out of order "
+     << st.dropped_out_of_order << ", min_period " << st.dropped_min_period << ", after duration "
+     << st.dropped_after_duration << ", no robot pose " << st.dropped_no_robot_pose
+     << ", no landmark " << st.dropped_no_landmark << ")\n";
   if (!ps.observations.empty())
-    os << "observed span: " << fixed(secondsBetween(ps.observations.front().stamp, ps.observations.back().stamp), 2)
+    os << "observed span: "
+       << fixed(secondsBetween(ps.observations.front().stamp, ps.observations.back().stamp), 2)
        << " s, path length " << fixed(ps.scenario.target.length(), 2) << " m, via-points "
        << ps.scenario.via_points.size() << "\n";
   os << "map: " << ps.scenario.world_description << "\n";
   return os.str();
 }
 
-PlaybackOutput runPlayback(const PlaybackScenario& ps, const std::string& out_dir, const ProgressCallback& progress) {
+PlaybackOutput runPlayback(const PlaybackScenario& ps, const std::string& out_dir,
+                           const ProgressCallback& progress) {
   const Scenario& sc = ps.scenario;
   PlaybackOutput out;
   out.name = sc.name;
@@ -68,8 +73,9 @@ PlaybackOutput runPlayback(const PlaybackScenario& ps, const std::string& out_di
   out.metrics = computeMetrics(out.record);
   if (ps.playback.evaluate_prediction) {
     try {
-      out.prediction = evaluatePredictions(ps.observations, sc.via_points, *sc.collision, sc.chase.prediction,
-                                           ps.prediction_eval, kPredictionHorizons);
+      out.prediction =
+          evaluatePredictions(ps.observations, sc.via_points, *sc.collision, sc.chase.prediction,
+                              ps.prediction_eval, kPredictionHorizons);
     } catch (const std::invalid_argument& e) {
       out.prediction_note = std::string("prediction not evaluated: ") + e.what();
     }

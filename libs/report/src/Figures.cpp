@@ -14,7 +14,8 @@
 
 namespace cinechaser {
 
-void FigureOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) {
+void FigureOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
+                                       const std::string& s) {
   MRPT_LOAD_CONFIG_VAR(pixels_per_metre, double, c, s);
   MRPT_LOAD_CONFIG_VAR(max_map_px, int, c, s);
   MRPT_LOAD_CONFIG_VAR(los_stamp_period_s, double, c, s);
@@ -29,27 +30,31 @@ void FigureOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std
   MRPT_SAVE_CONFIG_VAR_COMMENT(pixels_per_metre, "[px/m] scale of the top-down view");
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_map_px, "[px] cap on the top-down plot's larger side");
   MRPT_SAVE_CONFIG_VAR_COMMENT(los_stamp_period_s, "[s] period of the line-of-sight stamps");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(skip_floor_layers, "ignore grid layers that are almost fully occupied");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(floor_layer_fraction, "[-] occupied fraction from which a layer is floor");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(skip_floor_layers,
+                               "ignore grid layers that are almost fully occupied");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(floor_layer_fraction,
+                               "[-] occupied fraction from which a layer is floor");
   MRPT_SAVE_CONFIG_VAR_COMMENT(plot_width_px, "[px] width of the time plots");
   MRPT_SAVE_CONFIG_VAR_COMMENT(panel_height_px, "[px] height of each time-plot panel");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(desired_distance_m, "[m] d_des drawn in the distance panel (0: none)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(desired_distance_m,
+                               "[m] d_des drawn in the distance panel (0: none)");
 }
 
 void FigureOptions::validate(const std::string& s) const {
   requireOption(std::isfinite(pixels_per_metre) && pixels_per_metre > 0, s, "pixels_per_metre",
                 pixels_per_metre, "must be > 0");
-  requireOption(max_map_px >= 100 && max_map_px <= 20000, s, "max_map_px", max_map_px, "must be in [100, 20000]");
-  requireOption(std::isfinite(los_stamp_period_s) && los_stamp_period_s > 0, s, "los_stamp_period_s",
-                los_stamp_period_s, "must be > 0");
+  requireOption(max_map_px >= 100 && max_map_px <= 20000, s, "max_map_px", max_map_px,
+                "must be in [100, 20000]");
+  requireOption(std::isfinite(los_stamp_period_s) && los_stamp_period_s > 0, s,
+                "los_stamp_period_s", los_stamp_period_s, "must be > 0");
   requireOption(floor_layer_fraction > 0 && floor_layer_fraction <= 1, s, "floor_layer_fraction",
                 floor_layer_fraction, "must be in (0, 1]");
   requireOption(plot_width_px >= 300 && plot_width_px <= 20000, s, "plot_width_px", plot_width_px,
                 "must be in [300, 20000]");
-  requireOption(panel_height_px >= 100 && panel_height_px <= 5000, s, "panel_height_px", panel_height_px,
-                "must be in [100, 5000]");
-  requireOption(std::isfinite(desired_distance_m) && desired_distance_m >= 0, s, "desired_distance_m",
-                desired_distance_m, "must be >= 0");
+  requireOption(panel_height_px >= 100 && panel_height_px <= 5000, s, "panel_height_px",
+                panel_height_px, "must be in [100, 5000]");
+  requireOption(std::isfinite(desired_distance_m) && desired_distance_m >= 0, s,
+                "desired_distance_m", desired_distance_m, "must be >= 0");
 }
 
 cv::Point2d PlotFrame::toPixel(double x, double y) const {
@@ -60,16 +65,19 @@ cv::Point2d PlotFrame::toPixel(double x, double y) const {
 
 namespace {
 
-const cv::Scalar kWhite(255, 255, 255), kBlack(0, 0, 0), kAxisGrey(90, 90, 90), kGridGrey(225, 225, 225);
-const cv::Scalar kTargetColour(40, 40, 215);   // red (BGR)
-const cv::Scalar kChaserColour(150, 60, 0);    // dark blue
-const cv::Scalar kLosColour(130, 130, 130);    // grey
+const cv::Scalar kWhite(255, 255, 255), kBlack(0, 0, 0), kAxisGrey(90, 90, 90),
+    kGridGrey(225, 225, 225);
+const cv::Scalar kTargetColour(40, 40, 215);     // red (BGR)
+const cv::Scalar kChaserColour(150, 60, 0);      // dark blue
+const cv::Scalar kLosColour(130, 130, 130);      // grey
 const cv::Scalar kOcclusionColour(200, 0, 200);  // magenta
 const cv::Scalar kViaColour(0, 0, 0);
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 constexpr double kFontScale = 0.5, kTitleScale = 0.7;
 
-cv::Point px(const cv::Point2d& p) { return {static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y))}; }
+cv::Point px(const cv::Point2d& p) {
+  return {static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y))};
+}
 
 void text(cv::Mat& img, const std::string& s, cv::Point org, double scale = kFontScale,
           const cv::Scalar& colour = kBlack, int thickness = 1) {
@@ -100,8 +108,8 @@ std::string tickLabel(double v, double step) {
 }
 
 /// Frame, grid lines, ticks and tick labels of a plot; `x_label`/`y_label` may be empty.
-void drawAxes(cv::Mat& img, const PlotFrame& f, const std::string& x_label, const std::string& y_label,
-              bool grid_lines, bool x_tick_labels = true) {
+void drawAxes(cv::Mat& img, const PlotFrame& f, const std::string& x_label,
+              const std::string& y_label, bool grid_lines, bool x_tick_labels = true) {
   double sx = 1, sy = 1;
   const auto xt = niceTicks(f.x_min, f.x_max, std::max(2, f.area.width / 110), &sx);
   const auto yt = niceTicks(f.y_min, f.y_max, std::max(2, f.area.height / 60), &sy);
@@ -133,8 +141,10 @@ void drawAxes(cv::Mat& img, const PlotFrame& f, const std::string& x_label, cons
     cv::Mat rot;
     cv::rotate(patch, rot, cv::ROTATE_90_COUNTERCLOCKWISE);
     const int x0 = std::max(0, left - 58 - rot.cols);
-    const int y0 = std::clamp(f.area.y + f.area.height / 2 - rot.rows / 2, 0, std::max(0, img.rows - rot.rows));
-    if (x0 + rot.cols <= img.cols && y0 + rot.rows <= img.rows) rot.copyTo(img(cv::Rect(x0, y0, rot.cols, rot.rows)));
+    const int y0 = std::clamp(f.area.y + f.area.height / 2 - rot.rows / 2, 0,
+                              std::max(0, img.rows - rot.rows));
+    if (x0 + rot.cols <= img.cols && y0 + rot.rows <= img.rows)
+      rot.copyTo(img(cv::Rect(x0, y0, rot.cols, rot.rows)));
   }
 }
 
@@ -165,7 +175,8 @@ std::vector<double> columnTops(const OccupancyGrid& grid, const FigureOptions& o
       floor[k] = n >= opt.floor_layer_fraction * g.nx * g.ny;
     }
   }
-  std::vector<double> tops(static_cast<std::size_t>(g.nx) * g.ny, std::numeric_limits<double>::quiet_NaN());
+  std::vector<double> tops(static_cast<std::size_t>(g.nx) * g.ny,
+                           std::numeric_limits<double>::quiet_NaN());
   for (int j = 0; j < g.ny; ++j) {
     for (int i = 0; i < g.nx; ++i) {
       for (int k = g.nz - 1; k >= 0; --k) {
@@ -187,7 +198,8 @@ void drawPolyline(cv::Mat& img, const PlotFrame& f, const std::vector<cv::Point2
   if (p.size() >= 2) cv::polylines(img, p, false, colour, thickness, cv::LINE_AA);
 }
 
-void legendLine(cv::Mat& img, cv::Point at, const cv::Scalar& colour, int thickness, const std::string& label) {
+void legendLine(cv::Mat& img, cv::Point at, const cv::Scalar& colour, int thickness,
+                const std::string& label) {
   cv::line(img, at, at + cv::Point(28, 0), colour, thickness, cv::LINE_AA);
   text(img, label, at + cv::Point(36, 5));
 }
@@ -199,14 +211,15 @@ void legendMarker(cv::Mat& img, cv::Point at, const std::string& label,
 }
 
 void drawDiamond(cv::Mat& img, cv::Point c, int r, const cv::Scalar& colour) {
-  std::vector<cv::Point> d = {c + cv::Point(0, -r), c + cv::Point(r, 0), c + cv::Point(0, r), c + cv::Point(-r, 0)};
+  std::vector<cv::Point> d = {c + cv::Point(0, -r), c + cv::Point(r, 0), c + cv::Point(0, r),
+                              c + cv::Point(-r, 0)};
   cv::fillConvexPoly(img, d, colour, cv::LINE_AA);
 }
 
 }  // namespace
 
-Figure renderTopDownFigure(const RunRecord& run, const OccupancyGrid* grid, const FigureOptions& opt,
-                           const std::string& title) {
+Figure renderTopDownFigure(const RunRecord& run, const OccupancyGrid* grid,
+                           const FigureOptions& opt, const std::string& title) {
   opt.validate("figures");
   // Data range: the grid's footprint and everything drawn.
   double x0 = std::numeric_limits<double>::infinity(), y0 = x0, x1 = -x0, y1 = -x0;
@@ -275,7 +288,8 @@ Figure renderTopDownFigure(const RunRecord& run, const OccupancyGrid* grid, cons
         for (int i = 0; i < g.nx; ++i) {
           const double t = tops[static_cast<std::size_t>(j) * g.nx + i];
           if (std::isnan(t)) continue;
-          cells.at<cv::Vec3b>(g.ny - 1 - j, i) = heightColour(lut, t, h_lo, h_hi);  // image rows go down
+          cells.at<cv::Vec3b>(g.ny - 1 - j, i) =
+              heightColour(lut, t, h_lo, h_hi);  // image rows go down
           mask.at<uchar>(g.ny - 1 - j, i) = 255;
         }
       }
@@ -310,12 +324,15 @@ Figure renderTopDownFigure(const RunRecord& run, const OccupancyGrid* grid, cons
   drawPolyline(img, f, target, kTargetColour, 2);
   drawPolyline(img, f, chaser, kChaserColour, 2);
   for (const auto& s : run.samples) {  // occlusion spots on the target path
-    if (!s.line_of_sight_free) cv::circle(img, px(f.toPixel(s.target.x, s.target.y)), 4, kOcclusionColour, 1, cv::LINE_AA);
+    if (!s.line_of_sight_free)
+      cv::circle(img, px(f.toPixel(s.target.x, s.target.y)), 4, kOcclusionColour, 1, cv::LINE_AA);
   }
   if (!run.samples.empty()) {
     const auto& s0 = run.samples.front();
-    cv::drawMarker(img, px(f.toPixel(s0.target.x, s0.target.y)), kTargetColour, cv::MARKER_SQUARE, 12, 2);
-    cv::drawMarker(img, px(f.toPixel(s0.chaser.x, s0.chaser.y)), kChaserColour, cv::MARKER_SQUARE, 12, 2);
+    cv::drawMarker(img, px(f.toPixel(s0.target.x, s0.target.y)), kTargetColour, cv::MARKER_SQUARE,
+                   12, 2);
+    cv::drawMarker(img, px(f.toPixel(s0.chaser.x, s0.chaser.y)), kChaserColour, cv::MARKER_SQUARE,
+                   12, 2);
   }
   for (std::size_t i = 0; i < run.via_points.size(); ++i) {
     const cv::Point p = px(f.toPixel(run.via_points[i].x, run.via_points[i].y));
@@ -329,13 +346,14 @@ Figure renderTopDownFigure(const RunRecord& run, const OccupancyGrid* grid, cons
   int ly = kTop + 10;
   legendLine(img, {lx, ly}, kTargetColour, 2, "target path");
   legendLine(img, {lx, ly += 24}, kChaserColour, 2, "chaser path");
-  legendLine(img, {lx, ly += 24}, kLosColour, 1, "line of sight (every " +
-                                                     textformat::formatDouble(opt.los_stamp_period_s) + " s)");
+  legendLine(img, {lx, ly += 24}, kLosColour, 1,
+             "line of sight (every " + textformat::formatDouble(opt.los_stamp_period_s) + " s)");
   legendLine(img, {lx, ly += 24}, kOcclusionColour, 1, "blocked line of sight");
   legendMarker(img, {lx, ly += 24}, "occluded target", [](cv::Mat& m, cv::Point c) {
     cv::circle(m, c, 4, kOcclusionColour, 1, cv::LINE_AA);
   });
-  legendMarker(img, {lx, ly += 24}, "via-point G1..", [](cv::Mat& m, cv::Point c) { drawDiamond(m, c, 7, kViaColour); });
+  legendMarker(img, {lx, ly += 24}, "via-point G1..",
+               [](cv::Mat& m, cv::Point c) { drawDiamond(m, c, 7, kViaColour); });
   legendMarker(img, {lx, ly += 24}, "start", [](cv::Mat& m, cv::Point c) {
     cv::drawMarker(m, c, kAxisGrey, cv::MARKER_SQUARE, 12, 2);
   });
@@ -351,7 +369,8 @@ Figure renderTopDownFigure(const RunRecord& run, const OccupancyGrid* grid, cons
     cv::rectangle(img, bar, kAxisGrey, 1);
     double step = 1;
     for (const double t : niceTicks(h_lo, h_hi, 5, &step)) {
-      const int v = bar.y + static_cast<int>(std::lround((h_hi - t) / (h_hi - h_lo) * (bar.height - 1)));
+      const int v =
+          bar.y + static_cast<int>(std::lround((h_hi - t) / (h_hi - h_lo) * (bar.height - 1)));
       cv::line(img, {bar.x + bar.width, v}, {bar.x + bar.width + 5, v}, kAxisGrey, 1);
       text(img, tickLabel(t, step), {bar.x + bar.width + 9, v + 5});
     }
@@ -363,7 +382,8 @@ Figure renderTopDownFigure(const RunRecord& run, const OccupancyGrid* grid, cons
 Figure renderTimePlots(const RunRecord& run, const FigureOptions& opt, const std::string& title) {
   opt.validate("figures");
   const auto& S = run.samples;
-  if (S.empty()) throw std::invalid_argument("renderTimePlots: run '" + run.name + "' has no samples");
+  if (S.empty())
+    throw std::invalid_argument("renderTimePlots: run '" + run.name + "' has no samples");
   struct Series {
     std::string label;
     std::vector<double> v;
@@ -384,7 +404,8 @@ Figure renderTimePlots(const RunRecord& run, const FigureOptions& opt, const std
   fig.image = cv::Mat(kTop + 3 * ph + 2 * kGap + kBottom, opt.plot_width_px, CV_8UC3, kWhite);
   cv::Mat& img = fig.image;
   text(img, title, {kLeft, 28}, kTitleScale, kBlack, 2);
-  const std::string note = "shaded: red = line of sight blocked, grey = target outside the field of view";
+  const std::string note =
+      "shaded: red = line of sight blocked, grey = target outside the field of view";
   text(img, note, {kLeft, 50}, 0.45, kAxisGrey);
 
   for (std::size_t p = 0; p < panels.size(); ++p) {
@@ -407,8 +428,10 @@ Figure renderTimePlots(const RunRecord& run, const FigureOptions& opt, const std
       if (S[i].line_of_sight_free && S[i].in_fov) continue;
       const double ta = S[i].t, tb = i + 1 < S.size() ? S[i + 1].t : S[i].t;
       const int ua = px(f.toPixel(ta, 0)).x, ub = std::max(ua + 1, px(f.toPixel(tb, 0)).x);
-      const cv::Scalar shade = !S[i].line_of_sight_free ? cv::Scalar(200, 200, 255) : cv::Scalar(225, 225, 225);
-      cv::rectangle(img, cv::Rect(cv::Point(ua, f.area.y), cv::Point(ub, f.area.y + f.area.height)), shade, cv::FILLED);
+      const cv::Scalar shade =
+          !S[i].line_of_sight_free ? cv::Scalar(200, 200, 255) : cv::Scalar(225, 225, 225);
+      cv::rectangle(img, cv::Rect(cv::Point(ua, f.area.y), cv::Point(ub, f.area.y + f.area.height)),
+                    shade, cv::FILLED);
     }
     const bool last = p + 1 == panels.size();  // shared t axis: labels on the bottom panel only
     drawAxes(img, f, last ? "t [s]" : "", panels[p].label, true, last);
@@ -418,7 +441,8 @@ Figure renderTimePlots(const RunRecord& run, const FigureOptions& opt, const std
     }
     if (p == 2 && opt.desired_distance_m > 0) {  // dashed d_des
       const int v = px(f.toPixel(t0, opt.desired_distance_m)).y;
-      for (int u = f.area.x; u < f.area.x + f.area.width; u += 12) cv::line(img, {u, v}, {std::min(u + 6, f.area.x + f.area.width), v}, kTargetColour, 1);
+      for (int u = f.area.x; u < f.area.x + f.area.width; u += 12)
+        cv::line(img, {u, v}, {std::min(u + 6, f.area.x + f.area.width), v}, kTargetColour, 1);
       text(img, "d_des", {f.area.x + 6, v - 6}, 0.45, kTargetColour);
     }
     std::vector<cv::Point2d> pts;
@@ -438,7 +462,8 @@ Figure renderTimePlots(const RunRecord& run, const FigureOptions& opt, const std
 void writePng(const std::string& path, const cv::Mat& image) {
   if (image.empty()) throw std::invalid_argument("writePng: empty image for '" + path + "'");
   std::vector<uchar> buf;
-  if (!cv::imencode(".png", image, buf)) throw std::runtime_error("cannot encode PNG for '" + path + "'");
+  if (!cv::imencode(".png", image, buf))
+    throw std::runtime_error("cannot encode PNG for '" + path + "'");
   writeFileAtomic(path, std::string(buf.begin(), buf.end()));
 }
 

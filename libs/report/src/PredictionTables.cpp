@@ -15,8 +15,9 @@ std::string predictionMarkdown(const PredictionEvaluation& e) {
   os << "| horizon [s] | subset | cases | ADE pred [m] | ADE CV [m] | FDE pred [m] | FDE CV [m] |\n"
         "|---:|---|---:|---:|---:|---:|---:|\n";
   for (const auto& r : e.rows)
-    os << "| " << fixed(r.horizon, 0) << " | " << r.subset << " | " << r.cases << " | " << fixed(r.ade, 3) << " | "
-       << fixed(r.ade_cv, 3) << " | " << fixed(r.fde, 3) << " | " << fixed(r.fde_cv, 3) << " |\n";
+    os << "| " << fixed(r.horizon, 0) << " | " << r.subset << " | " << r.cases << " | "
+       << fixed(r.ade, 3) << " | " << fixed(r.ade_cv, 3) << " | " << fixed(r.fde, 3) << " | "
+       << fixed(r.fde_cv, 3) << " |\n";
   return os.str();
 }
 
@@ -40,8 +41,9 @@ std::string predictionSummaryMarkdown(const std::vector<PredictionSummaryRow>& r
     }
     for (const auto& r : run.evaluation->rows)
       if (r.subset == "all")
-        os << "| " << run.run << " | " << fixed(r.horizon, 0) << " | " << r.cases << " | " << fixed(r.ade, 3) << " | "
-           << fixed(r.ade_cv, 3) << " | " << fixed(r.fde, 3) << " | " << fixed(r.fde_cv, 3) << " |\n";
+        os << "| " << run.run << " | " << fixed(r.horizon, 0) << " | " << r.cases << " | "
+           << fixed(r.ade, 3) << " | " << fixed(r.ade_cv, 3) << " | " << fixed(r.fde, 3) << " | "
+           << fixed(r.fde_cv, 3) << " |\n";
   }
   return os.str();
 }
@@ -53,8 +55,9 @@ std::string predictionSummaryCsv(const std::vector<PredictionSummaryRow>& runs) 
     if (!run.evaluation) continue;
     for (const auto& r : run.evaluation->rows)
       if (r.subset == "all")
-        os << run.run << "," << fixed(r.horizon, 1) << "," << r.cases << "," << fixed(r.ade, 4) << ","
-           << fixed(r.ade_cv, 4) << "," << fixed(r.fde, 4) << "," << fixed(r.fde_cv, 4) << "\n";
+        os << run.run << "," << fixed(r.horizon, 1) << "," << r.cases << "," << fixed(r.ade, 4)
+           << "," << fixed(r.ade_cv, 4) << "," << fixed(r.fde, 4) << "," << fixed(r.fde_cv, 4)
+           << "\n";
   }
   return os.str();
 }

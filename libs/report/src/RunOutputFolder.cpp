@@ -9,7 +9,8 @@
 namespace cinechaser {
 
 std::vector<std::string> writeRunOutputFolder(const std::string& dir, const RunRecord& run,
-                                              const OccupancyGrid* grid, const FigureOptions& figures) {
+                                              const OccupancyGrid* grid,
+                                              const FigureOptions& figures) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error("cannot create output folder '" + dir + "': " + ec.message());
@@ -22,14 +23,16 @@ std::vector<std::string> writeRunOutputFolder(const std::string& dir, const RunR
   writeSamplesCsv(written.emplace_back(path(kSamplesCsvFile)), run);
   writeReplansCsv(written.emplace_back(path(kReplansCsvFile)), run);
   writeRunRawlog(written.emplace_back(path(kRunRawlogFile)), run);
-  const bool drawable = !run.samples.empty() || !run.via_points.empty() || (grid != nullptr && !grid->geometry().empty());
+  const bool drawable = !run.samples.empty() || !run.via_points.empty() ||
+                        (grid != nullptr && !grid->geometry().empty());
   if (drawable) {
     writePng(written.emplace_back(path(kTopDownPngFile)),
              renderTopDownFigure(run, grid, figures, run.name + ": top-down view").image);
   }
   if (!run.samples.empty()) {
-    writePng(written.emplace_back(path(kTimePlotsPngFile)),
-             renderTimePlots(run, figures, run.name + ": target clearance, visibility, distance").image);
+    writePng(
+        written.emplace_back(path(kTimePlotsPngFile)),
+        renderTimePlots(run, figures, run.name + ": target clearance, visibility, distance").image);
   }
   return written;
 }

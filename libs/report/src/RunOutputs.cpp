@@ -78,7 +78,8 @@ std::string pointVals(const mrpt::math::TPoint3D& p) {
 
 std::string metricsJsonText(const RunMetrics& m, const std::string& run_name) {
   std::string s = "{\n  \"run\": " + jsonString(run_name);
-  for (const auto& f : scalarFields(m)) s += ",\n  " + jsonString(f.key) + ": " + jsonNumber(f.value);
+  for (const auto& f : scalarFields(m))
+    s += ",\n  " + jsonString(f.key) + ": " + jsonNumber(f.value);
   s += ",\n  \"timing_ms\": {";
   bool first = true;
   for (const auto& [phase, t] : timingFields(m)) {
@@ -98,8 +99,8 @@ std::string metricsCsvText(const RunMetrics& m, const std::string& run_name) {
     row += "," + formatDouble(f.value);
   }
   for (const auto& [phase, t] : timingFields(m)) {
-    for (const auto& [stat, v] : {std::pair<const char*, double>{"median", t->median},
-                                  {"p95", t->p95}, {"max", t->max}}) {
+    for (const auto& [stat, v] :
+         {std::pair<const char*, double>{"median", t->median}, {"p95", t->p95}, {"max", t->max}}) {
       head += ",timing_ms_" + phase + "_" + stat;
       row += "," + formatDouble(v);
     }
@@ -108,15 +109,16 @@ std::string metricsCsvText(const RunMetrics& m, const std::string& run_name) {
 }
 
 std::string metricsMarkdownText(const RunMetrics& m, const std::string& run_name) {
-  std::string s = "Metrics of run `" + run_name + "`\n\n| metric | value | unit |\n|---|---:|---|\n";
+  std::string s =
+      "Metrics of run `" + run_name + "`\n\n| metric | value | unit |\n|---|---:|---|\n";
   for (const auto& f : scalarFields(m)) {
     const std::string v = f.integer ? formatDouble(f.value) : textformat::formatFixed(f.value, 3);
     s += "| " + f.label + " | " + v + " | " + f.unit + " |\n";
   }
   for (const auto& [phase, t] : timingFields(m)) {
-    s += "| replan time, " + phase + " (median / p95 / max) | " + textformat::formatFixed(t->median, 2) +
-         " / " + textformat::formatFixed(t->p95, 2) + " / " + textformat::formatFixed(t->max, 2) +
-         " | ms |\n";
+    s += "| replan time, " + phase + " (median / p95 / max) | " +
+         textformat::formatFixed(t->median, 2) + " / " + textformat::formatFixed(t->p95, 2) +
+         " / " + textformat::formatFixed(t->max, 2) + " | ms |\n";
   }
   return s;
 }
@@ -135,16 +137,17 @@ std::string samplesCsvText(const RunRecord& run) {
 
 std::string replansCsvText(const RunRecord& run) {
   std::string s =
-      "t,status,replanned,ok,fallback,new_prediction,prediction_ms,preplanning_ms,smoothing_ms,total_ms,"
+      "t,status,replanned,ok,fallback,new_prediction,prediction_ms,preplanning_ms,smoothing_ms,"
+      "total_ms,"
       "planned_points,viewpoints,predicted_points,message\n";
   for (const auto& r : run.replans) {
-    s += formatDouble(r.t) + "," + textformat::csvField(toString(r.status)) + "," + b01(r.replanned) + "," +
-         b01(r.ok) + "," + textformat::csvField(toString(r.fallback)) + "," + b01(r.new_prediction) + "," +
-         formatDouble(r.prediction_ms) + "," +
+    s += formatDouble(r.t) + "," + textformat::csvField(toString(r.status)) + "," +
+         b01(r.replanned) + "," + b01(r.ok) + "," + textformat::csvField(toString(r.fallback)) +
+         "," + b01(r.new_prediction) + "," + formatDouble(r.prediction_ms) + "," +
          formatDouble(r.preplanning_ms) + "," + formatDouble(r.smoothing_ms) + "," +
          formatDouble(r.total_ms) + "," + std::to_string(r.planned.size()) + "," +
-         std::to_string(r.viewpoints.size()) + "," + std::to_string(r.predicted_target.size()) + "," +
-         textformat::csvField(r.message) + "\n";
+         std::to_string(r.viewpoints.size()) + "," + std::to_string(r.predicted_target.size()) +
+         "," + textformat::csvField(r.message) + "\n";
   }
   return s;
 }
@@ -155,7 +158,8 @@ void writeMetricsJson(const std::string& path, const RunMetrics& m, const std::s
 void writeMetricsCsv(const std::string& path, const RunMetrics& m, const std::string& run_name) {
   writeFileAtomic(path, metricsCsvText(m, run_name));
 }
-void writeMetricsMarkdown(const std::string& path, const RunMetrics& m, const std::string& run_name) {
+void writeMetricsMarkdown(const std::string& path, const RunMetrics& m,
+                          const std::string& run_name) {
   writeFileAtomic(path, metricsMarkdownText(m, run_name));
 }
 void writeSamplesCsv(const std::string& path, const RunRecord& run) {

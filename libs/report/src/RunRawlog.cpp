@@ -32,7 +32,8 @@ mrpt::obs::CObservation::Ptr pointCloud(const std::string& label, Timestamp stam
   o->timestamp = stamp;
   auto map = mrpt::maps::CSimplePointsMap::Create();
   map->reserve(pts.size());
-  for (const auto& p : pts) map->insertPoint(static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z));
+  for (const auto& p : pts)
+    map->insertPoint(static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z));
   o->pointcloud = map;
   return o;
 }
@@ -42,7 +43,8 @@ mrpt::obs::CObservation::Ptr pointCloud(const std::string& label, Timestamp stam
 std::map<std::string, std::size_t> writeRunRawlog(const std::string& path, const RunRecord& run) {
   mrpt::maps::registerAllClasses_mrpt_maps();
   std::vector<mrpt::obs::CObservation::Ptr> entries;
-  for (const auto& o : run.observations) entries.push_back(robotPose(kRawlogTargetObservation, o.stamp, o.position, 0));
+  for (const auto& o : run.observations)
+    entries.push_back(robotPose(kRawlogTargetObservation, o.stamp, o.position, 0));
   for (const auto& s : run.samples) {
     const Timestamp stamp = addSeconds(run.start, s.t);
     entries.push_back(robotPose(kRawlogTargetTruth, stamp, s.target, 0));
@@ -51,8 +53,10 @@ std::map<std::string, std::size_t> writeRunRawlog(const std::string& path, const
   for (const auto& r : run.replans) {
     const Timestamp stamp = addSeconds(run.start, r.t);
     entries.push_back(pointCloud(kRawlogPlan, stamp, r.planned));
-    if (!r.viewpoints.empty()) entries.push_back(pointCloud(kRawlogViewpoints, stamp, r.viewpoints));
-    if (!r.predicted_target.empty()) entries.push_back(pointCloud(kRawlogPrediction, stamp, r.predicted_target));
+    if (!r.viewpoints.empty())
+      entries.push_back(pointCloud(kRawlogViewpoints, stamp, r.viewpoints));
+    if (!r.predicted_target.empty())
+      entries.push_back(pointCloud(kRawlogPrediction, stamp, r.predicted_target));
   }
   std::stable_sort(entries.begin(), entries.end(),
                    [](const auto& a, const auto& b) { return a->timestamp < b->timestamp; });
@@ -61,7 +65,8 @@ std::map<std::string, std::size_t> writeRunRawlog(const std::string& path, const
   AtomicFile file(path);
   {
     mrpt::io::CFileGZOutputStream out;
-    if (!out.open(file.tempPath())) throw std::runtime_error("cannot create rawlog '" + file.tempPath() + "'");
+    if (!out.open(file.tempPath()))
+      throw std::runtime_error("cannot create rawlog '" + file.tempPath() + "'");
     auto arch = mrpt::serialization::archiveFrom(out);
     for (const auto& e : entries) {
       arch << *e;

@@ -23,7 +23,8 @@ std::string markdownCell(std::string s) {
 }  // namespace
 
 SummaryTable::SummaryTable(std::vector<SummaryColumn> columns) : columns_(std::move(columns)) {
-  auto metricRow = [&](const std::string& name, const std::function<std::string(const RunMetrics&)>& f) {
+  auto metricRow = [&](const std::string& name,
+                       const std::function<std::string(const RunMetrics&)>& f) {
     Row r{name, {}};
     for (const auto& c : columns_) r.cells.push_back(f(c.metrics));
     rows_.push_back(std::move(r));
@@ -31,7 +32,8 @@ SummaryTable::SummaryTable(std::vector<SummaryColumn> columns) : columns_(std::m
   Row header{"run", {}};
   for (const auto& c : columns_) header.cells.push_back(c.run);
   rows_.push_back(std::move(header));
-  metricRow("target speed [m/s]", [](const RunMetrics& m) { return formatFixed(m.target_mean_speed_mps, 2); });
+  metricRow("target speed [m/s]",
+            [](const RunMetrics& m) { return formatFixed(m.target_mean_speed_mps, 2); });
 
   std::vector<std::string> names;
   for (const auto& c : columns_) {
@@ -49,13 +51,19 @@ SummaryTable::SummaryTable(std::vector<SummaryColumn> columns) : columns_(std::m
     rows_.push_back(std::move(r));
   }
   metricRow("mean ψ [m]", [](const RunMetrics& m) { return formatFixed(m.mean_visibility_m, 3); });
-  metricRow("occlusion [s]", [](const RunMetrics& m) { return formatFixed(m.occlusion_duration_s, 2); });
-  metricRow("flight distance [m]", [](const RunMetrics& m) { return formatFixed(m.flight_distance_m, 1); });
-  metricRow("out of FOV [s]", [](const RunMetrics& m) { return formatFixed(m.out_of_fov_duration_s, 2); });
+  metricRow("occlusion [s]",
+            [](const RunMetrics& m) { return formatFixed(m.occlusion_duration_s, 2); });
+  metricRow("flight distance [m]",
+            [](const RunMetrics& m) { return formatFixed(m.flight_distance_m, 1); });
+  metricRow("out of FOV [s]",
+            [](const RunMetrics& m) { return formatFixed(m.out_of_fov_duration_s, 2); });
   metricRow("collisions", [](const RunMetrics& m) { return std::to_string(m.collisions); });
-  metricRow("min clearance [m]", [](const RunMetrics& m) { return formatFixed(m.min_clearance_m, 3); });
-  metricRow("replan median [ms]", [](const RunMetrics& m) { return formatFixed(m.timing_total_ms.median, 2); });
-  metricRow("replan max [ms]", [](const RunMetrics& m) { return formatFixed(m.timing_total_ms.max, 2); });
+  metricRow("min clearance [m]",
+            [](const RunMetrics& m) { return formatFixed(m.min_clearance_m, 3); });
+  metricRow("replan median [ms]",
+            [](const RunMetrics& m) { return formatFixed(m.timing_total_ms.median, 2); });
+  metricRow("replan max [ms]",
+            [](const RunMetrics& m) { return formatFixed(m.timing_total_ms.max, 2); });
   metricRow("fallbacks", [](const RunMetrics& m) { return std::to_string(m.fallbacks); });
 }
 
@@ -65,7 +73,9 @@ std::vector<std::string> SummaryTable::rowNames() const {
   return n;
 }
 
-std::string SummaryTable::cell(std::size_t r, std::size_t c) const { return rows_.at(r).cells.at(c); }
+std::string SummaryTable::cell(std::size_t r, std::size_t c) const {
+  return rows_.at(r).cells.at(c);
+}
 
 std::string SummaryTable::markdown() const {
   std::string s;

@@ -18,8 +18,10 @@ void HarnessOptions::save(mrpt::config::CConfigFileBase& c, const std::string& s
   MRPT_SAVE_CONFIG_VAR_COMMENT(dt, "[s] navigation step (= spacing of the recorded samples)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(plan_sample_dt, "[s] sampling of each replan's path in the record");
   MRPT_SAVE_CONFIG_VAR_COMMENT(chaser_start, "behind | x y z");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(start_distance, "[m] start distance behind the target (0: preplanner d_des)");
-  MRPT_SAVE_CONFIG_VAR_DEGREES_COMMENT("start_elevation", start_elevation, "[deg] start elevation above the aim point");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(start_distance,
+                               "[m] start distance behind the target (0: preplanner d_des)");
+  MRPT_SAVE_CONFIG_VAR_DEGREES_COMMENT("start_elevation", start_elevation,
+                                       "[deg] start elevation above the aim point");
   MRPT_SAVE_CONFIG_VAR_COMMENT(progress, "print a progress line");
 }
 
@@ -27,19 +29,21 @@ void HarnessOptions::validate(const std::string& s) const {
   requireOption(dt > 0 && dt <= 1, s, "dt", dt, "must be in (0, 1] s");
   requireOption(plan_sample_dt > 0, s, "plan_sample_dt", plan_sample_dt, "must be > 0");
   requireOption(start_distance >= 0, s, "start_distance", start_distance, "must be >= 0");
-  requireOption(std::abs(start_elevation) < M_PI / 2, s, "start_elevation", start_elevation * 180 / M_PI,
-                "must be within (-90, 90) degrees");
+  requireOption(std::abs(start_elevation) < M_PI / 2, s, "start_elevation",
+                start_elevation * 180 / M_PI, "must be within (-90, 90) degrees");
   if (chaser_start != "behind") parsePointList(chaser_start, s, "chaser_start");
 }
 
 mrpt::math::TPoint3D chaserStart(const Scenario& sc, const HarnessOptions& so) {
-  if (so.chaser_start != "behind") return parsePointList(so.chaser_start, "simulation", "chaser_start").at(0);
+  if (so.chaser_start != "behind")
+    return parsePointList(so.chaser_start, "simulation", "chaser_start").at(0);
   auto aim = sc.target.position(sc.target.startTime());
   aim.z += sc.chase.pipeline.target_height;
   // Heading of the target over its first metre of travel.
   Eigen::Vector3d dir(1, 0, 0);
   for (double t = sc.target.startTime(); t <= sc.target.endTime(); t += 0.1) {
-    const Eigen::Vector3d d = toEigen(sc.target.position(t)) - toEigen(sc.target.position(sc.target.startTime()));
+    const Eigen::Vector3d d =
+        toEigen(sc.target.position(t)) - toEigen(sc.target.position(sc.target.startTime()));
     if (Eigen::Vector2d(d.x(), d.y()).norm() > 1.0) {
       dir = Eigen::Vector3d(d.x(), d.y(), 0).normalized();
       break;
@@ -56,13 +60,15 @@ mrpt::math::TPoint3D chaserStart(const Scenario& sc, const HarnessOptions& so) {
   const double base = std::atan2(-dir.y(), -dir.x());
   for (int i = 0; i < 72; ++i) {
     const mrpt::math::TPoint3D p = around(base + (i % 2 ? 1 : -1) * ((i + 1) / 2) * (M_PI / 36));
-    if (sc.collision->contains(p) && sc.collision->distance(p) >= r_safe && visibility(*sc.visibility, p, aim) > 0)
+    if (sc.collision->contains(p) && sc.collision->distance(p) >= r_safe &&
+        visibility(*sc.visibility, p, aim) > 0)
       return p;
   }
   return around(base);
 }
 
-void recordStep(const ChaseNavigator& navigator, double t, Timestamp now, double plan_sample_dt, RunRecord& rec) {
+void recordStep(const ChaseNavigator& navigator, double t, Timestamp now, double plan_sample_dt,
+                RunRecord& rec) {
   const auto& rep = navigator.lastStepReport();
   if (!rep || (!rep->replanned && rep->fallback == StepReport::Fallback::kNone)) return;
   ReplanRecord r;
@@ -85,9 +91,9 @@ void recordStep(const ChaseNavigator& navigator, double t, Timestamp now, double
   rec.replans.push_back(std::move(r));
 }
 
-RunSample sampleChase(double t, const mrpt::math::TPoint3D& target, double target_height, const ChaserState& chaser,
-                      const Esdf& collision, const Esdf& visibility_field, const CameraOptions& camera,
-                      bool observed) {
+RunSample sampleChase(double t, const mrpt::math::TPoint3D& target, double target_height,
+                      const ChaserState& chaser, const Esdf& collision,
+                      const Esdf& visibility_field, const CameraOptions& camera, bool observed) {
   RunSample smp;
   smp.t = t;
   smp.target = target;

@@ -13,7 +13,8 @@ bool oneOf(const std::string& v, std::initializer_list<const char*> allowed) {
 
 }  // namespace
 
-void PlaybackOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) {
+void PlaybackOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
+                                         const std::string& s) {
   harness.load(c, s);
   name = c.read_string(s, "name", name);
   rawlog = c.read_string(s, "rawlog", rawlog);
@@ -25,16 +26,22 @@ void PlaybackOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
   MRPT_LOAD_CONFIG_VAR(evaluate_prediction, bool, c, s);
 }
 
-void PlaybackOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
+void PlaybackOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
+                                       const std::string& s) const {
   harness.save(c, s);
   MRPT_SAVE_CONFIG_VAR_COMMENT(name, "run name (empty: the INI file's stem)");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(rawlog, "input rawlog (either format), relative to the INI's folder");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(duration, "[s] replay at most this long from the first observation (0: all)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(rawlog,
+                               "input rawlog (either format), relative to the INI's folder");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(duration,
+                               "[s] replay at most this long from the first observation (0: all)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(tail, "[s] keep chasing this long after the last observation");
   MRPT_SAVE_CONFIG_VAR_COMMENT(via_points, "auto (along the observed path) | x y z; x y z; ...");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(via_point_spacing, "[m] auto via-points: at least one per this path length");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(via_point_turn, "[deg] auto via-points: also where the heading turned this much");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(evaluate_prediction, "ADE/FDE vs constant velocity ([prediction_eval])");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(via_point_spacing,
+                               "[m] auto via-points: at least one per this path length");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(via_point_turn,
+                               "[deg] auto via-points: also where the heading turned this much");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(evaluate_prediction,
+                               "ADE/FDE vs constant velocity ([prediction_eval])");
 }
 
 void PlaybackOptions::validate(const std::string& s) const {
@@ -50,7 +57,8 @@ void PlaybackOptions::validate(const std::string& s) const {
   }
 }
 
-void PlaybackTargetOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) {
+void PlaybackTargetOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
+                                               const std::string& s) {
   source = c.read_string(s, "source", source);
   sensor_label = c.read_string(s, "sensor_label", sensor_label);
   MRPT_LOAD_CONFIG_VAR(landmark_id, int, c, s);
@@ -63,29 +71,37 @@ void PlaybackTargetOptions::loadFromConfigFile(const mrpt::config::CConfigFileBa
   MRPT_LOAD_CONFIG_VAR(start_time, double, c, s);
 }
 
-void PlaybackTargetOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
+void PlaybackTargetOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
+                                             const std::string& s) const {
   MRPT_SAVE_CONFIG_VAR_COMMENT(source, "robot_pose | bearing_range | robot | planned");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(sensor_label, "robot_pose / bearing_range: sensor label (empty: any)");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(landmark_id, "bearing_range: target landmark ID (-1: first measurement)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(sensor_label,
+                               "robot_pose / bearing_range: sensor label (empty: any)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(landmark_id,
+                               "bearing_range: target landmark ID (-1: first measurement)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(z_offset, "[m] added to the z of every observation");
   MRPT_SAVE_CONFIG_VAR_COMMENT(min_period, "[s] at most one observation per this period (0: all)");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(waypoints, "planned: x y z; ... visited in order (z: floor slice height)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(waypoints,
+                               "planned: x y z; ... visited in order (z: floor slice height)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(speed, "[m/s] planned: target speed");
   MRPT_SAVE_CONFIG_VAR_COMMENT(observation_rate, "[Hz] planned: observations per second");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(clearance, "[m] planned: min distance from occupied cells of the slice");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(start_time, "[s since epoch] planned: stamp of the first observation");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(clearance,
+                               "[m] planned: min distance from occupied cells of the slice");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(start_time,
+                               "[s since epoch] planned: stamp of the first observation");
 }
 
 void PlaybackTargetOptions::validate(const std::string& s) const {
-  requireOption(oneOf(source, {"robot_pose", "bearing_range", "robot", "planned"}), s, "source", source,
-                "must be robot_pose, bearing_range, robot or planned");
+  requireOption(oneOf(source, {"robot_pose", "bearing_range", "robot", "planned"}), s, "source",
+                source, "must be robot_pose, bearing_range, robot or planned");
   requireOption(landmark_id >= -1, s, "landmark_id", landmark_id, "must be >= -1");
   requireOption(std::isfinite(z_offset), s, "z_offset", z_offset, "must be finite");
-  requireOption(min_period >= 0 && std::isfinite(min_period), s, "min_period", min_period, "must be >= 0");
+  requireOption(min_period >= 0 && std::isfinite(min_period), s, "min_period", min_period,
+                "must be >= 0");
   requireOption(speed > 0 && std::isfinite(speed), s, "speed", speed, "must be > 0");
-  requireOption(observation_rate > 0 && std::isfinite(observation_rate), s, "observation_rate", observation_rate,
-                "must be > 0");
-  requireOption(clearance >= 0 && std::isfinite(clearance), s, "clearance", clearance, "must be >= 0");
+  requireOption(observation_rate > 0 && std::isfinite(observation_rate), s, "observation_rate",
+                observation_rate, "must be > 0");
+  requireOption(clearance >= 0 && std::isfinite(clearance), s, "clearance", clearance,
+                "must be >= 0");
   requireOption(std::isfinite(start_time), s, "start_time", start_time, "must be finite");
   if (source == "planned") {
     requireOption(parsePointList(waypoints, s, "waypoints").size() >= 2, s, "waypoints", waypoints,
@@ -93,15 +109,18 @@ void PlaybackTargetOptions::validate(const std::string& s) const {
   }
 }
 
-void PlaybackRobotOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) {
+void PlaybackRobotOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
+                                              const std::string& s) {
   path = c.read_string(s, "path", path);
   odometry = c.read_string(s, "odometry", odometry);
   file = c.read_string(s, "file", file);
 }
 
-void PlaybackRobotOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
+void PlaybackRobotOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
+                                            const std::string& s) const {
   MRPT_SAVE_CONFIG_VAR_COMMENT(path, "odometry | scan_matched ([laser_map] ICP) | file");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(odometry, "auto | actions (CActionRobotMovement2D) | observations (CObservationOdometry)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(
+      odometry, "auto | actions (CActionRobotMovement2D) | observations (CObservationOdometry)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(file, "path = file: CPose3DInterpolator text or CSV t,x,y,z");
 }
 
@@ -113,12 +132,15 @@ void PlaybackRobotOptions::validate(const std::string& s) const {
   requireOption(path != "file" || !file.empty(), s, "file", file, "path = file needs a file");
 }
 
-void PlaybackMapOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) {
+void PlaybackMapOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
+                                            const std::string& s) {
   source = c.read_string(s, "source", source);
 }
 
-void PlaybackMapOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
-  MRPT_SAVE_CONFIG_VAR_COMMENT(source, "world | laser_scans ([laser_map]) | scans_3d ([playback.octomap])");
+void PlaybackMapOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
+                                          const std::string& s) const {
+  MRPT_SAVE_CONFIG_VAR_COMMENT(source,
+                               "world | laser_scans ([laser_map]) | scans_3d ([playback.octomap])");
 }
 
 void PlaybackMapOptions::validate(const std::string& s) const {
@@ -126,21 +148,26 @@ void PlaybackMapOptions::validate(const std::string& s) const {
                 "must be world, laser_scans or scans_3d");
 }
 
-void PlaybackOctoMapOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) {
+void PlaybackOctoMapOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
+                                                const std::string& s) {
   MRPT_LOAD_CONFIG_VAR(resolution, double, c, s);
   MRPT_LOAD_CONFIG_VAR(max_range, double, c, s);
   sensor_label = c.read_string(s, "sensor_label", sensor_label);
 }
 
-void PlaybackOctoMapOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
+void PlaybackOctoMapOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
+                                              const std::string& s) const {
   MRPT_SAVE_CONFIG_VAR_COMMENT(resolution, "[m] OctoMap leaf size");
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_range, "[m] returns farther than this only clear space");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(sensor_label, "insert only scans with this label (empty: all 3D scans)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(sensor_label,
+                               "insert only scans with this label (empty: all 3D scans)");
 }
 
 void PlaybackOctoMapOptions::validate(const std::string& s) const {
-  requireOption(resolution > 0.005 && resolution <= 2, s, "resolution", resolution, "must be in (0.005, 2] m");
-  requireOption(max_range > 0 && std::isfinite(max_range), s, "max_range", max_range, "must be > 0");
+  requireOption(resolution > 0.005 && resolution <= 2, s, "resolution", resolution,
+                "must be in (0.005, 2] m");
+  requireOption(max_range > 0 && std::isfinite(max_range), s, "max_range", max_range,
+                "must be > 0");
 }
 
 }  // namespace cinechaser

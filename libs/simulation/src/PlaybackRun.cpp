@@ -33,9 +33,11 @@ RunRecord replay(const PlaybackScenario& ps, const ProgressCallback& progress) {
   navigator.setOptions(sc.chase, sc.navigator);
   navigator.initialize();
   if (!navigator.startChase(sc.via_points))
-    throw std::runtime_error("replay: the navigator could not start the chase: " + navigator.errorReason().message);
+    throw std::runtime_error("replay: the navigator could not start the chase: " +
+                             navigator.errorReason().message);
 
-  // One navigation step at `now`, with the drone on its reference there; a replan or fallback is recorded.
+  // One navigation step at `now`, with the drone on its reference there; a replan or fallback is
+  // recorded.
   auto stepAt = [&](Timestamp now) {
     drone.setTime(now);
     drone.track(now, dt);
@@ -60,8 +62,8 @@ RunRecord replay(const PlaybackScenario& ps, const ProgressCallback& progress) {
     if (!observed) stepAt(now);
     drone.setTime(now);
     drone.track(now, dt);
-    rec.samples.push_back(
-        sampleChase(t, sc.target.position(t), h, drone.state(), *sc.collision, *sc.visibility, sc.camera, observed));
+    rec.samples.push_back(sampleChase(t, sc.target.position(t), h, drone.state(), *sc.collision,
+                                      *sc.visibility, sc.camera, observed));
     if (progress && (i % 20 == 0 || i == steps)) progress(t, t_end);
   }
   return rec;

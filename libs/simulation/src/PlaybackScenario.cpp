@@ -46,28 +46,32 @@ std::optional<mrpt::poses::CPose3D> poseAt(const PosePath& path, Timestamp t) {
   const double u = secondsBetween(t0, t) / secondsBetween(t0, t1);
   auto lerp = [u](double a, double b) { return a + u * (b - a); };
   return mrpt::poses::CPose3D(lerp(p0.x(), p1.x()), lerp(p0.y(), p1.y()), lerp(p0.z(), p1.z()),
-                              p0.yaw() + u * mrpt::math::wrapToPi(p1.yaw() - p0.yaw()), lerp(p0.pitch(), p1.pitch()),
-                              lerp(p0.roll(), p1.roll()));
+                              p0.yaw() + u * mrpt::math::wrapToPi(p1.yaw() - p0.yaw()),
+                              lerp(p0.pitch(), p1.pitch()), lerp(p0.roll(), p1.roll()));
 }
 
 /// The rawlog's content the playback needs, gathered in one pass.
 struct RawlogContent {
   struct OdometryEvent {
     Timestamp stamp{};
-    bool from_action = false;                      ///< CActionRobotMovement2D (else CObservationOdometry)
-    mrpt::poses::CPose2D increment;                ///< motion since the previous event of the same kind
+    bool from_action = false;        ///< CActionRobotMovement2D (else CObservationOdometry)
+    mrpt::poses::CPose2D increment;  ///< motion since the previous event of the same kind
     mrpt::obs::CObservation2DRangeScan::Ptr scan;  ///< or a 2D scan (no increment)
   };
   std::vector<OdometryEvent> events;  ///< odometry increments and 2D scans in rawlog order
-  std::vector<std::pair<TimedPoint, std::string>> robot_poses;  ///< CObservationRobotPose means and labels
+  std::vector<std::pair<TimedPoint, std::string>>
+      robot_poses;  ///< CObservationRobotPose means and labels
   std::vector<mrpt::obs::CObservationBearingRange::Ptr> bearings;
   std::vector<mrpt::obs::CObservation::Ptr> scans_3d;
   std::size_t actions = 0, odometry_observations = 0;
 };
 
-bool labelMatches(const std::string& wanted, const std::string& label) { return wanted.empty() || wanted == label; }
+bool labelMatches(const std::string& wanted, const std::string& label) {
+  return wanted.empty() || wanted == label;
+}
 
-RawlogContent readRawlog(const std::string& path, PlaybackInputStats& stats, const std::string& scan3d_label) {
+RawlogContent readRawlog(const std::string& path, PlaybackInputStats& stats,
+                         const std::string& scan3d_label) {
   RawlogContent rc;
   RawlogReader reader(path);
   RawlogReader::Entry e;
@@ -83,7 +87,8 @@ RawlogContent readRawlog(const std::string& path, PlaybackInputStats& stats, con
       rc.bearings.push_back(br);
     } else if (auto od = std::dynamic_pointer_cast<CObservationOdometry>(o)) {
       ++rc.odometry_observations;
-      if (last_odometry) rc.events.push_back({od->timestamp, false, od->odometry - *last_odometry, nullptr});
+      if (last_odometry)
+        rc.events.push_back({od->timestamp, false, od->odometry - *last_odometry, nullptr});
       last_odometry = od->odometry;
     } else if (auto scan = std::dynamic_pointer_cast<CObservation2DRangeScan>(o)) {
       rc.events.push_back({scan->timestamp, false, {}, scan});
@@ -101,7 +106,8 @@ RawlogContent readRawlog(const std::string& path, PlaybackInputStats& stats, con
         ++stats.classes[move->GetRuntimeClass()->className];
         ++rc.actions;
         Timestamp t = move->timestamp;
-        if (t == INVALID_TIMESTAMP && e.frame && e.frame->size() > 0) t = (*e.frame->begin())->timestamp;
+        if (t == INVALID_TIMESTAMP && e.frame && e.frame->size() > 0)
+          t = (*e.frame->begin())->timestamp;
         rc.events.push_back({t, true, move->poseChange->getMeanVal(), nullptr});
       }
     }
@@ -126,7 +132,8 @@ PosePath integrateOdometry(const RawlogContent& rc, bool actions) {
   return path;
 }
 
-/// The poses of a path file: CPose3DInterpolator text (full poses) or CSV t,x,y,z (yaw along the motion).
+/// The poses of a path file: CPose3DInterpolator text (full poses) or CSV t,x,y,z (yaw along the
+/// motion).
 PosePath readPathFile(const std::string& file) {
   PosePath path;
   const std::string ext = fs::path(file).extension().string();
@@ -136,7 +143,8 @@ PosePath readPathFile(const std::string& file) {
       const auto& a = pts[i].position;
       const auto& b = pts[std::min(i + 1, pts.size() - 1)].position;
       const auto& c = i + 1 < pts.size() ? a : pts[i > 0 ? i - 1 : 0].position;
-      const double yaw = i + 1 < pts.size() ? std::atan2(b.y - a.y, b.x - a.x) : std::atan2(a.y - c.y, a.x - c.x);
+      const double yaw =
+          i + 1 < pts.size() ? std::atan2(b.y - a.y, b.x - a.x) : std::atan2(a.y - c.y, a.x - c.x);
       path.push_back({pts[i].stamp, mrpt::poses::CPose3D(a.x, a.y, a.z, yaw, 0, 0)});
     }
     return path;
@@ -155,8 +163,8 @@ std::string countsText(const std::map<std::string, std::size_t>& m) {
 }
 
 /// Target observations of the configured source, before ordering and thinning.
-TimedPoints targetCandidates(const PlaybackScenario& ps, const RawlogContent& rc, const PosePath& robot,
-                             PlaybackInputStats& stats) {
+TimedPoints targetCandidates(const PlaybackScenario& ps, const RawlogContent& rc,
+                             const PosePath& robot, PlaybackInputStats& stats) {
   const PlaybackTargetOptions& to = ps.target;
   TimedPoints out;
   if (to.source == "robot") {
@@ -185,34 +193,40 @@ TimedPoints targetCandidates(const PlaybackScenario& ps, const RawlogContent& rc
       // MRPT convention: yaw is the azimuth, pitch the negative elevation.
       const double r = m->range, c = std::cos(m->pitch);
       const mrpt::poses::CPose3D sensor = *pose + br->sensorLocationOnRobot;
-      const mrpt::math::TPoint3D local{r * c * std::cos(m->yaw), r * c * std::sin(m->yaw), -r * std::sin(m->pitch)};
+      const mrpt::math::TPoint3D local{r * c * std::cos(m->yaw), r * c * std::sin(m->yaw),
+                                       -r * std::sin(m->pitch)};
       out.push_back({br->timestamp, sensor.composePoint(local)});
     }
   } else {  // planned
     const auto waypoints = parsePointList(to.waypoints, "playback.target", "waypoints");
     const FloorPathResult fp = planFloorPath(ps.scenario.collision_grid, waypoints, to.clearance);
     if (fp.status != FloorPathResult::Status::kOk)
-      throw ConfigError(std::string("[playback.target] source = planned: ") + toString(fp.status) + ": " + fp.message);
+      throw ConfigError(std::string("[playback.target] source = planned: ") + toString(fp.status) +
+                        ": " + fp.message);
     stats.floor_path_length = fp.length;
     stats.floor_path_clearance = fp.min_clearance;
     std::vector<double> times{0};
     for (std::size_t i = 1; i < fp.path.size(); ++i)
-      times.push_back(times.back() + std::hypot(fp.path[i].x - fp.path[i - 1].x, fp.path[i].y - fp.path[i - 1].y) / to.speed);
+      times.push_back(times.back() +
+                      std::hypot(fp.path[i].x - fp.path[i - 1].x, fp.path[i].y - fp.path[i - 1].y) /
+                          to.speed);
     const PiecewiseLinearTrajectory route(times, fp.path);
     const double period = 1.0 / to.observation_rate;
     const Timestamp t0 = timestampFromSeconds(to.start_time);
     const int n = static_cast<int>(std::floor(route.endTime() / period + 1e-9));
-    for (int k = 0; k <= n; ++k) out.push_back({addSeconds(t0, k * period), route.position(k * period)});
+    for (int k = 0; k <= n; ++k)
+      out.push_back({addSeconds(t0, k * period), route.position(k * period)});
   }
   for (auto& o : out) o.position.z += to.z_offset;
   return out;
 }
 
 /// Sorts, drops non-finite and non-increasing stamps, thins by min_period, cuts at duration.
-TimedPoints filterObservations(TimedPoints c, const PlaybackOptions& po, const PlaybackTargetOptions& to,
-                               PlaybackInputStats& stats) {
+TimedPoints filterObservations(TimedPoints c, const PlaybackOptions& po,
+                               const PlaybackTargetOptions& to, PlaybackInputStats& stats) {
   stats.target_candidates = c.size();
-  std::stable_sort(c.begin(), c.end(), [](const TimedPoint& a, const TimedPoint& b) { return a.stamp < b.stamp; });
+  std::stable_sort(c.begin(), c.end(),
+                   [](const TimedPoint& a, const TimedPoint& b) { return a.stamp < b.stamp; });
   TimedPoints out;
   for (const auto& o : c) {
     if (!isFinite(o.position) || o.stamp == INVALID_TIMESTAMP) {
@@ -221,7 +235,8 @@ TimedPoints filterObservations(TimedPoints c, const PlaybackOptions& po, const P
       ++stats.dropped_out_of_order;
     } else if (!out.empty() && secondsBetween(out.back().stamp, o.stamp) < to.min_period) {
       ++stats.dropped_min_period;
-    } else if (po.duration > 0 && !out.empty() && secondsBetween(out.front().stamp, o.stamp) > po.duration) {
+    } else if (po.duration > 0 && !out.empty() &&
+               secondsBetween(out.front().stamp, o.stamp) > po.duration) {
       ++stats.dropped_after_duration;
     } else {
       out.push_back(o);
@@ -230,8 +245,8 @@ TimedPoints filterObservations(TimedPoints c, const PlaybackOptions& po, const P
   return out;
 }
 
-std::string noObservationMessage(const PlaybackScenario& ps, const RawlogContent& rc, const PosePath& robot,
-                                 const PlaybackInputStats& stats) {
+std::string noObservationMessage(const PlaybackScenario& ps, const RawlogContent& rc,
+                                 const PosePath& robot, const PlaybackInputStats& stats) {
   std::ostringstream os;
   os << "no target observations: [playback.target] source = " << ps.target.source;
   if (ps.target.source == "robot_pose" || ps.target.source == "bearing_range")
@@ -243,9 +258,9 @@ std::string noObservationMessage(const PlaybackScenario& ps, const RawlogContent
   } else if (ps.target.source == "bearing_range") {
     std::map<std::string, std::size_t> labels;
     for (const auto& b : rc.bearings) ++labels[b->sensorLabel];
-    os << " (CObservationBearingRange labels: " << countsText(labels) << "; " << stats.dropped_no_landmark
-       << " without landmark " << ps.target.landmark_id << ", " << stats.dropped_no_robot_pose
-       << " outside the robot path of " << robot.size() << " poses)";
+    os << " (CObservationBearingRange labels: " << countsText(labels) << "; "
+       << stats.dropped_no_landmark << " without landmark " << ps.target.landmark_id << ", "
+       << stats.dropped_no_robot_pose << " outside the robot path of " << robot.size() << " poses)";
   } else if (ps.target.source == "robot") {
     os << " ([playback.robot] path = " << ps.robot.path << " gave " << robot.size() << " poses)";
   }
@@ -254,20 +269,23 @@ std::string noObservationMessage(const PlaybackScenario& ps, const RawlogContent
 }
 
 /// The 3D scans inserted into an OctoMap at the robot's poses.
-WorldMap octoMapFromScans(const RawlogContent& rc, const PosePath& robot, const PlaybackOctoMapOptions& oo,
-                          PlaybackInputStats& stats, const std::string& rawlog) {
+WorldMap octoMapFromScans(const RawlogContent& rc, const PosePath& robot,
+                          const PlaybackOctoMapOptions& oo, PlaybackInputStats& stats,
+                          const std::string& rawlog) {
   mrpt::maps::COctoMap octo(oo.resolution);
   octo.insertionOptions.maxrange = oo.max_range;
   for (const auto& o : rc.scans_3d) {
-    std::optional<mrpt::poses::CPose3D> pose = robot.empty() ? mrpt::poses::CPose3D() : poseAt(robot, o->timestamp);
+    std::optional<mrpt::poses::CPose3D> pose =
+        robot.empty() ? mrpt::poses::CPose3D() : poseAt(robot, o->timestamp);
     if (!pose) continue;
     if (auto s3 = std::dynamic_pointer_cast<mrpt::obs::CObservation3DRangeScan>(o)) s3->load();
     if (octo.insertObservation(*o, *pose)) ++stats.scans_3d_inserted;
   }
   if (stats.scans_3d_inserted == 0)
-    throw InputFileError(rawlog, "[playback.map] source = scans_3d: no 3D scan (CObservation3DRangeScan, "
-                                 "CObservationPointCloud, CObservationVelodyneScan) could be inserted (" +
-                                     std::to_string(rc.scans_3d.size()) + " found)");
+    throw InputFileError(rawlog,
+                         "[playback.map] source = scans_3d: no 3D scan (CObservation3DRangeScan, "
+                         "CObservationPointCloud, CObservationVelodyneScan) could be inserted (" +
+                             std::to_string(rc.scans_3d.size()) + " found)");
   return WorldMap::fromOctoMap(octo, "octomap of the 3D scans of '" + rawlog + "'");
 }
 
@@ -275,9 +293,10 @@ WorldMap octoMapFromScans(const RawlogContent& rc, const PosePath& robot, const 
 
 const std::vector<std::string>& playbackSections() {
   static const std::vector<std::string> s = {
-      "playback", "playback.target", "playback.robot", "playback.map", "playback.octomap", "world",
-      "world.collision", "world.visibility", "laser_map", "camera", "pipeline", "prediction", "preplanner",
-      "smoother", "navigator", "prediction_eval"};
+      "playback",         "playback.target", "playback.robot",  "playback.map",
+      "playback.octomap", "world",           "world.collision", "world.visibility",
+      "laser_map",        "camera",          "pipeline",        "prediction",
+      "preplanner",       "smoother",        "navigator",       "prediction_eval"};
   return s;
 }
 
@@ -287,7 +306,8 @@ bool isPlaybackFile(const std::string& ini_path) {
   return cfg.sectionExists("playback");
 }
 
-void applyPlaybackOverrides(mrpt::config::CConfigFileMemory& cfg, const std::vector<std::string>& overrides) {
+void applyPlaybackOverrides(mrpt::config::CConfigFileMemory& cfg,
+                            const std::vector<std::string>& overrides) {
   applyOverrides(cfg, overrides, playbackSections());
 }
 
@@ -297,9 +317,11 @@ std::string resolvePlaybackPath(const std::string& base_dir, const std::string& 
   const std::string rel = value.substr(kPrefix.size());
   const std::string share = mrpt::system::find_mrpt_shared_dir();
   if (rel.empty() || fs::path(rel).is_absolute())
-    throw InputFileError(value, "expected mrpt:<path inside MRPT's shared folder>, e.g. mrpt:datasets/<file>");
+    throw InputFileError(
+        value, "expected mrpt:<path inside MRPT's shared folder>, e.g. mrpt:datasets/<file>");
   if (share.empty())
-    throw InputFileError(value, "MRPT's shared folder was not found (is Debian's mrpt-common installed?)");
+    throw InputFileError(value,
+                         "MRPT's shared folder was not found (is Debian's mrpt-common installed?)");
   const fs::path path = fs::path(share) / rel;
   if (!fs::is_regular_file(path))
     throw InputFileError(path.string(), "no such file in MRPT's shared folder (" + share +
@@ -307,7 +329,8 @@ std::string resolvePlaybackPath(const std::string& base_dir, const std::string& 
   return path.string();
 }
 
-PlaybackScenario loadPlaybackScenario(const std::string& ini_path, const std::vector<std::string>& overrides) {
+PlaybackScenario loadPlaybackScenario(const std::string& ini_path,
+                                      const std::vector<std::string>& overrides) {
   mrpt::config::CConfigFileMemory cfg;
   std::map<std::string, std::string> dirs;
   loadLayeredIni(ini_path, cfg, &dirs);
@@ -336,7 +359,9 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path, const std::ve
   sc.ini_path = ini_path;
   loadChaseSections(cfg, sc);  // before the rawlog is read, so that a typo fails early
   if (ps.rawlog_path.empty() && ps.target.source != "planned")
-    throw ConfigError(ini_path + ": [playback] rawlog is empty (only [playback.target] source = planned needs none)");
+    throw ConfigError(
+        ini_path +
+        ": [playback] rawlog is empty (only [playback.target] source = planned needs none)");
 
   RawlogContent rc;
   if (!ps.rawlog_path.empty()) rc = readRawlog(ps.rawlog_path, ps.stats, octo_opts.sensor_label);
@@ -344,7 +369,8 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path, const std::ve
   // The robot's path, when something needs it.
   const bool need_scans = ps.map.source == "laser_scans" || ps.robot.path == "scan_matched";
   std::optional<LaserScanMapBuilder> builder;
-  bool use_actions = ps.robot.odometry == "actions" || (ps.robot.odometry == "auto" && rc.actions > 0);
+  bool use_actions =
+      ps.robot.odometry == "actions" || (ps.robot.odometry == "auto" && rc.actions > 0);
   if (need_scans) {
     builder.emplace(laser_opts);
     for (const auto& ev : rc.events) {
@@ -354,9 +380,11 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path, const std::ve
         builder->addOdometry(ev.increment);
     }
     if (builder->stats().scans == 0)
-      throw InputFileError(ps.rawlog_path, "no 2D laser scan (CObservation2DRangeScan) to build the " +
-                                               std::string(ps.map.source == "laser_scans" ? "map" : "scan-matched path") +
-                                               " from; the rawlog holds " + countsText(ps.stats.classes));
+      throw InputFileError(
+          ps.rawlog_path,
+          "no 2D laser scan (CObservation2DRangeScan) to build the " +
+              std::string(ps.map.source == "laser_scans" ? "map" : "scan-matched path") +
+              " from; the rawlog holds " + countsText(ps.stats.classes));
     ps.stats.laser = builder->stats();
   }
   const bool need_robot = ps.target.source == "robot" || ps.target.source == "bearing_range" ||
@@ -375,9 +403,10 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path, const std::ve
       ps.stats.odometry_increments = robot.size();
     }
     if (robot.empty() && ps.map.source != "scans_3d")
-      throw InputFileError(ps.rawlog_path, "no robot path: [playback.robot] path = " + ps.robot.path + ", odometry = " +
-                                               ps.robot.odometry + " found nothing; the rawlog holds " +
-                                               countsText(ps.stats.classes));
+      throw InputFileError(ps.rawlog_path,
+                           "no robot path: [playback.robot] path = " + ps.robot.path +
+                               ", odometry = " + ps.robot.odometry +
+                               " found nothing; the rawlog holds " + countsText(ps.stats.classes));
   }
   ps.robot_path = robot;
 
@@ -387,23 +416,28 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path, const std::ve
     sc.visibility_grid = sc.collision_grid;
     const auto& g = sc.collision_grid.geometry();
     std::ostringstream os;
-    os << "walls from " << builder->stats().scans << " 2D scans (" << g.nx << "x" << g.ny << "x" << g.nz << " at "
-       << g.resolution << " m, ICP " << (laser_opts.use_icp ? "on" : "off") << ")";
+    os << "walls from " << builder->stats().scans << " 2D scans (" << g.nx << "x" << g.ny << "x"
+       << g.nz << " at " << g.resolution << " m, ICP " << (laser_opts.use_icp ? "on" : "off")
+       << ")";
     sc.world_description = os.str();
   } else {
-    rasterizeWorld(ps.map.source == "world" ? WorldMap::fromConfig(cfg, "world", dirOf(ini_path))
-                                            : octoMapFromScans(rc, robot, octo_opts, ps.stats, ps.rawlog_path),
+    rasterizeWorld(ps.map.source == "world"
+                       ? WorldMap::fromConfig(cfg, "world", dirOf(ini_path))
+                       : octoMapFromScans(rc, robot, octo_opts, ps.stats, ps.rawlog_path),
                    cfg, sc);
   }
   computeFields(sc, ps.map.source == "laser_scans");
 
   // The target observations.
-  ps.observations = filterObservations(targetCandidates(ps, rc, robot, ps.stats), ps.playback, ps.target, ps.stats);
+  ps.observations = filterObservations(targetCandidates(ps, rc, robot, ps.stats), ps.playback,
+                                       ps.target, ps.stats);
   if (ps.observations.empty())
-    throw InputFileError(ps.rawlog_path.empty() ? ini_path : ps.rawlog_path, noObservationMessage(ps, rc, robot, ps.stats));
+    throw InputFileError(ps.rawlog_path.empty() ? ini_path : ps.rawlog_path,
+                         noObservationMessage(ps, rc, robot, ps.stats));
   sc.target = PiecewiseLinearTrajectory::fromTimedPoints(ps.observations);
   if (ps.playback.via_points == "auto") {
-    sc.via_points = placeViaPoints(ps.observations, ps.playback.via_point_spacing, ps.playback.via_point_turn);
+    sc.via_points =
+        placeViaPoints(ps.observations, ps.playback.via_point_spacing, ps.playback.via_point_turn);
     if (sc.via_points.empty()) sc.via_points.push_back(ps.observations.back().position);
   } else {
     sc.via_points = parsePointList(ps.playback.via_points, "playback", "via_points");

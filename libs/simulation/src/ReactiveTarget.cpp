@@ -25,20 +25,25 @@ constexpr double kEpoch = 1.0e9;  // [s] timestamps of the offline run: kEpoch +
 /// the map slice (robot-centric), and the navigation events recorded.
 class SliceRobot : public mrpt::nav::CRobot2NavInterfaceForSimulator_DiffDriven {
  public:
-  SliceRobot(mrpt::kinematics::CVehicleSimul_DiffDriven& sim, const std::vector<mrpt::math::TPoint2D>& points,
-             double range, double z)
-      : CRobot2NavInterfaceForSimulator_DiffDriven(sim), sim_(sim), points_(points), range_(range), z_(z) {}
+  SliceRobot(mrpt::kinematics::CVehicleSimul_DiffDriven& sim,
+             const std::vector<mrpt::math::TPoint2D>& points, double range, double z)
+      : CRobot2NavInterfaceForSimulator_DiffDriven(sim),
+        sim_(sim),
+        points_(points),
+        range_(range),
+        z_(z) {}
 
   bool getCurrentPoseAndSpeeds(mrpt::math::TPose2D& pose, mrpt::math::TTwist2D& vel,
                                mrpt::system::TTimeStamp& stamp, mrpt::math::TPose2D& odometry,
                                std::string& frame_id) override {
-    const bool ok = CRobot2NavInterfaceForSimulator_DiffDriven::getCurrentPoseAndSpeeds(pose, vel, stamp, odometry,
-                                                                                        frame_id);
+    const bool ok = CRobot2NavInterfaceForSimulator_DiffDriven::getCurrentPoseAndSpeeds(
+        pose, vel, stamp, odometry, frame_id);
     stamp = mrpt::Clock::fromDouble(kEpoch + sim_.getTime());
     return ok;
   }
 
-  bool senseObstacles(mrpt::maps::CSimplePointsMap& obstacles, mrpt::system::TTimeStamp& stamp) override {
+  bool senseObstacles(mrpt::maps::CSimplePointsMap& obstacles,
+                      mrpt::system::TTimeStamp& stamp) override {
     obstacles.clear();
     stamp = mrpt::Clock::fromDouble(kEpoch + sim_.getTime());
     const mrpt::math::TPose2D& pose = sim_.getCurrentGTPose();
@@ -46,13 +51,15 @@ class SliceRobot : public mrpt::nav::CRobot2NavInterfaceForSimulator_DiffDriven 
     for (const auto& p : points_) {
       const double dx = p.x - pose.x, dy = p.y - pose.y;
       if (dx * dx + dy * dy > range_ * range_) continue;
-      obstacles.insertPoint(static_cast<float>(c * dx + s * dy), static_cast<float>(-s * dx + c * dy),
-                            static_cast<float>(z_));
+      obstacles.insertPoint(static_cast<float>(c * dx + s * dy),
+                            static_cast<float>(-s * dx + c * dy), static_cast<float>(z_));
     }
     return true;
   }
 
-  void sendWaypointReachedEvent(int index, bool /*reached_nSkipped*/) override { reached.push_back(index); }
+  void sendWaypointReachedEvent(int index, bool /*reached_nSkipped*/) override {
+    reached.push_back(index);
+  }
   void sendNavigationEndEvent() override { ended = true; }
   void sendNavigationEndDueToErrorEvent() override { error = "navigation ended due to an error"; }
   void sendWaySeemsBlockedEvent() override { error = "the way seems blocked"; }
@@ -107,15 +114,17 @@ std::vector<mrpt::math::TPoint2D> sliceBoundary(const OccupancyGrid& grid, int k
 void redirectLog(mrpt::system::COutputLogger& from, mrpt::system::COutputLogger* logger) {
   from.logging_enable_console_output = false;
   if (logger)
-    from.logRegisterCallback([logger](std::string_view msg, const mrpt::system::VerbosityLevel level,
-                                      std::string_view /*name*/, const mrpt::Clock::time_point /*stamp*/) {
-      logger->logStr(level, std::string("[mrpt::nav] ") + std::string(msg));
-    });
+    from.logRegisterCallback(
+        [logger](std::string_view msg, const mrpt::system::VerbosityLevel level,
+                 std::string_view /*name*/, const mrpt::Clock::time_point /*stamp*/) {
+          logger->logStr(level, std::string("[mrpt::nav] ") + std::string(msg));
+        });
 }
 
 }  // namespace
 
-void ReactiveTargetOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) {
+void ReactiveTargetOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
+                                               const std::string& s) {
   MRPT_LOAD_CONFIG_VAR(dt, double, c, s);
   MRPT_LOAD_CONFIG_VAR(timeout, double, c, s);
   MRPT_LOAD_CONFIG_VAR(waypoint_radius, double, c, s);
@@ -123,12 +132,14 @@ void ReactiveTargetOptions::loadFromConfigFile(const mrpt::config::CConfigFileBa
   MRPT_LOAD_CONFIG_VAR(waypoint_speed_ratio, double, c, s);
 }
 
-void ReactiveTargetOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
+void ReactiveTargetOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
+                                             const std::string& s) const {
   MRPT_SAVE_CONFIG_VAR_COMMENT(dt, "[s] robot simulation step = navigationStep period");
   MRPT_SAVE_CONFIG_VAR_COMMENT(timeout, "[s] simulated time allowed to reach the last waypoint");
   MRPT_SAVE_CONFIG_VAR_COMMENT(waypoint_radius, "[m] a waypoint is reached within this distance");
   MRPT_SAVE_CONFIG_VAR_COMMENT(sense_range, "[m] obstacle points farther than this are not sensed");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(waypoint_speed_ratio, "speed at each waypoint / max speed (0: stop there)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(waypoint_speed_ratio,
+                               "speed at each waypoint / max speed (0: stop there)");
 }
 
 void ReactiveTargetOptions::validate(const std::string& s) const {
@@ -142,35 +153,46 @@ void ReactiveTargetOptions::validate(const std::string& s) const {
 
 const char* toString(ReactiveTargetResult::Status s) {
   switch (s) {
-    case ReactiveTargetResult::Status::kCompleted: return "completed";
-    case ReactiveTargetResult::Status::kTimeout: return "timeout";
-    case ReactiveTargetResult::Status::kNavigationError: return "navigation_error";
+    case ReactiveTargetResult::Status::kCompleted:
+      return "completed";
+    case ReactiveTargetResult::Status::kTimeout:
+      return "timeout";
+    case ReactiveTargetResult::Status::kNavigationError:
+      return "navigation_error";
   }
   return "?";
 }
 
 const std::vector<std::string>& reactiveNavigationSections() {
-  static const std::vector<std::string> s = {
-      "CAbstractNavigator",      "CWaypointsNavigator",   "CAbstractPTGBasedReactive",
-      "CReactiveNavigationSystem", "CHolonomicFullEval",  "CHolonomicND",
-      "CHolonomicVFF",           "CMultiObjectiveMotionOptimizerBase", "CMultiObjMotionOpt_Scalarization",
-      "CPointCloudFilterByDistance"};
+  static const std::vector<std::string> s = {"CAbstractNavigator",
+                                             "CWaypointsNavigator",
+                                             "CAbstractPTGBasedReactive",
+                                             "CReactiveNavigationSystem",
+                                             "CHolonomicFullEval",
+                                             "CHolonomicND",
+                                             "CHolonomicVFF",
+                                             "CMultiObjectiveMotionOptimizerBase",
+                                             "CMultiObjMotionOpt_Scalarization",
+                                             "CPointCloudFilterByDistance"};
   return s;
 }
 
-ReactiveTargetResult simulateReactiveTarget(const ReactiveTargetInput& in, const ReactiveTargetOptions& opts,
+ReactiveTargetResult simulateReactiveTarget(const ReactiveTargetInput& in,
+                                            const ReactiveTargetOptions& opts,
                                             const mrpt::config::CConfigFileBase& mrpt_config,
                                             mrpt::system::COutputLogger* logger) {
-  if (!in.grid || in.grid->geometry().empty()) throw std::invalid_argument("simulateReactiveTarget: empty grid");
+  if (!in.grid || in.grid->geometry().empty())
+    throw std::invalid_argument("simulateReactiveTarget: empty grid");
   if (in.waypoints.empty()) throw std::invalid_argument("simulateReactiveTarget: no waypoints");
-  if (!isFinite(in.start)) throw std::invalid_argument("simulateReactiveTarget: start is not finite");
+  if (!isFinite(in.start))
+    throw std::invalid_argument("simulateReactiveTarget: start is not finite");
   opts.validate("target.mrpt_nav");
   mrpt::system::CTicTac wall;
   const GridGeometry& g = in.grid->geometry();
   const int k = g.cellOf(in.start)[2];
   if (k < 0 || k >= g.nz) {
-    throw std::invalid_argument("simulateReactiveTarget: start height z = " + std::to_string(in.start.z) +
-                                " is outside the grid");
+    throw std::invalid_argument("simulateReactiveTarget: start height z = " +
+                                std::to_string(in.start.z) + " is outside the grid");
   }
 
   ReactiveTargetResult res;
@@ -183,8 +205,9 @@ ReactiveTargetResult simulateReactiveTarget(const ReactiveTargetInput& in, const
   nav.enableTimeLog(false);
   // PTG look-up tables are cached in a private folder, removed at the end.
   static std::atomic<int> runs{0};
-  const std::filesystem::path cache = std::filesystem::temp_directory_path() /
-                                      ("cinechaser-ptg-" + std::to_string(::getpid()) + "-" + std::to_string(runs++));
+  const std::filesystem::path cache =
+      std::filesystem::temp_directory_path() /
+      ("cinechaser-ptg-" + std::to_string(::getpid()) + "-" + std::to_string(runs++));
   std::filesystem::create_directories(cache);
   struct RemoveDir {
     std::filesystem::path p;
@@ -202,11 +225,13 @@ ReactiveTargetResult simulateReactiveTarget(const ReactiveTargetInput& in, const
                       "CReactiveNavigationSystem, CAbstractPTGBasedReactive, ...): " + e.what());
   }
 
-  const double heading = std::atan2(in.waypoints.front().y - in.start.y, in.waypoints.front().x - in.start.x);
+  const double heading =
+      std::atan2(in.waypoints.front().y - in.start.y, in.waypoints.front().x - in.start.x);
   sim.setCurrentGTPose({in.start.x, in.start.y, heading});
   mrpt::nav::TWaypointSequence seq;
   for (const auto& w : in.waypoints)
-    seq.waypoints.emplace_back(w.x, w.y, opts.waypoint_radius, false /*allow_skip*/, std::nullopt, opts.waypoint_speed_ratio);
+    seq.waypoints.emplace_back(w.x, w.y, opts.waypoint_radius, false /*allow_skip*/, std::nullopt,
+                               opts.waypoint_speed_ratio);
   nav.navigateWaypoints(seq);
 
   std::vector<double> times;
@@ -236,7 +261,8 @@ ReactiveTargetResult simulateReactiveTarget(const ReactiveTargetInput& in, const
       break;
     }
     if (sim.getTime() >= opts.timeout) {
-      res.message = "the last waypoint was not reached within " + std::to_string(opts.timeout) + " s";
+      res.message =
+          "the last waypoint was not reached within " + std::to_string(opts.timeout) + " s";
       break;
     }
     sim.simulateOneTimeStep(opts.dt);

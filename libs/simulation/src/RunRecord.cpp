@@ -35,8 +35,10 @@ RunMetrics computeMetrics(const RunRecord& run) {
     for (std::size_t i = 0; i < S.size(); ++i) {
       // Interval represented by sample i: until the next sample (last: the previous spacing).
       double dt = 0;
-      if (i + 1 < S.size()) dt = S[i + 1].t - S[i].t;
-      else if (i > 0) dt = S[i].t - S[i - 1].t;
+      if (i + 1 < S.size())
+        dt = S[i + 1].t - S[i].t;
+      else if (i > 0)
+        dt = S[i].t - S[i - 1].t;
       if (!S[i].line_of_sight_free) m.occlusion_duration_s += dt;
       if (!S[i].in_fov) m.out_of_fov_duration_s += dt;
       psi_sum += S[i].psi;

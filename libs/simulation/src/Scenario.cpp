@@ -36,16 +36,19 @@ struct ScenarioOptions : public StageOptions {
 };
 
 PiecewiseLinearTrajectory targetMotion(const TargetOptions& t, const std::string& base_dir,
-                                       const mrpt::config::CConfigFileBase& cfg, const OccupancyGrid& grid) {
-  if (t.type == "mrpt_nav") {  // MRPT's reactive navigator drives a diff-drive robot through the waypoints
+                                       const mrpt::config::CConfigFileBase& cfg,
+                                       const OccupancyGrid& grid) {
+  if (t.type ==
+      "mrpt_nav") {  // MRPT's reactive navigator drives a diff-drive robot through the waypoints
     ReactiveTargetOptions ro;
     loadOptionsStrict(ro, cfg, "target.mrpt_nav");
     const auto w = parsePointList(t.waypoints, "target", "waypoints");
     const ReactiveTargetInput in{&grid, w.front(), {w.begin() + 1, w.end()}};
     const ReactiveTargetResult res = simulateReactiveTarget(in, ro, cfg);
     if (res.status != ReactiveTargetResult::Status::kCompleted)
-      throw std::runtime_error(std::string("[target] type = mrpt_nav: MRPT's navigator did not complete the route (") +
-                               toString(res.status) + "): " + res.message);
+      throw std::runtime_error(
+          std::string("[target] type = mrpt_nav: MRPT's navigator did not complete the route (") +
+          toString(res.status) + "): " + res.message);
     return res.trajectory;
   }
   if (t.type == "scripted") {
@@ -72,17 +75,20 @@ PiecewiseLinearTrajectory targetMotion(const TargetOptions& t, const std::string
 
 const std::vector<std::string>& scenarioSections() {
   static const std::vector<std::string> s = [] {
-    std::vector<std::string> v = {"scenario", "world", "world.collision", "world.visibility", "target",
-                                  "target.mrpt_nav", "camera", "simulation", "pipeline", "prediction",
-                                  "preplanner", "smoother", "navigator"};
-    const auto& mrpt = reactiveNavigationSections();  // read by MRPT itself for [target] type = mrpt_nav
+    std::vector<std::string> v = {
+        "scenario",        "world",    "world.collision", "world.visibility", "target",
+        "target.mrpt_nav", "camera",   "simulation",      "pipeline",         "prediction",
+        "preplanner",      "smoother", "navigator"};
+    const auto& mrpt =
+        reactiveNavigationSections();  // read by MRPT itself for [target] type = mrpt_nav
     v.insert(v.end(), mrpt.begin(), mrpt.end());
     return v;
   }();
   return s;
 }
 
-void applyOverrides(mrpt::config::CConfigFileMemory& cfg, const std::vector<std::string>& overrides) {
+void applyOverrides(mrpt::config::CConfigFileMemory& cfg,
+                    const std::vector<std::string>& overrides) {
   applyOverrides(cfg, overrides, scenarioSections());
 }
 
@@ -94,21 +100,25 @@ void applyOverrides(mrpt::config::CConfigFileMemory& cfg, const std::vector<std:
     const auto dot = lhs.find_last_of('.');
     if (eq == std::string::npos || dot == std::string::npos || dot == 0 || dot + 1 == lhs.size())
       throw ConfigError("override '" + o + "': expected section.key=value");
-    const std::string section = lhs.substr(0, dot), key = lhs.substr(dot + 1), value = o.substr(eq + 1);
+    const std::string section = lhs.substr(0, dot), key = lhs.substr(dot + 1),
+                      value = o.substr(eq + 1);
     if (std::find(known.begin(), known.end(), section) == known.end())
       throw ConfigError("override '" + o + "': unknown section [" + section + "]");
     cfg.write(section, key, value);
   }
 }
 
-std::string resolveFileOption(mrpt::config::CConfigFileMemory& cfg, const std::map<std::string, std::string>& dirs,
-                              const std::string& section, const std::string& key, const std::string& default_dir,
-                              const std::function<std::string(const std::string&, const std::string&)>& resolve) {
+std::string resolveFileOption(
+    mrpt::config::CConfigFileMemory& cfg, const std::map<std::string, std::string>& dirs,
+    const std::string& section, const std::string& key, const std::string& default_dir,
+    const std::function<std::string(const std::string&, const std::string&)>& resolve) {
   const std::string v = cfg.read_string(section, key, "");
   if (v.empty()) return {};
   const auto it = dirs.find(section + "." + key);
   const std::string abs =
-      std::filesystem::absolute(resolve(it != dirs.end() ? it->second : default_dir, v)).lexically_normal().string();
+      std::filesystem::absolute(resolve(it != dirs.end() ? it->second : default_dir, v))
+          .lexically_normal()
+          .string();
   cfg.write(section, key, abs);
   return abs;
 }
@@ -130,7 +140,8 @@ void rasterizeWorld(const WorldMap& world, const mrpt::config::CConfigFileBase& 
 
 void computeFields(Scenario& sc, bool shared_field) {
   sc.collision = std::make_shared<const Esdf>(Esdf::compute(sc.collision_grid));
-  sc.visibility = shared_field ? sc.collision : std::make_shared<const Esdf>(Esdf::compute(sc.visibility_grid));
+  sc.visibility =
+      shared_field ? sc.collision : std::make_shared<const Esdf>(Esdf::compute(sc.visibility_grid));
 }
 
 Scenario loadScenario(const std::string& ini_path, const std::vector<std::string>& overrides) {
@@ -164,7 +175,8 @@ Scenario loadScenario(const mrpt::config::CConfigFileMemory& cfg, const std::str
 
   sc.target = targetMotion(sc.target_options, base_dir, cfg, sc.collision_grid);
   sc.via_points = parsePointList(sc.target_options.via_points, "target", "via_points");
-  if (sc.via_points.empty() && (sc.target_options.type == "scripted" || sc.target_options.type == "mrpt_nav")) {
+  if (sc.via_points.empty() &&
+      (sc.target_options.type == "scripted" || sc.target_options.type == "mrpt_nav")) {
     const auto w = parsePointList(sc.target_options.waypoints, "target", "waypoints");
     sc.via_points.assign(w.begin() + 1, w.end());
   }

@@ -8,7 +8,9 @@ namespace cinechaser {
 
 PiecewiseLinearTrajectory scriptedTargetTrajectory(const ScriptedTargetSpec& spec) {
   const auto& w = spec.waypoints;
-  auto fail = [](const std::string& what) { throw std::invalid_argument("scripted target: " + what); };
+  auto fail = [](const std::string& what) {
+    throw std::invalid_argument("scripted target: " + what);
+  };
   if (w.size() < 2) fail("needs at least 2 waypoints, got " + std::to_string(w.size()));
   if (!(spec.speed > 0) || !std::isfinite(spec.speed)) fail("speed must be > 0");
   if (!spec.speed_factors.empty() && spec.speed_factors.size() != w.size() - 1)
@@ -25,9 +27,11 @@ PiecewiseLinearTrajectory scriptedTargetTrajectory(const ScriptedTargetSpec& spe
       fail("waypoint " + std::to_string(i) + " is not finite");
     if (i > 0) {
       const double f = spec.speed_factors.empty() ? 1.0 : spec.speed_factors[i - 1];
-      if (!(f > 0) || !std::isfinite(f)) fail("speed_factors[" + std::to_string(i - 1) + "] must be > 0");
+      if (!(f > 0) || !std::isfinite(f))
+        fail("speed_factors[" + std::to_string(i - 1) + "] must be > 0");
       const double len = (w[i] - w[i - 1]).norm();
-      if (len <= 0) fail("waypoints " + std::to_string(i - 1) + " and " + std::to_string(i) + " coincide");
+      if (len <= 0)
+        fail("waypoints " + std::to_string(i - 1) + " and " + std::to_string(i) + " coincide");
       t += len / (spec.speed * f);
     }
     times.push_back(t);

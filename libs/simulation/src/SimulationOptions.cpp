@@ -4,7 +4,8 @@
 
 namespace cinechaser {
 
-void SimulationOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) {
+void SimulationOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
+                                           const std::string& s) {
   harness.load(c, s);
   MRPT_LOAD_CONFIG_VAR(duration, double, c, s);
   MRPT_LOAD_CONFIG_VAR(tail, double, c, s);
@@ -17,16 +18,19 @@ void SimulationOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& 
   MRPT_LOAD_CONFIG_VAR(tracking_damping, double, c, s);
 }
 
-void SimulationOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
+void SimulationOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
+                                         const std::string& s) const {
   harness.save(c, s);
-  MRPT_SAVE_CONFIG_VAR_COMMENT(duration, "[s] simulated time; 0: until the target path ends plus tail");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(duration,
+                               "[s] simulated time; 0: until the target path ends plus tail");
   MRPT_SAVE_CONFIG_VAR_COMMENT(tail, "[s] extra time after the target path ends");
   MRPT_SAVE_CONFIG_VAR_COMMENT(observation_rate, "[Hz] target observations per second");
   MRPT_SAVE_CONFIG_VAR_COMMENT(noise_std, "[m] Gaussian noise per observed coordinate");
   MRPT_SAVE_CONFIG_VAR_COMMENT(dropout_probability, "probability that an observation is lost");
   MRPT_SAVE_CONFIG_VAR_COMMENT(seed, "seed of noise and dropouts");
   MRPT_SAVE_CONFIG_VAR_COMMENT(chaser_model, "exact | second_order");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(tracking_frequency, "[rad/s] natural frequency of second_order tracking");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(tracking_frequency,
+                               "[rad/s] natural frequency of second_order tracking");
   MRPT_SAVE_CONFIG_VAR_COMMENT(tracking_damping, "damping ratio of second_order tracking");
 }
 
@@ -38,13 +42,14 @@ void SimulationOptions::validate(const std::string& s) const {
   requireOption(noise_std >= 0, s, "noise_std", noise_std, "must be >= 0");
   requireOption(dropout_probability >= 0 && dropout_probability < 1, s, "dropout_probability",
                 dropout_probability, "must be in [0, 1)");
-  requireOption(chaser_model == "exact" || chaser_model == "second_order", s, "chaser_model", chaser_model,
-                "must be exact or second_order");
+  requireOption(chaser_model == "exact" || chaser_model == "second_order", s, "chaser_model",
+                chaser_model, "must be exact or second_order");
   requireOption(tracking_frequency > 0, s, "tracking_frequency", tracking_frequency, "must be > 0");
   requireOption(tracking_damping > 0, s, "tracking_damping", tracking_damping, "must be > 0");
 }
 
-void TargetOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) {
+void TargetOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
+                                       const std::string& s) {
   type = c.read_string(s, "type", type);
   waypoints = c.read_string(s, "waypoints", waypoints);
   via_points = c.read_string(s, "via_points", via_points);
@@ -58,12 +63,14 @@ void TargetOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c, c
 void TargetOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
   MRPT_SAVE_CONFIG_VAR_COMMENT(type, "scripted | csv | interpolator | rawlog | mrpt_nav");
   MRPT_SAVE_CONFIG_VAR_COMMENT(waypoints, "scripted: x y z; x y z; ... [m]");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(via_points, "via-points known to the drone (empty: scripted waypoints after the first)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(
+      via_points, "via-points known to the drone (empty: scripted waypoints after the first)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(speed, "[m/s] scripted nominal speed");
   MRPT_SAVE_CONFIG_VAR_COMMENT(speed_factors, "scripted per-segment speed multipliers");
   MRPT_SAVE_CONFIG_VAR_COMMENT(pauses, "[s] scripted wait at each waypoint");
   MRPT_SAVE_CONFIG_VAR_COMMENT(file, "csv/interpolator/rawlog trajectory file");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(sensor_label, "rawlog: sensor label of the target CObservationRobotPose");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(sensor_label,
+                               "rawlog: sensor label of the target CObservationRobotPose");
 }
 
 void TargetOptions::validate(const std::string& s) const {

@@ -20,8 +20,11 @@ struct SimulatedMap : public ObstacleSource {
   const SimulationFaults& faults;
   Timestamp start;
   bool changed = false;
-  SimulatedMap(const Scenario& s, const SimulationFaults& f, Timestamp t0) : sc(s), faults(f), start(t0) {}
-  const Esdf& collisionField() const override { return changed ? *faults.changed_collision : *sc.collision; }
+  SimulatedMap(const Scenario& s, const SimulationFaults& f, Timestamp t0)
+      : sc(s), faults(f), start(t0) {}
+  const Esdf& collisionField() const override {
+    return changed ? *faults.changed_collision : *sc.collision;
+  }
   const Esdf& visibilityField() const override { return *sc.visibility; }
   bool pollUpdate(Timestamp now) override {
     if (changed || !faults.changed_collision || faults.map_change_time < 0 ||
@@ -34,9 +37,12 @@ struct SimulatedMap : public ObstacleSource {
 
 }  // namespace
 
-mrpt::math::TPoint3D chaserStart(const Scenario& sc) { return chaserStart(sc, sc.simulation.harness); }
+mrpt::math::TPoint3D chaserStart(const Scenario& sc) {
+  return chaserStart(sc, sc.simulation.harness);
+}
 
-RunRecord simulate(const Scenario& sc, const ProgressCallback& progress, const SimulationFaults& faults) {
+RunRecord simulate(const Scenario& sc, const ProgressCallback& progress,
+                   const SimulationFaults& faults) {
   const auto& so = sc.simulation;
   const double dt = so.harness.dt;
   RunRecord rec;
@@ -44,7 +50,8 @@ RunRecord simulate(const Scenario& sc, const ProgressCallback& progress, const S
   rec.start = timestampFromSeconds(1.0e9);  // fixed epoch: runs are reproducible
   rec.via_points = sc.via_points;
   const double h = sc.chase.pipeline.target_height;
-  const double t_end = so.duration > 0 ? so.duration : sc.target.endTime() - sc.target.startTime() + so.tail;
+  const double t_end =
+      so.duration > 0 ? so.duration : sc.target.endTime() - sc.target.startTime() + so.tail;
   const double t_target0 = sc.target.startTime();
 
   // The drone is driven through the ChaseNavigator (the one code path of every client).
@@ -55,9 +62,10 @@ RunRecord simulate(const Scenario& sc, const ProgressCallback& progress, const S
     start.position = Eigen::Vector3d(p.x, p.y, p.z);
     start.yaw = std::atan2(aim0.y - p.y, aim0.x - p.x);
   }
-  SimulatedVehicle drone(rec.start, start,
-                         so.chaser_model == "exact" ? TrackingModel::kExact : TrackingModel::kSecondOrder,
-                         so.tracking_frequency, so.tracking_damping);
+  SimulatedVehicle drone(
+      rec.start, start,
+      so.chaser_model == "exact" ? TrackingModel::kExact : TrackingModel::kSecondOrder,
+      so.tracking_frequency, so.tracking_damping);
   SimulatedMap map(sc, faults, rec.start);
   ObservationQueue observations;
   ChaseNavigator navigator(drone, map, observations);
@@ -80,8 +88,8 @@ RunRecord simulate(const Scenario& sc, const ProgressCallback& progress, const S
     bool observed = false;
     if (t + 1e-9 >= next_obs) {
       next_obs += obs_period;
-      const bool drop =
-          (so.dropout_probability > 0 && uni(rng) < so.dropout_probability) || inWindows(faults.dropouts, t);
+      const bool drop = (so.dropout_probability > 0 && uni(rng) < so.dropout_probability) ||
+                        inWindows(faults.dropouts, t);
       if (!drop) {
         TimedPoint obs{now, x_true};
         if (so.noise_std > 0) {
@@ -91,7 +99,8 @@ RunRecord simulate(const Scenario& sc, const ProgressCallback& progress, const S
         }
         for (const auto& [to, off] : faults.outliers)
           if (std::abs(to - t) < 0.5 * obs_period) obs.position = obs.position + off;
-        if (inWindows(faults.nan_observations, t)) obs.position.x = std::numeric_limits<double>::quiet_NaN();
+        if (inWindows(faults.nan_observations, t))
+          obs.position.x = std::numeric_limits<double>::quiet_NaN();
         observations.push(obs);
         rec.observations.push_back(obs);
         observed = true;
@@ -101,8 +110,8 @@ RunRecord simulate(const Scenario& sc, const ProgressCallback& progress, const S
     navigator.navigationStep();
     recordStep(navigator, t, now, so.harness.plan_sample_dt, rec);
     drone.track(now, dt);
-    rec.samples.push_back(
-        sampleChase(t, x_true, h, drone.state(), map.collisionField(), *sc.visibility, sc.camera, observed));
+    rec.samples.push_back(sampleChase(t, x_true, h, drone.state(), map.collisionField(),
+                                      *sc.visibility, sc.camera, observed));
     if (progress && (i % 20 == 0 || i == steps)) progress(t, t_end);
   }
   return rec;

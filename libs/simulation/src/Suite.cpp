@@ -20,12 +20,15 @@ std::vector<SuiteRun> loadSuite(const std::string& suite_path) {
   std::vector<std::string> sections, keys;
   cfg.getAllSections(sections);
   for (const auto& s : sections)
-    if (s != "suite") throw ConfigError(suite_path + ": unknown section [" + s + "] in a suite file (only [suite])");
+    if (s != "suite")
+      throw ConfigError(suite_path + ": unknown section [" + s +
+                        "] in a suite file (only [suite])");
   cfg.getAllKeys("suite", keys);
   for (auto k : keys) {
     while (!k.empty() && k.back() == ' ') k.pop_back();
     if (k != "scenarios" && k != "sweep" && k != "labels")
-      throw ConfigError(suite_path + ": [suite] unknown key '" + k + "' (known keys: scenarios, sweep, labels)");
+      throw ConfigError(suite_path + ": [suite] unknown key '" + k +
+                        "' (known keys: scenarios, sweep, labels)");
   }
   const std::string dir = fs::path(suite_path).parent_path().string();
   std::vector<std::string> files, labels, values;
@@ -37,12 +40,14 @@ std::vector<SuiteRun> loadSuite(const std::string& suite_path) {
   }
   if (files.empty()) throw ConfigError(suite_path + ": [suite] scenarios is empty");
   if (!labels.empty() && labels.size() != files.size())
-    throw ConfigError(suite_path + ": [suite] labels needs one label per scenario (" + std::to_string(files.size()) + ")");
+    throw ConfigError(suite_path + ": [suite] labels needs one label per scenario (" +
+                      std::to_string(files.size()) + ")");
   const std::string sweep = cfg.read_string("suite", "sweep", "");
   std::string sweep_key;
   if (!sweep.empty()) {
     const auto eq = sweep.find('=');
-    if (eq == std::string::npos) throw ConfigError(suite_path + ": [suite] sweep = " + sweep + ": expected section.key=v1,v2");
+    if (eq == std::string::npos)
+      throw ConfigError(suite_path + ": [suite] sweep = " + sweep + ": expected section.key=v1,v2");
     sweep_key = sweep.substr(0, eq);
     std::string v = sweep.substr(eq + 1);
     std::stringstream ss(v);
@@ -62,7 +67,8 @@ std::vector<SuiteRun> loadSuite(const std::string& suite_path) {
     }
     const std::string short_key = sweep_key.substr(sweep_key.find_last_of('.') + 1);
     for (const auto& v : values)
-      runs.push_back({label + "_" + short_key + v, files[i], {sweep_key + "=" + v}, {{short_key, v}}});
+      runs.push_back(
+          {label + "_" + short_key + v, files[i], {sweep_key + "=" + v}, {{short_key, v}}});
   }
   return runs;
 }

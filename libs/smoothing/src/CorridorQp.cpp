@@ -18,17 +18,17 @@
 namespace cinechaser {
 namespace {
 
-constexpr double kPrimalTol = 1e-9;       // [m] bound excess that counts as a violation
-constexpr double kDualTolRel = 1e-9;      // multiplier sign tolerance, relative to |gradient|
-constexpr double kConstantRowTol = 1e-12; // a Z row this small: coordinate fixed by equalities
-constexpr double kRankTol = 1e-10;        // relative pivot threshold of the rank decisions
-constexpr double kNearBound = 1e-6;       // [m] AL coordinates this close to a face start active
-constexpr int kDenseLimit = 200;          // variables up to which Ceres uses DENSE_QR
+constexpr double kPrimalTol = 1e-9;        // [m] bound excess that counts as a violation
+constexpr double kDualTolRel = 1e-9;       // multiplier sign tolerance, relative to |gradient|
+constexpr double kConstantRowTol = 1e-12;  // a Z row this small: coordinate fixed by equalities
+constexpr double kRankTol = 1e-10;         // relative pivot threshold of the rank decisions
+constexpr double kNearBound = 1e-6;        // [m] AL coordinates this close to a face start active
+constexpr int kDenseLimit = 200;           // variables up to which Ceres uses DENSE_QR
 
 struct NullSpace {
-  Eigen::MatrixXd Z;            // n x nz, orthonormal basis of {x : C x = 0}
-  Eigen::VectorXd xp;           // C xp = d
-  std::vector<char> constant;   // coordinate fixed by the equalities alone
+  Eigen::MatrixXd Z;           // n x nz, orthonormal basis of {x : C x = 0}
+  Eigen::VectorXd xp;          // C xp = d
+  std::vector<char> constant;  // coordinate fixed by the equalities alone
 };
 
 bool computeNullSpace(const CorridorQp& qp, NullSpace& ns, std::string& why) {
@@ -190,7 +190,7 @@ class RowSpan {
 struct ActiveSetResult {
   bool certified = false;
   bool infeasible = false;  // proven: a violated bound is implied by releasable-free active ones
-  bool feasible = false;  // x meets equalities and bounds (primal iterates)
+  bool feasible = false;    // x meets equalities and bounds (primal iterates)
   Eigen::VectorXd x;
   double stationarity = std::numeric_limits<double>::quiet_NaN();
   int active = 0;
@@ -316,7 +316,8 @@ ActiveSetResult dualActiveSet(const CorridorQp& qp, const NullSpace& ns, const E
       const double m1p = bp.sign * e1.nu(static_cast<Eigen::Index>(W.size()));
       if (drop < 0) {  // full step: p joins the active set
         x = e1.x;
-        for (std::size_t j = 0; j < W.size(); ++j) mu[j] = W[j].sign * e1.nu(static_cast<Eigen::Index>(j));
+        for (std::size_t j = 0; j < W.size(); ++j)
+          mu[j] = W[j].sign * e1.nu(static_cast<Eigen::Index>(j));
         W.push_back(bp);
         mu.push_back(std::max(0.0, m1p));
         res.stationarity = e1.stationarity;
@@ -413,7 +414,8 @@ ActiveSetResult primalActiveSet(const CorridorQp& qp, const NullSpace& ns,
   if (res.why.empty() && !res.certified) res.why = "active-set iteration limit reached";
   if (res.x.size() == qp.n) {
     const double excess = (res.x.cwiseAbs() - qp.h).maxCoeff();
-    res.feasible = excess <= kPrimalTol && (qp.C * res.x - qp.d).cwiseAbs().maxCoeff() <= kPrimalTol;
+    res.feasible =
+        excess <= kPrimalTol && (qp.C * res.x - qp.d).cwiseAbs().maxCoeff() <= kPrimalTol;
   }
   return res;
 }

@@ -10,11 +10,11 @@
 namespace cinechaser {
 
 struct CorridorQp {
-  int K = 0;           ///< degree
-  int N = 0;           ///< pieces
-  int continuity = 2;  ///< highest derivative continuous at inner knots
-  int n = 0;           ///< variables, 3 (K+1) N
-  std::vector<double> T;             ///< [s] piece durations
+  int K = 0;              ///< degree
+  int N = 0;              ///< pieces
+  int continuity = 2;     ///< highest derivative continuous at inner knots
+  int n = 0;              ///< variables, 3 (K+1) N
+  std::vector<double> T;  ///< [s] piece durations
   std::vector<OrientedBox> boxes;
   // Objective f(x) = |A x - a|^2 = jerk integral + lambda * viewpoint term; A is block
   // diagonal with `piece_rows` rows per piece (jerk rows first, then 3 viewpoint rows).
@@ -53,9 +53,9 @@ struct QpSolveOptions {
 };
 
 struct QpSolution {
-  bool solved = false;     ///< x meets the equalities and the bounds (to ~1e-9)
-  bool certified = false;  ///< KKT conditions verified (so x is the QP optimum)
-  bool infeasible = false; ///< the dual active set proved that no feasible x exists
+  bool solved = false;      ///< x meets the equalities and the bounds (to ~1e-9)
+  bool certified = false;   ///< KKT conditions verified (so x is the QP optimum)
+  bool infeasible = false;  ///< the dual active set proved that no feasible x exists
   Eigen::VectorXd x;
   int active = 0;
   double stationarity = 0.0;

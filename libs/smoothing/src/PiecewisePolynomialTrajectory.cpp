@@ -14,14 +14,14 @@ PiecewisePolynomialTrajectory::PiecewisePolynomialTrajectory(
     : knots_(std::move(knots)), pieces_(std::move(control_points)) {
   std::ostringstream os;
   if (pieces_.empty() || knots_.size() != pieces_.size() + 1) {
-    os << "PiecewisePolynomialTrajectory: need N >= 1 pieces and N+1 knots, got "
-       << pieces_.size() << " pieces and " << knots_.size() << " knots";
+    os << "PiecewisePolynomialTrajectory: need N >= 1 pieces and N+1 knots, got " << pieces_.size()
+       << " pieces and " << knots_.size() << " knots";
     throw std::invalid_argument(os.str());
   }
   for (std::size_t i = 0; i < knots_.size(); ++i) {
     if (!std::isfinite(knots_[i]) || (i > 0 && !(knots_[i] > knots_[i - 1]))) {
-      os << "PiecewisePolynomialTrajectory: knots must be finite and strictly increasing; t["
-         << i << "]=" << knots_[i];
+      os << "PiecewisePolynomialTrajectory: knots must be finite and strictly increasing; t[" << i
+         << "]=" << knots_[i];
       throw std::invalid_argument(os.str());
     }
   }

@@ -14,11 +14,11 @@
 namespace cinechaser {
 namespace {
 
-constexpr double kMinInterval = 1e-6;       // [s] shortest accepted piece
-constexpr double kMinHalfExtent = 1e-9;     // [m] thinner boxes are degenerate
-constexpr double kOrthonormalTol = 1e-6;    // max |R^T R - I| entry
-constexpr double kContainTol = 1e-9;        // [m] x0, P1, P2 may be this far outside box 1
-constexpr double kRescaleMargin = 1.02;     // stretch a little more than the bound ratio
+constexpr double kMinInterval = 1e-6;     // [s] shortest accepted piece
+constexpr double kMinHalfExtent = 1e-9;   // [m] thinner boxes are degenerate
+constexpr double kOrthonormalTol = 1e-6;  // max |R^T R - I| entry
+constexpr double kContainTol = 1e-9;      // [m] x0, P1, P2 may be this far outside box 1
+constexpr double kRescaleMargin = 1.02;   // stretch a little more than the bound ratio
 constexpr int kMaxRescales = 8;
 
 bool finite(const mrpt::math::TPoint3D& p) {
@@ -81,7 +81,8 @@ bool checkInput(const SmootherInput& in, SmootherResult& r) {
   }
   for (std::size_t k = 0; k < in.boxes.size(); ++k) {
     const auto& b = in.boxes[k];
-    const double ortho = (b.axes.transpose() * b.axes - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+    const double ortho =
+        (b.axes.transpose() * b.axes - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
     if (b.half_extents.minCoeff() < kMinHalfExtent || ortho > kOrthonormalTol ||
         b.axes.determinant() < 0) {
       os << "box " << k + 1 << " is degenerate: half-extents " << vec(b.half_extents)
@@ -108,17 +109,21 @@ Metrics measure(const PiecewisePolynomialTrajectory& tr, const SmootherInput& in
                 const CorridorQp& qp, const Eigen::VectorXd& x) {
   Metrics m;
   const Eigen::VectorXd res = qp.A * x - qp.a;
-  for (int k = 0; k < qp.N; ++k) m.jerk += res.segment(k * qp.piece_rows, qp.jerk_rows).squaredNorm();
+  for (int k = 0; k < qp.N; ++k)
+    m.jerk += res.segment(k * qp.piece_rows, qp.jerk_rows).squaredNorm();
   const auto N = tr.numPieces();
   for (std::size_t k = 0; k < N; ++k)
     m.waypoint += (tr.controlPoints(k).col(qp.K) - toEigen(in.viewpoints[k])).squaredNorm();
   const Eigen::Vector3d given[3] = {toEigen(in.x0), toEigen(in.v0), toEigen(in.a0)};
   for (int j = 0; j < 3; ++j)
-    m.equality = std::max(m.equality, (tr.derivativeInPiece(0, 0.0, j) - given[j]).cwiseAbs().maxCoeff());
+    m.equality =
+        std::max(m.equality, (tr.derivativeInPiece(0, 0.0, j) - given[j]).cwiseAbs().maxCoeff());
   for (std::size_t k = 0; k + 1 < N; ++k)
     for (int j = 0; j <= qp.continuity; ++j)
-      m.equality = std::max(m.equality, (tr.derivativeInPiece(k, 1.0, j) -
-                                         tr.derivativeInPiece(k + 1, 0.0, j)).cwiseAbs().maxCoeff());
+      m.equality = std::max(m.equality,
+                            (tr.derivativeInPiece(k, 1.0, j) - tr.derivativeInPiece(k + 1, 0.0, j))
+                                .cwiseAbs()
+                                .maxCoeff());
   m.margin = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < N; ++k) {
     const auto& b = in.boxes[k];
@@ -217,13 +222,14 @@ SmootherResult smooth(const SmootherInput& in, const SmootherOptions& opt) {
         break;
       }
       std::ostringstream os;
-      os << "initial velocity/acceleration push control points P1 = " << vec(P1) << ", P2 = "
-         << vec(P2) << " out of box 1 (T_1 = " << T1 << " s)";
+      os << "initial velocity/acceleration push control points P1 = " << vec(P1)
+         << ", P2 = " << vec(P2) << " out of box 1 (T_1 = " << T1 << " s)";
       r.status = SmootherStatus::kInfeasible;
       r.message = os.str();
       break;
     }
-    const CorridorQp qp = buildCorridorQp(K, continuity, opt.lambda, T, in.boxes, x0, v0, a0, viewpoints);
+    const CorridorQp qp =
+        buildCorridorQp(K, continuity, opt.lambda, T, in.boxes, x0, v0, a0, viewpoints);
     const QpSolution sol = solveCorridorQp(qp, qo);
     r.ceres_iterations += sol.ceres_iterations;
     r.outer_iterations += sol.outer_iterations;
@@ -263,8 +269,8 @@ SmootherResult smooth(const SmootherInput& in, const SmootherOptions& opt) {
     r.status = SmootherStatus::kLimitsExceeded;
     std::ostringstream os;
     os << "speed bound " << r.max_speed << " m/s (limit " << opt.max_speed
-       << "), acceleration bound " << r.max_acceleration << " m/s^2 (limit "
-       << opt.max_acceleration << ") at time scale " << scale;
+       << "), acceleration bound " << r.max_acceleration << " m/s^2 (limit " << opt.max_acceleration
+       << ") at time scale " << scale;
     if (opt.limit_policy == SmootherOptions::LimitPolicy::kReport) {
       r.message = os.str();
       break;
@@ -277,18 +283,18 @@ SmootherResult smooth(const SmootherInput& in, const SmootherOptions& opt) {
       r.message = os.str() + "; max_time_scale reached";
       break;
     }
-    const double ratio = std::max(r.max_speed / opt.max_speed,
-                                  std::sqrt(r.max_acceleration / opt.max_acceleration));
+    const double ratio =
+        std::max(r.max_speed / opt.max_speed, std::sqrt(r.max_acceleration / opt.max_acceleration));
     scale = std::min(scale * ratio * kRescaleMargin, opt.max_time_scale);
     r.message = os.str();
   }
 
   if (have) {
-    if (!r.certified && (r.status == SmootherStatus::kOptimal ||
-                         r.status == SmootherStatus::kOptimalTimeRescaled))
+    if (!r.certified &&
+        (r.status == SmootherStatus::kOptimal || r.status == SmootherStatus::kOptimalTimeRescaled))
       r.status = SmootherStatus::kApproximate;
-    const YawPlan yaw = planYaw(r.trajectory, in.target, in.initial_yaw, opt.max_yaw_rate,
-                                opt.yaw_sample_dt);
+    const YawPlan yaw =
+        planYaw(r.trajectory, in.target, in.initial_yaw, opt.max_yaw_rate, opt.yaw_sample_dt);
     r.yaw = yaw.profile;
     r.yaw_max_rate = yaw.max_rate;
     r.yaw_max_error = yaw.max_error;

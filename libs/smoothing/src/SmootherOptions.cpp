@@ -51,7 +51,8 @@ void SmootherOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
   MRPT_SAVE_CONFIG_VAR_DEGREES_COMMENT("max_yaw_rate", max_yaw_rate, "[deg/s] yaw rate limit");
   MRPT_SAVE_CONFIG_VAR_COMMENT(yaw_sample_dt, "[s] sampling step of the yaw profile");
   saveChoice(c, s, "method", method, kMethodNames, "[-] " + choiceList(kMethodNames));
-  MRPT_SAVE_CONFIG_VAR_COMMENT(max_active_set_iterations, "[-] active-set changes before AL fallback");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(max_active_set_iterations,
+                               "[-] active-set changes before AL fallback");
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_al_iterations, "[-] augmented-Lagrangian outer iterations");
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_ceres_iterations, "[-] trust-region iterations per Ceres solve");
   MRPT_SAVE_CONFIG_VAR_COMMENT(equality_tolerance, "[m] AL equality tolerance");
@@ -59,8 +60,10 @@ void SmootherOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
 
 void SmootherOptions::validate(const std::string& s) const {
   requireOption(K >= 4 && K <= 15, s, "K", K, "must be in [4, 15]");
-  requireOption(std::isfinite(lambda) && lambda >= 0, s, "lambda", lambda, "must be finite and >= 0");
-  requireOption(std::isfinite(max_speed) && max_speed > 0, s, "max_speed", max_speed, "must be > 0");
+  requireOption(std::isfinite(lambda) && lambda >= 0, s, "lambda", lambda,
+                "must be finite and >= 0");
+  requireOption(std::isfinite(max_speed) && max_speed > 0, s, "max_speed", max_speed,
+                "must be > 0");
   requireOption(std::isfinite(max_acceleration) && max_acceleration > 0, s, "max_acceleration",
                 max_acceleration, "must be > 0");
   requireOption(std::isfinite(max_time_scale) && max_time_scale >= 1, s, "max_time_scale",
@@ -74,9 +77,9 @@ void SmootherOptions::validate(const std::string& s) const {
   requireOption(max_al_iterations >= 1, s, "max_al_iterations", max_al_iterations, "must be >= 1");
   requireOption(max_ceres_iterations >= 1, s, "max_ceres_iterations", max_ceres_iterations,
                 "must be >= 1");
-  requireOption(std::isfinite(equality_tolerance) && equality_tolerance > 0 &&
-                    equality_tolerance <= 1e-6,
-                s, "equality_tolerance", equality_tolerance, "must be in (0, 1e-6]");
+  requireOption(
+      std::isfinite(equality_tolerance) && equality_tolerance > 0 && equality_tolerance <= 1e-6, s,
+      "equality_tolerance", equality_tolerance, "must be in (0, 1e-6]");
 }
 
 }  // namespace cinechaser

@@ -39,8 +39,9 @@ double YawProfile::yaw(double t) const {
   if (empty()) throw std::logic_error("YawProfile: empty");
   if (t <= times_.front()) return yaw_.front();
   if (t >= times_.back()) return yaw_.back();
-  const auto i = static_cast<std::size_t>(std::upper_bound(times_.begin(), times_.end(), t) -
-                                          times_.begin()) - 1;
+  const auto i =
+      static_cast<std::size_t>(std::upper_bound(times_.begin(), times_.end(), t) - times_.begin()) -
+      1;
   const double s = (t - times_[i]) / (times_[i + 1] - times_[i]);
   return yaw_[i] + s * (yaw_[i + 1] - yaw_[i]);
 }
@@ -48,8 +49,9 @@ double YawProfile::yaw(double t) const {
 double YawProfile::yawRate(double t) const {
   if (empty()) throw std::logic_error("YawProfile: empty");
   if (t < times_.front() || t >= times_.back()) return 0.0;
-  const auto i = static_cast<std::size_t>(std::upper_bound(times_.begin(), times_.end(), t) -
-                                          times_.begin()) - 1;
+  const auto i =
+      static_cast<std::size_t>(std::upper_bound(times_.begin(), times_.end(), t) - times_.begin()) -
+      1;
   return (yaw_[i + 1] - yaw_[i]) / (times_[i + 1] - times_[i]);
 }
 

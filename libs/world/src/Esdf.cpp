@@ -1,8 +1,8 @@
 #include <cinechaser/world/Esdf.h>
 
 #include <algorithm>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -130,14 +130,16 @@ void squaredEdt(const GridGeometry& g, IsFeature is_feature, std::vector<Sq>& ou
     std::vector<Sq> col(nz);
     for (int j = j0; j < j1; ++j) {
       for (int k = 0; k < nz; ++k)
-        std::copy_n(out.data() + g.index(0, j, k), nx, block.data() + static_cast<std::size_t>(k) * nx);
+        std::copy_n(out.data() + g.index(0, j, k), nx,
+                    block.data() + static_cast<std::size_t>(k) * nx);
       for (int i = 0; i < nx; ++i) {
         for (int k = 0; k < nz; ++k) col[k] = block[static_cast<std::size_t>(k) * nx + i];
         edt.run(col.data(), nz, col.data());
         for (int k = 0; k < nz; ++k) block[static_cast<std::size_t>(k) * nx + i] = col[k];
       }
       for (int k = 0; k < nz; ++k)
-        std::copy_n(block.data() + static_cast<std::size_t>(k) * nx, nx, out.data() + g.index(0, j, k));
+        std::copy_n(block.data() + static_cast<std::size_t>(k) * nx, nx,
+                    out.data() + g.index(0, j, k));
     }
   });
 }
@@ -157,11 +159,13 @@ Esdf Esdf::compute(const OccupancyGrid& grid, const EsdfOptions& options) {
   const auto& cells = grid.data();
   const float res = static_cast<float>(g.resolution);
   const float cap = static_cast<float>(options.max_distance);
-  const int threads = options.threads > 0 ? options.threads
-                                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int threads = options.threads > 0
+                          ? options.threads
+                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 
   std::vector<Sq> to_occ;
-  squaredEdt(g, [&](std::size_t idx) { return cells[idx] == OccupancyGrid::kOccupied; }, to_occ, threads);
+  squaredEdt(
+      g, [&](std::size_t idx) { return cells[idx] == OccupancyGrid::kOccupied; }, to_occ, threads);
   const std::size_t n_occ = grid.countOccupied();
   e.dist_.resize(g.size());
   if (n_occ == 0) {
@@ -170,7 +174,9 @@ Esdf Esdf::compute(const OccupancyGrid& grid, const EsdfOptions& options) {
   }
   std::vector<Sq> to_free;
   if (n_occ < g.size())
-    squaredEdt(g, [&](std::size_t idx) { return cells[idx] != OccupancyGrid::kOccupied; }, to_free, threads);
+    squaredEdt(
+        g, [&](std::size_t idx) { return cells[idx] != OccupancyGrid::kOccupied; }, to_free,
+        threads);
   parallelFor(g.nz, threads, [&](int k0, int k1) {
     const std::size_t slice = static_cast<std::size_t>(g.nx) * g.ny;
     for (std::size_t idx = k0 * slice; idx < k1 * slice; ++idx) {

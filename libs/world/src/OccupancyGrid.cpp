@@ -21,7 +21,9 @@ GridGeometry GridGeometry::covering(const mrpt::math::TPoint3D& lo, const mrpt::
   GridGeometry g;
   g.min = lo;
   g.resolution = resolution;
-  auto n = [&](double a, double b) { return std::max(1, static_cast<int>(std::ceil((b - a) / resolution - 1e-9))); };
+  auto n = [&](double a, double b) {
+    return std::max(1, static_cast<int>(std::ceil((b - a) / resolution - 1e-9)));
+  };
   g.nx = n(lo.x, hi.x);
   g.ny = n(lo.y, hi.y);
   g.nz = n(lo.z, hi.z);

@@ -56,7 +56,9 @@ class SectionReader {
 
   bool has(const std::string& key) const { return !raw(key).empty(); }
 
-  std::string raw(const std::string& key) const { return trim(cfg_.read_string(section_, key, "")); }
+  std::string raw(const std::string& key) const {
+    return trim(cfg_.read_string(section_, key, ""));
+  }
 
   /// `n` whitespace-separated finite numbers.
   std::vector<double> numbers(const std::string& key, std::size_t n) const {
@@ -75,8 +77,9 @@ class SectionReader {
       throw ConfigError(origin_ + ": " + e.what());
     }
     if (out.size() != n)
-      fail(key, shown, "expected " + std::to_string(n) + " number" + (n > 1 ? "s" : "") + ", got " +
-                           std::to_string(out.size()));
+      fail(key, shown,
+           "expected " + std::to_string(n) + " number" + (n > 1 ? "s" : "") + ", got " +
+               std::to_string(out.size()));
     return out;
   }
 
@@ -110,8 +113,8 @@ void checkPositive(const char* what, double v, const std::string& name) {
   }
 }
 
-Primitive prism(const std::string& name, Primitive::Type type, double cx, double cy,
-                double height, double yaw, double base_z, std::vector<FootprintRect> parts) {
+Primitive prism(const std::string& name, Primitive::Type type, double cx, double cy, double height,
+                double yaw, double base_z, std::vector<FootprintRect> parts) {
   Primitive p;
   p.name = name;
   p.type = type;
@@ -162,21 +165,28 @@ bool Primitive::isConvex() const {
 
 std::string Primitive::typeName(Type t) {
   switch (t) {
-    case Type::kBox: return "box";
-    case Type::kCylinder: return "cylinder";
-    case Type::kL: return "L";
-    case Type::kU: return "U";
-    case Type::kT: return "T";
-    case Type::kCompound: return "compound";
-    case Type::kGround: return "ground";
+    case Type::kBox:
+      return "box";
+    case Type::kCylinder:
+      return "cylinder";
+    case Type::kL:
+      return "L";
+    case Type::kU:
+      return "U";
+    case Type::kT:
+      return "T";
+    case Type::kCompound:
+      return "compound";
+    case Type::kGround:
+      return "ground";
   }
   return "?";
 }
 
 // ---------------------------------------------------------------- builders
 
-Primitive PrimitiveWorld::box(const std::string& name, double cx, double cy, double sx,
-                              double sy, double height, double yaw, double base_z) {
+Primitive PrimitiveWorld::box(const std::string& name, double cx, double cy, double sx, double sy,
+                              double height, double yaw, double base_z) {
   return prism(name, Primitive::Type::kBox, cx, cy, height, yaw, base_z, {{0, 0, sx, sy}});
 }
 
@@ -207,8 +217,8 @@ Primitive PrimitiveWorld::tShape(const std::string& name, double cx, double cy, 
                {{0, 0.5 * sy - 0.5 * t, sx, t}, {0, 0, t, sy}});
 }
 
-Primitive PrimitiveWorld::ground(const std::string& name, double min_x, double min_y,
-                                 double max_x, double max_y, double z, double thickness) {
+Primitive PrimitiveWorld::ground(const std::string& name, double min_x, double min_y, double max_x,
+                                 double max_y, double z, double thickness) {
   return prism(name, Primitive::Type::kGround, 0.5 * (min_x + max_x), 0.5 * (min_y + max_y),
                thickness, 0, z - thickness, {{0, 0, max_x - min_x, max_y - min_y}});
 }
@@ -235,8 +245,9 @@ void PrimitiveWorld::add(const Primitive& p) {
 
 void PrimitiveWorld::setBounds(const mrpt::math::TBoundingBox& b) {
   if (!(b.max.x > b.min.x && b.max.y > b.min.y && b.max.z > b.min.z))
-    throw std::invalid_argument("PrimitiveWorld bounds must have max > min on every axis, got min=" +
-                                b.min.asString() + " max=" + b.max.asString());
+    throw std::invalid_argument(
+        "PrimitiveWorld bounds must have max > min on every axis, got min=" + b.min.asString() +
+        " max=" + b.max.asString());
   bounds_ = b;
   has_bounds_ = true;
 }
@@ -265,9 +276,8 @@ PrimitiveWorld PrimitiveWorld::fromConfig(const mrpt::config::CConfigFileBase& c
                                           const std::string& origin) {
   using Type = Primitive::Type;
   static const std::map<std::string, Type> kTypes = {
-      {"box", Type::kBox},       {"cylinder", Type::kCylinder}, {"l", Type::kL},
-      {"u", Type::kU},           {"t", Type::kT},               {"compound", Type::kCompound},
-      {"ground", Type::kGround}};
+      {"box", Type::kBox}, {"cylinder", Type::kCylinder}, {"l", Type::kL},          {"u", Type::kU},
+      {"t", Type::kT},     {"compound", Type::kCompound}, {"ground", Type::kGround}};
   const std::set<std::string> prism_keys = {"type", "center", "height", "base_z"};
   auto with = [&](std::set<std::string> extra) {
     extra.insert(prism_keys.begin(), prism_keys.end());
@@ -298,10 +308,12 @@ PrimitiveWorld PrimitiveWorld::fromConfig(const mrpt::config::CConfigFileBase& c
       continue;
     }
     const std::string type_text = r.raw("type");
-    if (type_text.empty()) r.fail("type", "(missing)", "required key (box, cylinder, L, U, T, compound, ground)");
+    if (type_text.empty())
+      r.fail("type", "(missing)", "required key (box, cylinder, L, U, T, compound, ground)");
     const auto it = kTypes.find(lower(type_text));
     if (it == kTypes.end())
-      r.fail("type", type_text, "unknown type (expected box, cylinder, L, U, T, compound or ground)");
+      r.fail("type", type_text,
+             "unknown type (expected box, cylinder, L, U, T, compound or ground)");
     const Type type = it->second;
     r.checkKeys(allowed.at(type), "type " + Primitive::typeName(type));
 
@@ -338,14 +350,18 @@ PrimitiveWorld PrimitiveWorld::fromConfig(const mrpt::config::CConfigFileBase& c
           r.fail("thickness", r.raw("thickness"),
                  std::string("must be below size y and ") + (type == Type::kU ? "half of " : "") +
                      "size x (size = " + r.raw("size") + ")");
-        if (type == Type::kL) world.add(lShape(section, c[0], c[1], s[0], s[1], t, height, yaw, base_z));
-        if (type == Type::kU) world.add(uShape(section, c[0], c[1], s[0], s[1], t, height, yaw, base_z));
-        if (type == Type::kT) world.add(tShape(section, c[0], c[1], s[0], s[1], t, height, yaw, base_z));
+        if (type == Type::kL)
+          world.add(lShape(section, c[0], c[1], s[0], s[1], t, height, yaw, base_z));
+        if (type == Type::kU)
+          world.add(uShape(section, c[0], c[1], s[0], s[1], t, height, yaw, base_z));
+        if (type == Type::kT)
+          world.add(tShape(section, c[0], c[1], s[0], s[1], t, height, yaw, base_z));
         break;
       }
       case Type::kCompound: {
         const std::string text = r.raw("parts");
-        if (text.empty()) r.fail("parts", "(missing)", "required key: 'cx cy sx sy; cx cy sx sy; ...'");
+        if (text.empty())
+          r.fail("parts", "(missing)", "required key: 'cx cy sx sy; cx cy sx sy; ...'");
         std::vector<FootprintRect> rects;
         std::istringstream is(text);
         std::string item;
@@ -363,7 +379,9 @@ PrimitiveWorld PrimitiveWorld::fromConfig(const mrpt::config::CConfigFileBase& c
     }
   }
   if (world.primitives().empty())
-    throw ConfigError(origin + ": no primitive sections (each needs 'type = box|cylinder|L|U|T|compound|ground')");
+    throw ConfigError(
+        origin +
+        ": no primitive sections (each needs 'type = box|cylinder|L|U|T|compound|ground')");
   return world;
 }
 

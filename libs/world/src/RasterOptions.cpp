@@ -37,14 +37,15 @@ void RasterOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
 void RasterOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
   MRPT_SAVE_CONFIG_VAR_COMMENT(resolution, "[m] voxel edge");
   MRPT_SAVE_CONFIG_VAR_COMMENT(region, "map (the map's bounds) | box (region_min..region_max)");
-  const std::string region_min_text = pointText(region_min), region_max_text = pointText(region_max);
+  const std::string region_min_text = pointText(region_min),
+                    region_max_text = pointText(region_max);
   c.write(s, "region_min", region_min_text, mrpt::config::MRPT_SAVE_NAME_PADDING(),
           mrpt::config::MRPT_SAVE_VALUE_PADDING(), "[m] x y z, lower corner when region = box");
   c.write(s, "region_max", region_max_text, mrpt::config::MRPT_SAVE_NAME_PADDING(),
           mrpt::config::MRPT_SAVE_VALUE_PADDING(), "[m] x y z, upper corner when region = box");
   MRPT_SAVE_CONFIG_VAR_COMMENT(unknown_is_occupied, "unknown voxels count as occupied");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(ignore_below_z,
-                               "[m] voxels with centre below this height become free; -inf keeps all");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(
+      ignore_below_z, "[m] voxels with centre below this height become free; -inf keeps all");
 }
 
 void RasterOptions::validate(const std::string& section) const {
@@ -53,13 +54,14 @@ void RasterOptions::validate(const std::string& section) const {
   requireOption(region == "map" || region == "box", section, "region", region,
                 "must be 'map' or 'box'");
   if (region == "box") {
-    const bool ordered = region_max.x > region_min.x && region_max.y > region_min.y &&
-                         region_max.z > region_min.z;
+    const bool ordered =
+        region_max.x > region_min.x && region_max.y > region_min.y && region_max.z > region_min.z;
     requireOption(ordered, section, "region_max", pointText(region_max),
                   "must exceed region_min = " + pointText(region_min) + " on every axis");
   }
-  requireOption(!std::isnan(ignore_below_z) && ignore_below_z != std::numeric_limits<double>::infinity(),
-                section, "ignore_below_z", ignore_below_z, "must be a number or -inf");
+  requireOption(
+      !std::isnan(ignore_below_z) && ignore_below_z != std::numeric_limits<double>::infinity(),
+      section, "ignore_below_z", ignore_below_z, "must be a number or -inf");
 }
 
 }  // namespace cinechaser

@@ -128,7 +128,8 @@ double visibilityReference(const Esdf& esdf, const mrpt::math::TPoint3D& x_c,
   return m;
 }
 
-double visibility(const Esdf& esdf, const mrpt::math::TPoint3D& x_c, const mrpt::math::TPoint3D& x_p) {
+double visibility(const Esdf& esdf, const mrpt::math::TPoint3D& x_c,
+                  const mrpt::math::TPoint3D& x_p) {
   Dda dda;
   if (!dda.init(esdf.geometry(), x_c, x_p)) return missValue(esdf, x_c);
   const double L = dda.length();
@@ -174,7 +175,8 @@ double VisibilityField::interpolate(const mrpt::math::TPoint3D& p) const {
   double acc = 0;
   for (int c = 0; c < 8; ++c) {
     const int i = (c & 1) ? i1[0] : i0[0], j = (c & 2) ? i1[1] : i0[1], k = (c & 4) ? i1[2] : i0[2];
-    const double w = ((c & 1) ? t[0] : 1 - t[0]) * ((c & 2) ? t[1] : 1 - t[1]) * ((c & 4) ? t[2] : 1 - t[2]);
+    const double w =
+        ((c & 1) ? t[0] : 1 - t[0]) * ((c & 2) ? t[1] : 1 - t[1]) * ((c & 4) ? t[2] : 1 - t[2]);
     const double v = at(i, j, k);
     if (!std::isfinite(v)) {
       if (w > 0) return v;

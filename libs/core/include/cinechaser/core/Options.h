@@ -96,7 +96,8 @@ void saveChoice(mrpt::config::CConfigFileBase& cfg, const std::string& section,
 
 /// Parses "x y z; x y z; ..." (commas or spaces between coordinates) into points.
 /// Throws ConfigError naming section and key on malformed or non-finite input.
-std::vector<mrpt::math::TPoint3D> parsePointList(const std::string& text, const std::string& section,
+std::vector<mrpt::math::TPoint3D> parsePointList(const std::string& text,
+                                                 const std::string& section,
                                                  const std::string& key);
 
 /// Parses a list of numbers separated by spaces or commas. Throws ConfigError on bad input.
@@ -119,8 +120,8 @@ void loadLayeredIni(const std::string& path, mrpt::config::CConfigFileMemory& ou
 
 /// Throws ConfigError naming `file` and the known sections when `cfg` has a section that is not
 /// in `known` (a typo in a section name must not be ignored).
-void requireKnownSections(const mrpt::config::CConfigFileBase& cfg, const std::vector<std::string>& known,
-                          const std::string& file);
+void requireKnownSections(const mrpt::config::CConfigFileBase& cfg,
+                          const std::vector<std::string>& known, const std::string& file);
 
 /// Resolves `path` against `base_dir` unless it is absolute or base_dir is empty.
 std::string resolvePath(const std::string& base_dir, const std::string& path);

@@ -36,9 +36,10 @@ class AtomicFile {
 /// (for example a missing folder or a full disk), leaving any previous file untouched.
 void writeFileAtomic(const std::string& path, const std::string& bytes);
 
-/// Builds the folder `<out_dir>/<name>/` all or nothing: `write` fills `<out_dir>/<name>.tmp-<pid>/`
-/// (its argument), which then replaces any previous `<name>/`. If `write` throws, the temporary
-/// folder is removed and the exception passes on. Returns the final folder.
+/// Builds the folder `<out_dir>/<name>/` all or nothing: `write` fills
+/// `<out_dir>/<name>.tmp-<pid>/` (its argument), which then replaces any previous `<name>/`. If
+/// `write` throws, the temporary folder is removed and the exception passes on. Returns the final
+/// folder.
 std::string writeFolderAtomically(const std::string& out_dir, const std::string& name,
                                   const std::function<void(const std::string& dir)>& write);
 

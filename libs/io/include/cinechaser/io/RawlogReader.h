@@ -22,10 +22,10 @@ class RawlogReader {
  public:
   /// One rawlog entry: either `observation`, or `actions` (possibly null) and `frame`.
   struct Entry {
-    std::size_t index = 0;                       ///< 0-based index of the entry's first object
-    mrpt::obs::CObservation::Ptr observation;    ///< observations format
-    mrpt::obs::CActionCollection::Ptr actions;   ///< actions/sensory-frames format
-    mrpt::obs::CSensoryFrame::Ptr frame;         ///< actions/sensory-frames format
+    std::size_t index = 0;                      ///< 0-based index of the entry's first object
+    mrpt::obs::CObservation::Ptr observation;   ///< observations format
+    mrpt::obs::CActionCollection::Ptr actions;  ///< actions/sensory-frames format
+    mrpt::obs::CSensoryFrame::Ptr frame;        ///< actions/sensory-frames format
   };
 
   /// Throws InputFileError if the file is missing, empty or cannot be opened.

@@ -16,7 +16,8 @@
 
 namespace cinechaser {
 
-/// Thrown by a ChaseNavigator command that is illegal in the current state (the state is unchanged).
+/// Thrown by a ChaseNavigator command that is illegal in the current state (the state is
+/// unchanged).
 class IllegalTransition : public std::logic_error {
  public:
   using std::logic_error::logic_error;
@@ -58,7 +59,8 @@ class ChaseNavigator : public mrpt::system::COutputLogger {
   ChaseNavigator(const ChaseNavigator&) = delete;
   ChaseNavigator& operator=(const ChaseNavigator&) = delete;
 
-  /// Loads [pipeline] [prediction] [preplanner] [smoother] [navigator] strictly (ConfigError). IDLE only.
+  /// Loads [pipeline] [prediction] [preplanner] [smoother] [navigator] strictly (ConfigError). IDLE
+  /// only.
   void loadConfigFile(const mrpt::config::CConfigFileBase& cfg);
   /// Writes every section with comments.
   void saveConfigFile(mrpt::config::CConfigFileBase& cfg) const;
@@ -109,7 +111,8 @@ class ChaseNavigator : public mrpt::system::COutputLogger {
  private:
   void requireState(const char* command, std::initializer_list<State> legal) const;
   void requireInitialized(const char* command) const;
-  void newPipeline(Timestamp now, const mrpt::poses::CPose3D& pose, const std::vector<TimedPoint>& history);
+  void newPipeline(Timestamp now, const mrpt::poses::CPose3D& pose,
+                   const std::vector<TimedPoint>& history);
   bool readVehicle(Timestamp now, mrpt::poses::CPose3D& pose);
   void pollTarget(Timestamp now);
   void updateProgress(Timestamp now);
@@ -132,7 +135,7 @@ class ChaseNavigator : public mrpt::system::COutputLogger {
   ErrorReason error_;
   std::unique_ptr<ChasePipeline> pipeline_;
   std::vector<mrpt::math::TPoint3D> via_points_;
-  std::size_t via_offset_ = 0;   // via-points reached before the current pipeline was built
+  std::size_t via_offset_ = 0;  // via-points reached before the current pipeline was built
   std::size_t via_reached_ = 0;
   std::optional<Timestamp> completed_at_;  // when the final via-point was reached
   Timestamp chase_start_{};

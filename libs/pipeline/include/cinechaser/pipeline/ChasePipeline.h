@@ -31,20 +31,22 @@ struct ChaseOptions {
 /// What one call to ChasePipeline::step() did.
 struct StepReport {
   using Fallback = ReplanFallback;
-  bool replanned = false;         ///< a replan was attempted at this step
-  bool adopted = false;           ///< the new plan was adopted (all stages succeeded in budget)
-  bool new_prediction = false;    ///< a prediction was computed and adopted
+  bool replanned = false;       ///< a replan was attempted at this step
+  bool adopted = false;         ///< the new plan was adopted (all stages succeeded in budget)
+  bool new_prediction = false;  ///< a prediction was computed and adopted
   ReplanStatus status = ReplanStatus::kNotDue;  ///< the outcome of the step
   Fallback fallback = Fallback::kNone;          ///< the fallback engaged instead of a new plan
   std::string message;  ///< the outcome in words: what failed, why, and the fallback (empty when
                         ///< not due or ok)
   std::string detail;   ///< extra diagnostic of the replan (may be empty)
-  bool first_corridor_extended = false;  ///< box 1 was grown to hold the initial state's control points
+  bool first_corridor_extended =
+      false;  ///< box 1 was grown to hold the initial state's control points
   double prediction_ms = 0, preplanning_ms = 0, smoothing_ms = 0, total_ms = 0;
   std::optional<PredictionResult> prediction;  ///< when a prediction ran
   std::optional<PreplanResult> preplan;        ///< when a preplan ran
   std::optional<SmootherResult> smoothing;     ///< when the smoother ran
-  std::vector<mrpt::math::TPoint3D> aim_points;  ///< predicted aim points at t_1..t_N (when replanned)
+  std::vector<mrpt::math::TPoint3D>
+      aim_points;  ///< predicted aim points at t_1..t_N (when replanned)
 };
 
 /// The receding-horizon chase loop (paper Alg. 1): observation buffer, via-point progress,
@@ -59,8 +61,9 @@ class ChasePipeline {
   /// `collision` holds phi for clearance (floor included); `visibility` the field for psi
   /// (floor removed; may be the same object). Both must outlive the pipeline.
   /// Throws std::invalid_argument for empty fields or non-finite via-points.
-  ChasePipeline(const Esdf& collision, const Esdf& visibility, std::vector<mrpt::math::TPoint3D> via_points,
-                ChaseOptions options, mrpt::system::COutputLogger* logger = nullptr);
+  ChasePipeline(const Esdf& collision, const Esdf& visibility,
+                std::vector<mrpt::math::TPoint3D> via_points, ChaseOptions options,
+                mrpt::system::COutputLogger* logger = nullptr);
 
   /// Discards the time logger's statistics (libraries do not print).
   ~ChasePipeline() { timelog_.clear(true); }
@@ -77,7 +80,8 @@ class ChasePipeline {
   /// The chaser's reference at time t.
   ChaserState reference(Timestamp t) const { return plan_.stateAt(t); }
   const ReferencePlan& plan() const { return plan_; }
-  /// Replaces the collision field (e.g. the map changed); the current plan is re-checked at the next step.
+  /// Replaces the collision field (e.g. the map changed); the current plan is re-checked at the
+  /// next step.
   void setCollisionField(const Esdf& collision) { collision_ = &collision; }
   /// Fault injection (simulator, tests): while on, every replan's result is discarded as if it
   /// had passed its time budget, and a fallback is engaged and reported.
@@ -99,7 +103,8 @@ class ChasePipeline {
   bool extendFirstCorridor(SmootherInput& in, double T1, StepReport& report) const;
   void engageFallback(Timestamp now, const ChaserState& state, ReplanStatus status,
                       const std::string& why, StepReport& report);
-  bool escapeUnsafeStart(Timestamp now, const ChaserState& state, const std::string& why, StepReport& report);
+  bool escapeUnsafeStart(Timestamp now, const ChaserState& state, const std::string& why,
+                         StepReport& report);
   mrpt::math::TPoint3D aimAt(Timestamp t) const;
   void advanceViaPointsAfterJump(const mrpt::math::TPoint3D& from, const mrpt::math::TPoint3D& to);
 

@@ -45,7 +45,8 @@ class ObstacleSource {
 /// An ObstacleSource over two fields that never change (held by reference).
 class FixedObstacles : public ObstacleSource {
  public:
-  FixedObstacles(const Esdf& collision, const Esdf& visibility) : collision_(collision), visibility_(visibility) {}
+  FixedObstacles(const Esdf& collision, const Esdf& visibility)
+      : collision_(collision), visibility_(visibility) {}
   const Esdf& collisionField() const override { return collision_; }
   const Esdf& visibilityField() const override { return visibility_; }
 

@@ -23,7 +23,8 @@ class ChaseVehicle {
     (void)plan;
     return false;
   }
-  /// Command mode "setpoint": track `setpoint`, the reference state at time `t`. Default: unsupported.
+  /// Command mode "setpoint": track `setpoint`, the reference state at time `t`. Default:
+  /// unsupported.
   virtual bool sendSetpoint(const ChaserState& setpoint, Timestamp t) {
     (void)setpoint;
     (void)t;

@@ -13,9 +13,12 @@ struct NavigatorOptions : public StageOptions {
   CommandMode command_mode =
       CommandMode::kTrajectory;  ///< trajectory: send every new reference plan; setpoint: send the
                                  ///< reference state at every step
-  double max_pose_age = 0.5;         ///< [s] a vehicle pose older than this (w.r.t. the navigation time) is an error
-  double max_tracking_error = 2.0;   ///< [m] vehicle-to-reference distance that aborts the chase (0: not checked)
-  double finish_delay = -1.0;        ///< [s] the chase ends this long after the target reached the final via-point (< 0: only cancel() ends it)
+  double max_pose_age =
+      0.5;  ///< [s] a vehicle pose older than this (w.r.t. the navigation time) is an error
+  double max_tracking_error =
+      2.0;  ///< [m] vehicle-to-reference distance that aborts the chase (0: not checked)
+  double finish_delay = -1.0;  ///< [s] the chase ends this long after the target reached the final
+                               ///< via-point (< 0: only cancel() ends it)
 
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override;
   void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;

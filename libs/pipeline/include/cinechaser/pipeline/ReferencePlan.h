@@ -25,7 +25,8 @@ class ReferencePlan {
   /// Hover at `state.position` from `t0` on.
   static ReferencePlan hover(Timestamp t0, const ChaserState& state);
   /// The smoother's trajectory, whose time 0 is `t0`.
-  static ReferencePlan smooth(Timestamp t0, PiecewisePolynomialTrajectory trajectory, YawProfile yaw);
+  static ReferencePlan smooth(Timestamp t0, PiecewisePolynomialTrajectory trajectory,
+                              YawProfile yaw);
   /// Constant deceleration `deceleration` [m/s^2] along -velocity until rest (C1 at t0).
   static ReferencePlan brake(Timestamp t0, const ChaserState& state, double deceleration);
 

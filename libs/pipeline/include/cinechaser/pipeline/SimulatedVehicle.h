@@ -6,7 +6,8 @@ namespace cinechaser {
 /// How a SimulatedVehicle follows its commanded reference.
 enum class TrackingModel {
   kExact,        ///< it is where the reference says, with the reference's velocity
-  kSecondOrder,  ///< PD tracking of the reference's position and velocity, with its acceleration fed forward
+  kSecondOrder,  ///< PD tracking of the reference's position and velocity, with its acceleration
+                 ///< fed forward
 };
 
 /// A ChaseVehicle that follows the reference it was sent, for the simulator, rawlog playback,
@@ -16,8 +17,9 @@ class SimulatedVehicle : public ChaseVehicle {
  public:
   /// Starts at rest (hovering) in `start` at time `t0`. `frequency` [rad/s] and `damping` [-]
   /// are the second-order model's natural frequency and damping ratio.
-  SimulatedVehicle(Timestamp t0, const ChaserState& start, TrackingModel model = TrackingModel::kExact,
-                   double frequency = 3.0, double damping = 0.9);
+  SimulatedVehicle(Timestamp t0, const ChaserState& start,
+                   TrackingModel model = TrackingModel::kExact, double frequency = 3.0,
+                   double damping = 0.9);
 
   /// Sets the navigation clock.
   void setTime(Timestamp now) { now_ = now; }
@@ -30,7 +32,8 @@ class SimulatedVehicle : public ChaseVehicle {
   Timestamp stamp() const { return stamp_; }
   const ReferencePlan& plan() const { return plan_; }
 
-  bool getCurrentPoseAndTwist(mrpt::poses::CPose3D& pose, mrpt::math::TTwist3D& twist, Timestamp& t) override;
+  bool getCurrentPoseAndTwist(mrpt::poses::CPose3D& pose, mrpt::math::TTwist3D& twist,
+                              Timestamp& t) override;
   bool sendReference(const ReferencePlan& plan) override;
   bool stop(const ReferencePlan& braking) override;
   /// Hovers where the reference is at the navigation time.

@@ -14,12 +14,15 @@ namespace cinechaser {
 
 /// Options of the evaluation (INI section [prediction_eval]).
 struct PredictionEvaluationOptions : public StageOptions {
-  double via_point_spacing = 4.0;  ///< [m] via-points are placed at least every this much path length...
-  double via_point_turn = 45.0;    ///< [deg] ...and wherever the heading has turned this much since the last one
+  double via_point_spacing =
+      4.0;  ///< [m] via-points are placed at least every this much path length...
+  double via_point_turn =
+      45.0;  ///< [deg] ...and wherever the heading has turned this much since the last one
   double prediction_period = 0.5;  ///< [s] time between two predictions
   double min_history = 3.0;        ///< [s] observed history before the first prediction
   double error_step = 0.1;         ///< [s] ADE samples the displacement error this often
-  double bend_clearance = 0.0;     ///< [m] a case is "obstacle-bent" when the constant-velocity forecast gets below this phi
+  double bend_clearance = 0.0;     ///< [m] a case is "obstacle-bent" when the constant-velocity
+                                   ///< forecast gets below this phi
 
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override;
   void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;
@@ -29,11 +32,12 @@ struct PredictionEvaluationOptions : public StageOptions {
 /// Via-points along a recorded path (its first point excluded, its last included): a new one
 /// after every `spacing` of path length, or where the heading (over 0.5 m chords) has turned
 /// by `turn_deg` since the last one.
-std::vector<mrpt::math::TPoint3D> placeViaPoints(const TimedPoints& path, double spacing, double turn_deg);
+std::vector<mrpt::math::TPoint3D> placeViaPoints(const TimedPoints& path, double spacing,
+                                                 double turn_deg);
 
 /// Mean errors over the cases of one horizon and one subset.
 struct HorizonErrors {
-  double horizon = 0;       ///< [s]
+  double horizon = 0;  ///< [s]
   /// "all"; "turning" / "straight": the recorded direction over the horizon's last second is more /
   /// less than 30 deg off the observed velocity; "obstacle-bent": the constant-velocity forecast
   /// gets below phi = bend_clearance (cases may be in several subsets).
@@ -55,7 +59,8 @@ struct PredictionEvaluation {
 /// observations so far (feeding the via-point index back, as the planner loop does) and compares
 /// with the recorded future over each horizon (<= options.horizon). Throws std::invalid_argument
 /// for a path shorter than min_history plus the largest horizon, or a horizon outside (0, H].
-PredictionEvaluation evaluatePredictions(const TimedPoints& path, const std::vector<mrpt::math::TPoint3D>& via_points,
+PredictionEvaluation evaluatePredictions(const TimedPoints& path,
+                                         const std::vector<mrpt::math::TPoint3D>& via_points,
                                          const Esdf& esdf, const PredictionOptions& options,
                                          const PredictionEvaluationOptions& eval_options,
                                          const std::vector<double>& horizons);

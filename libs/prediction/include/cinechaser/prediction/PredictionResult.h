@@ -68,9 +68,11 @@ struct PredictionResult {
   /// The path xi = z_1..z_{N_T} (eq. 1): first num_observation_points fit the observations,
   /// then future points; via-points used as fixed points are listed in fixed_points.
   std::vector<mrpt::math::TPoint3D> path;
-  std::vector<double> knot_times;       ///< [s] t_n of each path point (eq. 7), relative to reference_time
+  std::vector<double>
+      knot_times;  ///< [s] t_n of each path point (eq. 7), relative to reference_time
   std::size_t num_observation_points = 0;
-  std::vector<std::size_t> fixed_points;  ///< indices in path of the via-points (z_{N_T} = g, then later ones)
+  std::vector<std::size_t>
+      fixed_points;  ///< indices in path of the via-points (z_{N_T} = g, then later ones)
   /// x^_p over [0, horizon] (eq. 8), holding after the path's end; knots at 0, at every path
   /// knot inside (0, horizon) and at horizon.
   PiecewiseLinearTrajectory trajectory;
@@ -80,9 +82,9 @@ struct PredictionResult {
   double mean_speed = 0;                    ///< [m/s] v_avg of eq. 7
   double planar_height = 0;                 ///< [m] the path's height when options.planar
 
-  std::size_t via_point_index = 0;     ///< index of g used (after advancing); feed back as input
-  std::size_t via_points_advanced = 0; ///< how many via-points were passed in this call
-  std::size_t via_points_used = 0;     ///< via-points in the path (g and those after it within H)
+  std::size_t via_point_index = 0;      ///< index of g used (after advancing); feed back as input
+  std::size_t via_points_advanced = 0;  ///< how many via-points were passed in this call
+  std::size_t via_points_used = 0;      ///< via-points in the path (g and those after it within H)
 
   PredictionCost initial_cost;  ///< eq. (1) at the initial guess
   PredictionCost cost;          ///< eq. (1) at the returned path

@@ -13,36 +13,43 @@ class PreplanOptions : public StageOptions {
   /// How c_v integrates psi along an edge (INI: field | exact).
   enum class PsiIntegration { kField, kExact };
 
-  int N = 4;                         ///< [-] number of layers (the pipeline asks the predictor for N points)
-  double resolution = 0.4;           ///< [m] spacing of the candidate lattice (world-anchored: points at resolution * integers)
-  double d_des = 2.5;                ///< [m] desired tracking distance (eq. 5 tracking term)
-  double d_max = 2.0;                ///< [m] longest edge ||v_{k-1} - v_k||
-  double d_l = 1.0;                  ///< [m] smallest distance of a candidate to its predicted target
-  double d_u = 4.0;                  ///< [m] largest distance of a candidate to its predicted target
-  double r_safe = 0.3;               ///< [m] clearance phi every candidate and every graph edge must keep
-  double r_c = 0.2;                  ///< [m] corridor half-width (< r_safe)
-  double w_d = 5.5;                  ///< [-] weight of the tracking-distance term (eq. 5)
-  double w_v = 1.0;                  ///< [-] weight of the visibility term c_v (eq. 5-6)
-  double elevation_min = 0.3490658503988659;  ///< [rad] (INI: deg) smallest line-of-sight elevation (chaser above target)
+  int N = 4;                ///< [-] number of layers (the pipeline asks the predictor for N points)
+  double resolution = 0.4;  ///< [m] spacing of the candidate lattice (world-anchored: points at
+                            ///< resolution * integers)
+  double d_des = 2.5;       ///< [m] desired tracking distance (eq. 5 tracking term)
+  double d_max = 2.0;       ///< [m] longest edge ||v_{k-1} - v_k||
+  double d_l = 1.0;         ///< [m] smallest distance of a candidate to its predicted target
+  double d_u = 4.0;         ///< [m] largest distance of a candidate to its predicted target
+  double r_safe = 0.3;      ///< [m] clearance phi every candidate and every graph edge must keep
+  double r_c = 0.2;         ///< [m] corridor half-width (< r_safe)
+  double w_d = 5.5;         ///< [-] weight of the tracking-distance term (eq. 5)
+  double w_v = 1.0;         ///< [-] weight of the visibility term c_v (eq. 5-6)
+  double elevation_min = 0.3490658503988659;  ///< [rad] (INI: deg) smallest line-of-sight elevation
+                                              ///< (chaser above target)
   double elevation_max = 1.2217304763960306;  ///< [rad] (INI: deg) largest line-of-sight elevation
-  double visibility_threshold = 0.0; ///< [m] a candidate needs psi(x; target) > this
-  double min_altitude = 0.5;         ///< [m] lowest viewpoint z
-  double max_altitude = 20.0;        ///< [m] highest viewpoint z
+  double visibility_threshold = 0.0;          ///< [m] a candidate needs psi(x; target) > this
+  double min_altitude = 0.5;                  ///< [m] lowest viewpoint z
+  double max_altitude = 20.0;                 ///< [m] highest viewpoint z
   CostVariant cost_variant = CostVariant::kPaper;  ///< paper: eq. (5)-(6); reference_code: mean psi
                                                    ///< and unsquared step length
   PsiIntegration psi_integration =
       PsiIntegration::kField;  ///< field: exact integral of the trilinear psi field on the lattice;
                                ///< exact: Gauss-Legendre of exact psi
-  int quadrature_points = 5;         ///< [-] Gauss-Legendre nodes per edge for psi_integration = exact
-  bool prune_by_bounds = true;       ///< skip edges whose proven cost lower bound cannot improve the optimum
-  bool keep_graph = true;            ///< fill PreplanResult::graph with the evaluated admissible edges
-  double relaxed_d_l = 0.5;          ///< [m] d_l used by the distance relaxation
-  double relaxed_d_u = 6.0;          ///< [m] d_u used by the distance relaxation
-  double relaxed_psi_floor = 0.05;   ///< [m] in relaxed modes lattice psi is clamped from below to this for c_v
-  double corridor_margin = 0.0;      ///< [m] phi lower bound each corridor box must be certified to keep
+  int quadrature_points = 5;   ///< [-] Gauss-Legendre nodes per edge for psi_integration = exact
+  bool prune_by_bounds =
+      true;                ///< skip edges whose proven cost lower bound cannot improve the optimum
+  bool keep_graph = true;  ///< fill PreplanResult::graph with the evaluated admissible edges
+  double relaxed_d_l = 0.5;  ///< [m] d_l used by the distance relaxation
+  double relaxed_d_u = 6.0;  ///< [m] d_u used by the distance relaxation
+  double relaxed_psi_floor =
+      0.05;  ///< [m] in relaxed modes lattice psi is clamped from below to this for c_v
+  double corridor_margin =
+      0.0;  ///< [m] phi lower bound each corridor box must be certified to keep
 
-  void loadFromConfigFile(const mrpt::config::CConfigFileBase& cfg, const std::string& section) override;
-  void saveToConfigFile(mrpt::config::CConfigFileBase& cfg, const std::string& section) const override;
+  void loadFromConfigFile(const mrpt::config::CConfigFileBase& cfg,
+                          const std::string& section) override;
+  void saveToConfigFile(mrpt::config::CConfigFileBase& cfg,
+                        const std::string& section) const override;
   void validate(const std::string& section) const override;
 };
 

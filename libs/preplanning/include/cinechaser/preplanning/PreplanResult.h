@@ -1,8 +1,8 @@
 #pragma once
 #include <cinechaser/core/OrientedBox.h>
-#include <Eigen/Core>
 #include <mrpt/graphs/CDirectedGraph.h>
 #include <mrpt/math/TPoint3D.h>
+#include <Eigen/Core>
 
 #include <cstddef>
 #include <string>
@@ -44,40 +44,45 @@ using PreplanGraph = mrpt::graphs::CDirectedGraph<PreplanEdge>;
 /// Node of the layered graph; node id = index in PreplanResult::nodes (0 = v_0).
 struct PreplanNode {
   mrpt::math::TPoint3D position{0, 0, 0};
-  int layer = 0;          ///< 0 = source, k = V_k
-  double phi = 0;         ///< [m] collision phi at the node
-  double psi = 0;         ///< [m] psi(node; x^_{p,k}) (layer >= 1; NaN when never needed, see unchecked_visibility)
-  double best_cost = 0;   ///< [-] optimal cost from v_0 (infinity: unreachable or pruned)
+  int layer = 0;   ///< 0 = source, k = V_k
+  double phi = 0;  ///< [m] collision phi at the node
+  double psi =
+      0;  ///< [m] psi(node; x^_{p,k}) (layer >= 1; NaN when never needed, see unchecked_visibility)
+  double best_cost = 0;  ///< [-] optimal cost from v_0 (infinity: unreachable or pruned)
 };
 
 /// Statistics of one layer k (candidates V_k and edges V_{k-1} -> V_k).
 struct PreplanLayerStats {
-  std::size_t shell_points = 0;          ///< lattice points with d_l <= distance <= d_u
-  std::size_t rejected_elevation = 0;    ///< of those: elevation outside [elevation_min, elevation_max]
-  std::size_t rejected_bounds = 0;       ///< outside the map or the altitude bounds
-  std::size_t rejected_clearance = 0;    ///< phi < r_safe
-  std::size_t rejected_visibility = 0;   ///< psi <= visibility_threshold (among the checked ones)
-  std::size_t unchecked_visibility = 0;  ///< of the nodes: psi never needed (pruned or unreachable first; prune_by_bounds)
-  std::size_t nodes = 0;                 ///< |V_k| (including the unchecked ones)
-  std::size_t reachable_nodes = 0;       ///< nodes with a finite best cost
-  std::size_t pruned_nodes = 0;          ///< nodes skipped: proven no better than the stage-A path (their pairs are not enumerated)
-  std::size_t pairs_in_range = 0;        ///< (reachable tail, node) pairs with length <= d_max
-  std::size_t pruned_by_bound = 0;       ///< pairs skipped: proven lower bound >= current best
-  std::size_t evaluated = 0;             ///< pairs whose exact cost was computed
-  std::size_t not_improving = 0;         ///< evaluated, exact cost >= current best (clearance not needed)
+  std::size_t shell_points = 0;  ///< lattice points with d_l <= distance <= d_u
+  std::size_t rejected_elevation =
+      0;                            ///< of those: elevation outside [elevation_min, elevation_max]
+  std::size_t rejected_bounds = 0;  ///< outside the map or the altitude bounds
+  std::size_t rejected_clearance = 0;   ///< phi < r_safe
+  std::size_t rejected_visibility = 0;  ///< psi <= visibility_threshold (among the checked ones)
+  std::size_t unchecked_visibility =
+      0;  ///< of the nodes: psi never needed (pruned or unreachable first; prune_by_bounds)
+  std::size_t nodes = 0;            ///< |V_k| (including the unchecked ones)
+  std::size_t reachable_nodes = 0;  ///< nodes with a finite best cost
+  std::size_t pruned_nodes = 0;    ///< nodes skipped: proven no better than the stage-A path (their
+                                   ///< pairs are not enumerated)
+  std::size_t pairs_in_range = 0;  ///< (reachable tail, node) pairs with length <= d_max
+  std::size_t pruned_by_bound = 0;  ///< pairs skipped: proven lower bound >= current best
+  std::size_t evaluated = 0;        ///< pairs whose exact cost was computed
+  std::size_t not_improving = 0;  ///< evaluated, exact cost >= current best (clearance not needed)
   std::size_t rejected_edge_clearance = 0;  ///< evaluated edges with phi < r_safe somewhere
-  std::size_t rejected_edge_visibility = 0; ///< evaluated edges with a psi integral <= 0 (c_v infinite)
-  std::size_t edges = 0;                 ///< admissible edges kept in the graph
+  std::size_t rejected_edge_visibility =
+      0;                  ///< evaluated edges with a psi integral <= 0 (c_v infinite)
+  std::size_t edges = 0;  ///< admissible edges kept in the graph
 };
 
 /// Wall-clock time of each phase [ms].
 struct PreplanTimings {
-  double candidates_ms = 0;   ///< candidate sets V_k (including their psi)
-  double graph_ms = 0;        ///< edges, their costs and clearance, forward DP
-  double search_ms = 0;       ///< back-tracking and the CDirectedGraph copy
-  double corridors_ms = 0;    ///< corridor boxes and their certification
+  double candidates_ms = 0;  ///< candidate sets V_k (including their psi)
+  double graph_ms = 0;       ///< edges, their costs and clearance, forward DP
+  double search_ms = 0;      ///< back-tracking and the CDirectedGraph copy
+  double corridors_ms = 0;   ///< corridor boxes and their certification
   double total_ms = 0;
-  std::size_t psi_evaluations = 0;   ///< calls of visibility()
+  std::size_t psi_evaluations = 0;         ///< calls of visibility()
   std::size_t exact_clearance_checks = 0;  ///< edges decided by the exact piecewise-cubic minimum
 };
 
@@ -88,17 +93,17 @@ struct PreplanResult {
   std::vector<OrientedBox> corridors;            ///< box k around segment v_{k-1} -> v_k
   std::vector<Eigen::Matrix<double, 6, 3>> A;    ///< corridor k as A_k x <= b_k
   std::vector<Eigen::Matrix<double, 6, 1>> b;
-  std::vector<double> corridor_clearance;        ///< [m] certified lower bound of phi over box k
-  std::vector<bool> corridor_certified;          ///< phi >= corridor_margin proven on box k
-  std::vector<bool> corridor_shrunk;             ///< box k had to be narrowed to be certified
-  std::vector<double> segment_clearance;         ///< [m] exact min phi along v_{k-1} -> v_k
-  std::vector<double> viewpoint_visibility;      ///< [m] psi(v_k; x^_{p,k})
-  double cost = 0;                               ///< eq. (5) total of sigma
+  std::vector<double> corridor_clearance;    ///< [m] certified lower bound of phi over box k
+  std::vector<bool> corridor_certified;      ///< phi >= corridor_margin proven on box k
+  std::vector<bool> corridor_shrunk;         ///< box k had to be narrowed to be certified
+  std::vector<double> segment_clearance;     ///< [m] exact min phi along v_{k-1} -> v_k
+  std::vector<double> viewpoint_visibility;  ///< [m] psi(v_k; x^_{p,k})
+  double cost = 0;                           ///< eq. (5) total of sigma
   PreplanCostTerms terms;
-  std::vector<PreplanEdge> edge_costs;           ///< per segment
-  std::vector<PreplanLayerStats> layers;         ///< index k-1 for layer k
-  std::vector<PreplanNode> nodes;                ///< all graph nodes (keep_graph)
-  PreplanGraph graph;                            ///< admissible evaluated edges (keep_graph)
+  std::vector<PreplanEdge> edge_costs;              ///< per segment
+  std::vector<PreplanLayerStats> layers;            ///< index k-1 for layer k
+  std::vector<PreplanNode> nodes;                   ///< all graph nodes (keep_graph)
+  PreplanGraph graph;                               ///< admissible evaluated edges (keep_graph)
   std::vector<mrpt::graphs::TNodeID> optimal_path;  ///< node ids of v_0, v_1..v_N (keep_graph)
   PreplanTimings timings;
 

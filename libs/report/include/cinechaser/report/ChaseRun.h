@@ -23,7 +23,8 @@ struct RunOutput {
 /// metrics.csv, samples.csv, replans.csv, run.rawlog, topdown.png, timeplots.png,
 /// config.ini (the merged configuration). The run folder is built under a temporary name and
 /// renamed when complete, so it is either complete or absent.
-RunOutput runScenario(const Scenario& scenario, const std::string& out_dir, const ProgressCallback& progress = {});
+RunOutput runScenario(const Scenario& scenario, const std::string& out_dir,
+                      const ProgressCallback& progress = {});
 
 /// File written next to writeRunOutputFolder's files by runPlayback.
 inline constexpr const char* kPlaybackInfoFile = "playback.txt";

@@ -14,14 +14,14 @@ namespace cinechaser {
 
 /// Options of the figures (INI section chosen by the caller, e.g. [figures]).
 struct FigureOptions : public StageOptions {
-  double pixels_per_metre = 25;      ///< [px/m] scale of the top-down view
-  int max_map_px = 2000;             ///< [px] cap on the top-down plot's larger side (scale shrinks to fit)
-  double los_stamp_period_s = 2.0;   ///< [s] period of the line-of-sight stamps (chaser -> aim)
-  bool skip_floor_layers = true;     ///< ignore grid layers that are almost fully occupied (a floor)
-  double floor_layer_fraction = 0.9; ///< [-] occupied fraction from which a layer counts as floor
-  int plot_width_px = 1200;          ///< [px] width of the time plots
-  int panel_height_px = 240;         ///< [px] height of each time-plot panel
-  double desired_distance_m = 0;     ///< [m] d_des drawn in the distance panel (0: not drawn)
+  double pixels_per_metre = 25;  ///< [px/m] scale of the top-down view
+  int max_map_px = 2000;  ///< [px] cap on the top-down plot's larger side (scale shrinks to fit)
+  double los_stamp_period_s = 2.0;  ///< [s] period of the line-of-sight stamps (chaser -> aim)
+  bool skip_floor_layers = true;    ///< ignore grid layers that are almost fully occupied (a floor)
+  double floor_layer_fraction = 0.9;  ///< [-] occupied fraction from which a layer counts as floor
+  int plot_width_px = 1200;           ///< [px] width of the time plots
+  int panel_height_px = 240;          ///< [px] height of each time-plot panel
+  double desired_distance_m = 0;      ///< [m] d_des drawn in the distance panel (0: not drawn)
 
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override;
   void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;
@@ -30,15 +30,15 @@ struct FigureOptions : public StageOptions {
 
 /// Maps data coordinates of one plot to pixels (x right, y up).
 struct PlotFrame {
-  cv::Rect area;                     ///< [px] plot area inside the image
+  cv::Rect area;                                      ///< [px] plot area inside the image
   double x_min = 0, x_max = 1, y_min = 0, y_max = 1;  ///< data range shown in `area`
   cv::Point2d toPixel(double x, double y) const;
 };
 
 /// A rendered figure and the frames of its plots (for checks and overlays).
 struct Figure {
-  cv::Mat image;                     ///< CV_8UC3, BGR
-  std::vector<PlotFrame> frames;     ///< top-down: 1 frame (metres); time plots: phi_p, psi, distance
+  cv::Mat image;                  ///< CV_8UC3, BGR
+  std::vector<PlotFrame> frames;  ///< top-down: 1 frame (metres); time plots: phi_p, psi, distance
 };
 
 /// Top-down view: obstacles coloured by the height of their top (per grid column, floor layers
@@ -46,8 +46,8 @@ struct Figure {
 /// stamps every los_stamp_period_s, occlusion spots (target positions of samples whose line of
 /// sight is blocked), start markers, axes in metres, legend and `title`. `grid` may be null
 /// (no obstacles drawn). Throws std::invalid_argument if there is nothing to draw.
-Figure renderTopDownFigure(const RunRecord& run, const OccupancyGrid* grid, const FigureOptions& opt,
-                           const std::string& title);
+Figure renderTopDownFigure(const RunRecord& run, const OccupancyGrid* grid,
+                           const FigureOptions& opt, const std::string& title);
 
 /// Three stacked panels over t [s]: phi(x_p) (target clearance in the visibility field),
 /// psi(x_c; x_p) and |x_c - aim|, with occlusion intervals shaded red and out-of-FOV intervals

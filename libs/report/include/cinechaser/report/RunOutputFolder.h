@@ -25,6 +25,7 @@ inline constexpr const char* kTimePlotsPngFile = "timeplots.png";
 /// Returns the paths written, in the order above. Throws std::runtime_error on a write failure
 /// (files written before it stay complete).
 std::vector<std::string> writeRunOutputFolder(const std::string& dir, const RunRecord& run,
-                                              const OccupancyGrid* grid, const FigureOptions& figures);
+                                              const OccupancyGrid* grid,
+                                              const FigureOptions& figures);
 
 }  // namespace cinechaser

@@ -22,7 +22,8 @@ void writeMetricsCsv(const std::string& path, const RunMetrics& m, const std::st
 
 /// metrics.md: a Markdown table "| metric | value | unit |".
 std::string metricsMarkdownText(const RunMetrics& m, const std::string& run_name);
-void writeMetricsMarkdown(const std::string& path, const RunMetrics& m, const std::string& run_name);
+void writeMetricsMarkdown(const std::string& path, const RunMetrics& m,
+                          const std::string& run_name);
 
 /// samples.csv: one row per RunSample (columns named like its fields, points as _x/_y/_z,
 /// booleans as 0/1).

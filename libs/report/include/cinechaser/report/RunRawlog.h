@@ -10,12 +10,14 @@
 namespace cinechaser {
 
 /// Sensor labels used in the output rawlog.
-inline constexpr const char* kRawlogTargetObservation = "target_observation";  ///< CObservationRobotPose
-inline constexpr const char* kRawlogTargetTruth = "target_truth";              ///< CObservationRobotPose
-inline constexpr const char* kRawlogDrone = "drone";                           ///< CObservationRobotPose (with yaw)
-inline constexpr const char* kRawlogPlan = "plan";                  ///< CObservationPointCloud, one per replan
-inline constexpr const char* kRawlogViewpoints = "plan_viewpoints";  ///< CObservationPointCloud (if any)
-inline constexpr const char* kRawlogPrediction = "prediction";       ///< CObservationPointCloud (if any)
+inline constexpr const char* kRawlogTargetObservation =
+    "target_observation";                                          ///< CObservationRobotPose
+inline constexpr const char* kRawlogTargetTruth = "target_truth";  ///< CObservationRobotPose
+inline constexpr const char* kRawlogDrone = "drone";  ///< CObservationRobotPose (with yaw)
+inline constexpr const char* kRawlogPlan = "plan";    ///< CObservationPointCloud, one per replan
+inline constexpr const char* kRawlogViewpoints =
+    "plan_viewpoints";                                          ///< CObservationPointCloud (if any)
+inline constexpr const char* kRawlogPrediction = "prediction";  ///< CObservationPointCloud (if any)
 
 /// Writes `run` to `path` (gzip rawlog, observations format) atomically, entries sorted by
 /// timestamp (stable): run.observations as "target_observation" at their own stamps; per sample

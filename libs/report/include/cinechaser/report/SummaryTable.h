@@ -11,7 +11,7 @@ namespace cinechaser {
 
 /// One column of the summary: a run, its metrics and the parameters that tell it apart.
 struct SummaryColumn {
-  std::string run;      ///< column header, e.g. "A"
+  std::string run;  ///< column header, e.g. "A"
   RunMetrics metrics;
   /// (row name, value) shown between the target speed and the metrics, e.g. {"w_v", "5"}.
   std::vector<std::pair<std::string, std::string>> parameters;

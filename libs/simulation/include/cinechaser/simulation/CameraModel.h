@@ -6,9 +6,10 @@ namespace cinechaser {
 
 /// A camera fixed to the drone, looking along its yaw and pitched down.
 struct CameraOptions : public StageOptions {
-  double pitch_down = 13.0 * M_PI / 180;  ///< [rad] downward pitch of the optical axis (INI: degrees)
-  double hfov = 90.0 * M_PI / 180;        ///< [rad] full horizontal field of view (INI: degrees)
-  double vfov = 60.0 * M_PI / 180;        ///< [rad] full vertical field of view (INI: degrees)
+  double pitch_down =
+      13.0 * M_PI / 180;            ///< [rad] downward pitch of the optical axis (INI: degrees)
+  double hfov = 90.0 * M_PI / 180;  ///< [rad] full horizontal field of view (INI: degrees)
+  double vfov = 60.0 * M_PI / 180;  ///< [rad] full vertical field of view (INI: degrees)
 
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override;
   void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;

@@ -19,12 +19,14 @@ using ProgressCallback = std::function<void(double t, double total)>;
 
 /// Options of the run harness, read from the run's own section ([simulation] or [playback]).
 struct HarnessOptions {
-  double dt = 0.05;                     ///< [s] navigation step (= spacing of the recorded samples)
-  double plan_sample_dt = 0.2;          ///< [s] sampling of each replan's planned path in the run record
-  std::string chaser_start = "behind";  ///< behind: behind the target at start_distance; or "x y z" [m]
-  double start_distance = 0.0;          ///< [m] start distance behind the target (0: preplanner d_des)
-  double start_elevation = 30.0 * M_PI / 180;  ///< [rad] elevation of the start above the aim point (INI: degrees)
-  bool progress = true;                 ///< print a progress line (apps only)
+  double dt = 0.05;             ///< [s] navigation step (= spacing of the recorded samples)
+  double plan_sample_dt = 0.2;  ///< [s] sampling of each replan's planned path in the run record
+  std::string chaser_start =
+      "behind";                 ///< behind: behind the target at start_distance; or "x y z" [m]
+  double start_distance = 0.0;  ///< [m] start distance behind the target (0: preplanner d_des)
+  double start_elevation =
+      30.0 * M_PI / 180;  ///< [rad] elevation of the start above the aim point (INI: degrees)
+  bool progress = true;   ///< print a progress line (apps only)
 
   /// Reads, writes (with comments) and checks these keys inside section `s` of a larger struct.
   void load(const mrpt::config::CConfigFileBase& c, const std::string& s);
@@ -40,11 +42,13 @@ mrpt::math::TPoint3D chaserStart(const Scenario& scenario, const HarnessOptions&
 /// Appends the navigator's last step to `rec.replans` when it replanned or engaged a fallback.
 /// `t` [s] is the run time of the step at `now`; the plan is sampled every `plan_sample_dt`
 /// over the prediction horizon.
-void recordStep(const ChaseNavigator& navigator, double t, Timestamp now, double plan_sample_dt, RunRecord& rec);
+void recordStep(const ChaseNavigator& navigator, double t, Timestamp now, double plan_sample_dt,
+                RunRecord& rec);
 
 /// One sample of the executed chase: psi on the visibility field, phi on the collision field,
 /// the camera's field of view, for the target at `target` (aim point `target_height` above).
-RunSample sampleChase(double t, const mrpt::math::TPoint3D& target, double target_height, const ChaserState& chaser,
-                      const Esdf& collision, const Esdf& visibility, const CameraOptions& camera, bool observed);
+RunSample sampleChase(double t, const mrpt::math::TPoint3D& target, double target_height,
+                      const ChaserState& chaser, const Esdf& collision, const Esdf& visibility,
+                      const CameraOptions& camera, bool observed);
 
 }  // namespace cinechaser

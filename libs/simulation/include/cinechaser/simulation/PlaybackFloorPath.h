@@ -13,15 +13,18 @@ namespace cinechaser {
 struct FloorPathResult {
   enum class Status {
     kOk,
-    kBlockedWaypoint,  ///< a waypoint is outside the slice, occupied, unknown or closer than clearance to an obstacle
+    kBlockedWaypoint,  ///< a waypoint is outside the slice, occupied, unknown or closer than
+                       ///< clearance to an obstacle
     kNoPath,           ///< two consecutive waypoints are not connected in the free slice
   };
   Status status = Status::kOk;
-  std::string message;                       ///< what failed, with the waypoint index and coordinates
-  std::vector<mrpt::math::TPoint3D> path;    ///< [m] polyline from the first to the last waypoint, z = the slice height
-  double length = 0;                         ///< [m]
-  double min_clearance = 0;                  ///< [m] min 2D distance of the path's cells to an occupied cell of the slice
-  int slice = 0;                             ///< [-] grid layer used (the one holding waypoints.front().z)
+  std::string message;  ///< what failed, with the waypoint index and coordinates
+  std::vector<mrpt::math::TPoint3D>
+      path;           ///< [m] polyline from the first to the last waypoint, z = the slice height
+  double length = 0;  ///< [m]
+  double min_clearance =
+      0;          ///< [m] min 2D distance of the path's cells to an occupied cell of the slice
+  int slice = 0;  ///< [-] grid layer used (the one holding waypoints.front().z)
 };
 
 const char* toString(FloorPathResult::Status s);
@@ -31,7 +34,7 @@ const char* toString(FloorPathResult::Status s);
 /// and its centre is at least `clearance` [m] from the centre of every occupied or unknown
 /// cell of the slice. Throws std::invalid_argument for an empty grid, fewer than two
 /// waypoints, non-finite coordinates or a negative clearance.
-FloorPathResult planFloorPath(const OccupancyGrid& grid, const std::vector<mrpt::math::TPoint3D>& waypoints,
-                              double clearance);
+FloorPathResult planFloorPath(const OccupancyGrid& grid,
+                              const std::vector<mrpt::math::TPoint3D>& waypoints, double clearance);
 
 }  // namespace cinechaser

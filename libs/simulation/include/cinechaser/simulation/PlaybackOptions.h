@@ -12,15 +12,22 @@ namespace cinechaser {
 
 /// The replay itself, INI section [playback].
 struct PlaybackOptions : public StageOptions {
-  HarnessOptions harness;         ///< dt (between observations), plan_sample_dt, chaser_start, start_distance, start_elevation, progress
-  std::string name = "";          ///< run name (empty: the INI file's stem)
-  std::string rawlog = "";        ///< input rawlog (either format); relative to the INI's folder; may be empty for [playback.target] source = planned
-  double duration = 0.0;          ///< [s] replay at most this long from the first target observation (0: all of it)
-  double tail = 1.0;              ///< [s] keep chasing this long after the last observation
-  std::string via_points = "auto";  ///< "auto": placed along the observed target path; else "x y z; ..." [m]
-  double via_point_spacing = 4.0;  ///< [m] auto via-points: at least one per this much path length...
-  double via_point_turn = 45.0;    ///< [deg] ...and where the heading turned this much since the last one
-  bool evaluate_prediction = true;  ///< ADE/FDE of the predictor vs constant velocity over the observed path ([prediction_eval])
+  HarnessOptions harness;   ///< dt (between observations), plan_sample_dt, chaser_start,
+                            ///< start_distance, start_elevation, progress
+  std::string name = "";    ///< run name (empty: the INI file's stem)
+  std::string rawlog = "";  ///< input rawlog (either format); relative to the INI's folder; may be
+                            ///< empty for [playback.target] source = planned
+  double duration =
+      0.0;  ///< [s] replay at most this long from the first target observation (0: all of it)
+  double tail = 1.0;  ///< [s] keep chasing this long after the last observation
+  std::string via_points =
+      "auto";  ///< "auto": placed along the observed target path; else "x y z; ..." [m]
+  double via_point_spacing =
+      4.0;  ///< [m] auto via-points: at least one per this much path length...
+  double via_point_turn =
+      45.0;  ///< [deg] ...and where the heading turned this much since the last one
+  bool evaluate_prediction = true;  ///< ADE/FDE of the predictor vs constant velocity over the
+                                    ///< observed path ([prediction_eval])
 
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override;
   void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;
@@ -29,16 +36,24 @@ struct PlaybackOptions : public StageOptions {
 
 /// Where the target observations come from, INI section [playback.target].
 struct PlaybackTargetOptions : public StageOptions {
-  std::string source = "robot";   ///< robot_pose (CObservationRobotPose) | bearing_range (CObservationBearingRange + the robot's pose) | robot (the recorded robot's path, [playback.robot]) | planned (a path planned through the map's free floor slice)
-  std::string sensor_label = "";  ///< robot_pose / bearing_range: sensor label of the observations (empty: any label)
-  int landmark_id = -1;           ///< bearing_range: landmark ID of the target (-1: the first measurement of each observation)
-  double z_offset = 0.0;          ///< [m] added to the z of every observation (e.g. a planar robot path at z = 0)
-  double min_period = 0.0;        ///< [s] keep at most one observation per this period (0: all)
-  std::string waypoints = "";     ///< planned: "x y z; ..." [m] visited in order; z is the height of the floor slice
+  std::string source =
+      "robot";  ///< robot_pose (CObservationRobotPose) | bearing_range (CObservationBearingRange +
+                ///< the robot's pose) | robot (the recorded robot's path, [playback.robot]) |
+                ///< planned (a path planned through the map's free floor slice)
+  std::string sensor_label =
+      "";  ///< robot_pose / bearing_range: sensor label of the observations (empty: any label)
+  int landmark_id = -1;  ///< bearing_range: landmark ID of the target (-1: the first measurement of
+                         ///< each observation)
+  double z_offset =
+      0.0;  ///< [m] added to the z of every observation (e.g. a planar robot path at z = 0)
+  double min_period = 0.0;  ///< [s] keep at most one observation per this period (0: all)
+  std::string waypoints =
+      "";  ///< planned: "x y z; ..." [m] visited in order; z is the height of the floor slice
   double speed = 0.5;             ///< [m/s] planned: target speed along the path
   double observation_rate = 5.0;  ///< [Hz] planned: observations per second
-  double clearance = 0.3;         ///< [m] planned: minimum distance of the path from occupied cells of the slice
-  double start_time = 1.0e9;      ///< [s since epoch] planned: timestamp of the first observation
+  double clearance =
+      0.3;  ///< [m] planned: minimum distance of the path from occupied cells of the slice
+  double start_time = 1.0e9;  ///< [s since epoch] planned: timestamp of the first observation
 
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override;
   void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;
@@ -48,9 +63,13 @@ struct PlaybackTargetOptions : public StageOptions {
 /// The recorded robot's path (the target itself, the bearing sensor's carrier, the 3D scans'
 /// carrier), INI section [playback.robot].
 struct PlaybackRobotOptions : public StageOptions {
-  std::string path = "odometry";  ///< odometry (integrated) | scan_matched (odometry corrected by ICP on the 2D scans, [laser_map]) | file
-  std::string odometry = "auto";  ///< auto (actions if the rawlog has any, else observations) | actions (CActionRobotMovement2D) | observations (CObservationOdometry)
-  std::string file = "";          ///< path = file: CPose3DInterpolator text ("t x y z yaw pitch roll") or CSV "t,x,y,z" (.csv); relative to the INI's folder
+  std::string path = "odometry";  ///< odometry (integrated) | scan_matched (odometry corrected by
+                                  ///< ICP on the 2D scans, [laser_map]) | file
+  std::string odometry =
+      "auto";             ///< auto (actions if the rawlog has any, else observations) | actions
+                          ///< (CActionRobotMovement2D) | observations (CObservationOdometry)
+  std::string file = "";  ///< path = file: CPose3DInterpolator text ("t x y z yaw pitch roll") or
+                          ///< CSV "t,x,y,z" (.csv); relative to the INI's folder
 
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override;
   void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;
@@ -59,7 +78,11 @@ struct PlaybackRobotOptions : public StageOptions {
 
 /// Where the map comes from, INI section [playback.map].
 struct PlaybackMapOptions : public StageOptions {
-  std::string source = "world";  ///< world ([world] + [world.collision] + [world.visibility]) | laser_scans (2D scans along the robot path extruded into walls, [laser_map]) | scans_3d (3D scans inserted into an OctoMap, [playback.octomap], then [world.collision] / [world.visibility])
+  std::string source =
+      "world";  ///< world ([world] + [world.collision] + [world.visibility]) | laser_scans (2D
+                ///< scans along the robot path extruded into walls, [laser_map]) | scans_3d (3D
+                ///< scans inserted into an OctoMap, [playback.octomap], then [world.collision] /
+                ///< [world.visibility])
 
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override;
   void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;

@@ -11,29 +11,29 @@ namespace cinechaser {
 
 /// One sample of the executed chase, at the simulator/playback step.
 struct RunSample {
-  double t = 0;                        ///< [s] since the run start
+  double t = 0;                          ///< [s] since the run start
   mrpt::math::TPoint3D target{0, 0, 0};  ///< [m] true target position (as recorded/simulated)
   mrpt::math::TPoint3D aim{0, 0, 0};     ///< [m] point the camera aims at (target + target_height)
   mrpt::math::TPoint3D chaser{0, 0, 0};  ///< [m] drone position
-  double yaw = 0;                      ///< [rad] drone (camera) yaw
-  double psi = 0;                      ///< [m] visibility psi(chaser; aim), visibility field
-  double phi_chaser = 0;               ///< [m] phi(chaser), collision field
-  double phi_target = 0;               ///< [m] phi(aim), visibility field
-  bool line_of_sight_free = false;     ///< psi > 0: no occupied voxel on the line of sight
-  bool in_fov = false;                 ///< aim point inside the camera's field of view
-  bool observed = false;               ///< an observation of the target was produced at this step
+  double yaw = 0;                        ///< [rad] drone (camera) yaw
+  double psi = 0;                        ///< [m] visibility psi(chaser; aim), visibility field
+  double phi_chaser = 0;                 ///< [m] phi(chaser), collision field
+  double phi_target = 0;                 ///< [m] phi(aim), visibility field
+  bool line_of_sight_free = false;       ///< psi > 0: no occupied voxel on the line of sight
+  bool in_fov = false;                   ///< aim point inside the camera's field of view
+  bool observed = false;                 ///< an observation of the target was produced at this step
 };
 
 /// One replan of the receding-horizon loop, or a fallback engaged between replans (the kept
 /// plan stopped being clear): `replanned` tells which.
 struct ReplanRecord {
-  double t = 0;                     ///< [s] since the run start
-  bool replanned = true;            ///< a replan ran at this step (false: only a fallback was engaged)
+  double t = 0;           ///< [s] since the run start
+  bool replanned = true;  ///< a replan ran at this step (false: only a fallback was engaged)
   ReplanStatus status = ReplanStatus::kNotDue;  ///< the pipeline's outcome of the step
   std::string message;                          ///< the outcome in words (StepReport::message)
-  bool ok = false;                  ///< all stages succeeded and the new plan was adopted
+  bool ok = false;  ///< all stages succeeded and the new plan was adopted
   ReplanFallback fallback = ReplanFallback::kNone;  ///< the fallback engaged (kNone: none)
-  bool new_prediction = false;      ///< prediction was (re)computed at this replan
+  bool new_prediction = false;                      ///< prediction was (re)computed at this replan
   double prediction_ms = 0, preplanning_ms = 0, smoothing_ms = 0, total_ms = 0;
   std::vector<mrpt::math::TPoint3D> planned;           ///< sampled planned chaser path
   std::vector<mrpt::math::TPoint3D> viewpoints;        ///< preplanner viewpoints v_1..v_N
@@ -42,11 +42,11 @@ struct ReplanRecord {
 
 /// Everything a run produced, in run-relative seconds.
 struct RunRecord {
-  std::string name;                                ///< scenario name
-  Timestamp start{};                               ///< wall/simulated timestamp of t = 0
-  std::vector<mrpt::math::TPoint3D> via_points;    ///< target via-points G
-  std::vector<TimedPoint> observations;            ///< observations fed to the pipeline
-  std::vector<RunSample> samples;                  ///< executed chase, equally spaced in t
+  std::string name;                              ///< scenario name
+  Timestamp start{};                             ///< wall/simulated timestamp of t = 0
+  std::vector<mrpt::math::TPoint3D> via_points;  ///< target via-points G
+  std::vector<TimedPoint> observations;          ///< observations fed to the pipeline
+  std::vector<RunSample> samples;                ///< executed chase, equally spaced in t
   std::vector<ReplanRecord> replans;
 };
 
@@ -58,19 +58,19 @@ TimingStats timingStats(std::vector<double> values);
 
 /// The metrics of a run (keys of metrics.json).
 struct RunMetrics {
-  double target_mean_speed_mps = 0;   ///< [m/s] mean speed of the true target
-  double mean_visibility_m = 0;       ///< [m] mean psi(x_c; x_p) over samples
-  double occlusion_duration_s = 0;    ///< [s] time with the line of sight blocked (psi <= 0)
-  double out_of_fov_duration_s = 0;   ///< [s] time with the aim point outside the FOV
-  double flight_distance_m = 0;       ///< [m] chaser path length
-  double min_clearance_m = 0;         ///< [m] min phi(x_c)
-  int collisions = 0;                 ///< contiguous episodes with phi(x_c) <= 0
+  double target_mean_speed_mps = 0;     ///< [m/s] mean speed of the true target
+  double mean_visibility_m = 0;         ///< [m] mean psi(x_c; x_p) over samples
+  double occlusion_duration_s = 0;      ///< [s] time with the line of sight blocked (psi <= 0)
+  double out_of_fov_duration_s = 0;     ///< [s] time with the aim point outside the FOV
+  double flight_distance_m = 0;         ///< [m] chaser path length
+  double min_clearance_m = 0;           ///< [m] min phi(x_c)
+  int collisions = 0;                   ///< contiguous episodes with phi(x_c) <= 0
   double mean_tracking_distance_m = 0;  ///< [m] mean |x_c - aim|
-  int replans = 0;                    ///< replans that ran (fallbacks between replans are not replans)
-  int replan_failures = 0;            ///< replans whose new plan was not adopted
-  int fallbacks = 0;                  ///< fallbacks engaged, at a replan or between replans
+  int replans = 0;          ///< replans that ran (fallbacks between replans are not replans)
+  int replan_failures = 0;  ///< replans whose new plan was not adopted
+  int fallbacks = 0;        ///< fallbacks engaged, at a replan or between replans
   TimingStats timing_prediction_ms, timing_preplanning_ms, timing_smoothing_ms, timing_total_ms;
-  double sim_duration_s = 0;          ///< [s] duration covered by the samples
+  double sim_duration_s = 0;  ///< [s] duration covered by the samples
 };
 
 /// Computes the metrics; each sample stands for the interval until the next one (the last one

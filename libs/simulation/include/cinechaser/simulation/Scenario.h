@@ -19,24 +19,24 @@ class WorldMap;
 
 /// A fully loaded chase scenario: world, fields, target motion and every option.
 /// INI sections: [scenario] (name), [world] (+ [world.collision], [world.visibility]),
-/// [target], [camera], [simulation], [pipeline], [prediction], [preplanner], [smoother], [navigator].
-/// Any other section is an error (a typo must not be ignored).
+/// [target], [camera], [simulation], [pipeline], [prediction], [preplanner], [smoother],
+/// [navigator]. Any other section is an error (a typo must not be ignored).
 struct Scenario {
-  std::string name;                          ///< [scenario] name (default: the file's stem)
-  std::string ini_path;                      ///< the file it was loaded from
+  std::string name;      ///< [scenario] name (default: the file's stem)
+  std::string ini_path;  ///< the file it was loaded from
   std::string world_description;
-  OccupancyGrid collision_grid;              ///< rasterised with [world.collision]
-  OccupancyGrid visibility_grid;             ///< rasterised with [world.visibility]
-  std::shared_ptr<const Esdf> collision;     ///< phi for clearance (floor kept)
-  std::shared_ptr<const Esdf> visibility;    ///< phi for psi (floor removed)
-  PiecewiseLinearTrajectory target;          ///< true target motion, seconds from t = 0
+  OccupancyGrid collision_grid;            ///< rasterised with [world.collision]
+  OccupancyGrid visibility_grid;           ///< rasterised with [world.visibility]
+  std::shared_ptr<const Esdf> collision;   ///< phi for clearance (floor kept)
+  std::shared_ptr<const Esdf> visibility;  ///< phi for psi (floor removed)
+  PiecewiseLinearTrajectory target;        ///< true target motion, seconds from t = 0
   std::vector<mrpt::math::TPoint3D> via_points;
   TargetOptions target_options;
   ChaseOptions chase;
-  NavigatorOptions navigator;                ///< [navigator]
+  NavigatorOptions navigator;  ///< [navigator]
   SimulationOptions simulation;
   CameraOptions camera;
-  mrpt::config::CConfigFileMemory config;    ///< the merged configuration (after overrides)
+  mrpt::config::CConfigFileMemory config;  ///< the merged configuration (after overrides)
 };
 
 /// The sections a scenario file may contain.
@@ -44,7 +44,8 @@ const std::vector<std::string>& scenarioSections();
 
 /// Applies "section.key=value" overrides (the section may contain dots; the key may not).
 /// Throws ConfigError for a malformed override or an unknown section.
-void applyOverrides(mrpt::config::CConfigFileMemory& cfg, const std::vector<std::string>& overrides);
+void applyOverrides(mrpt::config::CConfigFileMemory& cfg,
+                    const std::vector<std::string>& overrides);
 /// The same with another list of known sections (e.g. playbackSections()).
 void applyOverrides(mrpt::config::CConfigFileMemory& cfg, const std::vector<std::string>& overrides,
                     const std::vector<std::string>& known_sections);
@@ -52,17 +53,19 @@ void applyOverrides(mrpt::config::CConfigFileMemory& cfg, const std::vector<std:
 /// Resolves the file named by `[section] key` (if set) against the folder of the INI file that set
 /// it (`source_dirs`, from loadLayeredIni; else `default_dir`), writes the absolute path back
 /// into `cfg` and returns it (empty when unset). `resolve` maps (folder, value) to a path.
-std::string resolveFileOption(mrpt::config::CConfigFileMemory& cfg, const std::map<std::string, std::string>& source_dirs,
-                              const std::string& section, const std::string& key, const std::string& default_dir,
-                              const std::function<std::string(const std::string&, const std::string&)>& resolve =
-                                  resolvePath);
+std::string resolveFileOption(
+    mrpt::config::CConfigFileMemory& cfg, const std::map<std::string, std::string>& source_dirs,
+    const std::string& section, const std::string& key, const std::string& default_dir,
+    const std::function<std::string(const std::string&, const std::string&)>& resolve =
+        resolvePath);
 
 /// The sections every run shares: [pipeline], [prediction], [preplanner], [smoother] into
 /// `chase`, [camera] and [navigator] (strict: ConfigError).
 void loadChaseSections(const mrpt::config::CConfigFileBase& cfg, Scenario& scenario);
 
 /// Rasterises `world` with [world.collision] and [world.visibility] into the scenario's grids.
-void rasterizeWorld(const WorldMap& world, const mrpt::config::CConfigFileBase& cfg, Scenario& scenario);
+void rasterizeWorld(const WorldMap& world, const mrpt::config::CConfigFileBase& cfg,
+                    Scenario& scenario);
 
 /// Computes the scenario's two fields from its grids (one field when `shared_field`: the
 /// visibility field is then the collision field).

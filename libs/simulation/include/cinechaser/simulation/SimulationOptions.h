@@ -8,16 +8,19 @@ namespace cinechaser {
 
 /// Options of the closed-loop simulator, INI section [simulation].
 struct SimulationOptions : public StageOptions {
-  HarnessOptions harness;             ///< dt, plan_sample_dt, chaser_start, start_distance, start_elevation, progress
-  double duration = 0.0;              ///< [s] simulated time; 0: until the target path ends plus `tail`
-  double tail = 2.0;                  ///< [s] extra time after the target path ends (duration = 0)
-  double observation_rate = 10.0;     ///< [Hz] target observations per second
-  double noise_std = 0.0;             ///< [m] std. dev. of Gaussian noise on each observed coordinate
-  double dropout_probability = 0.0;   ///< [-] probability that an observation is lost
-  int seed = 1;                       ///< [-] seed of the noise and dropout generator
-  std::string chaser_model = "exact";  ///< exact: the drone follows its reference exactly; second_order: PD tracking
-  double tracking_frequency = 3.0;    ///< [rad/s] natural frequency of the second-order tracking model
-  double tracking_damping = 0.9;      ///< [-] damping ratio of the second-order tracking model
+  HarnessOptions
+      harness;  ///< dt, plan_sample_dt, chaser_start, start_distance, start_elevation, progress
+  double duration = 0.0;  ///< [s] simulated time; 0: until the target path ends plus `tail`
+  double tail = 2.0;      ///< [s] extra time after the target path ends (duration = 0)
+  double observation_rate = 10.0;  ///< [Hz] target observations per second
+  double noise_std = 0.0;          ///< [m] std. dev. of Gaussian noise on each observed coordinate
+  double dropout_probability = 0.0;  ///< [-] probability that an observation is lost
+  int seed = 1;                      ///< [-] seed of the noise and dropout generator
+  std::string chaser_model =
+      "exact";  ///< exact: the drone follows its reference exactly; second_order: PD tracking
+  double tracking_frequency =
+      3.0;                        ///< [rad/s] natural frequency of the second-order tracking model
+  double tracking_damping = 0.9;  ///< [-] damping ratio of the second-order tracking model
 
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override;
   void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;
@@ -26,14 +29,19 @@ struct SimulationOptions : public StageOptions {
 
 /// Where the target's motion comes from, INI section [target].
 struct TargetOptions : public StageOptions {
-  std::string type = "scripted";  ///< scripted | csv (t,x,y,z) | interpolator (CPose3DInterpolator text) | rawlog (CObservationRobotPose) | mrpt_nav (MRPT reactive navigator, [target.mrpt_nav])
+  std::string type = "scripted";  ///< scripted | csv (t,x,y,z) | interpolator (CPose3DInterpolator
+                                  ///< text) | rawlog (CObservationRobotPose) | mrpt_nav (MRPT
+                                  ///< reactive navigator, [target.mrpt_nav])
   std::string waypoints = "";     ///< scripted: "x y z; x y z; ..." [m]
-  std::string via_points = "";    ///< via-points G known to the drone, "x y z; ..." [m]; empty: the scripted waypoints after the first
+  std::string via_points = "";    ///< via-points G known to the drone, "x y z; ..." [m]; empty: the
+                                  ///< scripted waypoints after the first
   double speed = 0.5;             ///< [m/s] scripted: nominal speed
   std::string speed_factors = "";  ///< scripted: per-segment speed multipliers (empty: 1)
-  std::string pauses = "";        ///< [s] scripted: wait at each waypoint (empty: none)
-  std::string file = "";          ///< csv/interpolator/rawlog: the trajectory file (relative to the INI's folder)
-  std::string sensor_label = "target";  ///< rawlog: sensor label of the target's CObservationRobotPose
+  std::string pauses = "";         ///< [s] scripted: wait at each waypoint (empty: none)
+  std::string file =
+      "";  ///< csv/interpolator/rawlog: the trajectory file (relative to the INI's folder)
+  std::string sensor_label =
+      "target";  ///< rawlog: sensor label of the target's CObservationRobotPose
 
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override;
   void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;

@@ -1,6 +1,6 @@
 #pragma once
-#include <Eigen/Core>
 #include <mrpt/math/TPoint3D.h>
+#include <Eigen/Core>
 
 #include <vector>
 

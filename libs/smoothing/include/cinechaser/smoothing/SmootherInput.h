@@ -11,14 +11,14 @@ namespace cinechaser {
 /// Data of one smoothing problem (paper §V, eq. (9)). Times are double seconds in one time
 /// base (the pipeline uses seconds relative to t_0); the target trajectory uses the same base.
 struct SmootherInput {
-  mrpt::math::TPoint3D x0{0, 0, 0};  ///< [m] chaser position at t_0
-  mrpt::math::TPoint3D v0{0, 0, 0};  ///< [m/s] chaser velocity at t_0
-  mrpt::math::TPoint3D a0{0, 0, 0};  ///< [m/s^2] chaser acceleration at t_0
-  std::vector<double> knots;         ///< [s] t_0 < t_1 < ... < t_N
+  mrpt::math::TPoint3D x0{0, 0, 0};              ///< [m] chaser position at t_0
+  mrpt::math::TPoint3D v0{0, 0, 0};              ///< [m/s] chaser velocity at t_0
+  mrpt::math::TPoint3D a0{0, 0, 0};              ///< [m/s^2] chaser acceleration at t_0
+  std::vector<double> knots;                     ///< [s] t_0 < t_1 < ... < t_N
   std::vector<mrpt::math::TPoint3D> viewpoints;  ///< [m] v_1..v_N, aimed at x(t_k)
-  std::vector<OrientedBox> boxes;    ///< corridor box k holds x(t) for t in [t_{k-1}, t_k]
-  PiecewiseLinearTrajectory target;  ///< predicted target x_p(t) for the yaw (may be empty)
-  std::optional<double> initial_yaw; ///< [rad] current camera yaw; if unset, the bearing at t_0
+  std::vector<OrientedBox> boxes;     ///< corridor box k holds x(t) for t in [t_{k-1}, t_k]
+  PiecewiseLinearTrajectory target;   ///< predicted target x_p(t) for the yaw (may be empty)
+  std::optional<double> initial_yaw;  ///< [rad] current camera yaw; if unset, the bearing at t_0
 
   /// Number of pieces N (= boxes.size()).
   std::size_t numPieces() const { return boxes.size(); }

@@ -26,8 +26,10 @@ struct ScalarPart<float> {
 
 /// Options of the Euclidean signed distance field.
 struct EsdfOptions {
-  double max_distance = 50.0;  ///< [m] |phi| is capped at this value (also the value of an obstacle-free grid)
-  int threads = 0;             ///< [-] worker threads of the build (0: one per hardware core); results are identical for any count
+  double max_distance =
+      50.0;         ///< [m] |phi| is capped at this value (also the value of an obstacle-free grid)
+  int threads = 0;  ///< [-] worker threads of the build (0: one per hardware core); results are
+                    ///< identical for any count
 };
 
 /// Euclidean signed distance field phi on a dense voxel grid (paper's phi(x)).

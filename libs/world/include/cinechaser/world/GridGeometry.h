@@ -1,6 +1,6 @@
 #pragma once
-#include <Eigen/Core>
 #include <mrpt/math/TPoint3D.h>
+#include <Eigen/Core>
 
 #include <array>
 #include <cmath>
@@ -14,8 +14,8 @@ namespace cinechaser {
 /// min + (i+0.5, j+0.5, k+0.5)*resolution. Linear index i + nx*(j + ny*k).
 struct GridGeometry {
   mrpt::math::TPoint3D min{0, 0, 0};  ///< [m] corner of cell (0,0,0)
-  double resolution = 0.1;             ///< [m] cell edge
-  int nx = 0, ny = 0, nz = 0;          ///< cells per axis
+  double resolution = 0.1;            ///< [m] cell edge
+  int nx = 0, ny = 0, nz = 0;         ///< cells per axis
 
   /// Smallest grid of `resolution` whose cells cover [lo, hi]; lo is kept as `min`.
   static GridGeometry covering(const mrpt::math::TPoint3D& lo, const mrpt::math::TPoint3D& hi,
@@ -27,8 +27,9 @@ struct GridGeometry {
     return {min.x + nx * resolution, min.y + ny * resolution, min.z + nz * resolution};
   }
   std::size_t index(int i, int j, int k) const {
-    return static_cast<std::size_t>(i) + static_cast<std::size_t>(nx) *
-                                             (static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * k);
+    return static_cast<std::size_t>(i) +
+           static_cast<std::size_t>(nx) *
+               (static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * k);
   }
   bool validCell(int i, int j, int k) const {
     return i >= 0 && j >= 0 && k >= 0 && i < nx && j < ny && k < nz;

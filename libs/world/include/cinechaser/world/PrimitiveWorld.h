@@ -21,7 +21,7 @@ struct FootprintRect {
 struct Primitive {
   enum class Type { kBox, kCylinder, kL, kU, kT, kCompound, kGround };
 
-  std::string name;                  ///< the INI section
+  std::string name;  ///< the INI section
   Type type = Type::kBox;
   double cx = 0, cy = 0;             ///< [m] footprint centre in the world frame
   double yaw = 0;                    ///< [rad] rotation of the footprint about +z

@@ -13,7 +13,8 @@ namespace cinechaser {
 /// Exactness-preserving acceleration: while the running minimum m is positive, the
 /// traversal jumps over a stretch of length phi(c) - m - sqrt(3)*res, which (phi being a
 /// distance among free cells) cannot contain a voxel below m.
-double visibility(const Esdf& esdf, const mrpt::math::TPoint3D& x_c, const mrpt::math::TPoint3D& x_p);
+double visibility(const Esdf& esdf, const mrpt::math::TPoint3D& x_c,
+                  const mrpt::math::TPoint3D& x_p);
 
 /// The same minimum by plain traversal of every voxel (reference for tests/benchmarks).
 double visibilityReference(const Esdf& esdf, const mrpt::math::TPoint3D& x_c,
@@ -25,9 +26,9 @@ std::vector<std::size_t> traverseVoxels(const GridGeometry& geom, const mrpt::ma
 
 /// psi for one target position over every cell centre of a local grid.
 struct VisibilityField {
-  GridGeometry geometry;     ///< the local grid (any resolution; need not align with the ESDF)
+  GridGeometry geometry;  ///< the local grid (any resolution; need not align with the ESDF)
   mrpt::math::TPoint3D target{0, 0, 0};
-  std::vector<float> psi;    ///< [m] psi(cell centre; target), indexed like geometry
+  std::vector<float> psi;  ///< [m] psi(cell centre; target), indexed like geometry
   /// Trilinear interpolation of psi over cell centres (clamped outside).
   double interpolate(const mrpt::math::TPoint3D& p) const;
   float at(int i, int j, int k) const { return psi[geometry.index(i, j, k)]; }
