@@ -34,6 +34,7 @@ void writeDefaults(const std::string& path) {
   ChaseOptions().save(cfg);
   NavigatorOptions().saveToConfigFile(cfg, "navigator");
   PredictionEvaluationOptions().saveToConfigFile(cfg, "prediction_eval");
+  ViaPointPlacementOptions().saveToConfigFile(cfg, "via_points");
   writeFileAtomic(path, "# cinechaser_playback: every option with its default and meaning.\n" +
                             cfg.getContent());
 }
@@ -111,7 +112,7 @@ int main(int argc, char** argv) {
           "[%zu/%zu] %s: %zu target observations over %.1f s (%s), %zu via-points; map: %s\n",
           i + 1, runs.size(), name.c_str(), ps.observations.size(),
           secondsBetween(ps.observations.front().stamp, ps.observations.back().stamp),
-          ps.target.source.c_str(), ps.scenario.via_points.size(),
+          toString(ps.target.source), ps.scenario.via_points.size(),
           ps.scenario.world_description.c_str());
       std::fflush(stdout);
       const bool show = !quiet.getValue() && ps.playback.harness.progress;

@@ -29,9 +29,9 @@ int main(int argc, char** argv) {
     TCLAP::CmdLine cmd("Evaluates target prediction on a recorded 2D-laser rawlog", ' ', "0.1");
     TCLAP::ValueArg<std::string> rawlog("r", "rawlog", "rawlog with 2D scans and odometry", false,
                                         kDefaultRawlog, "file", cmd);
-    TCLAP::ValueArg<std::string> config("c", "config",
-                                        "INI with [laser_map], [prediction], [prediction_eval]",
-                                        false, "", "file", cmd);
+    TCLAP::ValueArg<std::string> config(
+        "c", "config", "INI with [laser_map], [prediction], [prediction_eval], [via_points]", false,
+        "", "file", cmd);
     TCLAP::ValueArg<std::string> defaults("", "write-defaults",
                                           "write the default options to this INI and exit", false,
                                           "", "file", cmd);
@@ -43,11 +43,13 @@ int main(int argc, char** argv) {
     cinechaser::PredictionOptions pred_opt;
     pred_opt.planar = true;  // a ground robot
     cinechaser::PredictionEvaluationOptions eval_opt;
+    cinechaser::ViaPointPlacementOptions via_opt;
     if (defaults.isSet()) {
       mrpt::config::CConfigFileMemory out;
       map_opt.saveToConfigFile(out, "laser_map");
       pred_opt.saveToConfigFile(out, "prediction");
       eval_opt.saveToConfigFile(out, "prediction_eval");
+      via_opt.saveToConfigFile(out, "via_points");
       cinechaser::writeFileAtomic(defaults.getValue(), out.getContent());
       return 0;
     }
@@ -57,6 +59,7 @@ int main(int argc, char** argv) {
       cinechaser::loadOptionsStrict(map_opt, ini, "laser_map");
       cinechaser::loadOptionsStrict(pred_opt, ini, "prediction");
       cinechaser::loadOptionsStrict(eval_opt, ini, "prediction_eval");
+      cinechaser::loadOptionsStrict(via_opt, ini, "via_points");
     }
 
     const auto t0 = std::chrono::steady_clock::now();
@@ -76,8 +79,7 @@ int main(int argc, char** argv) {
                 g.nz, g.resolution, grid.countOccupied(), build_s);
 
     const cinechaser::TimedPoints path = builder.path();
-    const auto via =
-        cinechaser::placeViaPoints(path, eval_opt.via_point_spacing, eval_opt.via_point_turn);
+    const auto via = cinechaser::placeViaPoints(path, via_opt);
     std::printf("path: %zu points over %.1f s; %zu via-points\n", path.size(),
                 cinechaser::secondsBetween(path.front().stamp, path.back().stamp), via.size());
 

@@ -81,9 +81,8 @@ TEST(SenaRawlog, MapPathAndForecastBeatConstantVelocityAt4s) {
   PredictionOptions opt;
   opt.planar = true;
   const PredictionEvaluationOptions eval;
-  const auto res =
-      evaluatePredictions(path, placeViaPoints(path, eval.via_point_spacing, eval.via_point_turn),
-                          esdf, opt, eval, {4.0});
+  const auto res = evaluatePredictions(path, placeViaPoints(path, ViaPointPlacementOptions()), esdf,
+                                       opt, eval, {4.0});
   ASSERT_EQ(res.rows.front().subset, "all");
   EXPECT_GT(res.rows.front().cases, 50u);
   EXPECT_LT(res.rows.front().ade, res.rows.front().ade_cv);

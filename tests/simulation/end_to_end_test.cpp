@@ -122,6 +122,12 @@ TEST(EndToEnd, BadScenarioFilesGiveClearErrors) {
   EXPECT_NE(message(write("file.ini", base + "[target]\ntype = csv\nfile = nowhere.csv\n"))
                 .find("nowhere.csv"),
             std::string::npos);
+  // A choice is parsed once, and a misspelt one names the allowed values.
+  EXPECT_NE(message(kScenario, {"simulation.chaser_model=exakt"})
+                .find("[simulation] chaser_model = exakt: must be one of exact | second_order"),
+            std::string::npos);
+  EXPECT_NE(message(kScenario, {"target.type=cvs"}).find("[target] type = cvs: must be one of"),
+            std::string::npos);
   EXPECT_NE(message(kScenario, {"preplanner.w_v"}).find("expected section.key=value"),
             std::string::npos);
   EXPECT_NE(message(kScenario, {"nosuch.w_v=1"}).find("unknown section [nosuch]"),

@@ -149,7 +149,7 @@ TEST(ReactiveTarget, DroneChasesTheMrptTargetWithoutCollision) {
   const Scenario sc =
       loadScenario(kScenario, {"target.waypoints=-12.5 -12.5 0.3; 0 -12.5 0.3; 0 -10 0.3; 0 -4 0.3",
                                "target.via_points=0 -12.5 0.3; 0 -4 0.3"});
-  ASSERT_EQ(sc.target_options.type, "mrpt_nav");
+  ASSERT_EQ(sc.target_options.type, TargetOptions::Type::kMrptNav);
   EXPECT_NEAR(sc.target.position(sc.target.endTime()).y, -4, sc.simulation.harness.dt + 0.4);
   const RunRecord rec = simulate(sc);
   const RunMetrics m = computeMetrics(rec);

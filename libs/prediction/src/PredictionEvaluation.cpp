@@ -12,10 +12,31 @@ namespace cinechaser {
 
 using mrpt::math::TPoint3D;
 
+void ViaPointPlacementOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
+                                                  const std::string& s) {
+  MRPT_LOAD_CONFIG_VAR(spacing, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(turn, double, c, s);
+}
+
+void ViaPointPlacementOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
+                                                const std::string& s) const {
+  MRPT_SAVE_CONFIG_VAR_COMMENT(spacing, "[m] a via-point at least every this much path length");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(turn, "[deg] and wherever the heading turned this much");
+}
+
+void ViaPointPlacementOptions::validate(const std::string& s) const {
+  requireOption(std::isfinite(spacing) && spacing > 0, s, "spacing", spacing,
+                "must be finite and > 0");
+  requireOption(turn > 0 && turn <= 180, s, "turn", turn, "must be in (0, 180] degrees");
+}
+
+std::vector<TPoint3D> placeViaPoints(const TimedPoints& path,
+                                     const ViaPointPlacementOptions& options) {
+  return placeViaPoints(path, options.spacing, options.turn);
+}
+
 void PredictionEvaluationOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
                                                      const std::string& s) {
-  MRPT_LOAD_CONFIG_VAR(via_point_spacing, double, c, s);
-  MRPT_LOAD_CONFIG_VAR(via_point_turn, double, c, s);
   MRPT_LOAD_CONFIG_VAR(prediction_period, double, c, s);
   MRPT_LOAD_CONFIG_VAR(min_history, double, c, s);
   MRPT_LOAD_CONFIG_VAR(error_step, double, c, s);
@@ -24,9 +45,6 @@ void PredictionEvaluationOptions::loadFromConfigFile(const mrpt::config::CConfig
 
 void PredictionEvaluationOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
                                                    const std::string& s) const {
-  MRPT_SAVE_CONFIG_VAR_COMMENT(via_point_spacing,
-                               "[m] a via-point at least every this much path length");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(via_point_turn, "[deg] and wherever the heading turned this much");
   MRPT_SAVE_CONFIG_VAR_COMMENT(prediction_period, "[s] time between two predictions");
   MRPT_SAVE_CONFIG_VAR_COMMENT(min_history, "[s] observed history before the first prediction");
   MRPT_SAVE_CONFIG_VAR_COMMENT(error_step, "[s] sampling of the displacement error");
@@ -38,8 +56,6 @@ void PredictionEvaluationOptions::validate(const std::string& s) const {
   auto positive = [&](double v, const char* key) {
     requireOption(std::isfinite(v) && v > 0, s, key, v, "must be finite and > 0");
   };
-  positive(via_point_spacing, "via_point_spacing");
-  positive(via_point_turn, "via_point_turn");
   positive(prediction_period, "prediction_period");
   requireOption(std::isfinite(min_history) && min_history >= 0, s, "min_history", min_history,
                 "must be >= 0");

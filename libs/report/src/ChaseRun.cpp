@@ -34,9 +34,9 @@ std::string playbackInfoText(const PlaybackScenario& ps) {
   os << "rawlog: " << (ps.rawlog_path.empty() ? "(none)" : ps.rawlog_path) << "\n";
   os << "entries: " << st.entries << ", objects: " << st.objects << "\n";
   for (const auto& [cls, n] : st.classes) os << "  " << cls << ": " << n << "\n";
-  os << "target source: " << ps.target.source;
+  os << "target source: " << toString(ps.target.source);
   if (!ps.target.sensor_label.empty()) os << " (label '" << ps.target.sensor_label << "')";
-  os << "\nrobot path: " << ps.robot.path << ", " << ps.robot_path.size() << " poses";
+  os << "\nrobot path: " << toString(ps.robot.path) << ", " << ps.robot_path.size() << " poses";
   if (!st.odometry_source.empty()) os << " (odometry from " << st.odometry_source << ")";
   os << "\n";
   if (st.laser) {

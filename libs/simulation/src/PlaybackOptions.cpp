@@ -5,13 +5,31 @@
 namespace cinechaser {
 namespace {
 
-bool oneOf(const std::string& v, std::initializer_list<const char*> allowed) {
-  for (const char* a : allowed)
-    if (v == a) return true;
-  return false;
-}
+using TargetSource = PlaybackTargetOptions::Source;
+const ChoiceNames<TargetSource> kTargetSourceNames = {
+    {TargetSource::kRobotPose, "robot_pose"},
+    {TargetSource::kBearingRange, "bearing_range"},
+    {TargetSource::kRobot, "robot"},
+    {TargetSource::kPlanned, "planned"}};
+using RobotPath = PlaybackRobotOptions::Path;
+const ChoiceNames<RobotPath> kRobotPathNames = {{RobotPath::kOdometry, "odometry"},
+                                                {RobotPath::kScanMatched, "scan_matched"},
+                                                {RobotPath::kFile, "file"}};
+using Odometry = PlaybackRobotOptions::Odometry;
+const ChoiceNames<Odometry> kOdometryNames = {{Odometry::kAuto, "auto"},
+                                              {Odometry::kActions, "actions"},
+                                              {Odometry::kObservations, "observations"}};
+using MapSource = PlaybackMapOptions::Source;
+const ChoiceNames<MapSource> kMapSourceNames = {{MapSource::kWorld, "world"},
+                                                {MapSource::kLaserScans, "laser_scans"},
+                                                {MapSource::kScans3d, "scans_3d"}};
 
 }  // namespace
+
+const char* toString(PlaybackTargetOptions::Source v) { return choiceName(v, kTargetSourceNames); }
+const char* toString(PlaybackRobotOptions::Path v) { return choiceName(v, kRobotPathNames); }
+const char* toString(PlaybackRobotOptions::Odometry v) { return choiceName(v, kOdometryNames); }
+const char* toString(PlaybackMapOptions::Source v) { return choiceName(v, kMapSourceNames); }
 
 void PlaybackOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
                                          const std::string& s) {
@@ -21,8 +39,6 @@ void PlaybackOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
   MRPT_LOAD_CONFIG_VAR(duration, double, c, s);
   MRPT_LOAD_CONFIG_VAR(tail, double, c, s);
   via_points = c.read_string(s, "via_points", via_points);
-  MRPT_LOAD_CONFIG_VAR(via_point_spacing, double, c, s);
-  MRPT_LOAD_CONFIG_VAR(via_point_turn, double, c, s);
   MRPT_LOAD_CONFIG_VAR(evaluate_prediction, bool, c, s);
 }
 
@@ -35,11 +51,8 @@ void PlaybackOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
   MRPT_SAVE_CONFIG_VAR_COMMENT(duration,
                                "[s] replay at most this long from the first observation (0: all)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(tail, "[s] keep chasing this long after the last observation");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(via_points, "auto (along the observed path) | x y z; x y z; ...");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(via_point_spacing,
-                               "[m] auto via-points: at least one per this path length");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(via_point_turn,
-                               "[deg] auto via-points: also where the heading turned this much");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(via_points,
+                               "auto (along the observed path, [via_points]) | x y z; x y z; ...");
   MRPT_SAVE_CONFIG_VAR_COMMENT(evaluate_prediction,
                                "ADE/FDE vs constant velocity ([prediction_eval])");
 }
@@ -48,9 +61,6 @@ void PlaybackOptions::validate(const std::string& s) const {
   harness.validate(s);
   requireOption(duration >= 0 && std::isfinite(duration), s, "duration", duration, "must be >= 0");
   requireOption(tail >= 0 && std::isfinite(tail), s, "tail", tail, "must be >= 0");
-  requireOption(via_point_spacing > 0, s, "via_point_spacing", via_point_spacing, "must be > 0");
-  requireOption(via_point_turn > 0 && via_point_turn <= 180, s, "via_point_turn", via_point_turn,
-                "must be in (0, 180] degrees");
   if (via_points != "auto") {
     requireOption(!parsePointList(via_points, s, "via_points").empty(), s, "via_points", via_points,
                   "must be auto or at least one point");
@@ -59,7 +69,7 @@ void PlaybackOptions::validate(const std::string& s) const {
 
 void PlaybackTargetOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
                                                const std::string& s) {
-  source = c.read_string(s, "source", source);
+  loadChoice(c, s, "source", source, kTargetSourceNames);
   sensor_label = c.read_string(s, "sensor_label", sensor_label);
   MRPT_LOAD_CONFIG_VAR(landmark_id, int, c, s);
   MRPT_LOAD_CONFIG_VAR(z_offset, double, c, s);
@@ -73,7 +83,8 @@ void PlaybackTargetOptions::loadFromConfigFile(const mrpt::config::CConfigFileBa
 
 void PlaybackTargetOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
                                              const std::string& s) const {
-  MRPT_SAVE_CONFIG_VAR_COMMENT(source, "robot_pose | bearing_range | robot | planned");
+  saveChoice(c, s, "source", source, kTargetSourceNames,
+             "robot_pose | bearing_range | robot | planned");
   MRPT_SAVE_CONFIG_VAR_COMMENT(sensor_label,
                                "robot_pose / bearing_range: sensor label (empty: any)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(landmark_id,
@@ -91,8 +102,6 @@ void PlaybackTargetOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
 }
 
 void PlaybackTargetOptions::validate(const std::string& s) const {
-  requireOption(oneOf(source, {"robot_pose", "bearing_range", "robot", "planned"}), s, "source",
-                source, "must be robot_pose, bearing_range, robot or planned");
   requireOption(landmark_id >= -1, s, "landmark_id", landmark_id, "must be >= -1");
   requireOption(std::isfinite(z_offset), s, "z_offset", z_offset, "must be finite");
   requireOption(min_period >= 0 && std::isfinite(min_period), s, "min_period", min_period,
@@ -103,7 +112,7 @@ void PlaybackTargetOptions::validate(const std::string& s) const {
   requireOption(clearance >= 0 && std::isfinite(clearance), s, "clearance", clearance,
                 "must be >= 0");
   requireOption(std::isfinite(start_time), s, "start_time", start_time, "must be finite");
-  if (source == "planned") {
+  if (source == Source::kPlanned) {
     requireOption(parsePointList(waypoints, s, "waypoints").size() >= 2, s, "waypoints", waypoints,
                   "source = planned needs at least two waypoints");
   }
@@ -111,42 +120,36 @@ void PlaybackTargetOptions::validate(const std::string& s) const {
 
 void PlaybackRobotOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
                                               const std::string& s) {
-  path = c.read_string(s, "path", path);
-  odometry = c.read_string(s, "odometry", odometry);
+  loadChoice(c, s, "path", path, kRobotPathNames);
+  loadChoice(c, s, "odometry", odometry, kOdometryNames);
   file = c.read_string(s, "file", file);
 }
 
 void PlaybackRobotOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
                                             const std::string& s) const {
-  MRPT_SAVE_CONFIG_VAR_COMMENT(path, "odometry | scan_matched ([laser_map] ICP) | file");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(
-      odometry, "auto | actions (CActionRobotMovement2D) | observations (CObservationOdometry)");
+  saveChoice(c, s, "path", path, kRobotPathNames,
+             "odometry | scan_matched ([laser_map] ICP) | file");
+  saveChoice(c, s, "odometry", odometry, kOdometryNames,
+             "auto | actions (CActionRobotMovement2D) | observations (CObservationOdometry)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(file, "path = file: CPose3DInterpolator text or CSV t,x,y,z");
 }
 
 void PlaybackRobotOptions::validate(const std::string& s) const {
-  requireOption(oneOf(path, {"odometry", "scan_matched", "file"}), s, "path", path,
-                "must be odometry, scan_matched or file");
-  requireOption(oneOf(odometry, {"auto", "actions", "observations"}), s, "odometry", odometry,
-                "must be auto, actions or observations");
-  requireOption(path != "file" || !file.empty(), s, "file", file, "path = file needs a file");
+  requireOption(path != Path::kFile || !file.empty(), s, "file", file, "path = file needs a file");
 }
 
 void PlaybackMapOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
                                             const std::string& s) {
-  source = c.read_string(s, "source", source);
+  loadChoice(c, s, "source", source, kMapSourceNames);
 }
 
 void PlaybackMapOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
                                           const std::string& s) const {
-  MRPT_SAVE_CONFIG_VAR_COMMENT(source,
-                               "world | laser_scans ([laser_map]) | scans_3d ([playback.octomap])");
+  saveChoice(c, s, "source", source, kMapSourceNames,
+             "world | laser_scans ([laser_map]) | scans_3d ([playback.octomap])");
 }
 
-void PlaybackMapOptions::validate(const std::string& s) const {
-  requireOption(oneOf(source, {"world", "laser_scans", "scans_3d"}), s, "source", source,
-                "must be world, laser_scans or scans_3d");
-}
+void PlaybackMapOptions::validate(const std::string& s) const {}
 
 void PlaybackOctoMapOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
                                                 const std::string& s) {

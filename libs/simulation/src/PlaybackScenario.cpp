@@ -167,12 +167,12 @@ TimedPoints targetCandidates(const PlaybackScenario& ps, const RawlogContent& rc
                              const PosePath& robot, PlaybackInputStats& stats) {
   const PlaybackTargetOptions& to = ps.target;
   TimedPoints out;
-  if (to.source == "robot") {
+  if (to.source == PlaybackTargetOptions::Source::kRobot) {
     for (const auto& [t, p] : robot) out.push_back({t, {p.x(), p.y(), p.z()}});
-  } else if (to.source == "robot_pose") {
+  } else if (to.source == PlaybackTargetOptions::Source::kRobotPose) {
     for (const auto& [obs, label] : rc.robot_poses)
       if (labelMatches(to.sensor_label, label)) out.push_back(obs);
-  } else if (to.source == "bearing_range") {
+  } else if (to.source == PlaybackTargetOptions::Source::kBearingRange) {
     for (const auto& br : rc.bearings) {
       if (!labelMatches(to.sensor_label, br->sensorLabel)) continue;
       const mrpt::obs::CObservationBearingRange::TMeasurement* m = nullptr;
@@ -248,21 +248,23 @@ TimedPoints filterObservations(TimedPoints c, const PlaybackOptions& po,
 std::string noObservationMessage(const PlaybackScenario& ps, const RawlogContent& rc,
                                  const PosePath& robot, const PlaybackInputStats& stats) {
   std::ostringstream os;
-  os << "no target observations: [playback.target] source = " << ps.target.source;
-  if (ps.target.source == "robot_pose" || ps.target.source == "bearing_range")
+  os << "no target observations: [playback.target] source = " << toString(ps.target.source);
+  if (ps.target.source == PlaybackTargetOptions::Source::kRobotPose ||
+      ps.target.source == PlaybackTargetOptions::Source::kBearingRange)
     os << ", sensor_label = '" << ps.target.sensor_label << "'";
-  if (ps.target.source == "robot_pose") {
+  if (ps.target.source == PlaybackTargetOptions::Source::kRobotPose) {
     std::map<std::string, std::size_t> labels;
     for (const auto& rp : rc.robot_poses) ++labels[rp.second];
     os << " (CObservationRobotPose labels in the rawlog: " << countsText(labels) << ")";
-  } else if (ps.target.source == "bearing_range") {
+  } else if (ps.target.source == PlaybackTargetOptions::Source::kBearingRange) {
     std::map<std::string, std::size_t> labels;
     for (const auto& b : rc.bearings) ++labels[b->sensorLabel];
     os << " (CObservationBearingRange labels: " << countsText(labels) << "; "
        << stats.dropped_no_landmark << " without landmark " << ps.target.landmark_id << ", "
        << stats.dropped_no_robot_pose << " outside the robot path of " << robot.size() << " poses)";
-  } else if (ps.target.source == "robot") {
-    os << " ([playback.robot] path = " << ps.robot.path << " gave " << robot.size() << " poses)";
+  } else if (ps.target.source == PlaybackTargetOptions::Source::kRobot) {
+    os << " ([playback.robot] path = " << toString(ps.robot.path) << " gave " << robot.size()
+       << " poses)";
   }
   os << "; the rawlog holds " << stats.entries << " entries: " << countsText(stats.classes);
   return os.str();
@@ -293,10 +295,10 @@ WorldMap octoMapFromScans(const RawlogContent& rc, const PosePath& robot,
 
 const std::vector<std::string>& playbackSections() {
   static const std::vector<std::string> s = {
-      "playback",         "playback.target", "playback.robot",  "playback.map",
-      "playback.octomap", "world",           "world.collision", "world.visibility",
-      "laser_map",        "camera",          "pipeline",        "prediction",
-      "preplanner",       "smoother",        "navigator",       "prediction_eval"};
+      "playback",        "playback.target", "playback.robot",   "playback.map", "playback.octomap",
+      "world",           "world.collision", "world.visibility", "laser_map",    "camera",
+      "pipeline",        "prediction",      "preplanner",       "smoother",     "navigator",
+      "prediction_eval", "via_points"};
   return s;
 }
 
@@ -351,6 +353,7 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path,
   loadOptionsStrict(ps.robot, cfg, "playback.robot");
   loadOptionsStrict(ps.map, cfg, "playback.map");
   loadOptionsStrict(ps.prediction_eval, cfg, "prediction_eval");
+  loadOptionsStrict(ps.via_point_placement, cfg, "via_points");
   PlaybackOctoMapOptions octo_opts;
   loadOptionsStrict(octo_opts, cfg, "playback.octomap");
   LaserScanMapOptions laser_opts;
@@ -358,7 +361,7 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path,
   sc.name = ps.playback.name.empty() ? stemOf(ini_path) : ps.playback.name;
   sc.ini_path = ini_path;
   loadChaseSections(cfg, sc);  // before the rawlog is read, so that a typo fails early
-  if (ps.rawlog_path.empty() && ps.target.source != "planned")
+  if (ps.rawlog_path.empty() && ps.target.source != PlaybackTargetOptions::Source::kPlanned)
     throw ConfigError(
         ini_path +
         ": [playback] rawlog is empty (only [playback.target] source = planned needs none)");
@@ -367,10 +370,11 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path,
   if (!ps.rawlog_path.empty()) rc = readRawlog(ps.rawlog_path, ps.stats, octo_opts.sensor_label);
 
   // The robot's path, when something needs it.
-  const bool need_scans = ps.map.source == "laser_scans" || ps.robot.path == "scan_matched";
+  const bool need_scans = ps.map.source == PlaybackMapOptions::Source::kLaserScans ||
+                          ps.robot.path == PlaybackRobotOptions::Path::kScanMatched;
   std::optional<LaserScanMapBuilder> builder;
-  bool use_actions =
-      ps.robot.odometry == "actions" || (ps.robot.odometry == "auto" && rc.actions > 0);
+  bool use_actions = ps.robot.odometry == PlaybackRobotOptions::Odometry::kActions ||
+                     (ps.robot.odometry == PlaybackRobotOptions::Odometry::kAuto && rc.actions > 0);
   if (need_scans) {
     builder.emplace(laser_opts);
     for (const auto& ev : rc.events) {
@@ -380,20 +384,22 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path,
         builder->addOdometry(ev.increment);
     }
     if (builder->stats().scans == 0)
-      throw InputFileError(
-          ps.rawlog_path,
-          "no 2D laser scan (CObservation2DRangeScan) to build the " +
-              std::string(ps.map.source == "laser_scans" ? "map" : "scan-matched path") +
-              " from; the rawlog holds " + countsText(ps.stats.classes));
+      throw InputFileError(ps.rawlog_path,
+                           "no 2D laser scan (CObservation2DRangeScan) to build the " +
+                               std::string(ps.map.source == PlaybackMapOptions::Source::kLaserScans
+                                               ? "map"
+                                               : "scan-matched path") +
+                               " from; the rawlog holds " + countsText(ps.stats.classes));
     ps.stats.laser = builder->stats();
   }
-  const bool need_robot = ps.target.source == "robot" || ps.target.source == "bearing_range" ||
-                          ps.map.source == "scans_3d";
+  const bool need_robot = ps.target.source == PlaybackTargetOptions::Source::kRobot ||
+                          ps.target.source == PlaybackTargetOptions::Source::kBearingRange ||
+                          ps.map.source == PlaybackMapOptions::Source::kScans3d;
   PosePath robot;
   if (need_robot) {
-    if (ps.robot.path == "file") {
+    if (ps.robot.path == PlaybackRobotOptions::Path::kFile) {
       robot = readPathFile(cfg.read_string("playback.robot", "file", ""));
-    } else if (ps.robot.path == "scan_matched") {
+    } else if (ps.robot.path == PlaybackRobotOptions::Path::kScanMatched) {
       for (std::size_t i = 0; i < builder->poses().size(); ++i)
         if (robot.empty() || builder->stamps()[i] > robot.back().first)
           robot.push_back({builder->stamps()[i], mrpt::poses::CPose3D(builder->poses()[i])});
@@ -402,16 +408,17 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path,
       ps.stats.odometry_source = robot.empty() ? "" : (use_actions ? "actions" : "observations");
       ps.stats.odometry_increments = robot.size();
     }
-    if (robot.empty() && ps.map.source != "scans_3d")
-      throw InputFileError(ps.rawlog_path,
-                           "no robot path: [playback.robot] path = " + ps.robot.path +
-                               ", odometry = " + ps.robot.odometry +
-                               " found nothing; the rawlog holds " + countsText(ps.stats.classes));
+    if (robot.empty() && ps.map.source != PlaybackMapOptions::Source::kScans3d)
+      throw InputFileError(
+          ps.rawlog_path,
+          "no robot path: [playback.robot] path = " + std::string(toString(ps.robot.path)) +
+              ", odometry = " + toString(ps.robot.odometry) + " found nothing; the rawlog holds " +
+              countsText(ps.stats.classes));
   }
   ps.robot_path = robot;
 
   // The map and the fields.
-  if (ps.map.source == "laser_scans") {
+  if (ps.map.source == PlaybackMapOptions::Source::kLaserScans) {
     sc.collision_grid = builder->grid();
     sc.visibility_grid = sc.collision_grid;
     const auto& g = sc.collision_grid.geometry();
@@ -421,12 +428,12 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path,
        << ")";
     sc.world_description = os.str();
   } else {
-    rasterizeWorld(ps.map.source == "world"
+    rasterizeWorld(ps.map.source == PlaybackMapOptions::Source::kWorld
                        ? WorldMap::fromConfig(cfg, "world", dirOf(ini_path))
                        : octoMapFromScans(rc, robot, octo_opts, ps.stats, ps.rawlog_path),
                    cfg, sc);
   }
-  computeFields(sc, ps.map.source == "laser_scans");
+  computeFields(sc, ps.map.source == PlaybackMapOptions::Source::kLaserScans);
 
   // The target observations.
   ps.observations = filterObservations(targetCandidates(ps, rc, robot, ps.stats), ps.playback,
@@ -436,8 +443,7 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path,
                          noObservationMessage(ps, rc, robot, ps.stats));
   sc.target = PiecewiseLinearTrajectory::fromTimedPoints(ps.observations);
   if (ps.playback.via_points == "auto") {
-    sc.via_points =
-        placeViaPoints(ps.observations, ps.playback.via_point_spacing, ps.playback.via_point_turn);
+    sc.via_points = placeViaPoints(ps.observations, ps.via_point_placement);
     if (sc.via_points.empty()) sc.via_points.push_back(ps.observations.back().position);
   } else {
     sc.via_points = parsePointList(ps.playback.via_points, "playback", "via_points");

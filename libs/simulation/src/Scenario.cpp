@@ -38,8 +38,7 @@ struct ScenarioOptions : public StageOptions {
 PiecewiseLinearTrajectory targetMotion(const TargetOptions& t, const std::string& base_dir,
                                        const mrpt::config::CConfigFileBase& cfg,
                                        const OccupancyGrid& grid) {
-  if (t.type ==
-      "mrpt_nav") {  // MRPT's reactive navigator drives a diff-drive robot through the waypoints
+  if (t.type == TargetOptions::Type::kMrptNav) {  // MRPT's navigator drives a diff-drive robot
     ReactiveTargetOptions ro;
     loadOptionsStrict(ro, cfg, "target.mrpt_nav");
     const auto w = parsePointList(t.waypoints, "target", "waypoints");
@@ -51,7 +50,7 @@ PiecewiseLinearTrajectory targetMotion(const TargetOptions& t, const std::string
           toString(res.status) + "): " + res.message);
     return res.trajectory;
   }
-  if (t.type == "scripted") {
+  if (t.type == TargetOptions::Type::kScripted) {
     ScriptedTargetSpec spec;
     spec.waypoints = parsePointList(t.waypoints, "target", "waypoints");
     spec.speed = t.speed;
@@ -64,9 +63,10 @@ PiecewiseLinearTrajectory targetMotion(const TargetOptions& t, const std::string
     }
   }
   const std::string path = resolvePath(base_dir, t.file);
-  const TimedPoints pts = t.type == "csv"            ? readTrajectoryCsv(path)
-                          : t.type == "interpolator" ? readTrajectoryPoseInterpolator(path)
-                                                     : readTrajectoryRawlog(path, t.sensor_label);
+  const TimedPoints pts = t.type == TargetOptions::Type::kCsv ? readTrajectoryCsv(path)
+                          : t.type == TargetOptions::Type::kInterpolator
+                              ? readTrajectoryPoseInterpolator(path)
+                              : readTrajectoryRawlog(path, t.sensor_label);
   if (pts.empty()) throw ConfigError("[target] file = " + path + ": no trajectory points");
   return PiecewiseLinearTrajectory::fromTimedPoints(pts);
 }
@@ -175,8 +175,8 @@ Scenario loadScenario(const mrpt::config::CConfigFileMemory& cfg, const std::str
 
   sc.target = targetMotion(sc.target_options, base_dir, cfg, sc.collision_grid);
   sc.via_points = parsePointList(sc.target_options.via_points, "target", "via_points");
-  if (sc.via_points.empty() &&
-      (sc.target_options.type == "scripted" || sc.target_options.type == "mrpt_nav")) {
+  if (sc.via_points.empty() && (sc.target_options.type == TargetOptions::Type::kScripted ||
+                                sc.target_options.type == TargetOptions::Type::kMrptNav)) {
     const auto w = parsePointList(sc.target_options.waypoints, "target", "waypoints");
     sc.via_points.assign(w.begin() + 1, w.end());
   }

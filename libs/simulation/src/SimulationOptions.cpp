@@ -3,6 +3,21 @@
 #include <cmath>
 
 namespace cinechaser {
+namespace {
+
+const ChoiceNames<TrackingModel> kTrackingModelNames = {
+    {TrackingModel::kExact, "exact"}, {TrackingModel::kSecondOrder, "second_order"}};
+using TargetType = TargetOptions::Type;
+const ChoiceNames<TargetType> kTargetTypeNames = {{TargetType::kScripted, "scripted"},
+                                                  {TargetType::kCsv, "csv"},
+                                                  {TargetType::kInterpolator, "interpolator"},
+                                                  {TargetType::kRawlog, "rawlog"},
+                                                  {TargetType::kMrptNav, "mrpt_nav"}};
+
+}  // namespace
+
+const char* toString(TrackingModel model) { return choiceName(model, kTrackingModelNames); }
+const char* toString(TargetOptions::Type type) { return choiceName(type, kTargetTypeNames); }
 
 void SimulationOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
                                            const std::string& s) {
@@ -13,7 +28,7 @@ void SimulationOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& 
   MRPT_LOAD_CONFIG_VAR(noise_std, double, c, s);
   MRPT_LOAD_CONFIG_VAR(dropout_probability, double, c, s);
   MRPT_LOAD_CONFIG_VAR(seed, int, c, s);
-  chaser_model = c.read_string(s, "chaser_model", chaser_model);
+  loadChoice(c, s, "chaser_model", chaser_model, kTrackingModelNames);
   MRPT_LOAD_CONFIG_VAR(tracking_frequency, double, c, s);
   MRPT_LOAD_CONFIG_VAR(tracking_damping, double, c, s);
 }
@@ -28,7 +43,8 @@ void SimulationOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
   MRPT_SAVE_CONFIG_VAR_COMMENT(noise_std, "[m] Gaussian noise per observed coordinate");
   MRPT_SAVE_CONFIG_VAR_COMMENT(dropout_probability, "probability that an observation is lost");
   MRPT_SAVE_CONFIG_VAR_COMMENT(seed, "seed of noise and dropouts");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(chaser_model, "exact | second_order");
+  saveChoice(c, s, "chaser_model", chaser_model, kTrackingModelNames,
+             "exact: on the reference | second_order: PD tracking");
   MRPT_SAVE_CONFIG_VAR_COMMENT(tracking_frequency,
                                "[rad/s] natural frequency of second_order tracking");
   MRPT_SAVE_CONFIG_VAR_COMMENT(tracking_damping, "damping ratio of second_order tracking");
@@ -42,15 +58,13 @@ void SimulationOptions::validate(const std::string& s) const {
   requireOption(noise_std >= 0, s, "noise_std", noise_std, "must be >= 0");
   requireOption(dropout_probability >= 0 && dropout_probability < 1, s, "dropout_probability",
                 dropout_probability, "must be in [0, 1)");
-  requireOption(chaser_model == "exact" || chaser_model == "second_order", s, "chaser_model",
-                chaser_model, "must be exact or second_order");
   requireOption(tracking_frequency > 0, s, "tracking_frequency", tracking_frequency, "must be > 0");
   requireOption(tracking_damping > 0, s, "tracking_damping", tracking_damping, "must be > 0");
 }
 
 void TargetOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
                                        const std::string& s) {
-  type = c.read_string(s, "type", type);
+  loadChoice(c, s, "type", type, kTargetTypeNames);
   waypoints = c.read_string(s, "waypoints", waypoints);
   via_points = c.read_string(s, "via_points", via_points);
   MRPT_LOAD_CONFIG_VAR(speed, double, c, s);
@@ -61,7 +75,8 @@ void TargetOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
 }
 
 void TargetOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
-  MRPT_SAVE_CONFIG_VAR_COMMENT(type, "scripted | csv | interpolator | rawlog | mrpt_nav");
+  saveChoice(c, s, "type", type, kTargetTypeNames,
+             "scripted | csv | interpolator | rawlog | mrpt_nav");
   MRPT_SAVE_CONFIG_VAR_COMMENT(waypoints, "scripted: x y z; x y z; ... [m]");
   MRPT_SAVE_CONFIG_VAR_COMMENT(
       via_points, "via-points known to the drone (empty: scripted waypoints after the first)");
@@ -74,15 +89,14 @@ void TargetOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std
 }
 
 void TargetOptions::validate(const std::string& s) const {
-  requireOption(type == "scripted" || type == "csv" || type == "interpolator" || type == "rawlog" ||
-                    type == "mrpt_nav",
-                s, "type", type, "must be scripted, csv, interpolator, rawlog or mrpt_nav");
   requireOption(speed > 0 && std::isfinite(speed), s, "speed", speed, "must be > 0");
-  if (type == "scripted" || type == "mrpt_nav") {
+  if (type == Type::kScripted || type == Type::kMrptNav) {
     requireOption(parsePointList(waypoints, s, "waypoints").size() >= 2, s, "waypoints", waypoints,
-                  "needs at least 2 points (the start, then the route) for a " + type + " target");
+                  std::string("needs at least 2 points (the start, then the route) for a ") +
+                      toString(type) + " target");
   } else {
-    requireOption(!file.empty(), s, "file", "(empty)", "is required for type " + type);
+    requireOption(!file.empty(), s, "file", "(empty)",
+                  std::string("is required for type ") + toString(type));
   }
   parsePointList(via_points, s, "via_points");
   parseNumberList(speed_factors, s, "speed_factors");

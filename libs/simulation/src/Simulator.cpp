@@ -62,10 +62,8 @@ RunRecord simulate(const Scenario& sc, const ProgressCallback& progress,
     start.position = Eigen::Vector3d(p.x, p.y, p.z);
     start.yaw = std::atan2(aim0.y - p.y, aim0.x - p.x);
   }
-  SimulatedVehicle drone(
-      rec.start, start,
-      so.chaser_model == "exact" ? TrackingModel::kExact : TrackingModel::kSecondOrder,
-      so.tracking_frequency, so.tracking_damping);
+  SimulatedVehicle drone(rec.start, start, so.chaser_model, so.tracking_frequency,
+                         so.tracking_damping);
   SimulatedMap map(sc, faults, rec.start);
   ObservationQueue observations;
   ChaseNavigator navigator(drone, map, observations);

@@ -14,10 +14,6 @@ namespace cinechaser {
 
 /// Options of the evaluation (INI section [prediction_eval]).
 struct PredictionEvaluationOptions : public StageOptions {
-  double via_point_spacing =
-      4.0;  ///< [m] via-points are placed at least every this much path length...
-  double via_point_turn =
-      45.0;  ///< [deg] ...and wherever the heading has turned this much since the last one
   double prediction_period = 0.5;  ///< [s] time between two predictions
   double min_history = 3.0;        ///< [s] observed history before the first prediction
   double error_step = 0.1;         ///< [s] ADE samples the displacement error this often
@@ -29,11 +25,26 @@ struct PredictionEvaluationOptions : public StageOptions {
   void validate(const std::string& section) const override;
 };
 
+/// How via-points are placed along a recorded path (INI section [via_points]), for a playback
+/// with `via_points = auto` and for the evaluation of the predictor.
+struct ViaPointPlacementOptions : public StageOptions {
+  double spacing = 4.0;  ///< [m] a via-point at least every this much path length...
+  double turn =
+      45.0;  ///< [deg] ...and wherever the heading has turned this much since the last one
+
+  void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override;
+  void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;
+  void validate(const std::string& section) const override;
+};
+
 /// Via-points along a recorded path (its first point excluded, its last included): a new one
 /// after every `spacing` of path length, or where the heading (over 0.5 m chords) has turned
 /// by `turn_deg` since the last one.
 std::vector<mrpt::math::TPoint3D> placeViaPoints(const TimedPoints& path, double spacing,
                                                  double turn_deg);
+/// The same with the options' spacing and turn.
+std::vector<mrpt::math::TPoint3D> placeViaPoints(const TimedPoints& path,
+                                                 const ViaPointPlacementOptions& options);
 
 /// Mean errors over the cases of one horizon and one subset.
 struct HorizonErrors {

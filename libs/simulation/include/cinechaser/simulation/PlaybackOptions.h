@@ -19,13 +19,9 @@ struct PlaybackOptions : public StageOptions {
                             ///< empty for [playback.target] source = planned
   double duration =
       0.0;  ///< [s] replay at most this long from the first target observation (0: all of it)
-  double tail = 1.0;  ///< [s] keep chasing this long after the last observation
-  std::string via_points =
-      "auto";  ///< "auto": placed along the observed target path; else "x y z; ..." [m]
-  double via_point_spacing =
-      4.0;  ///< [m] auto via-points: at least one per this much path length...
-  double via_point_turn =
-      45.0;  ///< [deg] ...and where the heading turned this much since the last one
+  double tail = 1.0;                ///< [s] keep chasing this long after the last observation
+  std::string via_points = "auto";  ///< "auto": placed along the observed target path
+                                    ///< ([via_points]); else "x y z; ..." [m]
   bool evaluate_prediction = true;  ///< ADE/FDE of the predictor vs constant velocity over the
                                     ///< observed path ([prediction_eval])
 
@@ -36,10 +32,13 @@ struct PlaybackOptions : public StageOptions {
 
 /// Where the target observations come from, INI section [playback.target].
 struct PlaybackTargetOptions : public StageOptions {
-  std::string source =
-      "robot";  ///< robot_pose (CObservationRobotPose) | bearing_range (CObservationBearingRange +
-                ///< the robot's pose) | robot (the recorded robot's path, [playback.robot]) |
-                ///< planned (a path planned through the map's free floor slice)
+  enum class Source {
+    kRobotPose,     ///< robot_pose: CObservationRobotPose
+    kBearingRange,  ///< bearing_range: CObservationBearingRange + the robot's pose
+    kRobot,         ///< robot: the recorded robot's path ([playback.robot])
+    kPlanned,       ///< planned: a path planned through the map's free floor slice
+  };
+  Source source = Source::kRobot;  ///< INI: robot_pose | bearing_range | robot | planned
   std::string sensor_label =
       "";  ///< robot_pose / bearing_range: sensor label of the observations (empty: any label)
   int landmark_id = -1;  ///< bearing_range: landmark ID of the target (-1: the first measurement of
@@ -63,11 +62,18 @@ struct PlaybackTargetOptions : public StageOptions {
 /// The recorded robot's path (the target itself, the bearing sensor's carrier, the 3D scans'
 /// carrier), INI section [playback.robot].
 struct PlaybackRobotOptions : public StageOptions {
-  std::string path = "odometry";  ///< odometry (integrated) | scan_matched (odometry corrected by
-                                  ///< ICP on the 2D scans, [laser_map]) | file
-  std::string odometry =
-      "auto";             ///< auto (actions if the rawlog has any, else observations) | actions
-                          ///< (CActionRobotMovement2D) | observations (CObservationOdometry)
+  enum class Path {
+    kOdometry,     ///< odometry: integrated
+    kScanMatched,  ///< scan_matched: odometry corrected by ICP on the 2D scans ([laser_map])
+    kFile,         ///< file: read from `file`
+  };
+  enum class Odometry {
+    kAuto,          ///< auto: actions if the rawlog has any, else observations
+    kActions,       ///< actions: CActionRobotMovement2D
+    kObservations,  ///< observations: CObservationOdometry
+  };
+  Path path = Path::kOdometry;          ///< INI: odometry | scan_matched | file
+  Odometry odometry = Odometry::kAuto;  ///< INI: auto | actions | observations
   std::string file = "";  ///< path = file: CPose3DInterpolator text ("t x y z yaw pitch roll") or
                           ///< CSV "t,x,y,z" (.csv); relative to the INI's folder
 
@@ -78,11 +84,13 @@ struct PlaybackRobotOptions : public StageOptions {
 
 /// Where the map comes from, INI section [playback.map].
 struct PlaybackMapOptions : public StageOptions {
-  std::string source =
-      "world";  ///< world ([world] + [world.collision] + [world.visibility]) | laser_scans (2D
-                ///< scans along the robot path extruded into walls, [laser_map]) | scans_3d (3D
-                ///< scans inserted into an OctoMap, [playback.octomap], then [world.collision] /
-                ///< [world.visibility])
+  enum class Source {
+    kWorld,       ///< world: [world] + [world.collision] + [world.visibility]
+    kLaserScans,  ///< laser_scans: 2D scans along the robot path extruded into walls ([laser_map])
+    kScans3d,     ///< scans_3d: 3D scans inserted into an OctoMap ([playback.octomap]), then
+                  ///< [world.collision] / [world.visibility]
+  };
+  Source source = Source::kWorld;  ///< INI: world | laser_scans | scans_3d
 
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override;
   void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;
@@ -99,5 +107,10 @@ struct PlaybackOctoMapOptions : public StageOptions {
   void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;
   void validate(const std::string& section) const override;
 };
+
+const char* toString(PlaybackTargetOptions::Source source);
+const char* toString(PlaybackRobotOptions::Path path);
+const char* toString(PlaybackRobotOptions::Odometry odometry);
+const char* toString(PlaybackMapOptions::Source source);
 
 }  // namespace cinechaser

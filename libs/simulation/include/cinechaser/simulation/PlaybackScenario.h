@@ -48,7 +48,8 @@ struct PlaybackScenario {
   PlaybackRobotOptions robot;
   PlaybackMapOptions map;
   PredictionEvaluationOptions prediction_eval;
-  std::string rawlog_path;   ///< the rawlog read (resolved; empty when none)
+  ViaPointPlacementOptions via_point_placement;  ///< [via_points]
+  std::string rawlog_path;                       ///< the rawlog read (resolved; empty when none)
   TimedPoints observations;  ///< target observations in time order, each fed to the pipeline at its
                              ///< own stamp
   std::vector<std::pair<Timestamp, mrpt::poses::CPose3D>>

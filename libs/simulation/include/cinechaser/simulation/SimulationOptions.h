@@ -1,5 +1,6 @@
 #pragma once
 #include <cinechaser/core/Options.h>
+#include <cinechaser/pipeline/SimulatedVehicle.h>
 #include <cinechaser/simulation/ChaseHarness.h>
 
 #include <string>
@@ -16,8 +17,8 @@ struct SimulationOptions : public StageOptions {
   double noise_std = 0.0;          ///< [m] std. dev. of Gaussian noise on each observed coordinate
   double dropout_probability = 0.0;  ///< [-] probability that an observation is lost
   int seed = 1;                      ///< [-] seed of the noise and dropout generator
-  std::string chaser_model =
-      "exact";  ///< exact: the drone follows its reference exactly; second_order: PD tracking
+  TrackingModel chaser_model = TrackingModel::kExact;  ///< exact: the drone follows its reference
+                                                       ///< exactly; second_order: PD tracking
   double tracking_frequency =
       3.0;                        ///< [rad/s] natural frequency of the second-order tracking model
   double tracking_damping = 0.9;  ///< [-] damping ratio of the second-order tracking model
@@ -29,13 +30,19 @@ struct SimulationOptions : public StageOptions {
 
 /// Where the target's motion comes from, INI section [target].
 struct TargetOptions : public StageOptions {
-  std::string type = "scripted";  ///< scripted | csv (t,x,y,z) | interpolator (CPose3DInterpolator
-                                  ///< text) | rawlog (CObservationRobotPose) | mrpt_nav (MRPT
-                                  ///< reactive navigator, [target.mrpt_nav])
-  std::string waypoints = "";     ///< scripted: "x y z; x y z; ..." [m]
-  std::string via_points = "";    ///< via-points G known to the drone, "x y z; ..." [m]; empty: the
-                                  ///< scripted waypoints after the first
-  double speed = 0.5;             ///< [m/s] scripted: nominal speed
+  enum class Type {
+    kScripted,      ///< scripted: a polyline through waypoints at a speed profile
+    kCsv,           ///< csv: t,x,y,z rows
+    kInterpolator,  ///< interpolator: CPose3DInterpolator text
+    kRawlog,        ///< rawlog: CObservationRobotPose
+    kMrptNav,  ///< mrpt_nav: MRPT's reactive navigator through the waypoints ([target.mrpt_nav])
+  };
+  Type type = Type::kScripted;  ///< where the motion comes from (INI: scripted | csv | interpolator
+                                ///< | rawlog | mrpt_nav)
+  std::string waypoints = "";   ///< scripted: "x y z; x y z; ..." [m]
+  std::string via_points = "";  ///< via-points G known to the drone, "x y z; ..." [m]; empty: the
+                                ///< scripted waypoints after the first
+  double speed = 0.5;           ///< [m/s] scripted: nominal speed
   std::string speed_factors = "";  ///< scripted: per-segment speed multipliers (empty: 1)
   std::string pauses = "";         ///< [s] scripted: wait at each waypoint (empty: none)
   std::string file =
@@ -47,5 +54,8 @@ struct TargetOptions : public StageOptions {
   void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;
   void validate(const std::string& section) const override;
 };
+
+const char* toString(TrackingModel model);
+const char* toString(TargetOptions::Type type);
 
 }  // namespace cinechaser
