@@ -277,8 +277,8 @@ RandomChase generateRandomChase(unsigned seed, const RandomChaseSpec& spec, cons
         << "\n[include]\nfiles = " << planner_ini << "\n\n[scenario]\nname = random_" << seed
         << "\n\n[world]\nsource = primitives\npath = world_" << seed
         << ".ini\n\n[world.collision]\nresolution = 0.1\n\n[world.visibility]\nresolution = 0.1\n"
-        << "ignore_below_z = 0.05\n\n[target]\ntype = scripted\nwaypoints = "
-        << pointList(waypoints) << "\nvia_points = " << pointList(via) << "\nspeed = " << speed
+        << "\n[target]\ntype = scripted\nwaypoints = " << pointList(waypoints)
+        << "\nvia_points = " << pointList(via) << "\nspeed = " << speed
         << "\n\n[simulation]\ndt = 0.05\ntail = 1\nobservation_rate = 10\nseed = " << seed << "\n";
     }
     rc.scenario = loadScenario(rc.scenario_ini);

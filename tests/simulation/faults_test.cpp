@@ -419,7 +419,7 @@ Scenario syntheticScenario(const std::string& name, const std::string& world,
       << "[include]\nfiles = " << CINECHASER_SOURCE_DIR << "/config/planner.ini\n"
       << "[world]\nsource = primitives\npath = world.ini\n"
       << "[world.collision]\nresolution = 0.1\n"
-      << "[world.visibility]\nresolution = 0.1\nignore_below_z = 0.05\n"
+      << "[world.visibility]\nresolution = 0.1\n"
       << "[target]\ntype = scripted\n"
       << target << "\n"
       << "[simulation]\ndt = 0.05\ntail = 2\nobservation_rate = 10\nseed = 3\n"

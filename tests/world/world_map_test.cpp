@@ -147,7 +147,9 @@ TEST(WorldMapOctoMap, UnknownAndFloorOptions) {
     unknown += ca == OccupancyGrid::kUnknown;
     EXPECT_EQ(b.cellAtIndex(idx), ca == OccupancyGrid::kUnknown ? OccupancyGrid::kOccupied : ca);
     const int k = static_cast<int>(idx / (static_cast<std::size_t>(g.nx) * g.ny));
-    EXPECT_EQ(c.cellAtIndex(idx), g.cellCenter(0, 0, k).z < 0.2 ? OccupancyGrid::kFree : ca);
+    // A voxel is freed when its lower face lies below the height.
+    EXPECT_EQ(c.cellAtIndex(idx),
+              g.min.z + k * g.resolution < 0.2 - 1e-9 ? OccupancyGrid::kFree : ca);
   }
   EXPECT_GT(unknown, 0u);
 }

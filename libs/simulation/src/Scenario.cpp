@@ -130,12 +130,14 @@ void loadChaseSections(const mrpt::config::CConfigFileBase& cfg, Scenario& sc) {
 }
 
 void rasterizeWorld(const WorldMap& world, const mrpt::config::CConfigFileBase& cfg, Scenario& sc) {
-  RasterOptions rc, rv;
+  RasterOptions rc, rv = RasterOptions::visibilityDefaults();
   loadOptionsStrict(rc, cfg, "world.collision");
   loadOptionsStrict(rv, cfg, "world.visibility");
   sc.world_description = world.description();
   sc.collision_grid = world.rasterize(rc);
-  sc.visibility_grid = world.rasterize(rv);
+  FloorDetection floor;
+  sc.visibility_grid = world.rasterize(rv, &floor);
+  if (rv.floor_auto) sc.world_description += "; visibility field: " + floor.description();
 }
 
 void computeFields(Scenario& sc, bool shared_field) {

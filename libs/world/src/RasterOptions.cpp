@@ -31,7 +31,27 @@ void RasterOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
   region_min = readPoint(c, s, "region_min", region_min);
   region_max = readPoint(c, s, "region_max", region_max);
   MRPT_LOAD_CONFIG_VAR(unknown_is_occupied, bool, c, s);
-  MRPT_LOAD_CONFIG_VAR(ignore_below_z, double, c, s);
+  const std::string floor = c.read_string(s, "ignore_below_z", "");
+  if (floor == "auto") {
+    floor_auto = true;
+  } else if (!floor.empty()) {
+    floor_auto = false;
+    MRPT_LOAD_CONFIG_VAR(ignore_below_z, double, c, s);
+  }
+  MRPT_LOAD_CONFIG_VAR(floor_max_thickness, double, c, s);
+}
+
+RasterOptions RasterOptions::visibilityDefaults() {
+  RasterOptions o;
+  o.floor_auto = true;
+  return o;
+}
+
+RasterOptions RasterOptions::defaultsFor(const std::string& section) {
+  const std::string tail = "visibility";
+  const bool vis = section.size() >= tail.size() &&
+                   section.compare(section.size() - tail.size(), tail.size(), tail) == 0;
+  return vis ? visibilityDefaults() : RasterOptions();
 }
 
 void RasterOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
@@ -44,8 +64,18 @@ void RasterOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std
   c.write(s, "region_max", region_max_text, mrpt::config::MRPT_SAVE_NAME_PADDING(),
           mrpt::config::MRPT_SAVE_VALUE_PADDING(), "[m] x y z, upper corner when region = box");
   MRPT_SAVE_CONFIG_VAR_COMMENT(unknown_is_occupied, "unknown voxels count as occupied");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(
-      ignore_below_z, "[m] voxels with centre below this height become free; -inf keeps all");
+  if (floor_auto) {
+    c.write(s, "ignore_below_z", std::string("auto"), mrpt::config::MRPT_SAVE_NAME_PADDING(),
+            mrpt::config::MRPT_SAVE_VALUE_PADDING(),
+            "auto (detect the floor per column) | [m] voxels reaching below this height become "
+            "free | -inf keeps all");
+  } else {
+    MRPT_SAVE_CONFIG_VAR_COMMENT(ignore_below_z,
+                                 "auto (detect the floor per column) | [m] voxels reaching below "
+                                 "this height become free | -inf keeps all");
+  }
+  MRPT_SAVE_CONFIG_VAR_COMMENT(floor_max_thickness,
+                               "[m] auto: thickest lowest occupied run that counts as floor");
 }
 
 void RasterOptions::validate(const std::string& section) const {
@@ -61,7 +91,9 @@ void RasterOptions::validate(const std::string& section) const {
   }
   requireOption(
       !std::isnan(ignore_below_z) && ignore_below_z != std::numeric_limits<double>::infinity(),
-      section, "ignore_below_z", ignore_below_z, "must be a number or -inf");
+      section, "ignore_below_z", ignore_below_z, "must be auto, a number or -inf");
+  requireOption(floor_max_thickness > 0 && floor_max_thickness <= 10, section,
+                "floor_max_thickness", floor_max_thickness, "must be in (0, 10] m");
 }
 
 }  // namespace cinechaser

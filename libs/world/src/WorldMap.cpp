@@ -307,7 +307,7 @@ WorldMap WorldMap::loadFromConfigFile(const std::string& ini_path, const std::st
 RasterOptions loadRasterOptions(const std::string& ini_path, const std::string& section) {
   mrpt::config::CConfigFileMemory cfg;
   loadLayeredIni(ini_path, cfg);
-  RasterOptions options;
+  RasterOptions options = RasterOptions::defaultsFor(section);
   try {
     loadOptionsStrict(options, cfg, section);
   } catch (const ConfigError& e) {
@@ -352,8 +352,9 @@ GridGeometry WorldMap::gridGeometry(const RasterOptions& options) const {
   return g;
 }
 
-OccupancyGrid WorldMap::rasterize(const RasterOptions& options) const {
+OccupancyGrid WorldMap::rasterize(const RasterOptions& options, FloorDetection* floor) const {
   const GridGeometry g = gridGeometry(options);
+  const double r = g.resolution;
   OccupancyGrid grid(g, OccupancyGrid::kUnknown);
   switch (impl_->source) {
     case Source::kOctoMap:
@@ -368,12 +369,20 @@ OccupancyGrid WorldMap::rasterize(const RasterOptions& options) const {
       rasterizePrimitives(impl_->primitives, grid);
       break;
   }
+  // The floor is found in what the map says, before unknown space is turned into obstacles.
+  FloorDetection found;
+  if (options.floor_auto) {
+    found = detectFloor(grid, options.floor_max_thickness);
+    removeFloor(grid, found);
+  }
+  if (floor) *floor = found;
   if (options.unknown_is_occupied)
     for (std::size_t idx = 0; idx < g.size(); ++idx)
       if (grid.cellAtIndex(idx) == OccupancyGrid::kUnknown)
         grid.setCellAtIndex(idx, OccupancyGrid::kOccupied);
+  // A voxel that reaches below the height is freed: its lower face, not its centre, is compared.
   const std::size_t layer = static_cast<std::size_t>(g.nx) * g.ny;
-  for (int k = 0; k < g.nz && g.cellCenter(0, 0, k).z < options.ignore_below_z; ++k)
+  for (int k = 0; k < g.nz && g.min.z + k * r < options.ignore_below_z - kFaceTol * r; ++k)
     for (std::size_t idx = k * layer; idx < (k + 1) * layer; ++idx)
       grid.setCellAtIndex(idx, OccupancyGrid::kFree);
   return grid;

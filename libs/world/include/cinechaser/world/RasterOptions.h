@@ -19,9 +19,17 @@ struct RasterOptions : public StageOptions {
   bool unknown_is_occupied = false;  ///< unknown voxels count as occupied (else they stay unknown,
                                      ///< which the ESDF treats as free)
   double ignore_below_z =
-      -std::numeric_limits<double>::infinity();  ///< [m] voxels whose centre lies below this height
-                                                 ///< are made free (removes a floor); -inf keeps
-                                                 ///< all
+      -std::numeric_limits<double>::infinity();  ///< [m] voxels that reach below this height (lower
+                                                 ///< face < it) are made free; -inf keeps all
+  bool floor_auto = false;  ///< INI `ignore_below_z = auto`: detect the floor per column and free
+                            ///< it (detectFloor); the default of [world.visibility]
+  double floor_max_thickness = 0.5;  ///< [m] auto: a column's lowest occupied run counts as floor
+                                     ///< when it is at most this thick
+
+  /// The defaults of a visibility field: as the struct's, with ignore_below_z = auto.
+  static RasterOptions visibilityDefaults();
+  /// visibilityDefaults() for a section whose name ends in "visibility", else the defaults.
+  static RasterOptions defaultsFor(const std::string& section);
 
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override;
   void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;

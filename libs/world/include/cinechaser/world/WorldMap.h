@@ -1,5 +1,6 @@
 #pragma once
 // A 3D world map from one of several sources, rasterised on demand into dense grids.
+#include <cinechaser/world/FloorDetection.h>
 #include <cinechaser/world/MapSourceOptions.h>
 #include <cinechaser/world/OccupancyGrid.h>
 #include <cinechaser/world/PrimitiveWorld.h>
@@ -31,9 +32,10 @@ class MapLoadError : public std::runtime_error {
 ///   bounding box are free (a cloud carries no free-space information);
 /// - primitives: a voxel is occupied if its centre lies in a solid; other voxels inside
 ///   the world's bounds are free.
-/// Voxels outside the map's bounds are unknown. Then RasterOptions apply: unknown ->
-/// occupied if unknown_is_occupied, and every voxel whose centre is below ignore_below_z
-/// becomes free.
+/// Voxels outside the map's bounds are unknown. Then RasterOptions apply: with ignore_below_z
+/// = auto the floor found by detectFloor (and what lies below it) becomes free; unknown ->
+/// occupied if unknown_is_occupied; every voxel whose lower face is below a numeric
+/// ignore_below_z becomes free.
 class WorldMap {
  public:
   enum class Source { kOctoMap, kPointCloud, kPrimitives };
@@ -85,8 +87,9 @@ class WorldMap {
   /// so that voxels align with an octomap's leaves of the same size). Throws as rasterize().
   GridGeometry gridGeometry(const RasterOptions& options) const;
   /// The dense 3-state grid (rules in the class comment). Throws ConfigError when options
-  /// fail validate(), std::invalid_argument when the grid would exceed kMaxCells.
-  OccupancyGrid rasterize(const RasterOptions& options) const;
+  /// fail validate(), std::invalid_argument when the grid would exceed kMaxCells. With
+  /// ignore_below_z = auto, `floor` (if given) receives what detectFloor found.
+  OccupancyGrid rasterize(const RasterOptions& options, FloorDetection* floor = nullptr) const;
 
   static constexpr std::size_t kMaxCells = 400'000'000;
 
