@@ -2,6 +2,7 @@
 //   cinechaser config/default.ini --output-dir out [--set preplanner.w_v=5 ...]
 //   cinechaser share/scenarios/table1/suite.ini --output-dir out
 //   cinechaser --write-default-config all.ini
+#include <cinechaser/core/ProcessStats.h>
 #include <cinechaser/io/AtomicFile.h>
 #include <cinechaser/report/ChaseRun.h>
 #include <cinechaser/report/SummaryTable.h>
@@ -11,6 +12,7 @@
 #include <mrpt/3rdparty/tclap/CmdLine.h>
 
 #include <unistd.h>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
@@ -41,7 +43,7 @@ void writeDefaults(const std::string& path) {
   mrpt::config::CConfigFileMemory cfg;
   MapSourceOptions().saveToConfigFile(cfg, "world");
   RasterOptions().saveToConfigFile(cfg, "world.collision");
-  RasterOptions().saveToConfigFile(cfg, "world.visibility");
+  RasterOptions::visibilityDefaults().saveToConfigFile(cfg, "world.visibility");
   TargetOptions().saveToConfigFile(cfg, "target");
   CameraOptions().saveToConfigFile(cfg, "camera");
   SimulationOptions().saveToConfigFile(cfg, "simulation");
@@ -90,7 +92,8 @@ int main(int argc, char** argv) {
 
     const std::vector<SuiteRun> runs = expandRunInputs(inputs.getValue());
     std::vector<SummaryColumn> columns;
-    int failures = 0;
+    int failures = 0;                      // runs with collisions
+    std::vector<std::string> failed_runs;  // runs whose verdict is failed
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
     std::size_t completed = 0;
@@ -101,11 +104,15 @@ int main(int argc, char** argv) {
         current = runs[i].label.empty() ? runs[i].ini_path : runs[i].label;
         auto overrides = runs[i].overrides;
         for (const auto& s : sets.getValue()) overrides.push_back(s);
+        const auto load_start = std::chrono::steady_clock::now();
         Scenario sc = loadScenario(runs[i].ini_path, overrides);
+        const std::chrono::duration<double> load_s = std::chrono::steady_clock::now() - load_start;
         if (!runs[i].label.empty()) sc.name = runs[i].label;
         std::printf("[%zu/%zu] %s: %s; target path %.1f m over %.1f s\n", i + 1, runs.size(),
                     sc.name.c_str(), sc.world_description.c_str(), sc.target.length(),
                     sc.target.endTime() - sc.target.startTime());
+        std::printf("  start-up: scenario and fields loaded in %.2f s, peak memory %.0f MB\n",
+                    load_s.count(), peakResidentMemoryMb());
         std::fflush(stdout);
         current = sc.name;
         const bool show = !quiet.getValue() && sc.simulation.harness.progress;
@@ -125,8 +132,10 @@ int main(int argc, char** argv) {
           if (tty && t >= total) std::fprintf(stderr, "\n");
         });
         printMetrics(r);
-        std::printf("  outputs: %s/\n", r.directory.c_str());
+        std::printf("  verdict: %s\n  outputs: %s/\n", r.verdict.summary().c_str(),
+                    r.directory.c_str());
         if (r.metrics.collisions > 0) ++failures;
+        if (r.verdict.failed()) failed_runs.push_back(sc.name);
         columns.push_back({sc.name, r.metrics, runs[i].parameters});
         ++completed;
       }
@@ -153,11 +162,9 @@ int main(int argc, char** argv) {
           signalName(g_signal), runs.size());
       return 128 + g_signal;
     }
-    if (failures > 0) {
-      std::fprintf(stderr, "cinechaser: %d run(s) had collisions\n", failures);
-      return 2;
-    }
-    return 0;
+    const RunsExitStatus exit = runsExitStatus(runs.size(), failures, failed_runs);
+    if (exit.status != 0) std::fprintf(stderr, "cinechaser: %s\n", exit.message.c_str());
+    return exit.status;
   } catch (const TCLAP::ArgException& e) {
     std::fprintf(stderr, "cinechaser: bad argument %s: %s\n", e.argId().c_str(), e.error().c_str());
     return 1;

@@ -2,6 +2,7 @@
 //   cinechaser_playback share/playback/sena_faculty.ini --output-dir out [--set
 //   playback.duration=20 ...] cinechaser_playback share/playback/batch.ini --output-dir out      (a
 //   [suite] list: summary tables) cinechaser_playback --write-default-config all.ini
+#include <cinechaser/core/ProcessStats.h>
 #include <cinechaser/io/AtomicFile.h>
 #include <cinechaser/pipeline/NavigatorOptions.h>
 #include <cinechaser/report/ChaseRun.h>
@@ -12,6 +13,7 @@
 #include <cinechaser/world/RasterOptions.h>
 #include <mrpt/3rdparty/tclap/CmdLine.h>
 
+#include <chrono>
 #include <cstdio>
 #include <string>
 
@@ -28,7 +30,7 @@ void writeDefaults(const std::string& path) {
   PlaybackOctoMapOptions().saveToConfigFile(cfg, "playback.octomap");
   MapSourceOptions().saveToConfigFile(cfg, "world");
   RasterOptions().saveToConfigFile(cfg, "world.collision");
-  RasterOptions().saveToConfigFile(cfg, "world.visibility");
+  RasterOptions::visibilityDefaults().saveToConfigFile(cfg, "world.visibility");
   LaserScanMapOptions().saveToConfigFile(cfg, "laser_map");
   CameraOptions().saveToConfigFile(cfg, "camera");
   ChaseOptions().save(cfg);
@@ -67,7 +69,7 @@ void printRun(const PlaybackOutput& r) {
   } else if (!r.prediction_note.empty()) {
     std::printf("  %s\n", r.prediction_note.c_str());
   }
-  std::printf("  outputs: %s/\n", r.directory.c_str());
+  std::printf("  verdict: %s\n  outputs: %s/\n", r.verdict.summary().c_str(), r.directory.c_str());
 }
 
 }  // namespace
@@ -100,11 +102,14 @@ int main(int argc, char** argv) {
     const std::vector<SuiteRun> runs = expandRunInputs(inputs.getValue());
     std::vector<SummaryColumn> columns;
     std::vector<PredictionSummaryRow> predictions;
-    int failures = 0;
+    int failures = 0;                      // runs with collisions
+    std::vector<std::string> failed_runs;  // runs whose verdict is failed
     for (std::size_t i = 0; i < runs.size(); ++i) {
       auto overrides = runs[i].overrides;
       for (const auto& s : sets.getValue()) overrides.push_back(s);
+      const auto load_start = std::chrono::steady_clock::now();
       PlaybackScenario ps = loadPlaybackScenario(runs[i].ini_path, overrides);
+      const std::chrono::duration<double> load_s = std::chrono::steady_clock::now() - load_start;
       if (!runs[i].label.empty()) ps.scenario.name = runs[i].label;
       const auto& name = ps.scenario.name;
       std::printf(
@@ -113,6 +118,8 @@ int main(int argc, char** argv) {
           secondsBetween(ps.observations.front().stamp, ps.observations.back().stamp),
           ps.target.source.c_str(), ps.scenario.via_points.size(),
           ps.scenario.world_description.c_str());
+      std::printf("  start-up: sequence and fields loaded in %.2f s, peak memory %.0f MB\n",
+                  load_s.count(), peakResidentMemoryMb());
       std::fflush(stdout);
       const bool show = !quiet.getValue() && ps.playback.harness.progress;
       PlaybackOutput r = runPlayback(ps, out_dir.getValue(), [&](double t, double total) {
@@ -121,6 +128,7 @@ int main(int argc, char** argv) {
       if (show) std::fprintf(stderr, "\n");
       printRun(r);
       if (r.metrics.collisions > 0) ++failures;
+      if (r.verdict.failed()) failed_runs.push_back(name);
       columns.push_back({name, r.metrics, runs[i].parameters});
       predictions.push_back({name, std::move(r.prediction), r.prediction_note});
     }
@@ -136,11 +144,9 @@ int main(int argc, char** argv) {
           table.markdown().c_str(), predictionSummaryMarkdown(predictions).c_str(), d.c_str(),
           d.c_str(), d.c_str(), d.c_str());
     }
-    if (failures > 0) {
-      std::fprintf(stderr, "cinechaser_playback: %d run(s) had collisions\n", failures);
-      return 2;
-    }
-    return 0;
+    const RunsExitStatus exit = runsExitStatus(runs.size(), failures, failed_runs);
+    if (exit.status != 0) std::fprintf(stderr, "cinechaser_playback: %s\n", exit.message.c_str());
+    return exit.status;
   } catch (const TCLAP::ArgException& e) {
     std::fprintf(stderr, "cinechaser_playback: bad argument %s: %s\n", e.argId().c_str(),
                  e.error().c_str());

@@ -181,6 +181,48 @@ AppRun interrupted(int sig, double delay, const std::string& out) {
   return r;
 }
 
+/// A short scripted chase on the small world, with `extra` appended (e.g. a [simulation] key).
+std::string shortChase(const std::string& name, const std::string& waypoints,
+                       const std::string& simulation_extra = "") {
+  return write(name + ".ini", smallWorldBase() + "[scenario]\nname = " + name +
+                                  "\n[target]\ntype = scripted\nwaypoints = " + waypoints +
+                                  "\nspeed = 0.6\n[simulation]\ntail = 1\n" + simulation_extra);
+}
+
+/// Runs `ini` and checks the printed verdict, metrics.json's verdict and the exit status.
+void expectVerdict(const std::string& ini, const std::string& verdict, int exit_code) {
+  const std::string out = dir() + "/out_" + fs::path(ini).stem().string();
+  fs::remove_all(out);
+  const AppRun r = runApp(ini + " --output-dir " + out + " -q");
+  EXPECT_EQ(r.exit_code, exit_code) << r.output;
+  EXPECT_NE(r.output.find("verdict: " + verdict), std::string::npos) << r.output;
+  const std::string json = read(out + "/" + fs::path(ini).stem().string() + "/metrics.json");
+  EXPECT_NE(json.find("\"verdict\": \"" + verdict + "\""), std::string::npos) << json;
+  if (exit_code == 3)
+    EXPECT_NE(r.output.find("run(s) failed (verdict failed)"), std::string::npos) << r.output;
+}
+
+constexpr const char* kInsideRoute = "-2.5 -2.5 0.3; 0 -2.5 0.3; 0 0 0.3";
+
+TEST(RunVerdict, NormalShortRunIsOk) {
+  expectVerdict(shortChase("verdict_ok", kInsideRoute), "ok", 0);
+}
+
+TEST(RunVerdict, ChaserStartOutsideTheMapFails) {
+  expectVerdict(shortChase("verdict_start_outside", kInsideRoute, "chaser_start = 30 30 2\n"),
+                "failed", 3);
+}
+
+TEST(RunVerdict, ChaserStartInAWallFails) {
+  expectVerdict(shortChase("verdict_start_in_wall", kInsideRoute, "chaser_start = 2 2 1\n"),
+                "failed", 3);
+}
+
+TEST(RunVerdict, TargetPathLeavingTheMapFails) {
+  expectVerdict(shortChase("verdict_target_leaves", "-2.5 -2.5 0.3; -6 -2.5 0.3; -20 -2.5 0.3"),
+                "failed", 3);
+}
+
 TEST(Interrupt, SigintAndSigtermLeaveCompleteOutputsOrNoneAndSaySo) {
   constexpr double kDelay = 4.0;  // [s] into the first run of the suite (each run takes longer)
   for (const int sig : {SIGINT, SIGTERM}) {

@@ -19,6 +19,7 @@ RunOutput runScenario(const Scenario& sc, const std::string& out_dir,
   out.name = sc.name;
   out.record = simulate(sc, progress);
   out.metrics = computeMetrics(out.record);
+  out.verdict = computeVerdict(out.record, out.metrics);
   out.directory = writeFolderAtomically(out_dir, sc.name, [&](const std::string& dir) {
     FigureOptions fo;
     fo.desired_distance_m = sc.chase.preplanner.d_des;
@@ -71,6 +72,7 @@ PlaybackOutput runPlayback(const PlaybackScenario& ps, const std::string& out_di
   out.name = sc.name;
   out.record = replay(ps, progress);
   out.metrics = computeMetrics(out.record);
+  out.verdict = computeVerdict(out.record, out.metrics);
   if (ps.playback.evaluate_prediction) {
     try {
       out.prediction =

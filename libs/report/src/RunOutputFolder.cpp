@@ -17,9 +17,10 @@ std::vector<std::string> writeRunOutputFolder(const std::string& dir, const RunR
   const auto path = [&](const char* name) { return (std::filesystem::path(dir) / name).string(); };
   std::vector<std::string> written;
   const RunMetrics m = computeMetrics(run);
-  writeMetricsJson(written.emplace_back(path(kMetricsJsonFile)), m, run.name);
+  const RunVerdict verdict = computeVerdict(run, m);
+  writeMetricsJson(written.emplace_back(path(kMetricsJsonFile)), m, run.name, &verdict);
   writeMetricsCsv(written.emplace_back(path(kMetricsCsvFile)), m, run.name);
-  writeMetricsMarkdown(written.emplace_back(path(kMetricsMarkdownFile)), m, run.name);
+  writeMetricsMarkdown(written.emplace_back(path(kMetricsMarkdownFile)), m, run.name, &verdict);
   writeSamplesCsv(written.emplace_back(path(kSamplesCsvFile)), run);
   writeReplansCsv(written.emplace_back(path(kReplansCsvFile)), run);
   writeRunRawlog(written.emplace_back(path(kRunRawlogFile)), run);

@@ -76,8 +76,16 @@ std::string pointVals(const mrpt::math::TPoint3D& p) {
 
 }  // namespace
 
-std::string metricsJsonText(const RunMetrics& m, const std::string& run_name) {
+std::string metricsJsonText(const RunMetrics& m, const std::string& run_name,
+                            const RunVerdict* verdict) {
   std::string s = "{\n  \"run\": " + jsonString(run_name);
+  if (verdict) {
+    s +=
+        ",\n  \"verdict\": " + jsonString(toString(verdict->level)) + ",\n  \"verdict_reasons\": [";
+    for (std::size_t i = 0; i < verdict->reasons.size(); ++i)
+      s += (i == 0 ? "" : ", ") + jsonString(verdict->reasons[i]);
+    s += "]";
+  }
   for (const auto& f : scalarFields(m))
     s += ",\n  " + jsonString(f.key) + ": " + jsonNumber(f.value);
   s += ",\n  \"timing_ms\": {";
@@ -108,9 +116,11 @@ std::string metricsCsvText(const RunMetrics& m, const std::string& run_name) {
   return head + "\n" + row + "\n";
 }
 
-std::string metricsMarkdownText(const RunMetrics& m, const std::string& run_name) {
-  std::string s =
-      "Metrics of run `" + run_name + "`\n\n| metric | value | unit |\n|---|---:|---|\n";
+std::string metricsMarkdownText(const RunMetrics& m, const std::string& run_name,
+                                const RunVerdict* verdict) {
+  std::string s = "Metrics of run `" + run_name + "`\n\n";
+  if (verdict) s += "Verdict: " + verdict->summary() + "\n\n";
+  s += "| metric | value | unit |\n|---|---:|---|\n";
   for (const auto& f : scalarFields(m)) {
     const std::string v = f.integer ? formatDouble(f.value) : textformat::formatFixed(f.value, 3);
     s += "| " + f.label + " | " + v + " | " + f.unit + " |\n";
@@ -152,15 +162,16 @@ std::string replansCsvText(const RunRecord& run) {
   return s;
 }
 
-void writeMetricsJson(const std::string& path, const RunMetrics& m, const std::string& run_name) {
-  writeFileAtomic(path, metricsJsonText(m, run_name));
+void writeMetricsJson(const std::string& path, const RunMetrics& m, const std::string& run_name,
+                      const RunVerdict* verdict) {
+  writeFileAtomic(path, metricsJsonText(m, run_name, verdict));
 }
 void writeMetricsCsv(const std::string& path, const RunMetrics& m, const std::string& run_name) {
   writeFileAtomic(path, metricsCsvText(m, run_name));
 }
-void writeMetricsMarkdown(const std::string& path, const RunMetrics& m,
-                          const std::string& run_name) {
-  writeFileAtomic(path, metricsMarkdownText(m, run_name));
+void writeMetricsMarkdown(const std::string& path, const RunMetrics& m, const std::string& run_name,
+                          const RunVerdict* verdict) {
+  writeFileAtomic(path, metricsMarkdownText(m, run_name, verdict));
 }
 void writeSamplesCsv(const std::string& path, const RunRecord& run) {
   writeFileAtomic(path, samplesCsvText(run));

@@ -4,6 +4,7 @@
 #include <cinechaser/prediction/PredictionEvaluation.h>
 #include <cinechaser/simulation/PlaybackRun.h>
 #include <cinechaser/simulation/RunRecord.h>
+#include <cinechaser/simulation/RunVerdict.h>
 #include <cinechaser/simulation/Simulator.h>
 
 #include <optional>
@@ -17,6 +18,7 @@ struct RunOutput {
   std::string directory;  ///< where its files are
   RunRecord record;
   RunMetrics metrics;
+  RunVerdict verdict;  ///< computeVerdict(record, metrics), also in metrics.json
 };
 
 /// Simulates `scenario` and writes into `<out_dir>/<name>/`: metrics.json, metrics.md,
@@ -35,6 +37,7 @@ struct PlaybackOutput {
   std::string directory;  ///< where its files are
   RunRecord record;
   RunMetrics metrics;
+  RunVerdict verdict;  ///< computeVerdict(record, metrics), also in metrics.json
   std::optional<PredictionEvaluation> prediction;  ///< when evaluated
   std::string prediction_note;                     ///< why it was not evaluated (else empty)
 };

@@ -20,10 +20,10 @@ inline constexpr const char* kTopDownPngFile = "topdown.png";
 inline constexpr const char* kTimePlotsPngFile = "timeplots.png";
 
 /// Creates `dir` (with parents) and writes the files above for `run` (metrics computed with
-/// computeMetrics). `grid` may be null (no obstacles in the top-down figure). The time plots
-/// are skipped for a run without samples, the top-down figure when there is nothing to draw.
-/// Returns the paths written, in the order above. Throws std::runtime_error on a write failure
-/// (files written before it stay complete).
+/// computeMetrics, verdict with computeVerdict). `grid` may be null (no obstacles in the top-down
+/// figure). The time plots are skipped for a run without samples, the top-down figure when there is
+/// nothing to draw. Returns the paths written, in the order above. Throws std::runtime_error on a
+/// write failure (files written before it stay complete).
 std::vector<std::string> writeRunOutputFolder(const std::string& dir, const RunRecord& run,
                                               const OccupancyGrid* grid,
                                               const FigureOptions& figures);

@@ -3,6 +3,7 @@
 // The `...Text` functions return the file contents; the `write...` functions write them with
 // writeFileAtomic (a file is complete or absent). Formats are described in doc/io.md.
 #include <cinechaser/simulation/RunRecord.h>
+#include <cinechaser/simulation/RunVerdict.h>
 
 #include <string>
 
@@ -12,18 +13,24 @@ namespace cinechaser {
 /// timing_ms {prediction, preplanning, smoothing, total} x {median, p95, max},
 /// sim_duration_s) plus "run" (the name). Numbers use the shortest round-trip form;
 /// NaN and +-Inf (e.g. min_clearance_m of a run without samples) are written as null.
-std::string metricsJsonText(const RunMetrics& m, const std::string& run_name);
-void writeMetricsJson(const std::string& path, const RunMetrics& m, const std::string& run_name);
+/// With a verdict, also "verdict" ("ok" | "degraded" | "failed") and "verdict_reasons" (an
+/// array of sentences, empty for ok), right after "run".
+std::string metricsJsonText(const RunMetrics& m, const std::string& run_name,
+                            const RunVerdict* verdict = nullptr);
+void writeMetricsJson(const std::string& path, const RunMetrics& m, const std::string& run_name,
+                      const RunVerdict* verdict = nullptr);
 
 /// metrics.csv: a header row of the flattened JSON keys (timing as timing_ms_total_median
 /// etc.) and one row of values; non-finite values as "nan"/"inf".
 std::string metricsCsvText(const RunMetrics& m, const std::string& run_name);
 void writeMetricsCsv(const std::string& path, const RunMetrics& m, const std::string& run_name);
 
-/// metrics.md: a Markdown table "| metric | value | unit |".
-std::string metricsMarkdownText(const RunMetrics& m, const std::string& run_name);
-void writeMetricsMarkdown(const std::string& path, const RunMetrics& m,
-                          const std::string& run_name);
+/// metrics.md: a Markdown table "| metric | value | unit |", after a "Verdict: ..." line when
+/// a verdict is given.
+std::string metricsMarkdownText(const RunMetrics& m, const std::string& run_name,
+                                const RunVerdict* verdict = nullptr);
+void writeMetricsMarkdown(const std::string& path, const RunMetrics& m, const std::string& run_name,
+                          const RunVerdict* verdict = nullptr);
 
 /// samples.csv: one row per RunSample (columns named like its fields, points as _x/_y/_z,
 /// booleans as 0/1).

@@ -1,0 +1,9 @@
+#pragma once
+// What the process has used so far, for the apps' start-up line.
+
+namespace cinechaser {
+
+/// [MB] peak resident memory of this process (getrusage ru_maxrss), 0 when unknown.
+double peakResidentMemoryMb();
+
+}  // namespace cinechaser
