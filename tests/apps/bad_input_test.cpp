@@ -198,7 +198,7 @@ void expectVerdict(const std::string& ini, const std::string& verdict, int exit_
   EXPECT_NE(r.output.find("verdict: " + verdict), std::string::npos) << r.output;
   const std::string json = read(out + "/" + fs::path(ini).stem().string() + "/metrics.json");
   EXPECT_NE(json.find("\"verdict\": \"" + verdict + "\""), std::string::npos) << json;
-  if (exit_code == 3)
+  if (exit_code != 0)
     EXPECT_NE(r.output.find("run(s) failed (verdict failed)"), std::string::npos) << r.output;
 }
 
@@ -214,8 +214,9 @@ TEST(RunVerdict, ChaserStartOutsideTheMapFails) {
 }
 
 TEST(RunVerdict, ChaserStartInAWallFails) {
+  // Inside the wall is a collision from the first sample: the collision exit status (2) wins.
   expectVerdict(shortChase("verdict_start_in_wall", kInsideRoute, "chaser_start = 2 2 1\n"),
-                "failed", 3);
+                "failed", 2);
 }
 
 TEST(RunVerdict, TargetPathLeavingTheMapFails) {

@@ -495,7 +495,7 @@ TEST(WorldMapOptions, ShippedConfigsLoad) {
   const WorldMap city = WorldMap::loadFromConfigFile(root + "/config/default.ini");
   EXPECT_EQ(city.source(), WorldMap::Source::kPrimitives);
   const RasterOptions vis = loadRasterOptions(root + "/config/default.ini", "world.visibility");
-  EXPECT_GT(vis.ignore_below_z, -1.0);
+  EXPECT_TRUE(vis.floor_auto);  // the default of a visibility section: the floor is removed
   if (!fs::exists(kGeb079)) GTEST_SKIP() << "missing " << kGeb079;
   const WorldMap geb = WorldMap::loadFromConfigFile(root + "/config/geb079.ini");
   EXPECT_EQ(geb.source(), WorldMap::Source::kOctoMap);
