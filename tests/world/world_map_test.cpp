@@ -147,7 +147,9 @@ TEST(WorldMapOctoMap, UnknownAndFloorOptions) {
     unknown += ca == OccupancyGrid::kUnknown;
     EXPECT_EQ(b.cellAtIndex(idx), ca == OccupancyGrid::kUnknown ? OccupancyGrid::kOccupied : ca);
     const int k = static_cast<int>(idx / (static_cast<std::size_t>(g.nx) * g.ny));
-    EXPECT_EQ(c.cellAtIndex(idx), g.cellCenter(0, 0, k).z < 0.2 ? OccupancyGrid::kFree : ca);
+    // A voxel is freed when its lower face lies below the height.
+    EXPECT_EQ(c.cellAtIndex(idx),
+              g.min.z + k * g.resolution < 0.2 - 1e-9 ? OccupancyGrid::kFree : ca);
   }
   EXPECT_GT(unknown, 0u);
 }
@@ -493,7 +495,7 @@ TEST(WorldMapOptions, ShippedConfigsLoad) {
   const WorldMap city = WorldMap::loadFromConfigFile(root + "/config/default.ini");
   EXPECT_EQ(city.source(), WorldMap::Source::kPrimitives);
   const RasterOptions vis = loadRasterOptions(root + "/config/default.ini", "world.visibility");
-  EXPECT_GT(vis.ignore_below_z, -1.0);
+  EXPECT_TRUE(vis.floor_auto);  // the default of a visibility section: the floor is removed
   if (!fs::exists(kGeb079)) GTEST_SKIP() << "missing " << kGeb079;
   const WorldMap geb = WorldMap::loadFromConfigFile(root + "/config/geb079.ini");
   EXPECT_EQ(geb.source(), WorldMap::Source::kOctoMap);
