@@ -95,7 +95,7 @@ TEST(EsdfVsDynamicEdtOctomap, EqualOnGeb079) {
   for (bool unknown_occupied : {false, true}) {
     RasterOptions o;
     o.resolution = 0.08;
-    o.region = "box";
+    o.region = RasterOptions::Region::kBox;
     o.region_min = {-4, -4, -0.4};
     o.region_max = {6, 4, 2.9};
     o.unknown_is_occupied = unknown_occupied;

@@ -125,7 +125,7 @@ mrpt::maps::CSimplePointsMap floorCloud(double floor_z) {
 RasterOptions boxRegion() {
   RasterOptions o;
   o.resolution = kRes;
-  o.region = "box";
+  o.region = RasterOptions::Region::kBox;
   o.region_min = {0, 0, -0.5};
   o.region_max = {2, 2, 2};
   return o;

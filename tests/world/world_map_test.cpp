@@ -160,7 +160,7 @@ TEST(WorldMapOctoMap, RegionBoxCropsTheSameCells) {
   RasterOptions full;
   full.resolution = kLeaf;
   RasterOptions box = full;
-  box.region = "box";
+  box.region = RasterOptions::Region::kBox;
   box.region_min = {-0.33, -0.27, -0.2};  // snapped outwards to -0.4 -0.3 -0.2
   box.region_max = {0.71, 0.5, 0.31};     // snapped outwards to 0.8 0.5 0.4
   const auto a = map.rasterize(full), b = map.rasterize(box);
@@ -432,7 +432,7 @@ TEST(WorldMapSimpleMap, CorruptFileNamesIt) {
 TEST(WorldMapOptions, RasterOptionsRoundTripThroughIni) {
   RasterOptions o;
   o.resolution = 0.25;
-  o.region = "box";
+  o.region = RasterOptions::Region::kBox;
   o.region_min = {-1.5, 2, 0};
   o.region_max = {3, 4.5, 2.75};
   o.unknown_is_occupied = true;
@@ -441,7 +441,7 @@ TEST(WorldMapOptions, RasterOptionsRoundTripThroughIni) {
   const mrpt::config::CConfigFileMemory text(cfg.getContent());  // as if read from a file
   RasterOptions back;
   loadOptionsStrict(back, text, "r");
-  EXPECT_EQ(back.region, "box");
+  EXPECT_EQ(back.region, RasterOptions::Region::kBox);
   EXPECT_DOUBLE_EQ(back.resolution, 0.25);
   EXPECT_DOUBLE_EQ(back.region_min.x, -1.5);
   EXPECT_DOUBLE_EQ(back.region_max.z, 2.75);

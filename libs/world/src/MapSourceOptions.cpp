@@ -1,25 +1,31 @@
 #include <cinechaser/world/MapSourceOptions.h>
 
-#include <set>
-
 namespace cinechaser {
+namespace {
+
+using Source = MapSourceOptions::Source;
+const ChoiceNames<Source> kSourceNames = {{Source::kOctoMap, "octomap"},
+                                          {Source::kPoints, "points"},
+                                          {Source::kSimpleMap, "simplemap"},
+                                          {Source::kPrimitives, "primitives"}};
+
+}  // namespace
+
+const char* toString(MapSourceOptions::Source source) { return choiceName(source, kSourceNames); }
 
 void MapSourceOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
                                           const std::string& s) {
-  MRPT_LOAD_CONFIG_VAR(source, string, c, s);
+  loadChoice(c, s, "source", source, kSourceNames);
   MRPT_LOAD_CONFIG_VAR(path, string, c, s);
 }
 
 void MapSourceOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
                                         const std::string& s) const {
-  MRPT_SAVE_CONFIG_VAR_COMMENT(source, "octomap | points | simplemap | primitives");
+  saveChoice(c, s, "source", source, kSourceNames, "octomap | points | simplemap | primitives");
   MRPT_SAVE_CONFIG_VAR_COMMENT(path, "map file, relative to this INI file's folder");
 }
 
 void MapSourceOptions::validate(const std::string& section) const {
-  static const std::set<std::string> kSources = {"octomap", "points", "simplemap", "primitives"};
-  requireOption(kSources.count(source) > 0, section, "source", source,
-                "must be one of octomap, points, simplemap, primitives");
   requireOption(!path.empty(), section, "path", "(empty)", "a map file is required");
 }
 

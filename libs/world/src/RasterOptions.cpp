@@ -6,6 +6,9 @@
 namespace cinechaser {
 namespace {
 
+const ChoiceNames<RasterOptions::Region> kRegionNames = {{RasterOptions::Region::kMap, "map"},
+                                                         {RasterOptions::Region::kBox, "box"}};
+
 // "x y z" with three finite numbers, else ConfigError naming section, key and value.
 mrpt::math::TPoint3D readPoint(const mrpt::config::CConfigFileBase& c, const std::string& s,
                                const std::string& key, const mrpt::math::TPoint3D& fallback) {
@@ -24,10 +27,12 @@ std::string pointText(const mrpt::math::TPoint3D& p) {
 
 }  // namespace
 
+const char* toString(RasterOptions::Region region) { return choiceName(region, kRegionNames); }
+
 void RasterOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
                                        const std::string& s) {
   MRPT_LOAD_CONFIG_VAR(resolution, double, c, s);
-  MRPT_LOAD_CONFIG_VAR(region, string, c, s);
+  loadChoice(c, s, "region", region, kRegionNames);
   region_min = readPoint(c, s, "region_min", region_min);
   region_max = readPoint(c, s, "region_max", region_max);
   MRPT_LOAD_CONFIG_VAR(unknown_is_occupied, bool, c, s);
@@ -56,7 +61,8 @@ RasterOptions RasterOptions::defaultsFor(const std::string& section) {
 
 void RasterOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
   MRPT_SAVE_CONFIG_VAR_COMMENT(resolution, "[m] voxel edge");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(region, "map (the map's bounds) | box (region_min..region_max)");
+  saveChoice(c, s, "region", region, kRegionNames,
+             "map (the map's bounds) | box (region_min..region_max)");
   const std::string region_min_text = pointText(region_min),
                     region_max_text = pointText(region_max);
   c.write(s, "region_min", region_min_text, mrpt::config::MRPT_SAVE_NAME_PADDING(),
@@ -81,9 +87,7 @@ void RasterOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std
 void RasterOptions::validate(const std::string& section) const {
   requireOption(resolution > 0 && resolution <= 10.0, section, "resolution", resolution,
                 "must be in (0, 10] m");
-  requireOption(region == "map" || region == "box", section, "region", region,
-                "must be 'map' or 'box'");
-  if (region == "box") {
+  if (region == Region::kBox) {
     const bool ordered =
         region_max.x > region_min.x && region_max.y > region_min.y && region_max.z > region_min.z;
     requireOption(ordered, section, "region_max", pointText(region_max),

@@ -273,12 +273,17 @@ WorldMap WorldMap::load(const MapSourceOptions& options, const std::string& base
   if (p.empty()) throw std::invalid_argument("WorldMap::load: empty map path");
   if (p.is_relative()) p = fs::path(base_dir.empty() ? "." : base_dir) / p;
   const std::string path = p.lexically_normal().string();
-  if (options.source == "octomap") return loadOctoMap(path);
-  if (options.source == "points") return loadPointCloud(path);
-  if (options.source == "simplemap") return loadSimpleMap(path);
-  if (options.source == "primitives") return loadPrimitives(path);
-  throw std::invalid_argument("WorldMap::load: unknown source '" + options.source +
-                              "' (octomap, points, simplemap, primitives)");
+  switch (options.source) {
+    case MapSourceOptions::Source::kOctoMap:
+      return loadOctoMap(path);
+    case MapSourceOptions::Source::kPoints:
+      return loadPointCloud(path);
+    case MapSourceOptions::Source::kSimpleMap:
+      return loadSimpleMap(path);
+    case MapSourceOptions::Source::kPrimitives:
+      return loadPrimitives(path);
+  }
+  throw std::logic_error("WorldMap::load: unhandled map source");
 }
 
 WorldMap WorldMap::fromConfig(const mrpt::config::CConfigFileBase& cfg, const std::string& section,
@@ -328,7 +333,7 @@ GridGeometry WorldMap::gridGeometry(const RasterOptions& options) const {
   options.validate("raster options");
   const double r = options.resolution;
   mrpt::math::TPoint3D lo = impl_->bounds.min, hi = impl_->bounds.max;
-  if (options.region == "box") {
+  if (options.region == RasterOptions::Region::kBox) {
     lo = options.region_min;
     hi = options.region_max;
   }
@@ -336,7 +341,8 @@ GridGeometry WorldMap::gridGeometry(const RasterOptions& options) const {
   auto snapUp = [r](double v) { return std::ceil(v / r - kFaceTol) * r; };
   const mrpt::math::TPoint3D a{snapDown(lo.x), snapDown(lo.y), snapDown(lo.z)};
   // A point cloud's extreme points lie on its bounds: keep the cells that hold them.
-  const bool keep_max = impl_->source == Source::kPointCloud && options.region == "map";
+  const bool keep_max =
+      impl_->source == Source::kPointCloud && options.region == RasterOptions::Region::kMap;
   auto upper = [&](double v, double lower) {
     return std::max(keep_max ? (std::floor(v / r) + 1) * r : snapUp(v), lower + r);
   };

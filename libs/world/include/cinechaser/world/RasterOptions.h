@@ -11,9 +11,12 @@ namespace cinechaser {
 /// [world.collision], [world.visibility]): the same map can be rasterised once with the
 /// floor (collision) and once without it (visibility).
 struct RasterOptions : public StageOptions {
-  double resolution = 0.1;     ///< [m] voxel edge
-  std::string region = "map";  ///< map: the map's bounds; box: region_min..region_max (both snapped
-                               ///< outwards to multiples of resolution)
+  double resolution = 0.1;  ///< [m] voxel edge
+  enum class Region {
+    kMap,  ///< map: the map's bounds
+    kBox,  ///< box: region_min..region_max (both snapped outwards to multiples of resolution)
+  };
+  Region region = Region::kMap;              ///< INI: map | box
   mrpt::math::TPoint3D region_min{0, 0, 0};  ///< [m] "x y z" lower corner when region = box
   mrpt::math::TPoint3D region_max{0, 0, 0};  ///< [m] "x y z" upper corner when region = box
   bool unknown_is_occupied = false;  ///< unknown voxels count as occupied (else they stay unknown,
@@ -35,5 +38,7 @@ struct RasterOptions : public StageOptions {
   void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;
   void validate(const std::string& section) const override;
 };
+
+const char* toString(RasterOptions::Region region);
 
 }  // namespace cinechaser
