@@ -4,6 +4,9 @@
 
 #include <cstdio>
 #include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace cinechaser {
 namespace {
@@ -96,6 +99,35 @@ TEST(Options, NonNumericValueRejected) {
   mrpt::config::CConfigFileMemory cfg("[demo]\nr_safe = abc\n");
   DemoOptions o;
   EXPECT_THROW(loadOptionsStrict(o, cfg, "demo"), ConfigError);
+}
+
+// An integer key takes an integer within its type's range; nothing is truncated or wrapped.
+TEST(Options, IntegerKeyRejectsFractionsExponentsAndOverflow) {
+  for (const char* v : {"4.5", "1e30", "1.9", "99999999999999999999", "-99999999999999999999",
+                        "0x10", "4 5", "nan"}) {
+    mrpt::config::CConfigFileMemory cfg(std::string("[demo]\nn = ") + v + "\n");
+    DemoOptions o;
+    try {
+      loadOptionsStrict(o, cfg, "demo");
+      ADD_FAILURE() << "n = " << v << " was accepted as " << o.n;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("[demo] n = "), std::string::npos) << e.what();
+    }
+  }
+  for (const auto& [text, value] : std::vector<std::pair<std::string, int>>{
+           {"7", 7}, {"+7", 7}, {"-3", -3}, {"007", 7}, {"2147483647", 2147483647}}) {
+    mrpt::config::CConfigFileMemory cfg("[demo]\nn = " + text + "\n");
+    DemoOptions o;
+    ASSERT_NO_THROW(loadOptionsStrict(o, cfg, "demo")) << text;
+    EXPECT_EQ(o.n, value) << text;
+  }
+}
+
+TEST(Options, DoubleKeyStillTakesIntegersAndFractions) {
+  mrpt::config::CConfigFileMemory cfg("[demo]\nr_safe = 1\n");
+  DemoOptions o;
+  loadOptionsStrict(o, cfg, "demo");
+  EXPECT_EQ(o.r_safe, 1.0);
 }
 
 TEST(Options, BadBoolRejected) {

@@ -33,6 +33,25 @@ bool parsesAsNumber(const std::string& s) {
   return end && *end == '\0';
 }
 
+// MRPT writes integers as plain digits and doubles with a decimal point ("%f" / "%e"), so a
+// default written as digits marks an integer key.
+bool isIntegerText(const std::string& s) {
+  std::size_t i = (!s.empty() && (s[0] == '+' || s[0] == '-')) ? 1 : 0;
+  if (i == s.size()) return false;
+  for (; i < s.size(); ++i)
+    if (!std::isdigit(static_cast<unsigned char>(s[i]))) return false;
+  return true;
+}
+
+// "+007" -> "7", "-0" -> "0": the text an integer is saved as.
+std::string canonicalInteger(const std::string& s) {
+  const bool neg = s[0] == '-';
+  std::size_t i = (s[0] == '+' || s[0] == '-') ? 1 : 0;
+  while (i + 1 < s.size() && s[i] == '0') ++i;
+  const std::string digits = s.substr(i);
+  return neg && digits != "0" ? "-" + digits : digits;
+}
+
 bool isBoolWord(const std::string& s) {
   static const std::set<std::string> words = {"true", "false", "yes", "no", "on", "off"};
   return words.count(lower(s)) > 0;
@@ -58,6 +77,7 @@ void loadOptionsStrict(StageOptions& opts, const mrpt::config::CConfigFileBase& 
     k = trim(k);
   }
 
+  std::map<std::string, std::pair<std::string, std::string>> integer_values;  // key: (name, value)
   if (cfg.sectionExists(section)) {
     std::vector<std::string> keys;
     cfg.getAllKeys(section, keys);
@@ -75,11 +95,31 @@ void loadOptionsStrict(StageOptions& opts, const mrpt::config::CConfigFileBase& 
       const bool def_bool = isBoolWord(def);
       if (def_bool && !(isBoolWord(v) || v == "0" || v == "1"))
         throw ConfigError("[" + section + "] " + k + " = " + v + ": expected true or false");
-      if (!def_bool && parsesAsNumber(def) && !parsesAsNumber(v))
+      if (!def_bool && isIntegerText(def)) {
+        if (!isIntegerText(v))
+          throw ConfigError("[" + section + "] " + k + " = " + v + ": expected an integer");
+        integer_values[it->first] = {k, canonicalInteger(v)};
+      } else if (!def_bool && parsesAsNumber(def) && !parsesAsNumber(v)) {
         throw ConfigError("[" + section + "] " + k + " = " + v + ": expected a number");
+      }
     }
   }
   opts.loadFromConfigFile(cfg, section);
+  if (!integer_values.empty()) {
+    // An integer that does not fit the field's type comes back changed (wrapped or clamped).
+    mrpt::config::CConfigFileMemory loaded_cfg;
+    opts.saveToConfigFile(loaded_cfg, section);
+    std::vector<std::string> loaded_keys;
+    loaded_cfg.getAllKeys(section, loaded_keys);
+    for (const auto& lk : loaded_keys) {
+      const auto it = integer_values.find(lower(trim(lk)));
+      if (it == integer_values.end()) continue;
+      const std::string got = stripComment(loaded_cfg.read_string(section, lk, ""));
+      if (got != it->second.second)
+        throw ConfigError("[" + section + "] " + it->second.first + " = " + it->second.second +
+                          ": out of the range of this integer key (read as " + got + ")");
+    }
+  }
   opts.validate(section);
 }
 
