@@ -2,16 +2,20 @@
 // loadScenario: every section, key and value, the world and the target motion).
 #include <cinechaser/simulation/Scenario.h>
 
-#include <cmath>
-#include <cstdio>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "FuzzTargets.h"
 
 namespace cinechaser::fuzz {
 namespace {
 
-constexpr double kMaxCells = 4e6;  // larger grids are skipped (memory and time of one input)
+// Each grid the input asks for is built under this memory budget (the product's own check,
+// [world.*] max_memory_gb, overridden after the input's value): large grids are exercised up to
+// the check, not skipped.
+const std::vector<std::string> kMemoryCap = {"world.collision.max_memory_gb=0.05",
+                                             "world.visibility.max_memory_gb=0.05"};
 
 // Files an input may name by relative path: a small world and a short trajectory.
 void writeFixtures() {
@@ -27,26 +31,11 @@ void writeFixtures() {
   (void)done;
 }
 
-/// False when the input would build a grid too large for fuzzing, read a device, or run
-/// MRPT's reactive navigator (seconds per input); those inputs are skipped.
+/// False when the input would read a device, run MRPT's reactive navigator (seconds per input)
+/// or name a world file of its own (which may be large to load); those inputs are skipped.
 bool affordable(const mrpt::config::CConfigFileMemory& cfg, const std::string& text) {
   for (const char* bad : {"/dev", "/proc", "/sys", "mrpt_nav"})
     if (text.find(bad) != std::string::npos) return false;
-  for (const char* s : {"world.collision", "world.visibility"}) {
-    const double res = cfg.read_double(s, "resolution", 0.1);
-    if (!(res >= 0.05)) return false;
-    if (cfg.read_string(s, "region", "map") == "box") {
-      double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-      std::sscanf(cfg.read_string(s, "region_min", "0 0 0").c_str(), "%lf %lf %lf", &lo[0], &lo[1],
-                  &lo[2]);
-      std::sscanf(cfg.read_string(s, "region_max", "0 0 0").c_str(), "%lf %lf %lf", &hi[0], &hi[1],
-                  &hi[2]);
-      double cells = 1;
-      for (int a = 0; a < 3; ++a) cells *= std::abs(hi[a] - lo[a]) / res + 2;
-      if (!(cells <= kMaxCells)) return false;
-    }
-  }
-  // A primitive world of the input's own (an [include]d or named file) may be large too.
   return cfg.read_string("world", "path", "world.ini") == "world.ini";
 }
 
@@ -60,7 +49,7 @@ int iniLoader(const std::uint8_t* data, std::size_t size) {
     mrpt::config::CConfigFileMemory cfg;
     loadLayeredIni(path, cfg);
     if (!affordable(cfg, text)) return 0;
-    const Scenario sc = loadScenario(path);
+    const Scenario sc = loadScenario(path, kMemoryCap);
     if (sc.collision->empty() || sc.visibility->empty() || sc.target.empty())
       throw std::logic_error("ini: scenario loaded without fields or target");
   } catch (const std::runtime_error& e) {

@@ -11,9 +11,13 @@
 #include <mrpt/3rdparty/tclap/CmdLine.h>
 
 #include <unistd.h>
+#include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
+#include <thread>
 
 using namespace cinechaser;
 
@@ -24,9 +28,32 @@ namespace {
 // leaves no output and the runs finished before it stay complete. A second signal kills.
 volatile std::sig_atomic_t g_signal = 0;
 
+volatile std::sig_atomic_t g_writing = 0;  // a finished run is being written: let it finish
+
 extern "C" void onSignal(int s) {
   g_signal = s;
   std::signal(s, SIG_DFL);
+}
+
+// The progress callback is not called while a scenario loads (rasterisation, the distance
+// fields, MRPT's target simulation) nor inside one long replan. A stop not taken within
+// kStopGrace is taken here: nothing of the current run has been written then.
+constexpr auto kStopGrace = std::chrono::milliseconds(1500);
+
+std::atomic<std::size_t> g_completed{0};  // runs written completely
+
+void startStopWatchdog(std::size_t runs) {
+  std::thread([runs] {
+    while (!g_signal || g_writing) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    const auto deadline = std::chrono::steady_clock::now() + kStopGrace;
+    while (std::chrono::steady_clock::now() < deadline || g_writing)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::fprintf(stderr,
+                 "\ncinechaser: interrupted by %s: stopped while loading or planning a run, so "
+                 "it left no output; %zu of %zu run(s) completed with complete outputs\n",
+                 g_signal == SIGINT ? "SIGINT" : "SIGTERM", g_completed.load(), runs);
+    std::_Exit(128 + g_signal);
+  }).detach();
 }
 
 struct Interrupted : std::runtime_error {
@@ -93,11 +120,12 @@ int main(int argc, char** argv) {
     int failures = 0;
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
-    std::size_t completed = 0;
     std::string current;
+    startStopWatchdog(runs.size());
     try {
       for (std::size_t i = 0; i < runs.size(); ++i) {
         if (g_signal) throw Interrupted();
+        g_writing = 0;
         current = runs[i].label.empty() ? runs[i].ini_path : runs[i].label;
         auto overrides = runs[i].overrides;
         for (const auto& s : sets.getValue()) overrides.push_back(s);
@@ -113,6 +141,7 @@ int main(int argc, char** argv) {
         int last_tenth = -1;
         const RunOutput r = runScenario(sc, out_dir.getValue(), [&](double t, double total) {
           if (g_signal) throw Interrupted();
+          if (t >= total) g_writing = 1;  // the simulation ended: writing follows
           if (!show) return;
           // On a terminal the line is redrawn; in a log, one line per 10 % of the run.
           const int tenth = total > 0 ? static_cast<int>(10 * t / total) : 10;
@@ -124,19 +153,21 @@ int main(int argc, char** argv) {
                        t, total, total > 0 ? 100 * t / total : 100.0);
           if (tty && t >= total) std::fprintf(stderr, "\n");
         });
+        g_writing = 0;
         printMetrics(r);
         std::printf("  outputs: %s/\n", r.directory.c_str());
         if (r.metrics.collisions > 0) ++failures;
         columns.push_back({sc.name, r.metrics, runs[i].parameters});
-        ++completed;
+        ++g_completed;
       }
+      g_writing = 1;  // the summary and the exit follow: nothing left to stop
     } catch (const Interrupted&) {
       std::fprintf(
           stderr,
           "\ncinechaser: interrupted by %s: run '%s' stopped before writing, so it left no output; "
           "%zu of %zu run(s) completed with complete outputs in %s/%s\n",
-          signalName(g_signal), current.c_str(), completed, runs.size(), out_dir.getValue().c_str(),
-          runs.size() > 1 ? " (no summary table written)" : "");
+          signalName(g_signal), current.c_str(), g_completed.load(), runs.size(),
+          out_dir.getValue().c_str(), runs.size() > 1 ? " (no summary table written)" : "");
       return 128 + g_signal;
     }
     if (runs.size() > 1) {

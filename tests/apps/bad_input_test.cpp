@@ -26,10 +26,13 @@ struct AppRun {
   std::string output;  // stdout and stderr
 };
 
-AppRun runApp(const std::string& args) {
+// Killed (exit code 137) after `timeout_s`: a hang fails the test instead of blocking ctest.
+AppRun runApp(const std::string& args, int timeout_s = 300) {
   const std::string log =
       ::testing::TempDir() + "/bad_input_app_" + std::to_string(::getpid()) + ".log";
-  const int status = std::system((kApp + " " + args + " > " + log + " 2>&1").c_str());
+  const int status = std::system(("timeout -s KILL " + std::to_string(timeout_s) + " " + kApp +
+                                  " " + args + " > " + log + " 2>&1")
+                                     .c_str());
   AppRun r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   std::ifstream f(log);
@@ -81,10 +84,11 @@ std::string scenarioWithTarget(const std::string& name, const std::string& type,
 }
 
 /// The app rejects `ini` with a non-zero exit, a message containing every `parts`, and no output.
-void expectRejected(const std::string& ini, const std::vector<std::string>& parts) {
+void expectRejected(const std::string& ini, const std::vector<std::string>& parts,
+                    int timeout_s = 300) {
   const std::string out = dir() + "/out_" + fs::path(ini).stem().string();
   fs::remove_all(out);
-  const AppRun r = runApp(ini + " --output-dir " + out + " -q");
+  const AppRun r = runApp(ini + " --output-dir " + out + " -q", timeout_s);
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("cinechaser: error: "), std::string::npos) << r.output;
   for (const auto& p : parts)
@@ -158,6 +162,119 @@ TEST(BadInput, OctomapWithBadHeader) {
       write("bt_missing.ini",
             "[world]\nsource = octomap\npath = nowhere.bt\n[target]\nwaypoints = 0 0 0; 1 0 0\n"),
       {"nowhere.bt"});
+}
+
+// Hostile input: names that would leave the output folder, numbers that would be truncated,
+// grids and runs too large for the machine, coordinates that hang the planner.
+
+TEST(HostileInput, RunNamesThatLeaveTheOutputFolderAreRefusedAndDeleteNothing) {
+  const std::string parent = dir() + "/names_parent";
+  fs::create_directories(parent + "/victim");
+  std::ofstream(parent + "/keep.txt") << "keep";
+  std::ofstream(parent + "/victim/keep.txt") << "keep";
+  const std::string base = smallWorldBase() + "[target]\nwaypoints = 0 0 0.3; 1 0 0.3\n";
+  for (const std::string& name :
+       std::vector<std::string>{"..", ".", parent + "/victim", "a/b", "../victim"}) {
+    const std::string ini = write("bad_name.ini", base + "[scenario]\nname = " + name + "\n");
+    const AppRun r = runApp(ini + " --output-dir " + parent + "/out -q");
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_NE(r.output.find("[scenario] name = " + name + ":"), std::string::npos) << r.output;
+  }
+  const std::string scenario = write("labelled.ini", base);
+  const std::string suite =
+      write("bad_labels.ini", "[suite]\nscenarios = " + scenario + "\nlabels = ../../victim\n");
+  const AppRun r = runApp(suite + " --output-dir " + parent + "/out/deeper -q");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("[suite] labels = ../../victim"), std::string::npos) << r.output;
+  EXPECT_EQ(read(parent + "/keep.txt"), "keep");
+  EXPECT_EQ(read(parent + "/victim/keep.txt"), "keep");
+  EXPECT_FALSE(fs::exists(parent + "/out"));
+}
+
+TEST(HostileInput, NumericScenarioFileNamesRun) {
+  const std::string base = smallWorldBase() + "[target]\nwaypoints = 0 0 0.3; 1 0 0.3\n";
+  for (const std::string stem : {"1", "2024", "nan"}) {
+    const std::string ini = write(stem + ".ini", base);
+    const std::string out = dir() + "/out_numeric";
+    const AppRun r = runApp(ini + " --output-dir " + out + " -q --set simulation.duration=0.5");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_TRUE(fs::exists(out + "/" + stem + "/metrics.json")) << r.output;
+    const std::string named = write(stem + ".ini", base + "[scenario]\nname = chase\n");
+    const AppRun n = runApp(named + " --output-dir " + out + " -q --set simulation.duration=0.5");
+    EXPECT_EQ(n.exit_code, 0) << n.output;
+    EXPECT_TRUE(fs::exists(out + "/chase/metrics.json")) << n.output;
+  }
+}
+
+TEST(HostileInput, IntegerKeysRefuseFractionsExponentsAndOverflow) {
+  const std::string base = smallWorldBase() + "[target]\nwaypoints = 0 0 0.3; 1 0 0.3\n";
+  expectRejected(write("n_frac.ini", base + "[preplanner]\nN = 4.5\n"),
+                 {"[preplanner] N = 4.5: expected an integer"});
+  expectRejected(write("seed_exp.ini", base + "[simulation]\nseed = 1e30\n"),
+                 {"[simulation] seed = 1e30: expected an integer"});
+  expectRejected(write("seed_frac.ini", base + "[simulation]\nseed = 1.9\n"),
+                 {"[simulation] seed = 1.9: expected an integer"});
+  expectRejected(write("n_big.ini", base + "[preplanner]\nN = 99999999999999999999\n"),
+                 {"[preplanner] N = 99999999999999999999: out of the range"});
+}
+
+TEST(HostileInput, GridsBeyondTheMemoryBudgetAreRefusedNamingTheKeyAndSize) {
+  const std::string base = smallWorldBase() + "[target]\nwaypoints = 0 0 0.3; 1 0 0.3\n";
+  expectRejected(write("huge_box.ini", base + "[world.collision]\nregion = box\nregion_min = -1e9 "
+                                              "-1e9 0\nregion_max = 1e9 1e9 4\n"),
+                 {"[world.collision]", "cells", "GB"}, 60);
+  expectRejected(write("budget.ini", base + "[world.visibility]\nresolution = 0.01\n"
+                                            "max_memory_gb = 0.1\n"),
+                 {"[world.visibility]", "max_memory_gb = 0.1", "800 x 800 x 420", "GB"}, 60);
+  std::string bt = read(kSource + "/fuzz/corpus/octomap/small.bt");
+  ASSERT_NE(bt.find("res 0.2\n"), std::string::npos);
+  bt.replace(bt.find("res 0.2\n"), 8, "res 1e7\n");
+  const std::string map = write("huge_res.bt", bt);
+  expectRejected(
+      write("huge_res.ini", "[include]\nfiles = " + kSource +
+                                "/config/planner.ini\n[world]\nsource = octomap\npath = " + map +
+                                "\n[target]\nwaypoints = 0 0 0.3; 1 0 0.3\n"),
+      {"huge_res.bt", "GB"}, 60);
+  expectRejected(write("horizon.ini", base + "[prediction]\nhorizon = 1e9\n"),
+                 {"[prediction] horizon = 1e+09: must be <= 60 s"}, 60);
+}
+
+TEST(HostileInput, FarCoordinatesAndEndlessRunsAreRefusedQuickly) {
+  expectRejected(
+      scenarioWithTarget("far_csv", "csv", write("far.csv", "t,x,y,z\n0,0,0,0.3\n1,1e200,0,0.3\n")),
+      {"far.csv", "point 2", "outside the map"}, 60);
+  expectRejected(scenarioWithTarget("long_csv", "csv",
+                                    write("long.csv", "t,x,y,z\n0,0,0,0.3\n1000000,1,0,0.3\n")),
+                 {"[simulation] max_duration = 14400", "1e+06 s"}, 60);
+}
+
+TEST(HostileInput, SigtermDuringALongLoadStopsWithinTwoSeconds) {
+  // Fine grids take several seconds to rasterise and to get their distance fields, during
+  // which no progress callback runs.
+  const std::string ini =
+      write("slow_load.ini", smallWorldBase() +
+                                 "[target]\nwaypoints = 0 0 0.3; 1 0 0.3\n[world.collision]\n"
+                                 "resolution = 0.02\n[world.visibility]\nresolution = 0.02\n");
+  const std::string out = dir() + "/out_slow_load";
+  const std::string log = dir() + "/slow_load.log";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string cmd =
+        "exec " + kApp + " " + ini + " --output-dir " + out + " -q > " + log + " 2>&1";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  kill(pid, SIGTERM);
+  const auto sent = std::chrono::steady_clock::now();
+  int status = 0;
+  waitpid(pid, &status, 0);
+  const double took =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+  EXPECT_LT(took, 2.5) << read(log);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 128 + SIGTERM) << read(log);
+  EXPECT_NE(read(log).find("interrupted by SIGTERM"), std::string::npos) << read(log);
+  EXPECT_FALSE(fs::exists(out + "/slow_load"));
 }
 
 /// Sends `sig` to a run of the eight-run suite after `delay` and returns its exit code and output.

@@ -332,6 +332,20 @@ TEST_F(PlaybackTest, UnknownSectionsAndKeysAreErrors) {
       ConfigError);
 }
 
+TEST_F(PlaybackTest, RunNamesThatLeaveTheOutputFolderAreRefused) {
+  const std::string rawlog = (dir_ / "obs.rawlog").string();
+  writeObservationsFormat(rawlog);
+  for (const std::string name : {"..", ".", "../victim", "/tmp/victim", "a/b"}) {
+    try {
+      loadPlaybackScenario(writeIni(rawlog, "source = robot_pose"), {"playback.name=" + name});
+      ADD_FAILURE() << "accepted name " << name;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("[playback] name = " + name + ":"), std::string::npos)
+          << e.what();
+    }
+  }
+}
+
 TEST_F(PlaybackTest, ThreeDScansBuildAnOctoMapWithTheWallAndFreeSpace) {
   // One point cloud of a wall at x = 3.5 (y in [-3, 3], z in [0, 2.4]) seen from (0, 0, 1), then
   // the target observations; no odometry, so the cloud is inserted at the identity.

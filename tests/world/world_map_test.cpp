@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <random>
 #include <set>
 
@@ -522,6 +523,65 @@ TEST(WorldMapQueries, OutsideTheGridHasDocumentedValues) {
   EXPECT_FALSE(esdf.contains({5, 0, 0.45}));
   EXPECT_DOUBLE_EQ(esdf.distance({5, 0.05, 0.45}), esdf.distance({2, 0.05, 0.45}));
   EXPECT_GT(esdf.distance({5, 0.05, 0.45}), 1.0);
+}
+
+// Grid sizes are computed in floating point and checked against the memory budget before
+// anything is allocated or converted to int.
+TEST(GridGeometry, HugeOrNonFiniteBoundsAreRefusedNamingSizeAndBytes) {
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const auto& hi : {mrpt::math::TPoint3D{1e9, 1, 1}, mrpt::math::TPoint3D{1e12, 1e12, 1e12},
+                         mrpt::math::TPoint3D{100, 100, 100}}) {
+    try {
+      GridGeometry::covering({0, 0, 0}, hi, 0.1, 4e9);
+      ADD_FAILURE() << "accepted " << hi.asString();
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("cells"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("GB"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(GridGeometry::covering({0, 0, 0}, {inf, 1, 1}, 0.1), std::invalid_argument);
+  EXPECT_THROW(GridGeometry::covering({-inf, 0, 0}, {1, 1, 1}, 0.1), std::invalid_argument);
+  const GridGeometry g = GridGeometry::covering({0, 0, 0}, {10, 10, 4}, 0.1, 4e9);
+  EXPECT_EQ(g.nx, 100);
+  EXPECT_EQ(g.nz, 40);
+  for (const auto& p : {mrpt::math::TPoint3D{1e200, 0, 0}, mrpt::math::TPoint3D{-1e200, 0, 0},
+                        mrpt::math::TPoint3D{std::nan(""), 0, 0}}) {
+    const auto c = g.cellOf(p);
+    EXPECT_FALSE(g.validCell(c[0], c[1], c[2])) << p.asString();
+  }
+}
+
+TEST(WorldMap, PointCloudOutlierDoesNotCollapseTheGrid) {
+  mrpt::maps::CSimplePointsMap pts;
+  pts.insertPoint(0, 0, 0);
+  pts.insertPoint(1, 1, 1);
+  pts.insertPoint(1e9, 0, 0);
+  try {
+    const OccupancyGrid grid = WorldMap::fromPointCloud(pts).rasterize(RasterOptions{});
+    ADD_FAILURE() << "rasterised into " << grid.geometry().nx << " x " << grid.geometry().ny
+                  << " x " << grid.geometry().nz << " cells";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("GB"), std::string::npos) << e.what();
+  }
+}
+
+TEST(WorldMap, OctoMapWithFarApartVoxelsIsRefusedBeforeAllocating) {
+  octomap::OcTree tree(kLeaf);
+  tree.updateNode(octomap::point3d(0.05f, 0.05f, 0.05f), true);
+  tree.updateNode(octomap::point3d(150.05f, 150.05f, 150.05f), true);
+  const WorldMap map = WorldMap::loadOctoMap(writeTree(tree, "far_apart.bt"));
+  RasterOptions o;
+  try {
+    map.rasterize(o);
+    ADD_FAILURE() << "rasterised";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("far_apart.bt"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("memory budget of 4 GB"), std::string::npos) << e.what();
+  }
+  o.region = "box";
+  o.region_min = {-1, -1, -1};
+  o.region_max = {1, 1, 1};
+  EXPECT_EQ(map.rasterize(o).geometry().nx, 20);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include <cinechaser/io/AtomicFile.h>
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -10,6 +11,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <utility>
+#include <vector>
 
 namespace cinechaser {
 namespace {
@@ -76,24 +78,131 @@ void writeFileAtomic(const std::string& path, const std::string& bytes) {
   file.commit();
 }
 
+std::string runNameProblem(const std::string& name) {
+  if (name.empty()) return "must not be empty";
+  if (name.size() > 200) return "must be at most 200 bytes long";
+  if (name[0] == '.') return "must not start with '.' (no '.', '..' or hidden folders)";
+  for (const char c : name) {
+    if (c == '/' || c == '\\') return "must not contain '/' or '\\' (it names one folder)";
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+      return "must not contain control characters";
+  }
+  return {};
+}
+
+void requireWritableFolder(const std::string& out_dir) {
+  namespace fs = std::filesystem;
+  // The outermost folder this check creates, removed again: a run refused later leaves nothing.
+  fs::path created;
+  std::error_code ec;
+  for (fs::path p = fs::absolute(out_dir).lexically_normal(); !p.empty() && !fs::exists(p, ec);
+       p = p.parent_path()) {
+    created = p;
+    if (p == p.parent_path()) break;
+  }
+  fs::create_directories(out_dir, ec);
+  if (ec)
+    throw std::runtime_error("cannot create output folder '" + out_dir + "': " + ec.message());
+  const std::string probe =
+      (fs::path(out_dir) / (".write-probe.tmp-" + std::to_string(::getpid()))).string();
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const int err = errno;
+  if (fd >= 0) {
+    ::close(fd);
+    ::unlink(probe.c_str());
+  }
+  if (!created.empty()) fs::remove_all(created, ec);
+  if (fd < 0) {
+    errno = err;
+    throw osError("output folder is not writable: cannot create", probe);
+  }
+}
+
+namespace {
+
+// The pid in "<stem>.<tag>-<pid>", or 0 when `file` does not end so.
+long taggedPid(const std::string& file, const std::string& tag, std::string* stem) {
+  const auto at = file.rfind("." + tag + "-");
+  if (at == std::string::npos || at == 0) return 0;
+  const std::string digits = file.substr(at + tag.size() + 2);
+  if (digits.empty() || digits.size() > 9) return 0;
+  for (const char c : digits)
+    if (c < '0' || c > '9') return 0;
+  if (stem) *stem = file.substr(0, at);
+  return std::stol(digits);
+}
+
+bool processIsDead(long pid) { return ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH; }
+
+}  // namespace
+
+void cleanStaleTemporaries(const std::string& out_dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  std::vector<fs::path> entries;
+  for (fs::directory_iterator it(out_dir, ec), end; !ec && it != end; it.increment(ec))
+    entries.push_back(it->path());
+  for (const auto& p : entries) {
+    const std::string file = p.filename().string();
+    std::string stem;
+    if (const long pid = taggedPid(file, "tmp", nullptr); pid > 0 && processIsDead(pid)) {
+      fs::remove_all(p, ec);
+    } else if (const long old_pid = taggedPid(file, "old", &stem);
+               old_pid > 0 && processIsDead(old_pid)) {
+      const fs::path original = p.parent_path() / stem;
+      if (!fs::exists(fs::symlink_status(original, ec)))
+        fs::rename(p, original, ec);
+      else
+        fs::remove_all(p, ec);
+    }
+  }
+}
+
 std::string writeFolderAtomically(const std::string& out_dir, const std::string& name,
                                   const std::function<void(const std::string& dir)>& write) {
-  std::filesystem::create_directories(out_dir);
-  const std::filesystem::path final_dir = std::filesystem::path(out_dir) / name;
-  const std::filesystem::path tmp_dir =
-      std::filesystem::path(out_dir) / (name + ".tmp-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(tmp_dir);
-  std::filesystem::create_directories(tmp_dir);
+  namespace fs = std::filesystem;
+  if (const std::string problem = runNameProblem(name); !problem.empty())
+    throw std::invalid_argument("run folder name '" + name + "' " + problem);
+  fs::create_directories(out_dir);
+  fs::path base = fs::absolute(out_dir).lexically_normal();
+  if (base.filename().empty()) base = base.parent_path();  // "out/" -> "out"
+  const fs::path final_dir = (base / name).lexically_normal();
+  if (final_dir.parent_path() != base)
+    throw std::invalid_argument("run folder '" + final_dir.string() + "' is not directly inside '" +
+                                base.string() + "'");
+  cleanStaleTemporaries(base.string());
+  const std::string pid = std::to_string(::getpid());
+  const fs::path tmp_dir = base / (name + ".tmp-" + pid);
+  const fs::path old_dir = base / (name + ".old-" + pid);
+  fs::remove_all(tmp_dir);
+  fs::create_directories(tmp_dir);
   try {
     write(tmp_dir.string());
-    std::filesystem::remove_all(final_dir);
-    std::filesystem::rename(tmp_dir, final_dir);
   } catch (...) {
     std::error_code ec;
-    std::filesystem::remove_all(tmp_dir, ec);
+    fs::remove_all(tmp_dir, ec);
     throw;
   }
-  return final_dir.string();
+  std::error_code ec;
+  const bool had_old = fs::exists(fs::symlink_status(final_dir, ec));
+  if (had_old) {
+    fs::remove_all(old_dir);
+    try {
+      fs::rename(final_dir, old_dir);
+    } catch (...) {
+      fs::remove_all(tmp_dir, ec);
+      throw;
+    }
+  }
+  try {
+    fs::rename(tmp_dir, final_dir);
+  } catch (...) {
+    if (had_old) fs::rename(old_dir, final_dir, ec);  // put the previous run back
+    fs::remove_all(tmp_dir, ec);
+    throw;
+  }
+  if (had_old) fs::remove_all(old_dir, ec);
+  return (fs::path(out_dir) / name).string();
 }
 
 }  // namespace cinechaser

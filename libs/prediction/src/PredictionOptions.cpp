@@ -73,6 +73,8 @@ void PredictionOptions::validate(const std::string& section) const {
     requireOption(std::isfinite(v) && v >= 0, s, key, v, "must be finite and >= 0");
   };
   positive(horizon, "horizon");
+  // The forecast and every plan are sampled over the horizon: bound it (the paper uses 4 s).
+  requireOption(horizon <= 60, s, "horizon", horizon, "must be <= 60 s");
   nonNegative(gamma, "gamma");
   positive(rho, "rho");
   requireOption(num_observations >= 2, s, "num_observations", num_observations, "must be >= 2");

@@ -5,11 +5,19 @@
 #include <cinechaser/report/RunOutputFolder.h>
 
 #include <sstream>
+#include <stdexcept>
 
 namespace cinechaser {
 namespace {
 
 std::string fixed(double v, int digits) { return textformat::formatFixed(v, digits); }
+
+// Problems with the output found before the run, not after it.
+void requireRunFolder(const std::string& out_dir, const std::string& name) {
+  if (const std::string problem = runNameProblem(name); !problem.empty())
+    throw std::invalid_argument("run name '" + name + "' " + problem);
+  requireWritableFolder(out_dir);
+}
 
 }  // namespace
 
@@ -17,6 +25,7 @@ RunOutput runScenario(const Scenario& sc, const std::string& out_dir,
                       const ProgressCallback& progress) {
   RunOutput out;
   out.name = sc.name;
+  requireRunFolder(out_dir, sc.name);
   out.record = simulate(sc, progress);
   out.metrics = computeMetrics(out.record);
   out.directory = writeFolderAtomically(out_dir, sc.name, [&](const std::string& dir) {
@@ -69,6 +78,7 @@ PlaybackOutput runPlayback(const PlaybackScenario& ps, const std::string& out_di
   const Scenario& sc = ps.scenario;
   PlaybackOutput out;
   out.name = sc.name;
+  requireRunFolder(out_dir, sc.name);
   out.record = replay(ps, progress);
   out.metrics = computeMetrics(out.record);
   if (ps.playback.evaluate_prediction) {

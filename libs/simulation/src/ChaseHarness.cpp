@@ -3,6 +3,9 @@
 #include <cinechaser/simulation/Scenario.h>
 #include <cinechaser/world/Visibility.h>
 
+#include <cmath>
+#include <sstream>
+
 namespace cinechaser {
 
 void HarnessOptions::load(const mrpt::config::CConfigFileBase& c, const std::string& s) {
@@ -12,6 +15,7 @@ void HarnessOptions::load(const mrpt::config::CConfigFileBase& c, const std::str
   MRPT_LOAD_CONFIG_VAR(start_distance, double, c, s);
   MRPT_LOAD_CONFIG_VAR_DEGREES(start_elevation, c, s);
   MRPT_LOAD_CONFIG_VAR(progress, bool, c, s);
+  MRPT_LOAD_CONFIG_VAR(max_duration, double, c, s);
 }
 
 void HarnessOptions::save(mrpt::config::CConfigFileBase& c, const std::string& s) const {
@@ -23,6 +27,7 @@ void HarnessOptions::save(mrpt::config::CConfigFileBase& c, const std::string& s
   MRPT_SAVE_CONFIG_VAR_DEGREES_COMMENT("start_elevation", start_elevation,
                                        "[deg] start elevation above the aim point");
   MRPT_SAVE_CONFIG_VAR_COMMENT(progress, "print a progress line");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(max_duration, "[s] most simulated time one run may cover");
 }
 
 void HarnessOptions::validate(const std::string& s) const {
@@ -32,6 +37,24 @@ void HarnessOptions::validate(const std::string& s) const {
   requireOption(std::abs(start_elevation) < M_PI / 2, s, "start_elevation",
                 start_elevation * 180 / M_PI, "must be within (-90, 90) degrees");
   if (chaser_start != "behind") parsePointList(chaser_start, s, "chaser_start");
+  requireOption(std::isfinite(max_duration) && max_duration > 0, s, "max_duration", max_duration,
+                "must be finite and > 0");
+}
+
+void HarnessOptions::requireDuration(double duration, const std::string& section,
+                                     const std::string& what) const {
+  constexpr double kMaxSteps = 1e8;
+  std::ostringstream os;
+  if (!(std::isfinite(duration) && duration <= max_duration)) {
+    os << "[" << section << "] max_duration = " << max_duration << ": the run would simulate "
+       << duration << " s (" << what << "); raise max_duration or shorten the run";
+    throw ConfigError(os.str());
+  }
+  if (duration / dt > kMaxSteps) {
+    os << "[" << section << "] dt = " << dt << ": the run of " << duration << " s (" << what
+       << ") would take " << duration / dt << " steps, more than " << kMaxSteps;
+    throw ConfigError(os.str());
+  }
 }
 
 mrpt::math::TPoint3D chaserStart(const Scenario& sc, const HarnessOptions& so) {

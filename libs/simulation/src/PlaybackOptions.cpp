@@ -1,3 +1,4 @@
+#include <cinechaser/io/AtomicFile.h>
 #include <cinechaser/simulation/PlaybackOptions.h>
 
 #include <cmath>
@@ -46,6 +47,8 @@ void PlaybackOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
 
 void PlaybackOptions::validate(const std::string& s) const {
   harness.validate(s);
+  if (!name.empty())
+    requireOption(runNameProblem(name).empty(), s, "name", name, runNameProblem(name));
   requireOption(duration >= 0 && std::isfinite(duration), s, "duration", duration, "must be >= 0");
   requireOption(tail >= 0 && std::isfinite(tail), s, "tail", tail, "must be >= 0");
   requireOption(via_point_spacing > 0, s, "via_point_spacing", via_point_spacing, "must be > 0");

@@ -18,6 +18,9 @@ RunRecord replay(const PlaybackScenario& ps, const ProgressCallback& progress) {
   const double h = sc.chase.pipeline.target_height;
   const double dt = ho.dt;
   const double t_end = secondsBetween(rec.start, obs.back().stamp) + ps.playback.tail;
+  ps.playback.harness.requireDuration(
+      t_end, "playback",
+      "the observations' span + tail " + std::to_string(ps.playback.tail) + " s");
 
   ChaserState start;
   {

@@ -1,3 +1,4 @@
+#include <cinechaser/io/AtomicFile.h>
 #include <cinechaser/io/InputFileError.h>
 #include <cinechaser/io/RawlogReader.h>
 #include <cinechaser/io/TrajectoryFiles.h>
@@ -356,6 +357,8 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path,
   LaserScanMapOptions laser_opts;
   loadOptionsStrict(laser_opts, cfg, "laser_map");
   sc.name = ps.playback.name.empty() ? stemOf(ini_path) : ps.playback.name;
+  requireOption(runNameProblem(sc.name).empty(), "playback", "name", sc.name,
+                runNameProblem(sc.name) + " (taken from the INI file's name when not set)");
   sc.ini_path = ini_path;
   loadChaseSections(cfg, sc);  // before the rawlog is read, so that a typo fails early
   if (ps.rawlog_path.empty() && ps.target.source != "planned")

@@ -1,3 +1,4 @@
+#include <cinechaser/io/AtomicFile.h>
 #include <cinechaser/io/TrajectoryFiles.h>
 #include <cinechaser/simulation/ReactiveTarget.h>
 #include <cinechaser/simulation/Scenario.h>
@@ -7,6 +8,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <map>
+#include <sstream>
 #include <stdexcept>
 
 namespace cinechaser {
@@ -24,15 +26,20 @@ std::string dirOf(const std::string& path) {
   return slash == std::string::npos ? std::string(".") : path.substr(0, slash);
 }
 
+// The default name is empty (not the file stem), so that the strict loader never takes a stem
+// such as "2024" or "nan" for the type of the key.
 struct ScenarioOptions : public StageOptions {
-  std::string name;  ///< scenario name
+  std::string name;  ///< run name and output folder (empty: the INI file's stem)
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override {
     name = c.read_string(s, "name", name);
   }
   void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override {
-    MRPT_SAVE_CONFIG_VAR_COMMENT(name, "scenario name");
+    MRPT_SAVE_CONFIG_VAR_COMMENT(name, "run name and output folder (empty: the INI file's stem)");
   }
-  void validate(const std::string&) const override {}
+  void validate(const std::string& s) const override {
+    if (!name.empty())
+      requireOption(runNameProblem(name).empty(), s, "name", name, runNameProblem(name));
+  }
 };
 
 PiecewiseLinearTrajectory targetMotion(const TargetOptions& t, const std::string& base_dir,
@@ -69,6 +76,30 @@ PiecewiseLinearTrajectory targetMotion(const TargetOptions& t, const std::string
                                                      : readTrajectoryRawlog(path, t.sensor_label);
   if (pts.empty()) throw ConfigError("[target] file = " + path + ": no trajectory points");
   return PiecewiseLinearTrajectory::fromTimedPoints(pts);
+}
+
+// Coordinates far outside the map (a typo, 1e200 in a CSV) make every line-of-sight and distance
+// query meaningless and some unbounded: the target must stay within the grid's box grown by
+// kTargetMapMargin on every side.
+constexpr double kTargetMapMargin = 100.0;  // [m]
+
+void requireTargetNearMap(const PiecewiseLinearTrajectory& target, const GridGeometry& g,
+                          const TargetOptions& t) {
+  const auto hi = g.max();
+  const auto near = [&](double v, double a, double b) {
+    return v >= a - kTargetMapMargin && v <= b + kTargetMapMargin;
+  };
+  for (std::size_t i = 0; i < target.size(); ++i) {
+    const auto& p = target.points()[i];
+    if (near(p.x, g.min.x, hi.x) && near(p.y, g.min.y, hi.y) && near(p.z, g.min.z, hi.z)) continue;
+    std::ostringstream os;
+    os << "[target] "
+       << (t.type == "scripted" || t.type == "mrpt_nav" ? "waypoints" : "file = " + t.file)
+       << ": point " << i + 1 << " (t = " << target.times()[i] << " s) at " << p.asString()
+       << " is more than " << kTargetMapMargin << " m outside the map's grid " << g.min.asString()
+       << " .. " << hi.asString();
+    throw ConfigError(os.str());
+  }
 }
 
 }  // namespace
@@ -134,8 +165,18 @@ void rasterizeWorld(const WorldMap& world, const mrpt::config::CConfigFileBase& 
   loadOptionsStrict(rc, cfg, "world.collision");
   loadOptionsStrict(rv, cfg, "world.visibility");
   sc.world_description = world.description();
-  sc.collision_grid = world.rasterize(rc);
-  sc.visibility_grid = world.rasterize(rv);
+  const auto rasterize = [&](const RasterOptions& o, const char* section) {
+    try {
+      return world.rasterize(o);
+    } catch (const std::invalid_argument& e) {
+      std::ostringstream os;
+      os << "[" << section << "] resolution = " << o.resolution << ", region = " << o.region
+         << ", max_memory_gb = " << o.max_memory_gb << ": " << e.what();
+      throw ConfigError(os.str());
+    }
+  };
+  sc.collision_grid = rasterize(rc, "world.collision");
+  sc.visibility_grid = rasterize(rv, "world.visibility");
 }
 
 void computeFields(Scenario& sc, bool shared_field) {
@@ -163,9 +204,10 @@ Scenario loadScenario(const mrpt::config::CConfigFileMemory& cfg, const std::str
   requireKnownSections(cfg, scenarioSections(), "");
   Scenario sc;
   ScenarioOptions so;
-  so.name = default_name;
   loadOptionsStrict(so, cfg, "scenario");
-  sc.name = so.name;
+  sc.name = so.name.empty() ? default_name : so.name;
+  requireOption(runNameProblem(sc.name).empty(), "scenario", "name", sc.name,
+                runNameProblem(sc.name) + " (taken from the INI file's name when not set)");
   loadChaseSections(cfg, sc);
   loadOptionsStrict(sc.simulation, cfg, "simulation");
   loadOptionsStrict(sc.target_options, cfg, "target");
@@ -174,11 +216,24 @@ Scenario loadScenario(const mrpt::config::CConfigFileMemory& cfg, const std::str
   computeFields(sc);
 
   sc.target = targetMotion(sc.target_options, base_dir, cfg, sc.collision_grid);
+  requireTargetNearMap(sc.target, sc.collision_grid.geometry(), sc.target_options);
   sc.via_points = parsePointList(sc.target_options.via_points, "target", "via_points");
   if (sc.via_points.empty() &&
       (sc.target_options.type == "scripted" || sc.target_options.type == "mrpt_nav")) {
     const auto w = parsePointList(sc.target_options.waypoints, "target", "waypoints");
     sc.via_points.assign(w.begin() + 1, w.end());
+  }
+  {
+    const auto& g = sc.collision_grid.geometry();
+    const auto hi = g.max();
+    for (const auto& v : sc.via_points) {
+      const bool near = v.x >= g.min.x - kTargetMapMargin && v.x <= hi.x + kTargetMapMargin &&
+                        v.y >= g.min.y - kTargetMapMargin && v.y <= hi.y + kTargetMapMargin &&
+                        v.z >= g.min.z - kTargetMapMargin && v.z <= hi.z + kTargetMapMargin;
+      requireOption(
+          near, "target", "via_points", v.asString(),
+          "more than 100 m outside the map's grid " + g.min.asString() + " .. " + hi.asString());
+    }
   }
   sc.config.setContent(cfg.getContent());
   return sc;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <random>
+#include <sstream>
 
 namespace cinechaser {
 namespace {
@@ -53,6 +54,15 @@ RunRecord simulate(const Scenario& sc, const ProgressCallback& progress,
   const double t_end =
       so.duration > 0 ? so.duration : sc.target.endTime() - sc.target.startTime() + so.tail;
   const double t_target0 = sc.target.startTime();
+  {
+    std::ostringstream what;
+    if (so.duration > 0)
+      what << "[simulation] duration = " << so.duration;
+    else
+      what << "the target path's " << sc.target.endTime() - sc.target.startTime() << " s + tail "
+           << so.tail << " s";
+    so.harness.requireDuration(t_end, "simulation", what.str());
+  }
 
   // The drone is driven through the ChaseNavigator (the one code path of every client).
   ChaserState start;

@@ -1,4 +1,5 @@
 #include <cinechaser/core/Options.h>
+#include <cinechaser/io/AtomicFile.h>
 #include <cinechaser/simulation/Suite.h>
 
 #include <filesystem>
@@ -59,16 +60,24 @@ std::vector<SuiteRun> loadSuite(const std::string& suite_path) {
     if (values.empty()) throw ConfigError(suite_path + ": [suite] sweep has no values");
   }
   std::vector<SuiteRun> runs;
+  const auto requireName = [&](const std::string& run, const std::string& from) {
+    const std::string problem = runNameProblem(run);
+    if (!problem.empty())
+      throw ConfigError(suite_path + ": [suite] " + from + ": run name '" + run + "' " + problem);
+  };
   for (std::size_t i = 0; i < files.size(); ++i) {
     const std::string label = labels.empty() ? fs::path(files[i]).stem().string() : labels[i];
+    requireName(label, labels.empty() ? "scenarios (the file's stem)" : "labels = " + labels[i]);
     if (values.empty()) {
       runs.push_back({label, files[i], {}, {}});
       continue;
     }
     const std::string short_key = sweep_key.substr(sweep_key.find_last_of('.') + 1);
-    for (const auto& v : values)
+    for (const auto& v : values) {
+      requireName(label + "_" + short_key + v, "sweep = " + sweep);
       runs.push_back(
           {label + "_" + short_key + v, files[i], {sweep_key + "=" + v}, {{short_key, v}}});
+    }
   }
   return runs;
 }

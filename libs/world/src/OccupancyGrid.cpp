@@ -1,13 +1,14 @@
 #include <cinechaser/world/OccupancyGrid.h>
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 #include <stdexcept>
 
 namespace cinechaser {
 
 GridGeometry GridGeometry::covering(const mrpt::math::TPoint3D& lo, const mrpt::math::TPoint3D& hi,
-                                    double resolution) {
+                                    double resolution, double max_bytes) {
   if (!(resolution > 0) || !std::isfinite(resolution)) {
     std::ostringstream os;
     os << "GridGeometry: resolution must be > 0, got " << resolution;
@@ -18,15 +19,38 @@ GridGeometry GridGeometry::covering(const mrpt::math::TPoint3D& lo, const mrpt::
     os << "GridGeometry: empty or invalid box lo=" << lo.asString() << " hi=" << hi.asString();
     throw std::invalid_argument(os.str());
   }
+  const bool finite = std::isfinite(lo.x) && std::isfinite(lo.y) && std::isfinite(lo.z) &&
+                      std::isfinite(hi.x) && std::isfinite(hi.y) && std::isfinite(hi.z);
+  if (!finite) {
+    std::ostringstream os;
+    os << "GridGeometry: bounds must be finite, got lo=" << lo.asString()
+       << " hi=" << hi.asString();
+    throw std::invalid_argument(os.str());
+  }
+  auto n = [&](double a, double b) {
+    return std::max(1.0, std::ceil((b - a) / resolution - 1e-9));
+  };
+  const double nx = n(lo.x, hi.x), ny = n(lo.y, hi.y), nz = n(lo.z, hi.z);
+  const double cells = nx * ny * nz, bytes = cells * kPeakBytesPerCell;
+  const bool axis_ok = nx <= kMaxCellsPerAxis && ny <= kMaxCellsPerAxis && nz <= kMaxCellsPerAxis;
+  if (!axis_ok || !(bytes <= max_bytes)) {
+    std::ostringstream os;
+    os.precision(4);
+    os << "grid of " << nx << " x " << ny << " x " << nz << " = " << cells << " cells at "
+       << resolution << " m over " << lo.asString() << " .. " << hi.asString() << " would take "
+       << bytes / 1e9 << " GB (" << kPeakBytesPerCell << " B per cell)";
+    if (!axis_ok)
+      os << ", more than " << kMaxCellsPerAxis << " cells along an axis";
+    else
+      os << ", more than the memory budget of " << max_bytes / 1e9 << " GB";
+    throw std::invalid_argument(os.str());
+  }
   GridGeometry g;
   g.min = lo;
   g.resolution = resolution;
-  auto n = [&](double a, double b) {
-    return std::max(1, static_cast<int>(std::ceil((b - a) / resolution - 1e-9)));
-  };
-  g.nx = n(lo.x, hi.x);
-  g.ny = n(lo.y, hi.y);
-  g.nz = n(lo.z, hi.z);
+  g.nx = static_cast<int>(nx);
+  g.ny = static_cast<int>(ny);
+  g.nz = static_cast<int>(nz);
   return g;
 }
 

@@ -32,6 +32,7 @@ void RasterOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
   region_max = readPoint(c, s, "region_max", region_max);
   MRPT_LOAD_CONFIG_VAR(unknown_is_occupied, bool, c, s);
   MRPT_LOAD_CONFIG_VAR(ignore_below_z, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(max_memory_gb, double, c, s);
 }
 
 void RasterOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
@@ -46,6 +47,9 @@ void RasterOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std
   MRPT_SAVE_CONFIG_VAR_COMMENT(unknown_is_occupied, "unknown voxels count as occupied");
   MRPT_SAVE_CONFIG_VAR_COMMENT(
       ignore_below_z, "[m] voxels with centre below this height become free; -inf keeps all");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(max_memory_gb,
+                               "[GB] most memory the grid and its distance field may take (13 B "
+                               "per cell)");
 }
 
 void RasterOptions::validate(const std::string& section) const {
@@ -58,6 +62,15 @@ void RasterOptions::validate(const std::string& section) const {
         region_max.x > region_min.x && region_max.y > region_min.y && region_max.z > region_min.z;
     requireOption(ordered, section, "region_max", pointText(region_max),
                   "must exceed region_min = " + pointText(region_min) + " on every axis");
+  }
+  requireOption(std::isfinite(max_memory_gb) && max_memory_gb > 0, section, "max_memory_gb",
+                max_memory_gb, "must be finite and > 0");
+  if (region == "box") {
+    const bool finite = std::isfinite(region_min.x) && std::isfinite(region_min.y) &&
+                        std::isfinite(region_min.z) && std::isfinite(region_max.x) &&
+                        std::isfinite(region_max.y) && std::isfinite(region_max.z);
+    requireOption(finite, section, "region_min", pointText(region_min),
+                  "region_min and region_max must be finite");
   }
   requireOption(
       !std::isnan(ignore_below_z) && ignore_below_z != std::numeric_limits<double>::infinity(),

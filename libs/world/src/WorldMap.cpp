@@ -45,18 +45,25 @@ void requireFile(const std::string& kind, const std::string& path) {
     throw MapLoadError(kind + " '" + path + "': not a regular file");
 }
 
+/// [lo, hi] clamped to the cells [0, n - 1] in floating point (far or huge leaves and boxes
+/// must not overflow an int); false when empty.
+bool clampedRange(double a, double b, int n, int& lo, int& hi) {
+  if (!(a <= b) || b < 0 || a > n - 1) return false;
+  lo = static_cast<int>(std::max(0.0, a));
+  hi = static_cast<int>(std::min(static_cast<double>(n - 1), b));
+  return lo <= hi;
+}
+
 /// Cell index range [lo, hi] of the cells whose interior overlaps [a, b] on one axis.
 bool overlapRange(double a, double b, double min, double res, int n, int& lo, int& hi) {
-  lo = std::max(0, static_cast<int>(std::floor((a - min) / res + kFaceTol)));
-  hi = std::min(n - 1, static_cast<int>(std::ceil((b - min) / res - kFaceTol)) - 1);
-  return lo <= hi;
+  return clampedRange(std::floor((a - min) / res + kFaceTol),
+                      std::ceil((b - min) / res - kFaceTol) - 1, n, lo, hi);
 }
 
 /// Cell index range [lo, hi] of the cells whose centre lies in [a, b] on one axis.
 bool centreRange(double a, double b, double min, double res, int n, int& lo, int& hi) {
-  lo = std::max(0, static_cast<int>(std::ceil((a - min) / res - 0.5)));
-  hi = std::min(n - 1, static_cast<int>(std::floor((b - min) / res - 0.5)));
-  return lo <= hi;
+  return clampedRange(std::ceil((a - min) / res - 0.5), std::floor((b - min) / res - 0.5), n, lo,
+                      hi);
 }
 
 /// Index box [lo, hi] (per axis) of the cells whose centre lies in `box`; false if none.
@@ -341,15 +348,12 @@ GridGeometry WorldMap::gridGeometry(const RasterOptions& options) const {
     return std::max(keep_max ? (std::floor(v / r) + 1) * r : snapUp(v), lower + r);
   };
   const mrpt::math::TPoint3D b{upper(hi.x, a.x), upper(hi.y, a.y), upper(hi.z, a.z)};
-  const GridGeometry g = GridGeometry::covering(a, b, r);
-  const double cells = static_cast<double>(g.nx) * g.ny * g.nz;
-  if (cells > static_cast<double>(kMaxCells)) {
-    std::ostringstream os;
-    os << "WorldMap::rasterize: " << g.nx << " x " << g.ny << " x " << g.nz << " cells at " << r
-       << " m exceed the limit of " << kMaxCells << "; use a coarser resolution or region = box";
-    throw std::invalid_argument(os.str());
+  try {
+    return GridGeometry::covering(a, b, r, options.max_memory_gb * 1e9);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("rasterising " + impl_->description + ": " + e.what() +
+                                "; raise max_memory_gb, use a coarser resolution or region = box");
   }
-  return g;
 }
 
 OccupancyGrid WorldMap::rasterize(const RasterOptions& options) const {

@@ -14,7 +14,7 @@ const char* toString(PredictionSolver solver);
 /// Defaults: the paper's Table II where it gives a value.
 class PredictionOptions : public StageOptions {
  public:
-  double horizon = 4.0;  ///< [s] H: the forecast covers (t, t+H] (Table II)
+  double horizon = 4.0;  ///< [s] H: the forecast covers (t, t+H] (Table II); at most 60 s
   double gamma = 0.1;    ///< [-] observation n (1 = oldest) weighs exp(gamma n) (eq. 1, Table II)
   double rho = 0.2;      ///< [-] the obstacle term weighs 1/rho (eq. 1, Table II)
   int num_observations = 4;  ///< [-] N_o: observations sampled from the buffer (Table II)

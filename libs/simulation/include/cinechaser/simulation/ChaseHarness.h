@@ -25,13 +25,18 @@ struct HarnessOptions {
       "behind";                 ///< behind: behind the target at start_distance; or "x y z" [m]
   double start_distance = 0.0;  ///< [m] start distance behind the target (0: preplanner d_des)
   double start_elevation =
-      30.0 * M_PI / 180;  ///< [rad] elevation of the start above the aim point (INI: degrees)
-  bool progress = true;   ///< print a progress line (apps only)
+      30.0 * M_PI / 180;        ///< [rad] elevation of the start above the aim point (INI: degrees)
+  bool progress = true;         ///< print a progress line (apps only)
+  double max_duration = 14400;  ///< [s] most simulated time one run may cover (a bound, not a
+                                ///< stop: a longer run is refused before it starts)
 
   /// Reads, writes (with comments) and checks these keys inside section `s` of a larger struct.
   void load(const mrpt::config::CConfigFileBase& c, const std::string& s);
   void save(mrpt::config::CConfigFileBase& c, const std::string& s) const;
   void validate(const std::string& s) const;
+  /// Throws ConfigError "[section] max_duration = …" (naming what asked for it: `what`) when a
+  /// run of `duration` seconds would exceed max_duration or take more than 10^8 steps of dt.
+  void requireDuration(double duration, const std::string& section, const std::string& what) const;
 };
 
 /// The chaser's start: the given point, or (behind) `start_distance` behind the target's first

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 
 namespace cinechaser {
 
@@ -17,9 +18,19 @@ struct GridGeometry {
   double resolution = 0.1;            ///< [m] cell edge
   int nx = 0, ny = 0, nz = 0;         ///< cells per axis
 
-  /// Smallest grid of `resolution` whose cells cover [lo, hi]; lo is kept as `min`.
+  /// [B] memory per cell of a grid at the peak of its distance field's computation: the
+  /// occupancy (1 B), the field (4 B) and the two squared transforms (2 x 4 B).
+  static constexpr double kPeakBytesPerCell = 13;
+  /// Most cells along one axis (squared distances in cells must fit the ESDF's int32).
+  static constexpr int kMaxCellsPerAxis = 20000;
+
+  /// Smallest grid of `resolution` whose cells cover [lo, hi]; lo is kept as `min`. Sizes are
+  /// computed in floating point first: throws std::invalid_argument (naming the grid size and
+  /// the bytes) for non-finite bounds, more than kMaxCellsPerAxis cells on an axis, or more
+  /// than `max_bytes` at kPeakBytesPerCell.
   static GridGeometry covering(const mrpt::math::TPoint3D& lo, const mrpt::math::TPoint3D& hi,
-                               double resolution);
+                               double resolution,
+                               double max_bytes = std::numeric_limits<double>::infinity());
 
   std::size_t size() const { return static_cast<std::size_t>(nx) * ny * nz; }
   bool empty() const { return size() == 0; }
@@ -38,11 +49,16 @@ struct GridGeometry {
     return {min.x + (i + 0.5) * resolution, min.y + (j + 0.5) * resolution,
             min.z + (k + 0.5) * resolution};
   }
-  /// Cell containing p (may be outside the grid; check with validCell()).
+  /// Cell containing p (may be outside the grid; check with validCell()). Far-away and
+  /// non-finite coordinates give an invalid cell, never an overflowed int.
   std::array<int, 3> cellOf(const mrpt::math::TPoint3D& p) const {
-    return {static_cast<int>(std::floor((p.x - min.x) / resolution)),
-            static_cast<int>(std::floor((p.y - min.y) / resolution)),
-            static_cast<int>(std::floor((p.z - min.z) / resolution))};
+    return {cellIndex(p.x, min.x), cellIndex(p.y, min.y), cellIndex(p.z, min.z)};
+  }
+  /// The index along one axis, clamped to [-1, kMaxCellsPerAxis] (NaN: -1).
+  int cellIndex(double v, double lo) const {
+    const double c = std::floor((v - lo) / resolution);
+    if (!(c >= -1)) return -1;
+    return c > kMaxCellsPerAxis ? kMaxCellsPerAxis : static_cast<int>(c);
   }
   /// True when p lies inside the grid's box (closed).
   bool contains(const mrpt::math::TPoint3D& p) const {

@@ -22,6 +22,8 @@ struct RasterOptions : public StageOptions {
       -std::numeric_limits<double>::infinity();  ///< [m] voxels whose centre lies below this height
                                                  ///< are made free (removes a floor); -inf keeps
                                                  ///< all
+  double max_memory_gb = 4.0;  ///< [GB] most memory the grid and its distance field may take
+                               ///< (GridGeometry::kPeakBytesPerCell per cell)
 
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override;
   void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;

@@ -85,10 +85,9 @@ class WorldMap {
   /// so that voxels align with an octomap's leaves of the same size). Throws as rasterize().
   GridGeometry gridGeometry(const RasterOptions& options) const;
   /// The dense 3-state grid (rules in the class comment). Throws ConfigError when options
-  /// fail validate(), std::invalid_argument when the grid would exceed kMaxCells.
+  /// fail validate(), std::invalid_argument (naming the map, the grid size and the bytes) when
+  /// the grid would exceed options.max_memory_gb (see GridGeometry::covering).
   OccupancyGrid rasterize(const RasterOptions& options) const;
-
-  static constexpr std::size_t kMaxCells = 400'000'000;
 
   struct Impl;
 
