@@ -5,6 +5,7 @@
 #include <mrpt/serialization/CArchive.h>
 
 #include <mutex>
+#include <new>
 
 #include "GzReadStream.h"
 
@@ -80,6 +81,11 @@ bool RawlogReader::next(Entry& e) {
     mrpt::serialization::CSerializable::Ptr obj;
     try {
       obj = impl_->archive.ReadObject();
+    } catch (const std::bad_alloc&) {
+      // MRPT sizes strings and vectors from the file's length fields before reading them.
+      throw InputFileError::atEntry(path_, index,
+                                    "the object asks for more memory than the process may use "
+                                    "(a damaged length or count field?)");
     } catch (const std::exception& ex) {
       std::string why = stream.error().empty() ? exceptionMessage(ex.what())
                                                : "damaged gzip stream: " + stream.error();

@@ -95,9 +95,10 @@ void requireTargetNearMap(const PiecewiseLinearTrajectory& target, const GridGeo
     std::ostringstream os;
     os << "[target] "
        << (t.type == "scripted" || t.type == "mrpt_nav" ? "waypoints" : "file = " + t.file)
-       << ": point " << i + 1 << " (t = " << target.times()[i] << " s) at " << p.asString()
-       << " is more than " << kTargetMapMargin << " m outside the map's grid " << g.min.asString()
-       << " .. " << hi.asString();
+       << ": point " << i + 1 << " (t = " << target.times()[i] << " s) at (" << p.x << ", " << p.y
+       << ", " << p.z << ") is more than " << kTargetMapMargin << " m outside the map's grid ("
+       << g.min.x << ", " << g.min.y << ", " << g.min.z << ") .. (" << hi.x << ", " << hi.y << ", "
+       << hi.z << ")";
     throw ConfigError(os.str());
   }
 }

@@ -37,8 +37,9 @@ GridGeometry GridGeometry::covering(const mrpt::math::TPoint3D& lo, const mrpt::
     std::ostringstream os;
     os.precision(4);
     os << "grid of " << nx << " x " << ny << " x " << nz << " = " << cells << " cells at "
-       << resolution << " m over " << lo.asString() << " .. " << hi.asString() << " would take "
-       << bytes / 1e9 << " GB (" << kPeakBytesPerCell << " B per cell)";
+       << resolution << " m over (" << lo.x << ", " << lo.y << ", " << lo.z << ") .. (" << hi.x
+       << ", " << hi.y << ", " << hi.z << ") would take " << bytes / 1e9 << " GB ("
+       << kPeakBytesPerCell << " B per cell)";
     if (!axis_ok)
       os << ", more than " << kMaxCellsPerAxis << " cells along an axis";
     else
