@@ -176,6 +176,7 @@ int soak(double duration, unsigned seed, RandomChaseSpec spec, const std::string
   rc = generateRandomChase(seed, spec, dir, planner);
   Scenario& sc = rc.scenario;
   sc.simulation.duration = duration;
+  sc.simulation.harness.max_duration = std::max(sc.simulation.harness.max_duration, duration);
   std::printf("soak: world %u, lap %.1f m at %.2f m/s (%d laps), %.0f s simulated\n", seed, lap,
               speed, spec.loops, duration);
   std::vector<std::pair<double, double>> rss;  // (t, MB)
