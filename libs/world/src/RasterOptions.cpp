@@ -44,6 +44,7 @@ void RasterOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
     MRPT_LOAD_CONFIG_VAR(ignore_below_z, double, c, s);
   }
   MRPT_LOAD_CONFIG_VAR(floor_max_thickness, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(max_memory_gb, double, c, s);
 }
 
 RasterOptions RasterOptions::visibilityDefaults() {
@@ -82,6 +83,9 @@ void RasterOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std
   }
   MRPT_SAVE_CONFIG_VAR_COMMENT(floor_max_thickness,
                                "[m] auto: thickest lowest occupied run that counts as floor");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(max_memory_gb,
+                               "[GB] most memory the grid and its distance field may take (13 B "
+                               "per cell)");
 }
 
 void RasterOptions::validate(const std::string& section) const {
@@ -92,6 +96,15 @@ void RasterOptions::validate(const std::string& section) const {
         region_max.x > region_min.x && region_max.y > region_min.y && region_max.z > region_min.z;
     requireOption(ordered, section, "region_max", pointText(region_max),
                   "must exceed region_min = " + pointText(region_min) + " on every axis");
+  }
+  requireOption(std::isfinite(max_memory_gb) && max_memory_gb > 0, section, "max_memory_gb",
+                max_memory_gb, "must be finite and > 0");
+  if (region == "box") {
+    const bool finite = std::isfinite(region_min.x) && std::isfinite(region_min.y) &&
+                        std::isfinite(region_min.z) && std::isfinite(region_max.x) &&
+                        std::isfinite(region_max.y) && std::isfinite(region_max.z);
+    requireOption(finite, section, "region_min", pointText(region_min),
+                  "region_min and region_max must be finite");
   }
   requireOption(
       !std::isnan(ignore_below_z) && ignore_below_z != std::numeric_limits<double>::infinity(),

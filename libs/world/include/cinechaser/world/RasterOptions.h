@@ -33,6 +33,8 @@ struct RasterOptions : public StageOptions {
   static RasterOptions visibilityDefaults();
   /// visibilityDefaults() for a section whose name ends in "visibility", else the defaults.
   static RasterOptions defaultsFor(const std::string& section);
+  double max_memory_gb = 4.0;  ///< [GB] most memory the grid and its distance field may take
+                               ///< (GridGeometry::kPeakBytesPerCell per cell)
 
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override;
   void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;
