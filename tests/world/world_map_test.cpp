@@ -580,7 +580,7 @@ TEST(WorldMap, OctoMapWithFarApartVoxelsIsRefusedBeforeAllocating) {
     EXPECT_NE(std::string(e.what()).find("far_apart.bt"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("memory budget of 4 GB"), std::string::npos) << e.what();
   }
-  o.region = "box";
+  o.region = RasterOptions::Region::kBox;
   o.region_min = {-1, -1, -1};
   o.region_max = {1, 1, 1};
   EXPECT_EQ(map.rasterize(o).geometry().nx, 20);

@@ -94,7 +94,9 @@ void requireTargetNearMap(const PiecewiseLinearTrajectory& target, const GridGeo
     if (near(p.x, g.min.x, hi.x) && near(p.y, g.min.y, hi.y) && near(p.z, g.min.z, hi.z)) continue;
     std::ostringstream os;
     os << "[target] "
-       << (t.type == "scripted" || t.type == "mrpt_nav" ? "waypoints" : "file = " + t.file)
+       << (t.type == TargetOptions::Type::kScripted || t.type == TargetOptions::Type::kMrptNav
+               ? "waypoints"
+               : "file = " + t.file)
        << ": point " << i + 1 << " (t = " << target.times()[i] << " s) at (" << p.x << ", " << p.y
        << ", " << p.z << ") is more than " << kTargetMapMargin << " m outside the map's grid ("
        << g.min.x << ", " << g.min.y << ", " << g.min.z << ") .. (" << hi.x << ", " << hi.y << ", "

@@ -99,7 +99,7 @@ void RasterOptions::validate(const std::string& section) const {
   }
   requireOption(std::isfinite(max_memory_gb) && max_memory_gb > 0, section, "max_memory_gb",
                 max_memory_gb, "must be finite and > 0");
-  if (region == "box") {
+  if (region == Region::kBox) {
     const bool finite = std::isfinite(region_min.x) && std::isfinite(region_min.y) &&
                         std::isfinite(region_min.z) && std::isfinite(region_max.x) &&
                         std::isfinite(region_max.y) && std::isfinite(region_max.z);
