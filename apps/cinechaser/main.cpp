@@ -165,7 +165,7 @@ int main(int argc, char** argv) {
                     r.directory.c_str());
         if (r.metrics.collisions > 0) ++failures;
         if (r.verdict.failed()) failed_runs.push_back(sc.name);
-        columns.push_back({sc.name, r.metrics, runs[i].parameters});
+        columns.push_back({sc.name, r.metrics, runs[i].parameters, toString(r.verdict.level)});
         ++g_completed;
       }
       g_writing = 1;  // the summary and the exit follow: nothing left to stop

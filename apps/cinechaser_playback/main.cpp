@@ -130,7 +130,7 @@ int main(int argc, char** argv) {
       printRun(r);
       if (r.metrics.collisions > 0) ++failures;
       if (r.verdict.failed()) failed_runs.push_back(name);
-      columns.push_back({name, r.metrics, runs[i].parameters});
+      columns.push_back({name, r.metrics, runs[i].parameters, toString(r.verdict.level)});
       predictions.push_back({name, std::move(r.prediction), r.prediction_note});
     }
     if (runs.size() > 1) {

@@ -208,6 +208,12 @@ TEST(SummaryTable, ShapedLikeTableOne) {
   EXPECT_EQ(t.cell(find("collisions"), 0), "0");
   EXPECT_EQ(t.cell(find("min clearance [m]"), 0), "0.310");
   EXPECT_EQ(t.cell(find("replan median [ms]"), 1), "7.25");
+  EXPECT_EQ(find("verdict"), names.size());  // no column gives a verdict: no row
+  const SummaryTable tv({{"A", a, {}, "ok"}, {"B", b, {}, "failed"}});
+  const auto vnames = tv.rowNames();
+  ASSERT_EQ(vnames.back(), "verdict");
+  EXPECT_EQ(tv.cell(vnames.size() - 1, 0), "ok");
+  EXPECT_EQ(tv.cell(vnames.size() - 1, 1), "failed");
 
   const std::string md = t.markdown();
   EXPECT_EQ(md.substr(0, md.find('\n')), "| run | A | A |");

@@ -65,6 +65,12 @@ SummaryTable::SummaryTable(std::vector<SummaryColumn> columns) : columns_(std::m
   metricRow("replan max [ms]",
             [](const RunMetrics& m) { return formatFixed(m.timing_total_ms.max, 2); });
   metricRow("fallbacks", [](const RunMetrics& m) { return std::to_string(m.fallbacks); });
+  if (std::any_of(columns_.begin(), columns_.end(),
+                  [](const SummaryColumn& c) { return !c.verdict.empty(); })) {
+    Row r{"verdict", {}};
+    for (const auto& c : columns_) r.cells.push_back(c.verdict);
+    rows_.push_back(std::move(r));
+  }
 }
 
 std::vector<std::string> SummaryTable::rowNames() const {

@@ -15,12 +15,14 @@ struct SummaryColumn {
   RunMetrics metrics;
   /// (row name, value) shown between the target speed and the metrics, e.g. {"w_v", "5"}.
   std::vector<std::pair<std::string, std::string>> parameters;
+  std::string verdict;  ///< the run's verdict ("ok", "degraded", "failed"; empty: not given)
 };
 
 /// A summary table. Rows, in order: "run", "target speed [m/s]", one row per parameter name
 /// (in order of first appearance over the columns; "" where a column lacks it),
 /// "mean ψ [m]", "occlusion [s]", "flight distance [m]", "out of FOV [s]", "collisions",
-/// "min clearance [m]", "replan median [ms]", "replan max [ms]", "fallbacks".
+/// "min clearance [m]", "replan median [ms]", "replan max [ms]", "fallbacks", and "verdict"
+/// when a column gives one.
 class SummaryTable {
  public:
   explicit SummaryTable(std::vector<SummaryColumn> columns);
