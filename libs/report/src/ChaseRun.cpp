@@ -4,19 +4,38 @@
 #include <cinechaser/report/PredictionTables.h>
 #include <cinechaser/report/RunOutputFolder.h>
 
+#include <functional>
 #include <sstream>
 #include <stdexcept>
 
 namespace cinechaser {
 namespace {
 
-std::string fixed(double v, int digits) { return textformat::formatFixed(v, digits); }
+using textformat::formatFixed;
 
 // Problems with the output found before the run, not after it.
 void requireRunFolder(const std::string& out_dir, const std::string& name) {
   if (const std::string problem = runNameProblem(name); !problem.empty())
     throw std::invalid_argument("run name '" + name + "' " + problem);
   requireWritableFolder(out_dir);
+}
+
+// The metrics and the verdict of a recorded run.
+void assess(RunOutput& out) {
+  out.metrics = computeMetrics(out.record);
+  out.verdict = computeVerdict(out.record, out.metrics);
+}
+
+// Writes the run folder: writeRunOutputFolder's files, config.ini, then `extra(dir)`.
+void writeRun(const Scenario& sc, const std::string& out_dir, RunOutput& out,
+              const std::function<void(const std::string& dir)>& extra = {}) {
+  out.directory = writeFolderAtomically(out_dir, sc.name, [&](const std::string& dir) {
+    FigureOptions fo;
+    fo.desired_distance_m = sc.chase.preplanner.d_des;
+    writeRunOutputFolder(dir, out.record, &sc.collision_grid, fo);
+    writeFileAtomic(dir + "/config.ini", sc.config.getContent());
+    if (extra) extra(dir);
+  });
 }
 
 }  // namespace
@@ -27,14 +46,8 @@ RunOutput runScenario(const Scenario& sc, const std::string& out_dir,
   out.name = sc.name;
   requireRunFolder(out_dir, sc.name);
   out.record = simulate(sc, progress);
-  out.metrics = computeMetrics(out.record);
-  out.verdict = computeVerdict(out.record, out.metrics);
-  out.directory = writeFolderAtomically(out_dir, sc.name, [&](const std::string& dir) {
-    FigureOptions fo;
-    fo.desired_distance_m = sc.chase.preplanner.d_des;
-    writeRunOutputFolder(dir, out.record, &sc.collision_grid, fo);
-    writeFileAtomic(dir + "/config.ini", sc.config.getContent());
-  });
+  assess(out);
+  writeRun(sc, out_dir, out);
   return out;
 }
 
@@ -53,11 +66,12 @@ std::string playbackInfoText(const PlaybackScenario& ps) {
     const auto& l = *st.laser;
     os << "2D scans: " << l.scans << ", odometry steps " << l.odometry_steps << ", ICP accepted "
        << l.icp_accepted << ", rejected " << l.icp_rejected << ", correction mean "
-       << fixed(l.mean_icp_correction, 3) << " m, max " << fixed(l.max_icp_correction, 3) << " m\n";
+       << formatFixed(l.mean_icp_correction, 3) << " m, max "
+       << formatFixed(l.max_icp_correction, 3) << " m\n";
   }
   if (st.floor_path_length)
-    os << "planned floor path: " << fixed(*st.floor_path_length, 2) << " m, min clearance "
-       << fixed(*st.floor_path_clearance, 2) << " m\n";
+    os << "planned floor path: " << formatFixed(*st.floor_path_length, 2) << " m, min clearance "
+       << formatFixed(*st.floor_path_clearance, 2) << " m\n";
   if (st.scans_3d_inserted)
     os << "3D scans inserted into the OctoMap: " << st.scans_3d_inserted << "\n";
   os << "target candidates: " << st.target_candidates << ", kept: " << ps.observations.size()
@@ -67,8 +81,9 @@ std::string playbackInfoText(const PlaybackScenario& ps) {
      << ", no landmark " << st.dropped_no_landmark << ")\n";
   if (!ps.observations.empty())
     os << "observed span: "
-       << fixed(secondsBetween(ps.observations.front().stamp, ps.observations.back().stamp), 2)
-       << " s, path length " << fixed(ps.scenario.target.length(), 2) << " m, via-points "
+       << formatFixed(secondsBetween(ps.observations.front().stamp, ps.observations.back().stamp),
+                      2)
+       << " s, path length " << formatFixed(ps.scenario.target.length(), 2) << " m, via-points "
        << ps.scenario.via_points.size() << "\n";
   os << "map: " << ps.scenario.world_description << "\n";
   return os.str();
@@ -81,8 +96,7 @@ PlaybackOutput runPlayback(const PlaybackScenario& ps, const std::string& out_di
   out.name = sc.name;
   requireRunFolder(out_dir, sc.name);
   out.record = replay(ps, progress);
-  out.metrics = computeMetrics(out.record);
-  out.verdict = computeVerdict(out.record, out.metrics);
+  assess(out);
   if (ps.playback.evaluate_prediction) {
     try {
       out.prediction =
@@ -92,12 +106,8 @@ PlaybackOutput runPlayback(const PlaybackScenario& ps, const std::string& out_di
       out.prediction_note = std::string("prediction not evaluated: ") + e.what();
     }
   }
-  out.directory = writeFolderAtomically(out_dir, sc.name, [&](const std::string& dir) {
+  writeRun(sc, out_dir, out, [&](const std::string& dir) {
     const std::string d = dir + "/";
-    FigureOptions fo;
-    fo.desired_distance_m = sc.chase.preplanner.d_des;
-    writeRunOutputFolder(dir, out.record, &sc.collision_grid, fo);
-    writeFileAtomic(d + "config.ini", sc.config.getContent());
     writeFileAtomic(d + kPlaybackInfoFile, playbackInfoText(ps));
     if (out.prediction) {
       writeFileAtomic(d + kPredictionMarkdownFile, predictionMarkdown(*out.prediction));

@@ -4,20 +4,16 @@
 #include <sstream>
 
 namespace cinechaser {
-namespace {
-
-std::string fixed(double v, int digits) { return textformat::formatFixed(v, digits); }
-
-}  // namespace
+using textformat::formatFixed;
 
 std::string predictionMarkdown(const PredictionEvaluation& e) {
   std::ostringstream os;
   os << "| horizon [s] | subset | cases | ADE pred [m] | ADE CV [m] | FDE pred [m] | FDE CV [m] |\n"
         "|---:|---|---:|---:|---:|---:|---:|\n";
   for (const auto& r : e.rows)
-    os << "| " << fixed(r.horizon, 0) << " | " << r.subset << " | " << r.cases << " | "
-       << fixed(r.ade, 3) << " | " << fixed(r.ade_cv, 3) << " | " << fixed(r.fde, 3) << " | "
-       << fixed(r.fde_cv, 3) << " |\n";
+    os << "| " << formatFixed(r.horizon, 0) << " | " << r.subset << " | " << r.cases << " | "
+       << formatFixed(r.ade, 3) << " | " << formatFixed(r.ade_cv, 3) << " | "
+       << formatFixed(r.fde, 3) << " | " << formatFixed(r.fde_cv, 3) << " |\n";
   return os.str();
 }
 
@@ -25,8 +21,9 @@ std::string predictionCsv(const PredictionEvaluation& e) {
   std::ostringstream os;
   os << "horizon_s,subset,cases,ade_m,ade_cv_m,fde_m,fde_cv_m\n";
   for (const auto& r : e.rows)
-    os << fixed(r.horizon, 1) << "," << r.subset << "," << r.cases << "," << fixed(r.ade, 4) << ","
-       << fixed(r.ade_cv, 4) << "," << fixed(r.fde, 4) << "," << fixed(r.fde_cv, 4) << "\n";
+    os << formatFixed(r.horizon, 1) << "," << r.subset << "," << r.cases << ","
+       << formatFixed(r.ade, 4) << "," << formatFixed(r.ade_cv, 4) << "," << formatFixed(r.fde, 4)
+       << "," << formatFixed(r.fde_cv, 4) << "\n";
   return os.str();
 }
 
@@ -41,9 +38,9 @@ std::string predictionSummaryMarkdown(const std::vector<PredictionSummaryRow>& r
     }
     for (const auto& r : run.evaluation->rows)
       if (r.subset == "all")
-        os << "| " << run.run << " | " << fixed(r.horizon, 0) << " | " << r.cases << " | "
-           << fixed(r.ade, 3) << " | " << fixed(r.ade_cv, 3) << " | " << fixed(r.fde, 3) << " | "
-           << fixed(r.fde_cv, 3) << " |\n";
+        os << "| " << run.run << " | " << formatFixed(r.horizon, 0) << " | " << r.cases << " | "
+           << formatFixed(r.ade, 3) << " | " << formatFixed(r.ade_cv, 3) << " | "
+           << formatFixed(r.fde, 3) << " | " << formatFixed(r.fde_cv, 3) << " |\n";
   }
   return os.str();
 }
@@ -55,9 +52,9 @@ std::string predictionSummaryCsv(const std::vector<PredictionSummaryRow>& runs) 
     if (!run.evaluation) continue;
     for (const auto& r : run.evaluation->rows)
       if (r.subset == "all")
-        os << run.run << "," << fixed(r.horizon, 1) << "," << r.cases << "," << fixed(r.ade, 4)
-           << "," << fixed(r.ade_cv, 4) << "," << fixed(r.fde, 4) << "," << fixed(r.fde_cv, 4)
-           << "\n";
+        os << run.run << "," << formatFixed(r.horizon, 1) << "," << r.cases << ","
+           << formatFixed(r.ade, 4) << "," << formatFixed(r.ade_cv, 4) << ","
+           << formatFixed(r.fde, 4) << "," << formatFixed(r.fde_cv, 4) << "\n";
   }
   return os.str();
 }

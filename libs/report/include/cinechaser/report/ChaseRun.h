@@ -31,13 +31,8 @@ RunOutput runScenario(const Scenario& scenario, const std::string& out_dir,
 /// File written next to writeRunOutputFolder's files by runPlayback.
 inline constexpr const char* kPlaybackInfoFile = "playback.txt";
 
-/// What runPlayback produced.
-struct PlaybackOutput {
-  std::string name;
-  std::string directory;  ///< where its files are
-  RunRecord record;
-  RunMetrics metrics;
-  RunVerdict verdict;  ///< computeVerdict(record, metrics), also in metrics.json
+/// What runPlayback produced: what any run produces, and the predictor's evaluation.
+struct PlaybackOutput : RunOutput {
   std::optional<PredictionEvaluation> prediction;  ///< when evaluated
   std::string prediction_note;                     ///< why it was not evaluated (else empty)
 };
