@@ -71,7 +71,6 @@ void writeDefaults(const std::string& path) {
   RasterOptions().saveToConfigFile(cfg, "world.collision");
   RasterOptions::visibilityDefaults().saveToConfigFile(cfg, "world.visibility");
   TargetOptions().saveToConfigFile(cfg, "target");
-  CameraOptions().saveToConfigFile(cfg, "camera");
   SimulationOptions().saveToConfigFile(cfg, "simulation");
   ChaseOptions().save(cfg);
   writeFileAtomic(path,

@@ -32,7 +32,6 @@ void writeDefaults(const std::string& path) {
   RasterOptions().saveToConfigFile(cfg, "world.collision");
   RasterOptions::visibilityDefaults().saveToConfigFile(cfg, "world.visibility");
   LaserScanMapOptions().saveToConfigFile(cfg, "laser_map");
-  CameraOptions().saveToConfigFile(cfg, "camera");
   ChaseOptions().save(cfg);
   NavigatorOptions().saveToConfigFile(cfg, "navigator");
   PredictionEvaluationOptions().saveToConfigFile(cfg, "prediction_eval");

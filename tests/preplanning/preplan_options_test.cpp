@@ -24,14 +24,14 @@ TEST(PreplanOptions, DefaultsAreTableTwoAndValid) {
   EXPECT_DOUBLE_EQ(o.w_v, 1.0);
   EXPECT_NEAR(o.elevation_min, 20.0 * M_PI / 180, kAngleTol);
   EXPECT_NEAR(o.elevation_max, 70.0 * M_PI / 180, kAngleTol);
-  EXPECT_EQ(o.cost_variant, PreplanOptions::CostVariant::kPaper);
+  EXPECT_EQ(o.cost, PreplanOptions::CostVariant::kFootage);
 }
 
 TEST(PreplanOptions, SavedFileLoadsBackAndAnglesAreDegrees) {
   PreplanOptions a;
   a.w_v = 5.0;
   a.elevation_min = 30.0 * M_PI / 180;  // saved as 30.000000 (MRPT writes 6 decimals)
-  a.cost_variant = PreplanOptions::CostVariant::kReferenceCode;
+  a.cost = PreplanOptions::CostVariant::kReferenceCode;
   mrpt::config::CConfigFileMemory saved;
   a.saveToConfigFile(saved, "preplanner");
   std::string text;
@@ -42,7 +42,7 @@ TEST(PreplanOptions, SavedFileLoadsBackAndAnglesAreDegrees) {
   loadOptionsStrict(b, cfg, "preplanner");
   EXPECT_DOUBLE_EQ(b.w_v, 5.0);
   EXPECT_NEAR(b.elevation_min, 30.0 * M_PI / 180, kAngleTol);
-  EXPECT_EQ(b.cost_variant, PreplanOptions::CostVariant::kReferenceCode);
+  EXPECT_EQ(b.cost, PreplanOptions::CostVariant::kReferenceCode);
 
   mrpt::config::CConfigFileMemory ini("[preplanner]\nelevation_max = 45\nN = 6\n");
   PreplanOptions c;
@@ -67,8 +67,10 @@ TEST(PreplanOptions, ValidatorNamesTheBrokenRule) {
   expectRejected("[preplanner]\nr_c = 0.3\n", "r_c");    // r_c must be < r_safe
   expectRejected("[preplanner]\nd_u = 0.8\n", "d_u");    // d_u <= d_l
   expectRejected("[preplanner]\nd_des = 5\n", "d_des");  // outside [d_l, d_u]
-  expectRejected("[preplanner]\ncost_variant = fancy\n",
-                 "cost_variant = fancy: must be one of paper | reference_code");
+  expectRejected("[preplanner]\ncost = fancy\n",
+                 "cost = fancy: must be one of paper | reference_code | footage");
+  expectRejected("[preplanner]\nw_c = -1\n", "w_c = -1: must be finite and >= 0");
+  expectRejected("[preplanner]\nw_recovery = nan\n", "w_recovery = nan: must be finite and >= 0");
   expectRejected("[preplanner]\npsi_integration = mc\n", "psi_integration");
   expectRejected("[preplanner]\nelevation_min = 80\n", "elevation_max");  // max must exceed min
   expectRejected("[preplanner]\nresolution = 0\n", "resolution");

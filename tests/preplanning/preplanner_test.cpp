@@ -12,6 +12,7 @@
 #include <random>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 namespace cinechaser {
 namespace {
@@ -110,7 +111,7 @@ TEST(Preplanner, PruningKeepsTheOptimum) {
          {PreplanOptions::CostVariant::kPaper, PreplanOptions::CostVariant::kReferenceCode}) {
       PreplanOptions o;
       o.w_v = w_v;
-      o.cost_variant = variant;
+      o.cost = variant;
       const PreplanResult pruned = preplan(in, o);
       o.prune_by_bounds = false;
       const PreplanResult full = preplan(in, o);
@@ -207,8 +208,20 @@ struct Reference {
     if (segmentMinDistance(*in.collision, a, b) < o.r_safe) return INFINITY;
     const double I1 = integral(k - 1, a, b), I2 = integral(k, a, b);
     const double d = (b - e(in.targets[k - 1])).norm();
-    const double tracking = o.w_d * (d - o.d_des) * (d - o.d_des);
-    if (o.cost_variant == PreplanOptions::CostVariant::kPaper) {
+    double tracking = o.w_d * (d - o.d_des) * (d - o.d_des);
+    if (o.cost == PreplanOptions::CostVariant::kFootage) {
+      if (!framed(k, a, b)) return INFINITY;
+      if (!in.recovering && k - 1 < static_cast<int>(in.previous.size()) && in.previous[k - 1])
+        tracking += o.w_c * (b - e(*in.previous[k - 1])).squaredNorm();
+      if (in.recovering) {
+        // Depression of the aim point beyond the (fixed) optical axis' desired depression.
+        const V3 r = b - e(in.targets[k - 1]);
+        const double dep = std::asin(r.z() / r.norm());
+        const double want = in.camera->pitch_down + in.camera->desiredDown();
+        tracking += o.w_recovery * (dep - want) * (dep - want);
+      }
+    }
+    if (o.cost != PreplanOptions::CostVariant::kReferenceCode) {
       if (!(I1 > 0 && I2 > 0)) return INFINITY;
       return len * len + o.w_v / std::sqrt(I1 * I2) + tracking;
     }
@@ -217,6 +230,20 @@ struct Reference {
     const double m2 = len > 0 ? I2 / len : fields[k].interpolate(tp(a));
     if (!(m1 > 0 && m2 > 0)) return INFINITY;
     return len + o.w_v / std::sqrt(m1 * m2) + tracking;
+  }
+  /// Footage framing rule: at s = i/8 (i = 1..7) of the edge, chaser and aim point moving
+  /// linearly, the aim point is at least d_l away and its depression inside the camera window.
+  bool framed(int k, const V3& a, const V3& b) const {
+    const V3 t0 = k == 1 ? e(*in.target_start) : e(in.targets[k - 2]);
+    const V3 t1 = e(in.targets[k - 1]);
+    const double half = 0.5 * in.camera->vfov - in.camera->margin;
+    for (int i = 1; i < 8; ++i) {
+      const double s = i / 8.0;
+      const V3 r = (a + s * (b - a)) - (t0 + s * (t1 - t0));
+      const double dep = std::asin(r.z() / r.norm());
+      if (r.norm() < o.d_l || std::abs(dep - in.camera->pitch_down) > half) return false;
+    }
+    return true;
   }
   /// Candidate set V_k by direct enumeration of the lattice.
   std::vector<V3> candidates(int k) const {
@@ -231,6 +258,9 @@ struct Reference {
           if (d < o.d_l || d > o.d_u) continue;
           const double el = std::asin((p.z() - t.z()) / d);
           if (el < o.elevation_min || el > o.elevation_max) continue;
+          if (o.cost == PreplanOptions::CostVariant::kFootage &&
+              std::abs(el - in.camera->pitch_down) > 0.5 * in.camera->vfov - in.camera->margin)
+            continue;
           if (!in.collision->contains(tp(p)) || p.z() < o.min_altitude || p.z() > o.max_altitude)
             continue;
           if (in.collision->distance(tp(p)) < o.r_safe) continue;
@@ -245,7 +275,9 @@ bool lessV(const V3& a, const V3& b) {
   return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
 }
 
-class BruteForce : public ::testing::TestWithParam<PreplanOptions::CostVariant> {};
+/// Cost variant, and for footage whether the chaser is recovering the framing.
+using BruteForceCase = std::tuple<PreplanOptions::CostVariant, bool>;
+class BruteForce : public ::testing::TestWithParam<BruteForceCase> {};
 
 TEST_P(BruteForce, OptimumEqualsEnumerationOfAllPaths) {
   const World& w = streetWorld();
@@ -253,7 +285,15 @@ TEST_P(BruteForce, OptimumEqualsEnumerationOfAllPaths) {
   in.targets.resize(3);
   in.chaser = {4.0, 5.6, 2.0};
   PreplanOptions o;
-  o.cost_variant = GetParam();
+  o.cost = std::get<0>(GetParam());
+  CameraOptions camera;
+  camera.pitch_down = 25.0 * M_PI / 180;  // window 0..50 deg with the 5 deg margin
+  if (o.cost == PreplanOptions::CostVariant::kFootage) {
+    // A previous plan beside the targets pulls the optimum off the pure eq. (5) one.
+    in.camera = &camera;
+    in.recovering = std::get<1>(GetParam());
+    for (const auto& t : in.targets) in.previous.push_back(t + mrpt::math::TPoint3D{0.3, 1.4, 1.0});
+  }
   o.resolution = 0.5;
   o.d_l = 1.0;
   o.d_u = 2.0;
@@ -316,15 +356,27 @@ TEST_P(BruteForce, OptimumEqualsEnumerationOfAllPaths) {
     ++checked;
   }
   EXPECT_EQ(checked, full.totalEdges());
+  if (in.camera) {
+    // The framing rule rejected edges between admissible candidates, and the footage terms
+    // are in the optimum.
+    std::size_t framing = 0;
+    for (const auto& l : full.layers) framing += l.rejected_edge_framing;
+    EXPECT_GT(framing, 0u);
+    EXPECT_GT(in.recovering ? full.terms.framing : full.terms.consistency, 0.0);
+    EXPECT_EQ(in.recovering ? full.terms.consistency : full.terms.framing, 0.0);
+  }
   // The pruned search finds the same optimum.
   o.prune_by_bounds = true;
   const PreplanResult pruned = preplan(in, o);
   EXPECT_NEAR(pruned.cost, full.cost, kCostTol * full.cost);
 }
 
-INSTANTIATE_TEST_SUITE_P(Variants, BruteForce,
-                         ::testing::Values(PreplanOptions::CostVariant::kPaper,
-                                           PreplanOptions::CostVariant::kReferenceCode));
+INSTANTIATE_TEST_SUITE_P(
+    Variants, BruteForce,
+    ::testing::Values(BruteForceCase{PreplanOptions::CostVariant::kPaper, false},
+                      BruteForceCase{PreplanOptions::CostVariant::kReferenceCode, false},
+                      BruteForceCase{PreplanOptions::CostVariant::kFootage, false},
+                      BruteForceCase{PreplanOptions::CostVariant::kFootage, true}));
 
 TEST(Preplanner, ReferenceVariantChangesTheCostAsSpecified) {
   const World& w = streetWorld();
@@ -332,7 +384,7 @@ TEST(Preplanner, ReferenceVariantChangesTheCostAsSpecified) {
   PreplanOptions o;
   o.prune_by_bounds = false;
   const PreplanResult paper = preplan(in, o);
-  o.cost_variant = PreplanOptions::CostVariant::kReferenceCode;
+  o.cost = PreplanOptions::CostVariant::kReferenceCode;
   const PreplanResult refc = preplan(in, o);
   ASSERT_EQ(paper.status, PreplanStatus::kOptimal);
   ASSERT_EQ(refc.status, PreplanStatus::kOptimal);

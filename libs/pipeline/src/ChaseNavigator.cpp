@@ -164,6 +164,7 @@ void ChaseNavigator::newPipeline(Timestamp now, const mrpt::poses::CPose3D& pose
   ChaserState start;
   start.position = {pose.x(), pose.y(), pose.z()};
   start.yaw = pose.yaw();
+  start.pitch = chase_opts_.camera.pitch_down;  // the gimbal restarts from its initial pitch
   pipeline_->reset(now, start);
   pipeline_->setForcedReplanFailure(forced_failure_);
   for (const auto& o : history) pipeline_->addObservation(o);

@@ -17,6 +17,7 @@ void ChaseOptions::load(const mrpt::config::CConfigFileBase& cfg) {
   loadOptionsStrict(prediction, cfg, "prediction");
   loadOptionsStrict(preplanner, cfg, "preplanner");
   loadOptionsStrict(smoother, cfg, "smoother");
+  loadOptionsStrict(camera, cfg, "camera");
 }
 
 void ChaseOptions::save(mrpt::config::CConfigFileBase& cfg) const {
@@ -24,6 +25,7 @@ void ChaseOptions::save(mrpt::config::CConfigFileBase& cfg) const {
   prediction.saveToConfigFile(cfg, "prediction");
   preplanner.saveToConfigFile(cfg, "preplanner");
   smoother.saveToConfigFile(cfg, "smoother");
+  camera.saveToConfigFile(cfg, "camera");
 }
 
 ChasePipeline::ChasePipeline(const Esdf& collision, const Esdf& visibility,
@@ -44,6 +46,7 @@ ChasePipeline::ChasePipeline(const Esdf& collision, const Esdf& visibility,
   opts_.prediction.validate("prediction");
   opts_.preplanner.validate("preplanner");
   opts_.smoother.validate("smoother");
+  opts_.camera.validate("camera");
 }
 
 void ChasePipeline::reset(Timestamp now, const ChaserState& state) {
@@ -58,6 +61,8 @@ void ChasePipeline::reset(Timestamp now, const ChaserState& state) {
   have_plan_ = false;
   replanned_once_ = false;
   last_replan_ = now;
+  recovering_ = false;
+  force_replan_ = false;
 }
 
 bool ChasePipeline::addObservation(const TimedPoint& obs) {
@@ -183,11 +188,35 @@ mrpt::math::TPoint3D ChasePipeline::aimAt(Timestamp t) const {
   return p;
 }
 
+void ChasePipeline::updateFraming(Timestamp now, StepReport& report) {
+  // Recovery (cost = footage): when the last observed aim point leaves the image of the
+  // current reference, the target has left its forecast; re-predict and replan at once.
+  if (opts_.preplanner.cost != PreplanOptions::CostVariant::kFootage || buffer_.empty()) {
+    recovering_ = false;
+    return;
+  }
+  const ChaserState s = plan_.stateAt(now);
+  mrpt::math::TPoint3D aim = buffer_.back().position;
+  aim.z += opts_.pipeline.target_height;
+  const CameraOptions& cam = opts_.camera;
+  const bool in_frame = inFieldOfView(cam, toTPoint(s.position), s.yaw, cam.pitchOf(s.pitch), aim);
+  if (!in_frame && !recovering_) {
+    report.recovery_started = true;
+    force_prediction_ = true;
+    force_replan_ = true;
+    if (logger_)
+      logger_->logStr(mrpt::system::LVL_INFO, "target out of frame: recovering the framing\n");
+  }
+  recovering_ = !in_frame;
+  report.recovering = recovering_;
+}
+
 StepReport ChasePipeline::step(Timestamp now) {
   StepReport report;
+  updateFraming(now, report);
   if (predictionDue(now)) runPrediction(now, report);
-  const bool periodic =
-      !replanned_once_ || secondsBetween(last_replan_, now) >= opts_.pipeline.replan_period - 1e-9;
+  const bool periodic = force_replan_ || !replanned_once_ ||
+                        secondsBetween(last_replan_, now) >= opts_.pipeline.replan_period - 1e-9;
   if (!prediction_ || !(report.new_prediction || periodic)) {
     // Nothing to plan yet (or not due). Keep the plan only while it stays clear.
     if (have_plan_ && plan_.minClearance(*collision_, now, opts_.pipeline.clearance_check_dt) <
@@ -206,6 +235,7 @@ void ChasePipeline::replan(Timestamp now, StepReport& report) {
   report.replanned = true;
   replanned_once_ = true;
   last_replan_ = now;
+  force_replan_ = false;
   const ChaserState state = plan_.stateAt(now);
   const int N = opts_.preplanner.N;
   const double H = opts_.prediction.horizon;
@@ -216,6 +246,18 @@ void ChasePipeline::replan(Timestamp now, StepReport& report) {
   pin.collision = collision_;
   pin.visibility = visibility_;
   pin.target_start = aimAt(now);
+  pin.camera = &opts_.camera;
+  pin.recovering = recovering_;
+  if (have_plan_ && plan_.kind() == ReferencePlan::Kind::kSmooth) {
+    // The current plan where it overlaps the new one (consistency term).
+    for (int k = 1; k <= N; ++k) {
+      const Timestamp tk = addSeconds(now, k * H / N);
+      if (secondsBetween(plan_.start(), tk) <= plan_.duration() + 1e-9)
+        pin.previous.emplace_back(toTPoint(plan_.stateAt(tk).position));
+      else
+        pin.previous.emplace_back(std::nullopt);
+    }
+  }
   report.aim_points = pin.targets;
   mrpt::system::CTicTac tic;
   PreplanResult pre = preplan(pin, opts_.preplanner);
@@ -254,6 +296,8 @@ void ChasePipeline::replan(Timestamp now, StepReport& report) {
     sin.target = PiecewiseLinearTrajectory(std::move(tt), std::move(pp));
   }
   sin.initial_yaw = state.yaw;
+  sin.camera = &opts_.camera;
+  sin.initial_pitch = state.pitch;
   tic.Tic();
   SmootherResult sm = smooth(sin, opts_.smoother);
   report.smoothing_ms = 1e3 * tic.Tac();
@@ -264,7 +308,7 @@ void ChasePipeline::replan(Timestamp now, StepReport& report) {
   const std::string sm_status =
       std::string(toString(sm.status)) + (sm.message.empty() ? "" : " (" + sm.message + ")");
   if (sm_ok) {
-    ReferencePlan candidate = ReferencePlan::smooth(now, sm.trajectory, sm.yaw);
+    ReferencePlan candidate = ReferencePlan::smooth(now, sm.trajectory, sm.yaw, sm.pitch);
     report.smoothing = std::move(sm);
     if (forced_failure_ || (opts_.pipeline.enforce_time_budget &&
                             report.total_ms > 1e3 * opts_.pipeline.time_budget)) {
@@ -358,7 +402,8 @@ bool ChasePipeline::escapeUnsafeStart(Timestamp now, const ChaserState& state,
   for (int i = 0; i < 6; ++i) cp.col(i) = i < 3 ? state.position : x1;
   ReferencePlan candidate =
       ReferencePlan::smooth(now, PiecewisePolynomialTrajectory({0.0, T}, {cp}),
-                            YawProfile({0.0, T}, {state.yaw, state.yaw}));
+                            YawProfile({0.0, T}, {state.yaw, state.yaw}),
+                            YawProfile({0.0, T}, {state.pitch, state.pitch}));
   if (candidate.minClearance(*collision_, now, opts_.pipeline.clearance_check_dt) < phi0 - 1e-6)
     return false;
   plan_ = std::move(candidate);

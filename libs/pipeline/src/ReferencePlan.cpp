@@ -18,7 +18,7 @@ ReferencePlan ReferencePlan::hover(Timestamp t0, const ChaserState& state) {
 }
 
 ReferencePlan ReferencePlan::smooth(Timestamp t0, PiecewisePolynomialTrajectory trajectory,
-                                    YawProfile yaw) {
+                                    YawProfile yaw, YawProfile pitch) {
   if (trajectory.empty()) throw std::invalid_argument("ReferencePlan::smooth: empty trajectory");
   ReferencePlan p;
   p.kind_ = Kind::kSmooth;
@@ -26,9 +26,11 @@ ReferencePlan ReferencePlan::smooth(Timestamp t0, PiecewisePolynomialTrajectory 
   p.duration_ = trajectory.endTime();
   p.traj_ = std::move(trajectory);
   p.yaw_ = std::move(yaw);
+  p.pitch_ = std::move(pitch);
   const Eigen::Vector3d end = p.traj_.derivative(p.duration_, 0);
   p.initial_.position = end;  // used after the end
   p.initial_.yaw = p.yaw_.empty() ? 0.0 : p.yaw_.yaw(p.duration_);
+  p.initial_.pitch = p.pitch_.empty() ? 0.0 : p.pitch_.yaw(p.duration_);
   return p;
 }
 
@@ -55,17 +57,20 @@ ChaserState ReferencePlan::stateAt(Timestamp t) const {
       if (s >= duration_) {
         out.position = initial_.position;
         out.yaw = initial_.yaw;
+        out.pitch = initial_.pitch;
       } else {
         out.position = traj_.derivative(s, 0);
         out.velocity = traj_.derivative(s, 1);
         out.acceleration = traj_.derivative(s, 2);
         out.yaw = yaw_.empty() ? 0.0 : yaw_.yaw(s);
+        out.pitch = pitch_.empty() ? 0.0 : pitch_.yaw(s);
       }
       break;
     case Kind::kBrake: {
       const double v0 = initial_.velocity.norm();
       const double tau = std::min(s, duration_);
       out.yaw = initial_.yaw;
+      out.pitch = initial_.pitch;
       if (v0 <= 0) {
         out.position = initial_.position;
         break;

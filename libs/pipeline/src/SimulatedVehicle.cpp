@@ -27,6 +27,7 @@ void SimulatedVehicle::track(Timestamp t, double dt) {
     state_.position += state_.velocity * dt;
   }
   state_.yaw = ref.yaw;
+  state_.pitch = ref.pitch;
   stamp_ = t;
   tracked_ = true;
 }

@@ -8,8 +8,9 @@ namespace cinechaser {
 namespace {
 using CostVariant = PreplanOptions::CostVariant;
 using PsiIntegration = PreplanOptions::PsiIntegration;
-const ChoiceNames<CostVariant> kCostVariantNames = {
-    {CostVariant::kPaper, "paper"}, {CostVariant::kReferenceCode, "reference_code"}};
+const ChoiceNames<CostVariant> kCostVariantNames = {{CostVariant::kPaper, "paper"},
+                                                    {CostVariant::kReferenceCode, "reference_code"},
+                                                    {CostVariant::kFootage, "footage"}};
 const ChoiceNames<PsiIntegration> kPsiIntegrationNames = {{PsiIntegration::kField, "field"},
                                                           {PsiIntegration::kExact, "exact"}};
 }  // namespace
@@ -39,7 +40,9 @@ void PreplanOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& cfg
   MRPT_LOAD_CONFIG_VAR(visibility_threshold, double, cfg, section);
   MRPT_LOAD_CONFIG_VAR(min_altitude, double, cfg, section);
   MRPT_LOAD_CONFIG_VAR(max_altitude, double, cfg, section);
-  loadChoice(cfg, section, "cost_variant", cost_variant, kCostVariantNames);
+  loadChoice(cfg, section, "cost", cost, kCostVariantNames);
+  MRPT_LOAD_CONFIG_VAR(w_c, double, cfg, section);
+  MRPT_LOAD_CONFIG_VAR(w_recovery, double, cfg, section);
   loadChoice(cfg, section, "psi_integration", psi_integration, kPsiIntegrationNames);
   MRPT_LOAD_CONFIG_VAR(quadrature_points, int, cfg, section);
   MRPT_LOAD_CONFIG_VAR(prune_by_bounds, bool, cfg, section);
@@ -69,7 +72,9 @@ void PreplanOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
   MRPT_SAVE_CONFIG_VAR_COMMENT(visibility_threshold, "[m] candidates need psi > this");
   MRPT_SAVE_CONFIG_VAR_COMMENT(min_altitude, "[m] lowest viewpoint z");
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_altitude, "[m] highest viewpoint z");
-  saveChoice(c, s, "cost_variant", cost_variant, kCostVariantNames, choiceList(kCostVariantNames));
+  saveChoice(c, s, "cost", cost, kCostVariantNames, choiceList(kCostVariantNames));
+  MRPT_SAVE_CONFIG_VAR_COMMENT(w_c, "[1/m^2] footage: consistency weight (previous plan)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(w_recovery, "[1/rad^2] footage: framing weight while recovering");
   saveChoice(c, s, "psi_integration", psi_integration, kPsiIntegrationNames,
              choiceList(kPsiIntegrationNames));
   MRPT_SAVE_CONFIG_VAR_COMMENT(quadrature_points,
@@ -105,6 +110,8 @@ void PreplanOptions::validate(const std::string& section) const {
   requireOption(finite(r_c) && r_c > 0 && r_c < r_safe, s, "r_c", r_c, "must be in (0, r_safe)");
   nonNegative(w_d, "w_d");
   nonNegative(w_v, "w_v");
+  nonNegative(w_c, "w_c");
+  nonNegative(w_recovery, "w_recovery");
   const double half_pi = 0.5 * M_PI + 1e-12;
   requireOption(finite(elevation_min) && elevation_min >= -half_pi, s, "elevation_min",
                 mrpt::RAD2DEG(elevation_min), "must be >= -90 deg");

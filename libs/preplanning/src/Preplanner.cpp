@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <limits>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -26,6 +27,8 @@ constexpr std::size_t kBoxBudget = 50000;
 constexpr double kBandDistance = 0.5;
 /// Times a corridor box is narrowed (halved) before giving up its certification.
 constexpr int kMaxBoxHalvings = 4;
+/// Intervals of the samples at which an edge's framing window and distance are checked.
+constexpr int kFramingSamples = 8;
 
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) {
@@ -77,7 +80,8 @@ struct Level {
   PreplanStatus status;
   double threshold;  ///< psi a candidate must exceed
   double d_l, d_u;
-  double psi_floor;  ///< lattice psi is clamped from below to this (-inf: not clamped)
+  double psi_floor;   ///< lattice psi is clamped from below to this (-inf: not clamped)
+  bool edge_framing;  ///< edges keep the framing window and d_l at every sample (footage)
 };
 
 /// World-anchored lattice: local point (i, j, k) is resolution * (lo + (i, j, k)).
@@ -115,6 +119,8 @@ struct LayerNodes {
   std::vector<std::array<int, 3>> cell;
   std::vector<std::size_t> idx;
   std::vector<double> phi, psi, tracking, best;
+  std::vector<double> consistency, framing;  ///< footage node terms
+  std::vector<double> node;                  ///< tracking + consistency + framing
   std::vector<int> pred;
   std::vector<signed char> vis_state;  ///< 1 visible, -1 psi <= threshold, 0 not checked yet
   std::vector<int> node_of;            ///< lattice index -> local node index or -1
@@ -135,7 +141,29 @@ class Planner {
     targets_.push_back(eig(in.target_start ? *in.target_start : in.targets.front()));
     for (const auto& t : in.targets) targets_.push_back(eig(t));
     N_ = static_cast<int>(in.targets.size());
-    paper_ = o.cost_variant == PreplanOptions::CostVariant::kPaper;
+    paper_ = o.cost != PreplanOptions::CostVariant::kReferenceCode;
+    const bool footage = o.cost == PreplanOptions::CostVariant::kFootage;
+    elev_lo_ = o.elevation_min;
+    elev_hi_ = o.elevation_max;
+    if (footage && in.camera) {
+      framed_ = true;
+      const auto window = in.camera->depressionWindow();
+      dep_lo_ = window.first;
+      dep_hi_ = window.second;
+      elev_lo_ = std::max(elev_lo_, dep_lo_);
+      elev_hi_ = std::min(elev_hi_, dep_hi_);
+      // The optical axis can take depressions in [pitch_lo, pitch_hi] + desiredDown.
+      pitch_lo_ = (in.camera->gimbal ? in.camera->gimbal_pitch_min : in.camera->pitch_down) +
+                  in.camera->desiredDown();
+      pitch_hi_ = (in.camera->gimbal ? in.camera->gimbal_pitch_max : in.camera->pitch_down) +
+                  in.camera->desiredDown();
+      if (in.recovering) w_r_ = o.w_recovery;
+    }
+    if (footage && !in.recovering) {
+      w_c_ = o.w_c;
+      for (const auto& q : in.previous)
+        previous_.push_back(q ? std::optional<Eigen::Vector3d>(eig(*q)) : std::nullopt);
+    }
     exact_psi_ = o.psi_integration == PreplanOptions::PsiIntegration::kExact;
     if (exact_psi_) gaussLegendre(o.quadrature_points, gl_x_, gl_w_);
     for (const auto& t : targets_) psi_bound_.push_back(psiUpperBound(t));
@@ -208,6 +236,8 @@ class Planner {
       res.terms.interval += e.interval;
       res.terms.visibility += e.visibility;
       res.terms.tracking += e.tracking;
+      res.terms.consistency += e.consistency;
+      res.terms.framing += e.framing;
     }
     res.cost = last.best[best];
     if (o_.keep_graph) exportGraph(res, chain);
@@ -222,7 +252,7 @@ class Planner {
   // ---------------------------------------------------------------- lattice and psi
   void buildLattice() {
     const double h = o_.resolution;
-    const double s_lo = std::sin(o_.elevation_min), s_hi = std::sin(o_.elevation_max);
+    const double s_lo = std::sin(elev_lo_), s_hi = std::sin(std::max(elev_lo_, elev_hi_));
     const double z_lo = std::min(lv_.d_l * s_lo, lv_.d_u * s_lo),
                  z_hi = std::max(lv_.d_l * s_hi, lv_.d_u * s_hi);
     Eigen::Vector3d lo = v0_, hi = v0_;
@@ -293,7 +323,10 @@ class Planner {
     PreplanLayerStats& st = stats_[k - 1];
     L.node_of.assign(lat_.size(), -1);
     const double h = lat_.h;
-    const double s_lo = std::sin(o_.elevation_min), s_hi = std::sin(o_.elevation_max);
+    const double s_lo = std::sin(elev_lo_), s_hi = std::sin(elev_hi_);
+    const Eigen::Vector3d* prev = k - 1 < static_cast<int>(previous_.size()) && previous_[k - 1]
+                                      ? &*previous_[k - 1]
+                                      : nullptr;
     const double dl2 = lv_.d_l * lv_.d_l, du2 = lv_.d_u * lv_.d_u;
     int rlo[3], rhi[3];
     for (int a = 0; a < 3; ++a) {
@@ -344,6 +377,14 @@ class Planner {
           L.phi.push_back(phi);
           L.psi.push_back(psi);
           L.tracking.push_back(o_.w_d * (d - o_.d_des) * (d - o_.d_des));
+          L.consistency.push_back(prev ? w_c_ * (p - *prev).squaredNorm() : 0.0);
+          double e = 0.0;  // depression beyond what the optical axis can take
+          if (w_r_ > 0) {
+            const double dep = std::asin(std::clamp(se, -1.0, 1.0));
+            e = dep < pitch_lo_ ? pitch_lo_ - dep : dep > pitch_hi_ ? dep - pitch_hi_ : 0.0;
+          }
+          L.framing.push_back(w_r_ * e * e);
+          L.node.push_back(L.tracking.back() + L.consistency.back() + L.framing.back());
           L.best.push_back(kInf);
           L.pred.push_back(-1);
         }
@@ -497,9 +538,37 @@ class Planner {
         I2 += s.weight[q] * fieldPsi(k, idx);
       }
     }
-    e.tracking = L.tracking[j];
     if (!combine(len, I1, I2, e)) return false;
-    e.cost = e.interval + e.visibility + e.tracking;
+    nodeTerms(L, j, e);
+    return true;
+  }
+
+  /// Adds the head node's terms (tracking, consistency, framing) to an edge and sums its cost.
+  static void nodeTerms(const LayerNodes& L, int j, PreplanEdge& e) {
+    e.tracking = L.tracking[j];
+    e.consistency = L.consistency[j];
+    e.framing = L.framing[j];
+    e.cost = e.interval + e.visibility + L.node[j];
+  }
+
+  /// Framing window of edge (a at t_{k-1}) -> (b at t_k) against the forecast aim points:
+  /// at every sample the aim point's depression stays in the camera's window and its distance
+  /// at least d_l (chaser and target both move linearly along the edge). A source edge whose
+  /// start breaks the window (recovering) is checked on its second half only.
+  bool edgeFramed(int k, const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+    if (!framed_ || !lv_.edge_framing) return true;
+    const Eigen::Vector3d r0 = a - targets_[k - 1], r1 = b - targets_[k];
+    auto inside = [&](const Eigen::Vector3d& r) {
+      const double d = r.norm();
+      if (d < lv_.d_l) return false;
+      const double dep = std::asin(std::clamp(r.z() / d, -1.0, 1.0));
+      return dep >= dep_lo_ && dep <= dep_hi_;
+    };
+    const int first = k == 1 && !inside(r0) ? kFramingSamples / 2 : 1;
+    for (int i = first; i < kFramingSamples; ++i) {
+      const double s = static_cast<double>(i) / kFramingSamples;
+      if (!inside(r0 + s * (r1 - r0))) return false;
+    }
     return true;
   }
 
@@ -510,9 +579,8 @@ class Planner {
       exactIntegrals(0, 1, v0_, L.pos[j], I1, I2);
     else
       fieldIntegrals(0, 1, v0_, L.pos[j], I1, I2);
-    e.tracking = L.tracking[j];
     if (!combine((L.pos[j] - v0_).norm(), I1, I2, e)) return false;
-    e.cost = e.interval + e.visibility + e.tracking;
+    nodeTerms(L, j, e);
     return true;
   }
 
@@ -560,6 +628,10 @@ class Planner {
       if (!ensureVisible(1, static_cast<int>(j))) continue;
       ++st.pairs_in_range;
       ++st.evaluated;
+      if (!edgeFramed(1, v0_, L.pos[j])) {
+        ++st.rejected_edge_framing;
+        continue;
+      }
       PreplanEdge e;
       if (!sourceEdge(static_cast<int>(j), e)) {
         ++st.rejected_edge_visibility;
@@ -627,7 +699,7 @@ class Planner {
       double g = kInf;
       for (const Offset& off : offsets_) g = std::min(g, off.lb);
       double n = kInf;
-      for (double t : layers_[m].tracking) n = std::min(n, t);
+      for (double t : layers_[m].node) n = std::min(n, t);
       cost_to_go_[m - 1] = cost_to_go_[m] + g + n;
     }
   }
@@ -692,7 +764,7 @@ class Planner {
       L.best[j] = kInf;
       L.pred[j] = -1;
       if (band && L.tracking[j] > band_) continue;
-      if (bounded && beyondUpper(nearbyMin(cj) + g_min + L.tracking[j] + H)) {
+      if (bounded && beyondUpper(nearbyMin(cj) + g_min + L.node[j] + H)) {
         ++st.pruned_nodes;
         continue;
       }
@@ -701,7 +773,7 @@ class Planner {
       for (const Offset& off : offsets_) {
         const int i = reach[-off.pad_delta];
         if (i < 0) continue;
-        const double lb = P.best[i] + off.lb + L.tracking[j];
+        const double lb = P.best[i] + off.lb + L.node[j];
         if (bounded && beyondUpper(lb + H)) {
           ++st.pairs_in_range;
           ++st.pruned_by_bound;
@@ -716,6 +788,10 @@ class Planner {
       int pred = -1;
       auto consider = [&](const Cand& c) {
         ++st.evaluated;
+        if (!edgeFramed(k, P.pos[c.i], L.pos[j])) {
+          ++st.rejected_edge_framing;
+          return;
+        }
         PreplanEdge e;
         if (!latticeEdge(k, c.i, j, e)) {
           ++st.rejected_edge_visibility;
@@ -804,6 +880,12 @@ class Planner {
   std::vector<double> psi_bound_;
   int N_ = 0;
   bool paper_ = true, exact_psi_ = false;
+  bool framed_ = false;                 // footage with a camera: framing window
+  double elev_lo_ = 0, elev_hi_ = 0;    // [rad] candidate elevation window
+  double dep_lo_ = 0, dep_hi_ = 0;      // [rad] camera depression window (edges)
+  double pitch_lo_ = 0, pitch_hi_ = 0;  // [rad] depressions of the desired image ray
+  double w_c_ = 0, w_r_ = 0;            // consistency and recovery framing weights in use
+  std::vector<std::optional<Eigen::Vector3d>> previous_;
   std::vector<double> gl_x_, gl_w_;
   Level lv_{};
   Lattice lat_;
@@ -878,6 +960,12 @@ std::string inputProblem(const PreplanInput& in) {
     if (!finitePoint(in.targets[k]))
       return "target point " + std::to_string(k + 1) + " is not finite";
   if (in.target_start && !finitePoint(*in.target_start)) return "target start point is not finite";
+  if (in.previous.size() > in.targets.size())
+    return "more previous plan points (" + std::to_string(in.previous.size()) +
+           ") than target points (" + std::to_string(in.targets.size()) + ")";
+  for (std::size_t k = 0; k < in.previous.size(); ++k)
+    if (in.previous[k] && !finitePoint(*in.previous[k]))
+      return "previous plan point " + std::to_string(k + 1) + " is not finite";
   if (!in.collision->contains(in.chaser))
     return "chaser " + in.chaser.asString() + " is outside the map";
   return {};
@@ -889,6 +977,8 @@ const char* toString(PreplanStatus s) {
   switch (s) {
     case PreplanStatus::kOptimal:
       return "optimal";
+    case PreplanStatus::kRelaxedFraming:
+      return "relaxed_framing";
     case PreplanStatus::kRelaxedVisibility:
       return "relaxed_visibility";
     case PreplanStatus::kRelaxedDistance:
@@ -966,12 +1056,16 @@ PreplanResult preplan(const PreplanInput& input, const PreplanOptions& options) 
     res.timings.total_ms = msSince(t0);
     return res;
   }
-  const Level levels[3] = {
-      {PreplanStatus::kOptimal, options.visibility_threshold, options.d_l, options.d_u, -kInf},
-      {PreplanStatus::kRelaxedVisibility, -kInf, options.d_l, options.d_u,
-       options.relaxed_psi_floor},
-      {PreplanStatus::kRelaxedDistance, -kInf, options.relaxed_d_l, options.relaxed_d_u,
-       options.relaxed_psi_floor}};
+  std::vector<Level> levels;
+  if (options.cost == PreplanOptions::CostVariant::kFootage && input.camera)
+    levels.push_back({PreplanStatus::kOptimal, options.visibility_threshold, options.d_l,
+                      options.d_u, -kInf, true});
+  levels.push_back({levels.empty() ? PreplanStatus::kOptimal : PreplanStatus::kRelaxedFraming,
+                    options.visibility_threshold, options.d_l, options.d_u, -kInf, false});
+  levels.push_back({PreplanStatus::kRelaxedVisibility, -kInf, options.d_l, options.d_u,
+                    options.relaxed_psi_floor, false});
+  levels.push_back({PreplanStatus::kRelaxedDistance, -kInf, options.relaxed_d_l,
+                    options.relaxed_d_u, options.relaxed_psi_floor, false});
   Planner planner(input, options);
   std::string reasons;
   bool ok = false;

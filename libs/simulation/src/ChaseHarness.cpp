@@ -102,6 +102,8 @@ void recordStep(const ChaseNavigator& navigator, double t, Timestamp now, double
   r.ok = rep->adopted;
   r.fallback = rep->fallback;
   r.new_prediction = rep->new_prediction;
+  r.recovering = rep->recovering;
+  r.recovery_started = rep->recovery_started;
   r.prediction_ms = rep->prediction_ms;
   r.preplanning_ms = rep->preplanning_ms;
   r.smoothing_ms = rep->smoothing_ms;
@@ -128,7 +130,9 @@ RunSample sampleChase(double t, const mrpt::math::TPoint3D& target, double targe
   smp.phi_chaser = collision.distance(smp.chaser);
   smp.phi_target = visibility_field.distance(smp.aim);
   smp.line_of_sight_free = smp.psi > 0;
-  smp.in_fov = inFieldOfView(camera, smp.chaser, smp.yaw, smp.aim);
+  smp.pitch = camera.pitchOf(chaser.pitch);
+  smp.in_fov = inFieldOfView(camera, smp.chaser, smp.yaw, smp.pitch, smp.aim);
+  smp.framing_error = framingError(camera, smp.chaser, smp.yaw, smp.pitch, smp.aim);
   smp.observed = observed;
   return smp;
 }

@@ -28,6 +28,7 @@ RunRecord replay(const PlaybackScenario& ps, const ProgressCallback& progress) {
     start.position = Eigen::Vector3d(p.x, p.y, p.z);
     const auto aim0 = obs.front().position;
     start.yaw = std::atan2(aim0.y - p.y, aim0.x - p.x);
+    start.pitch = sc.chase.camera.pitch_down;
   }
   SimulatedVehicle drone(rec.start, start);
   FixedObstacles map(*sc.collision, *sc.visibility);
@@ -66,7 +67,7 @@ RunRecord replay(const PlaybackScenario& ps, const ProgressCallback& progress) {
     drone.setTime(now);
     drone.track(now, dt);
     rec.samples.push_back(sampleChase(t, sc.target.position(t), h, drone.state(), *sc.collision,
-                                      *sc.visibility, sc.camera, observed));
+                                      *sc.visibility, sc.chase.camera, observed));
     if (progress && (i % 20 == 0 || i == steps)) progress(t, t_end);
   }
   return rec;

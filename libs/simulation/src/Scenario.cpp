@@ -159,7 +159,6 @@ std::string resolveFileOption(
 
 void loadChaseSections(const mrpt::config::CConfigFileBase& cfg, Scenario& sc) {
   sc.chase.load(cfg);
-  loadOptionsStrict(sc.camera, cfg, "camera");
   loadOptionsStrict(sc.navigator, cfg, "navigator");
 }
 

@@ -71,6 +71,7 @@ RunRecord simulate(const Scenario& sc, const ProgressCallback& progress,
     const auto aim0 = sc.target.position(t_target0);
     start.position = Eigen::Vector3d(p.x, p.y, p.z);
     start.yaw = std::atan2(aim0.y - p.y, aim0.x - p.x);
+    start.pitch = sc.chase.camera.pitch_down;
   }
   SimulatedVehicle drone(rec.start, start, so.chaser_model, so.tracking_frequency,
                          so.tracking_damping);
@@ -119,7 +120,7 @@ RunRecord simulate(const Scenario& sc, const ProgressCallback& progress,
     recordStep(navigator, t, now, so.harness.plan_sample_dt, rec);
     drone.track(now, dt);
     rec.samples.push_back(sampleChase(t, x_true, h, drone.state(), map.collisionField(),
-                                      *sc.visibility, sc.camera, observed));
+                                      *sc.visibility, sc.chase.camera, observed));
     if (progress && (i % 20 == 0 || i == steps)) progress(t, t_end);
   }
   return rec;

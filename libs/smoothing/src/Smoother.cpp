@@ -43,6 +43,10 @@ bool checkInput(const SmootherInput& in, SmootherResult& r) {
     os << "initial state is not finite";
     return fail(SmootherStatus::kNonFiniteInput);
   }
+  if (in.initial_pitch && !std::isfinite(*in.initial_pitch)) {
+    os << "initial pitch is not finite";
+    return fail(SmootherStatus::kNonFiniteInput);
+  }
   if (in.initial_yaw && !std::isfinite(*in.initial_yaw)) {
     os << "initial yaw is not finite";
     return fail(SmootherStatus::kNonFiniteInput);
@@ -293,12 +297,21 @@ SmootherResult smooth(const SmootherInput& in, const SmootherOptions& opt) {
     if (!r.certified &&
         (r.status == SmootherStatus::kOptimal || r.status == SmootherStatus::kOptimalTimeRescaled))
       r.status = SmootherStatus::kApproximate;
-    const YawPlan yaw =
-        planYaw(r.trajectory, in.target, in.initial_yaw, opt.max_yaw_rate, opt.yaw_sample_dt);
+    const CameraOptions* cam = in.camera;
+    const YawPlan yaw = planYaw(r.trajectory, in.target, in.initial_yaw, opt.max_yaw_rate,
+                                opt.yaw_sample_dt, cam ? cam->desiredLeft() : 0.0);
     r.yaw = yaw.profile;
     r.yaw_max_rate = yaw.max_rate;
     r.yaw_max_error = yaw.max_error;
     r.yaw_rate_limited = yaw.rate_limited;
+    if (cam && cam->gimbal) {
+      const YawPlan pitch =
+          planPitch(r.trajectory, in.target, in.initial_pitch, cam->gimbal_pitch_min,
+                    cam->gimbal_pitch_max, cam->gimbal_rate, opt.yaw_sample_dt, cam->desiredDown());
+      r.pitch = pitch.profile;
+      r.pitch_max_rate = pitch.max_rate;
+      r.pitch_max_error = pitch.max_error;
+    }
   }
   r.solve_ms = elapsed();
   return r;

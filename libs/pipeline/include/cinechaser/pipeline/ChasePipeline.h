@@ -1,4 +1,5 @@
 #pragma once
+#include <cinechaser/core/CameraModel.h>
 #include <cinechaser/pipeline/PipelineOptions.h>
 #include <cinechaser/pipeline/ReferencePlan.h>
 #include <cinechaser/pipeline/ReplanStatus.h>
@@ -21,6 +22,7 @@ struct ChaseOptions {
   PredictionOptions prediction;  ///< [prediction]
   PreplanOptions preplanner;     ///< [preplanner]
   SmootherOptions smoother;      ///< [smoother]
+  CameraOptions camera;          ///< [camera]: read by every stage and the simulator
 
   /// Loads every section strictly (unknown keys, bad values: ConfigError).
   void load(const mrpt::config::CConfigFileBase& cfg);
@@ -34,6 +36,10 @@ struct StepReport {
   bool replanned = false;       ///< a replan was attempted at this step
   bool adopted = false;         ///< the new plan was adopted (all stages succeeded in budget)
   bool new_prediction = false;  ///< a prediction was computed and adopted
+  bool recovering = false;  ///< preplanner cost = footage: the last observed aim point is out of
+                            ///< the image, and the replans give the framing priority
+  bool recovery_started = false;  ///< the aim point has just left the image (a recovery event:
+                                  ///< re-prediction and an immediate replan)
   ReplanStatus status = ReplanStatus::kNotDue;  ///< the outcome of the step
   Fallback fallback = Fallback::kNone;          ///< the fallback engaged instead of a new plan
   std::string message;  ///< the outcome in words: what failed, why, and the fallback (empty when
@@ -98,6 +104,7 @@ class ChasePipeline {
 
  private:
   bool predictionDue(Timestamp now) const;
+  void updateFraming(Timestamp now, StepReport& report);
   void runPrediction(Timestamp now, StepReport& report);
   void replan(Timestamp now, StepReport& report);
   bool extendFirstCorridor(SmootherInput& in, double T1, StepReport& report) const;
@@ -128,6 +135,8 @@ class ChasePipeline {
   Timestamp last_replan_{};
   bool replanned_once_ = false;
   bool forced_failure_ = false;
+  bool recovering_ = false;    // the last observed aim point is out of the image
+  bool force_replan_ = false;  // replan at the next step (a recovery started)
 };
 
 }  // namespace cinechaser

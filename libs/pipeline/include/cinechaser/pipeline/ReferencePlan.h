@@ -13,6 +13,7 @@ struct ChaserState {
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();      ///< [m/s]
   Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();  ///< [m/s^2]
   double yaw = 0;                                          ///< [rad]
+  double pitch = 0;  ///< [rad] camera pitch down (a gimbal's; CameraOptions::pitchOf)
 };
 
 /// The reference the chaser follows: a smoothed plan, a braking manoeuvre, or a hover.
@@ -24,9 +25,9 @@ class ReferencePlan {
   ReferencePlan() = default;
   /// Hover at `state.position` from `t0` on.
   static ReferencePlan hover(Timestamp t0, const ChaserState& state);
-  /// The smoother's trajectory, whose time 0 is `t0`.
+  /// The smoother's trajectory, whose time 0 is `t0`; `pitch`: the gimbal's (empty: 0).
   static ReferencePlan smooth(Timestamp t0, PiecewisePolynomialTrajectory trajectory,
-                              YawProfile yaw);
+                              YawProfile yaw, YawProfile pitch = {});
   /// Constant deceleration `deceleration` [m/s^2] along -velocity until rest (C1 at t0).
   static ReferencePlan brake(Timestamp t0, const ChaserState& state, double deceleration);
 
@@ -47,6 +48,7 @@ class ReferencePlan {
   double deceleration_ = 0;
   PiecewisePolynomialTrajectory traj_;
   YawProfile yaw_;
+  YawProfile pitch_;
 };
 
 }  // namespace cinechaser

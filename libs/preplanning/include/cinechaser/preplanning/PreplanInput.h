@@ -1,4 +1,5 @@
 #pragma once
+#include <cinechaser/core/CameraModel.h>
 #include <cinechaser/world/Esdf.h>
 #include <mrpt/math/TPoint3D.h>
 
@@ -16,6 +17,15 @@ struct PreplanInput {
   std::optional<mrpt::math::TPoint3D> target_start;
   const Esdf* collision = nullptr;   ///< phi for clearance (floor included)
   const Esdf* visibility = nullptr;  ///< phi for psi (floor removed); nullptr: use `collision`
+  /// Camera whose image must hold the aim point (cost = footage: framing window of candidates
+  /// and edges); nullptr: no framing window.
+  const CameraOptions* camera = nullptr;
+  /// [m] the previous plan's chaser position at t_1..t_N (cost = footage: consistency term);
+  /// empty, or nullopt at a k: no previous plan there.
+  std::vector<std::optional<mrpt::math::TPoint3D>> previous;
+  /// The aim point is out of the image now (cost = footage): the consistency term is dropped
+  /// and the framing term (weight w_recovery) pulls the viewpoints to the desired image ray.
+  bool recovering = false;
 };
 
 }  // namespace cinechaser

@@ -8,8 +8,8 @@ namespace cinechaser {
 /// Options of the preplanner (paper §IV, Table II defaults), INI section [preplanner].
 class PreplanOptions : public StageOptions {
  public:
-  /// Cost of eq. (5)-(6) (INI: paper | reference_code).
-  enum class CostVariant { kPaper, kReferenceCode };
+  /// Cost of the search (INI `cost`: paper | reference_code | footage).
+  enum class CostVariant { kPaper, kReferenceCode, kFootage };
   /// How c_v integrates psi along an edge (INI: field | exact).
   enum class PsiIntegration { kField, kExact };
 
@@ -30,8 +30,14 @@ class PreplanOptions : public StageOptions {
   double visibility_threshold = 0.0;          ///< [m] a candidate needs psi(x; target) > this
   double min_altitude = 0.5;                  ///< [m] lowest viewpoint z
   double max_altitude = 20.0;                 ///< [m] highest viewpoint z
-  CostVariant cost_variant = CostVariant::kPaper;  ///< paper: eq. (5)-(6); reference_code: mean psi
-                                                   ///< and unsquared step length
+  CostVariant cost = CostVariant::kFootage;   ///< paper: eq. (5)-(6); reference_code: mean psi and
+                                              ///< unsquared step length; footage: eq. (5)-(6) plus
+                                              ///< the camera's framing window along every edge,
+                                              ///< the consistency and the recovery terms
+  double w_c = 5.0;  ///< [1/m^2] footage: weight of the consistency term w_c ||v_k - previous_k||^2
+  double w_recovery =
+      20.0;  ///< [1/rad^2] footage, recovering: weight of the framing term w_r (e_k)^2, e_k the
+             ///< depression of x^_{p,k} from v_k minus the desired one
   PsiIntegration psi_integration =
       PsiIntegration::kField;  ///< field: exact integral of the trilinear psi field on the lattice;
                                ///< exact: Gauss-Legendre of exact psi
@@ -53,7 +59,7 @@ class PreplanOptions : public StageOptions {
   void validate(const std::string& section) const override;
 };
 
-/// INI spelling of a cost variant: "paper" or "reference_code".
+/// INI spelling of a cost variant: "paper", "reference_code" or "footage".
 const char* toString(PreplanOptions::CostVariant variant);
 /// INI spelling of a psi integration: "field" or "exact".
 const char* toString(PreplanOptions::PsiIntegration integration);

@@ -13,6 +13,7 @@ namespace cinechaser {
 /// Outcome of a preplan. The relaxations are tried in this order (see doc/preplanning.md).
 enum class PreplanStatus {
   kOptimal,            ///< exact optimum of eq. (5) under the nominal constraints
+  kRelaxedFraming,     ///< cost = footage: optimum after dropping the framing window along edges
   kRelaxedVisibility,  ///< optimum after dropping the candidate visibility requirement
   kRelaxedDistance,    ///< optimum after also widening [d_l, d_u] to [relaxed_d_l, relaxed_d_u]
   kHoldNoPath,         ///< no path even relaxed: hold at v_0 (viewpoints all v_0)
@@ -23,20 +24,24 @@ enum class PreplanStatus {
 /// Name of a status in lower snake case, e.g. "optimal", "relaxed_visibility".
 const char* toString(PreplanStatus s);
 
-/// The three terms of eq. (5), summed over edges (weights applied).
+/// The three terms of eq. (5) and the footage terms, summed over edges (weights applied).
 struct PreplanCostTerms {
-  double interval = 0;    ///< sum ||v_{k-1} - v_k||^2 (reference_code: unsquared)
-  double visibility = 0;  ///< sum w_v c_v(v_{k-1}, v_k)
-  double tracking = 0;    ///< sum w_d (||x^_{p,k} - v_k|| - d_des)^2
-  double total() const { return interval + visibility + tracking; }
+  double interval = 0;     ///< sum ||v_{k-1} - v_k||^2 (reference_code: unsquared)
+  double visibility = 0;   ///< sum w_v c_v(v_{k-1}, v_k)
+  double tracking = 0;     ///< sum w_d (||x^_{p,k} - v_k|| - d_des)^2
+  double consistency = 0;  ///< footage: sum w_c ||v_k - previous_k||^2
+  double framing = 0;      ///< footage, recovering: sum w_recovery e_k^2
+  double total() const { return interval + visibility + tracking + consistency + framing; }
 };
 
 /// Edge of the layered graph (CDirectedGraph needs a struct).
 struct PreplanEdge {
-  double cost = 0;        ///< c(v_{k-1}, v_k) of eq. (5)
-  double interval = 0;    ///< its step term
-  double visibility = 0;  ///< its w_v c_v term
-  double tracking = 0;    ///< its w_d tracking term (of the head node)
+  double cost = 0;         ///< c(v_{k-1}, v_k) of eq. (5)
+  double interval = 0;     ///< its step term
+  double visibility = 0;   ///< its w_v c_v term
+  double tracking = 0;     ///< its w_d tracking term (of the head node)
+  double consistency = 0;  ///< its consistency term (of the head node; footage)
+  double framing = 0;      ///< its recovery framing term (of the head node; footage)
 };
 
 using PreplanGraph = mrpt::graphs::CDirectedGraph<PreplanEdge>;
@@ -71,7 +76,9 @@ struct PreplanLayerStats {
   std::size_t not_improving = 0;  ///< evaluated, exact cost >= current best (clearance not needed)
   std::size_t rejected_edge_clearance = 0;  ///< evaluated edges with phi < r_safe somewhere
   std::size_t rejected_edge_visibility =
-      0;                  ///< evaluated edges with a psi integral <= 0 (c_v infinite)
+      0;  ///< evaluated edges with a psi integral <= 0 (c_v infinite)
+  std::size_t rejected_edge_framing =
+      0;                  ///< evaluated edges leaving the framing window or closer than d_l
   std::size_t edges = 0;  ///< admissible edges kept in the graph
 };
 
@@ -109,8 +116,8 @@ struct PreplanResult {
 
   /// True when viewpoints and corridors are usable by the smoother (optimal or relaxed).
   bool usable() const {
-    return status == PreplanStatus::kOptimal || status == PreplanStatus::kRelaxedVisibility ||
-           status == PreplanStatus::kRelaxedDistance;
+    return status == PreplanStatus::kOptimal || status == PreplanStatus::kRelaxedFraming ||
+           status == PreplanStatus::kRelaxedVisibility || status == PreplanStatus::kRelaxedDistance;
   }
   /// "status: message".
   std::string statusString() const;

@@ -1,9 +1,9 @@
 #pragma once
 // What simulate() and replay() share: the chaser's start, the recording of each replan and
 // the sampling of the executed chase. Both drive a SimulatedVehicle through a ChaseNavigator.
+#include <cinechaser/core/CameraModel.h>
 #include <cinechaser/core/Options.h>
 #include <cinechaser/pipeline/ChaseNavigator.h>
-#include <cinechaser/simulation/CameraModel.h>
 #include <cinechaser/simulation/RunRecord.h>
 
 #include <cmath>

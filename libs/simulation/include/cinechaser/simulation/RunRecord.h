@@ -16,12 +16,14 @@ struct RunSample {
   mrpt::math::TPoint3D aim{0, 0, 0};     ///< [m] point the camera aims at (target + target_height)
   mrpt::math::TPoint3D chaser{0, 0, 0};  ///< [m] drone position
   double yaw = 0;                        ///< [rad] drone (camera) yaw
-  double psi = 0;                        ///< [m] visibility psi(chaser; aim), visibility field
-  double phi_chaser = 0;                 ///< [m] phi(chaser), collision field
-  double phi_target = 0;                 ///< [m] phi(aim), visibility field
-  bool line_of_sight_free = false;       ///< psi > 0: no occupied voxel on the line of sight
-  bool in_fov = false;                   ///< aim point inside the camera's field of view
-  bool observed = false;                 ///< an observation of the target was produced at this step
+  double pitch = 0;                      ///< [rad] camera pitch down (fixed or gimbal)
+  double framing_error = 0;         ///< [rad] angle between the aim ray and the desired image ray
+  double psi = 0;                   ///< [m] visibility psi(chaser; aim), visibility field
+  double phi_chaser = 0;            ///< [m] phi(chaser), collision field
+  double phi_target = 0;            ///< [m] phi(aim), visibility field
+  bool line_of_sight_free = false;  ///< psi > 0: no occupied voxel on the line of sight
+  bool in_fov = false;              ///< aim point inside the camera's field of view
+  bool observed = false;            ///< an observation of the target was produced at this step
 };
 
 /// One replan of the receding-horizon loop, or a fallback engaged between replans (the kept
@@ -34,6 +36,8 @@ struct ReplanRecord {
   bool ok = false;  ///< all stages succeeded and the new plan was adopted
   ReplanFallback fallback = ReplanFallback::kNone;  ///< the fallback engaged (kNone: none)
   bool new_prediction = false;                      ///< prediction was (re)computed at this replan
+  bool recovering = false;        ///< the aim point was out of the image (StepReport::recovering)
+  bool recovery_started = false;  ///< a recovery event began at this step
   double prediction_ms = 0, preplanning_ms = 0, smoothing_ms = 0, total_ms = 0;
   std::vector<mrpt::math::TPoint3D> planned;           ///< sampled planned chaser path
   std::vector<mrpt::math::TPoint3D> viewpoints;        ///< preplanner viewpoints v_1..v_N
@@ -63,6 +67,7 @@ struct RunMetrics {
   double occlusion_duration_s = 0;      ///< [s] time with the line of sight blocked (psi <= 0)
   double out_of_fov_duration_s = 0;     ///< [s] time with the aim point outside the FOV
   double flight_distance_m = 0;         ///< [m] chaser path length
+  double target_path_m = 0;             ///< [m] true target path length
   double min_clearance_m = 0;           ///< [m] min phi(x_c)
   int collisions = 0;                   ///< contiguous episodes with phi(x_c) <= 0
   double mean_tracking_distance_m = 0;  ///< [m] mean |x_c - aim|
@@ -71,10 +76,27 @@ struct RunMetrics {
   int fallbacks = 0;        ///< fallbacks engaged, at a replan or between replans
   TimingStats timing_prediction_ms, timing_preplanning_ms, timing_smoothing_ms, timing_total_ms;
   double sim_duration_s = 0;  ///< [s] duration covered by the samples
+  // Footage (the camera operator's view).
+  double in_frame_fraction = 0;       ///< [-] share of the time with the aim point in the image
+  double max_out_of_frame_s = 0;      ///< [s] longest contiguous time with the aim point out of it
+  double framing_error_mean_deg = 0;  ///< [deg] mean angle between aim ray and desired image ray
+  double framing_error_p95_deg = 0;   ///< [deg] its 95th percentile over the samples
+  double view_rate_mean_dps = 0;      ///< [deg/s] mean angular rate of the optical axis direction
+  double view_rate_p95_dps = 0;       ///< [deg/s] its 95th percentile
+  double camera_jerk_mean = 0;        ///< [m/s^3] mean |third derivative| of the camera position
+  double camera_jerk_p95 = 0;         ///< [m/s^3] its 95th percentile
+  int loops_around_target = 0;        ///< full turns of the chaser's bearing around the target
+  int side_switches = 0;    ///< changes of the side (left/right of the target's heading) the
+                            ///< chaser films from
+  int recovery_events = 0;  ///< times the pipeline found the aim point out of the image
 };
 
 /// Computes the metrics; each sample stands for the interval until the next one (the last one
-/// for the spacing before it). Timings are over the replans that ran.
+/// for the spacing before it). Timings are over the replans that ran. Rates and jerk are finite
+/// differences of consecutive samples. A loop is a change of 360 deg of the chaser's bearing
+/// around the target since the last loop; the side is left (right) while the chaser's bearing
+/// from the target is 30..150 deg left (right) of the target's heading (a moving target,
+/// >= 0.1 m/s over a sample), and kept in between.
 RunMetrics computeMetrics(const RunRecord& run);
 
 }  // namespace cinechaser

@@ -1,7 +1,6 @@
 #pragma once
 #include <cinechaser/pipeline/ChasePipeline.h>
 #include <cinechaser/pipeline/NavigatorOptions.h>
-#include <cinechaser/simulation/CameraModel.h>
 #include <cinechaser/simulation/SimulationOptions.h>
 #include <cinechaser/world/Esdf.h>
 #include <cinechaser/world/OccupancyGrid.h>
@@ -35,7 +34,6 @@ struct Scenario {
   ChaseOptions chase;
   NavigatorOptions navigator;  ///< [navigator]
   SimulationOptions simulation;
-  CameraOptions camera;
   mrpt::config::CConfigFileMemory config;  ///< the merged configuration (after overrides)
 };
 
@@ -60,7 +58,7 @@ std::string resolveFileOption(
         resolvePath);
 
 /// The sections every run shares: [pipeline], [prediction], [preplanner], [smoother] into
-/// `chase`, [camera] and [navigator] (strict: ConfigError).
+/// `chase` (with [camera]) and [navigator] (strict: ConfigError).
 void loadChaseSections(const mrpt::config::CConfigFileBase& cfg, Scenario& scenario);
 
 /// Rasterises `world` with [world.collision] and [world.visibility] into the scenario's grids.

@@ -1,4 +1,5 @@
 #pragma once
+#include <cinechaser/core/CameraModel.h>
 #include <cinechaser/core/OrientedBox.h>
 #include <cinechaser/core/PiecewiseLinearTrajectory.h>
 #include <mrpt/math/TPoint3D.h>
@@ -19,6 +20,10 @@ struct SmootherInput {
   std::vector<OrientedBox> boxes;     ///< corridor box k holds x(t) for t in [t_{k-1}, t_k]
   PiecewiseLinearTrajectory target;   ///< predicted target x_p(t) for the yaw (may be empty)
   std::optional<double> initial_yaw;  ///< [rad] current camera yaw; if unset, the bearing at t_0
+  /// Camera: the yaw holds the target at its desired image point, and with a gimbal a pitch
+  /// profile is planned; nullptr: the yaw heads at the target, no pitch profile.
+  const CameraOptions* camera = nullptr;
+  std::optional<double> initial_pitch;  ///< [rad] current gimbal pitch; unset: the wanted one
 
   /// Number of pieces N (= boxes.size()).
   std::size_t numPieces() const { return boxes.size(); }

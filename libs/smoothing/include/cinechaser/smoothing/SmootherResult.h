@@ -29,6 +29,7 @@ struct SmootherResult {
   std::string message;                       ///< human-readable detail of the status
   PiecewisePolynomialTrajectory trajectory;  ///< x_c(t), world frame; empty unless usable()
   YawProfile yaw;                            ///< r(t); empty unless usable()
+  YawProfile pitch;  ///< gimbal pitch (down) p(t); empty unless usable() with a gimbal camera
 
   double objective =
       std::numeric_limits<double>::quiet_NaN();  ///< jerk_integral + lambda*waypoint_error
@@ -55,6 +56,8 @@ struct SmootherResult {
   double yaw_max_rate = 0.0;      ///< [rad/s] largest |r'| of the profile
   double yaw_max_error = 0.0;     ///< [rad] largest |r - bearing to target| at samples
   bool yaw_rate_limited = false;  ///< the rate limit changed the yaw somewhere
+  double pitch_max_rate = 0.0;    ///< [rad/s] largest |p'| of the gimbal profile
+  double pitch_max_error = 0.0;   ///< [rad] largest |p - wanted pitch| at samples
 
   /// True when trajectory and yaw are set (Optimal, OptimalTimeRescaled, LimitsExceeded,
   /// Approximate).

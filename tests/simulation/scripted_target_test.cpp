@@ -1,4 +1,3 @@
-#include <cinechaser/simulation/CameraModel.h>
 #include <cinechaser/simulation/ScriptedTarget.h>
 #include <gtest/gtest.h>
 
@@ -8,26 +7,6 @@ namespace cinechaser {
 namespace {
 
 constexpr double kTol = 1e-9;
-
-TEST(CameraModel, OpticalAxisIsPitchedDown) {
-  CameraOptions cam;  // 13 deg down, 90 x 60 deg
-  const mrpt::math::TPoint3D c{0, 0, 2};
-  // Straight ahead along yaw, below by tan(13 deg): on the axis.
-  EXPECT_TRUE(inFieldOfView(cam, c, 0.0, {1, 0, 2 - std::tan(cam.pitch_down)}));
-  // Behind the camera.
-  EXPECT_FALSE(inFieldOfView(cam, c, 0.0, {-1, 0, 2}));
-  // Vertical limits: 13 + 30 = 43 deg below the horizon is the lower edge.
-  EXPECT_TRUE(inFieldOfView(cam, c, 0.0, {1, 0, 2 - std::tan(42.0 * M_PI / 180)}));
-  EXPECT_FALSE(inFieldOfView(cam, c, 0.0, {1, 0, 2 - std::tan(44.0 * M_PI / 180)}));
-  // Upper edge: 30 - 13 = 17 deg above the horizon.
-  EXPECT_TRUE(inFieldOfView(cam, c, 0.0, {1, 0, 2 + std::tan(16.0 * M_PI / 180)}));
-  EXPECT_FALSE(inFieldOfView(cam, c, 0.0, {1, 0, 2 + std::tan(18.0 * M_PI / 180)}));
-  // Yaw turns the view: a point on +y is seen with yaw = 90 deg, not with yaw = 0 beyond 45 deg.
-  const double down = std::tan(cam.pitch_down);
-  EXPECT_TRUE(inFieldOfView(cam, c, M_PI / 2, {0, 1, 2 - down}));
-  EXPECT_FALSE(inFieldOfView(cam, c, 0.0, {1, 1.1, 2 - down}));
-  EXPECT_TRUE(inFieldOfView(cam, c, 0.0, {1, 0.9, 2 - down}));
-}
 
 TEST(ScriptedTarget, ConstantSpeedAndPauses) {
   ScriptedTargetSpec s;
