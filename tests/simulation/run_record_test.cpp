@@ -85,6 +85,51 @@ TEST(ComputeMetrics, MatchesHandComputedValues) {
   EXPECT_NEAR(m.timing_total_ms.max, 10.0, kTol);
 }
 
+TEST(ComputeMetrics, FootageMetricsMatchHandComputedValues) {
+  // Four samples 1 s apart: in frame, out, out, in; the chaser at (t^3, 0, 1) over a target at
+  // the origin (jerk 6), turning its yaw 0.1, 0.2, 0.3 rad per second.
+  RunRecord run;
+  const double err[4] = {0.1, 0.2, 0.3, 0.4}, yaw[4] = {0, 0.1, 0.3, 0.6};
+  const bool fov[4] = {true, false, false, true};
+  for (int i = 0; i < 4; ++i) {
+    RunSample x = sample(i, {0, 0, 0}, {std::pow(i, 3.0), 0, 1}, 1, 1, true, fov[i]);
+    x.framing_error = err[i];
+    x.yaw = yaw[i];
+    run.samples.push_back(x);
+  }
+  const double deg = 180 / M_PI;
+  RunMetrics m = computeMetrics(run);
+  EXPECT_NEAR(m.in_frame_fraction, 0.5, kTol);  // 2 of the 4 intervals of 1 s
+  EXPECT_NEAR(m.max_out_of_frame_s, 2.0, kTol);
+  EXPECT_NEAR(m.framing_error_mean_deg, 0.25 * deg, 1e-9);
+  EXPECT_NEAR(m.framing_error_p95_deg, (0.3 + 0.85 * 0.1) * deg, 1e-9);
+  EXPECT_NEAR(m.view_rate_mean_dps, 0.2 * deg, 1e-9);
+  EXPECT_NEAR(m.view_rate_p95_dps, (0.2 + 0.9 * 0.1) * deg, 1e-9);
+  EXPECT_NEAR(m.camera_jerk_mean, 6.0, 1e-9);
+  EXPECT_NEAR(m.camera_jerk_p95, 6.0, 1e-9);
+  EXPECT_EQ(m.loops_around_target, 0);
+  EXPECT_EQ(m.side_switches, 0);  // the target does not move: no heading, no side
+
+  // A target moving +x at 1 m/s; the chaser 2 m from it, its bearing turning 45 deg per second
+  // from 90 deg (left) to 630 deg: left, behind... right, ahead, left, ..., right. That is one
+  // full loop (at 450 deg) and three side switches (at 225, 405 and 585 deg).
+  run.samples.clear();
+  for (int i = 0; i <= 12; ++i) {
+    const double b = (90.0 + 45.0 * i) / deg;
+    run.samples.push_back(
+        sample(i, {1.0 * i, 0, 0}, {i + 2 * std::cos(b), 2 * std::sin(b), 1}, 1, 1, true, true));
+  }
+  ReplanRecord a, b;
+  b.recovery_started = true;
+  run.replans = {a, b, a};
+  m = computeMetrics(run);
+  EXPECT_EQ(m.loops_around_target, 1);
+  EXPECT_EQ(m.side_switches, 3);
+  EXPECT_EQ(m.recovery_events, 1);
+  EXPECT_NEAR(m.in_frame_fraction, 1.0, kTol);
+  EXPECT_NEAR(m.target_path_m, 12.0, 1e-9);
+}
+
 TEST(ComputeMetrics, EmptyRecordHasUnknownNotZeroClearance) {
   const RunMetrics m = computeMetrics(RunRecord{});
   EXPECT_TRUE(std::isnan(m.min_clearance_m));

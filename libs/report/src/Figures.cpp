@@ -1,3 +1,4 @@
+#include <cinechaser/core/CameraModel.h>
 #include <cinechaser/io/AtomicFile.h>
 #include <cinechaser/report/Figures.h>
 
@@ -391,17 +392,27 @@ Figure renderTimePlots(const RunRecord& run, const FigureOptions& opt, const std
   };
   std::vector<Series> panels = {{"phi(x_p) [m]", {}, cv::Scalar(30, 120, 30)},
                                 {"psi(x_c; x_p) [m]", {}, cv::Scalar(150, 60, 0)},
-                                {"|x_c - x_p| [m]", {}, cv::Scalar(40, 40, 40)}};
-  for (const auto& s : S) {
+                                {"|x_c - x_p| [m]", {}, cv::Scalar(40, 40, 40)},
+                                {"framing error [deg]", {}, cv::Scalar(0, 90, 200)},
+                                {"view rate [deg/s]", {}, cv::Scalar(140, 0, 140)}};
+  for (std::size_t i = 0; i < S.size(); ++i) {
+    const RunSample& s = S[i];
     panels[0].v.push_back(s.phi_target);
     panels[1].v.push_back(s.psi);
     panels[2].v.push_back((s.chaser - s.aim).norm());
+    panels[3].v.push_back(s.framing_error * 180 / M_PI);
+    const double dt = i > 0 ? s.t - S[i - 1].t : 0.0;
+    panels[4].v.push_back(dt > 0 ? angleBetween(opticalAxis(s.yaw, s.pitch),
+                                                opticalAxis(S[i - 1].yaw, S[i - 1].pitch)) *
+                                       180 / M_PI / dt
+                                 : std::numeric_limits<double>::quiet_NaN());
   }
   const double t0 = S.front().t, t1 = S.size() > 1 && S.back().t > t0 ? S.back().t : t0 + 1;
   constexpr int kLeft = 110, kRight = 30, kTop = 60, kGap = 14, kBottom = 60;
   const int pw = opt.plot_width_px - kLeft - kRight, ph = opt.panel_height_px;
   Figure fig;
-  fig.image = cv::Mat(kTop + 3 * ph + 2 * kGap + kBottom, opt.plot_width_px, CV_8UC3, kWhite);
+  const int n = static_cast<int>(panels.size());
+  fig.image = cv::Mat(kTop + n * ph + (n - 1) * kGap + kBottom, opt.plot_width_px, CV_8UC3, kWhite);
   cv::Mat& img = fig.image;
   text(img, title, {kLeft, 28}, kTitleScale, kBlack, 2);
   const std::string note =

@@ -29,6 +29,7 @@ std::vector<MetricField> scalarFields(const RunMetrics& m) {
       {"occlusion_duration_s", m.occlusion_duration_s, "s", "occlusion (line of sight blocked)"},
       {"out_of_fov_duration_s", m.out_of_fov_duration_s, "s", "target outside the field of view"},
       {"flight_distance_m", m.flight_distance_m, "m", "flight distance"},
+      {"target_path_m", m.target_path_m, "m", "target path length"},
       {"min_clearance_m", m.min_clearance_m, "m", "min clearance φ(x_c)"},
       {"collisions", static_cast<double>(m.collisions), "", "collisions (episodes)", true},
       {"mean_tracking_distance_m", m.mean_tracking_distance_m, "m", "mean tracking distance"},
@@ -36,6 +37,18 @@ std::vector<MetricField> scalarFields(const RunMetrics& m) {
       {"replan_failures", static_cast<double>(m.replan_failures), "", "replan failures", true},
       {"fallbacks", static_cast<double>(m.fallbacks), "", "fallbacks", true},
       {"sim_duration_s", m.sim_duration_s, "s", "duration"},
+      {"in_frame_fraction", m.in_frame_fraction, "", "time with the aim point in the image"},
+      {"max_out_of_frame_s", m.max_out_of_frame_s, "s", "longest time out of the image"},
+      {"framing_error_mean_deg", m.framing_error_mean_deg, "deg", "framing error, mean"},
+      {"framing_error_p95_deg", m.framing_error_p95_deg, "deg", "framing error, p95"},
+      {"view_rate_mean_dps", m.view_rate_mean_dps, "deg/s", "view direction rate, mean"},
+      {"view_rate_p95_dps", m.view_rate_p95_dps, "deg/s", "view direction rate, p95"},
+      {"camera_jerk_mean", m.camera_jerk_mean, "m/s^3", "camera jerk, mean"},
+      {"camera_jerk_p95", m.camera_jerk_p95, "m/s^3", "camera jerk, p95"},
+      {"loops_around_target", static_cast<double>(m.loops_around_target), "",
+       "loops around the target", true},
+      {"side_switches", static_cast<double>(m.side_switches), "", "side switches", true},
+      {"recovery_events", static_cast<double>(m.recovery_events), "", "recovery events", true},
   };
 }
 
@@ -134,11 +147,13 @@ std::string metricsMarkdownText(const RunMetrics& m, const std::string& run_name
 }
 
 std::string samplesCsvText(const RunRecord& run) {
-  std::string s = "t," + pointCols("target") + "," + pointCols("aim") + "," + pointCols("chaser") +
-                  ",yaw,psi,phi_chaser,phi_target,line_of_sight_free,in_fov,observed\n";
+  std::string s =
+      "t," + pointCols("target") + "," + pointCols("aim") + "," + pointCols("chaser") +
+      ",yaw,pitch,framing_error,psi,phi_chaser,phi_target,line_of_sight_free,in_fov,observed\n";
   for (const auto& x : run.samples) {
     s += formatDouble(x.t) + "," + pointVals(x.target) + "," + pointVals(x.aim) + "," +
-         pointVals(x.chaser) + "," + formatDouble(x.yaw) + "," + formatDouble(x.psi) + "," +
+         pointVals(x.chaser) + "," + formatDouble(x.yaw) + "," + formatDouble(x.pitch) + "," +
+         formatDouble(x.framing_error) + "," + formatDouble(x.psi) + "," +
          formatDouble(x.phi_chaser) + "," + formatDouble(x.phi_target) + "," +
          b01(x.line_of_sight_free) + "," + b01(x.in_fov) + "," + b01(x.observed) + "\n";
   }

@@ -55,8 +55,27 @@ SummaryTable::SummaryTable(std::vector<SummaryColumn> columns) : columns_(std::m
             [](const RunMetrics& m) { return formatFixed(m.occlusion_duration_s, 2); });
   metricRow("flight distance [m]",
             [](const RunMetrics& m) { return formatFixed(m.flight_distance_m, 1); });
+  metricRow("flight / target path", [](const RunMetrics& m) {
+    return m.target_path_m > 0 ? formatFixed(m.flight_distance_m / m.target_path_m, 2) : "";
+  });
   metricRow("out of FOV [s]",
             [](const RunMetrics& m) { return formatFixed(m.out_of_fov_duration_s, 2); });
+  metricRow("in frame [%]",
+            [](const RunMetrics& m) { return formatFixed(100 * m.in_frame_fraction, 2); });
+  metricRow("framing error mean / p95 [deg]", [](const RunMetrics& m) {
+    return formatFixed(m.framing_error_mean_deg, 1) + " / " +
+           formatFixed(m.framing_error_p95_deg, 1);
+  });
+  metricRow("view rate mean / p95 [deg/s]", [](const RunMetrics& m) {
+    return formatFixed(m.view_rate_mean_dps, 1) + " / " + formatFixed(m.view_rate_p95_dps, 1);
+  });
+  metricRow("camera jerk mean [m/s³]",
+            [](const RunMetrics& m) { return formatFixed(m.camera_jerk_mean, 2); });
+  metricRow("loops / side switches", [](const RunMetrics& m) {
+    return std::to_string(m.loops_around_target) + " / " + std::to_string(m.side_switches);
+  });
+  metricRow("recovery events",
+            [](const RunMetrics& m) { return std::to_string(m.recovery_events); });
   metricRow("collisions", [](const RunMetrics& m) { return std::to_string(m.collisions); });
   metricRow("min clearance [m]",
             [](const RunMetrics& m) { return formatFixed(m.min_clearance_m, 3); });
