@@ -1,8 +1,12 @@
 #include <cinechaser/pipeline/ChasePipeline.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
+#include <optional>
+#include <vector>
 
 namespace cinechaser {
 namespace {
@@ -135,6 +139,121 @@ TEST(ChasePipeline, ChasesAndReplansContinuously) {
   const auto x = p.reference(addSeconds(t0(), 16.0)).position;
   const auto tp = targetAt(16.0);
   EXPECT_LT((Eigen::Vector3d(tp.x, tp.y, tp.z) - x).norm(), 4.5);
+}
+
+/// Runs the loop with the target at target(t); calls visit(now, report, pipeline) after each
+/// step and returns the longest contiguous time [s] the observed aim point was out of the image
+/// of the reference, counted from `count_from` [s].
+double runFramed(ChasePipeline& p, double duration,
+                 const std::function<mrpt::math::TPoint3D(double)>& target,
+                 const std::function<void(Timestamp, const StepReport&)>& visit,
+                 double count_from = 0.0) {
+  const CameraOptions& cam = p.options().camera;
+  ChaserState start = startState();
+  start.pitch = cam.pitch_down;  // a gimbal starts at pitch_down, as in the simulator
+  p.reset(t0(), start);
+  double out = 0, longest = 0;
+  for (double t = 0; t <= duration + 1e-9; t += kDt) {
+    const Timestamp now = addSeconds(t0(), t);
+    if (std::fmod(t + 1e-9, 0.1) < kDt) p.addObservation({now, target(t)});
+    const StepReport r = p.step(now);
+    visit(now, r);
+    const ChaserState s = p.reference(now);
+    const bool in =
+        inFieldOfView(cam, toTPoint(s.position), s.yaw, cam.pitchOf(s.pitch), target(t));
+    out = in || t < count_from ? 0.0 : out + kDt;
+    longest = std::max(longest, out);
+  }
+  return longest;
+}
+
+/// Samples of an adopted plan every kDt over the horizon whose forecast aim point is outside
+/// the image (margin 0); `samples` counts the samples checked.
+int framingViolations(const ChasePipeline& p, Timestamp now, const StepReport& r,
+                      std::size_t& samples) {
+  const CameraOptions& cam = p.options().camera;
+  const auto& sm = *r.smoothing;
+  int bad = 0;
+  for (double s = 0; s <= sm.trajectory.endTime() + 1e-9; s += kDt) {
+    const Eigen::Vector3d x = sm.trajectory.derivative(s, 0);
+    const double pitch = cam.pitchOf(sm.pitch.empty() ? 0.0 : sm.pitch.yaw(s));
+    auto aim = p.prediction()->positionAt(addSeconds(now, s));
+    aim.z += p.options().pipeline.target_height;
+    if (!inFieldOfView(cam, toTPoint(x), sm.yaw.yaw(s), pitch, aim)) ++bad;
+    ++samples;
+  }
+  return bad;
+}
+
+TEST(ChaseFraming, EverySampleOfAPlanKeepsTheForecastAimPointInTheImage) {
+  for (const bool gimbal : {false, true}) {
+    ChaseOptions o = testOptions();
+    o.camera.gimbal = gimbal;
+    ChasePipeline p(world().esdf, world().esdf, {{7, 0, 0.3}, {15, 0, 0.3}}, o);
+    std::size_t plans = 0, samples = 0;
+    int bad = 0;
+    runFramed(p, 16.0, targetAt, [&](Timestamp now, const StepReport& r) {
+      if (!r.adopted || r.preplan->status != PreplanStatus::kOptimal) return;
+      ++plans;
+      bad += framingViolations(p, now, r, samples);
+    });
+    EXPECT_GE(plans, 60u) << "gimbal " << gimbal;
+    EXPECT_EQ(bad, 0) << "of " << samples << " samples, gimbal " << gimbal;
+  }
+}
+
+TEST(ChaseFraming, TargetSwervingOffItsForecastIsBackInFrameSoon) {
+  // The target heads for the via-point at +x, then at t = 6 s turns back and runs under the
+  // chaser at 2.5 m/s: the forecast (towards the via-point) is wrong and the aim point leaves
+  // the image. Recovery must bring it back within kMaxOutOfFrame (the paper's cost, without
+  // recovery, takes 1.1 s here; the footage cost 0.85 s).
+  constexpr double kSwerve = 6.0, kMaxOutOfFrame = 1.0;
+  auto swerve = [](double t) -> mrpt::math::TPoint3D {
+    if (t <= kSwerve) return targetAt(t);
+    const auto p = targetAt(kSwerve);
+    return {p.x - 2.5 * (t - kSwerve), p.y + 0.5 * (t - kSwerve), p.z};
+  };
+  ChasePipeline p(world().esdf, world().esdf, {{15, 0, 0.3}}, testOptions());
+  int events = 0;
+  const double longest = runFramed(
+      p, 14.0, swerve, [&](Timestamp, const StepReport& r) { events += r.recovery_started; },
+      kSwerve);
+  EXPECT_GE(events, 1) << "the swerve should take the target out of the image";
+  EXPECT_LE(longest, kMaxOutOfFrame);
+}
+
+TEST(ChaseFraming, ConsecutiveReplansOnAnUnchangedSceneGiveNearlyTheSamePath) {
+  // The target moves exactly as forecast; each adopted plan is compared with the one before
+  // over their common time (largest distance). The lattice is world-anchored and the knots
+  // move 0.2 s per replan, so a plan cannot stay exactly on the previous one: the median gap
+  // must stay within 1.25 lattice steps, and the consistency term must at least halve the
+  // paper cost's gap.
+  auto medianGap = [](PreplanOptions::CostVariant cost) {
+    ChaseOptions o = testOptions();
+    o.preplanner.cost = cost;
+    ChasePipeline p(world().esdf, world().esdf, {{15, 0, 0.3}}, o);
+    std::vector<double> gaps;
+    std::optional<ReferencePlan> last;
+    runFramed(p, 16.0, targetAt, [&](Timestamp now, const StepReport& r) {
+      if (!r.adopted) return;
+      if (last && secondsBetween(t0(), now) > 2.0) {
+        double gap = 0;
+        for (double s = 0; s <= last->duration() - secondsBetween(last->start(), now); s += kDt) {
+          const Timestamp ts = addSeconds(now, s);
+          gap = std::max(gap, (last->stateAt(ts).position - p.plan().stateAt(ts).position).norm());
+        }
+        gaps.push_back(gap);
+      }
+      last = p.plan();
+    });
+    EXPECT_GE(gaps.size(), 50u);
+    std::sort(gaps.begin(), gaps.end());
+    return gaps.empty() ? INFINITY : gaps[gaps.size() / 2];
+  };
+  const double footage = medianGap(PreplanOptions::CostVariant::kFootage);
+  const double paper = medianGap(PreplanOptions::CostVariant::kPaper);
+  EXPECT_LE(footage, 1.25 * testOptions().preplanner.resolution);
+  EXPECT_LE(2 * footage, paper);
 }
 
 TEST(ChasePipeline, ForcedStageFailureFallsBackAndStaysClear) {

@@ -1,6 +1,7 @@
 #include <cinechaser/smoothing/Smoother.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "QpReference.h"
@@ -308,6 +309,53 @@ TEST(Smoother, YawStartsAtInitialYawAndConverges) {
   EXPECT_DOUBLE_EQ(r.yaw.yaw(0.0), *in.initial_yaw);
   EXPECT_NEAR(r.yaw.yawRate(0.01), -1.0, 1e-9);  // turning toward the target at the limit
   EXPECT_NEAR(std::remainder(r.yaw.yaw(4.0) - bearing(r, in, 4.0), 2 * M_PI), 0.0, 1e-9);
+}
+
+TEST(Smoother, GimbalPitchFollowsTheDepressionWithinRangeAndRate) {
+  SmootherInput in = circleCase(1.0, 4.0);
+  CameraOptions cam;
+  cam.gimbal = true;
+  cam.gimbal_rate = 0.5;
+  cam.gimbal_pitch_max = 30.0 * M_PI / 180;
+  in.camera = &cam;
+  in.initial_pitch = 0.0;
+  const SmootherResult r = smooth(in, defaults());
+  ASSERT_TRUE(r.usable()) << r.message;
+  ASSERT_FALSE(r.pitch.empty());
+  EXPECT_DOUBLE_EQ(r.pitch.yaw(0.0), 0.0);
+  EXPECT_LE(r.pitch_max_rate, cam.gimbal_rate * (1 + 1e-12));
+  const auto& times = r.pitch.times();
+  int reached = 0;
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    const double p = r.pitch.samples()[i];
+    EXPECT_GE(p, cam.gimbal_pitch_min - 1e-12);
+    EXPECT_LE(p, cam.gimbal_pitch_max + 1e-12);
+    const auto q = in.target.position(times[i]);
+    const Eigen::Vector3d c = r.trajectory.derivative(times[i], 0);
+    const double want = std::clamp(std::atan2(c.z() - q.z, std::hypot(q.x - c.x(), q.y - c.y())),
+                                   cam.gimbal_pitch_min, cam.gimbal_pitch_max);
+    if (std::abs(p - want) < 1e-9) ++reached;
+  }
+  EXPECT_GT(reached, static_cast<int>(times.size()) / 2);  // it catches up and then follows
+  // A fixed camera gets no pitch profile.
+  cam.gimbal = false;
+  EXPECT_TRUE(smooth(in, defaults()).pitch.empty());
+}
+
+TEST(Smoother, ThirdsFramingTurnsTheYawOffTheBearing) {
+  SmootherInput in = circleCase(1.0, 4.0);
+  CameraOptions cam;
+  cam.framing = CameraOptions::Framing::kThirds;
+  in.camera = &cam;
+  SmootherOptions o = defaults();
+  o.max_yaw_rate = 3.0;
+  const SmootherResult r = smooth(in, o);
+  ASSERT_TRUE(r.usable()) << r.message;
+  const auto& times = r.yaw.times();
+  for (std::size_t i = 1; i < times.size(); ++i)
+    EXPECT_NEAR(
+        std::remainder(r.yaw.samples()[i] - bearing(r, in, times[i]) + cam.desiredLeft(), 2 * M_PI),
+        0.0, 1e-9);
 }
 
 TEST(Smoother, BadInputGetsStatusNotNaN) {
