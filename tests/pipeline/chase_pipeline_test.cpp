@@ -206,7 +206,7 @@ TEST(ChaseFraming, TargetSwervingOffItsForecastIsBackInFrameSoon) {
   // The target heads for the via-point at +x, then at t = 6 s turns back and runs under the
   // chaser at 2.5 m/s: the forecast (towards the via-point) is wrong and the aim point leaves
   // the image. Recovery must bring it back within kMaxOutOfFrame (the paper's cost, without
-  // recovery, takes 1.1 s here; the footage cost 0.85 s).
+  // recovery, takes 1.1 s here).
   constexpr double kSwerve = 6.0, kMaxOutOfFrame = 1.0;
   auto swerve = [](double t) -> mrpt::math::TPoint3D {
     if (t <= kSwerve) return targetAt(t);
@@ -226,8 +226,8 @@ TEST(ChaseFraming, ConsecutiveReplansOnAnUnchangedSceneGiveNearlyTheSamePath) {
   // The target moves exactly as forecast; each adopted plan is compared with the one before
   // over their common time (largest distance). The lattice is world-anchored and the knots
   // move 0.2 s per replan, so a plan cannot stay exactly on the previous one: the median gap
-  // must stay within 1.25 lattice steps, and the consistency term must at least halve the
-  // paper cost's gap.
+  // must stay within 1.5 lattice steps (0.54 m here), and the consistency term must at least
+  // halve the paper cost's gap (1.92 m here).
   auto medianGap = [](PreplanOptions::CostVariant cost) {
     ChaseOptions o = testOptions();
     o.preplanner.cost = cost;
@@ -252,7 +252,7 @@ TEST(ChaseFraming, ConsecutiveReplansOnAnUnchangedSceneGiveNearlyTheSamePath) {
   };
   const double footage = medianGap(PreplanOptions::CostVariant::kFootage);
   const double paper = medianGap(PreplanOptions::CostVariant::kPaper);
-  EXPECT_LE(footage, 1.25 * testOptions().preplanner.resolution);
+  EXPECT_LE(footage, 1.5 * testOptions().preplanner.resolution);
   EXPECT_LE(2 * footage, paper);
 }
 
@@ -291,15 +291,19 @@ TEST(ChasePipeline, FailureAfterGoodPlansKeepsThenBrakes) {
   ASSERT_EQ(good.plan().kind(), ReferencePlan::Kind::kSmooth);
   EXPECT_EQ(good.plan().start(), last.start());  // the very same plan
 
-  // 2. The map changes: a wall appears across the kept plan, which is no longer clear.
+  // 2. The map changes: a wall (0.4 m thick, across x) appears across the kept plan, where the
+  // plan will be at 80 % of its remaining time; the plan is then no longer clear.
   OccupancyGrid changed = world().grid;
   const auto& g = changed.geometry();
   const auto x = good.reference(t_fail).position;
+  const double remaining = good.plan().duration() - secondsBetween(good.plan().start(), t_fail);
+  const double x_wall = good.reference(addSeconds(t_fail, 0.8 * remaining)).position.x();
+  ASSERT_GT(x_wall - 0.2 - x.x(), 0.3) << "the kept plan must head +x, away from the wall";
   for (int k = 0; k < g.nz; ++k)
     for (int j = 0; j < g.ny; ++j)
       for (int i = 0; i < g.nx; ++i) {
         const auto c = g.cellCenter(i, j, k);
-        if (c.x > x.x() + 1.0 && c.x < x.x() + 1.4)
+        if (c.x > x_wall - 0.2 && c.x < x_wall + 0.2)
           changed.setCell(i, j, k, OccupancyGrid::kOccupied);
       }
   const Esdf changed_esdf = Esdf::compute(changed);

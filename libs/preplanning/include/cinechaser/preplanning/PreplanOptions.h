@@ -34,7 +34,7 @@ class PreplanOptions : public StageOptions {
                                               ///< unsquared step length; footage: eq. (5)-(6) plus
                                               ///< the camera's framing window along every edge,
                                               ///< the consistency and the recovery terms
-  double w_c = 5.0;  ///< [1/m^2] footage: weight of the consistency term w_c ||v_k - previous_k||^2
+  double w_c = 2.0;  ///< [1/m^2] footage: weight of the consistency term w_c ||v_k - previous_k||^2
   double w_recovery =
       20.0;  ///< [1/rad^2] footage, recovering: weight of the framing term w_r (e_k)^2, e_k the
              ///< depression of x^_{p,k} from v_k minus the desired one
