@@ -121,7 +121,8 @@ void setGraphCounters(benchmark::State& state, const std::vector<PreplanResult>&
   state.counters["optimal_share"] = opt / std::max<std::size_t>(1, usable.size());
   double relaxed = 0, hold = 0;
   for (const auto& r : results) {
-    relaxed += r.status == PreplanStatus::kRelaxedVisibility ||
+    relaxed += r.status == PreplanStatus::kRelaxedFraming ||
+               r.status == PreplanStatus::kRelaxedVisibility ||
                r.status == PreplanStatus::kRelaxedDistance;
     hold += !r.usable();
   }
@@ -129,19 +130,25 @@ void setGraphCounters(benchmark::State& state, const std::vector<PreplanResult>&
   state.counters["hold_share"] = hold / std::max<std::size_t>(1, results.size());
 }
 
-/// One preplan per iteration, cycling over the 100 inputs. Arg: 1 = prune by bounds, 0 = full
-/// graph.
+/// One preplan per iteration, cycling over the 100 inputs. Args: prune by bounds (1) or the
+/// full graph (0); keep_graph; cost 0 = paper, 1 = footage with the default camera (no
+/// previous plan: the inputs are independent).
 void BM_PreplanCity(benchmark::State& state) {
   const City& c = city();
   PreplanOptions o;
   o.prune_by_bounds = state.range(0) != 0;
   o.keep_graph = state.range(1) != 0;
+  const bool footage = state.range(2) != 0;
+  o.cost = footage ? PreplanOptions::CostVariant::kFootage : PreplanOptions::CostVariant::kPaper;
+  static const CameraOptions camera;
   std::vector<double> ms;
   std::vector<PreplanResult> last(c.inputs.size());
   std::size_t i = 0;
   for (auto _ : state) {
+    PreplanInput in = c.inputs[i];
+    if (footage) in.camera = &camera;
     const double t0 = threadCpuMs();
-    PreplanResult r = preplan(c.inputs[i], o);
+    PreplanResult r = preplan(in, o);
     ms.push_back(threadCpuMs() - t0);
     benchmark::DoNotOptimize(r.cost);
     last[i] = std::move(r);
@@ -165,9 +172,10 @@ void BM_PreplanCity(benchmark::State& state) {
   setGraphCounters(state, done);
 }
 BENCHMARK(BM_PreplanCity)
-    ->Args({1, 0})
-    ->Args({1, 1})
-    ->Args({0, 1})
+    ->Args({1, 0, 0})
+    ->Args({1, 0, 1})
+    ->Args({1, 1, 0})
+    ->Args({0, 1, 0})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(300);
 
