@@ -17,12 +17,12 @@ struct CameraOptions : public StageOptions {
 
   double pitch_down = 13.0 * M_PI / 180;  ///< [rad] downward pitch of the optical axis (INI:
                                           ///< degrees); with a gimbal, its pitch at the start
-  double hfov = 90.0 * M_PI / 180;     ///< [rad] full horizontal field of view (INI: degrees)
-  double vfov = 60.0 * M_PI / 180;     ///< [rad] full vertical field of view (INI: degrees)
-  Framing framing = Framing::kCentre;  ///< desired image point of the aim point
-  double margin = 5.0 * M_PI / 180;    ///< [rad] (INI: deg) plans keep the aim point this far
-                                       ///< inside every image edge
-  bool gimbal = false;                 ///< the pitch is actuated (else fixed at pitch_down)
+  double hfov = 90.0 * M_PI / 180;        ///< [rad] full horizontal field of view (INI: degrees)
+  double vfov = 60.0 * M_PI / 180;        ///< [rad] full vertical field of view (INI: degrees)
+  Framing framing = Framing::kCentre;     ///< desired image point of the aim point
+  double margin = 5.0 * M_PI / 180;       ///< [rad] (INI: deg) plans keep the aim point this far
+                                          ///< inside every image edge
+  bool gimbal = false;                    ///< the pitch is actuated (else fixed at pitch_down)
   double gimbal_pitch_min = -20.0 * M_PI / 180;  ///< [rad] (INI: deg) least gimbal pitch down
   double gimbal_pitch_max = 80.0 * M_PI / 180;   ///< [rad] (INI: deg) largest gimbal pitch down
   double gimbal_rate = 60.0 * M_PI / 180;        ///< [rad/s] (INI: deg/s) gimbal pitch rate limit
