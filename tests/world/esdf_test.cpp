@@ -64,7 +64,11 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(std::make_tuple(9, 7, 5, 0.05, 1u), std::make_tuple(12, 11, 10, 0.02, 2u),
                       std::make_tuple(10, 10, 10, 0.3, 3u), std::make_tuple(1, 13, 6, 0.1, 4u),
                       std::make_tuple(17, 1, 1, 0.2, 5u), std::make_tuple(6, 6, 6, 0.0, 6u),
-                      std::make_tuple(5, 4, 3, 1.0, 7u), std::make_tuple(20, 3, 8, 0.01, 8u)));
+                      std::make_tuple(5, 4, 3, 1.0, 7u), std::make_tuple(20, 3, 8, 0.01, 8u),
+                      // Dense and mixed worlds: long runs of both kinds on every axis.
+                      std::make_tuple(23, 17, 9, 0.5, 9u), std::make_tuple(31, 5, 12, 0.7, 10u),
+                      std::make_tuple(8, 29, 14, 0.15, 11u),
+                      std::make_tuple(13, 13, 13, 0.9, 12u)));
 
 TEST(Esdf, CapAppliesToBothSigns) {
   GridGeometry g;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -73,6 +74,11 @@ class Esdf {
   T distance(const T p[3]) const;
 
  private:
+  friend class IncrementalEsdf;  // updates dist_ in place
+  /// compute(), optionally keeping the squared fields after passes 1, 2 and 3.
+  static Esdf build(const OccupancyGrid& grid, const EsdfOptions& options,
+                    std::vector<std::int32_t>* after_row, std::vector<std::int32_t>* after_column,
+                    std::vector<std::int32_t>* squared);
   GridGeometry geom_;
   std::vector<float> dist_;
 };

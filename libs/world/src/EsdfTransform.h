@@ -1,0 +1,93 @@
+#pragma once
+// The exact separable signed EDT shared by Esdf::compute and IncrementalEsdf (internal).
+//
+// One int32 per cell carries both transforms. A free (or unknown) cell holds s = its squared
+// distance in cells^2 to the nearest occupied cell found so far; an occupied cell holds
+// -1 - s, s being its squared distance to the nearest non-occupied cell. This works because a
+// cell is a feature of the transform it does not hold (its value there is 0 at every pass),
+// so each cell needs only the other one. kNone marks "no such cell on the lines seen yet".
+#include <cinechaser/world/GridGeometry.h>
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+namespace cinechaser {
+namespace esdf_detail {
+
+using Sq = std::int32_t;
+constexpr Sq kNone = std::numeric_limits<Sq>::max();
+
+inline bool isOccupied(Sq v) { return v < 0; }
+/// Squared distance held by an encoded value (kNone stays kNone).
+inline Sq magnitude(Sq v) { return v < 0 ? -1 - v : v; }
+inline Sq encode(bool occupied, Sq s) { return occupied ? -1 - s : s; }
+
+/// Pass 1 along one x-row of OccupancyGrid cells: the exact 1D squared distance of every cell
+/// to the nearest cell of the other kind (two scans), encoded.
+void rowPass(const std::uint8_t* cells, int n, Sq* out);
+
+/// Passes 2 and 3 along one line (contiguous buffers; in and out may alias): exact lower
+/// envelope of parabolas (Felzenszwalb & Huttenlocher) in integer arithmetic, once for the
+/// free cells of the line and once for its occupied ones. The features of one kind's
+/// transform are the cells of the other kind (value 0) and the cells of its own kind (their
+/// value so far); of a run of the other kind only the cells next to its ends can be nearest,
+/// so a line costs about one transform, not two.
+class LineTransform {
+ public:
+  void run(const Sq* in, int n, Sq* out);
+
+ private:
+  void envelope(const Sq* in, int n, bool target_occupied, Sq* out);
+  std::vector<int> site_;
+  std::vector<std::int64_t> f_, g_, zn_, zd_;
+};
+
+/// Squared-distance field over the whole grid: pass 1 along x, pass 2 along y, pass 3 along
+/// z, `threads` workers. After pass p, field holds that pass's values. When `after_row` /
+/// `after_column` are not null they receive copies of the pass-1 and pass-2 values.
+void squaredSignedEdt(const GridGeometry& g, const std::vector<std::uint8_t>& cells,
+                      std::vector<Sq>& field, int threads, std::vector<Sq>* after_row = nullptr,
+                      std::vector<Sq>* after_column = nullptr);
+
+/// [m] the signed, capped distance of an encoded squared value.
+inline float signedDistance(Sq v, float resolution, float cap) {
+  const Sq m = magnitude(v);
+  float d = m == kNone ? cap : std::sqrt(static_cast<float>(m)) * resolution;
+  d = d < cap ? d : cap;
+  return isOccupied(v) ? -d : d;
+}
+
+/// Runs fn(begin, end) over [0, n) split into `threads` contiguous chunks.
+template <typename Fn>
+void parallelFor(int n, int threads, Fn fn);
+
+}  // namespace esdf_detail
+}  // namespace cinechaser
+
+#include <algorithm>
+#include <cmath>
+#include <thread>
+
+namespace cinechaser {
+namespace esdf_detail {
+
+template <typename Fn>
+void parallelFor(int n, int threads, Fn fn) {
+  threads = std::max(1, std::min(threads, n));
+  if (threads == 1) {
+    fn(0, n);
+    return;
+  }
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) {
+    const int b = static_cast<int>(static_cast<long>(n) * t / threads);
+    const int e = static_cast<int>(static_cast<long>(n) * (t + 1) / threads);
+    pool.emplace_back([=] { fn(b, e); });
+  }
+  for (auto& th : pool) th.join();
+}
+
+}  // namespace esdf_detail
+}  // namespace cinechaser
