@@ -35,14 +35,9 @@ Esdf Esdf::build(const OccupancyGrid& grid, const EsdfOptions& options,
                           ? options.threads
                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   std::vector<esdf_detail::Sq> local;
-  std::vector<esdf_detail::Sq>& sq = squared ? *squared : local;
-  esdf_detail::squaredSignedEdt(g, grid.data(), sq, threads, after_row, after_column);
-  e.dist_.resize(g.size());
-  esdf_detail::parallelFor(g.nz, threads, [&](int k0, int k1) {
-    const std::size_t slice = static_cast<std::size_t>(g.nx) * g.ny;
-    for (std::size_t idx = k0 * slice; idx < k1 * slice; ++idx)
-      e.dist_[idx] = esdf_detail::signedDistance(sq[idx], res, cap);
-  });
+  esdf_detail::resizeHuge(e.dist_, g.size());
+  esdf_detail::squaredSignedEdt(g, grid.data(), squared ? *squared : local, threads, after_row,
+                                after_column, squared != nullptr, e.dist_.data(), res, cap);
   return e;
 }
 

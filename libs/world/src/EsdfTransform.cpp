@@ -2,10 +2,34 @@
 
 #include <cinechaser/world/OccupancyGrid.h>
 
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
+
 namespace cinechaser {
 namespace esdf_detail {
 
+void adviseHugePages(void* p, std::size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::uintptr_t kHuge = std::uintptr_t(1) << 21;
+  const std::uintptr_t b = reinterpret_cast<std::uintptr_t>(p), e = b + bytes;
+  const std::uintptr_t lo = (b + kHuge - 1) & ~(kHuge - 1), hi = e & ~(kHuge - 1);
+  if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);  // advice only
+#else
+  (void)p;
+  (void)bytes;
+#endif
+}
+
 void rowPass(const std::uint8_t* cells, int n, Sq* out) {
+  // A row of one kind has no cell of the other kind (the sky, the ground slab).
+  const bool first = cells[0] == OccupancyGrid::kOccupied;
+  int i0 = 1;
+  while (i0 < n && (cells[i0] == OccupancyGrid::kOccupied) == first) ++i0;
+  if (i0 == n) {
+    std::fill(out, out + n, encode(first, kNone));
+    return;
+  }
   // Forward scan: plain distances to the last cell of the other kind on the left.
   int last_occ = -1, last_free = -1;
   for (int i = 0; i < n; ++i) {
@@ -26,83 +50,90 @@ void rowPass(const std::uint8_t* cells, int n, Sq* out) {
   }
 }
 
-void LineTransform::run(const Sq* in, int n, Sq* out) {
-  if (site_.size() < static_cast<std::size_t>(n)) {
-    site_.resize(n);
-    f_.resize(n);
-    g_.resize(n);
-    zn_.resize(n);
-    zd_.resize(n);
-  }
-  bool any_occ = false, any_free = false;
-  for (int q = 0; q < n; ++q) (in[q] < 0 ? any_occ : any_free) = true;
-  // Each pass reads the values of its own kind and only the signs of the other kind, and
-  // writes only its own kind: in and out may alias.
-  if (any_free) envelope(in, n, false, out);
-  if (any_occ) envelope(in, n, true, out);
-}
-
-void LineTransform::envelope(const Sq* in, int n, bool target, Sq* out) {
-  int* site = site_.data();
-  std::int64_t *f = f_.data(), *g = g_.data(), *zn = zn_.data(), *zd = zd_.data();
-  auto kindIs = [&](int q) { return (in[q] < 0) == target; };
-  int k = -1;
-  for (int q = 0; q < n; ++q) {
-    std::int64_t fq;
-    if (kindIs(q)) {
-      const Sq m = magnitude(in[q]);
-      if (m == kNone) continue;
-      fq = m;
-    } else {
-      // A feature (value 0); inside a run of features only the ends can be nearest.
-      if (!((q > 0 && kindIs(q - 1)) || (q + 1 < n && kindIs(q + 1)))) continue;
-      fq = 0;
-    }
-    const std::int64_t gq = fq + static_cast<std::int64_t>(q) * q;
-    // Intersection with parabola k at s = num / den (den > 0), kept as an exact fraction.
-    std::int64_t num = 0, den = 1;
-    while (k >= 0) {
-      num = gq - g[k];
-      den = 2 * static_cast<std::int64_t>(q - site[k]);
-      // Pop parabola k when the new intersection lies at or before z[k] (z[0] = -inf).
-      if (k > 0 && num * zd[k] <= zn[k] * den)
-        --k;
-      else
-        break;
-    }
-    ++k;
-    site[k] = q;
-    f[k] = fq;
-    g[k] = gq;
-    zn[k] = num;
-    zd[k] = den;
-  }
+/// Adds the parabola of (q, f) to the envelope p[0..top] (sites in increasing order).
+inline void LineTransform::push(Parabola* p, int& top, int q, std::int64_t f) {
+  const std::int64_t g = f + static_cast<std::int64_t>(q) * q;
+  int k = top;
   if (k < 0) {
-    for (int q = 0; q < n; ++q)
-      if (kindIs(q)) out[q] = encode(target, kNone);
+    p[0].site = q;
+    p[0].g = g;
+    top = 0;
     return;
   }
-  int j = 0;
+  // Intersection with parabola k at s = num / den, an exact fraction; parabola k is popped
+  // while s lies at or before where k starts (z[0] = -inf).
+  std::int64_t num, den;
+  for (;;) {
+    num = g - p[k].g;
+    den = 2 * static_cast<std::int64_t>(q - p[k].site);
+    if (k == 0 || num * p[k].zd > p[k].zn * den) break;
+    --k;
+  }
+  ++k;
+  p[k].site = q;
+  p[k].g = g;
+  p[k].zn = num;
+  p[k].zd = den;
+  top = k;
+}
+
+/// The envelope p[0..top] at q; j is the parabola found for the previous (smaller) q.
+inline Sq LineTransform::at(const Parabola* p, int top, int& j, int q) {
+  while (j < top && p[j + 1].zn < static_cast<std::int64_t>(q) * p[j + 1].zd) ++j;
+  const std::int64_t dq = q - p[j].site;
+  return static_cast<Sq>(dq * dq + p[j].g - static_cast<std::int64_t>(p[j].site) * p[j].site);
+}
+
+void LineTransform::run(const Sq* in, int n, Sq* out) {
+  if (static_cast<int>(free_.size()) < n) {
+    free_.resize(n);
+    occupied_.resize(n);
+  }
+  Parabola* pf = free_.data();
+  Parabola* po = occupied_.data();
+  // Both envelopes in one scan: pf for the free cells' transform, po for the occupied
+  // cells'. A cell is a site of its own kind's envelope with its value so far, and a site
+  // (value 0) of the other kind's envelope when it touches a cell of that kind.
+  int tf = -1, to = -1;
   for (int q = 0; q < n; ++q) {
-    if (!kindIs(q)) continue;
-    while (j < k && zn[j + 1] < static_cast<std::int64_t>(q) * zd[j + 1]) ++j;
-    const std::int64_t dq = q - site[j];
-    out[q] = encode(target, static_cast<Sq>(dq * dq + f[j]));
+    const Sq v = in[q];
+    const bool touches_other = (q > 0 && (in[q - 1] ^ v) < 0) || (q + 1 < n && (in[q + 1] ^ v) < 0);
+    if (v >= 0) {
+      if (v != kNone) push(pf, tf, q, v);
+      if (touches_other) push(po, to, q, 0);
+    } else {
+      const Sq m = -1 - v;
+      if (m != kNone) push(po, to, q, m);
+      if (touches_other) push(pf, tf, q, 0);
+    }
+  }
+  // Each cell reads the envelope of its kind. Only signs of `in` are read from here on, and
+  // out keeps them, so in and out may alias.
+  int jf = 0, jo = 0;
+  for (int q = 0; q < n; ++q) {
+    if (in[q] >= 0)
+      out[q] = tf < 0 ? kNone : at(pf, tf, jf, q);
+    else
+      out[q] = -1 - (to < 0 ? kNone : at(po, to, jo, q));
   }
 }
 
 void squaredSignedEdt(const GridGeometry& g, const std::vector<std::uint8_t>& cells,
                       std::vector<Sq>& field, int threads, std::vector<Sq>* after_row,
-                      std::vector<Sq>* after_column) {
+                      std::vector<Sq>* after_column, bool keep_squared, float* distance,
+                      float resolution, float cap) {
   const int nx = g.nx, ny = g.ny, nz = g.nz;
-  field.resize(g.size());
+  resizeHuge(field, g.size());
   // Pass 1, along x (contiguous).
   parallelFor(nz, threads, [&](int k0, int k1) {
     for (int k = k0; k < k1; ++k)
       for (int j = 0; j < ny; ++j)
         rowPass(cells.data() + g.index(0, j, k), nx, field.data() + g.index(0, j, k));
   });
-  if (after_row) *after_row = field;
+  if (after_row) {
+    resizeHuge(*after_row, field.size());
+    std::copy(field.begin(), field.end(), after_row->begin());
+  }
   // Pass 2, along y, one z-slice at a time (a column's cache lines serve its neighbours).
   if (ny > 1)
     parallelFor(nz, threads, [&](int k0, int k1) {
@@ -116,27 +147,32 @@ void squaredSignedEdt(const GridGeometry& g, const std::vector<std::uint8_t>& ce
           for (int j = 0; j < ny; ++j) base[static_cast<std::size_t>(j) * nx] = col[j];
         }
     });
-  if (after_column) *after_column = field;
-  // Pass 3, along z, gathering one y-row block [k][i] at a time so that reads are contiguous.
-  if (nz > 1)
+  if (after_column) {
+    resizeHuge(*after_column, field.size());
+    std::copy(field.begin(), field.end(), after_column->begin());
+  }
+  // Pass 3, along z: the z-lines of one y-row touch the same nz cache lines one after the
+  // other, so they are gathered straight from the field.
+  const std::size_t slice = static_cast<std::size_t>(nx) * ny;
+  auto finish = [&](std::size_t idx, Sq v) {
+    if (keep_squared) field[idx] = v;
+    if (distance) distance[idx] = signedDistance(v, resolution, cap);
+  };
+  if (nz > 1) {
     parallelFor(ny, threads, [&](int j0, int j1) {
       LineTransform lt;
-      std::vector<Sq> block(static_cast<std::size_t>(nz) * nx);
       std::vector<Sq> col(nz);
-      for (int j = j0; j < j1; ++j) {
-        for (int k = 0; k < nz; ++k)
-          std::copy_n(field.data() + g.index(0, j, k), nx,
-                      block.data() + static_cast<std::size_t>(k) * nx);
+      for (int j = j0; j < j1; ++j)
         for (int i = 0; i < nx; ++i) {
-          for (int k = 0; k < nz; ++k) col[k] = block[static_cast<std::size_t>(k) * nx + i];
+          const std::size_t base = g.index(i, j, 0);
+          for (int k = 0; k < nz; ++k) col[k] = field[base + k * slice];
           lt.run(col.data(), nz, col.data());
-          for (int k = 0; k < nz; ++k) block[static_cast<std::size_t>(k) * nx + i] = col[k];
+          for (int k = 0; k < nz; ++k) finish(base + k * slice, col[k]);
         }
-        for (int k = 0; k < nz; ++k)
-          std::copy_n(block.data() + static_cast<std::size_t>(k) * nx, nx,
-                      field.data() + g.index(0, j, k));
-      }
     });
+  } else if (distance) {
+    for (std::size_t idx = 0; idx < field.size(); ++idx) finish(idx, field[idx]);
+  }
 }
 
 }  // namespace esdf_detail

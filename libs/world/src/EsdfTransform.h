@@ -39,29 +39,54 @@ class LineTransform {
   void run(const Sq* in, int n, Sq* out);
 
  private:
-  void envelope(const Sq* in, int n, bool target_occupied, Sq* out);
-  std::vector<int> site_;
-  std::vector<std::int64_t> f_, g_, zn_, zd_;
+  /// One parabola of a lower envelope: (q - site)^2 + f with g = f + site^2; it is the
+  /// minimum from zn / zd (zd > 0) on.
+  struct Parabola {
+    std::int64_t g, zn, zd;
+    int site;
+  };
+  static void push(Parabola* p, int& top, int q, std::int64_t f);
+  static Sq at(const Parabola* p, int top, int& j, int q);
+  std::vector<Parabola> free_, occupied_;  ///< the two envelopes
 };
 
 /// Squared-distance field over the whole grid: pass 1 along x, pass 2 along y, pass 3 along
-/// z, `threads` workers. After pass p, field holds that pass's values. When `after_row` /
-/// `after_column` are not null they receive copies of the pass-1 and pass-2 values.
+/// z, `threads` workers. When `after_row` / `after_column` are not null they receive copies of
+/// the pass-1 and pass-2 values. Pass 3 writes the final values into `field` when
+/// keep_squared (else field is left with scratch values) and, when `distance` is not null,
+/// signedDistance() of them into distance[0, g.size()).
 void squaredSignedEdt(const GridGeometry& g, const std::vector<std::uint8_t>& cells,
-                      std::vector<Sq>& field, int threads, std::vector<Sq>* after_row = nullptr,
-                      std::vector<Sq>* after_column = nullptr);
+                      std::vector<Sq>& field, int threads, std::vector<Sq>* after_row,
+                      std::vector<Sq>* after_column, bool keep_squared, float* distance,
+                      float resolution, float cap);
 
 /// [m] the signed, capped distance of an encoded squared value.
 inline float signedDistance(Sq v, float resolution, float cap) {
   const Sq m = magnitude(v);
-  float d = m == kNone ? cap : std::sqrt(static_cast<float>(m)) * resolution;
-  d = d < cap ? d : cap;
+  float d = std::sqrt(static_cast<float>(m)) * resolution;
+  d = m == kNone || !(d < cap) ? cap : d;
   return isOccupied(v) ? -d : d;
 }
 
 /// Runs fn(begin, end) over [0, n) split into `threads` contiguous chunks.
 template <typename Fn>
 void parallelFor(int n, int threads, Fn fn);
+
+/// Asks the kernel to back [p, p + bytes) with transparent huge pages where it can (Linux
+/// madvise; a no-op elsewhere). Call before the memory is first touched: on a virtual machine
+/// a 4 KiB page fault can cost more than the transform's work on that page.
+void adviseHugePages(void* p, std::size_t bytes);
+
+/// v.resize(n), with fresh storage advised for huge pages when it must grow.
+template <typename T>
+void resizeHuge(std::vector<T>& v, std::size_t n) {
+  if (v.capacity() < n) {
+    std::vector<T>().swap(v);
+    v.reserve(n);
+    adviseHugePages(v.data(), n * sizeof(T));
+  }
+  v.resize(n);
+}
 
 }  // namespace esdf_detail
 }  // namespace cinechaser

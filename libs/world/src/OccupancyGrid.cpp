@@ -1,5 +1,7 @@
 #include <cinechaser/world/OccupancyGrid.h>
 
+#include "EsdfTransform.h"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -55,8 +57,10 @@ GridGeometry GridGeometry::covering(const mrpt::math::TPoint3D& lo, const mrpt::
   return g;
 }
 
-OccupancyGrid::OccupancyGrid(const GridGeometry& geometry, Cell init)
-    : geom_(geometry), cells_(geometry.size(), init) {}
+OccupancyGrid::OccupancyGrid(const GridGeometry& geometry, Cell init) : geom_(geometry) {
+  esdf_detail::resizeHuge(cells_, geometry.size());
+  if (init != 0) std::fill(cells_.begin(), cells_.end(), static_cast<std::uint8_t>(init));
+}
 
 OccupancyGrid::Cell OccupancyGrid::cellAt(const mrpt::math::TPoint3D& p, Cell outside) const {
   const auto c = geom_.cellOf(p);
