@@ -1,15 +1,19 @@
 // ESDF build (ours vs DynamicEDT3D on the same cells), psi per ray and visibility fields.
 // Run: build/bench/esdf_benchmark --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+// (incremental update: ours vs a full rebuild vs DynamicEDT3D's update() on the same change)
 #include <DynamicEdtReference.h>
 #include <benchmark/benchmark.h>
 #include <cinechaser/world/Esdf.h>
+#include <cinechaser/world/IncrementalEsdf.h>
 #include <cinechaser/world/Visibility.h>
 #include <cinechaser/world/WorldMap.h>
 #include <dynamicEDT3D/dynamicEDTOctomap.h>
 #include <octomap/OcTree.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <random>
 
@@ -44,15 +48,22 @@ bool prepare(benchmark::State& state, const OccupancyGrid*& g) {
   return true;
 }
 
+/// Second argument: EsdfOptions::threads (1: the single-thread figure compared with
+/// DynamicEDT3D, which is single-threaded; 0: one per core).
 void BM_EsdfOurs(benchmark::State& state) {
   const OccupancyGrid* g;
   if (!prepare(state, g)) return;
+  EsdfOptions o;
+  o.threads = static_cast<int>(state.range(1));
   for (auto _ : state) {
-    Esdf e = Esdf::compute(*g);
+    Esdf e = Esdf::compute(*g, o);
     benchmark::DoNotOptimize(e.data().data());
   }
 }
-BENCHMARK(BM_EsdfOurs)->DenseRange(0, 2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_EsdfOurs)
+    ->ArgsProduct({{0, 1, 2}, {1, 0}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 /// DynamicEDT3D on the same cells; its bool*** input is built outside the timed region.
 /// Second argument: cap [m] (2 = the authors' setting, 100 = no cap on these grids).
@@ -116,6 +127,82 @@ void BM_RasterizeGeb079(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_RasterizeGeb079)->Unit(benchmark::kMillisecond);
+
+// ---------------------------------------------------------------- incremental update
+
+/// The changed region: a cube of `side` cells in free space, nearest to the middle of the
+/// grid among the cells at least 0.6 m from obstacles.
+std::vector<CellChange> cubeChange(const OccupancyGrid& g, int side, OccupancyGrid::Cell cell) {
+  static std::map<const OccupancyGrid*, std::array<int, 3>> corner;
+  auto it = corner.find(&g);
+  if (it == corner.end()) {
+    const GridGeometry& geo = g.geometry();
+    EsdfOptions o;
+    o.threads = 1;
+    const Esdf e = Esdf::compute(g, o);
+    double best = std::numeric_limits<double>::infinity();
+    std::array<int, 3> c{0, 0, 0};
+    for (int k = 0; k + side <= geo.nz; ++k)
+      for (int j = 0; j + side <= geo.ny; ++j)
+        for (int i = 0; i + side <= geo.nx; ++i) {
+          const int h = side / 2;
+          if (e.cellDistance(i + h, j + h, k + h) < 0.6 + h * geo.resolution) continue;
+          const double d =
+              std::hypot(i + h - geo.nx / 2.0, j + h - geo.ny / 2.0, k + h - geo.nz / 2.0);
+          if (d < best) best = d, c = {i, j, k};
+        }
+    it = corner.emplace(&g, c).first;
+  }
+  std::vector<CellChange> out;
+  const auto& c = it->second;
+  for (int k = 0; k < side; ++k)
+    for (int j = 0; j < side; ++j)
+      for (int i = 0; i < side; ++i) out.push_back({c[0] + i, c[1] + j, c[2] + k, cell});
+  return out;
+}
+
+/// One change per iteration, alternately adding and removing a cube of 4^3 cells (0.4 m at
+/// 0.1 m, 0.32 m on geb079), so the map returns to the start every two iterations.
+void BM_EsdfIncrementalUpdate(benchmark::State& state) {
+  const OccupancyGrid* g;
+  if (!prepare(state, g)) return;
+  EsdfOptions o;
+  o.threads = 1;
+  IncrementalEsdf inc(*g, o);
+  const auto add = cubeChange(*g, 4, OccupancyGrid::kOccupied);
+  const auto remove = cubeChange(*g, 4, OccupancyGrid::kFree);
+  std::size_t n = 0, changed = 0, rows = 0, columns = 0, pillars = 0;
+  for (auto _ : state) {
+    const EsdfUpdateStats st = inc.update(n++ % 2 == 0 ? add : remove);
+    changed += st.changed_cells;
+    rows += st.rows;
+    columns += st.columns;
+    pillars += st.pillars;
+  }
+  const double per = 1.0 / static_cast<double>(std::max<std::size_t>(1, n));
+  state.counters["changed_cells"] = per * changed;
+  state.counters["x_lines"] = per * rows;
+  state.counters["y_lines"] = per * columns;
+  state.counters["z_lines"] = per * pillars;
+}
+BENCHMARK(BM_EsdfIncrementalUpdate)->DenseRange(0, 2, 2)->Unit(benchmark::kMicrosecond);
+
+/// DynamicEDT3D's own incremental update() on the same change (second argument: cap [m]).
+void BM_EsdfDynamicEdtUpdate(benchmark::State& state) {
+  const OccupancyGrid* g;
+  if (!prepare(state, g)) return;
+  const auto edt =
+      runDynamicEdt(g->geometry(), dynamicEdtInput(*g), static_cast<double>(state.range(1)));
+  const auto cube = cubeChange(*g, 4, OccupancyGrid::kOccupied);
+  std::size_t n = 0;
+  for (auto _ : state) {
+    const bool add = n++ % 2 == 0;
+    for (const CellChange& c : cube)
+      add ? edt->occupyCell(c.i, c.j, c.k) : edt->clearCell(c.i, c.j, c.k);
+    edt->update(true);
+  }
+}
+BENCHMARK(BM_EsdfDynamicEdtUpdate)->ArgsProduct({{0, 2}, {2, 100}})->Unit(benchmark::kMicrosecond);
 
 // ---------------------------------------------------------------- psi
 
