@@ -18,8 +18,9 @@ struct GridGeometry {
   double resolution = 0.1;            ///< [m] cell edge
   int nx = 0, ny = 0, nz = 0;         ///< cells per axis
 
-  /// [B] memory per cell of a grid at the peak of its distance field's computation: the
-  /// occupancy (1 B), the field (4 B) and the two squared transforms (2 x 4 B).
+  /// [B] memory per cell of a grid at the peak of its distance field's computation, an upper
+  /// bound: the occupancy (1 B), the field (4 B) and the squared field (4 B) make 9 B; the
+  /// budget keeps the 13 B of the earlier build that held two squared transforms.
   static constexpr double kPeakBytesPerCell = 13;
   /// Most cells along one axis (squared distances in cells must fit the ESDF's int32).
   static constexpr int kMaxCellsPerAxis = 20000;
