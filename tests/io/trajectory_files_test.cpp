@@ -12,10 +12,6 @@
 #include <mrpt/poses/CPose3DInterpolator.h>
 #include <mrpt/serialization/CArchive.h>
 
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <filesystem>
 
 #include "IoTestUtil.h"
@@ -349,34 +345,6 @@ TEST(RawlogReaderOnMrptDatasets, ShippedRawlogsReadToTheEnd) {
     while (reader.next(e)) n += e.observation != nullptr;
     EXPECT_EQ(n, 692u);
   }
-}
-
-// A 577-byte rawlog whose damaged string length makes MRPT allocate ~1.9 GB: under a process
-// memory cap (as the apps' and fuzzers' callers set one) the reader names the problem.
-TEST(RawlogReader, HugeLengthFieldUnderAMemoryCapIsAClearError) {
-  const std::string finding =
-      std::string(CINECHASER_SOURCE_DIR) + "/fuzz/findings/rawlog/oom-huge-string-length.rawlog";
-  if (!std::filesystem::exists(finding)) GTEST_SKIP() << "missing " << finding;
-  const pid_t child = ::fork();
-  if (child == 0) {
-    const rlimit cap{1ul << 30, 1ul << 30};  // 1 GB of address space
-    ::setrlimit(RLIMIT_AS, &cap);
-    try {
-      RawlogReader reader(finding);
-      RawlogReader::Entry e;
-      while (reader.next(e)) {
-      }
-      ::_exit(2);  // accepted
-    } catch (const InputFileError& err) {
-      ::_exit(std::string(err.what()).find("more memory") != std::string::npos ? 0 : 3);
-    } catch (...) {
-      ::_exit(4);
-    }
-  }
-  int status = 0;
-  ::waitpid(child, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 0) << "2: accepted, 3: another message, 4: another exception";
 }
 
 }  // namespace

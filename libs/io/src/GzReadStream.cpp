@@ -66,6 +66,13 @@ bool GzReadStream::atEnd() {
   return false;
 }
 
+uint64_t GzReadStream::bytesLeftBound() {
+  constexpr uint64_t kMaxDeflateRatio = 1032;  // zlib's technical limit for one deflate stream
+  const bool plain = gzdirect(static_cast<gzFile>(file_)) != 0;
+  const uint64_t total = plain ? file_size_ : file_size_ * kMaxDeflateRatio;
+  return total > position_ ? total - position_ : 0;
+}
+
 size_t GzReadStream::Write(const void*, size_t) {
   throw std::logic_error("GzReadStream: write to an input stream");
 }

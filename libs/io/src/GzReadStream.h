@@ -28,6 +28,9 @@ class GzReadStream : public mrpt::io::CStream {
 
   /// True when no further byte can be read (clean end or error; see error()).
   bool atEnd();
+  /// An upper bound on the uncompressed bytes not yet read: exact for a plain file, and for a
+  /// gzip file the most its compressed size can inflate to (deflate's limit of 1032:1).
+  uint64_t bytesLeftBound();
   /// zlib's error text when the stream is damaged (e.g. "unexpected end of file"), else "".
   const std::string& error() const { return error_; }
 

@@ -4,9 +4,12 @@
 #include <mrpt/obs/registerAllClasses.h>
 #include <mrpt/serialization/CArchive.h>
 
+#include <algorithm>
 #include <mutex>
 #include <new>
+#include <sstream>
 
+#include <cinechaser/io/AllocationBudget.h>
 #include "GzReadStream.h"
 
 namespace cinechaser {
@@ -48,7 +51,27 @@ std::string exceptionMessage(const std::string& s) {
   return printable(s.substr(start, end == std::string::npos ? std::string::npos : end - start));
 }
 
+/// "1.23 GB"-style size of a byte count (decimal units).
+std::string formatBytes(double bytes) {
+  std::ostringstream os;
+  os.precision(3);
+  if (bytes >= 1e9)
+    os << bytes / 1e9 << " GB";
+  else if (bytes >= 1e6)
+    os << bytes / 1e6 << " MB";
+  else
+    os << bytes << " bytes";
+  return os.str();
+}
+
 }  // namespace
+
+std::size_t RawlogReader::objectMemoryLimit(std::uint64_t bytes_left) {
+  const double by_size =
+      static_cast<double>(kObjectMemoryFloor) +
+      static_cast<double>(kObjectMemoryPerByte) * static_cast<double>(bytes_left);
+  return static_cast<std::size_t>(std::min(by_size, static_cast<double>(kObjectMemoryMax)));
+}
 
 struct RawlogReader::Impl {
   explicit Impl(const std::string& path) : stream(path), archive(stream) {}
@@ -79,13 +102,30 @@ bool RawlogReader::next(Entry& e) {
     }
     const std::size_t index = objects_;
     mrpt::serialization::CSerializable::Ptr obj;
+    // MRPT sizes strings and vectors from the file's length and count fields before it reads
+    // their contents: the object's allocations are capped by the bytes the file has left.
+    const std::uint64_t left = stream.bytesLeftBound();
+    std::size_t refused = 0, limit = 0;
     try {
-      obj = impl_->archive.ReadObject();
+      AllocationBudget budget(objectMemoryLimit(left));
+      limit = budget.limit();
+      try {
+        obj = impl_->archive.ReadObject();
+      } catch (...) {
+        refused = budget.refused();
+        throw;
+      }
     } catch (const std::bad_alloc&) {
-      // MRPT sizes strings and vectors from the file's length fields before reading them.
-      throw InputFileError::atEntry(path_, index,
-                                    "the object asks for more memory than the process may use "
-                                    "(a damaged length or count field?)");
+      std::string why = refused > 0
+                            ? "the object asks for " + formatBytes(static_cast<double>(refused)) +
+                                  " at once or in total, more than the " +
+                                  formatBytes(static_cast<double>(limit)) +
+                                  " an object may take with at most " +
+                                  formatBytes(static_cast<double>(left)) +
+                                  " left in the file (a damaged length or count field?)"
+                            : "the object asks for more memory than the process may use "
+                              "(a damaged length or count field?)";
+      throw InputFileError::atEntry(path_, index, why);
     } catch (const std::exception& ex) {
       std::string why = stream.error().empty() ? exceptionMessage(ex.what())
                                                : "damaged gzip stream: " + stream.error();

@@ -7,6 +7,7 @@
 #include <mrpt/obs/CSensoryFrame.h>
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -18,8 +19,23 @@ namespace cinechaser {
 /// object that could not be read and the reason (unregistered class, truncated or corrupt
 /// gzip stream, truncated object) instead of printing and returning false. All MRPT classes
 /// of mrpt-obs and mrpt-maps (e.g. CObservationPointCloud) are registered on construction.
+///
+/// Untrusted files: while one object is deserialised, the heap memory it may request through
+/// operator new is capped by objectMemoryLimit() of the bytes the file has left, so a damaged
+/// length or count field (which MRPT would allocate before reading) is an InputFileError
+/// naming the entry and the size asked, not gigabytes of memory or std::bad_alloc.
 class RawlogReader {
  public:
+  /// [B] allocation allowance of any object, whatever the file holds
+  static constexpr std::size_t kObjectMemoryFloor = std::size_t{64} << 20;
+  /// allowance per byte left in the file (an object takes a few times its serialized size)
+  static constexpr std::size_t kObjectMemoryPerByte = 16;
+  /// [B] most any one object may request (the default memory budget, max_memory_gb = 4)
+  static constexpr std::size_t kObjectMemoryMax = std::size_t{4'000'000'000};
+  /// [B] the heap memory one object may request when at most `bytes_left` (uncompressed)
+  /// bytes are left in the file: min(floor + per_byte · bytes_left, max).
+  static std::size_t objectMemoryLimit(std::uint64_t bytes_left);
+
   /// One rawlog entry: either `observation`, or `actions` (possibly null) and `frame`.
   struct Entry {
     std::size_t index = 0;                      ///< 0-based index of the entry's first object
