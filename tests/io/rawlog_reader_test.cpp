@@ -122,7 +122,7 @@ void expectRefusedCheaply(const std::string& path, const std::string& asked) {
 }
 
 const std::string kFinding =
-    std::string(CINECHASER_SOURCE_DIR) + "/fuzz/findings/rawlog/oom-huge-string-length.rawlog";
+    std::string(CINECHASER_SOURCE_DIR) + "/fuzz/regressions/rawlog/oom-huge-string-length.rawlog";
 
 // The fuzzer's finding: a 577-byte rawlog whose sensor label claims 0x72727206 characters.
 TEST(RawlogReaderHostile, DamagedStringLengthIsRefusedBeforeMrptAllocates) {
