@@ -176,14 +176,14 @@ TEST(RawlogReaderHostile, PointsMapCountIsRefused) {
 // An honest object larger than the allowance floor still loads.
 TEST(RawlogReaderHostile, LargeHonestObjectsStillLoad) {
   auto obs = mrpt::obs::CObservationRobotPose::Create();
-  obs->sensorLabel = std::string(std::size_t{70} << 20, 'x');  // 73 MB, above the 67 MB floor
+  obs->sensorLabel = std::string(std::size_t{24} << 20, 'x');  // 25 MB, above the 16.8 MB floor
   TempDir d;
   const std::string p = test::writeBytes(d.path(), "big.rawlog", serialized(*obs));
   RawlogReader reader(p);
   RawlogReader::Entry e;
   ASSERT_TRUE(reader.next(e));
   ASSERT_TRUE(e.observation);
-  EXPECT_EQ(e.observation->sensorLabel.size(), std::size_t{70} << 20);
+  EXPECT_EQ(e.observation->sensorLabel.size(), std::size_t{24} << 20);
   EXPECT_FALSE(reader.next(e));
 }
 

@@ -27,9 +27,10 @@ namespace cinechaser {
 class RawlogReader {
  public:
   /// [B] allocation allowance of any object, whatever the file holds
-  static constexpr std::size_t kObjectMemoryFloor = std::size_t{64} << 20;
-  /// allowance per byte left in the file (an object takes a few times its serialized size)
-  static constexpr std::size_t kObjectMemoryPerByte = 16;
+  static constexpr std::size_t kObjectMemoryFloor = std::size_t{16} << 20;
+  /// allowance per byte left in the file (an object takes a few times its serialized size; an
+  /// octree's nodes up to some twenty times)
+  static constexpr std::size_t kObjectMemoryPerByte = 64;
   /// [B] most any one object may request (the default memory budget, max_memory_gb = 4)
   static constexpr std::size_t kObjectMemoryMax = std::size_t{4'000'000'000};
   /// [B] the heap memory one object may request when at most `bytes_left` (uncompressed)
