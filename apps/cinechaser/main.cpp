@@ -3,6 +3,7 @@
 //   cinechaser share/scenarios/table1/suite.ini --output-dir out
 //   cinechaser --write-default-config all.ini
 #include <cinechaser/core/ProcessStats.h>
+#include <cinechaser/core/StopSignal.h>
 #include <cinechaser/io/AtomicFile.h>
 #include <cinechaser/report/ChaseRun.h>
 #include <cinechaser/report/SummaryTable.h>
@@ -14,56 +15,20 @@
 #include <unistd.h>
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
-#include <thread>
 
 using namespace cinechaser;
 
 namespace {
 
-// SIGINT/SIGTERM set this flag; the progress callback checks it and stops the run. A run's
-// folder is built under a temporary name and renamed when complete, so an interrupted run
-// leaves no output and the runs finished before it stay complete. A second signal kills.
-volatile std::sig_atomic_t g_signal = 0;
-
-volatile std::sig_atomic_t g_writing = 0;  // a finished run is being written: let it finish
-
-extern "C" void onSignal(int s) {
-  g_signal = s;
-  std::signal(s, SIG_DFL);
-}
-
-// The progress callback is not called while a scenario loads (rasterisation, the distance
-// fields, MRPT's target simulation) nor inside one long replan. A stop not taken within
-// kStopGrace is taken here: nothing of the current run has been written then.
-constexpr auto kStopGrace = std::chrono::milliseconds(1500);
-
+// SIGINT/SIGTERM stop the run at the next progress callback (StopSignal). A run's folder is
+// built under a temporary name and renamed when complete, so an interrupted run leaves no
+// output and the runs finished before it stay complete. A stop not taken within the watchdog's
+// grace (while a scenario loads, inside one long replan) ends the process there: nothing of the
+// current run has been written then.
 std::atomic<std::size_t> g_completed{0};  // runs written completely
-
-void startStopWatchdog(std::size_t runs) {
-  std::thread([runs] {
-    while (!g_signal || g_writing) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    const auto deadline = std::chrono::steady_clock::now() + kStopGrace;
-    while (std::chrono::steady_clock::now() < deadline || g_writing)
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    std::fprintf(stderr,
-                 "\ncinechaser: interrupted by %s: stopped while loading or planning a run, so "
-                 "it left no output; %zu of %zu run(s) completed with complete outputs\n",
-                 g_signal == SIGINT ? "SIGINT" : "SIGTERM", g_completed.load(), runs);
-    std::_Exit(128 + g_signal);
-  }).detach();
-}
-
-struct Interrupted : std::runtime_error {
-  Interrupted() : std::runtime_error("interrupted") {}
-};
-
-const char* signalName(int s) {
-  return s == SIGINT ? "SIGINT" : s == SIGTERM ? "SIGTERM" : "a signal";
-}
 
 void writeDefaults(const std::string& path) {
   mrpt::config::CConfigFileMemory cfg;
@@ -120,14 +85,15 @@ int main(int argc, char** argv) {
     std::vector<SummaryColumn> columns;
     int failures = 0;                      // runs with collisions
     std::vector<std::string> failed_runs;  // runs whose verdict is failed
-    std::signal(SIGINT, onSignal);
-    std::signal(SIGTERM, onSignal);
     std::string current;
-    startStopWatchdog(runs.size());
+    const StopMessages stop{"cinechaser", runs.size(), out_dir.getValue()};
+    StopSignal::install([stop](int sig) {
+      std::fputs(stop.forcedStop(sig, "loading or planning", g_completed.load()).c_str(), stderr);
+    });
     try {
       for (std::size_t i = 0; i < runs.size(); ++i) {
-        if (g_signal) throw Interrupted();
-        g_writing = 0;
+        StopSignal::throwIfRequested();
+        StopSignal::setWriting(false);
         current = runs[i].label.empty() ? runs[i].ini_path : runs[i].label;
         auto overrides = runs[i].overrides;
         for (const auto& s : sets.getValue()) overrides.push_back(s);
@@ -146,8 +112,8 @@ int main(int argc, char** argv) {
         const bool tty = ::isatty(::fileno(stderr)) != 0;
         int last_tenth = -1;
         const RunOutput r = runScenario(sc, out_dir.getValue(), [&](double t, double total) {
-          if (g_signal) throw Interrupted();
-          if (t >= total) g_writing = 1;  // the simulation ended: writing follows
+          StopSignal::throwIfRequested();
+          if (t >= total) StopSignal::setWriting(true);  // the simulation ended: writing follows
           if (!show) return;
           // On a terminal the line is redrawn; in a log, one line per 10 % of the run.
           const int tenth = total > 0 ? static_cast<int>(10 * t / total) : 10;
@@ -159,7 +125,7 @@ int main(int argc, char** argv) {
                        t, total, total > 0 ? 100 * t / total : 100.0);
           if (tty && t >= total) std::fprintf(stderr, "\n");
         });
-        g_writing = 0;
+        StopSignal::setWriting(false);
         printMetrics(r);
         std::printf("  verdict: %s\n  outputs: %s/\n", r.verdict.summary().c_str(),
                     r.directory.c_str());
@@ -168,15 +134,11 @@ int main(int argc, char** argv) {
         columns.push_back({sc.name, r.metrics, runs[i].parameters, toString(r.verdict.level)});
         ++g_completed;
       }
-      g_writing = 1;  // the summary and the exit follow: nothing left to stop
+      StopSignal::setWriting(true);  // the summary and the exit follow: nothing left to stop
     } catch (const Interrupted&) {
-      std::fprintf(
-          stderr,
-          "\ncinechaser: interrupted by %s: run '%s' stopped before writing, so it left no output; "
-          "%zu of %zu run(s) completed with complete outputs in %s/%s\n",
-          signalName(g_signal), current.c_str(), g_completed.load(), runs.size(),
-          out_dir.getValue().c_str(), runs.size() > 1 ? " (no summary table written)" : "");
-      return 128 + g_signal;
+      std::fputs(stop.stoppedRun(StopSignal::received(), current, g_completed.load()).c_str(),
+                 stderr);
+      return 128 + StopSignal::received();
     }
     if (runs.size() > 1) {
       const SummaryTable table(columns);
@@ -185,12 +147,9 @@ int main(int argc, char** argv) {
       std::printf("\n%s\nsummary: %s/summary.md, %s/summary.csv\n", table.markdown().c_str(),
                   out_dir.getValue().c_str(), out_dir.getValue().c_str());
     }
-    if (g_signal) {  // arrived after the last run was written: everything is complete
-      std::fprintf(
-          stderr,
-          "cinechaser: interrupted by %s after all %zu run(s) completed; outputs are complete\n",
-          signalName(g_signal), runs.size());
-      return 128 + g_signal;
+    if (StopSignal::received()) {  // arrived after the last run was written: all complete
+      std::fputs(stop.afterAllRuns(StopSignal::received()).c_str(), stderr);
+      return 128 + StopSignal::received();
     }
     const RunsExitStatus exit = runsExitStatus(runs.size(), failures, failed_runs);
     if (exit.status != 0) std::fprintf(stderr, "cinechaser: %s\n", exit.message.c_str());

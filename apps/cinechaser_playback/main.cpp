@@ -3,6 +3,7 @@
 //   playback.duration=20 ...] cinechaser_playback share/playback/batch.ini --output-dir out      (a
 //   [suite] list: summary tables) cinechaser_playback --write-default-config all.ini
 #include <cinechaser/core/ProcessStats.h>
+#include <cinechaser/core/StopSignal.h>
 #include <cinechaser/io/AtomicFile.h>
 #include <cinechaser/pipeline/NavigatorOptions.h>
 #include <cinechaser/report/ChaseRun.h>
@@ -13,6 +14,7 @@
 #include <cinechaser/world/RasterOptions.h>
 #include <mrpt/3rdparty/tclap/CmdLine.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -20,6 +22,11 @@
 using namespace cinechaser;
 
 namespace {
+
+// SIGINT/SIGTERM stop the replay at the next progress callback (StopSignal); the run's folder
+// is only renamed into place once complete, so an interrupted run leaves no output. A stop not
+// taken within the watchdog's grace (loading the rawlog, building the map) ends the process.
+std::atomic<std::size_t> g_completed{0};  // runs written completely
 
 void writeDefaults(const std::string& path) {
   mrpt::config::CConfigFileMemory cfg;
@@ -105,33 +112,54 @@ int main(int argc, char** argv) {
     std::vector<PredictionSummaryRow> predictions;
     int failures = 0;                      // runs with collisions
     std::vector<std::string> failed_runs;  // runs whose verdict is failed
-    for (std::size_t i = 0; i < runs.size(); ++i) {
-      auto overrides = runs[i].overrides;
-      for (const auto& s : sets.getValue()) overrides.push_back(s);
-      const auto load_start = std::chrono::steady_clock::now();
-      PlaybackScenario ps = loadPlaybackScenario(runs[i].ini_path, overrides);
-      const std::chrono::duration<double> load_s = std::chrono::steady_clock::now() - load_start;
-      if (!runs[i].label.empty()) ps.scenario.name = runs[i].label;
-      const auto& name = ps.scenario.name;
-      std::printf(
-          "[%zu/%zu] %s: %zu target observations over %.1f s (%s), %zu via-points; map: %s\n",
-          i + 1, runs.size(), name.c_str(), ps.observations.size(),
-          secondsBetween(ps.observations.front().stamp, ps.observations.back().stamp),
-          toString(ps.target.source), ps.scenario.via_points.size(),
-          ps.scenario.world_description.c_str());
-      std::printf("  start-up: sequence and fields loaded in %.2f s, peak memory %.0f MB\n",
-                  load_s.count(), peakResidentMemoryMb());
-      std::fflush(stdout);
-      const bool show = !quiet.getValue() && ps.playback.harness.progress;
-      PlaybackOutput r = runPlayback(ps, out_dir.getValue(), [&](double t, double total) {
-        if (show) progressLine(i, runs.size(), name, t, total);
-      });
-      if (show) std::fprintf(stderr, "\n");
-      printRun(r);
-      if (r.metrics.collisions > 0) ++failures;
-      if (r.verdict.failed()) failed_runs.push_back(name);
-      columns.push_back({name, r.metrics, runs[i].parameters, toString(r.verdict.level)});
-      predictions.push_back({name, std::move(r.prediction), r.prediction_note});
+    std::string current;
+    const StopMessages stop{"cinechaser_playback", runs.size(), out_dir.getValue()};
+    StopSignal::install([stop](int sig) {
+      std::fputs(stop.forcedStop(sig, "loading or replaying", g_completed.load()).c_str(), stderr);
+    });
+    try {
+      for (std::size_t i = 0; i < runs.size(); ++i) {
+        StopSignal::throwIfRequested();
+        current = runs[i].label.empty() ? runs[i].ini_path : runs[i].label;
+        auto overrides = runs[i].overrides;
+        for (const auto& s : sets.getValue()) overrides.push_back(s);
+        const auto load_start = std::chrono::steady_clock::now();
+        PlaybackScenario ps = loadPlaybackScenario(runs[i].ini_path, overrides);
+        const std::chrono::duration<double> load_s = std::chrono::steady_clock::now() - load_start;
+        if (!runs[i].label.empty()) ps.scenario.name = runs[i].label;
+        const auto& name = ps.scenario.name;
+        std::printf(
+            "[%zu/%zu] %s: %zu target observations over %.1f s (%s), %zu via-points; map: %s\n",
+            i + 1, runs.size(), name.c_str(), ps.observations.size(),
+            secondsBetween(ps.observations.front().stamp, ps.observations.back().stamp),
+            toString(ps.target.source), ps.scenario.via_points.size(),
+            ps.scenario.world_description.c_str());
+        if (const std::string dropped = droppedObservationsText(ps.stats); !dropped.empty())
+          std::printf("  warning: dropped %s\n", dropped.c_str());
+        std::printf("  start-up: sequence and fields loaded in %.2f s, peak memory %.0f MB\n",
+                    load_s.count(), peakResidentMemoryMb());
+        std::fflush(stdout);
+        const bool show = !quiet.getValue() && ps.playback.harness.progress;
+        current = name;
+        PlaybackOutput r = runPlayback(ps, out_dir.getValue(), [&](double t, double total) {
+          StopSignal::throwIfRequested();
+          if (t >= total) StopSignal::setWriting(true);  // the replay ended: writing follows
+          if (show) progressLine(i, runs.size(), name, t, total);
+        });
+        StopSignal::setWriting(false);
+        if (show) std::fprintf(stderr, "\n");
+        printRun(r);
+        if (r.metrics.collisions > 0) ++failures;
+        if (r.verdict.failed()) failed_runs.push_back(name);
+        columns.push_back({name, r.metrics, runs[i].parameters, toString(r.verdict.level)});
+        predictions.push_back({name, std::move(r.prediction), r.prediction_note});
+        ++g_completed;
+      }
+      StopSignal::setWriting(true);  // the summary and the exit follow: nothing left to stop
+    } catch (const Interrupted&) {
+      std::fputs(stop.stoppedRun(StopSignal::received(), current, g_completed.load()).c_str(),
+                 stderr);
+      return 128 + StopSignal::received();
     }
     if (runs.size() > 1) {
       const std::string d = out_dir.getValue() + "/";
@@ -144,6 +172,10 @@ int main(int argc, char** argv) {
           "%sprediction_summary.csv\n",
           table.markdown().c_str(), predictionSummaryMarkdown(predictions).c_str(), d.c_str(),
           d.c_str(), d.c_str(), d.c_str());
+    }
+    if (StopSignal::received()) {  // arrived after the last run was written: all complete
+      std::fputs(stop.afterAllRuns(StopSignal::received()).c_str(), stderr);
+      return 128 + StopSignal::received();
     }
     const RunsExitStatus exit = runsExitStatus(runs.size(), failures, failed_runs);
     if (exit.status != 0) std::fprintf(stderr, "cinechaser_playback: %s\n", exit.message.c_str());

@@ -3,6 +3,7 @@
 // via-points along the path, replays it and prints ADE/FDE over 1, 2 and 4 s next to a
 // constant-velocity forecast.
 #include <cinechaser/core/Options.h>
+#include <cinechaser/core/StopSignal.h>
 #include <cinechaser/io/AtomicFile.h>
 #include <cinechaser/prediction/PredictionEvaluation.h>
 #include <cinechaser/report/PredictionTables.h>
@@ -62,6 +63,14 @@ int main(int argc, char** argv) {
       cinechaser::loadOptionsStrict(via_opt, ini, "via_points");
     }
 
+    // SIGINT/SIGTERM: the map building and the evaluation report no progress, so the watchdog
+    // ends the process; the only output (--csv) is written atomically at the end.
+    cinechaser::StopSignal::install([](int sig) {
+      std::fprintf(stderr,
+                   "\nprediction_eval: interrupted by %s: stopped before writing, so it left no "
+                   "output\n",
+                   cinechaser::StopSignal::name(sig));
+    });
     const auto t0 = std::chrono::steady_clock::now();
     const auto builder = cinechaser::LaserScanMapBuilder::fromRawlog(rawlog.getValue(), map_opt);
     const cinechaser::OccupancyGrid grid = builder.grid();
@@ -90,7 +99,13 @@ int main(int argc, char** argv) {
                 result.max_solve_ms);
     for (const auto& [name, count] : result.statuses) std::printf(" %s=%zu", name.c_str(), count);
     std::printf("\n\n%s", cinechaser::predictionMarkdown(result).c_str());
+    cinechaser::StopSignal::setWriting(true);
     if (csv.isSet()) cinechaser::writeFileAtomic(csv.getValue(), cinechaser::predictionCsv(result));
+    if (cinechaser::StopSignal::received()) {
+      std::fprintf(stderr, "prediction_eval: interrupted by %s after the output was written\n",
+                   cinechaser::StopSignal::name(cinechaser::StopSignal::received()));
+      return 128 + cinechaser::StopSignal::received();
+    }
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "prediction_eval: " << e.what() << "\n";
