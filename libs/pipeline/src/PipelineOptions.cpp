@@ -52,12 +52,15 @@ void PipelineOptions::validate(const std::string& s) const {
   requireOption(brake_deceleration > 0, s, "brake_deceleration", brake_deceleration, "must be > 0");
   requireOption(plan_min_clearance >= 0, s, "plan_min_clearance", plan_min_clearance,
                 "must be >= 0");
-  requireOption(clearance_check_dt > 0, s, "clearance_check_dt", clearance_check_dt, "must be > 0");
-  requireOption(buffer_size >= 2, s, "buffer_size", buffer_size, "must be >= 2");
+  // Sizes and sampling steps are bounded: each one sizes a buffer or a loop of every replan.
+  requireOption(clearance_check_dt >= 1e-3 && clearance_check_dt <= 1, s, "clearance_check_dt",
+                clearance_check_dt, "must be in [0.001, 1] s");
+  requireOption(buffer_size >= 2 && buffer_size <= 100000, s, "buffer_size", buffer_size,
+                "must be in [2, 100000]");
   requireOption(max_target_speed > 0, s, "max_target_speed", max_target_speed, "must be > 0");
   requireOption(outlier_margin > 0, s, "outlier_margin", outlier_margin, "must be > 0");
-  requireOption(teleport_confirmations >= 1, s, "teleport_confirmations", teleport_confirmations,
-                "must be >= 1");
+  requireOption(teleport_confirmations >= 1 && teleport_confirmations <= buffer_size, s,
+                "teleport_confirmations", teleport_confirmations, "must be in [1, buffer_size]");
   requireOption(target_lost_timeout > 0, s, "target_lost_timeout", target_lost_timeout,
                 "must be > 0");
 }

@@ -25,8 +25,8 @@ void ViaPointPlacementOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c
 }
 
 void ViaPointPlacementOptions::validate(const std::string& s) const {
-  requireOption(std::isfinite(spacing) && spacing > 0, s, "spacing", spacing,
-                "must be finite and > 0");
+  requireOption(std::isfinite(spacing) && spacing >= 0.01, s, "spacing", spacing,
+                "must be finite and >= 0.01 m");
   requireOption(turn > 0 && turn <= 180, s, "turn", turn, "must be in (0, 180] degrees");
 }
 
@@ -53,13 +53,13 @@ void PredictionEvaluationOptions::saveToConfigFile(mrpt::config::CConfigFileBase
 }
 
 void PredictionEvaluationOptions::validate(const std::string& s) const {
-  auto positive = [&](double v, const char* key) {
-    requireOption(std::isfinite(v) && v > 0, s, key, v, "must be finite and > 0");
-  };
-  positive(prediction_period, "prediction_period");
+  // Both steps set how many predictions and error samples a sequence takes: bounded below.
+  requireOption(std::isfinite(prediction_period) && prediction_period >= 0.01, s,
+                "prediction_period", prediction_period, "must be finite and >= 0.01 s");
   requireOption(std::isfinite(min_history) && min_history >= 0, s, "min_history", min_history,
                 "must be >= 0");
-  positive(error_step, "error_step");
+  requireOption(std::isfinite(error_step) && error_step >= 1e-3, s, "error_step", error_step,
+                "must be finite and >= 0.001 s");
   requireOption(std::isfinite(bend_clearance), s, "bend_clearance", bend_clearance,
                 "must be finite");
 }

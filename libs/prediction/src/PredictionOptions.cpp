@@ -77,24 +77,29 @@ void PredictionOptions::validate(const std::string& section) const {
   requireOption(horizon <= 60, s, "horizon", horizon, "must be <= 60 s");
   nonNegative(gamma, "gamma");
   positive(rho, "rho");
-  requireOption(num_observations >= 2, s, "num_observations", num_observations, "must be >= 2");
-  requireOption(num_path_points > num_observations, s, "num_path_points", num_path_points,
-                "must be > num_observations (N_T > N_o)");
+  // Point counts size the solver's problem and iteration caps its loops: both are bounded.
+  requireOption(num_observations >= 2 && num_observations <= 1000, s, "num_observations",
+                num_observations, "must be in [2, 1000]");
+  requireOption(num_path_points > num_observations && num_path_points <= 10000, s,
+                "num_path_points", num_path_points,
+                "must be > num_observations (N_T > N_o) and <= 10000");
   positive(reprediction_tolerance, "reprediction_tolerance");
   nonNegative(observation_spacing, "observation_spacing");
   positive(obstacle_epsilon, "obstacle_epsilon");
   nonNegative(via_point_radius, "via_point_radius");
   nonNegative(future_spacing, "future_spacing");
-  requireOption(max_path_points >= num_path_points, s, "max_path_points", max_path_points,
-                "must be >= num_path_points");
+  requireOption(max_path_points >= num_path_points && max_path_points <= 10000, s,
+                "max_path_points", max_path_points, "must be in [num_path_points, 10000]");
   positive(stationary_speed, "stationary_speed");  // > 0: the times of eq. 7 divide by v_avg
-  requireOption(max_iterations >= 1, s, "max_iterations", max_iterations, "must be >= 1");
+  requireOption(max_iterations >= 1 && max_iterations <= 100000, s, "max_iterations",
+                max_iterations, "must be in [1, 100000]");
   positive(function_tolerance, "function_tolerance");
-  requireOption(covariant_max_iterations >= 1, s, "covariant_max_iterations",
-                covariant_max_iterations, "must be >= 1");
+  requireOption(covariant_max_iterations >= 1 && covariant_max_iterations <= 100000, s,
+                "covariant_max_iterations", covariant_max_iterations, "must be in [1, 100000]");
   positive(covariant_step, "covariant_step");
   positive(covariant_tolerance, "covariant_tolerance");
   positive(max_solve_time, "max_solve_time");
+  requireOption(max_solve_time <= 60, s, "max_solve_time", max_solve_time, "must be <= 60 s");
 }
 
 }  // namespace cinechaser

@@ -32,7 +32,9 @@ void HarnessOptions::save(mrpt::config::CConfigFileBase& c, const std::string& s
 
 void HarnessOptions::validate(const std::string& s) const {
   requireOption(dt > 0 && dt <= 1, s, "dt", dt, "must be in (0, 1] s");
-  requireOption(plan_sample_dt > 0, s, "plan_sample_dt", plan_sample_dt, "must be > 0");
+  // Every replan's path is kept in the run record at this step: bounded below.
+  requireOption(plan_sample_dt >= 0.01 && plan_sample_dt <= 10, s, "plan_sample_dt", plan_sample_dt,
+                "must be in [0.01, 10] s");
   requireOption(start_distance >= 0, s, "start_distance", start_distance, "must be >= 0");
   requireOption(std::abs(start_elevation) < M_PI / 2, s, "start_elevation",
                 start_elevation * 180 / M_PI, "must be within (-90, 90) degrees");

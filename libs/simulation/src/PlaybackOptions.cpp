@@ -110,8 +110,8 @@ void PlaybackTargetOptions::validate(const std::string& s) const {
   requireOption(min_period >= 0 && std::isfinite(min_period), s, "min_period", min_period,
                 "must be >= 0");
   requireOption(speed > 0 && std::isfinite(speed), s, "speed", speed, "must be > 0");
-  requireOption(observation_rate > 0 && std::isfinite(observation_rate), s, "observation_rate",
-                observation_rate, "must be > 0");
+  requireOption(observation_rate > 0 && observation_rate <= 1000, s, "observation_rate",
+                observation_rate, "must be in (0, 1000] Hz");
   requireOption(clearance >= 0 && std::isfinite(clearance), s, "clearance", clearance,
                 "must be >= 0");
   requireOption(std::isfinite(start_time), s, "start_time", start_time, "must be finite");
@@ -172,8 +172,8 @@ void PlaybackOctoMapOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
 void PlaybackOctoMapOptions::validate(const std::string& s) const {
   requireOption(resolution > 0.005 && resolution <= 2, s, "resolution", resolution,
                 "must be in (0.005, 2] m");
-  requireOption(max_range > 0 && std::isfinite(max_range), s, "max_range", max_range,
-                "must be > 0");
+  requireOption(max_range > 0 && max_range <= 1000, s, "max_range", max_range,
+                "must be in (0, 1000] m");
 }
 
 }  // namespace cinechaser

@@ -54,11 +54,13 @@ void SimulationOptions::validate(const std::string& s) const {
   harness.validate(s);
   requireOption(duration >= 0 && std::isfinite(duration), s, "duration", duration, "must be >= 0");
   requireOption(tail >= 0, s, "tail", tail, "must be >= 0");
-  requireOption(observation_rate > 0, s, "observation_rate", observation_rate, "must be > 0");
+  requireOption(observation_rate > 0 && observation_rate <= 1000, s, "observation_rate",
+                observation_rate, "must be in (0, 1000] Hz");
   requireOption(noise_std >= 0, s, "noise_std", noise_std, "must be >= 0");
   requireOption(dropout_probability >= 0 && dropout_probability < 1, s, "dropout_probability",
                 dropout_probability, "must be in [0, 1)");
-  requireOption(tracking_frequency > 0, s, "tracking_frequency", tracking_frequency, "must be > 0");
+  requireOption(tracking_frequency > 0 && tracking_frequency <= 1000, s, "tracking_frequency",
+                tracking_frequency, "must be in (0, 1000] Hz");
   requireOption(tracking_damping > 0, s, "tracking_damping", tracking_damping, "must be > 0");
 }
 

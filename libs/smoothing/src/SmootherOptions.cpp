@@ -70,13 +70,15 @@ void SmootherOptions::validate(const std::string& s) const {
                 max_time_scale, "must be >= 1");
   requireOption(std::isfinite(max_yaw_rate) && max_yaw_rate > 0, s, "max_yaw_rate",
                 mrpt::RAD2DEG(max_yaw_rate), "must be > 0 deg/s");
-  requireOption(std::isfinite(yaw_sample_dt) && yaw_sample_dt > 0, s, "yaw_sample_dt",
-                yaw_sample_dt, "must be > 0");
-  requireOption(max_active_set_iterations >= 1, s, "max_active_set_iterations",
-                max_active_set_iterations, "must be >= 1");
-  requireOption(max_al_iterations >= 1, s, "max_al_iterations", max_al_iterations, "must be >= 1");
-  requireOption(max_ceres_iterations >= 1, s, "max_ceres_iterations", max_ceres_iterations,
-                "must be >= 1");
+  // The yaw samples and the iteration caps size loops of every smoothing: bounded.
+  requireOption(yaw_sample_dt >= 1e-3 && yaw_sample_dt <= 1, s, "yaw_sample_dt", yaw_sample_dt,
+                "must be in [0.001, 1] s");
+  requireOption(max_active_set_iterations >= 1 && max_active_set_iterations <= 10000, s,
+                "max_active_set_iterations", max_active_set_iterations, "must be in [1, 10000]");
+  requireOption(max_al_iterations >= 1 && max_al_iterations <= 10000, s, "max_al_iterations",
+                max_al_iterations, "must be in [1, 10000]");
+  requireOption(max_ceres_iterations >= 1 && max_ceres_iterations <= 100000, s,
+                "max_ceres_iterations", max_ceres_iterations, "must be in [1, 100000]");
   requireOption(
       std::isfinite(equality_tolerance) && equality_tolerance > 0 && equality_tolerance <= 1e-6, s,
       "equality_tolerance", equality_tolerance, "must be in (0, 1e-6]");

@@ -64,8 +64,8 @@ void LaserScanMapOptions::validate(const std::string& s) const {
   requireOption(std::isfinite(wall_top) && wall_top > wall_bottom, s, "wall_top", wall_top,
                 "must be > wall_bottom");
   requireOption(std::isfinite(margin) && margin >= 0, s, "margin", margin, "must be >= 0");
-  requireOption(std::isfinite(max_range) && max_range > 0, s, "max_range", max_range,
-                "must be > 0");
+  requireOption(std::isfinite(max_range) && max_range > 0 && max_range <= 1000, s, "max_range",
+                max_range, "must be in (0, 1000] m");
   requireOption(min_hits >= 1, s, "min_hits", min_hits, "must be >= 1");
   requireOption(min_hit_ratio >= 0 && min_hit_ratio <= 1, s, "min_hit_ratio", min_hit_ratio,
                 "must be in [0, 1]");
@@ -73,8 +73,8 @@ void LaserScanMapOptions::validate(const std::string& s) const {
                 "icp_threshold_distance", icp_threshold_distance, "must be > 0");
   requireOption(std::isfinite(icp_threshold_angle) && icp_threshold_angle > 0, s,
                 "icp_threshold_angle", icp_threshold_angle, "must be > 0");
-  requireOption(icp_max_iterations >= 1, s, "icp_max_iterations", icp_max_iterations,
-                "must be >= 1");
+  requireOption(icp_max_iterations >= 1 && icp_max_iterations <= 10000, s, "icp_max_iterations",
+                icp_max_iterations, "must be in [1, 10000]");
   requireOption(icp_min_goodness >= 0 && icp_min_goodness <= 1, s, "icp_min_goodness",
                 icp_min_goodness, "must be in [0, 1]");
   requireOption(std::isfinite(icp_max_correction) && icp_max_correction > 0, s,
