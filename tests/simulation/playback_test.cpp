@@ -27,6 +27,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
+#include <map>
 
 using namespace cinechaser;
 namespace fs = std::filesystem;
@@ -454,4 +456,80 @@ TEST(PlaybackShippedSequence, SenaFacultyReplaysWithoutCollision) {
   EXPECT_GE(static_cast<std::size_t>(m.replans),
             replanBound(kDuration, ps.scenario.chase.pipeline.replan_period));
   EXPECT_GT(m.flight_distance_m, 0.5 * ps.scenario.target.length());  // it followed the robot
+}
+
+namespace {
+
+/// The observations format with the target's observation k replaced by `bad[k]` where given.
+void writeWithBadObservations(const std::string& path,
+                              const std::map<int, mrpt::math::TPoint3D>& bad) {
+  mrpt::io::CFileGZOutputStream f(path);
+  auto ar = mrpt::serialization::archiveFrom(f);
+  for (int k = 0; k < kObservations; ++k) {
+    auto o = mrpt::obs::CObservationRobotPose::Create();
+    o->sensorLabel = "target";
+    o->timestamp = stampOf(k);
+    const auto it = bad.find(k);
+    const auto p = it == bad.end() ? truth(k) : it->second;
+    o->pose.mean = mrpt::poses::CPose3D(p.x, p.y, p.z, 0, 0, 0);
+    ar << *o;
+  }
+}
+
+const double kNan = std::numeric_limits<double>::quiet_NaN();
+const double kInf = std::numeric_limits<double>::infinity();
+
+}  // namespace
+
+// NaN, infinite and absurdly far observations (1e9 m, 1e200 m: every line-of-sight query
+// would be meaningless or unbounded) are dropped, counted and reported; the rest replays.
+TEST_F(PlaybackTest, NonFiniteAndFarObservationsAreDroppedWithAWarning) {
+  const std::string rawlog = (dir_ / "bad_obs.rawlog").string();
+  writeWithBadObservations(rawlog, {{10, {kNan, -2, 0}},
+                                    {20, {0, kInf, 0}},
+                                    {30, {1e9, -2, 0}},
+                                    {31, {1e200, 1e200, 0}},
+                                    {32, {0, -2, -150}}});
+  const PlaybackScenario ps =
+      loadPlaybackScenario(writeIni(rawlog, "source = robot_pose\nsensor_label = target"));
+  ASSERT_EQ(ps.observations.size(), static_cast<std::size_t>(kObservations - 5));
+  EXPECT_EQ(ps.stats.dropped_not_finite, 2u);
+  EXPECT_EQ(ps.stats.dropped_far_from_map, 3u);
+  EXPECT_EQ(droppedObservationsText(ps.stats),
+            "2 target observation(s) with a non-finite position or stamp, 3 more than 100 m "
+            "outside the map's grid");
+  for (const auto& o : ps.observations)
+    EXPECT_TRUE(nearMap(o.position, ps.scenario.collision_grid.geometry()));
+  const RunRecord rec = replay(ps);
+  EXPECT_EQ(rec.observations.size(), static_cast<std::size_t>(kObservations - 5));
+}
+
+TEST_F(PlaybackTest, OnlyFarObservationsIsAClearErrorAndFarViaPointsAreRefused) {
+  std::map<int, mrpt::math::TPoint3D> all_far;
+  for (int k = 0; k < kObservations; ++k) all_far[k] = {5e3 + k, -2, 0};
+  const std::string far = (dir_ / "far.rawlog").string();
+  writeWithBadObservations(far, all_far);
+  try {
+    loadPlaybackScenario(writeIni(far, "source = robot_pose\nsensor_label = target"));
+    ADD_FAILURE() << "accepted a target 5 km outside the map";
+  } catch (const InputFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("no target observations"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("dropped 46 target observation(s) more than 100 m "
+                                         "outside the map's grid"),
+              std::string::npos)
+        << e.what();
+  }
+  const std::string ok = (dir_ / "ok.rawlog").string();
+  writeObservationsFormat(ok);
+  try {
+    loadPlaybackScenario(writeIni(ok, "source = robot_pose\nsensor_label = target"),
+                         {"playback.via_points=1e6 0 0.3"});
+    ADD_FAILURE() << "accepted a via-point 1000 km outside the map";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("[playback] via_points = "), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("more than 100 m outside the map's grid"),
+              std::string::npos)
+        << e.what();
+  }
 }

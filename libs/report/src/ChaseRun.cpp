@@ -75,10 +75,11 @@ std::string playbackInfoText(const PlaybackScenario& ps) {
   if (st.scans_3d_inserted)
     os << "3D scans inserted into the OctoMap: " << st.scans_3d_inserted << "\n";
   os << "target candidates: " << st.target_candidates << ", kept: " << ps.observations.size()
-     << " (dropped: not finite " << st.dropped_not_finite << ", out of order "
-     << st.dropped_out_of_order << ", min_period " << st.dropped_min_period << ", after duration "
-     << st.dropped_after_duration << ", no robot pose " << st.dropped_no_robot_pose
-     << ", no landmark " << st.dropped_no_landmark << ")\n";
+     << " (dropped: not finite " << st.dropped_not_finite << ", far outside the map "
+     << st.dropped_far_from_map << ", out of order " << st.dropped_out_of_order << ", min_period "
+     << st.dropped_min_period << ", after duration " << st.dropped_after_duration
+     << ", no robot pose " << st.dropped_no_robot_pose << ", no landmark " << st.dropped_no_landmark
+     << ")\n";
   if (!ps.observations.empty())
     os << "observed span: "
        << formatFixed(secondsBetween(ps.observations.front().stamp, ps.observations.back().stamp),

@@ -222,9 +222,11 @@ TimedPoints targetCandidates(const PlaybackScenario& ps, const RawlogContent& rc
   return out;
 }
 
-/// Sorts, drops non-finite and non-increasing stamps, thins by min_period, cuts at duration.
+/// Sorts, drops non-finite positions and stamps, positions far outside the map (nearMap) and
+/// non-increasing stamps, thins by min_period, cuts at duration.
 TimedPoints filterObservations(TimedPoints c, const PlaybackOptions& po,
-                               const PlaybackTargetOptions& to, PlaybackInputStats& stats) {
+                               const PlaybackTargetOptions& to, const GridGeometry& map,
+                               PlaybackInputStats& stats) {
   stats.target_candidates = c.size();
   std::stable_sort(c.begin(), c.end(),
                    [](const TimedPoint& a, const TimedPoint& b) { return a.stamp < b.stamp; });
@@ -232,6 +234,8 @@ TimedPoints filterObservations(TimedPoints c, const PlaybackOptions& po,
   for (const auto& o : c) {
     if (!isFinite(o.position) || o.stamp == INVALID_TIMESTAMP) {
       ++stats.dropped_not_finite;
+    } else if (!nearMap(o.position, map)) {
+      ++stats.dropped_far_from_map;
     } else if (!out.empty() && o.stamp <= out.back().stamp) {
       ++stats.dropped_out_of_order;
     } else if (!out.empty() && secondsBetween(out.back().stamp, o.stamp) < to.min_period) {
@@ -267,6 +271,8 @@ std::string noObservationMessage(const PlaybackScenario& ps, const RawlogContent
     os << " ([playback.robot] path = " << toString(ps.robot.path) << " gave " << robot.size()
        << " poses)";
   }
+  if (const std::string dropped = droppedObservationsText(stats); !dropped.empty())
+    os << "; dropped " << dropped;
   os << "; the rawlog holds " << stats.entries << " entries: " << countsText(stats.classes);
   return os.str();
 }
@@ -293,6 +299,17 @@ WorldMap octoMapFromScans(const RawlogContent& rc, const PosePath& robot,
 }
 
 }  // namespace
+
+std::string droppedObservationsText(const PlaybackInputStats& stats) {
+  std::ostringstream os;
+  if (stats.dropped_not_finite > 0)
+    os << stats.dropped_not_finite << " target observation(s) with a non-finite position or stamp";
+  if (stats.dropped_far_from_map > 0)
+    os << (os.tellp() > 0 ? ", " : "") << stats.dropped_far_from_map
+       << (stats.dropped_not_finite > 0 ? "" : " target observation(s)") << " more than "
+       << kTargetMapMargin << " m outside the map's grid";
+  return os.str();
+}
 
 const std::vector<std::string>& playbackSections() {
   static const std::vector<std::string> s = {
@@ -440,7 +457,7 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path,
 
   // The target observations.
   ps.observations = filterObservations(targetCandidates(ps, rc, robot, ps.stats), ps.playback,
-                                       ps.target, ps.stats);
+                                       ps.target, sc.collision_grid.geometry(), ps.stats);
   if (ps.observations.empty())
     throw InputFileError(ps.rawlog_path.empty() ? ini_path : ps.rawlog_path,
                          noObservationMessage(ps, rc, robot, ps.stats));
@@ -450,6 +467,12 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path,
     if (sc.via_points.empty()) sc.via_points.push_back(ps.observations.back().position);
   } else {
     sc.via_points = parsePointList(ps.playback.via_points, "playback", "via_points");
+    const auto& g = sc.collision_grid.geometry();
+    for (const auto& v : sc.via_points)
+      requireOption(nearMap(v, g), "playback", "via_points", v.asString(),
+                    "more than " + std::to_string(static_cast<int>(kTargetMapMargin)) +
+                        " m outside the map's grid " + g.min.asString() + " .. " +
+                        g.max().asString());
   }
   sc.config.setContent(cfg.getContent());
   return ps;

@@ -78,20 +78,14 @@ PiecewiseLinearTrajectory targetMotion(const TargetOptions& t, const std::string
   return PiecewiseLinearTrajectory::fromTimedPoints(pts);
 }
 
-// Coordinates far outside the map (a typo, 1e200 in a CSV) make every line-of-sight and distance
-// query meaningless and some unbounded: the target must stay within the grid's box grown by
-// kTargetMapMargin on every side.
-constexpr double kTargetMapMargin = 100.0;  // [m]
-
+// Coordinates far outside the map make some line-of-sight and distance queries unbounded: the
+// target must stay near the map (nearMap).
 void requireTargetNearMap(const PiecewiseLinearTrajectory& target, const GridGeometry& g,
                           const TargetOptions& t) {
   const auto hi = g.max();
-  const auto near = [&](double v, double a, double b) {
-    return v >= a - kTargetMapMargin && v <= b + kTargetMapMargin;
-  };
   for (std::size_t i = 0; i < target.size(); ++i) {
     const auto& p = target.points()[i];
-    if (near(p.x, g.min.x, hi.x) && near(p.y, g.min.y, hi.y) && near(p.z, g.min.z, hi.z)) continue;
+    if (nearMap(p, g)) continue;
     std::ostringstream os;
     os << "[target] "
        << (t.type == TargetOptions::Type::kScripted || t.type == TargetOptions::Type::kMrptNav
@@ -106,6 +100,14 @@ void requireTargetNearMap(const PiecewiseLinearTrajectory& target, const GridGeo
 }
 
 }  // namespace
+
+bool nearMap(const mrpt::math::TPoint3D& p, const GridGeometry& g) {
+  const auto hi = g.max();
+  const auto near = [](double v, double a, double b) {
+    return v >= a - kTargetMapMargin && v <= b + kTargetMapMargin;  // false for NaN
+  };
+  return near(p.x, g.min.x, hi.x) && near(p.y, g.min.y, hi.y) && near(p.z, g.min.z, hi.z);
+}
 
 const std::vector<std::string>& scenarioSections() {
   static const std::vector<std::string> s = [] {
@@ -233,11 +235,8 @@ Scenario loadScenario(const mrpt::config::CConfigFileMemory& cfg, const std::str
     const auto& g = sc.collision_grid.geometry();
     const auto hi = g.max();
     for (const auto& v : sc.via_points) {
-      const bool near = v.x >= g.min.x - kTargetMapMargin && v.x <= hi.x + kTargetMapMargin &&
-                        v.y >= g.min.y - kTargetMapMargin && v.y <= hi.y + kTargetMapMargin &&
-                        v.z >= g.min.z - kTargetMapMargin && v.z <= hi.z + kTargetMapMargin;
       requireOption(
-          near, "target", "via_points", v.asString(),
+          nearMap(v, g), "target", "via_points", v.asString(),
           "more than 100 m outside the map's grid " + g.min.asString() + " .. " + hi.asString());
     }
   }

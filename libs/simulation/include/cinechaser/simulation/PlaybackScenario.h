@@ -24,6 +24,7 @@ struct PlaybackInputStats {
   std::string odometry_source;             ///< "actions", "observations" or "" (none used)
   std::size_t target_candidates = 0;       ///< target observations found before filtering
   std::size_t dropped_not_finite = 0;      ///< candidates with a non-finite position
+  std::size_t dropped_far_from_map = 0;    ///< candidates far outside the map (nearMap)
   std::size_t dropped_out_of_order = 0;    ///< candidates not after the previous kept one
   std::size_t dropped_min_period = 0;      ///< candidates thinned out by min_period
   std::size_t dropped_after_duration = 0;  ///< candidates after the duration limit
@@ -57,6 +58,10 @@ struct PlaybackScenario {
   PlaybackInputStats stats;
 };
 
+/// The target observations the playback dropped as unusable, e.g. "2 target observation(s) with
+/// a non-finite position or stamp, 1 more than 100 m outside the map's grid"; "" when none.
+std::string droppedObservationsText(const PlaybackInputStats& stats);
+
 /// The sections a playback file may contain (any other is an error).
 const std::vector<std::string>& playbackSections();
 
@@ -76,7 +81,9 @@ std::string resolvePlaybackPath(const std::string& base_dir, const std::string& 
 /// Loads a playback INI (layered with [include]), applies overrides, reads the rawlog once
 /// (RawlogReader: a truncated/corrupt rawlog or an unknown class throws InputFileError naming
 /// the entry), extracts the target observations, builds or loads the map and the fields.
-/// No target observation: InputFileError saying what was searched and what the rawlog holds.
+/// Target observations with a non-finite position, or more than kTargetMapMargin outside the
+/// map's grid, are dropped and counted (droppedObservationsText); none left: InputFileError
+/// saying what was searched, what was dropped and what the rawlog holds.
 PlaybackScenario loadPlaybackScenario(const std::string& ini_path,
                                       const std::vector<std::string>& overrides = {});
 

@@ -71,6 +71,13 @@ void rasterizeWorld(const WorldMap& world, const mrpt::config::CConfigFileBase& 
 /// visibility field is then the collision field).
 void computeFields(Scenario& scenario, bool shared_field = false);
 
+/// [m] how far outside the collision grid's box a target point or a via-point may lie: beyond
+/// it (a typo, 1e200 in a file) every line-of-sight and distance query is meaningless.
+constexpr double kTargetMapMargin = 100.0;
+
+/// True when `p` is finite and within the box of `g` grown by kTargetMapMargin on every side.
+bool nearMap(const mrpt::math::TPoint3D& p, const GridGeometry& g);
+
 /// Loads a scenario INI (layered with [include]), applies overrides and builds the fields.
 /// Throws ConfigError / MapLoadError / std::runtime_error with the file and what is wrong.
 Scenario loadScenario(const std::string& ini_path, const std::vector<std::string>& overrides = {});
