@@ -192,7 +192,7 @@ TEST_F(BadInput, NoViaPointsExtrapolates) {
 TEST_F(BadInput, TimeLimitStopsTheSolver) {
   PredictionOptions opt = opt_;
   opt.solver = PredictionSolver::kCovariant;
-  opt.covariant_max_iterations = 1000000;
+  opt.covariant_max_iterations = 100000;  // the largest cap allowed
   opt.covariant_tolerance = 1e-300;
   opt.max_solve_time = 0.01;
   const PredictionResult r = predictTarget(moving({{9, 6.5, 1}}), opt);
