@@ -47,28 +47,49 @@ struct Stopped {
   std::string output;
 };
 
-/// Starts `cmd` (stdout and stderr to `log`), waits until the log contains `ready` (or
-/// `ready_s` seconds when `ready` is empty), sends `sig` and waits for the end.
+/// True once process `pid` catches `sig` (its handler is installed: /proc/<pid>/status SigCgt).
+bool catches(pid_t pid, int sig) {
+  std::ifstream f("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(f, line)) {
+    if (line.rfind("SigCgt:", 0) != 0) continue;
+    const unsigned long long mask = std::stoull(line.substr(7), nullptr, 16);
+    return (mask >> (sig - 1)) & 1ULL;
+  }
+  return false;
+}
+
+/// Starts `cmd` (stdout and stderr to `log`); once it catches `sig`, waits until the log
+/// contains `ready` (or `ready_s` more seconds when `ready` is empty), sends `sig` and waits
+/// for the end (killed after 120 s: a hang fails the test instead of blocking ctest).
 Stopped stopAfter(const std::string& cmd, const std::string& log, const std::string& ready,
                   double ready_s, int sig) {
   const pid_t pid = ::fork();
   if (pid == 0) {
-    const std::string sh = "exec timeout -s KILL 600 " + cmd + " > '" + log + "' 2>&1";
+    const std::string sh = "exec " + cmd + " > '" + log + "' 2>&1";
     ::execl("/bin/sh", "sh", "-c", sh.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
   const auto start = Clock::now();
+  const auto waited = [&] { return Clock::now() - start > std::chrono::seconds(300); };
+  while (!catches(pid, sig) && !waited()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   if (ready.empty()) {
     std::this_thread::sleep_for(std::chrono::duration<double>(ready_s));
   } else {
-    while (read(log).find(ready) == std::string::npos &&
-           Clock::now() - start < std::chrono::seconds(300))
+    while (read(log).find(ready) == std::string::npos && !waited())
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   ::kill(pid, sig);
   const auto sent = Clock::now();
   int status = 0;
-  ::waitpid(pid, &status, 0);
+  while (::waitpid(pid, &status, WNOHANG) == 0) {
+    if (Clock::now() - sent > std::chrono::seconds(120)) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
   Stopped s;
   s.seconds = std::chrono::duration<double>(Clock::now() - sent).count();
   s.exited = WIFEXITED(status);
@@ -79,13 +100,13 @@ Stopped stopAfter(const std::string& cmd, const std::string& log, const std::str
 
 bool haveSena() { return fs::exists(kSena); }
 
-// While the SENA sequence loads (rawlog, scan matching, map): the watchdog stops it.
+// While the SENA sequence loads (rawlog, scan matching, map; seconds): the watchdog stops it.
 TEST(Interrupt, PlaybackSigtermWhileLoadingEndsPromptlyWithNoOutput) {
   if (!haveSena()) GTEST_SKIP() << "mrpt-common is not installed: no " << kSena;
   const std::string out = dir() + "/out_loading";
   const Stopped s = stopAfter(kPlayback + " " + CINECHASER_SHARE_DIR + "/playback/batch.ini" +
                                   " --output-dir " + out + " -q",
-                              dir() + "/loading.log", "", 0.5, SIGTERM);
+                              dir() + "/loading.log", "", 0.3, SIGTERM);
   ASSERT_TRUE(s.exited) << "killed by the signal, no handler:\n" << s.output;
   EXPECT_EQ(s.exit_code, 128 + SIGTERM) << s.output;
   EXPECT_LT(s.seconds, kPromptS) << s.output;
