@@ -14,6 +14,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "SignalWait.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -264,6 +266,7 @@ TEST(HostileInput, SigtermDuringALongLoadStopsWithinTwoSeconds) {
     execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
+  cinechaser::test::waitUntilCatches(pid, SIGTERM);  // start-up can be slow on a loaded machine
   std::this_thread::sleep_for(std::chrono::milliseconds(800));
   kill(pid, SIGTERM);
   const auto sent = std::chrono::steady_clock::now();
@@ -288,6 +291,7 @@ AppRun interrupted(int sig, double delay, const std::string& out) {
     execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
+  cinechaser::test::waitUntilCatches(pid, sig);
   std::this_thread::sleep_for(std::chrono::duration<double>(delay));
   kill(pid, sig);
   int status = 0;

@@ -13,6 +13,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "SignalWait.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -47,18 +49,6 @@ struct Stopped {
   std::string output;
 };
 
-/// True once process `pid` catches `sig` (its handler is installed: /proc/<pid>/status SigCgt).
-bool catches(pid_t pid, int sig) {
-  std::ifstream f("/proc/" + std::to_string(pid) + "/status");
-  std::string line;
-  while (std::getline(f, line)) {
-    if (line.rfind("SigCgt:", 0) != 0) continue;
-    const unsigned long long mask = std::stoull(line.substr(7), nullptr, 16);
-    return (mask >> (sig - 1)) & 1ULL;
-  }
-  return false;
-}
-
 /// Starts `cmd` (stdout and stderr to `log`); once it catches `sig`, waits until the log
 /// contains `ready` (or `ready_s` more seconds when `ready` is empty), sends `sig` and waits
 /// for the end (killed after 120 s: a hang fails the test instead of blocking ctest).
@@ -72,7 +62,7 @@ Stopped stopAfter(const std::string& cmd, const std::string& log, const std::str
   }
   const auto start = Clock::now();
   const auto waited = [&] { return Clock::now() - start > std::chrono::seconds(300); };
-  while (!catches(pid, sig) && !waited()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  cinechaser::test::waitUntilCatches(pid, sig);
   if (ready.empty()) {
     std::this_thread::sleep_for(std::chrono::duration<double>(ready_s));
   } else {
