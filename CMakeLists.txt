@@ -19,12 +19,12 @@ set(CMAKE_EXE_LINKER_FLAGS_SANITIZE "-fsanitize=address,undefined" CACHE STRING 
 set(CMAKE_SHARED_LINKER_FLAGS_SANITIZE "-fsanitize=address,undefined" CACHE STRING "")
 
 find_package(MRPT 2.5 REQUIRED COMPONENTS maps graphs obs config poses system io serialization math
-             containers nav kinematics tclap slam)
+             containers nav kinematics tclap slam opengl)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 find_package(octomap REQUIRED)
 find_package(Ceres REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 
 include(GNUInstallDirs)
 set(CINECHASER_SHARE_DIR "${CMAKE_SOURCE_DIR}/share")

@@ -73,6 +73,7 @@ void writeDefaults(const std::string& path) {
   TargetOptions().saveToConfigFile(cfg, "target");
   CameraOptions().saveToConfigFile(cfg, "camera");
   SimulationOptions().saveToConfigFile(cfg, "simulation");
+  OutputOptions().saveToConfigFile(cfg, "output");
   ChaseOptions().save(cfg);
   writeFileAtomic(path,
                   "# cinechaser: every option with its default and meaning.\n" + cfg.getContent());
@@ -144,21 +145,29 @@ int main(int argc, char** argv) {
         current = sc.name;
         const bool show = !quiet.getValue() && sc.simulation.harness.progress;
         const bool tty = ::isatty(::fileno(stderr)) != 0;
-        int last_tenth = -1;
-        const RunOutput r = runScenario(sc, out_dir.getValue(), [&](double t, double total) {
-          if (g_signal) throw Interrupted();
-          if (t >= total) g_writing = 1;  // the simulation ended: writing follows
-          if (!show) return;
-          // On a terminal the line is redrawn; in a log, one line per 10 % of the run.
-          const int tenth = total > 0 ? static_cast<int>(10 * t / total) : 10;
-          if (!tty && tenth == last_tenth) return;
-          last_tenth = tenth;
-          std::fprintf(stderr,
-                       tty ? "\r  simulating %6.1f / %6.1f s (%3.0f%%)"
-                           : "  simulating %6.1f / %6.1f s (%3.0f%%)\n",
-                       t, total, total > 0 ? 100 * t / total : 100.0);
-          if (tty && t >= total) std::fprintf(stderr, "\n");
-        });
+        // On a terminal the line is redrawn; in a log, one line per 10 % of the run.
+        const auto progressLine = [&](const char* what) {
+          return [&, what, last_tenth = -1](double t, double total) mutable {
+            if (g_signal) throw Interrupted();
+            if (!show) return;
+            const int tenth = total > 0 ? static_cast<int>(10 * t / total) : 10;
+            if (!tty && tenth == last_tenth) return;
+            last_tenth = tenth;
+            std::fprintf(
+                stderr,
+                tty ? "\r  %s %6.1f / %6.1f s (%3.0f%%)" : "  %s %6.1f / %6.1f s (%3.0f%%)\n", what,
+                t, total, total > 0 ? 100 * t / total : 100.0);
+            if (tty && t >= total) std::fprintf(stderr, "\n");
+          };
+        };
+        auto simulating = progressLine("simulating");
+        const RunOutput r = runScenario(
+            sc, out_dir.getValue(),
+            [&](double t, double total) {
+              simulating(t, total);
+              if (t >= total) g_writing = 1;  // the simulation ended: writing follows
+            },
+            progressLine("rendering the video"));
         g_writing = 0;
         printMetrics(r);
         std::printf("  verdict: %s\n  outputs: %s/\n", r.verdict.summary().c_str(),

@@ -37,6 +37,7 @@ void writeDefaults(const std::string& path) {
   NavigatorOptions().saveToConfigFile(cfg, "navigator");
   PredictionEvaluationOptions().saveToConfigFile(cfg, "prediction_eval");
   ViaPointPlacementOptions().saveToConfigFile(cfg, "via_points");
+  OutputOptions().saveToConfigFile(cfg, "output");
   writeFileAtomic(path, "# cinechaser_playback: every option with its default and meaning.\n" +
                             cfg.getContent());
 }
@@ -123,9 +124,18 @@ int main(int argc, char** argv) {
                   load_s.count(), peakResidentMemoryMb());
       std::fflush(stdout);
       const bool show = !quiet.getValue() && ps.playback.harness.progress;
-      PlaybackOutput r = runPlayback(ps, out_dir.getValue(), [&](double t, double total) {
-        if (show) progressLine(i, runs.size(), name, t, total);
-      });
+      bool rendering = false;
+      PlaybackOutput r = runPlayback(
+          ps, out_dir.getValue(),
+          [&](double t, double total) {
+            if (show) progressLine(i, runs.size(), name, t, total);
+          },
+          [&](double t, double total) {
+            if (!show) return;
+            if (!rendering) std::fprintf(stderr, "\n");
+            rendering = true;
+            std::fprintf(stderr, "\r  rendering the video %6.1f / %6.1f s", t, total);
+          });
       if (show) std::fprintf(stderr, "\n");
       printRun(r);
       if (r.metrics.collisions > 0) ++failures;

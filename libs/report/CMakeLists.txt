@@ -1,1 +1,1 @@
-cinechaser_add_library(report DEPS cinechaser::simulation cinechaser::pipeline cinechaser::prediction cinechaser::world cinechaser::io cinechaser::core mrpt::obs mrpt::io mrpt::serialization mrpt::poses ${OpenCV_LIBS})
+cinechaser_add_library(report DEPS cinechaser::simulation cinechaser::pipeline cinechaser::prediction cinechaser::world cinechaser::io cinechaser::core mrpt::obs mrpt::io mrpt::serialization mrpt::poses mrpt::opengl ${OpenCV_LIBS})

@@ -3,6 +3,9 @@
 #include <cinechaser/report/ChaseRun.h>
 #include <cinechaser/report/PredictionTables.h>
 #include <cinechaser/report/RunOutputFolder.h>
+#include <cinechaser/report/RunScene.h>
+
+#include <filesystem>
 
 #include <functional>
 #include <sstream>
@@ -13,11 +16,20 @@ namespace {
 
 using textformat::formatFixed;
 
-// Problems with the output found before the run, not after it.
-void requireRunFolder(const std::string& out_dir, const std::string& name) {
-  if (const std::string problem = runNameProblem(name); !problem.empty())
-    throw std::invalid_argument("run name '" + name + "' " + problem);
+// Problems with the output found before the run, not after it; returns the [output] options.
+OutputOptions requireRunFolder(const Scenario& sc, const std::string& out_dir) {
+  if (const std::string problem = runNameProblem(sc.name); !problem.empty())
+    throw std::invalid_argument("run name '" + sc.name + "' " + problem);
+  OutputOptions output;
+  loadOptionsStrict(output, sc.config, "output");
   requireWritableFolder(out_dir);
+  return output;
+}
+
+FigureOptions figureOptions(const Scenario& sc) {
+  FigureOptions fo;
+  fo.desired_distance_m = sc.chase.preplanner.d_des;
+  return fo;
 }
 
 // The metrics and the verdict of a recorded run.
@@ -26,28 +38,50 @@ void assess(RunOutput& out) {
   out.verdict = computeVerdict(out.record, out.metrics);
 }
 
-// Writes the run folder: writeRunOutputFolder's files, config.ini, then `extra(dir)`.
+// Writes the run folder: writeRunOutputFolder's files, config.ini, the footage, then `extra(dir)`.
 void writeRun(const Scenario& sc, const std::string& out_dir, RunOutput& out,
+              const OutputOptions& output, const ProgressCallback& render_progress,
               const std::function<void(const std::string& dir)>& extra = {}) {
   out.directory = writeFolderAtomically(out_dir, sc.name, [&](const std::string& dir) {
-    FigureOptions fo;
-    fo.desired_distance_m = sc.chase.preplanner.d_des;
-    writeRunOutputFolder(dir, out.record, &sc.collision_grid, fo);
+    writeRunOutputFolder(dir, out.record, &sc.collision_grid, figureOptions(sc));
     writeFileAtomic(dir + "/config.ini", sc.config.getContent());
+    writeRunFootage(dir, sc, out.record, output, render_progress);
     if (extra) extra(dir);
   });
 }
 
 }  // namespace
 
+std::vector<std::string> writeRunFootage(const std::string& dir, const Scenario& sc,
+                                         const RunRecord& run, const OutputOptions& output,
+                                         const ProgressCallback& render_progress) {
+  std::vector<std::string> written;
+  if (output.video != VideoMode::kOff && !run.samples.empty()) {
+    FootageInput in;
+    in.run = &run;
+    in.world.field = sc.visibility.get();  // the floor is the ground plane
+    in.world.ground_z = groundHeight(sc.collision_grid);
+    in.grid = &sc.collision_grid;
+    in.camera = sc.camera;
+    in.figures = figureOptions(sc);
+    written = writeFootage(dir, in, output, render_progress);
+  }
+  if (output.scene3d) {
+    const std::string path = (std::filesystem::path(dir) / kRunSceneFile).string();
+    writeRunScene(path, *buildRunScene(run, &sc.collision_grid, sc.camera));
+    written.push_back(path);
+  }
+  return written;
+}
+
 RunOutput runScenario(const Scenario& sc, const std::string& out_dir,
-                      const ProgressCallback& progress) {
+                      const ProgressCallback& progress, const ProgressCallback& render_progress) {
   RunOutput out;
   out.name = sc.name;
-  requireRunFolder(out_dir, sc.name);
+  const OutputOptions output = requireRunFolder(sc, out_dir);
   out.record = simulate(sc, progress);
   assess(out);
-  writeRun(sc, out_dir, out);
+  writeRun(sc, out_dir, out, output, render_progress);
   return out;
 }
 
@@ -90,11 +124,12 @@ std::string playbackInfoText(const PlaybackScenario& ps) {
 }
 
 PlaybackOutput runPlayback(const PlaybackScenario& ps, const std::string& out_dir,
-                           const ProgressCallback& progress) {
+                           const ProgressCallback& progress,
+                           const ProgressCallback& render_progress) {
   const Scenario& sc = ps.scenario;
   PlaybackOutput out;
   out.name = sc.name;
-  requireRunFolder(out_dir, sc.name);
+  const OutputOptions output = requireRunFolder(sc, out_dir);
   out.record = replay(ps, progress);
   assess(out);
   if (ps.playback.evaluate_prediction) {
@@ -106,7 +141,7 @@ PlaybackOutput runPlayback(const PlaybackScenario& ps, const std::string& out_di
       out.prediction_note = std::string("prediction not evaluated: ") + e.what();
     }
   }
-  writeRun(sc, out_dir, out, [&](const std::string& dir) {
+  writeRun(sc, out_dir, out, output, render_progress, [&](const std::string& dir) {
     const std::string d = dir + "/";
     writeFileAtomic(d + kPlaybackInfoFile, playbackInfoText(ps));
     if (out.prediction) {

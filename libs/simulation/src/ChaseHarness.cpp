@@ -109,7 +109,10 @@ void recordStep(const ChaseNavigator& navigator, double t, Timestamp now, double
   const double horizon = navigator.chaseOptions().prediction.horizon;
   for (double s = 0; s <= horizon + 1e-9; s += plan_sample_dt)
     r.planned.push_back(toTPoint(navigator.reference(addSeconds(now, s)).position));
-  if (rep->preplan) r.viewpoints = rep->preplan->viewpoints;
+  if (rep->preplan) {
+    r.viewpoints = rep->preplan->viewpoints;
+    r.corridors = rep->preplan->corridors;
+  }
   r.predicted_target = rep->aim_points;
   rec.replans.push_back(std::move(r));
 }

@@ -296,10 +296,11 @@ WorldMap octoMapFromScans(const RawlogContent& rc, const PosePath& robot,
 
 const std::vector<std::string>& playbackSections() {
   static const std::vector<std::string> s = {
-      "playback",        "playback.target", "playback.robot",   "playback.map", "playback.octomap",
-      "world",           "world.collision", "world.visibility", "laser_map",    "camera",
-      "pipeline",        "prediction",      "preplanner",       "smoother",     "navigator",
-      "prediction_eval", "via_points"};
+      "playback",         "playback.target", "playback.robot",  "playback.map",
+      "playback.octomap", "world",           "world.collision", "world.visibility",
+      "laser_map",        "camera",          "pipeline",        "prediction",
+      "preplanner",       "smoother",        "navigator",       "prediction_eval",
+      "via_points",       "output"};
   return s;
 }
 

@@ -109,10 +109,11 @@ void requireTargetNearMap(const PiecewiseLinearTrajectory& target, const GridGeo
 
 const std::vector<std::string>& scenarioSections() {
   static const std::vector<std::string> s = [] {
-    std::vector<std::string> v = {
-        "scenario",        "world",    "world.collision", "world.visibility", "target",
-        "target.mrpt_nav", "camera",   "simulation",      "pipeline",         "prediction",
-        "preplanner",      "smoother", "navigator"};
+    std::vector<std::string> v = {"scenario",         "world",      "world.collision",
+                                  "world.visibility", "target",     "target.mrpt_nav",
+                                  "camera",           "simulation", "pipeline",
+                                  "prediction",       "preplanner", "smoother",
+                                  "navigator",        "output"};
     const auto& mrpt =
         reactiveNavigationSections();  // read by MRPT itself for [target] type = mrpt_nav
     v.insert(v.end(), mrpt.begin(), mrpt.end());

@@ -1,5 +1,6 @@
 #pragma once
 // What a chase run (simulation or rawlog playback) records, and the metrics computed from it.
+#include <cinechaser/core/OrientedBox.h>
 #include <cinechaser/core/TimedPoint.h>
 #include <cinechaser/pipeline/ReplanStatus.h>
 #include <mrpt/math/TPoint3D.h>
@@ -38,6 +39,7 @@ struct ReplanRecord {
   std::vector<mrpt::math::TPoint3D> planned;           ///< sampled planned chaser path
   std::vector<mrpt::math::TPoint3D> viewpoints;        ///< preplanner viewpoints v_1..v_N
   std::vector<mrpt::math::TPoint3D> predicted_target;  ///< predicted aim points over the horizon
+  std::vector<OrientedBox> corridors;  ///< the preplanner's corridor boxes (when it ran)
 };
 
 /// Everything a run produced, in run-relative seconds.

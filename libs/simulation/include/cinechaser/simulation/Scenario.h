@@ -20,7 +20,8 @@ class WorldMap;
 /// A fully loaded chase scenario: world, fields, target motion and every option.
 /// INI sections: [scenario] (name), [world] (+ [world.collision], [world.visibility]),
 /// [target], [camera], [simulation], [pipeline], [prediction], [preplanner], [smoother],
-/// [navigator]. Any other section is an error (a typo must not be ignored).
+/// [navigator], and [output] (read by the report library). Any other section is an error (a typo
+/// must not be ignored).
 struct Scenario {
   std::string name;      ///< [scenario] name (default: the file's stem)
   std::string ini_path;  ///< the file it was loaded from

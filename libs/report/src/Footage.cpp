@@ -1,0 +1,198 @@
+#include <cinechaser/io/AtomicFile.h>
+#include <cinechaser/report/Footage.h>
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <stdexcept>
+
+namespace cinechaser {
+namespace {
+
+const ChoiceNames<VideoMode> kVideoModeNames = {{VideoMode::kOff, "off"},
+                                                {VideoMode::kOnboard, "onboard"},
+                                                {VideoMode::kSideBySide, "side_by_side"}};
+const ChoiceNames<FramingGuide> kFramingGuideNames = {{FramingGuide::kOff, "off"},
+                                                      {FramingGuide::kCentre, "centre"},
+                                                      {FramingGuide::kThirds, "thirds"}};
+
+constexpr int kContactSheetColumns = 4;
+constexpr std::size_t kContactSheetMaxFrames = 40;
+const cv::Scalar kDroneColour(150, 60, 0), kTargetColour(40, 40, 215), kFovColour(0, 150, 255);
+
+// Writes `frames` (one call per frame, returning it) as an MJPG AVI at `path`, atomically.
+void writeAvi(const std::string& path, double fps, cv::Size size, std::size_t count,
+              const std::function<cv::Mat(std::size_t)>& frame) {
+  AtomicFile file(path);
+  {
+    cv::VideoWriter w;
+    // OpenCV's own AVI/MJPG encoder: no FFmpeg or GStreamer back-end is needed.
+    if (!w.open(file.tempPath(), cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
+                fps, size, true))
+      throw std::runtime_error("cannot open the video '" + path + "' for writing (OpenCV MJPG)");
+    for (std::size_t k = 0; k < count; ++k) {
+      const cv::Mat img = frame(k);
+      if (img.size() != size)
+        throw std::logic_error("writeAvi: frame size differs from the video's");
+      w.write(img);
+    }
+    w.release();
+  }
+  file.commit();
+}
+
+cv::Mat contactSheet(const std::vector<cv::Mat>& tiles) {
+  const int cols = std::min<int>(kContactSheetColumns, static_cast<int>(tiles.size()));
+  const int rows = (static_cast<int>(tiles.size()) + cols - 1) / cols;
+  const cv::Size t = tiles.front().size();
+  constexpr int kGap = 4;
+  cv::Mat sheet(rows * t.height + (rows + 1) * kGap, cols * t.width + (cols + 1) * kGap, CV_8UC3,
+                cv::Scalar(40, 40, 40));
+  for (std::size_t i = 0; i < tiles.size(); ++i) {
+    const int r = static_cast<int>(i) / cols, c = static_cast<int>(i) % cols;
+    tiles[i].copyTo(sheet(
+        cv::Rect(kGap + c * (t.width + kGap), kGap + r * (t.height + kGap), t.width, t.height)));
+  }
+  return sheet;
+}
+
+}  // namespace
+
+const char* toString(VideoMode mode) { return choiceName(mode, kVideoModeNames); }
+
+void OutputOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
+                                       const std::string& s) {
+  loadChoice(c, s, "video", video, kVideoModeNames);
+  MRPT_LOAD_CONFIG_VAR(video_width, int, c, s);
+  MRPT_LOAD_CONFIG_VAR(video_height, int, c, s);
+  MRPT_LOAD_CONFIG_VAR(video_fps, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(contact_sheet_period_s, double, c, s);
+  loadChoice(c, s, "framing_guide", framing_guide, kFramingGuideNames);
+  MRPT_LOAD_CONFIG_VAR(scene3d, bool, c, s);
+}
+
+void OutputOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
+  saveChoice(c, s, "video", video, kVideoModeNames,
+             "video of the onboard view: " + choiceList(kVideoModeNames));
+  MRPT_SAVE_CONFIG_VAR_COMMENT(video_width, "[px] width of the onboard view");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(video_height, "[px] height of the onboard view and the video");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(video_fps, "[Hz] video frames per second of run time");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(contact_sheet_period_s,
+                               "[s] run time between the contact sheet's frames");
+  saveChoice(c, s, "framing_guide", framing_guide, kFramingGuideNames,
+             "guide drawn over the onboard view: " + choiceList(kFramingGuideNames));
+  MRPT_SAVE_CONFIG_VAR_COMMENT(scene3d, "write the run as an MRPT 3D scene (run.3Dscene)");
+}
+
+void OutputOptions::validate(const std::string& s) const {
+  requireOption(video_width >= 16 && video_width <= 4096 && video_width % 2 == 0, s, "video_width",
+                video_width, "must be even and in [16, 4096]");
+  requireOption(video_height >= 16 && video_height <= 4096 && video_height % 2 == 0, s,
+                "video_height", video_height, "must be even and in [16, 4096]");
+  requireOption(std::isfinite(video_fps) && video_fps >= 1 && video_fps <= 120, s, "video_fps",
+                video_fps, "must be in [1, 120]");
+  requireOption(std::isfinite(contact_sheet_period_s) && contact_sheet_period_s > 0, s,
+                "contact_sheet_period_s", contact_sheet_period_s, "must be > 0");
+}
+
+std::vector<std::size_t> videoFrameSamples(const RunRecord& run, double fps) {
+  if (!(fps > 0)) throw std::invalid_argument("videoFrameSamples: fps must be > 0");
+  const auto& S = run.samples;
+  if (S.empty()) return {};
+  const double t0 = S.front().t, duration = S.back().t - t0;
+  const auto count =
+      std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(duration * fps)));
+  std::vector<std::size_t> out(count);
+  std::size_t i = 0;
+  for (std::size_t k = 0; k < count; ++k) {
+    const double t = t0 + static_cast<double>(k) / fps + 1e-9;
+    while (i + 1 < S.size() && S[i + 1].t <= t) ++i;
+    out[k] = i;
+  }
+  return out;
+}
+
+cv::Mat sideBySideFrame(const cv::Mat& onboard, const Figure& topdown, const RunSample& s,
+                        const CameraOptions& camera) {
+  const double scale = static_cast<double>(onboard.rows) / topdown.image.rows;
+  int w = static_cast<int>(std::lround(topdown.image.cols * scale));
+  w += w % 2;  // even frame widths suit every player
+  cv::Mat out(onboard.rows, onboard.cols + w, CV_8UC3);
+  onboard.copyTo(out(cv::Rect(0, 0, onboard.cols, onboard.rows)));
+  cv::Mat right = out(cv::Rect(onboard.cols, 0, w, onboard.rows));
+  cv::resize(topdown.image, right, right.size(), 0, 0, cv::INTER_AREA);
+  const PlotFrame& f = topdown.frames.front();
+  const auto at = [&](double x, double y) {
+    const cv::Point2d p = f.toPixel(x, y) * scale;
+    return cv::Point(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
+  };
+  const cv::Point drone = at(s.chaser.x, s.chaser.y), target = at(s.target.x, s.target.y);
+  // The field of view's horizontal wedge, 4 m long.
+  constexpr double kWedge = 4.0;
+  for (const double side : {-1.0, 1.0}) {
+    const double a = s.yaw + side * 0.5 * camera.hfov;
+    cv::line(right, drone, at(s.chaser.x + kWedge * std::cos(a), s.chaser.y + kWedge * std::sin(a)),
+             kFovColour, 1, cv::LINE_AA);
+  }
+  cv::line(right, drone, target,
+           s.line_of_sight_free ? cv::Scalar(90, 90, 90) : cv::Scalar(200, 0, 200), 1, cv::LINE_AA);
+  cv::circle(right, target, 4, kTargetColour, cv::FILLED, cv::LINE_AA);
+  cv::circle(right, drone, 4, kDroneColour, cv::FILLED, cv::LINE_AA);
+  return out;
+}
+
+std::vector<std::string> writeFootage(const std::string& dir, const FootageInput& in,
+                                      const OutputOptions& output,
+                                      const ProgressCallback& progress) {
+  output.validate("output");
+  if (output.video == VideoMode::kOff) return {};
+  if (in.run == nullptr || in.run->samples.empty())
+    throw std::invalid_argument("writeFootage: a run without samples has no footage");
+  const RunRecord& run = *in.run;
+  const auto& S = run.samples;
+  const std::vector<std::size_t> frames = videoFrameSamples(run, output.video_fps);
+  OnboardViewOptions view;
+  view.width = output.video_width;
+  view.height = output.video_height;
+  view.guide = output.framing_guide;
+  const double t0 = S.front().t, duration = S.back().t - t0;
+
+  const bool side = output.video == VideoMode::kSideBySide;
+  Figure topdown;
+  if (side) topdown = renderTopDownFigure(run, in.grid, in.figures, run.name);
+  // Contact-sheet frames: the first frame at or after each multiple of the period.
+  const double period = std::max(output.contact_sheet_period_s,
+                                 duration / static_cast<double>(kContactSheetMaxFrames - 1));
+  std::vector<cv::Mat> tiles;
+  double next_tile = t0;
+
+  const auto render = [&](std::size_t k) {
+    const RunSample& s = S[frames[k]];
+    const OnboardFrame fr =
+        renderOnboardView(in.world, s, cameraPoseAt(s, in.camera), in.camera, view);
+    const double t_frame = t0 + static_cast<double>(k) / output.video_fps;
+    if (t_frame + 1e-9 >= next_tile) {
+      tiles.push_back(fr.image.clone());
+      next_tile += period;
+    }
+    if (progress) progress(t_frame - t0, duration);
+    return side ? sideBySideFrame(fr.image, topdown, s, in.camera) : fr.image;
+  };
+  const cv::Size size = side ? sideBySideFrame(cv::Mat(view.height, view.width, CV_8UC3), topdown,
+                                               S.front(), in.camera)
+                                   .size()
+                             : cv::Size(view.width, view.height);
+  const std::string video_path =
+      (std::filesystem::path(dir) / (side ? kSideBySideVideoFile : kOnboardVideoFile)).string();
+  writeAvi(video_path, output.video_fps, size, frames.size(), render);
+  if (progress) progress(duration, duration);
+  const std::string sheet_path = (std::filesystem::path(dir) / kContactSheetFile).string();
+  writePng(sheet_path, contactSheet(tiles));
+  return {video_path, sheet_path};
+}
+
+}  // namespace cinechaser

@@ -1,0 +1,353 @@
+#include <cinechaser/report/OnboardView.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace cinechaser {
+namespace {
+
+using mrpt::math::TPoint3D;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kMaxSteps = 400;         // sphere-tracing steps per ray
+constexpr int kBisections = 8;         // refinement of a crossing: 2^-8 of the last step
+constexpr double kMinStepCells = 0.4;  // [cells] smallest step: obstacles are at least a cell thick
+// [cells] how far phi may exceed the distance to the nearest surface: phi is measured between
+// cell centres, a surface is a cell face (half a cell diagonal away from its centre).
+constexpr double kFieldOvershootCells = 0.87;
+
+const cv::Vec3d kSkyHorizon(235, 218, 196), kSkyZenith(205, 150, 90);  // BGR
+const cv::Vec3d kGroundLight(150, 172, 150), kGroundDark(122, 146, 124);
+const cv::Vec3d kObstacleLow(150, 156, 166), kObstacleHigh(214, 222, 230);
+const cv::Vec3d kTargetColour(40, 40, 215);
+
+double dot(const TPoint3D& a, const TPoint3D& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+
+// Camera axes in the world frame: forward, right, up (right = -left of inFieldOfView).
+struct CameraAxes {
+  TPoint3D f, r, u;
+  double tan_h, tan_v;
+};
+
+CameraAxes cameraAxes(const CameraPose& pose, const CameraOptions& cam) {
+  const double cy = std::cos(pose.yaw), sy = std::sin(pose.yaw), cp = std::cos(pose.pitch_down),
+               sp = std::sin(pose.pitch_down);
+  return {{cp * cy, cp * sy, -sp},
+          {sy, -cy, 0},
+          {sp * cy, sp * sy, cp},
+          std::tan(0.5 * cam.hfov),
+          std::tan(0.5 * cam.vfov)};
+}
+
+TPoint3D rayThrough(const CameraAxes& a, int width, int height, double u, double v) {
+  const double x = (2 * (u + 0.5) / width - 1) * a.tan_h,
+               y = (1 - 2 * (v + 0.5) / height) * a.tan_v;
+  TPoint3D d = a.f + a.r * x + a.u * y;
+  return d * (1.0 / d.norm());
+}
+
+// Entry and exit of the ray o + t d in the box [lo, hi]; false when it misses.
+bool rayBox(const TPoint3D& o, const TPoint3D& d, const TPoint3D& lo, const TPoint3D& hi,
+            double* t0, double* t1) {
+  double a = 0, b = kInf;
+  const double os[3] = {o.x, o.y, o.z}, ds[3] = {d.x, d.y, d.z}, los[3] = {lo.x, lo.y, lo.z},
+               his[3] = {hi.x, hi.y, hi.z};
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(ds[k]) < 1e-12) {
+      if (os[k] < los[k] || os[k] > his[k]) return false;
+      continue;
+    }
+    double ta = (los[k] - os[k]) / ds[k], tb = (his[k] - os[k]) / ds[k];
+    if (ta > tb) std::swap(ta, tb);
+    a = std::max(a, ta);
+    b = std::min(b, tb);
+  }
+  *t0 = a;
+  *t1 = b;
+  return a <= b;
+}
+
+// First t >= 0 at which o + t d meets the capsule of radius r around segment a-b (inf: none).
+double rayCapsule(const TPoint3D& o, const TPoint3D& d, const TPoint3D& a, const TPoint3D& b,
+                  double r) {
+  const TPoint3D ab = b - a, ao = o - a;
+  const double L2 = dot(ab, ab);
+  double best = kInf;
+  const auto sphere = [&](const TPoint3D& c) {
+    const TPoint3D oc = o - c;
+    const double B = dot(d, oc), C = dot(oc, oc) - r * r, disc = B * B - C;
+    if (disc < 0) return;
+    const double s = std::sqrt(disc);
+    const double t = -B - s >= 0 ? -B - s : -B + s;
+    if (t >= 0) best = std::min(best, t);
+  };
+  sphere(a);
+  if (L2 > 1e-12) {
+    sphere(b);
+    // The side: |(ao + t d) x ab|^2 = r^2 |ab|^2 with the foot of the point inside the segment.
+    const double dab = dot(d, ab), aoab = dot(ao, ab);
+    const double A = L2 - dab * dab, B = L2 * dot(d, ao) - aoab * dab,
+                 C = L2 * dot(ao, ao) - aoab * aoab - r * r * L2;
+    const double disc = B * B - A * C;
+    if (A > 1e-12 && disc >= 0) {
+      for (const double t : {(-B - std::sqrt(disc)) / A, (-B + std::sqrt(disc)) / A}) {
+        const double foot = aoab + t * dab;
+        if (t >= 0 && foot >= 0 && foot <= L2) {
+          best = std::min(best, t);
+          break;
+        }
+      }
+    }
+  }
+  return best;
+}
+
+TPoint3D capsuleNormal(const TPoint3D& p, const TPoint3D& a, const TPoint3D& b) {
+  const TPoint3D ab = b - a;
+  const double L2 = dot(ab, ab);
+  const double s = L2 > 1e-12 ? std::clamp(dot(p - a, ab) / L2, 0.0, 1.0) : 0.0;
+  TPoint3D n = p - (a + ab * s);
+  const double len = n.norm();
+  return len > 0 ? n * (1.0 / len) : TPoint3D(0, 0, 1);
+}
+
+// First t in [t0, t1] at which the trilinear field reaches phi <= 0 along o + t d (inf: none).
+// Far from surfaces the step is the value of the cell holding the point, less what it may exceed
+// the distance to a cell face by (its centre is up to half a diagonal away, and so is the face
+// from the nearest occupied centre); near them, the trilinear value less the latter.
+double traceField(const Esdf& field, const TPoint3D& o, const TPoint3D& d, double t0, double t1) {
+  const double res = field.geometry().resolution;
+  const double min_step = kMinStepCells * res, overshoot = kFieldOvershootCells * res,
+               near = 2 * res;
+  double t = t0, t_prev = t0;
+  for (int i = 0; i < kMaxSteps && t <= t1; ++i) {
+    const TPoint3D p = o + d * t;
+    const double cell = field.nearestCellDistance(p);
+    double step = cell - 2 * overshoot;
+    if (cell <= near) {
+      const double phi = field.distance(p);
+      if (phi <= 0) {
+        if (i == 0) return t;  // starts inside an obstacle
+        double lo = t_prev, hi = t;
+        for (int k = 0; k < kBisections; ++k) {
+          const double mid = 0.5 * (lo + hi);
+          (field.distance(o + d * mid) <= 0 ? hi : lo) = mid;
+        }
+        return hi;
+      }
+      step = phi - overshoot;
+    }
+    t_prev = t;
+    t += std::max(step, min_step);
+  }
+  return kInf;
+}
+
+cv::Vec3d mix(const cv::Vec3d& a, const cv::Vec3d& b, double s) { return a * (1 - s) + b * s; }
+
+cv::Vec3d skyColour(const TPoint3D& d) {
+  return mix(kSkyHorizon, kSkyZenith, std::clamp(d.z, 0.0, 1.0));
+}
+
+const TPoint3D& sunDirection() {
+  static const TPoint3D s = [] {
+    const TPoint3D v(0.45, 0.3, 0.84);
+    return v * (1.0 / v.norm());
+  }();
+  return s;
+}
+
+// Lambert under the sun with an ambient term, then fog towards the horizon with depth.
+cv::Vec3d shade(const cv::Vec3d& base, const TPoint3D& normal, double range, double fog) {
+  const double light = 0.42 + 0.58 * std::max(0.0, dot(normal, sunDirection()));
+  return mix(base * light, kSkyHorizon, 1 - std::exp(-range / fog));
+}
+
+void outlinedText(cv::Mat& img, const std::string& s, cv::Point org, double scale,
+                  const cv::Scalar& colour) {
+  cv::putText(img, s, org, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+  cv::putText(img, s, org, cv::FONT_HERSHEY_SIMPLEX, scale, colour, 1, cv::LINE_AA);
+}
+
+void drawOverlays(OnboardFrame& fr, const RunSample& s, const CameraPose& pose,
+                  const CameraOptions& cam, const OnboardViewOptions& opt) {
+  cv::Mat& img = fr.image;
+  const int W = img.cols, H = img.rows;
+  const double scale = std::max(0.35, H / 600.0);
+  const cv::Scalar guide(235, 235, 235);
+  if (opt.guide == FramingGuide::kThirds) {
+    for (int k = 1; k <= 2; ++k) {
+      cv::line(img, {k * W / 3, 0}, {k * W / 3, H - 1}, guide, 1, cv::LINE_AA);
+      cv::line(img, {0, k * H / 3}, {W - 1, k * H / 3}, guide, 1, cv::LINE_AA);
+    }
+  } else if (opt.guide == FramingGuide::kCentre) {
+    const int c = std::max(4, H / 20);
+    cv::line(img, {W / 2 - c, H / 2}, {W / 2 + c, H / 2}, guide, 1, cv::LINE_AA);
+    cv::line(img, {W / 2, H / 2 - c}, {W / 2, H / 2 + c}, guide, 1, cv::LINE_AA);
+  }
+  // The target's box: the image of its capsule's bounding box.
+  const double r = opt.target_radius;
+  double u0 = kInf, v0 = kInf, u1 = -kInf, v1 = -kInf;
+  bool all_in_front = true;
+  for (int k = 0; k < 8; ++k) {
+    const TPoint3D c(
+        std::min(s.target.x, s.aim.x) + ((k & 1) ? -r : r),
+        std::min(s.target.y, s.aim.y) + ((k & 2) ? -r : r),
+        (k & 4) ? std::max(s.target.z, s.aim.z) + r : std::min(s.target.z, s.aim.z) - r);
+    const auto p = projectToPixel(pose, cam, W, H, c);
+    if (!p) {
+      all_in_front = false;
+      break;
+    }
+    u0 = std::min(u0, p->x), v0 = std::min(v0, p->y), u1 = std::max(u1, p->x),
+    v1 = std::max(v1, p->y);
+  }
+  if (all_in_front && u1 >= 0 && v1 >= 0 && u0 < W && v0 < H) {
+    const cv::Scalar colour =
+        s.line_of_sight_free ? cv::Scalar(60, 220, 60) : cv::Scalar(200, 0, 200);
+    cv::rectangle(img, cv::Point(static_cast<int>(u0), static_cast<int>(v0)),
+                  cv::Point(static_cast<int>(u1), static_cast<int>(v1)), colour, 1, cv::LINE_AA);
+  }
+  if (!s.line_of_sight_free) {
+    cv::rectangle(img, {0, 0}, {W - 1, H - 1}, cv::Scalar(200, 0, 200), std::max(2, H / 80));
+    outlinedText(img, "LINE OF SIGHT BLOCKED", {6, H - 8}, scale, cv::Scalar(230, 80, 230));
+  }
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "t = %.1f s", s.t);
+  outlinedText(img, buf, {6, static_cast<int>(6 + 28 * scale)}, scale, cv::Scalar(255, 255, 255));
+}
+
+}  // namespace
+
+CameraPose cameraPoseAt(const RunSample& sample, const CameraOptions& camera) {
+  return {sample.chaser, sample.yaw, camera.pitch_down};
+}
+
+double groundHeight(const OccupancyGrid& grid, double floor_fraction) {
+  const GridGeometry& g = grid.geometry();
+  int k = 0;
+  for (; k < g.nz; ++k) {
+    std::size_t n = 0;
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) n += grid.occupied(i, j, k);
+    if (n < floor_fraction * g.nx * g.ny) break;
+  }
+  return g.min.z + k * g.resolution;
+}
+
+TPoint3D pixelRay(const CameraPose& pose, const CameraOptions& camera, int width, int height,
+                  double u, double v) {
+  return rayThrough(cameraAxes(pose, camera), width, height, u, v);
+}
+
+std::optional<cv::Point2d> projectToPixel(const CameraPose& pose, const CameraOptions& camera,
+                                          int width, int height, const TPoint3D& point) {
+  const CameraAxes a = cameraAxes(pose, camera);
+  const TPoint3D d = point - pose.position;
+  const double df = dot(d, a.f);
+  if (!(df > 1e-9)) return std::nullopt;
+  const double x = dot(d, a.r) / (df * a.tan_h), y = dot(d, a.u) / (df * a.tan_v);
+  return cv::Point2d(0.5 * (x + 1) * width - 0.5, 0.5 * (1 - y) * height - 0.5);
+}
+
+OnboardFrame renderOnboardView(const OnboardWorld& world, const RunSample& sample,
+                               const CameraPose& pose, const CameraOptions& camera,
+                               const OnboardViewOptions& opt) {
+  if (world.field == nullptr || world.field->empty())
+    throw std::invalid_argument("renderOnboardView: empty distance field");
+  if (opt.width < 8 || opt.height < 8 || opt.width > 8192 || opt.height > 8192)
+    throw std::invalid_argument("renderOnboardView: image size " + std::to_string(opt.width) +
+                                " x " + std::to_string(opt.height) + " is not in [8, 8192]");
+  const Esdf& field = *world.field;
+  const GridGeometry& g = field.geometry();
+  const TPoint3D lo = g.min, hi = g.max();
+  const CameraAxes axes = cameraAxes(pose, camera);
+  const TPoint3D& o = pose.position;
+  const double top = std::max(hi.z, world.ground_z);
+
+  OnboardFrame fr;
+  fr.image.create(opt.height, opt.width, CV_8UC3);
+  fr.depth.create(opt.height, opt.width, CV_32F);
+  fr.kind.create(opt.height, opt.width, CV_8U);
+  const auto rows = [&](int v_begin, int v_end) {
+    for (int v = v_begin; v < v_end; ++v) {
+      auto* rgb = fr.image.ptr<cv::Vec3b>(v);
+      auto* depth = fr.depth.ptr<float>(v);
+      auto* kind = fr.kind.ptr<std::uint8_t>(v);
+      for (int u = 0; u < opt.width; ++u) {
+        const TPoint3D d = rayThrough(axes, opt.width, opt.height, u, v);
+        double t_end = opt.max_range;
+        if (d.z < 0 && o.z > world.ground_z) t_end = std::min(t_end, (world.ground_z - o.z) / d.z);
+        const double t_target = rayCapsule(o, d, sample.target, sample.aim, opt.target_radius);
+        t_end = std::min(t_end, t_target);
+        double t_hit = kInf, t0, t1;
+        // Above the field and rising, the ray meets nothing but the target.
+        if (!(o.z > top && d.z >= 0) && rayBox(o, d, lo, hi, &t0, &t1) && t0 <= t_end)
+          t_hit = traceField(field, o, d, t0, std::min(t1, t_end));
+        cv::Vec3d c;
+        PixelKind k;
+        double range;
+        if (t_hit < kInf) {
+          range = t_hit;
+          const TPoint3D p = o + d * t_hit;
+          Eigen::Vector3d grad;
+          field.distanceAndGradient(p, &grad);
+          TPoint3D n(grad.x(), grad.y(), grad.z());
+          const double len = n.norm();
+          n = len > 0 ? n * (1.0 / len) : TPoint3D(-d.x, -d.y, -d.z);
+          if (p.z <= world.ground_z + 0.5 * g.resolution && n.z > 0.7) {
+            k = PixelKind::kGround;
+            const bool dark =
+                (static_cast<long>(std::floor(p.x)) + static_cast<long>(std::floor(p.y))) & 1;
+            c = shade(dark ? kGroundDark : kGroundLight, {0, 0, 1}, range, opt.fog_distance);
+          } else {
+            k = PixelKind::kObstacle;
+            const double h =
+                std::clamp((p.z - world.ground_z) / std::max(1.0, hi.z - world.ground_z), 0.0, 1.0);
+            c = shade(mix(kObstacleLow, kObstacleHigh, h), n, range, opt.fog_distance);
+          }
+        } else if (t_target <= t_end) {
+          k = PixelKind::kTarget;
+          range = t_target;
+          c = shade(kTargetColour, capsuleNormal(o + d * range, sample.target, sample.aim), 0,
+                    opt.fog_distance);
+        } else if (t_end < opt.max_range) {
+          k = PixelKind::kGround;
+          range = t_end;
+          const TPoint3D p = o + d * range;
+          const bool dark =
+              (static_cast<long>(std::floor(p.x)) + static_cast<long>(std::floor(p.y))) & 1;
+          c = shade(dark ? kGroundDark : kGroundLight, {0, 0, 1}, range, opt.fog_distance);
+        } else {
+          k = PixelKind::kSky;
+          range = kInf;
+          c = skyColour(d);
+        }
+        rgb[u] = cv::Vec3b(cv::saturate_cast<uchar>(c[0]), cv::saturate_cast<uchar>(c[1]),
+                           cv::saturate_cast<uchar>(c[2]));
+        depth[u] = static_cast<float>(range);
+        kind[u] = static_cast<std::uint8_t>(k);
+      }
+    }
+  };
+  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  const int threads = std::min(opt.height, opt.threads > 0 ? opt.threads : static_cast<int>(hw));
+  std::vector<std::thread> pool;
+  for (int b = 1; b < threads; ++b)
+    pool.emplace_back(rows, b * opt.height / threads, (b + 1) * opt.height / threads);
+  rows(0, opt.height / threads);
+  for (auto& th : pool) th.join();
+  fr.aim_pixel = projectToPixel(pose, camera, opt.width, opt.height, sample.aim);
+  if (opt.overlays) drawOverlays(fr, sample, pose, camera, opt);
+  return fr;
+}
+
+}  // namespace cinechaser

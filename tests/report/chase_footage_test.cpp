@@ -1,0 +1,88 @@
+// The footage of a real run: a short chase on the default city through runScenario with [output]
+// asking for the side-by-side video and the 3D scene.
+#include <cinechaser/report/ChaseRun.h>
+#include <cinechaser/report/RunScene.h>
+#include <cinechaser/simulation/Scenario.h>
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include <filesystem>
+
+namespace cinechaser {
+namespace {
+
+const std::string kScenario = std::string(CINECHASER_TEST_DATA_DIR) + "/short_city.ini";
+constexpr double kAimPixelTol = 4.0;  // [px] target centroid vs the projected aim point
+
+TEST(ChaseFootage, RunWritesTheVideoTheContactSheetAndTheScene) {
+  const Scenario sc = loadScenario(kScenario, {"simulation.duration=4", "output.video=side_by_side",
+                                               "output.scene3d=true", "output.video_fps=5"});
+  const std::string out = ::testing::TempDir() + "/chase_footage_out";
+  std::filesystem::remove_all(out);
+  int render_calls = 0;
+  const RunOutput r = runScenario(sc, out, {}, [&](double, double) { ++render_calls; });
+  const auto& S = r.record.samples;
+  ASSERT_FALSE(S.empty());
+  const auto frames = static_cast<int>(std::lround((S.back().t - S.front().t) * 5));
+  EXPECT_EQ(render_calls, frames + 1);
+  cv::VideoCapture cap(r.directory + "/" + kSideBySideVideoFile, cv::CAP_OPENCV_MJPEG);
+  ASSERT_TRUE(cap.isOpened());
+  int read = 0;
+  for (cv::Mat f; cap.read(f);) ++read;
+  EXPECT_EQ(read, frames);
+  EXPECT_FALSE(cv::imread(r.directory + "/" + kContactSheetFile).empty());
+  mrpt::opengl::COpenGLScene scene;
+  ASSERT_TRUE(scene.loadFromFile(r.directory + "/" + kRunSceneFile));
+  EXPECT_EQ(scene.getViewport("main")->size(), 8u);
+  for (const auto& e : std::filesystem::recursive_directory_iterator(out))
+    EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
+}
+
+// In the city, the target's pixels sit on the projected aim point at every sample whose line of
+// sight is free and whose aim point the camera model sees, and are absent where it is blocked.
+TEST(ChaseFootage, OnboardViewAgreesWithTheRunsVisibility) {
+  const Scenario sc = loadScenario(kScenario, {"simulation.duration=12"});
+  const RunRecord run = simulate(sc);
+  const OnboardWorld world{sc.visibility.get(), groundHeight(sc.collision_grid)};
+  OnboardViewOptions view;
+  view.overlays = false;
+  int checked = 0;
+  for (std::size_t i = 0; i < run.samples.size(); i += 20) {
+    const RunSample& s = run.samples[i];
+    const OnboardFrame fr =
+        renderOnboardView(world, s, cameraPoseAt(s, sc.camera), sc.camera, view);
+    double u = 0, v = 0;
+    int n = 0;
+    for (int y = 0; y < fr.kind.rows; ++y)
+      for (int x = 0; x < fr.kind.cols; ++x)
+        if (static_cast<PixelKind>(fr.kind.at<std::uint8_t>(y, x)) == PixelKind::kTarget) {
+          ++n;
+          u += x;
+          v += y;
+        }
+    if (s.line_of_sight_free && s.in_fov) {
+      ASSERT_TRUE(fr.aim_pixel) << "t = " << s.t;
+      ASSERT_GT(n, 10) << "t = " << s.t;
+      EXPECT_NEAR(u / n, fr.aim_pixel->x, kAimPixelTol) << "t = " << s.t;
+      EXPECT_NEAR(v / n, fr.aim_pixel->y, kAimPixelTol) << "t = " << s.t;
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 8);
+}
+
+TEST(ChaseFootage, BadOutputOptionsFailBeforeTheRun) {
+  const Scenario sc = loadScenario(kScenario, {"output.video=mp4"});
+  try {
+    runScenario(sc, ::testing::TempDir() + "/chase_footage_bad");
+    FAIL() << "accepted [output] video = mp4";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("[output] video = mp4"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(::testing::TempDir() + "/chase_footage_bad/short_city"));
+}
+
+}  // namespace
+}  // namespace cinechaser

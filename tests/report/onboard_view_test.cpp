@@ -1,0 +1,246 @@
+#include <cinechaser/report/OnboardView.h>
+#include <cinechaser/world/Visibility.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "TestWorlds.h"
+
+namespace cinechaser {
+namespace {
+
+using mrpt::math::TPoint3D;
+using testing_worlds::Block;
+using testing_worlds::makeWorld;
+
+constexpr double kRes = 0.1;          // [m] voxel size of the test worlds
+constexpr double kDepthTol = 0.02;    // [m] surfaces are found to within a bisected step
+constexpr double kAimPixelTol = 3.0;  // [px] target centroid vs the projected aim point
+constexpr double kRoundTripTol = 1e-6;
+
+// A 20 m x 10 m x 6 m world with a floor one cell thick (top at z = 0.1) and a wall
+// x in [8, 9], spanning the whole width and height.
+const testing_worlds::World& wallWorld() {
+  static const testing_worlds::World w =
+      makeWorld({-5, -5, 0}, {15, 5, 6}, kRes, {Block{{8.0, -5, 0}, {9.0, 5, 6}}});
+  return w;
+}
+
+CameraOptions camera90x60(double pitch_deg) {
+  CameraOptions c;
+  c.hfov = 90 * M_PI / 180;
+  c.vfov = 60 * M_PI / 180;
+  c.pitch_down = pitch_deg * M_PI / 180;
+  return c;
+}
+
+RunSample sampleAt(const TPoint3D& chaser, double yaw, const TPoint3D& target) {
+  RunSample s;
+  s.t = 3.25;
+  s.chaser = chaser;
+  s.yaw = yaw;
+  s.target = target;
+  s.aim = target;
+  s.line_of_sight_free = true;
+  return s;
+}
+
+OnboardViewOptions plainView(int w, int h) {
+  OnboardViewOptions o;
+  o.width = w;
+  o.height = h;
+  o.overlays = false;
+  return o;
+}
+
+// Hand-computed: a level camera at (0, 0, 2) looking along +x. The ray of pixel (u, v) is
+// (1, -x, y) with x = (2 (u + 0.5) / W - 1) tan 45, y = (1 - 2 (v + 0.5) / H) tan 30; it meets the
+// wall face x = 8 at range 8 |(1, -x, y)|, the floor top z = 0.1 at range 1.9 |(1, -x, y)| / -y.
+// Both with the floor in the field (collision) and without it (visibility: the ground plane).
+TEST(OnboardView, DepthMatchesHandComputedRangesOnALevelCamera) {
+  const auto& w = wallWorld();
+  for (const Esdf* field : {&w.collision, &w.visibility}) {
+    const OnboardWorld world{field, groundHeight(w.collision_grid)};
+    EXPECT_NEAR(world.ground_z, 0.1, 1e-12);
+    const int W = 320, H = 240;
+    const RunSample s = sampleAt({0, 0, 2}, 0, {-3, 0, 0.4});  // target behind the camera
+    const OnboardFrame fr = renderOnboardView(world, s, cameraPoseAt(s, camera90x60(0)),
+                                              camera90x60(0), plainView(W, H));
+    ASSERT_EQ(fr.depth.rows, H);
+    ASSERT_EQ(fr.depth.cols, W);
+    const auto ray = [&](int u, int v) {
+      const double x = 2.0 * (u + 0.5) / W - 1, y = (1 - 2.0 * (v + 0.5) / H) * std::tan(M_PI / 6);
+      return std::array<double, 3>{x, y, std::sqrt(1 + x * x + y * y)};
+    };
+    int checked = 0;
+    for (const auto& [u, v] : std::vector<std::pair<int, int>>{
+             {160, 120}, {70, 60}, {250, 100}, {100, 40}, {240, 130}, {160, 200}, {5, 235}}) {
+      const auto [x, y, len] = ray(u, v);
+      const double wall = 8 * len;
+      const double floor = y < 0 ? 1.9 * len / -y : INFINITY;
+      const double expected = std::min(wall, floor);
+      const auto kind = static_cast<PixelKind>(fr.kind.at<std::uint8_t>(v, u));
+      EXPECT_EQ(kind, floor < wall ? PixelKind::kGround : PixelKind::kObstacle) << u << "," << v;
+      EXPECT_NEAR(fr.depth.at<float>(v, u), expected, kDepthTol) << u << "," << v;
+      ++checked;
+    }
+    EXPECT_EQ(checked, 7);
+    EXPECT_FALSE(fr.aim_pixel.has_value());  // behind the camera
+  }
+}
+
+// A camera pitched 30 degrees down at (0, 0, 2) on an odd-sized image: its centre pixel's ray is
+// the optical axis, which meets the floor top at range 1.9 / sin 30 = 3.8 m, whatever the yaw.
+TEST(OnboardView, DepthMatchesHandComputedRangesOnAPitchedCamera) {
+  const auto& w = wallWorld();
+  const OnboardWorld world{&w.visibility, groundHeight(w.collision_grid)};
+  const int W = 321, H = 241;
+  const CameraOptions cam = camera90x60(30);
+  for (const double yaw : {0.0, M_PI, 0.5 * M_PI}) {
+    const RunSample s = sampleAt({0, 0, 2}, yaw, {0, 0, 30});  // target far above
+    const OnboardFrame fr = renderOnboardView(world, s, cameraPoseAt(s, cam), cam, plainView(W, H));
+    EXPECT_NEAR(fr.depth.at<float>(120, 160), 3.8, kDepthTol) << "yaw " << yaw;
+    EXPECT_EQ(static_cast<PixelKind>(fr.kind.at<std::uint8_t>(120, 160)), PixelKind::kGround);
+    // The top row looks 0.1 degrees below the horizon: the ground it meets lies beyond max_range.
+    if (yaw == M_PI) {
+      EXPECT_EQ(static_cast<PixelKind>(fr.kind.at<std::uint8_t>(0, 160)), PixelKind::kSky);
+      EXPECT_TRUE(std::isinf(fr.depth.at<float>(0, 160)));
+    }
+  }
+}
+
+TEST(OnboardView, ProjectionInvertsThePixelRays) {
+  const CameraOptions cam = camera90x60(13);
+  const CameraPose pose{{1, -2, 3}, 0.7, cam.pitch_down};
+  for (const auto& [u, v] : std::vector<std::pair<double, double>>{
+           {0, 0}, {319, 239}, {100.25, 50.5}, {160, 120}, {-20, 300}}) {
+    const TPoint3D d = pixelRay(pose, cam, 320, 240, u, v);
+    EXPECT_NEAR(d.norm(), 1, 1e-12);
+    for (const double range : {0.5, 7.0, 40.0}) {
+      const auto p = projectToPixel(pose, cam, 320, 240, pose.position + d * range);
+      ASSERT_TRUE(p.has_value());
+      EXPECT_NEAR(p->x, u, kRoundTripTol);
+      EXPECT_NEAR(p->y, v, kRoundTripTol);
+    }
+  }
+  EXPECT_FALSE(
+      projectToPixel(pose, cam, 320, 240, pose.position - pixelRay(pose, cam, 320, 240, 160, 120)));
+}
+
+struct TargetPixels {
+  int count = 0;
+  double u = 0, v = 0;  // centroid
+};
+
+TargetPixels targetPixels(const OnboardFrame& fr) {
+  TargetPixels t;
+  for (int v = 0; v < fr.kind.rows; ++v)
+    for (int u = 0; u < fr.kind.cols; ++u)
+      if (static_cast<PixelKind>(fr.kind.at<std::uint8_t>(v, u)) == PixelKind::kTarget) {
+        ++t.count;
+        t.u += u;
+        t.v += v;
+      }
+  if (t.count > 0) {
+    t.u /= t.count;
+    t.v /= t.count;
+  }
+  return t;
+}
+
+// Targets at several places in front of the wall, seen from drones at several places: the
+// target's pixels appear, centred on the projected aim point, exactly when the line of sight is
+// free (psi > 0 in the visibility field) and the aim point is in the camera model's field of view.
+TEST(OnboardView, TargetAppearsAtTheAimPointWhenVisibleAndNotWhenOccluded) {
+  const auto& w = wallWorld();
+  const OnboardWorld world{&w.visibility, groundHeight(w.collision_grid)};
+  const CameraOptions cam = camera90x60(13);
+  OnboardViewOptions view = plainView(320, 240);
+  view.target_radius = 0.25;
+  int visible = 0, occluded = 0, outside = 0;
+  for (const TPoint3D target : {TPoint3D(5, 1, 0.4), TPoint3D(6, -2, 0.4), TPoint3D(3, 3, 0.4),
+                                TPoint3D(11, 0, 0.4), TPoint3D(12, -2.5, 0.4)}) {
+    for (const TPoint3D chaser : {TPoint3D(0, 0, 2.5), TPoint3D(1, -3, 1.5), TPoint3D(-3, 2, 3)}) {
+      for (const double yaw_offset : {0.0, 0.3, 2.5}) {
+        const double yaw = std::atan2(target.y - chaser.y, target.x - chaser.x) + yaw_offset;
+        RunSample s = sampleAt(chaser, yaw, target);
+        s.line_of_sight_free = visibility(w.visibility, chaser, target) > 0;
+        s.in_fov = inFieldOfView(cam, chaser, yaw, target);
+        const OnboardFrame fr = renderOnboardView(world, s, cameraPoseAt(s, cam), cam, view);
+        const TargetPixels t = targetPixels(fr);
+        if (s.line_of_sight_free && s.in_fov) {
+          ++visible;
+          ASSERT_TRUE(fr.aim_pixel.has_value());
+          EXPECT_GT(t.count, 20) << target.asString() << " from " << chaser.asString();
+          EXPECT_NEAR(t.u, fr.aim_pixel->x, kAimPixelTol) << target.asString();
+          EXPECT_NEAR(t.v, fr.aim_pixel->y, kAimPixelTol) << target.asString();
+        } else {
+          (s.line_of_sight_free ? outside : occluded) += 1;
+          if (!s.line_of_sight_free) EXPECT_EQ(t.count, 0) << target.asString() << " occluded";
+          if (!s.in_fov && !fr.aim_pixel) EXPECT_EQ(t.count, 0) << target.asString() << " behind";
+        }
+      }
+    }
+  }
+  // Every case occurred.
+  EXPECT_GE(visible, 5);
+  EXPECT_GE(occluded, 6);
+  EXPECT_GE(outside, 3);
+}
+
+TEST(OnboardView, OverlaysMarkABlockedLineOfSight) {
+  const auto& w = wallWorld();
+  const OnboardWorld world{&w.visibility, groundHeight(w.collision_grid)};
+  const CameraOptions cam = camera90x60(13);
+  RunSample s = sampleAt({0, 0, 2}, 0, {12, 0, 0.4});
+  OnboardViewOptions view = plainView(320, 240);
+  view.overlays = true;
+  s.line_of_sight_free = true;
+  const cv::Vec3b free_corner =
+      renderOnboardView(world, s, cameraPoseAt(s, cam), cam, view).image.at<cv::Vec3b>(0, 0);
+  s.line_of_sight_free = false;
+  const cv::Vec3b blocked_corner =
+      renderOnboardView(world, s, cameraPoseAt(s, cam), cam, view).image.at<cv::Vec3b>(0, 0);
+  EXPECT_NE(free_corner, blocked_corner);
+  EXPECT_EQ(blocked_corner, cv::Vec3b(200, 0, 200));  // the magenta frame
+}
+
+TEST(OnboardView, ThreadCountDoesNotChangeTheFrame) {
+  const auto& w = wallWorld();
+  const OnboardWorld world{&w.collision, groundHeight(w.collision_grid)};
+  const CameraOptions cam = camera90x60(13);
+  const RunSample s = sampleAt({0, 0, 2}, 0.2, {5, 1, 0.4});
+  OnboardViewOptions view = plainView(96, 72);
+  view.overlays = true;
+  view.threads = 1;
+  const OnboardFrame a = renderOnboardView(world, s, cameraPoseAt(s, cam), cam, view);
+  view.threads = 5;
+  const OnboardFrame b = renderOnboardView(world, s, cameraPoseAt(s, cam), cam, view);
+  EXPECT_EQ(cv::norm(a.image, b.image, cv::NORM_INF), 0);
+  EXPECT_EQ(cv::norm(a.kind, b.kind, cv::NORM_INF), 0);
+  cv::Mat diff = a.depth != b.depth;  // +inf compares equal to itself
+  EXPECT_EQ(cv::countNonZero(diff), 0);
+}
+
+TEST(OnboardView, RejectsAnEmptyFieldAndBadSizes) {
+  const auto& w = wallWorld();
+  const RunSample s = sampleAt({0, 0, 2}, 0, {5, 0, 0.4});
+  const CameraOptions cam = camera90x60(13);
+  EXPECT_THROW(renderOnboardView(OnboardWorld{}, s, cameraPoseAt(s, cam), cam, plainView(32, 24)),
+               std::invalid_argument);
+  EXPECT_THROW(renderOnboardView(OnboardWorld{&w.visibility, 0}, s, cameraPoseAt(s, cam), cam,
+                                 plainView(0, 24)),
+               std::invalid_argument);
+}
+
+TEST(OnboardView, CameraPoseComesFromTheSampleAndTheMount) {
+  const CameraOptions cam = camera90x60(17);
+  const RunSample s = sampleAt({1, 2, 3}, 0.4, {0, 0, 0});
+  const CameraPose p = cameraPoseAt(s, cam);
+  EXPECT_EQ(p.position, s.chaser);
+  EXPECT_EQ(p.yaw, 0.4);
+  EXPECT_EQ(p.pitch_down, cam.pitch_down);
+}
+
+}  // namespace
+}  // namespace cinechaser
