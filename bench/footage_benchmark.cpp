@@ -1,7 +1,8 @@
 // The cost of the footage against the run it films, on the default scenario (config/default.ini,
 // what scripts/run runs): one onboard frame at several sizes, a whole run written without video,
 // and the same run with the onboard video at 320 x 240 and 10 fps. The ratio of the last two is the
-// slowdown that the video adds to a run.
+// slowdown that the video adds to a run. Times are wall and process CPU (the renderer uses a
+// thread per core).
 //   build/bench/footage_benchmark --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 #include <cinechaser/report/ChaseRun.h>
@@ -48,7 +49,13 @@ void BM_OnboardFrame(benchmark::State& state) {
   state.counters["rays"] = benchmark::Counter(static_cast<double>(view.width) * view.height,
                                               benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_OnboardFrame)->Arg(160)->Arg(320)->Arg(640)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OnboardFrame)
+    ->Arg(160)
+    ->Arg(320)
+    ->Arg(640)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 // A whole run, simulated and written (runScenario), without video (0) and with the onboard video
 // at 320 x 240, 10 fps (1).
@@ -62,7 +69,15 @@ void BM_Run(benchmark::State& state) {
   }
   std::filesystem::remove_all(out);
 }
-BENCHMARK(BM_Run)->ArgName("video")->Arg(0)->Arg(1)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_Run)
+    ->ArgName("video")
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace cinechaser
+BENCHMARK_MAIN();

@@ -92,7 +92,8 @@ void loadOptionsStrict(StageOptions& opts, const mrpt::config::CConfigFileBase& 
       const std::string v = stripComment(cfg.read_string(section, raw_key, ""));
       const std::string& def = it->second;
       if (v.empty()) throw ConfigError("[" + section + "] " + k + " has an empty value");
-      const bool def_bool = isBoolWord(def);
+      // MRPT saves a bool as true/false: a default spelled otherwise ("off") is a word choice.
+      const bool def_bool = def == "true" || def == "false";
       if (def_bool && !(isBoolWord(v) || v == "0" || v == "1"))
         throw ConfigError("[" + section + "] " + k + " = " + v + ": expected true or false");
       if (!def_bool && isIntegerText(def)) {

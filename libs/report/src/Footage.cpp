@@ -28,11 +28,21 @@ const cv::Scalar kDroneColour(150, 60, 0), kTargetColour(40, 40, 215), kFovColou
 void writeAvi(const std::string& path, double fps, cv::Size size, std::size_t count,
               const std::function<cv::Mat(std::size_t)>& frame) {
   AtomicFile file(path);
+  // OpenCV's encoder takes only names ending in ".avi": it writes "<temporary>.avi", which is then
+  // renamed onto the temporary and committed (and removed if anything throws before).
+  const std::string encoded = file.tempPath() + ".avi";
+  struct RemoveOnExit {
+    std::string path;
+    ~RemoveOnExit() {
+      std::error_code ec;
+      std::filesystem::remove(path, ec);
+    }
+  } remove_encoded{encoded};
   {
     cv::VideoWriter w;
     // OpenCV's own AVI/MJPG encoder: no FFmpeg or GStreamer back-end is needed.
-    if (!w.open(file.tempPath(), cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
-                fps, size, true))
+    if (!w.open(encoded, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps,
+                size, true))
       throw std::runtime_error("cannot open the video '" + path + "' for writing (OpenCV MJPG)");
     for (std::size_t k = 0; k < count; ++k) {
       const cv::Mat img = frame(k);
@@ -42,6 +52,9 @@ void writeAvi(const std::string& path, double fps, cv::Size size, std::size_t co
     }
     w.release();
   }
+  std::error_code ec;
+  std::filesystem::rename(encoded, file.tempPath(), ec);
+  if (ec) throw std::runtime_error("cannot write the video '" + path + "': " + ec.message());
   file.commit();
 }
 
@@ -124,7 +137,11 @@ cv::Mat sideBySideFrame(const cv::Mat& onboard, const Figure& topdown, const Run
   cv::Mat out(onboard.rows, onboard.cols + w, CV_8UC3);
   onboard.copyTo(out(cv::Rect(0, 0, onboard.cols, onboard.rows)));
   cv::Mat right = out(cv::Rect(onboard.cols, 0, w, onboard.rows));
-  cv::resize(topdown.image, right, right.size(), 0, 0, cv::INTER_AREA);
+  right.setTo(cv::Scalar(255, 255, 255));
+  if (topdown.image.rows == onboard.rows)  // scaled already (writeFootage scales it once)
+    topdown.image.copyTo(right(cv::Rect(0, 0, topdown.image.cols, topdown.image.rows)));
+  else
+    cv::resize(topdown.image, right, right.size(), 0, 0, cv::INTER_AREA);
   const PlotFrame& f = topdown.frames.front();
   const auto at = [&](double x, double y) {
     const cv::Point2d p = f.toPixel(x, y) * scale;
@@ -163,7 +180,18 @@ std::vector<std::string> writeFootage(const std::string& dir, const FootageInput
 
   const bool side = output.video == VideoMode::kSideBySide;
   Figure topdown;
-  if (side) topdown = renderTopDownFigure(run, in.grid, in.figures, run.name);
+  if (side) {  // drawn and scaled to the video's height once
+    const Figure full = renderTopDownFigure(run, in.grid, in.figures, run.name);
+    const double scale = static_cast<double>(view.height) / full.image.rows;
+    cv::resize(full.image, topdown.image,
+               cv::Size(static_cast<int>(std::lround(full.image.cols * scale)), view.height), 0, 0,
+               cv::INTER_AREA);
+    PlotFrame f = full.frames.front();
+    f.area = cv::Rect(
+        cv::Point(static_cast<int>(f.area.x * scale), static_cast<int>(f.area.y * scale)),
+        cv::Size(static_cast<int>(f.area.width * scale), static_cast<int>(f.area.height * scale)));
+    topdown.frames = {f};
+  }
   // Contact-sheet frames: the first frame at or after each multiple of the period.
   const double period = std::max(output.contact_sheet_period_s,
                                  duration / static_cast<double>(kContactSheetMaxFrames - 1));

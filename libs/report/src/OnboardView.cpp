@@ -119,18 +119,39 @@ TPoint3D capsuleNormal(const TPoint3D& p, const TPoint3D& a, const TPoint3D& b) 
   return len > 0 ? n * (1.0 / len) : TPoint3D(0, 0, 1);
 }
 
+// The value of the cell holding a point (clamped to the grid), inline: the tracer's hot path.
+class CellLookup {
+ public:
+  explicit CellLookup(const Esdf& field)
+      : data_(field.data().data()), g_(field.geometry()), inv_res_(1.0 / g_.resolution) {}
+  double at(const TPoint3D& p) const {
+    const auto index = [&](double v, double lo, int n) {
+      return std::clamp(static_cast<int>((v - lo) * inv_res_), 0, n - 1);
+    };
+    const std::size_t i = index(p.x, g_.min.x, g_.nx), j = index(p.y, g_.min.y, g_.ny),
+                      k = index(p.z, g_.min.z, g_.nz);
+    return data_[i + g_.nx * (j + g_.ny * k)];
+  }
+
+ private:
+  const float* data_;
+  GridGeometry g_;
+  double inv_res_;
+};
+
 // First t in [t0, t1] at which the trilinear field reaches phi <= 0 along o + t d (inf: none).
 // Far from surfaces the step is the value of the cell holding the point, less what it may exceed
 // the distance to a cell face by (its centre is up to half a diagonal away, and so is the face
 // from the nearest occupied centre); near them, the trilinear value less the latter.
-double traceField(const Esdf& field, const TPoint3D& o, const TPoint3D& d, double t0, double t1) {
+double traceField(const Esdf& field, const CellLookup& cells, const TPoint3D& o, const TPoint3D& d,
+                  double t0, double t1) {
   const double res = field.geometry().resolution;
   const double min_step = kMinStepCells * res, overshoot = kFieldOvershootCells * res,
                near = 2 * res;
   double t = t0, t_prev = t0;
   for (int i = 0; i < kMaxSteps && t <= t1; ++i) {
     const TPoint3D p = o + d * t;
-    const double cell = field.nearestCellDistance(p);
+    const double cell = cells.at(p);
     double step = cell - 2 * overshoot;
     if (cell <= near) {
       const double phi = field.distance(p);
@@ -272,6 +293,7 @@ OnboardFrame renderOnboardView(const OnboardWorld& world, const RunSample& sampl
   const CameraAxes axes = cameraAxes(pose, camera);
   const TPoint3D& o = pose.position;
   const double top = std::max(hi.z, world.ground_z);
+  const CellLookup cells(field);
 
   OnboardFrame fr;
   fr.image.create(opt.height, opt.width, CV_8UC3);
@@ -291,7 +313,7 @@ OnboardFrame renderOnboardView(const OnboardWorld& world, const RunSample& sampl
         double t_hit = kInf, t0, t1;
         // Above the field and rising, the ray meets nothing but the target.
         if (!(o.z > top && d.z >= 0) && rayBox(o, d, lo, hi, &t0, &t1) && t0 <= t_end)
-          t_hit = traceField(field, o, d, t0, std::min(t1, t_end));
+          t_hit = traceField(field, cells, o, d, t0, std::min(t1, t_end));
         cv::Vec3d c;
         PixelKind k;
         double range;
