@@ -57,6 +57,18 @@ void FigureOptions::validate(const std::string& s) const {
                 "desired_distance_m", desired_distance_m, "must be >= 0");
 }
 
+std::vector<bool> floorLayers(const OccupancyGrid& grid, double fraction) {
+  const auto& g = grid.geometry();
+  std::vector<bool> floor(g.nz, false);
+  for (int k = 0; k < g.nz; ++k) {
+    std::size_t n = 0;
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) n += grid.occupied(i, j, k);
+    floor[k] = n >= fraction * g.nx * g.ny;
+  }
+  return floor;
+}
+
 cv::Point2d PlotFrame::toPixel(double x, double y) const {
   const double u = area.x + (x - x_min) / (x_max - x_min) * area.width;
   const double v = area.y + area.height - (y - y_min) / (y_max - y_min) * area.height;
@@ -166,15 +178,9 @@ cv::Vec3b heightColour(const cv::Mat& lut, double h, double lo, double hi) {
 /// [m] top of the highest occupied (non-floor) cell per column (row-major ny x nx, NaN: none).
 std::vector<double> columnTops(const OccupancyGrid& grid, const FigureOptions& opt) {
   const auto& g = grid.geometry();
-  std::vector<bool> floor(g.nz, false);
-  if (opt.skip_floor_layers) {
-    for (int k = 0; k < g.nz; ++k) {
-      std::size_t n = 0;
-      for (int j = 0; j < g.ny; ++j)
-        for (int i = 0; i < g.nx; ++i) n += grid.occupied(i, j, k);
-      floor[k] = n >= opt.floor_layer_fraction * g.nx * g.ny;
-    }
-  }
+  const std::vector<bool> floor = opt.skip_floor_layers
+                                      ? floorLayers(grid, opt.floor_layer_fraction)
+                                      : std::vector<bool>(g.nz, false);
   std::vector<double> tops(static_cast<std::size_t>(g.nx) * g.ny,
                            std::numeric_limits<double>::quiet_NaN());
   for (int j = 0; j < g.ny; ++j) {

@@ -1,3 +1,4 @@
+#include <cinechaser/report/Figures.h>
 #include <cinechaser/report/OnboardView.h>
 
 #include <opencv2/imgproc.hpp>
@@ -254,13 +255,9 @@ CameraPose cameraPoseAt(const RunSample& sample, const CameraOptions& camera) {
 
 double groundHeight(const OccupancyGrid& grid, double floor_fraction) {
   const GridGeometry& g = grid.geometry();
+  const std::vector<bool> floor = floorLayers(grid, floor_fraction);
   int k = 0;
-  for (; k < g.nz; ++k) {
-    std::size_t n = 0;
-    for (int j = 0; j < g.ny; ++j)
-      for (int i = 0; i < g.nx; ++i) n += grid.occupied(i, j, k);
-    if (n < floor_fraction * g.nx * g.ny) break;
-  }
+  while (k < g.nz && floor[k]) ++k;
   return g.min.z + k * g.resolution;
 }
 

@@ -1,4 +1,5 @@
 #include <cinechaser/io/AtomicFile.h>
+#include <cinechaser/report/Figures.h>
 #include <cinechaser/report/RunScene.h>
 #include <mrpt/opengl/CBox.h>
 #include <mrpt/opengl/CFrustum.h>
@@ -24,13 +25,7 @@ mrpt::opengl::CPointCloudColoured::Ptr worldCloud(const OccupancyGrid& grid,
                                                   const RunSceneOptions& opt) {
   const GridGeometry& g = grid.geometry();
   const int c = std::max(1, static_cast<int>(std::floor(opt.max_voxel_size / g.resolution + 1e-9)));
-  std::vector<bool> floor(g.nz, false);
-  for (int k = 0; k < g.nz; ++k) {
-    std::size_t n = 0;
-    for (int j = 0; j < g.ny; ++j)
-      for (int i = 0; i < g.nx; ++i) n += grid.occupied(i, j, k);
-    floor[k] = n >= opt.floor_fraction * g.nx * g.ny;
-  }
+  const std::vector<bool> floor = floorLayers(grid, opt.floor_fraction);
   const int nx = (g.nx + c - 1) / c, ny = (g.ny + c - 1) / c, nz = (g.nz + c - 1) / c;
   std::vector<std::uint8_t> block(static_cast<std::size_t>(nx) * ny * nz, 0);
   const auto bi = [&](int i, int j, int k) {

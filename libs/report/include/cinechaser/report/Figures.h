@@ -28,6 +28,9 @@ struct FigureOptions : public StageOptions {
   void validate(const std::string& section) const override;
 };
 
+/// Per grid layer (bottom to top): at least `fraction` of its cells are occupied (a floor).
+std::vector<bool> floorLayers(const OccupancyGrid& grid, double fraction);
+
 /// Maps data coordinates of one plot to pixels (x right, y up).
 struct PlotFrame {
   cv::Rect area;                                      ///< [px] plot area inside the image
