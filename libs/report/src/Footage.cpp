@@ -210,10 +210,9 @@ std::vector<std::string> writeFootage(const std::string& dir, const FootageInput
     if (progress) progress(t_frame - t0, duration);
     return side ? sideBySideFrame(fr.image, topdown, s, in.camera) : fr.image;
   };
-  const cv::Size size = side ? sideBySideFrame(cv::Mat(view.height, view.width, CV_8UC3), topdown,
-                                               S.front(), in.camera)
-                                   .size()
-                             : cv::Size(view.width, view.height);
+  // sideBySideFrame's size: the top-down view is scaled to the height already.
+  const cv::Size size(view.width + (side ? topdown.image.cols + topdown.image.cols % 2 : 0),
+                      view.height);
   const std::string video_path =
       (std::filesystem::path(dir) / (side ? kSideBySideVideoFile : kOnboardVideoFile)).string();
   writeAvi(video_path, output.video_fps, size, frames.size(), render);

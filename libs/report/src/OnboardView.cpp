@@ -291,6 +291,11 @@ OnboardFrame renderOnboardView(const OnboardWorld& world, const RunSample& sampl
   const TPoint3D& o = pose.position;
   const double top = std::max(hi.z, world.ground_z);
   const CellLookup cells(field);
+  // The ground's checkerboard of 1 m squares.
+  const auto ground = [&](const TPoint3D& p, double range) {
+    const bool dark = (static_cast<long>(std::floor(p.x)) + static_cast<long>(std::floor(p.y))) & 1;
+    return shade(dark ? kGroundDark : kGroundLight, {0, 0, 1}, range, opt.fog_distance);
+  };
 
   OnboardFrame fr;
   fr.image.create(opt.height, opt.width, CV_8UC3);
@@ -324,9 +329,7 @@ OnboardFrame renderOnboardView(const OnboardWorld& world, const RunSample& sampl
           n = len > 0 ? n * (1.0 / len) : TPoint3D(-d.x, -d.y, -d.z);
           if (p.z <= world.ground_z + 0.5 * g.resolution && n.z > 0.7) {
             k = PixelKind::kGround;
-            const bool dark =
-                (static_cast<long>(std::floor(p.x)) + static_cast<long>(std::floor(p.y))) & 1;
-            c = shade(dark ? kGroundDark : kGroundLight, {0, 0, 1}, range, opt.fog_distance);
+            c = ground(p, range);
           } else {
             k = PixelKind::kObstacle;
             const double h =
@@ -336,15 +339,13 @@ OnboardFrame renderOnboardView(const OnboardWorld& world, const RunSample& sampl
         } else if (t_target <= t_end) {
           k = PixelKind::kTarget;
           range = t_target;
+          // Not faded with depth: the target stands out at any range.
           c = shade(kTargetColour, capsuleNormal(o + d * range, sample.target, sample.aim), 0,
                     opt.fog_distance);
         } else if (t_end < opt.max_range) {
           k = PixelKind::kGround;
           range = t_end;
-          const TPoint3D p = o + d * range;
-          const bool dark =
-              (static_cast<long>(std::floor(p.x)) + static_cast<long>(std::floor(p.y))) & 1;
-          c = shade(dark ? kGroundDark : kGroundLight, {0, 0, 1}, range, opt.fog_distance);
+          c = ground(o + d * range, range);
         } else {
           k = PixelKind::kSky;
           range = kInf;
