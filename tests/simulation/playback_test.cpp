@@ -6,6 +6,7 @@
 #include <cinechaser/io/RawlogReader.h>
 #include <cinechaser/report/ChaseRun.h>
 #include <cinechaser/report/RunOutputFolder.h>
+#include <cinechaser/report/RunScene.h>
 #include <cinechaser/simulation/PlaybackFloorPath.h>
 #include <gtest/gtest.h>
 #include <mrpt/system/os.h>
@@ -283,6 +284,23 @@ TEST_F(PlaybackTest, RunFolderHoldsTheOutputsAndTheRawlogReplaysAgain) {
     EXPECT_EQ(again.observations[k].stamp, ps.observations[k].stamp);
     EXPECT_NEAR(again.observations[k].position.x, ps.observations[k].position.x, kTol);
   }
+}
+
+// The playback app gets the footage and the 3D scene of [output], as a simulated run does.
+TEST_F(PlaybackTest, OutputSectionAddsTheVideoAndTheScene) {
+  const std::string rawlog = (dir_ / "obs.rawlog").string();
+  writeObservationsFormat(rawlog);
+  const PlaybackScenario ps = loadPlaybackScenario(
+      writeIni(rawlog, "source = robot_pose\nsensor_label = target",
+               "[output]\nvideo = onboard\nvideo_width = 64\nvideo_height = 48\nscene3d = true\n"));
+  int render_calls = 0;
+  const PlaybackOutput out =
+      runPlayback(ps, (dir_ / "out").string(), {}, [&](double, double) { ++render_calls; });
+  for (const char* f : {kOnboardVideoFile, kContactSheetFile, kRunSceneFile})
+    EXPECT_TRUE(fs::exists(fs::path(out.directory) / f)) << f;
+  const auto& S = out.record.samples;
+  ASSERT_FALSE(S.empty());
+  EXPECT_EQ(render_calls, std::lround((S.back().t - S.front().t) * 10) + 1);
 }
 
 TEST_F(PlaybackTest, TruncatedRawlogFailsNamingTheEntry) {
