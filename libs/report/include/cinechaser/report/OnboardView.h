@@ -1,6 +1,6 @@
 #pragma once
 // The onboard view: the image the drone's camera records, rendered on the CPU (no display, no
-// GPU) by sphere tracing the collision distance field, with an analytic ground plane and the
+// GPU) by sphere tracing a distance field of the world, with an analytic ground plane and the
 // target drawn as a capsule.
 #include <cinechaser/core/Options.h>
 #include <cinechaser/simulation/CameraModel.h>
