@@ -43,6 +43,7 @@ void writeDefaults(const std::string& path) {
   NavigatorOptions().saveToConfigFile(cfg, "navigator");
   PredictionEvaluationOptions().saveToConfigFile(cfg, "prediction_eval");
   ViaPointPlacementOptions().saveToConfigFile(cfg, "via_points");
+  OutputOptions().saveToConfigFile(cfg, "output");
   writeFileAtomic(path, "# cinechaser_playback: every option with its default and meaning.\n" +
                             cfg.getContent());
 }
@@ -140,11 +141,21 @@ int main(int argc, char** argv) {
         std::fflush(stdout);
         const bool show = !quiet.getValue() && ps.playback.harness.progress;
         current = name;
-        PlaybackOutput r = runPlayback(ps, out_dir.getValue(), [&](double t, double total) {
-          StopSignal::throwIfRequested();
-          if (t >= total) StopSignal::setWriting(true);  // the replay ended: writing follows
-          if (show) progressLine(i, runs.size(), name, t, total);
-        });
+        bool rendering = false;
+        PlaybackOutput r = runPlayback(
+            ps, out_dir.getValue(),
+            [&](double t, double total) {
+              StopSignal::throwIfRequested();
+              if (t >= total) StopSignal::setWriting(true);  // the replay ended: writing follows
+              if (show) progressLine(i, runs.size(), name, t, total);
+            },
+            [&](double t, double total) {
+              StopSignal::throwIfRequested();
+              if (!show) return;
+              if (!rendering) std::fprintf(stderr, "\n");
+              rendering = true;
+              std::fprintf(stderr, "\r  rendering the video %6.1f / %6.1f s", t, total);
+            });
         StopSignal::setWriting(false);
         if (show) std::fprintf(stderr, "\n");
         printRun(r);

@@ -313,10 +313,11 @@ std::string droppedObservationsText(const PlaybackInputStats& stats) {
 
 const std::vector<std::string>& playbackSections() {
   static const std::vector<std::string> s = {
-      "playback",        "playback.target", "playback.robot",   "playback.map", "playback.octomap",
-      "world",           "world.collision", "world.visibility", "laser_map",    "camera",
-      "pipeline",        "prediction",      "preplanner",       "smoother",     "navigator",
-      "prediction_eval", "via_points"};
+      "playback",         "playback.target", "playback.robot",  "playback.map",
+      "playback.octomap", "world",           "world.collision", "world.visibility",
+      "laser_map",        "camera",          "pipeline",        "prediction",
+      "preplanner",       "smoother",        "navigator",       "prediction_eval",
+      "via_points",       "output"};
   return s;
 }
 
