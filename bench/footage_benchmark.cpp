@@ -42,8 +42,7 @@ void BM_OnboardFrame(benchmark::State& state) {
   for (auto _ : state) {
     const RunSample& s = run.samples[i];
     i = (i + 20) % run.samples.size();
-    const OnboardFrame fr =
-        renderOnboardView(world, s, cameraPoseAt(s, sc.camera), sc.camera, view);
+    const OnboardFrame fr = renderOnboardView(world, s, cameraPoseAt(s), sc.chase.camera, view);
     benchmark::DoNotOptimize(fr.image.data);
   }
   state.counters["rays"] = benchmark::Counter(static_cast<double>(view.width) * view.height,

@@ -130,7 +130,8 @@ int main(int argc, char** argv) {
             sc, out_dir.getValue(),
             [&](double t, double total) {
               simulating(t, total);
-              if (t >= total) StopSignal::setWriting(true);  // the simulation ended: writing follows
+              if (t >= total)
+                StopSignal::setWriting(true);  // the simulation ended: writing follows
             },
             progressLine("rendering the video"));
         StopSignal::setWriting(false);

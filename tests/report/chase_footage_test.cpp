@@ -51,8 +51,7 @@ TEST(ChaseFootage, OnboardViewAgreesWithTheRunsVisibility) {
   int checked = 0;
   for (std::size_t i = 0; i < run.samples.size(); i += 20) {
     const RunSample& s = run.samples[i];
-    const OnboardFrame fr =
-        renderOnboardView(world, s, cameraPoseAt(s, sc.camera), sc.camera, view);
+    const OnboardFrame fr = renderOnboardView(world, s, cameraPoseAt(s), sc.chase.camera, view);
     double u = 0, v = 0;
     int n = 0;
     for (int y = 0; y < fr.kind.rows; ++y)

@@ -45,6 +45,12 @@ RunSample sampleAt(const TPoint3D& chaser, double yaw, const TPoint3D& target) {
   return s;
 }
 
+/// `s` as the simulator records it under a fixed camera: pitched by the mount.
+RunSample mounted(RunSample s, const CameraOptions& camera) {
+  s.pitch = camera.pitch_down;
+  return s;
+}
+
 OnboardViewOptions plainView(int w, int h) {
   OnboardViewOptions o;
   o.width = w;
@@ -64,7 +70,7 @@ TEST(OnboardView, DepthMatchesHandComputedRangesOnALevelCamera) {
     EXPECT_NEAR(world.ground_z, 0.1, 1e-12);
     const int W = 320, H = 240;
     const RunSample s = sampleAt({0, 0, 2}, 0, {-3, 0, 0.4});  // target behind the camera
-    const OnboardFrame fr = renderOnboardView(world, s, cameraPoseAt(s, camera90x60(0)),
+    const OnboardFrame fr = renderOnboardView(world, s, cameraPoseAt(mounted(s, camera90x60(0))),
                                               camera90x60(0), plainView(W, H));
     ASSERT_EQ(fr.depth.rows, H);
     ASSERT_EQ(fr.depth.cols, W);
@@ -98,7 +104,8 @@ TEST(OnboardView, DepthMatchesHandComputedRangesOnAPitchedCamera) {
   const CameraOptions cam = camera90x60(30);
   for (const double yaw : {0.0, M_PI, 0.5 * M_PI}) {
     const RunSample s = sampleAt({0, 0, 2}, yaw, {0, 0, 30});  // target far above
-    const OnboardFrame fr = renderOnboardView(world, s, cameraPoseAt(s, cam), cam, plainView(W, H));
+    const OnboardFrame fr =
+        renderOnboardView(world, s, cameraPoseAt(mounted(s, cam)), cam, plainView(W, H));
     EXPECT_NEAR(fr.depth.at<float>(120, 160), 3.8, kDepthTol) << "yaw " << yaw;
     EXPECT_EQ(static_cast<PixelKind>(fr.kind.at<std::uint8_t>(120, 160)), PixelKind::kGround);
     // The top row looks 0.1 degrees below the horizon: the ground it meets lies beyond max_range.
@@ -166,7 +173,8 @@ TEST(OnboardView, TargetAppearsAtTheAimPointWhenVisibleAndNotWhenOccluded) {
         RunSample s = sampleAt(chaser, yaw, target);
         s.line_of_sight_free = visibility(w.visibility, chaser, target) > 0;
         s.in_fov = inFieldOfView(cam, chaser, yaw, target);
-        const OnboardFrame fr = renderOnboardView(world, s, cameraPoseAt(s, cam), cam, view);
+        const OnboardFrame fr =
+            renderOnboardView(world, s, cameraPoseAt(mounted(s, cam)), cam, view);
         const TargetPixels t = targetPixels(fr);
         if (s.line_of_sight_free && s.in_fov) {
           ++visible;
@@ -197,10 +205,12 @@ TEST(OnboardView, OverlaysMarkABlockedLineOfSight) {
   view.overlays = true;
   s.line_of_sight_free = true;
   const cv::Vec3b free_corner =
-      renderOnboardView(world, s, cameraPoseAt(s, cam), cam, view).image.at<cv::Vec3b>(0, 0);
+      renderOnboardView(world, s, cameraPoseAt(mounted(s, cam)), cam, view)
+          .image.at<cv::Vec3b>(0, 0);
   s.line_of_sight_free = false;
   const cv::Vec3b blocked_corner =
-      renderOnboardView(world, s, cameraPoseAt(s, cam), cam, view).image.at<cv::Vec3b>(0, 0);
+      renderOnboardView(world, s, cameraPoseAt(mounted(s, cam)), cam, view)
+          .image.at<cv::Vec3b>(0, 0);
   EXPECT_NE(free_corner, blocked_corner);
   EXPECT_EQ(blocked_corner, cv::Vec3b(200, 0, 200));  // the magenta frame
 }
@@ -213,9 +223,9 @@ TEST(OnboardView, ThreadCountDoesNotChangeTheFrame) {
   OnboardViewOptions view = plainView(96, 72);
   view.overlays = true;
   view.threads = 1;
-  const OnboardFrame a = renderOnboardView(world, s, cameraPoseAt(s, cam), cam, view);
+  const OnboardFrame a = renderOnboardView(world, s, cameraPoseAt(mounted(s, cam)), cam, view);
   view.threads = 5;
-  const OnboardFrame b = renderOnboardView(world, s, cameraPoseAt(s, cam), cam, view);
+  const OnboardFrame b = renderOnboardView(world, s, cameraPoseAt(mounted(s, cam)), cam, view);
   EXPECT_EQ(cv::norm(a.image, b.image, cv::NORM_INF), 0);
   EXPECT_EQ(cv::norm(a.kind, b.kind, cv::NORM_INF), 0);
   cv::Mat diff = a.depth != b.depth;  // +inf compares equal to itself
@@ -226,17 +236,18 @@ TEST(OnboardView, RejectsAnEmptyFieldAndBadSizes) {
   const auto& w = wallWorld();
   const RunSample s = sampleAt({0, 0, 2}, 0, {5, 0, 0.4});
   const CameraOptions cam = camera90x60(13);
-  EXPECT_THROW(renderOnboardView(OnboardWorld{}, s, cameraPoseAt(s, cam), cam, plainView(32, 24)),
-               std::invalid_argument);
-  EXPECT_THROW(renderOnboardView(OnboardWorld{&w.visibility, 0}, s, cameraPoseAt(s, cam), cam,
-                                 plainView(0, 24)),
+  EXPECT_THROW(
+      renderOnboardView(OnboardWorld{}, s, cameraPoseAt(mounted(s, cam)), cam, plainView(32, 24)),
+      std::invalid_argument);
+  EXPECT_THROW(renderOnboardView(OnboardWorld{&w.visibility, 0}, s, cameraPoseAt(mounted(s, cam)),
+                                 cam, plainView(0, 24)),
                std::invalid_argument);
 }
 
 TEST(OnboardView, CameraPoseComesFromTheSampleAndTheMount) {
   const CameraOptions cam = camera90x60(17);
   const RunSample s = sampleAt({1, 2, 3}, 0.4, {0, 0, 0});
-  const CameraPose p = cameraPoseAt(s, cam);
+  const CameraPose p = cameraPoseAt(mounted(s, cam));
   EXPECT_EQ(p.position, s.chaser);
   EXPECT_EQ(p.yaw, 0.4);
   EXPECT_EQ(p.pitch_down, cam.pitch_down);

@@ -62,13 +62,13 @@ std::vector<std::string> writeRunFootage(const std::string& dir, const Scenario&
     in.world.field = sc.visibility.get();  // the floor is the ground plane
     in.world.ground_z = groundHeight(sc.collision_grid);
     in.grid = &sc.collision_grid;
-    in.camera = sc.camera;
+    in.camera = sc.chase.camera;
     in.figures = figureOptions(sc);
     written = writeFootage(dir, in, output, render_progress);
   }
   if (output.scene3d) {
     const std::string path = (std::filesystem::path(dir) / kRunSceneFile).string();
-    writeRunScene(path, *buildRunScene(run, &sc.collision_grid, sc.camera));
+    writeRunScene(path, *buildRunScene(run, &sc.collision_grid, sc.chase.camera));
     written.push_back(path);
   }
   return written;

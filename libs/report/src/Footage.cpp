@@ -200,8 +200,7 @@ std::vector<std::string> writeFootage(const std::string& dir, const FootageInput
 
   const auto render = [&](std::size_t k) {
     const RunSample& s = S[frames[k]];
-    const OnboardFrame fr =
-        renderOnboardView(in.world, s, cameraPoseAt(s, in.camera), in.camera, view);
+    const OnboardFrame fr = renderOnboardView(in.world, s, cameraPoseAt(s), in.camera, view);
     const double t_frame = t0 + static_cast<double>(k) / output.video_fps;
     if (t_frame + 1e-9 >= next_tile) {
       tiles.push_back(fr.image.clone());

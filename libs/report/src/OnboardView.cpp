@@ -249,8 +249,8 @@ void drawOverlays(OnboardFrame& fr, const RunSample& s, const CameraPose& pose,
 
 }  // namespace
 
-CameraPose cameraPoseAt(const RunSample& sample, const CameraOptions& camera) {
-  return {sample.chaser, sample.yaw, camera.pitch_down};
+CameraPose cameraPoseAt(const RunSample& sample) {
+  return {sample.chaser, sample.yaw, sample.pitch};
 }
 
 double groundHeight(const OccupancyGrid& grid, double floor_fraction) {

@@ -116,8 +116,7 @@ mrpt::opengl::COpenGLScene::Ptr buildRunScene(const RunRecord& run, const Occupa
     auto f = mrpt::opengl::CFrustum::Create(
         0.05f, 1.0f, static_cast<float>(camera.hfov * 180 / M_PI),
         static_cast<float>(camera.vfov * 180 / M_PI), 1.0f, true, false);
-    f->setPose(
-        mrpt::poses::CPose3D(s.chaser.x, s.chaser.y, s.chaser.z, s.yaw, camera.pitch_down, 0));
+    f->setPose(mrpt::poses::CPose3D(s.chaser.x, s.chaser.y, s.chaser.z, s.yaw, s.pitch, 0));
     f->setColor_u8(mrpt::img::TColor(0, 150, 255));
     frustums->insert(f);
   }

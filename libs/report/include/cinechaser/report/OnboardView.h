@@ -2,8 +2,8 @@
 // The onboard view: the image the drone's camera records, rendered on the CPU (no display, no
 // GPU) by sphere tracing a distance field of the world, with an analytic ground plane and the
 // target drawn as a capsule.
+#include <cinechaser/core/CameraModel.h>
 #include <cinechaser/core/Options.h>
-#include <cinechaser/simulation/CameraModel.h>
 #include <cinechaser/simulation/RunRecord.h>
 #include <cinechaser/world/Esdf.h>
 #include <cinechaser/world/OccupancyGrid.h>
@@ -22,8 +22,9 @@ struct CameraPose {
   double pitch_down = 0;                   ///< [rad] downward pitch of the optical axis
 };
 
-/// The camera pose of a run sample: the drone's position and yaw, pitched by the camera model.
-CameraPose cameraPoseAt(const RunSample& sample, const CameraOptions& camera);
+/// The camera pose of a run sample: the drone's position and yaw, and the camera's pitch as
+/// recorded (the mount's, or the gimbal's at that instant).
+CameraPose cameraPoseAt(const RunSample& sample);
 
 /// Framing guide drawn over the onboard view.
 enum class FramingGuide { kOff, kCentre, kThirds };

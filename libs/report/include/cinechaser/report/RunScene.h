@@ -2,7 +2,7 @@
 // The run as an MRPT 3D scene (mrpt::opengl::COpenGLScene, SceneViewer3D opens it): the world as
 // a point cloud of voxel surfaces, the target's and the drone's paths, lines of sight and camera
 // frustums at intervals, and the corridor boxes of replans at intervals.
-#include <cinechaser/simulation/CameraModel.h>
+#include <cinechaser/core/CameraModel.h>
 #include <cinechaser/simulation/RunRecord.h>
 #include <cinechaser/world/OccupancyGrid.h>
 #include <mrpt/opengl/COpenGLScene.h>
