@@ -138,9 +138,10 @@ TEST(Figures, TimePlotsMapSeriesIntoTheirPanels) {
   opt.desired_distance_m = 2.5;
   const Figure fig = renderTimePlots(run, opt, "time plots");
   maybeKeep("timeplots.png", fig.image);
-  ASSERT_EQ(fig.frames.size(), 3u);
+  // phi(x_p), psi, distance, framing error, view rate.
+  ASSERT_EQ(fig.frames.size(), 5u);
   EXPECT_EQ(fig.image.cols, opt.plot_width_px);
-  for (std::size_t p = 0; p < 3; ++p) {
+  for (std::size_t p = 0; p < fig.frames.size(); ++p) {
     EXPECT_DOUBLE_EQ(fig.frames[p].x_min, 0);
     EXPECT_DOUBLE_EQ(fig.frames[p].x_max, 30);
     if (p > 0) {
@@ -152,6 +153,8 @@ TEST(Figures, TimePlotsMapSeriesIntoTheirPanels) {
     EXPECT_LE(s.phi_target, fig.frames[0].y_max);
     EXPECT_GE(s.phi_target, fig.frames[0].y_min);
     EXPECT_LE((s.chaser - s.aim).norm(), fig.frames[2].y_max);
+    EXPECT_LE(s.framing_error * 180 / M_PI, fig.frames[3].y_max);
+    EXPECT_GE(s.framing_error * 180 / M_PI, fig.frames[3].y_min);
   }
   EXPECT_GE(fig.frames[2].y_max, 2.5);
   // The psi curve is drawn where the frame says: its colour at sample 50.

@@ -72,7 +72,19 @@ TEST(RunOutputs, MetricsJsonHasTheIssueKeysAndRoundTrips) {
       {"replans", m.replans},
       {"replan_failures", m.replan_failures},
       {"fallbacks", m.fallbacks},
-      {"sim_duration_s", m.sim_duration_s}};
+      {"sim_duration_s", m.sim_duration_s},
+      {"target_path_m", m.target_path_m},
+      {"in_frame_fraction", m.in_frame_fraction},
+      {"max_out_of_frame_s", m.max_out_of_frame_s},
+      {"framing_error_mean_deg", m.framing_error_mean_deg},
+      {"framing_error_p95_deg", m.framing_error_p95_deg},
+      {"view_rate_mean_dps", m.view_rate_mean_dps},
+      {"view_rate_p95_dps", m.view_rate_p95_dps},
+      {"camera_jerk_mean", m.camera_jerk_mean},
+      {"camera_jerk_p95", m.camera_jerk_p95},
+      {"loops_around_target", m.loops_around_target},
+      {"side_switches", m.side_switches},
+      {"recovery_events", m.recovery_events}};
   for (const auto& [k, v] : scalars) {
     ASSERT_TRUE(j.has(k)) << k;
     EXPECT_EQ(j.at(k).type, Json::Type::kNumber) << k;
@@ -156,14 +168,14 @@ TEST(RunOutputs, MetricsCsvAndMarkdown) {
   const auto rows = parseCsv(metricsCsvText(m, "A"));
   ASSERT_EQ(rows.size(), 2u);
   ASSERT_EQ(rows[0].size(), rows[1].size());
-  EXPECT_EQ(rows[0].size(), 1u + 12u + 12u);
+  EXPECT_EQ(rows[0].size(), 1u + 24u + 12u);  // run, 24 scalars, 4 timings x 3
   const auto it = std::find(rows[0].begin(), rows[0].end(), "timing_ms_total_p95");
   ASSERT_NE(it, rows[0].end());
   EXPECT_EQ(std::stod(rows[1][it - rows[0].begin()]), m.timing_total_ms.p95);
   const std::string md = metricsMarkdownText(m, "A");
   EXPECT_NE(md.find("| metric | value | unit |"), std::string::npos);
   EXPECT_NE(md.find("| collisions (episodes) | 0 |  |"), std::string::npos) << md;
-  // 13 + 4 table lines + header, separator: every row has 4 pipes.
+  // 24 scalars + 4 timing lines + header, separator: every row has 4 pipes.
   int table_rows = 0;
   std::istringstream in(md);
   for (std::string line; std::getline(in, line);) {
@@ -171,7 +183,7 @@ TEST(RunOutputs, MetricsCsvAndMarkdown) {
     ++table_rows;
     EXPECT_EQ(std::count(line.begin(), line.end(), '|'), 4) << line;
   }
-  EXPECT_EQ(table_rows, 2 + 12 + 4);
+  EXPECT_EQ(table_rows, 2 + 24 + 4);
 }
 
 TEST(SummaryTable, ShapedLikeTableOne) {
