@@ -515,6 +515,7 @@ TEST(WorldMapQueries, OutsideTheGridHasDocumentedValues) {
   }());
   RasterOptions o;
   o.resolution = 0.1;
+  o.region = RasterOptions::Region::kMap;  // the grid ends at the bounds, 1.5 m from the box
   const auto grid = map.rasterize(o);
   EXPECT_EQ(grid.cellAt({5, 0, 0.5}), OccupancyGrid::kUnknown);  // default
   EXPECT_EQ(grid.cellAt({5, 0, 0.5}, OccupancyGrid::kOccupied),
@@ -584,6 +585,174 @@ TEST(WorldMap, OctoMapWithFarApartVoxelsIsRefusedBeforeAllocating) {
   o.region_min = {-1, -1, -1};
   o.region_max = {1, 1, 1};
   EXPECT_EQ(map.rasterize(o).geometry().nx, 20);
+}
+
+// ------------------------------------------------------------------ region = content
+
+/// 20 m x 20 m of ground with a 5 m block on it, inside bounds 10 times larger on every axis.
+PrimitiveWorld tenfoldBoundsWorld() {
+  PrimitiveWorld w;
+  w.add(PrimitiveWorld::ground("ground", -10, -10, 10, 10, 0, 0.2));
+  w.add(PrimitiveWorld::box("block", 2, 2, 2, 2, 5));
+  w.setBounds({{-100, -100, -0.2}, {100, 100, 50}});
+  return w;
+}
+
+FlightEnvelope envelopeOf(const mrpt::math::TPoint3D& lo, const mrpt::math::TPoint3D& hi) {
+  FlightEnvelope e;
+  e.box = {lo, hi};
+  return e;
+}
+
+TEST(WorldMapContent, FieldCoversTheContentNotTheTenfoldBounds) {
+  const WorldMap map = WorldMap::fromPrimitives(tenfoldBoundsWorld());
+  RasterOptions content;
+  RasterOptions whole = content;
+  whole.region = RasterOptions::Region::kMap;
+  whole.max_memory_gb = 1e6;  // only the geometry is computed
+  const auto env = envelopeOf({-5, -5, 0.3}, {5, 5, 4.3});
+  const GridGeometry c = map.gridGeometry(content, &env), m = map.gridGeometry(whole);
+  // Content: x, y -10..10, z -0.2..5 (the block's top lies within the band 0.3 - 2 .. 4.3 + 2).
+  EXPECT_EQ(c.nx, 200);
+  EXPECT_EQ(c.ny, 200);
+  EXPECT_EQ(c.nz, 52);
+  EXPECT_NEAR(c.min.x, -10, 1e-9);
+  EXPECT_NEAR(c.min.z, -0.2, 1e-9);
+  EXPECT_EQ(m.nx, 2000);
+  EXPECT_EQ(m.nz, 502);
+  EXPECT_GE(static_cast<double>(m.size()), 900.0 * c.size());
+  // 2.08 M cells: 27 MB at the peak of the distance field, against 26 GB for the bounds.
+  EXPECT_LT(c.size() * GridGeometry::kPeakBytesPerCell, 30e6);
+  // The grid holds the same cells as a grid over the bounds would.
+  const OccupancyGrid grid = map.rasterize(content, nullptr, &env);
+  for (const mrpt::math::TPoint3D p : {mrpt::math::TPoint3D{2, 2, 2.55}, {0, 0, -0.05}})
+    EXPECT_EQ(grid.cellAt(p), OccupancyGrid::kOccupied) << p.asString();
+  EXPECT_EQ(grid.cellAt({-5, -5, 2}), OccupancyGrid::kFree);
+}
+
+TEST(WorldMapContent, ContentAboveTheFlightBandIsCutWithItsMargin) {
+  PrimitiveWorld w = tenfoldBoundsWorld();
+  w.add(PrimitiveWorld::box("tower", -6, -6, 2, 2, 40));
+  const WorldMap map = WorldMap::fromPrimitives(w);
+  RasterOptions o;
+  const auto env = envelopeOf({-5, -5, 0.3}, {5, 5, 4.3});
+  const GridGeometry g = map.gridGeometry(o, &env);
+  EXPECT_NEAR(g.min.z, -0.2, 1e-9);
+  EXPECT_NEAR(g.max().z, 4.3 + o.content_margin, 0.05 + 1e-9);  // snapped up to 6.3
+  EXPECT_EQ(g.nz, 65);
+  o.content_margin = 0.5;
+  EXPECT_NEAR(map.gridGeometry(o, &env).max().z, 4.8, 0.1 + 1e-9);
+  // Without an envelope the whole content counts.
+  EXPECT_NEAR(map.gridGeometry(RasterOptions{}).max().z, 40, 1e-9);
+}
+
+TEST(WorldMapContent, EnvelopeBeyondTheContentIsCovered) {
+  const WorldMap map = WorldMap::fromPrimitives(tenfoldBoundsWorld());
+  const auto env = envelopeOf({5, -3, 0.3}, {25, 3, 4.3});  // a path leaving the content
+  const GridGeometry g = map.gridGeometry(RasterOptions{}, &env);
+  EXPECT_NEAR(g.min.x, -10, 1e-9);
+  EXPECT_NEAR(g.max().x, 25, 1e-9);
+  // ... but not the map's bounds (-100 .. 100).
+  const auto far = envelopeOf({5, -3, 0.3}, {250, 3, 4.3});
+  EXPECT_NEAR(map.gridGeometry(RasterOptions{}, &far).max().x, 100, 1e-9);
+  EXPECT_NEAR(g.min.y, -10, 1e-9);
+  EXPECT_NEAR(g.max().z, 5, 1e-9);
+  // A map with no content inside the band: the envelope alone (within the map's x, y).
+  PrimitiveWorld high;
+  high.add(PrimitiveWorld::box("roof", 0, 0, 4, 4, 1, 0, 30));
+  high.setBounds({{-50, -50, 0}, {50, 50, 31}});
+  const GridGeometry h = WorldMap::fromPrimitives(high).gridGeometry(RasterOptions{}, &env);
+  EXPECT_NEAR(h.min.x, 5, 1e-9);
+  EXPECT_NEAR(h.min.z, 0.3, 0.1);
+  EXPECT_NEAR(h.max().z, 4.3, 0.1);
+}
+
+TEST(WorldMapContent, OctoMapContentIsItsOccupiedLeaves) {
+  // Occupied voxels in 10 x 10 x 3 m; free voxels stretch the bounds to 100 x 100 x 30 m.
+  octomap::OcTree tree(kLeaf);
+  for (int i = 0; i < 100; ++i)
+    for (int j = 0; j < 100; ++j)
+      tree.updateNode(octomap::point3d(i * 0.1f + 0.05f, j * 0.1f + 0.05f, 0.05f), true);
+  for (int k = 0; k < 30; ++k)
+    tree.updateNode(octomap::point3d(5.05f, 5.05f, k * 0.1f + 0.05f), true);
+  tree.updateNode(octomap::point3d(-44.95f, -44.95f, -13.95f), false);
+  tree.updateNode(octomap::point3d(55.05f, 55.05f, 16.05f), false);
+  tree.updateInnerOccupancy();
+  const WorldMap map = WorldMap::loadOctoMap(writeTree(tree, "tenfold.bt"));
+  mrpt::math::TBoundingBox content;
+  ASSERT_TRUE(map.contentBounds(content));
+  EXPECT_NEAR(content.min.x, 0, 1e-6);
+  EXPECT_NEAR(content.max.x, 10, 1e-6);
+  EXPECT_NEAR(content.max.z, 3, 1e-6);
+  EXPECT_GE(map.bounds().max.x - map.bounds().min.x, 99.0);
+  RasterOptions o;
+  o.resolution = kLeaf;
+  const GridGeometry g = map.gridGeometry(o);
+  EXPECT_EQ(g.nx, 100);
+  EXPECT_EQ(g.ny, 100);
+  EXPECT_EQ(g.nz, 30);
+  // Cut to a band: only the layers within 0..1 m + the margin.
+  ASSERT_TRUE(map.contentBounds(content, 0.5, 1.0));
+  EXPECT_NEAR(content.min.z, 0.5, 1e-9);
+  EXPECT_NEAR(content.max.z, 1.0, 1e-9);
+  EXPECT_NEAR(content.max.x - content.min.x, 0.1, 1e-6);  // the column only
+}
+
+TEST(WorldMapContent, ContentMarginIsValidated) {
+  RasterOptions o;
+  o.content_margin = -1;
+  EXPECT_THROW(o.validate("world.collision"), ConfigError);
+  o.content_margin = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(o.validate("world.collision"), ConfigError);
+}
+
+TEST(WorldMapContent, CollisionDefaultsTurnUnknownInsideTheContentIntoObstacles) {
+  const auto tree = makeTree();  // scattered free and occupied voxels: unknown ones between
+  const WorldMap map = WorldMap::loadOctoMap(writeTree(tree, "unknown_auto.bt"));
+  mrpt::math::TBoundingBox content;
+  ASSERT_TRUE(map.contentBounds(content));
+  // A grid reaching 1 m beyond the content on every side, as an envelope would make it.
+  RasterOptions plain;
+  plain.resolution = kLeaf;
+  plain.region = RasterOptions::Region::kBox;
+  plain.region_min = content.min - mrpt::math::TPoint3D(1, 1, 1);
+  plain.region_max = content.max + mrpt::math::TPoint3D(1, 1, 1);
+  RasterOptions collision = RasterOptions::collisionDefaults();
+  collision.resolution = kLeaf;
+  collision.region = plain.region;
+  collision.region_min = plain.region_min;
+  collision.region_max = plain.region_max;
+  EXPECT_TRUE(RasterOptions::defaultsFor("world.collision").unknown_auto);
+  EXPECT_FALSE(RasterOptions::defaultsFor("world.visibility").unknown_auto);
+  const auto a = map.rasterize(plain), b = map.rasterize(collision);
+  const auto& g = a.geometry();
+  ASSERT_EQ(g.size(), b.geometry().size());
+  std::size_t turned = 0, kept_unknown = 0;
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const auto c = g.cellCenter(i, j, k);
+        const bool in_content = c.x >= content.min.x && c.x <= content.max.x &&
+                                c.y >= content.min.y && c.y <= content.max.y &&
+                                c.z >= content.min.z && c.z <= content.max.z;
+        const Cell expected = a.cell(i, j, k) == OccupancyGrid::kUnknown && in_content
+                                  ? OccupancyGrid::kOccupied
+                                  : a.cell(i, j, k);
+        ASSERT_EQ(b.cell(i, j, k), expected) << i << " " << j << " " << k;
+        turned += expected != a.cell(i, j, k);
+        kept_unknown += b.cell(i, j, k) == OccupancyGrid::kUnknown;
+      }
+  EXPECT_GT(turned, 100u);
+  EXPECT_GT(kept_unknown, 100u);  // outside the content
+  // The key reads and writes "auto".
+  mrpt::config::CConfigFileMemory cfg;
+  collision.saveToConfigFile(cfg, "world.collision");
+  EXPECT_NE(cfg.getContent().find("unknown_is_occupied"), std::string::npos);
+  const mrpt::config::CConfigFileMemory text(cfg.getContent());  // as if read from a file
+  RasterOptions back;
+  back.loadFromConfigFile(text, "world.collision");
+  EXPECT_TRUE(back.unknown_auto);
+  EXPECT_FALSE(back.unknown_is_occupied);
 }
 
 }  // namespace

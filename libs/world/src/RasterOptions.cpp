@@ -6,8 +6,10 @@
 namespace cinechaser {
 namespace {
 
-const ChoiceNames<RasterOptions::Region> kRegionNames = {{RasterOptions::Region::kMap, "map"},
-                                                         {RasterOptions::Region::kBox, "box"}};
+const ChoiceNames<RasterOptions::Region> kRegionNames = {
+    {RasterOptions::Region::kContent, "content"},
+    {RasterOptions::Region::kMap, "map"},
+    {RasterOptions::Region::kBox, "box"}};
 
 // "x y z" with three finite numbers, else ConfigError naming section, key and value.
 mrpt::math::TPoint3D readPoint(const mrpt::config::CConfigFileBase& c, const std::string& s,
@@ -35,7 +37,14 @@ void RasterOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
   loadChoice(c, s, "region", region, kRegionNames);
   region_min = readPoint(c, s, "region_min", region_min);
   region_max = readPoint(c, s, "region_max", region_max);
-  MRPT_LOAD_CONFIG_VAR(unknown_is_occupied, bool, c, s);
+  const std::string unknown = c.read_string(s, "unknown_is_occupied", "");
+  if (unknown == "auto") {
+    unknown_auto = true;
+    unknown_is_occupied = false;
+  } else if (!unknown.empty()) {
+    unknown_auto = false;
+    MRPT_LOAD_CONFIG_VAR(unknown_is_occupied, bool, c, s);
+  }
   const std::string floor = c.read_string(s, "ignore_below_z", "");
   if (floor == "auto") {
     floor_auto = true;
@@ -44,6 +53,7 @@ void RasterOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
     MRPT_LOAD_CONFIG_VAR(ignore_below_z, double, c, s);
   }
   MRPT_LOAD_CONFIG_VAR(floor_max_thickness, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(content_margin, double, c, s);
   MRPT_LOAD_CONFIG_VAR(max_memory_gb, double, c, s);
 }
 
@@ -53,24 +63,41 @@ RasterOptions RasterOptions::visibilityDefaults() {
   return o;
 }
 
+RasterOptions RasterOptions::collisionDefaults() {
+  RasterOptions o;
+  o.unknown_auto = true;
+  return o;
+}
+
 RasterOptions RasterOptions::defaultsFor(const std::string& section) {
-  const std::string tail = "visibility";
-  const bool vis = section.size() >= tail.size() &&
-                   section.compare(section.size() - tail.size(), tail.size(), tail) == 0;
-  return vis ? visibilityDefaults() : RasterOptions();
+  const auto endsWith = [&](const std::string& tail) {
+    return section.size() >= tail.size() &&
+           section.compare(section.size() - tail.size(), tail.size(), tail) == 0;
+  };
+  if (endsWith("visibility")) return visibilityDefaults();
+  return endsWith("collision") ? collisionDefaults() : RasterOptions();
 }
 
 void RasterOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
   MRPT_SAVE_CONFIG_VAR_COMMENT(resolution, "[m] voxel edge");
   saveChoice(c, s, "region", region, kRegionNames,
-             "map (the map's bounds) | box (region_min..region_max)");
+             "content (occupied content in the flight band, and the flight envelope) | map (the "
+             "map's bounds) | box (region_min..region_max)");
   const std::string region_min_text = pointText(region_min),
                     region_max_text = pointText(region_max);
   c.write(s, "region_min", region_min_text, mrpt::config::MRPT_SAVE_NAME_PADDING(),
           mrpt::config::MRPT_SAVE_VALUE_PADDING(), "[m] x y z, lower corner when region = box");
   c.write(s, "region_max", region_max_text, mrpt::config::MRPT_SAVE_NAME_PADDING(),
           mrpt::config::MRPT_SAVE_VALUE_PADDING(), "[m] x y z, upper corner when region = box");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(unknown_is_occupied, "unknown voxels count as occupied");
+  if (unknown_auto) {
+    c.write(s, "unknown_is_occupied", std::string("auto"), mrpt::config::MRPT_SAVE_NAME_PADDING(),
+            mrpt::config::MRPT_SAVE_VALUE_PADDING(),
+            "auto (unknown voxels inside the occupied content's box are occupied) | true | false");
+  } else {
+    MRPT_SAVE_CONFIG_VAR_COMMENT(
+        unknown_is_occupied,
+        "auto (unknown voxels inside the occupied content's box are occupied) | true | false");
+  }
   if (floor_auto) {
     c.write(s, "ignore_below_z", std::string("auto"), mrpt::config::MRPT_SAVE_NAME_PADDING(),
             mrpt::config::MRPT_SAVE_VALUE_PADDING(),
@@ -83,6 +110,8 @@ void RasterOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std
   }
   MRPT_SAVE_CONFIG_VAR_COMMENT(floor_max_thickness,
                                "[m] auto: thickest lowest occupied run that counts as floor");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(content_margin,
+                               "[m] content: the altitude band grown by this cuts the content");
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_memory_gb,
                                "[GB] most memory the grid and its distance field may take (13 B "
                                "per cell)");
@@ -109,6 +138,8 @@ void RasterOptions::validate(const std::string& section) const {
   requireOption(
       !std::isnan(ignore_below_z) && ignore_below_z != std::numeric_limits<double>::infinity(),
       section, "ignore_below_z", ignore_below_z, "must be auto, a number or -inf");
+  requireOption(std::isfinite(content_margin) && content_margin >= 0 && content_margin <= 100,
+                section, "content_margin", content_margin, "must be in [0, 100] m");
   requireOption(floor_max_thickness > 0 && floor_max_thickness <= 10, section,
                 "floor_max_thickness", floor_max_thickness, "must be in (0, 10] m");
 }

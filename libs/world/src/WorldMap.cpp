@@ -336,7 +336,48 @@ mrpt::math::TBoundingBox WorldMap::bounds() const { return impl_->bounds; }
 double WorldMap::nativeResolution() const { return impl_->native_resolution; }
 const PrimitiveWorld& WorldMap::primitives() const { return impl_->primitives; }
 
-GridGeometry WorldMap::gridGeometry(const RasterOptions& options) const {
+bool WorldMap::contentBounds(mrpt::math::TBoundingBox& box, double z_lo, double z_hi) const {
+  auto bb = mrpt::math::TBoundingBox::PlusMinusInfinity();
+  bool any = false;
+  const auto add = [&](const mrpt::math::TPoint3D& lo, const mrpt::math::TPoint3D& hi) {
+    if (hi.z < z_lo || lo.z > z_hi) return;
+    bb.updateWithPoint({lo.x, lo.y, std::max(lo.z, z_lo)});
+    bb.updateWithPoint({hi.x, hi.y, std::min(hi.z, z_hi)});
+    any = true;
+  };
+  switch (impl_->source) {
+    case Source::kOctoMap: {
+      const auto& tree = *impl_->tree;
+      const double res = tree.getResolution();
+      const int depth = static_cast<int>(tree.getTreeDepth());
+      const double centre_key = static_cast<double>(1u << (depth - 1));
+      for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+        if (!tree.isNodeOccupied(*it)) continue;
+        const octomap::OcTreeKey key = it.getIndexKey();
+        const double size =
+            res * static_cast<double>(1u << (depth - static_cast<int>(it.getDepth())));
+        const mrpt::math::TPoint3D lo{(key[0] - centre_key) * res, (key[1] - centre_key) * res,
+                                      (key[2] - centre_key) * res};
+        add(lo, {lo.x + size, lo.y + size, lo.z + size});
+      }
+      break;
+    }
+    case Source::kPointCloud:
+      for (const auto& p : impl_->points) add(p, p);
+      break;
+    case Source::kPrimitives:
+      for (const auto& p : impl_->primitives.primitives()) {
+        const auto b = p.boundingBox();
+        add(b.min, b.max);
+      }
+      break;
+  }
+  if (any) box = bb;
+  return any;
+}
+
+GridGeometry WorldMap::gridGeometry(const RasterOptions& options,
+                                    const FlightEnvelope* envelope) const {
   options.validate("raster options");
   const double r = options.resolution;
   mrpt::math::TPoint3D lo = impl_->bounds.min, hi = impl_->bounds.max;
@@ -344,12 +385,42 @@ GridGeometry WorldMap::gridGeometry(const RasterOptions& options) const {
     lo = options.region_min;
     hi = options.region_max;
   }
+  bool content_box = false;  // the region holds the content box (a cloud: points on its faces)
+  if (options.region == RasterOptions::Region::kContent) {
+    const double inf = std::numeric_limits<double>::infinity();
+    const double z_lo = envelope ? envelope->box.min.z - options.content_margin : -inf;
+    const double z_hi = envelope ? envelope->box.max.z + options.content_margin : inf;
+    mrpt::math::TBoundingBox c;
+    const bool has_content = contentBounds(c, z_lo, z_hi);
+    if (has_content || envelope) {
+      // The envelope counts within the map's bounds in x and y (outside them, no field is
+      // needed: the map says nothing there), and over its whole altitude band in z.
+      FlightEnvelope e;
+      if (envelope) {
+        const auto& m = impl_->bounds;
+        e.box = envelope->box;
+        e.box.min.x = std::clamp(e.box.min.x, m.min.x, m.max.x);
+        e.box.max.x = std::clamp(e.box.max.x, m.min.x, m.max.x);
+        e.box.min.y = std::clamp(e.box.min.y, m.min.y, m.max.y);
+        e.box.max.y = std::clamp(e.box.max.y, m.min.y, m.max.y);
+      }
+      auto bb = has_content ? c : e.box;
+      if (envelope) {
+        bb = bb.unionWith(e.box);
+        bb.min.z = std::max(bb.min.z, z_lo);
+        bb.max.z = std::min(bb.max.z, z_hi);
+      }
+      lo = bb.min;
+      hi = bb.max;
+      content_box = has_content;
+    }
+  }
   auto snapDown = [r](double v) { return std::floor(v / r + kFaceTol) * r; };
   auto snapUp = [r](double v) { return std::ceil(v / r - kFaceTol) * r; };
   const mrpt::math::TPoint3D a{snapDown(lo.x), snapDown(lo.y), snapDown(lo.z)};
   // A point cloud's extreme points lie on its bounds: keep the cells that hold them.
-  const bool keep_max =
-      impl_->source == Source::kPointCloud && options.region == RasterOptions::Region::kMap;
+  const bool keep_max = impl_->source == Source::kPointCloud &&
+                        (options.region == RasterOptions::Region::kMap || content_box);
   auto upper = [&](double v, double lower) {
     return std::max(keep_max ? (std::floor(v / r) + 1) * r : snapUp(v), lower + r);
   };
@@ -362,8 +433,9 @@ GridGeometry WorldMap::gridGeometry(const RasterOptions& options) const {
   }
 }
 
-OccupancyGrid WorldMap::rasterize(const RasterOptions& options, FloorDetection* floor) const {
-  const GridGeometry g = gridGeometry(options);
+OccupancyGrid WorldMap::rasterize(const RasterOptions& options, FloorDetection* floor,
+                                  const FlightEnvelope* envelope) const {
+  const GridGeometry g = gridGeometry(options, envelope);
   const double r = g.resolution;
   OccupancyGrid grid(g, OccupancyGrid::kUnknown);
   switch (impl_->source) {
@@ -390,6 +462,16 @@ OccupancyGrid WorldMap::rasterize(const RasterOptions& options, FloorDetection* 
     for (std::size_t idx = 0; idx < g.size(); ++idx)
       if (grid.cellAtIndex(idx) == OccupancyGrid::kUnknown)
         grid.setCellAtIndex(idx, OccupancyGrid::kOccupied);
+  mrpt::math::TBoundingBox content;
+  if (options.unknown_auto && contentBounds(content)) {
+    int lo[3], hi[3];
+    if (centreBox(g, content, lo, hi))
+      for (int k = lo[2]; k <= hi[2]; ++k)
+        for (int j = lo[1]; j <= hi[1]; ++j)
+          for (int i = lo[0]; i <= hi[0]; ++i)
+            if (grid.cell(i, j, k) == OccupancyGrid::kUnknown)
+              grid.setCell(i, j, k, OccupancyGrid::kOccupied);
+  }
   // A voxel that reaches below the height is freed: its lower face, not its centre, is compared.
   const std::size_t layer = static_cast<std::size_t>(g.nx) * g.ny;
   for (int k = 0; k < g.nz && g.min.z + k * r < options.ignore_below_z - kFaceTol * r; ++k)

@@ -7,6 +7,7 @@
 #include <cinechaser/world/RasterOptions.h>
 #include <mrpt/math/TBoundingBox.h>
 
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -23,6 +24,13 @@ namespace cinechaser {
 class MapLoadError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+/// The space a run flies in, which its fields must cover (built by the scenario from the target's
+/// path, the chaser's start and reach, and the preplanner's altitude band).
+struct FlightEnvelope {
+  mrpt::math::TBoundingBox box;  ///< [m] xy: the target's path and the chaser's reach; z: the
+                                 ///< altitude band (the target's and the viewpoints' heights)
 };
 
 /// An immutable world map (cheap to copy: copies share the data). Rasterisation rules:
@@ -83,14 +91,25 @@ class WorldMap {
   /// The primitives (empty unless source() == kPrimitives).
   const PrimitiveWorld& primitives() const;
 
+  /// [m] box of the occupied content (occupied leaves, points, solids) that overlaps the heights
+  /// [z_lo, z_hi], cut to them; false when there is none.
+  bool contentBounds(mrpt::math::TBoundingBox& box,
+                     double z_lo = -std::numeric_limits<double>::infinity(),
+                     double z_hi = std::numeric_limits<double>::infinity()) const;
   /// The grid RasterOptions describe (region snapped outwards to multiples of resolution,
   /// so that voxels align with an octomap's leaves of the same size). Throws as rasterize().
-  GridGeometry gridGeometry(const RasterOptions& options) const;
+  /// region = content: the box of the content within the envelope's heights grown by
+  /// content_margin, joined with the envelope (its x and y clamped to the map's bounds) and cut
+  /// to those heights; without an envelope, the box of all the content; the map's bounds when
+  /// there is neither content nor envelope.
+  GridGeometry gridGeometry(const RasterOptions& options,
+                            const FlightEnvelope* envelope = nullptr) const;
   /// The dense 3-state grid (rules in the class comment). Throws ConfigError when options
   /// fail validate(), std::invalid_argument (naming the map, the grid size and the bytes) when
   /// the grid would exceed options.max_memory_gb (see GridGeometry::covering). With
   /// ignore_below_z = auto, `floor` (if given) receives what detectFloor found.
-  OccupancyGrid rasterize(const RasterOptions& options, FloorDetection* floor = nullptr) const;
+  OccupancyGrid rasterize(const RasterOptions& options, FloorDetection* floor = nullptr,
+                          const FlightEnvelope* envelope = nullptr) const;
 
   struct Impl;
 
