@@ -68,7 +68,7 @@ const char* signalName(int s) {
 void writeDefaults(const std::string& path) {
   mrpt::config::CConfigFileMemory cfg;
   MapSourceOptions().saveToConfigFile(cfg, "world");
-  RasterOptions().saveToConfigFile(cfg, "world.collision");
+  RasterOptions::collisionDefaults().saveToConfigFile(cfg, "world.collision");
   RasterOptions::visibilityDefaults().saveToConfigFile(cfg, "world.visibility");
   TargetOptions().saveToConfigFile(cfg, "target");
   CameraOptions().saveToConfigFile(cfg, "camera");
@@ -140,6 +140,7 @@ int main(int argc, char** argv) {
                     sc.target.endTime() - sc.target.startTime());
         std::printf("  start-up: scenario and fields loaded in %.2f s, peak memory %.0f MB\n",
                     load_s.count(), peakResidentMemoryMb());
+        for (const auto& w : sc.warnings) std::printf("  warning: %s\n", w.c_str());
         std::fflush(stdout);
         current = sc.name;
         const bool show = !quiet.getValue() && sc.simulation.harness.progress;

@@ -29,7 +29,7 @@ void writeDefaults(const std::string& path) {
   PlaybackMapOptions().saveToConfigFile(cfg, "playback.map");
   PlaybackOctoMapOptions().saveToConfigFile(cfg, "playback.octomap");
   MapSourceOptions().saveToConfigFile(cfg, "world");
-  RasterOptions().saveToConfigFile(cfg, "world.collision");
+  RasterOptions::collisionDefaults().saveToConfigFile(cfg, "world.collision");
   RasterOptions::visibilityDefaults().saveToConfigFile(cfg, "world.visibility");
   LaserScanMapOptions().saveToConfigFile(cfg, "laser_map");
   CameraOptions().saveToConfigFile(cfg, "camera");
@@ -121,6 +121,7 @@ int main(int argc, char** argv) {
           ps.scenario.world_description.c_str());
       std::printf("  start-up: sequence and fields loaded in %.2f s, peak memory %.0f MB\n",
                   load_s.count(), peakResidentMemoryMb());
+      for (const auto& w : ps.scenario.warnings) std::printf("  warning: %s\n", w.c_str());
       std::fflush(stdout);
       const bool show = !quiet.getValue() && ps.playback.harness.progress;
       PlaybackOutput r = runPlayback(ps, out_dir.getValue(), [&](double t, double total) {

@@ -225,7 +225,7 @@ TEST(HostileInput, GridsBeyondTheMemoryBudgetAreRefusedNamingTheKeyAndSize) {
                  {"[world.collision]", "cells", "GB"}, 60);
   expectRejected(write("budget.ini", base + "[world.visibility]\nresolution = 0.01\n"
                                             "max_memory_gb = 0.1\n"),
-                 {"[world.visibility]", "max_memory_gb = 0.1", "800 x 800 x 420", "GB"}, 60);
+                 {"[world.visibility]", "max_memory_gb = 0.1", "800 x 800 x 450", "GB"}, 60);
   std::string bt = read(kSource + "/fuzz/corpus/octomap/small.bt");
   ASSERT_NE(bt.find("res 0.2\n"), std::string::npos);
   bt.replace(bt.find("res 0.2\n"), 8, "res 1e7\n");
@@ -330,15 +330,59 @@ TEST(RunVerdict, ChaserStartOutsideTheMapFails) {
                 "failed", 3);
 }
 
-TEST(RunVerdict, ChaserStartInAWallFails) {
-  // Inside the wall is a collision from the first sample: the collision exit status (2) wins.
-  expectVerdict(shortChase("verdict_start_in_wall", kInsideRoute, "chaser_start = 2 2 1\n"),
-                "failed", 2);
+TEST(RunVerdict, ChaserStartInAWallIsRefusedBeforeTheRun) {
+  expectRejected(shortChase("verdict_start_in_wall", kInsideRoute, "chaser_start = 2 2 1\n"),
+                 {"[simulation] chaser_start = 2 2 1", "inside an obstacle", "give a free point"});
 }
 
-TEST(RunVerdict, TargetPathLeavingTheMapFails) {
-  expectVerdict(shortChase("verdict_target_leaves", "-2.5 -2.5 0.3; -6 -2.5 0.3; -20 -2.5 0.3"),
-                "failed", 3);
+TEST(RunVerdict, TargetPathMostlyOutsideTheMapIsRefusedBeforeTheRun) {
+  expectRejected(shortChase("verdict_target_leaves", "-2.5 -2.5 0.3; -6 -2.5 0.3; -20 -2.5 0.3"),
+                 {"the target's frame disagrees with the map", "outside the map's bounds",
+                  "[target] waypoints"});
+}
+
+TEST(RunVerdict, TargetPathBrieflyLeavingTheMapIsAWarningThatDegradesTheVerdict) {
+  const std::string ini = shortChase("verdict_target_brief", "-3 -2.5 0.3; 4.6 -2.5 0.3");
+  const std::string out = dir() + "/out_verdict_target_brief";
+  fs::remove_all(out);
+  const AppRun r = runApp(ini + " --output-dir " + out + " -q");
+  EXPECT_NE(r.output.find("warning: the target's path lies outside the map's bounds"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("warning before the run: the target's path lies outside"),
+            std::string::npos)
+      << r.output;
+  const std::string json = read(out + "/verdict_target_brief/metrics.json");
+  EXPECT_EQ(json.find("\"verdict\": \"ok\""), std::string::npos) << json;
+  EXPECT_NE(json.find("warning before the run"), std::string::npos) << json;
+  const std::string csv = read(out + "/verdict_target_brief/metrics.csv");
+  EXPECT_EQ(csv.rfind("run,verdict,verdict_reasons,", 0), 0u) << csv;
+  EXPECT_NE(csv.find("warning before the run"), std::string::npos) << csv;
+}
+
+TEST(RunVerdict, ASuiteReportsEachRunAndExitsNonZeroWhenOneFailed) {
+  shortChase("suite_ok", kInsideRoute);
+  shortChase("suite_failed", kInsideRoute, "chaser_start = 30 30 2\n");
+  const std::string suite = write("verdict_suite.ini",
+                                  "[suite]\nscenarios = suite_ok.ini suite_failed.ini\n"
+                                  "labels = good bad\n");
+  const std::string out = dir() + "/out_verdict_suite";
+  fs::remove_all(out);
+  const AppRun r = runApp(suite + " --output-dir " + out + " -q");
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  // One verdict line per run, in order, then the summary's verdict row and the failed run named.
+  const auto first = r.output.find("verdict: ok");
+  const auto second = r.output.find("verdict: failed");
+  EXPECT_NE(first, std::string::npos) << r.output;
+  EXPECT_NE(second, std::string::npos) << r.output;
+  EXPECT_LT(first, second) << r.output;
+  EXPECT_NE(r.output.find("| verdict | ok | failed |"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("1 of 2 run(s) failed (verdict failed): bad"), std::string::npos)
+      << r.output;
+  EXPECT_NE(read(out + "/summary.csv").find("verdict,ok,failed"), std::string::npos)
+      << read(out + "/summary.csv");
+  EXPECT_NE(read(out + "/good/metrics.csv").find(",ok,"), std::string::npos);
+  EXPECT_NE(read(out + "/bad/metrics.csv").find(",failed,"), std::string::npos);
 }
 
 TEST(Interrupt, SigintAndSigtermLeaveCompleteOutputsOrNoneAndSaySo) {

@@ -174,6 +174,25 @@ TEST(RunOutputs, MetricsCsvAndMarkdown) {
   EXPECT_EQ(table_rows, 2 + 12 + 4);
 }
 
+TEST(RunOutputs, MetricsCsvCarriesTheVerdictAndItsReasons) {
+  const RunMetrics m = computeMetrics(testing::syntheticRun());
+  RunVerdict v;
+  v.level = VerdictLevel::kDegraded;
+  v.reasons = {"7 of 20 replans failed", "warning before the run: target, inside \"walls\""};
+  const auto rows = parseCsv(metricsCsvText(m, "A", &v));
+  ASSERT_EQ(rows.size(), 2u);
+  ASSERT_EQ(rows[0].size(), 3u + 12u + 12u);
+  ASSERT_EQ(rows[1].size(), rows[0].size());
+  EXPECT_EQ(rows[0][1], "verdict");
+  EXPECT_EQ(rows[0][2], "verdict_reasons");
+  EXPECT_EQ(rows[1][1], "degraded");
+  EXPECT_EQ(rows[1][2], v.reasons[0] + "; " + v.reasons[1]);  // comma and quotes survive
+  const RunVerdict ok;
+  const auto ok_rows = parseCsv(metricsCsvText(m, "A", &ok));
+  EXPECT_EQ(ok_rows[1][1], "ok");
+  EXPECT_EQ(ok_rows[1][2], "");
+}
+
 TEST(SummaryTable, ShapedLikeTableOne) {
   RunMetrics a, b;
   a.target_mean_speed_mps = 0.36;

@@ -81,11 +81,12 @@ class PlaybackTest : public ::testing::Test {
 
 template <typename Archive>
 void writeRobotPose(Archive& ar, int k, const std::string& label,
-                    mrpt::obs::CSensoryFrame* frame = nullptr) {
+                    mrpt::obs::CSensoryFrame* frame = nullptr,
+                    const mrpt::math::TPoint3D& shift = {0, 0, 0}) {
   auto o = mrpt::obs::CObservationRobotPose::Create();
   o->sensorLabel = label;
   o->timestamp = stampOf(k);
-  const auto p = truth(k);
+  const auto p = truth(k) + shift;
   o->pose.mean = mrpt::poses::CPose3D(p.x, p.y, p.z, 0, 0, 0);
   if (frame)
     frame->insert(o);
@@ -93,13 +94,14 @@ void writeRobotPose(Archive& ar, int k, const std::string& label,
     ar << *o;
 }
 
-/// Observations format: the target's CObservationRobotPose (label "target") and, interleaved,
-/// another robot's (label "other").
-void writeObservationsFormat(const std::string& path) {
+/// Observations format: the target's CObservationRobotPose (label "target", its truth moved by
+/// `shift`) and, interleaved, another robot's (label "other").
+void writeObservationsFormat(const std::string& path,
+                             const mrpt::math::TPoint3D& shift = {0, 0, 0}) {
   mrpt::io::CFileGZOutputStream f(path);
   auto ar = mrpt::serialization::archiveFrom(f);
   for (int k = 0; k < kObservations; ++k) {
-    writeRobotPose(ar, k, "target");
+    writeRobotPose(ar, k, "target", nullptr, shift);
     writeRobotPose(ar, k, "other");
   }
 }
@@ -319,6 +321,41 @@ TEST_F(PlaybackTest, NoTargetObservationsIsAClearError) {
   }
 }
 
+TEST_F(PlaybackTest, ObservationsInAnotherFrameThanTheMapAreAnError) {
+  // The target's poses in an odometry frame 10 m away from the map's: every one outside it.
+  const std::string rawlog = (dir_ / "shifted.rawlog").string();
+  writeObservationsFormat(rawlog, {10, 0, 0});
+  try {
+    loadPlaybackScenario(writeIni(rawlog, "source = robot_pose\nsensor_label = target"));
+    ADD_FAILURE() << "no error for observations outside the map";
+  } catch (const ConfigError& e) {
+    const std::string w = e.what();
+    for (const char* part :
+         {"the target's frame disagrees with the map", "outside the map's bounds", "(100 %)",
+          "[playback.robot] path", "pf-localization"})
+      EXPECT_NE(w.find(part), std::string::npos) << part << " not in: " << w;
+  }
+}
+
+TEST_F(PlaybackTest, ObservationsThroughAnObstacleAreAWarningInTheVerdict) {
+  // Moved onto y = 0.4, the target walks through the pillar (|x| <= 0.6) for 1.2 m of 5.4 m.
+  const std::string rawlog = (dir_ / "through.rawlog").string();
+  writeObservationsFormat(rawlog, {0, 2.4, 0});
+  const PlaybackScenario ps =
+      loadPlaybackScenario(writeIni(rawlog, "source = robot_pose\nsensor_label = target"));
+  ASSERT_EQ(ps.scenario.warnings.size(), 1u);
+  const std::string& w = ps.scenario.warnings[0];
+  EXPECT_NE(w.find("inside obstacles for 2"), std::string::npos) << w;  // 20-24 %
+  EXPECT_NE(w.find("[playback.target] source, z_offset"), std::string::npos) << w;
+  const RunRecord rec = replay(ps);
+  ASSERT_EQ(rec.warnings, ps.scenario.warnings);
+  const RunVerdict v = computeVerdict(rec, computeMetrics(rec));
+  EXPECT_NE(v.level, VerdictLevel::kOk);
+  EXPECT_NE(v.summary().find("warning before the run: the target's path lies inside obstacles"),
+            std::string::npos)
+      << v.summary();
+}
+
 TEST_F(PlaybackTest, UnknownSectionsAndKeysAreErrors) {
   const std::string rawlog = (dir_ / "obs.rawlog").string();
   writeObservationsFormat(rawlog);
@@ -363,12 +400,24 @@ TEST_F(PlaybackTest, ThreeDScansBuildAnOctoMapWithTheWallAndFreeSpace) {
         pts->insertPoint(3.5f, static_cast<float>(y), static_cast<float>(z - 1.0));
     pc.pointcloud = pts;
     ar << pc;
-    for (int k = 0; k < kObservations; ++k) writeRobotPose(ar, k, "target");
+    // The same wall seen from 3 m further back, so that the rays cover the target's path.
+    auto back = mrpt::maps::CSimplePointsMap::Create();
+    for (std::size_t i = 0; i < pts->size(); ++i) {
+      float x, y, z;
+      pts->getPoint(i, x, y, z);
+      back->insertPoint(x + 3.0f, y, z);
+    }
+    pc.sensorPose = mrpt::poses::CPose3D(-3, 0, 1, 0, 0, 0);
+    pc.pointcloud = back;
+    ar << pc;
+    // The target walks along y = 0 at z = 0.95, where the rays crossed.
+    for (int k = 0; k < kObservations; ++k) writeRobotPose(ar, k, "target", nullptr, {0, 2, 0});
   }
   const std::string ini = writeIni(rawlog, "source = robot_pose\nsensor_label = target",
                                    "[playback.octomap]\nresolution = 0.1\nmax_range = 8\n");
-  const PlaybackScenario ps = loadPlaybackScenario(ini, {"playback.map.source=scans_3d"});
-  EXPECT_EQ(ps.stats.scans_3d_inserted, 1u);
+  const PlaybackScenario ps =
+      loadPlaybackScenario(ini, {"playback.map.source=scans_3d", "playback.target.z_offset=0.95"});
+  EXPECT_EQ(ps.stats.scans_3d_inserted, 2u);
   const OccupancyGrid& g = ps.scenario.collision_grid;
   EXPECT_EQ(g.cellAt({3.5, 0.0, 1.0}), OccupancyGrid::kOccupied);  // the wall
   EXPECT_EQ(g.cellAt({1.5, 0.0, 1.0}), OccupancyGrid::kFree);      // a ray crossed it

@@ -19,7 +19,7 @@ std::vector<std::string> writeRunOutputFolder(const std::string& dir, const RunR
   const RunMetrics m = computeMetrics(run);
   const RunVerdict verdict = computeVerdict(run, m);
   writeMetricsJson(written.emplace_back(path(kMetricsJsonFile)), m, run.name, &verdict);
-  writeMetricsCsv(written.emplace_back(path(kMetricsCsvFile)), m, run.name);
+  writeMetricsCsv(written.emplace_back(path(kMetricsCsvFile)), m, run.name, &verdict);
   writeMetricsMarkdown(written.emplace_back(path(kMetricsMarkdownFile)), m, run.name, &verdict);
   writeSamplesCsv(written.emplace_back(path(kSamplesCsvFile)), run);
   writeReplansCsv(written.emplace_back(path(kReplansCsvFile)), run);

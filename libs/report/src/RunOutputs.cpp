@@ -100,8 +100,17 @@ std::string metricsJsonText(const RunMetrics& m, const std::string& run_name,
   return s;
 }
 
-std::string metricsCsvText(const RunMetrics& m, const std::string& run_name) {
+std::string metricsCsvText(const RunMetrics& m, const std::string& run_name,
+                           const RunVerdict* verdict) {
   std::string head = "run", row = textformat::csvField(run_name);
+  if (verdict) {
+    std::string reasons;
+    for (std::size_t i = 0; i < verdict->reasons.size(); ++i)
+      reasons += (i == 0 ? "" : "; ") + verdict->reasons[i];
+    head += ",verdict,verdict_reasons";
+    row +=
+        "," + textformat::csvField(toString(verdict->level)) + "," + textformat::csvField(reasons);
+  }
   for (const auto& f : scalarFields(m)) {
     head += "," + f.key;
     row += "," + formatDouble(f.value);
@@ -166,8 +175,9 @@ void writeMetricsJson(const std::string& path, const RunMetrics& m, const std::s
                       const RunVerdict* verdict) {
   writeFileAtomic(path, metricsJsonText(m, run_name, verdict));
 }
-void writeMetricsCsv(const std::string& path, const RunMetrics& m, const std::string& run_name) {
-  writeFileAtomic(path, metricsCsvText(m, run_name));
+void writeMetricsCsv(const std::string& path, const RunMetrics& m, const std::string& run_name,
+                     const RunVerdict* verdict) {
+  writeFileAtomic(path, metricsCsvText(m, run_name, verdict));
 }
 void writeMetricsMarkdown(const std::string& path, const RunMetrics& m, const std::string& run_name,
                           const RunVerdict* verdict) {

@@ -15,6 +15,7 @@ RunRecord replay(const PlaybackScenario& ps, const ProgressCallback& progress) {
   rec.name = sc.name;
   rec.start = obs.front().stamp;
   rec.via_points = sc.via_points;
+  rec.warnings = sc.warnings;
   const double h = sc.chase.pipeline.target_height;
   const double dt = ho.dt;
   const double t_end = secondsBetween(rec.start, obs.back().stamp) + ps.playback.tail;

@@ -4,6 +4,7 @@
 #include <cinechaser/io/TrajectoryFiles.h>
 #include <cinechaser/simulation/PlaybackFloorPath.h>
 #include <cinechaser/simulation/PlaybackScenario.h>
+#include <cinechaser/simulation/ScenarioChecks.h>
 #include <cinechaser/world/WorldMap.h>
 #include <mrpt/maps/COctoMap.h>
 #include <mrpt/math/wrap2pi.h>
@@ -420,7 +421,19 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path,
   }
   ps.robot_path = robot;
 
-  // The map and the fields.
+  // The target observations (a planned path needs the collision grid: after the fields).
+  const bool planned = ps.target.source == PlaybackTargetOptions::Source::kPlanned;
+  if (!planned)
+    ps.observations = filterObservations(targetCandidates(ps, rc, robot, ps.stats), ps.playback,
+                                         ps.target, ps.stats);
+  const auto noObservations = [&] {
+    if (ps.observations.empty())
+      throw InputFileError(ps.rawlog_path.empty() ? ini_path : ps.rawlog_path,
+                           noObservationMessage(ps, rc, robot, ps.stats));
+  };
+  if (!planned) noObservations();
+
+  // The map and the fields, over the target's path (or the planned path's waypoints).
   if (ps.map.source == PlaybackMapOptions::Source::kLaserScans) {
     sc.collision_grid = builder->grid();
     sc.visibility_grid = sc.collision_grid;
@@ -430,20 +443,27 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path,
        << g.nz << " at " << g.resolution << " m, ICP " << (laser_opts.use_icp ? "on" : "off")
        << ")";
     sc.world_description = os.str();
+    sc.map_bounds = {g.min, g.max()};
   } else {
+    std::vector<mrpt::math::TPoint3D> path;
+    if (planned) {
+      path = parsePointList(ps.target.waypoints, "playback.target", "waypoints");
+      for (auto& w : path) w.z += ps.target.z_offset;
+    } else {
+      for (const auto& o : ps.observations) path.push_back(o.position);
+    }
+    const FlightEnvelope envelope = flightEnvelope(path, sc.chase, ps.playback.harness);
     rasterizeWorld(ps.map.source == PlaybackMapOptions::Source::kWorld
                        ? WorldMap::fromConfig(cfg, "world", dirOf(ini_path))
                        : octoMapFromScans(rc, robot, octo_opts, ps.stats, ps.rawlog_path),
-                   cfg, sc);
+                   cfg, sc, &envelope);
   }
   computeFields(sc, ps.map.source == PlaybackMapOptions::Source::kLaserScans);
-
-  // The target observations.
-  ps.observations = filterObservations(targetCandidates(ps, rc, robot, ps.stats), ps.playback,
-                                       ps.target, ps.stats);
-  if (ps.observations.empty())
-    throw InputFileError(ps.rawlog_path.empty() ? ini_path : ps.rawlog_path,
-                         noObservationMessage(ps, rc, robot, ps.stats));
+  if (planned) {
+    ps.observations = filterObservations(targetCandidates(ps, rc, robot, ps.stats), ps.playback,
+                                         ps.target, ps.stats);
+    noObservations();
+  }
   sc.target = PiecewiseLinearTrajectory::fromTimedPoints(ps.observations);
   if (ps.playback.via_points == "auto") {
     sc.via_points = placeViaPoints(ps.observations, ps.via_point_placement);
@@ -451,6 +471,14 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path,
   } else {
     sc.via_points = parsePointList(ps.playback.via_points, "playback", "via_points");
   }
+  CheckKeys keys;
+  keys.run_section = "playback";
+  keys.target_keys = "[playback.target] source, z_offset";
+  keys.frame_keys =
+      "[playback.robot] path (file: poses in the map's frame, e.g. from MRPT's pf-localization) "
+      "or [playback.map] source";
+  const auto found = checkBeforeRun(sc, ps.playback.harness, keys);
+  sc.warnings.insert(sc.warnings.end(), found.begin(), found.end());
   sc.config.setContent(cfg.getContent());
   return ps;
 }

@@ -72,6 +72,7 @@ RunVerdict computeVerdict(const RunRecord& run, const RunMetrics& m, const Verdi
       degraded.push_back(what);
   }
   if (m.collisions > 0) failed.push_back(std::to_string(m.collisions) + " collision(s)");
+  for (const auto& w : run.warnings) degraded.push_back("warning before the run: " + w);
 
   RunVerdict v;
   if (!failed.empty()) {

@@ -1,7 +1,9 @@
 #include <cinechaser/io/AtomicFile.h>
 #include <cinechaser/io/TrajectoryFiles.h>
+#include <cinechaser/prediction/PredictionEvaluation.h>
 #include <cinechaser/simulation/ReactiveTarget.h>
 #include <cinechaser/simulation/Scenario.h>
+#include <cinechaser/simulation/ScenarioChecks.h>
 #include <cinechaser/simulation/ScriptedTarget.h>
 #include <cinechaser/world/WorldMap.h>
 
@@ -75,7 +77,9 @@ PiecewiseLinearTrajectory targetMotion(const TargetOptions& t, const std::string
                               ? readTrajectoryPoseInterpolator(path)
                               : readTrajectoryRawlog(path, t.sensor_label);
   if (pts.empty()) throw ConfigError("[target] file = " + path + ": no trajectory points");
-  return PiecewiseLinearTrajectory::fromTimedPoints(pts);
+  TimedPoints lifted = pts;
+  for (auto& p : lifted) p.position.z += t.z_offset;
+  return PiecewiseLinearTrajectory::fromTimedPoints(lifted);
 }
 
 // Coordinates far outside the map (a typo, 1e200 in a CSV) make every line-of-sight and distance
@@ -83,24 +87,26 @@ PiecewiseLinearTrajectory targetMotion(const TargetOptions& t, const std::string
 // kTargetMapMargin on every side.
 constexpr double kTargetMapMargin = 100.0;  // [m]
 
-void requireTargetNearMap(const PiecewiseLinearTrajectory& target, const GridGeometry& g,
+void requireTargetNearMap(const std::vector<mrpt::math::TPoint3D>& points,
+                          const std::vector<double>& times, const mrpt::math::TBoundingBox& g,
                           const TargetOptions& t) {
-  const auto hi = g.max();
+  const auto hi = g.max;
   const auto near = [&](double v, double a, double b) {
     return v >= a - kTargetMapMargin && v <= b + kTargetMapMargin;
   };
-  for (std::size_t i = 0; i < target.size(); ++i) {
-    const auto& p = target.points()[i];
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const auto& p = points[i];
     if (near(p.x, g.min.x, hi.x) && near(p.y, g.min.y, hi.y) && near(p.z, g.min.z, hi.z)) continue;
     std::ostringstream os;
     os << "[target] "
        << (t.type == TargetOptions::Type::kScripted || t.type == TargetOptions::Type::kMrptNav
                ? "waypoints"
                : "file = " + t.file)
-       << ": point " << i + 1 << " (t = " << target.times()[i] << " s) at (" << p.x << ", " << p.y
-       << ", " << p.z << ") is more than " << kTargetMapMargin << " m outside the map's grid ("
-       << g.min.x << ", " << g.min.y << ", " << g.min.z << ") .. (" << hi.x << ", " << hi.y << ", "
-       << hi.z << ")";
+       << ": point " << i + 1;
+    if (i < times.size()) os << " (t = " << times[i] << " s)";
+    os << " at (" << p.x << ", " << p.y << ", " << p.z << ") is more than " << kTargetMapMargin
+       << " m outside the map's bounds (" << g.min.x << ", " << g.min.y << ", " << g.min.z
+       << ") .. (" << hi.x << ", " << hi.y << ", " << hi.z << ")";
     throw ConfigError(os.str());
   }
 }
@@ -112,7 +118,7 @@ const std::vector<std::string>& scenarioSections() {
     std::vector<std::string> v = {
         "scenario",        "world",    "world.collision", "world.visibility", "target",
         "target.mrpt_nav", "camera",   "simulation",      "pipeline",         "prediction",
-        "preplanner",      "smoother", "navigator"};
+        "preplanner",      "smoother", "navigator",       "via_points"};
     const auto& mrpt =
         reactiveNavigationSections();  // read by MRPT itself for [target] type = mrpt_nav
     v.insert(v.end(), mrpt.begin(), mrpt.end());
@@ -163,14 +169,34 @@ void loadChaseSections(const mrpt::config::CConfigFileBase& cfg, Scenario& sc) {
   loadOptionsStrict(sc.navigator, cfg, "navigator");
 }
 
-void rasterizeWorld(const WorldMap& world, const mrpt::config::CConfigFileBase& cfg, Scenario& sc) {
-  RasterOptions rc, rv = RasterOptions::visibilityDefaults();
+FlightEnvelope flightEnvelope(const std::vector<mrpt::math::TPoint3D>& path,
+                              const ChaseOptions& chase, const HarnessOptions& harness) {
+  const auto& pp = chase.preplanner;
+  auto box = mrpt::math::TBoundingBox::PlusMinusInfinity();
+  for (const auto& p : path) box.updateWithPoint(p);
+  if (path.empty()) throw std::invalid_argument("flightEnvelope: the target's path holds no point");
+  const double reach = std::max(pp.d_u, harness.start_distance) + kEnvelopeSlack;
+  const double top = std::min(pp.max_altitude, box.max.z + chase.pipeline.target_height + pp.d_u);
+  FlightEnvelope e;
+  e.box.min = {box.min.x - reach, box.min.y - reach, std::min(box.min.z, pp.min_altitude)};
+  e.box.max = {box.max.x + reach, box.max.y + reach, std::max(top, box.max.z)};
+  if (harness.chaser_start != "behind") {
+    const auto start = parsePointList(harness.chaser_start, "simulation", "chaser_start").at(0);
+    e.box = e.box.unionWith({start, start});
+  }
+  return e;
+}
+
+void rasterizeWorld(const WorldMap& world, const mrpt::config::CConfigFileBase& cfg, Scenario& sc,
+                    const FlightEnvelope* envelope) {
+  RasterOptions rc = RasterOptions::collisionDefaults(), rv = RasterOptions::visibilityDefaults();
   loadOptionsStrict(rc, cfg, "world.collision");
   loadOptionsStrict(rv, cfg, "world.visibility");
   sc.world_description = world.description();
+  sc.map_bounds = world.bounds();
   const auto rasterize = [&](const RasterOptions& o, const char* section, FloorDetection* floor) {
     try {
-      return world.rasterize(o, floor);
+      return world.rasterize(o, floor, envelope);
     } catch (const std::invalid_argument& e) {
       std::ostringstream os;
       os << "[" << section << "] resolution = " << o.resolution
@@ -218,29 +244,58 @@ Scenario loadScenario(const mrpt::config::CConfigFileMemory& cfg, const std::str
   loadOptionsStrict(sc.simulation, cfg, "simulation");
   loadOptionsStrict(sc.target_options, cfg, "target");
 
-  rasterizeWorld(WorldMap::fromConfig(cfg, "world", base_dir), cfg, sc);
-  computeFields(sc);
-
-  sc.target = targetMotion(sc.target_options, base_dir, cfg, sc.collision_grid);
-  requireTargetNearMap(sc.target, sc.collision_grid.geometry(), sc.target_options);
-  sc.via_points = parsePointList(sc.target_options.via_points, "target", "via_points");
-  if (sc.via_points.empty() && (sc.target_options.type == TargetOptions::Type::kScripted ||
-                                sc.target_options.type == TargetOptions::Type::kMrptNav)) {
+  const WorldMap world = WorldMap::fromConfig(cfg, "world", base_dir);
+  const std::string& via = sc.target_options.via_points;
+  const bool from_waypoints = sc.target_options.type == TargetOptions::Type::kScripted ||
+                              sc.target_options.type == TargetOptions::Type::kMrptNav;
+  if (via == "auto" && from_waypoints) {
     const auto w = parsePointList(sc.target_options.waypoints, "target", "waypoints");
     sc.via_points.assign(w.begin() + 1, w.end());
+  } else if (via != "auto" && via != "none") {
+    sc.via_points = parsePointList(via, "target", "via_points");
   }
   {
-    const auto& g = sc.collision_grid.geometry();
-    const auto hi = g.max();
+    const auto b = world.bounds();
     for (const auto& v : sc.via_points) {
-      const bool near = v.x >= g.min.x - kTargetMapMargin && v.x <= hi.x + kTargetMapMargin &&
-                        v.y >= g.min.y - kTargetMapMargin && v.y <= hi.y + kTargetMapMargin &&
-                        v.z >= g.min.z - kTargetMapMargin && v.z <= hi.z + kTargetMapMargin;
-      requireOption(
-          near, "target", "via_points", v.asString(),
-          "more than 100 m outside the map's grid " + g.min.asString() + " .. " + hi.asString());
+      const bool near = v.x >= b.min.x - kTargetMapMargin && v.x <= b.max.x + kTargetMapMargin &&
+                        v.y >= b.min.y - kTargetMapMargin && v.y <= b.max.y + kTargetMapMargin &&
+                        v.z >= b.min.z - kTargetMapMargin && v.z <= b.max.z + kTargetMapMargin;
+      requireOption(near, "target", "via_points", v.asString(),
+                    "more than 100 m outside the map's bounds " + b.min.asString() + " .. " +
+                        b.max.asString());
     }
   }
+  // MRPT's navigator drives the target on the collision grid: its envelope is the waypoints'.
+  if (sc.target_options.type == TargetOptions::Type::kMrptNav) {
+    const auto w = parsePointList(sc.target_options.waypoints, "target", "waypoints");
+    requireTargetNearMap(w, {}, world.bounds(), sc.target_options);
+    const FlightEnvelope envelope = flightEnvelope(w, sc.chase, sc.simulation.harness);
+    rasterizeWorld(world, cfg, sc, &envelope);
+    sc.target = targetMotion(sc.target_options, base_dir, cfg, sc.collision_grid);
+  } else {
+    sc.target = targetMotion(sc.target_options, base_dir, cfg, sc.collision_grid);
+    requireTargetNearMap(sc.target.points(), sc.target.times(), world.bounds(), sc.target_options);
+    if (via == "auto") {  // as playback places them along the observed path
+      ViaPointPlacementOptions placement;
+      loadOptionsStrict(placement, cfg, "via_points");
+      TimedPoints path;
+      for (std::size_t i = 0; i < sc.target.size(); ++i)
+        path.push_back({addSeconds(Timestamp{}, sc.target.times()[i]), sc.target.points()[i]});
+      sc.via_points = placeViaPoints(path, placement);
+    }
+    const FlightEnvelope envelope =
+        flightEnvelope(sc.target.points(), sc.chase, sc.simulation.harness);
+    rasterizeWorld(world, cfg, sc, &envelope);
+  }
+  computeFields(sc);
+  CheckKeys keys;
+  keys.target_keys = sc.target_options.type == TargetOptions::Type::kScripted ||
+                             sc.target_options.type == TargetOptions::Type::kMrptNav
+                         ? "[target] waypoints"
+                         : "[target] file, z_offset";
+  keys.frame_keys = keys.target_keys + " (the positions must be in the map's frame)";
+  const auto found = checkBeforeRun(sc, sc.simulation.harness, keys);
+  sc.warnings.insert(sc.warnings.end(), found.begin(), found.end());
   sc.config.setContent(cfg.getContent());
   return sc;
 }

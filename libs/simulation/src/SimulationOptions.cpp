@@ -72,6 +72,12 @@ void TargetOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
   pauses = c.read_string(s, "pauses", pauses);
   file = c.read_string(s, "file", file);
   sensor_label = c.read_string(s, "sensor_label", sensor_label);
+  MRPT_LOAD_CONFIG_VAR(z_offset, double, c, s);
+  if (via_points.find_first_not_of(" \t") == std::string::npos) via_points = "auto";
+}
+
+bool TargetOptions::fromFile() const {
+  return type == Type::kCsv || type == Type::kInterpolator || type == Type::kRawlog;
 }
 
 void TargetOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
@@ -79,13 +85,17 @@ void TargetOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std
              "scripted | csv | interpolator | rawlog | mrpt_nav");
   MRPT_SAVE_CONFIG_VAR_COMMENT(waypoints, "scripted: x y z; x y z; ... [m]");
   MRPT_SAVE_CONFIG_VAR_COMMENT(
-      via_points, "via-points known to the drone (empty: scripted waypoints after the first)");
+      via_points,
+      "auto (scripted: the waypoints after the first; file targets: placed along the path by "
+      "[via_points]) | none | x y z; x y z; ... [m]");
   MRPT_SAVE_CONFIG_VAR_COMMENT(speed, "[m/s] scripted nominal speed");
   MRPT_SAVE_CONFIG_VAR_COMMENT(speed_factors, "scripted per-segment speed multipliers");
   MRPT_SAVE_CONFIG_VAR_COMMENT(pauses, "[s] scripted wait at each waypoint");
   MRPT_SAVE_CONFIG_VAR_COMMENT(file, "csv/interpolator/rawlog trajectory file");
   MRPT_SAVE_CONFIG_VAR_COMMENT(sensor_label,
                                "rawlog: sensor label of the target CObservationRobotPose");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(z_offset,
+                               "[m] csv/interpolator/rawlog: added to the z of every position");
 }
 
 void TargetOptions::validate(const std::string& s) const {
@@ -98,7 +108,12 @@ void TargetOptions::validate(const std::string& s) const {
     requireOption(!file.empty(), s, "file", "(empty)",
                   std::string("is required for type ") + toString(type));
   }
-  parsePointList(via_points, s, "via_points");
+  if (via_points != "auto" && via_points != "none") parsePointList(via_points, s, "via_points");
+  requireOption(std::isfinite(z_offset) && std::fabs(z_offset) <= 1e4, s, "z_offset", z_offset,
+                "must be finite, at most 1e4 m in magnitude");
+  requireOption(z_offset == 0 || fromFile(), s, "z_offset", z_offset,
+                std::string("applies to csv, interpolator and rawlog targets only; a ") +
+                    toString(type) + " target takes its heights from waypoints");
   parseNumberList(speed_factors, s, "speed_factors");
   parseNumberList(pauses, s, "pauses");
 }

@@ -50,6 +50,7 @@ RunRecord simulate(const Scenario& sc, const ProgressCallback& progress,
   rec.name = sc.name;
   rec.start = timestampFromSeconds(1.0e9);  // fixed epoch: runs are reproducible
   rec.via_points = sc.via_points;
+  rec.warnings = sc.warnings;
   const double h = sc.chase.pipeline.target_height;
   const double t_end =
       so.duration > 0 ? so.duration : sc.target.endTime() - sc.target.startTime() + so.tail;

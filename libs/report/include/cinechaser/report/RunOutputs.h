@@ -21,9 +21,12 @@ void writeMetricsJson(const std::string& path, const RunMetrics& m, const std::s
                       const RunVerdict* verdict = nullptr);
 
 /// metrics.csv: a header row of the flattened JSON keys (timing as timing_ms_total_median
-/// etc.) and one row of values; non-finite values as "nan"/"inf".
-std::string metricsCsvText(const RunMetrics& m, const std::string& run_name);
-void writeMetricsCsv(const std::string& path, const RunMetrics& m, const std::string& run_name);
+/// etc.) and one row of values; non-finite values as "nan"/"inf". With a verdict, the columns
+/// "verdict" and "verdict_reasons" (the reasons joined by "; ", quoted as needed) follow "run".
+std::string metricsCsvText(const RunMetrics& m, const std::string& run_name,
+                           const RunVerdict* verdict = nullptr);
+void writeMetricsCsv(const std::string& path, const RunMetrics& m, const std::string& run_name,
+                     const RunVerdict* verdict = nullptr);
 
 /// metrics.md: a Markdown table "| metric | value | unit |", after a "Verdict: ..." line when
 /// a verdict is given.

@@ -48,6 +48,7 @@ struct RunRecord {
   std::vector<TimedPoint> observations;          ///< observations fed to the pipeline
   std::vector<RunSample> samples;                ///< executed chase, equally spaced in t
   std::vector<ReplanRecord> replans;
+  std::vector<std::string> warnings;  ///< found before the run; each makes the verdict degraded
 };
 
 /// Median / 95th percentile / maximum of a series.

@@ -36,8 +36,8 @@ struct RunVerdict {
 
 /// The verdict of a run. failed: no samples; no replan ran; more than half of the replans
 /// failed; the drone never left its start (hover) while the target moved; the target was never
-/// in view; a collision. degraded: more than a fifth of the replans failed, or the target was out
-/// of view more than a quarter of the time.
+/// in view; a collision. degraded: more than a fifth of the replans failed, the target was out
+/// of view more than a quarter of the time, or a warning was found before the run.
 RunVerdict computeVerdict(const RunRecord& run, const RunMetrics& metrics,
                           const VerdictRules& rules = {});
 

@@ -6,6 +6,7 @@
 #include <cinechaser/world/Esdf.h>
 #include <cinechaser/world/OccupancyGrid.h>
 #include <mrpt/config/CConfigFileMemory.h>
+#include <mrpt/math/TBoundingBox.h>
 
 #include <functional>
 #include <map>
@@ -16,6 +17,7 @@
 namespace cinechaser {
 
 class WorldMap;
+struct FlightEnvelope;
 
 /// A fully loaded chase scenario: world, fields, target motion and every option.
 /// INI sections: [scenario] (name), [world] (+ [world.collision], [world.visibility]),
@@ -25,6 +27,8 @@ struct Scenario {
   std::string name;      ///< [scenario] name (default: the file's stem)
   std::string ini_path;  ///< the file it was loaded from
   std::string world_description;
+  mrpt::math::TBoundingBox map_bounds;     ///< [m] the map's bounds (outside: not in the map)
+  std::vector<std::string> warnings;       ///< found before the run (checkBeforeRun, the map)
   OccupancyGrid collision_grid;            ///< rasterised with [world.collision]
   OccupancyGrid visibility_grid;           ///< rasterised with [world.visibility]
   std::shared_ptr<const Esdf> collision;   ///< phi for clearance (floor kept)
@@ -63,9 +67,20 @@ std::string resolveFileOption(
 /// `chase`, [camera] and [navigator] (strict: ConfigError).
 void loadChaseSections(const mrpt::config::CConfigFileBase& cfg, Scenario& scenario);
 
-/// Rasterises `world` with [world.collision] and [world.visibility] into the scenario's grids.
+/// The space a run flies in: the box of `path` (the target's positions) and of the chaser's start
+/// when `harness` gives it as a point, grown in x and y by the chaser's reach (the preplanner's
+/// d_u or the start distance, whichever is larger, plus kEnvelopeSlack); in z from the lowest of
+/// those points and the preplanner's min_altitude to the highest viewpoint (the path's top +
+/// target_height + d_u, at most max_altitude, and at least the chaser's start).
+FlightEnvelope flightEnvelope(const std::vector<mrpt::math::TPoint3D>& path,
+                              const ChaseOptions& chase, const HarnessOptions& harness);
+/// [m] added to the chaser's reach in flightEnvelope (the smoothed path may leave its viewpoints).
+inline constexpr double kEnvelopeSlack = 1.0;
+
+/// Rasterises `world` with [world.collision] and [world.visibility] into the scenario's grids;
+/// region = content (the default) uses `envelope` (see WorldMap::gridGeometry).
 void rasterizeWorld(const WorldMap& world, const mrpt::config::CConfigFileBase& cfg,
-                    Scenario& scenario);
+                    Scenario& scenario, const FlightEnvelope* envelope = nullptr);
 
 /// Computes the scenario's two fields from its grids (one field when `shared_field`: the
 /// visibility field is then the collision field).

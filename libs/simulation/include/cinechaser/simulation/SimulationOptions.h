@@ -40,15 +40,22 @@ struct TargetOptions : public StageOptions {
   Type type = Type::kScripted;  ///< where the motion comes from (INI: scripted | csv | interpolator
                                 ///< | rawlog | mrpt_nav)
   std::string waypoints = "";   ///< scripted: "x y z; x y z; ..." [m]
-  std::string via_points = "";  ///< via-points G known to the drone, "x y z; ..." [m]; empty: the
-                                ///< scripted waypoints after the first
-  double speed = 0.5;           ///< [m/s] scripted: nominal speed
-  std::string speed_factors = "";  ///< scripted: per-segment speed multipliers (empty: 1)
-  std::string pauses = "";         ///< [s] scripted: wait at each waypoint (empty: none)
+  std::string via_points = "auto";  ///< via-points G known to the drone: auto (scripted,
+                                    ///< mrpt_nav: the waypoints after the first; file targets:
+                                    ///< placed along the path by [via_points] spacing, turn, as
+                                    ///< playback places them) | none | "x y z; ..." [m]
+  double speed = 0.5;               ///< [m/s] scripted: nominal speed
+  std::string speed_factors = "";   ///< scripted: per-segment speed multipliers (empty: 1)
+  std::string pauses = "";          ///< [s] scripted: wait at each waypoint (empty: none)
   std::string file =
       "";  ///< csv/interpolator/rawlog: the trajectory file (relative to the INI's folder)
   std::string sensor_label =
-      "target";  ///< rawlog: sensor label of the target's CObservationRobotPose
+      "target";           ///< rawlog: sensor label of the target's CObservationRobotPose
+  double z_offset = 0.0;  ///< [m] csv/interpolator/rawlog: added to the z of every position (e.g.
+                          ///< a path recorded at z = 0 on a floor whose top is higher)
+
+  /// True for the types whose motion comes from a file (csv, interpolator, rawlog).
+  bool fromFile() const;
 
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override;
   void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;
