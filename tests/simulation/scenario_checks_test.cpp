@@ -206,5 +206,30 @@ TEST(ScenarioChecks, FieldsCoverTheContentWithinTheFlightBand) {
   EXPECT_LT(150.0 * g.size(), bounds_cells);
 }
 
+TEST(ScenarioChecks, AMapThinnerThanTheFlightBandIsAWarning) {
+  // A 2D laser map read as 3D: the walls of a 6 m x 6 m room as points at the scanner's height.
+  std::string xyz;
+  for (int i = 0; i <= 60; ++i) {
+    const double u = -3.0 + 0.1 * i;
+    for (const auto& [x, y] : {std::pair{u, -3.0}, {u, 3.0}, {-3.0, u}, {3.0, u}})
+      xyz += std::to_string(x) + " " + std::to_string(y) + " 0.3\n";
+  }
+  const std::string cloud = write("slab.xyz", xyz);
+  std::string csv = "t,x,y,z\n";
+  for (int k = 0; k <= 8; ++k)
+    csv += std::to_string(k) + "," + std::to_string(-2 + 0.5 * k) + ",0,0\n";
+  const std::string ini =
+      write("slab.ini", "[include]\nfiles = " + std::string(CINECHASER_SOURCE_DIR) +
+                            "/config/planner.ini\n[world]\nsource = points\npath = " + cloud +
+                            "\n[target]\ntype = csv\nfile = " + write("slab.csv", csv) + "\n");
+  const Scenario sc = loadScenario(ini);
+  ASSERT_FALSE(sc.warnings.empty());
+  expectAll(sc.warnings[0], {"the map's content is 0.", "thick in z", "a 2D map", "[world] path"});
+  // The fields still cover the flight band above the slab.
+  EXPECT_GE(sc.collision_grid.geometry().max().z, sc.chase.preplanner.d_u);
+  // The 3D room of the other tests gives no such warning.
+  EXPECT_TRUE(loadScenario(csvScenario("thick", straightCsv("thick.csv", 0.0))).warnings.empty());
+}
+
 }  // namespace
 }  // namespace cinechaser

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <iomanip>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -209,6 +210,22 @@ void rasterizeWorld(const WorldMap& world, const mrpt::config::CConfigFileBase& 
   FloorDetection floor;
   sc.visibility_grid = rasterize(rv, "world.visibility", &floor);
   if (rv.floor_auto) sc.world_description += "; visibility field: " + floor.description();
+  mrpt::math::TBoundingBox content;
+  if (envelope && world.contentBounds(content)) {
+    const double thickness = content.max.z - content.min.z,
+                 band = envelope->box.max.z - envelope->box.min.z;
+    if (thickness < kThinMapShare * band) {
+      std::ostringstream os;
+      os << std::fixed << std::setprecision(2) << "the map's content is " << thickness
+         << " m thick in z (z = " << content.min.z << " .. " << content.max.z
+         << " m), thinner than half the flight band (z = " << envelope->box.min.z << " .. "
+         << envelope->box.max.z
+         << " m): a 2D map (laser scans in a simplemap or a point map) read as 3D is a slab, "
+            "not walls, and the space above and below it is free; give a 3D map in [world] "
+            "path, or replay a 2D-laser rawlog with [playback.map] source = laser_scans";
+      sc.warnings.push_back(os.str());
+    }
+  }
 }
 
 void computeFields(Scenario& sc, bool shared_field) {

@@ -15,9 +15,9 @@ std::string point(const mrpt::math::TPoint3D& p) {
   return "(" + num(p.x) + ", " + num(p.y) + ", " + num(p.z) + ")";
 }
 
-bool inside(const mrpt::math::TBoundingBox& b, const mrpt::math::TPoint3D& p) {
-  return p.x >= b.min.x && p.y >= b.min.y && p.z >= b.min.z && p.x <= b.max.x && p.y <= b.max.y &&
-         p.z <= b.max.z;
+// Horizontally: a target above or below a map's heights (a 2D map's slab) is still on the map.
+bool insideXY(const mrpt::math::TBoundingBox& b, const mrpt::math::TPoint3D& p) {
+  return p.x >= b.min.x && p.y >= b.min.y && p.x <= b.max.x && p.y <= b.max.y;
 }
 
 }  // namespace
@@ -31,7 +31,7 @@ TargetPathReport classifyTargetPath(const Scenario& sc, const CheckRules& rules)
   const double t0 = sc.target.startTime(), t1 = sc.target.endTime();
   const std::size_t n =
       1 + static_cast<std::size_t>(std::max(0.0, std::floor((t1 - t0) / rules.sample_dt)));
-  std::size_t occupied = 0, unknown = 0, outside = 0, below = 0;
+  std::size_t occupied = 0, unknown = 0, outside = 0, below = 0, off_heights = 0;
   for (std::size_t s = 0; s < n; ++s) {
     const double t = std::min(t1, t0 + s * rules.sample_dt);
     const mrpt::math::TPoint3D p = sc.target.position(t);
@@ -51,8 +51,13 @@ TargetPathReport classifyTargetPath(const Scenario& sc, const CheckRules& rules)
         }
       }
     }
-    if (!inside(sc.map_bounds, q)) {
+    if (!insideXY(sc.map_bounds, q)) {
       if (outside++ == 0) r.first_outside_t = t - t0;
+      continue;
+    }
+    // Above or below the map's heights the map says nothing (kThinMapShare warns of a slab).
+    if (q.z < sc.map_bounds.min.z || q.z > sc.map_bounds.max.z) {
+      ++off_heights;
       continue;
     }
     const auto cell = grid.cellAt(q);
@@ -67,6 +72,7 @@ TargetPathReport classifyTargetPath(const Scenario& sc, const CheckRules& rules)
   r.unknown = static_cast<double>(unknown) / n;
   r.outside = static_cast<double>(outside) / n;
   r.below_floor = static_cast<double>(below) / n;
+  r.off_heights = static_cast<double>(off_heights) / n;
   return r;
 }
 

@@ -77,8 +77,12 @@ FlightEnvelope flightEnvelope(const std::vector<mrpt::math::TPoint3D>& path,
 /// [m] added to the chaser's reach in flightEnvelope (the smoothed path may leave its viewpoints).
 inline constexpr double kEnvelopeSlack = 1.0;
 
+/// A map whose content is thinner in z than this share of the flight band gets a warning.
+inline constexpr double kThinMapShare = 0.5;
+
 /// Rasterises `world` with [world.collision] and [world.visibility] into the scenario's grids;
-/// region = content (the default) uses `envelope` (see WorldMap::gridGeometry).
+/// region = content (the default) uses `envelope` (see WorldMap::gridGeometry). With an
+/// envelope, a map thinner in z than kThinMapShare of its altitude band adds a warning.
 void rasterizeWorld(const WorldMap& world, const mrpt::config::CConfigFileBase& cfg,
                     Scenario& scenario, const FlightEnvelope* envelope = nullptr);
 

@@ -31,9 +31,11 @@ struct CheckRules {
 struct TargetPathReport {
   std::size_t samples = 0;
   double occupied = 0;     ///< in an occupied voxel
-  double unknown = 0;      ///< in an unknown voxel inside the map's bounds
-  double outside = 0;      ///< outside the map's bounds
+  double unknown = 0;      ///< in an unknown voxel (or outside the grid) inside the map's x, y
+  double outside = 0;      ///< outside the map's bounds in x and y
   double below_floor = 0;  ///< more than one voxel below the top of the floor in its column
+  double off_heights = 0;  ///< inside the map's x, y but above or below its heights (not counted
+                           ///< as occupied, unknown or outside)
   double first_occupied_t = -1, first_outside_t = -1,
          first_below_t = -1;           ///< [s] first time of each (-1: never)
   double floor_top_z = 0;              ///< [m] floor top under the first sample below it
