@@ -1,14 +1,18 @@
 // WorldMap: OctoMap .bt, MRPT point clouds and simplemaps rasterised into OccupancyGrid,
 // checked cell by cell against independent references; bad files give clear errors.
 #include <cinechaser/world/Esdf.h>
+#include <cinechaser/world/MapSourceOptions.h>
 #include <cinechaser/world/WorldMap.h>
 #include <gtest/gtest.h>
+#include <mrpt/io/CFileGZOutputStream.h>
+#include <mrpt/maps/COccupancyGridMap2D.h>
 #include <mrpt/maps/COctoMap.h>
 #include <mrpt/maps/CSimpleMap.h>
 #include <mrpt/maps/CSimplePointsMap.h>
 #include <mrpt/obs/CObservation2DRangeScan.h>
 #include <mrpt/obs/CSensoryFrame.h>
 #include <mrpt/poses/CPose3DPDFGaussian.h>
+#include <mrpt/serialization/CArchive.h>
 #include <octomap/OcTree.h>
 
 #include <cmath>
@@ -753,6 +757,103 @@ TEST(WorldMapContent, CollisionDefaultsTurnUnknownInsideTheContentIntoObstacles)
   back.loadFromConfigFile(text, "world.collision");
   EXPECT_TRUE(back.unknown_auto);
   EXPECT_FALSE(back.unknown_is_occupied);
+}
+
+// ------------------------------------------------------------------ 2D gridmaps
+
+/// A 4 m x 4 m grid at 0.1 m: a wall along x in [1, 1.1), free cells for y < 0, the rest unknown.
+mrpt::maps::COccupancyGridMap2D makeGridMap() {
+  mrpt::maps::COccupancyGridMap2D grid(-2, 2, -2, 2, 0.1f);
+  for (unsigned j = 0; j < grid.getSizeY(); ++j)
+    for (unsigned i = 0; i < grid.getSizeX(); ++i) {
+      const double x = grid.idx2x(i), y = grid.idx2y(j);
+      grid.setCell(i, j, x > 1 && x < 1.1 ? 0.0f : y < 0 ? 1.0f : 0.5f);
+    }
+  return grid;
+}
+
+Cell gridMapState(const mrpt::maps::COccupancyGridMap2D& grid, double x, double y) {
+  const float p = grid.getPos(static_cast<float>(x), static_cast<float>(y));
+  return p < 0.45f   ? OccupancyGrid::kOccupied
+         : p > 0.55f ? OccupancyGrid::kFree
+                     : OccupancyGrid::kUnknown;
+}
+
+TEST(WorldMapGridMap, CellsAreExtrudedToTheWallHeightWithANote) {
+  const auto grid2d = makeGridMap();
+  const WorldMap map = WorldMap::fromGridMap(grid2d, 0.0, 2.5);
+  EXPECT_EQ(map.source(), WorldMap::Source::kGridMap2D);
+  EXPECT_NE(map.description().find("a 2D map, extruded to walls from z = 0 to 2.5 m"),
+            std::string::npos)
+      << map.description();
+  EXPECT_NEAR(map.bounds().max.z, 2.5, 1e-9);
+  RasterOptions o;
+  o.region = RasterOptions::Region::kMap;
+  const OccupancyGrid g3 = map.rasterize(o);
+  const auto& g = g3.geometry();
+  EXPECT_EQ(g.nz, 25);
+  std::size_t walls = 0;
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const auto c = g.cellCenter(i, j, k);
+        ASSERT_EQ(g3.cell(i, j, k), gridMapState(grid2d, c.x, c.y)) << c.asString();
+        walls += g3.occupied(i, j, k);
+      }
+  EXPECT_EQ(walls, 40u * 25u);  // one column of 40 cells, 25 layers
+  mrpt::math::TBoundingBox content;
+  ASSERT_TRUE(map.contentBounds(content));
+  EXPECT_NEAR(content.min.x, 1.0, 1e-5);
+  EXPECT_NEAR(content.max.x, 1.1, 1e-5);
+  EXPECT_NEAR(content.max.z, 2.5, 1e-9);
+}
+
+TEST(WorldMapGridMap, GridmapFilesRoundTripAndImagesNeedTheirResolution) {
+  const auto grid2d = makeGridMap();
+  const std::string path = (tempDir() / "room.gridmap.gz").string();
+  {
+    mrpt::io::CFileGZOutputStream f(path);
+    auto ar = mrpt::serialization::archiveFrom(f);
+    ar << grid2d;
+  }
+  const WorldMap map = WorldMap::loadGridMap(path, 0.2, 3.0);
+  RasterOptions o;
+  o.region = RasterOptions::Region::kMap;
+  const auto a = map.rasterize(o), b = WorldMap::fromGridMap(grid2d, 0.2, 3.0).rasterize(o);
+  ASSERT_EQ(a.geometry().size(), b.geometry().size());
+  for (std::size_t idx = 0; idx < a.geometry().size(); ++idx)
+    ASSERT_EQ(a.cellAtIndex(idx), b.cellAtIndex(idx)) << idx;
+  expectThrowsWith([&] { WorldMap::loadGridMap(writeFile("map.png", "not an image"), 0, 2.5); },
+                   {"map.png", "image_resolution"});
+  expectThrowsWith(
+      [&] { WorldMap::loadGridMap(writeFile("bad.gridmap", "garbage bytes"), 0, 2.5); },
+      {"bad.gridmap", "not a readable COccupancyGridMap2D"});
+  MapSourceOptions opts;
+  opts.source = MapSourceOptions::Source::kGridMap;
+  opts.path = path;
+  opts.wall_height = 0;
+  EXPECT_THROW(opts.validate("world"), ConfigError);
+}
+
+TEST(WorldMapGridMap, MrptDatasetsLoad) {
+  const std::string share = "/usr/share/mrpt/datasets/";
+  for (const std::string name :
+       {"2006-MalagaCampus.gridmap.gz", "uwb_ro-localization_demo_map.gridmap.gz"}) {
+    if (!fs::exists(share + name)) GTEST_SKIP() << "mrpt-common datasets not installed: " << name;
+    const WorldMap map = WorldMap::loadGridMap(share + name, 0, 2.5);
+    RasterOptions o;
+    o.resolution = 0.5;
+    const auto grid = map.rasterize(o);
+    EXPECT_GT(grid.countOccupied(), 100u) << map.description();
+    EXPECT_NE(map.description().find("extruded to walls"), std::string::npos);
+    EXPECT_NEAR(grid.geometry().max().z, 2.5, 0.5);
+  }
+  const std::string image = share + "graphslam-engine-demos/basic_map.png";
+  if (!fs::exists(image)) GTEST_SKIP() << "mrpt-common datasets not installed: " << image;
+  const WorldMap map = WorldMap::loadGridMap(image, 0, 2.0, 0.05);
+  RasterOptions o;
+  o.resolution = 0.2;
+  EXPECT_GT(map.rasterize(o).countOccupied(), 100u) << map.description();
 }
 
 }  // namespace

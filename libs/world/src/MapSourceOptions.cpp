@@ -1,5 +1,7 @@
 #include <cinechaser/world/MapSourceOptions.h>
 
+#include <cmath>
+
 namespace cinechaser {
 namespace {
 
@@ -7,7 +9,8 @@ using Source = MapSourceOptions::Source;
 const ChoiceNames<Source> kSourceNames = {{Source::kOctoMap, "octomap"},
                                           {Source::kPoints, "points"},
                                           {Source::kSimpleMap, "simplemap"},
-                                          {Source::kPrimitives, "primitives"}};
+                                          {Source::kPrimitives, "primitives"},
+                                          {Source::kGridMap, "gridmap"}};
 
 }  // namespace
 
@@ -17,16 +20,30 @@ void MapSourceOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c
                                           const std::string& s) {
   loadChoice(c, s, "source", source, kSourceNames);
   MRPT_LOAD_CONFIG_VAR(path, string, c, s);
+  MRPT_LOAD_CONFIG_VAR(image_resolution, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(wall_height, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(ground_z, double, c, s);
 }
 
 void MapSourceOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
                                         const std::string& s) const {
-  saveChoice(c, s, "source", source, kSourceNames, "octomap | points | simplemap | primitives");
+  saveChoice(c, s, "source", source, kSourceNames,
+             "octomap | points | simplemap | primitives | gridmap");
   MRPT_SAVE_CONFIG_VAR_COMMENT(path, "map file, relative to this INI file's folder");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(image_resolution,
+                               "[m] gridmap from an image: one pixel's size (required)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(wall_height, "[m] gridmap: occupied cells become walls this tall");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(ground_z, "[m] gridmap: height of the walls' base");
 }
 
 void MapSourceOptions::validate(const std::string& section) const {
   requireOption(!path.empty(), section, "path", "(empty)", "a map file is required");
+  requireOption(std::isfinite(wall_height) && wall_height > 0 && wall_height <= 1000, section,
+                "wall_height", wall_height, "must be in (0, 1000] m");
+  requireOption(std::isfinite(ground_z) && std::fabs(ground_z) <= 1e4, section, "ground_z",
+                ground_z, "must be finite, at most 1e4 m in magnitude");
+  requireOption(std::isfinite(image_resolution) && image_resolution >= 0 && image_resolution <= 100,
+                section, "image_resolution", image_resolution, "must be in [0, 100] m");
 }
 
 }  // namespace cinechaser

@@ -5,6 +5,7 @@
 #include <mrpt/config/CConfigFileMemory.h>
 #include <mrpt/io/CFileGZInputStream.h>
 #include <mrpt/io/CMemoryStream.h>
+#include <mrpt/maps/COccupancyGridMap2D.h>
 #include <mrpt/maps/COctoMap.h>
 #include <mrpt/maps/CSimpleMap.h>
 #include <mrpt/maps/CSimplePointsMap.h>
@@ -29,6 +30,10 @@ struct WorldMap::Impl {
   std::unique_ptr<octomap::OcTree> tree;     // kOctoMap
   std::vector<mrpt::math::TPoint3D> points;  // kPointCloud
   PrimitiveWorld primitives;                 // kPrimitives
+  // kGridMap2D: cells of a 2D grid (i + nx * j) from (x0, y0), extruded over [z0, z1].
+  double x0 = 0, y0 = 0, res2d = 0, z0 = 0, z1 = 0;
+  int nx2d = 0, ny2d = 0;
+  std::vector<OccupancyGrid::Cell> cells2d;
 };
 
 namespace {
@@ -110,6 +115,32 @@ void rasterizeOcTree(const octomap::OcTree& tree, OccupancyGrid& grid) {
             grid.setCellAtIndex(idx, OccupancyGrid::kFree);
         }
   }
+}
+
+void rasterizeGridMap2D(const WorldMap::Impl& m, OccupancyGrid& grid) {
+  const auto& g = grid.geometry();
+  int k0, k1;
+  if (!centreRange(m.z0, m.z1, g.min.z, g.resolution, g.nz, k0, k1)) return;
+  for (int j2 = 0; j2 < m.ny2d; ++j2)
+    for (int i2 = 0; i2 < m.nx2d; ++i2) {
+      const auto c =
+          m.cells2d[static_cast<std::size_t>(i2) + static_cast<std::size_t>(m.nx2d) * j2];
+      if (c == OccupancyGrid::kUnknown) continue;
+      const double x = m.x0 + i2 * m.res2d, y = m.y0 + j2 * m.res2d;
+      int i0, i1, j0, j1;
+      if (!overlapRange(x, x + m.res2d, g.min.x, g.resolution, g.nx, i0, i1) ||
+          !overlapRange(y, y + m.res2d, g.min.y, g.resolution, g.ny, j0, j1))
+        continue;
+      for (int k = k0; k <= k1; ++k)
+        for (int j = j0; j <= j1; ++j)
+          for (int i = i0; i <= i1; ++i) {
+            const std::size_t idx = g.index(i, j, k);
+            if (c == OccupancyGrid::kOccupied)
+              grid.setCellAtIndex(idx, OccupancyGrid::kOccupied);
+            else if (grid.cellAtIndex(idx) == OccupancyGrid::kUnknown)
+              grid.setCellAtIndex(idx, OccupancyGrid::kFree);
+          }
+    }
 }
 
 void rasterizePrimitives(const PrimitiveWorld& world, OccupancyGrid& grid) {
@@ -258,6 +289,81 @@ WorldMap WorldMap::fromSimpleMap(const mrpt::maps::CSimpleMap& simplemap,
   return fromPointCloud(points, os.str());
 }
 
+WorldMap WorldMap::loadGridMap(const std::string& path, double ground_z, double wall_height,
+                               double image_resolution) {
+  requireFile("gridmap", path);
+  mrpt::maps::COccupancyGridMap2D grid;
+  const auto ends = [&](const std::string& tail) {
+    return path.size() >= tail.size() &&
+           path.compare(path.size() - tail.size(), tail.size(), tail) == 0;
+  };
+  if (ends(".gridmap") || ends(".gridmap.gz")) {
+    try {
+      mrpt::io::CFileGZInputStream in(path);
+      if (!in.fileOpenCorrectly())
+        throw MapLoadError("gridmap '" + path + "': cannot be opened for reading");
+      auto archive = mrpt::serialization::archiveFrom(in);
+      archive >> grid;
+    } catch (const MapLoadError&) {
+      throw;
+    } catch (const std::exception& e) {
+      std::string what = e.what();
+      if (what.size() > 300) what = what.substr(0, 300) + "...";
+      throw MapLoadError("gridmap '" + path + "': not a readable COccupancyGridMap2D (" + what +
+                         ")");
+    }
+  } else {
+    if (!(image_resolution > 0))
+      throw MapLoadError("gridmap image '" + path +
+                         "': [world] image_resolution (metres per pixel) is required for an image");
+    if (!grid.loadFromBitmapFile(path, static_cast<float>(image_resolution)))
+      throw MapLoadError("gridmap image '" + path + "': not a readable image");
+  }
+  if (grid.getSizeX() == 0 || grid.getSizeY() == 0)
+    throw MapLoadError("gridmap '" + path + "': holds no cells");
+  return fromGridMap(grid, ground_z, wall_height, "gridmap '" + path + "'");
+}
+
+WorldMap WorldMap::fromGridMap(const mrpt::maps::COccupancyGridMap2D& grid, double ground_z,
+                               double wall_height, const std::string& description) {
+  if (!(std::isfinite(ground_z) && std::isfinite(wall_height) && wall_height > 0))
+    throw std::invalid_argument(
+        "WorldMap::fromGridMap: wall height " + std::to_string(wall_height) +
+        " from z = " + std::to_string(ground_z) + " must be finite and > 0");
+  constexpr float kOccupiedBelow = 0.45f, kFreeAbove = 0.55f;  // free probability of a cell
+  auto impl = std::make_shared<Impl>();
+  impl->source = Source::kGridMap2D;
+  impl->x0 = grid.getXMin();
+  impl->y0 = grid.getYMin();
+  impl->res2d = grid.getResolution();
+  impl->nx2d = static_cast<int>(grid.getSizeX());
+  impl->ny2d = static_cast<int>(grid.getSizeY());
+  impl->z0 = ground_z;
+  impl->z1 = ground_z + wall_height;
+  impl->cells2d.resize(static_cast<std::size_t>(impl->nx2d) * impl->ny2d);
+  std::size_t walls = 0, free = 0;
+  for (int j = 0; j < impl->ny2d; ++j)
+    for (int i = 0; i < impl->nx2d; ++i) {
+      const float p = grid.getCell(i, j);
+      auto& c =
+          impl->cells2d[static_cast<std::size_t>(i) + static_cast<std::size_t>(impl->nx2d) * j];
+      c = p < kOccupiedBelow ? OccupancyGrid::kOccupied
+          : p > kFreeAbove   ? OccupancyGrid::kFree
+                             : OccupancyGrid::kUnknown;
+      walls += c == OccupancyGrid::kOccupied;
+      free += c == OccupancyGrid::kFree;
+    }
+  impl->bounds = {
+      {impl->x0, impl->y0, impl->z0},
+      {impl->x0 + impl->nx2d * impl->res2d, impl->y0 + impl->ny2d * impl->res2d, impl->z1}};
+  std::ostringstream os;
+  os << description << " (2D grid " << impl->nx2d << "x" << impl->ny2d << " at " << impl->res2d
+     << " m, " << walls << " wall and " << free << " free cells; note: a 2D map, extruded to walls "
+     << "from z = " << impl->z0 << " to " << impl->z1 << " m ([world] ground_z, wall_height))";
+  impl->description = os.str();
+  return WorldMap(std::move(impl));
+}
+
 WorldMap WorldMap::loadPrimitives(const std::string& ini_path) {
   return fromPrimitives(PrimitiveWorld::loadFromFile(ini_path), "primitives '" + ini_path + "'");
 }
@@ -289,6 +395,8 @@ WorldMap WorldMap::load(const MapSourceOptions& options, const std::string& base
       return loadSimpleMap(path);
     case MapSourceOptions::Source::kPrimitives:
       return loadPrimitives(path);
+    case MapSourceOptions::Source::kGridMap:
+      return loadGridMap(path, options.ground_z, options.wall_height, options.image_resolution);
   }
   throw std::logic_error("WorldMap::load: unhandled map source");
 }
@@ -371,6 +479,16 @@ bool WorldMap::contentBounds(mrpt::math::TBoundingBox& box, double z_lo, double 
         add(b.min, b.max);
       }
       break;
+    case Source::kGridMap2D: {
+      const auto& m = *impl_;
+      for (int j = 0; j < m.ny2d; ++j)
+        for (int i = 0; i < m.nx2d; ++i)
+          if (m.cells2d[static_cast<std::size_t>(i) + static_cast<std::size_t>(m.nx2d) * j] ==
+              OccupancyGrid::kOccupied)
+            add({m.x0 + i * m.res2d, m.y0 + j * m.res2d, m.z0},
+                {m.x0 + (i + 1) * m.res2d, m.y0 + (j + 1) * m.res2d, m.z1});
+      break;
+    }
   }
   if (any) box = bb;
   return any;
@@ -449,6 +567,9 @@ OccupancyGrid WorldMap::rasterize(const RasterOptions& options, FloorDetection* 
     case Source::kPrimitives:
       fillCentresIn(grid, impl_->bounds, OccupancyGrid::kFree);
       rasterizePrimitives(impl_->primitives, grid);
+      break;
+    case Source::kGridMap2D:
+      rasterizeGridMap2D(*impl_, grid);
       break;
   }
   // The floor is found in what the map says, before unknown space is turned into obstacles.

@@ -13,6 +13,7 @@
 #include <string>
 
 namespace mrpt::maps {
+class COccupancyGridMap2D;
 class COctoMap;
 class CPointsMap;
 class CSimpleMap;
@@ -46,7 +47,7 @@ struct FlightEnvelope {
 /// ignore_below_z becomes free.
 class WorldMap {
  public:
-  enum class Source { kOctoMap, kPointCloud, kPrimitives };
+  enum class Source { kOctoMap, kPointCloud, kPrimitives, kGridMap2D };
 
   /// OctoMap binary tree (.bt) read with octomap::OcTree; nothing is printed. Throws
   /// MapLoadError for a missing, truncated or non-OcTree file.
@@ -66,6 +67,15 @@ class WorldMap {
   static WorldMap loadSimpleMap(const std::string& path);
   static WorldMap fromSimpleMap(const mrpt::maps::CSimpleMap& simplemap,
                                 const std::string& description = "simplemap");
+  /// 2D occupancy grid: a serialized mrpt::maps::COccupancyGridMap2D (.gridmap, .gridmap.gz), or
+  /// an image read by COccupancyGridMap2D::loadFromBitmapFile with `image_resolution` [m] per
+  /// pixel (its centre at (0, 0)). Extruded as fromGridMap does. Throws MapLoadError.
+  static WorldMap loadGridMap(const std::string& path, double ground_z, double wall_height,
+                              double image_resolution = 0);
+  /// A 2D grid extruded over z in [ground_z, ground_z + wall_height]: a cell whose free
+  /// probability is below 0.45 is a wall, above 0.55 free, else unknown; description() says so.
+  static WorldMap fromGridMap(const mrpt::maps::COccupancyGridMap2D& grid, double ground_z,
+                              double wall_height, const std::string& description = "gridmap");
   /// Primitive world INI file (format in doc/world.md); throws ConfigError.
   static WorldMap loadPrimitives(const std::string& ini_path);
   static WorldMap fromPrimitives(const PrimitiveWorld& world,
