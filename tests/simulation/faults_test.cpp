@@ -438,6 +438,10 @@ TEST(Faults, TargetWalkingThroughAnObstacleIsReportedAndTheChaseResumes) {
   // Inside the wall from t = 12 s to t = 16 s.
   constexpr double kIn = 12.0, kOut = 16.0;
   ASSERT_LT(sc.collision->distance(sc.target.position(0.5 * (kIn + kOut))), 0.0);
+  // Found before the run: a warning naming the share of the path inside obstacles.
+  ASSERT_EQ(sc.warnings.size(), 1u);
+  EXPECT_NE(sc.warnings[0].find("the target's path lies inside obstacles for 1"), std::string::npos)
+      << sc.warnings[0];
   EventLog log;
   const RunRecord rec = run(sc, {}, log);
   expectCollisionFree(rec);

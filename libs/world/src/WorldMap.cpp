@@ -173,6 +173,26 @@ std::string withFile(const std::string& ini_path, const ConfigError& e) {
 
 namespace {
 
+/// Reads one MRPT object from a (possibly gzipped) file; MapLoadError names the file and the
+/// deserialiser's complaint (cut to 300 characters).
+template <typename T>
+void readSerialized(const std::string& path, const std::string& kind, const std::string& type,
+                    T& object) {
+  try {
+    mrpt::io::CFileGZInputStream in(path);
+    if (!in.fileOpenCorrectly())
+      throw MapLoadError(kind + " '" + path + "': cannot be opened for reading");
+    auto archive = mrpt::serialization::archiveFrom(in);
+    archive >> object;
+  } catch (const MapLoadError&) {
+    throw;
+  } catch (const std::exception& e) {
+    std::string what = e.what();
+    if (what.size() > 300) what = what.substr(0, 300) + "...";
+    throw MapLoadError(kind + " '" + path + "': not a readable " + type + " (" + what + ")");
+  }
+}
+
 WorldMap::Impl octoMapImpl(std::unique_ptr<octomap::OcTree> tree, const std::string& name) {
   WorldMap::Impl impl;
   impl.source = WorldMap::Source::kOctoMap;
@@ -263,19 +283,7 @@ WorldMap WorldMap::fromPointCloud(const mrpt::maps::CPointsMap& points,
 WorldMap WorldMap::loadSimpleMap(const std::string& path) {
   requireFile("simplemap", path);
   mrpt::maps::CSimpleMap simplemap;
-  try {
-    mrpt::io::CFileGZInputStream in(path);
-    if (!in.fileOpenCorrectly())
-      throw MapLoadError("simplemap '" + path + "': cannot be opened for reading");
-    auto archive = mrpt::serialization::archiveFrom(in);
-    archive >> simplemap;
-  } catch (const MapLoadError&) {
-    throw;
-  } catch (const std::exception& e) {
-    std::string what = e.what();
-    if (what.size() > 300) what = what.substr(0, 300) + "...";
-    throw MapLoadError("simplemap '" + path + "': not a readable MRPT simplemap (" + what + ")");
-  }
+  readSerialized(path, "simplemap", "MRPT simplemap", simplemap);
   if (simplemap.empty()) throw MapLoadError("simplemap '" + path + "': holds no observations");
   return fromSimpleMap(simplemap, "simplemap '" + path + "'");
 }
@@ -298,20 +306,7 @@ WorldMap WorldMap::loadGridMap(const std::string& path, double ground_z, double 
            path.compare(path.size() - tail.size(), tail.size(), tail) == 0;
   };
   if (ends(".gridmap") || ends(".gridmap.gz")) {
-    try {
-      mrpt::io::CFileGZInputStream in(path);
-      if (!in.fileOpenCorrectly())
-        throw MapLoadError("gridmap '" + path + "': cannot be opened for reading");
-      auto archive = mrpt::serialization::archiveFrom(in);
-      archive >> grid;
-    } catch (const MapLoadError&) {
-      throw;
-    } catch (const std::exception& e) {
-      std::string what = e.what();
-      if (what.size() > 300) what = what.substr(0, 300) + "...";
-      throw MapLoadError("gridmap '" + path + "': not a readable COccupancyGridMap2D (" + what +
-                         ")");
-    }
+    readSerialized(path, "gridmap", "COccupancyGridMap2D", grid);
   } else {
     if (!(image_resolution > 0))
       throw MapLoadError("gridmap image '" + path +
