@@ -36,7 +36,7 @@ void writeDefaults(const std::string& path) {
   PlaybackMapOptions().saveToConfigFile(cfg, "playback.map");
   PlaybackOctoMapOptions().saveToConfigFile(cfg, "playback.octomap");
   MapSourceOptions().saveToConfigFile(cfg, "world");
-  RasterOptions().saveToConfigFile(cfg, "world.collision");
+  RasterOptions::collisionDefaults().saveToConfigFile(cfg, "world.collision");
   RasterOptions::visibilityDefaults().saveToConfigFile(cfg, "world.visibility");
   LaserScanMapOptions().saveToConfigFile(cfg, "laser_map");
   ChaseOptions().save(cfg);
@@ -138,6 +138,7 @@ int main(int argc, char** argv) {
           std::printf("  warning: dropped %s\n", dropped.c_str());
         std::printf("  start-up: sequence and fields loaded in %.2f s, peak memory %.0f MB\n",
                     load_s.count(), peakResidentMemoryMb());
+        for (const auto& w : ps.scenario.warnings) std::printf("  warning: %s\n", w.c_str());
         std::fflush(stdout);
         const bool show = !quiet.getValue() && ps.playback.harness.progress;
         current = name;

@@ -4,6 +4,7 @@
 #include <cinechaser/io/TrajectoryFiles.h>
 #include <cinechaser/simulation/PlaybackFloorPath.h>
 #include <cinechaser/simulation/PlaybackScenario.h>
+#include <cinechaser/simulation/ScenarioChecks.h>
 #include <cinechaser/world/WorldMap.h>
 #include <mrpt/maps/COctoMap.h>
 #include <mrpt/math/wrap2pi.h>
@@ -20,6 +21,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <optional>
 #include <sstream>
 
 namespace cinechaser {
@@ -225,7 +227,7 @@ TimedPoints targetCandidates(const PlaybackScenario& ps, const RawlogContent& rc
 /// Sorts, drops non-finite positions and stamps, positions far outside the map (nearMap) and
 /// non-increasing stamps, thins by min_period, cuts at duration.
 TimedPoints filterObservations(TimedPoints c, const PlaybackOptions& po,
-                               const PlaybackTargetOptions& to, const GridGeometry& map,
+                               const PlaybackTargetOptions& to, const mrpt::math::TBoundingBox& map,
                                PlaybackInputStats& stats) {
   stats.target_candidates = c.size();
   std::stable_sort(c.begin(), c.end(),
@@ -307,7 +309,7 @@ std::string droppedObservationsText(const PlaybackInputStats& stats) {
   if (stats.dropped_far_from_map > 0)
     os << (os.tellp() > 0 ? ", " : "") << stats.dropped_far_from_map
        << (stats.dropped_not_finite > 0 ? "" : " target observation(s)") << " more than "
-       << kTargetMapMargin << " m outside the map's grid";
+       << kTargetMapMargin << " m outside the map's bounds";
   return os.str();
 }
 
@@ -438,7 +440,32 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path,
   }
   ps.robot_path = robot;
 
-  // The map and the fields.
+  // The map first: observations far outside its bounds are dropped before they size the fields.
+  std::optional<WorldMap> world;
+  mrpt::math::TBoundingBox map_box;
+  if (ps.map.source == PlaybackMapOptions::Source::kLaserScans) {
+    const auto& g = builder->grid().geometry();
+    map_box = {g.min, g.max()};
+  } else {
+    world = ps.map.source == PlaybackMapOptions::Source::kWorld
+                ? WorldMap::fromConfig(cfg, "world", dirOf(ini_path))
+                : octoMapFromScans(rc, robot, octo_opts, ps.stats, ps.rawlog_path);
+    map_box = world->bounds();
+  }
+
+  // The target observations (a planned path needs the collision grid: after the fields).
+  const bool planned = ps.target.source == PlaybackTargetOptions::Source::kPlanned;
+  if (!planned)
+    ps.observations = filterObservations(targetCandidates(ps, rc, robot, ps.stats), ps.playback,
+                                         ps.target, map_box, ps.stats);
+  const auto noObservations = [&] {
+    if (ps.observations.empty())
+      throw InputFileError(ps.rawlog_path.empty() ? ini_path : ps.rawlog_path,
+                           noObservationMessage(ps, rc, robot, ps.stats));
+  };
+  if (!planned) noObservations();
+
+  // The map and the fields, over the target's path (or the planned path's waypoints).
   if (ps.map.source == PlaybackMapOptions::Source::kLaserScans) {
     sc.collision_grid = builder->grid();
     sc.visibility_grid = sc.collision_grid;
@@ -448,20 +475,24 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path,
        << g.nz << " at " << g.resolution << " m, ICP " << (laser_opts.use_icp ? "on" : "off")
        << ")";
     sc.world_description = os.str();
+    sc.map_bounds = {g.min, g.max()};
   } else {
-    rasterizeWorld(ps.map.source == PlaybackMapOptions::Source::kWorld
-                       ? WorldMap::fromConfig(cfg, "world", dirOf(ini_path))
-                       : octoMapFromScans(rc, robot, octo_opts, ps.stats, ps.rawlog_path),
-                   cfg, sc);
+    std::vector<mrpt::math::TPoint3D> path;
+    if (planned) {
+      path = parsePointList(ps.target.waypoints, "playback.target", "waypoints");
+      for (auto& w : path) w.z += ps.target.z_offset;
+    } else {
+      for (const auto& o : ps.observations) path.push_back(o.position);
+    }
+    const FlightEnvelope envelope = flightEnvelope(path, sc.chase, ps.playback.harness);
+    rasterizeWorld(*world, cfg, sc, &envelope);
   }
   computeFields(sc, ps.map.source == PlaybackMapOptions::Source::kLaserScans);
-
-  // The target observations.
-  ps.observations = filterObservations(targetCandidates(ps, rc, robot, ps.stats), ps.playback,
-                                       ps.target, sc.collision_grid.geometry(), ps.stats);
-  if (ps.observations.empty())
-    throw InputFileError(ps.rawlog_path.empty() ? ini_path : ps.rawlog_path,
-                         noObservationMessage(ps, rc, robot, ps.stats));
+  if (planned) {
+    ps.observations = filterObservations(targetCandidates(ps, rc, robot, ps.stats), ps.playback,
+                                         ps.target, map_box, ps.stats);
+    noObservations();
+  }
   sc.target = PiecewiseLinearTrajectory::fromTimedPoints(ps.observations);
   if (ps.playback.via_points == "auto") {
     sc.via_points = placeViaPoints(ps.observations, ps.via_point_placement);
@@ -475,6 +506,14 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path,
                         " m outside the map's grid " + g.min.asString() + " .. " +
                         g.max().asString());
   }
+  CheckKeys keys;
+  keys.run_section = "playback";
+  keys.target_keys = "[playback.target] source, z_offset";
+  keys.frame_keys =
+      "[playback.robot] path (file: poses in the map's frame, e.g. from MRPT's pf-localization) "
+      "or [playback.map] source";
+  const auto found = checkBeforeRun(sc, ps.playback.harness, keys);
+  sc.warnings.insert(sc.warnings.end(), found.begin(), found.end());
   sc.config.setContent(cfg.getContent());
   return ps;
 }

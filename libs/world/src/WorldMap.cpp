@@ -5,6 +5,7 @@
 #include <mrpt/config/CConfigFileMemory.h>
 #include <mrpt/io/CFileGZInputStream.h>
 #include <mrpt/io/CMemoryStream.h>
+#include <mrpt/maps/COccupancyGridMap2D.h>
 #include <mrpt/maps/COctoMap.h>
 #include <mrpt/maps/CSimpleMap.h>
 #include <mrpt/maps/CSimplePointsMap.h>
@@ -29,6 +30,10 @@ struct WorldMap::Impl {
   std::unique_ptr<octomap::OcTree> tree;     // kOctoMap
   std::vector<mrpt::math::TPoint3D> points;  // kPointCloud
   PrimitiveWorld primitives;                 // kPrimitives
+  // kGridMap2D: cells of a 2D grid (i + nx * j) from (x0, y0), extruded over [z0, z1].
+  double x0 = 0, y0 = 0, res2d = 0, z0 = 0, z1 = 0;
+  int nx2d = 0, ny2d = 0;
+  std::vector<OccupancyGrid::Cell> cells2d;
 };
 
 namespace {
@@ -112,6 +117,32 @@ void rasterizeOcTree(const octomap::OcTree& tree, OccupancyGrid& grid) {
   }
 }
 
+void rasterizeGridMap2D(const WorldMap::Impl& m, OccupancyGrid& grid) {
+  const auto& g = grid.geometry();
+  int k0, k1;
+  if (!centreRange(m.z0, m.z1, g.min.z, g.resolution, g.nz, k0, k1)) return;
+  for (int j2 = 0; j2 < m.ny2d; ++j2)
+    for (int i2 = 0; i2 < m.nx2d; ++i2) {
+      const auto c =
+          m.cells2d[static_cast<std::size_t>(i2) + static_cast<std::size_t>(m.nx2d) * j2];
+      if (c == OccupancyGrid::kUnknown) continue;
+      const double x = m.x0 + i2 * m.res2d, y = m.y0 + j2 * m.res2d;
+      int i0, i1, j0, j1;
+      if (!overlapRange(x, x + m.res2d, g.min.x, g.resolution, g.nx, i0, i1) ||
+          !overlapRange(y, y + m.res2d, g.min.y, g.resolution, g.ny, j0, j1))
+        continue;
+      for (int k = k0; k <= k1; ++k)
+        for (int j = j0; j <= j1; ++j)
+          for (int i = i0; i <= i1; ++i) {
+            const std::size_t idx = g.index(i, j, k);
+            if (c == OccupancyGrid::kOccupied)
+              grid.setCellAtIndex(idx, OccupancyGrid::kOccupied);
+            else if (grid.cellAtIndex(idx) == OccupancyGrid::kUnknown)
+              grid.setCellAtIndex(idx, OccupancyGrid::kFree);
+          }
+    }
+}
+
 void rasterizePrimitives(const PrimitiveWorld& world, OccupancyGrid& grid) {
   const auto& g = grid.geometry();
   for (const auto& p : world.primitives()) {
@@ -141,6 +172,26 @@ std::string withFile(const std::string& ini_path, const ConfigError& e) {
 // ---------------------------------------------------------------- loaders
 
 namespace {
+
+/// Reads one MRPT object from a (possibly gzipped) file; MapLoadError names the file and the
+/// deserialiser's complaint (cut to 300 characters).
+template <typename T>
+void readSerialized(const std::string& path, const std::string& kind, const std::string& type,
+                    T& object) {
+  try {
+    mrpt::io::CFileGZInputStream in(path);
+    if (!in.fileOpenCorrectly())
+      throw MapLoadError(kind + " '" + path + "': cannot be opened for reading");
+    auto archive = mrpt::serialization::archiveFrom(in);
+    archive >> object;
+  } catch (const MapLoadError&) {
+    throw;
+  } catch (const std::exception& e) {
+    std::string what = e.what();
+    if (what.size() > 300) what = what.substr(0, 300) + "...";
+    throw MapLoadError(kind + " '" + path + "': not a readable " + type + " (" + what + ")");
+  }
+}
 
 WorldMap::Impl octoMapImpl(std::unique_ptr<octomap::OcTree> tree, const std::string& name) {
   WorldMap::Impl impl;
@@ -232,19 +283,7 @@ WorldMap WorldMap::fromPointCloud(const mrpt::maps::CPointsMap& points,
 WorldMap WorldMap::loadSimpleMap(const std::string& path) {
   requireFile("simplemap", path);
   mrpt::maps::CSimpleMap simplemap;
-  try {
-    mrpt::io::CFileGZInputStream in(path);
-    if (!in.fileOpenCorrectly())
-      throw MapLoadError("simplemap '" + path + "': cannot be opened for reading");
-    auto archive = mrpt::serialization::archiveFrom(in);
-    archive >> simplemap;
-  } catch (const MapLoadError&) {
-    throw;
-  } catch (const std::exception& e) {
-    std::string what = e.what();
-    if (what.size() > 300) what = what.substr(0, 300) + "...";
-    throw MapLoadError("simplemap '" + path + "': not a readable MRPT simplemap (" + what + ")");
-  }
+  readSerialized(path, "simplemap", "MRPT simplemap", simplemap);
   if (simplemap.empty()) throw MapLoadError("simplemap '" + path + "': holds no observations");
   return fromSimpleMap(simplemap, "simplemap '" + path + "'");
 }
@@ -256,6 +295,68 @@ WorldMap WorldMap::fromSimpleMap(const mrpt::maps::CSimpleMap& simplemap,
   std::ostringstream os;
   os << description << ", " << simplemap.size() << " frames";
   return fromPointCloud(points, os.str());
+}
+
+WorldMap WorldMap::loadGridMap(const std::string& path, double ground_z, double wall_height,
+                               double image_resolution) {
+  requireFile("gridmap", path);
+  mrpt::maps::COccupancyGridMap2D grid;
+  const auto ends = [&](const std::string& tail) {
+    return path.size() >= tail.size() &&
+           path.compare(path.size() - tail.size(), tail.size(), tail) == 0;
+  };
+  if (ends(".gridmap") || ends(".gridmap.gz")) {
+    readSerialized(path, "gridmap", "COccupancyGridMap2D", grid);
+  } else {
+    if (!(image_resolution > 0))
+      throw MapLoadError("gridmap image '" + path +
+                         "': [world] image_resolution (metres per pixel) is required for an image");
+    if (!grid.loadFromBitmapFile(path, static_cast<float>(image_resolution)))
+      throw MapLoadError("gridmap image '" + path + "': not a readable image");
+  }
+  if (grid.getSizeX() == 0 || grid.getSizeY() == 0)
+    throw MapLoadError("gridmap '" + path + "': holds no cells");
+  return fromGridMap(grid, ground_z, wall_height, "gridmap '" + path + "'");
+}
+
+WorldMap WorldMap::fromGridMap(const mrpt::maps::COccupancyGridMap2D& grid, double ground_z,
+                               double wall_height, const std::string& description) {
+  if (!(std::isfinite(ground_z) && std::isfinite(wall_height) && wall_height > 0))
+    throw std::invalid_argument(
+        "WorldMap::fromGridMap: wall height " + std::to_string(wall_height) +
+        " from z = " + std::to_string(ground_z) + " must be finite and > 0");
+  constexpr float kOccupiedBelow = 0.45f, kFreeAbove = 0.55f;  // free probability of a cell
+  auto impl = std::make_shared<Impl>();
+  impl->source = Source::kGridMap2D;
+  impl->x0 = grid.getXMin();
+  impl->y0 = grid.getYMin();
+  impl->res2d = grid.getResolution();
+  impl->nx2d = static_cast<int>(grid.getSizeX());
+  impl->ny2d = static_cast<int>(grid.getSizeY());
+  impl->z0 = ground_z;
+  impl->z1 = ground_z + wall_height;
+  impl->cells2d.resize(static_cast<std::size_t>(impl->nx2d) * impl->ny2d);
+  std::size_t walls = 0, free = 0;
+  for (int j = 0; j < impl->ny2d; ++j)
+    for (int i = 0; i < impl->nx2d; ++i) {
+      const float p = grid.getCell(i, j);
+      auto& c =
+          impl->cells2d[static_cast<std::size_t>(i) + static_cast<std::size_t>(impl->nx2d) * j];
+      c = p < kOccupiedBelow ? OccupancyGrid::kOccupied
+          : p > kFreeAbove   ? OccupancyGrid::kFree
+                             : OccupancyGrid::kUnknown;
+      walls += c == OccupancyGrid::kOccupied;
+      free += c == OccupancyGrid::kFree;
+    }
+  impl->bounds = {
+      {impl->x0, impl->y0, impl->z0},
+      {impl->x0 + impl->nx2d * impl->res2d, impl->y0 + impl->ny2d * impl->res2d, impl->z1}};
+  std::ostringstream os;
+  os << description << " (2D grid " << impl->nx2d << "x" << impl->ny2d << " at " << impl->res2d
+     << " m, " << walls << " wall and " << free << " free cells; note: a 2D map, extruded to walls "
+     << "from z = " << impl->z0 << " to " << impl->z1 << " m ([world] ground_z, wall_height))";
+  impl->description = os.str();
+  return WorldMap(std::move(impl));
 }
 
 WorldMap WorldMap::loadPrimitives(const std::string& ini_path) {
@@ -289,6 +390,8 @@ WorldMap WorldMap::load(const MapSourceOptions& options, const std::string& base
       return loadSimpleMap(path);
     case MapSourceOptions::Source::kPrimitives:
       return loadPrimitives(path);
+    case MapSourceOptions::Source::kGridMap:
+      return loadGridMap(path, options.ground_z, options.wall_height, options.image_resolution);
   }
   throw std::logic_error("WorldMap::load: unhandled map source");
 }
@@ -336,7 +439,58 @@ mrpt::math::TBoundingBox WorldMap::bounds() const { return impl_->bounds; }
 double WorldMap::nativeResolution() const { return impl_->native_resolution; }
 const PrimitiveWorld& WorldMap::primitives() const { return impl_->primitives; }
 
-GridGeometry WorldMap::gridGeometry(const RasterOptions& options) const {
+bool WorldMap::contentBounds(mrpt::math::TBoundingBox& box, double z_lo, double z_hi) const {
+  auto bb = mrpt::math::TBoundingBox::PlusMinusInfinity();
+  bool any = false;
+  const auto add = [&](const mrpt::math::TPoint3D& lo, const mrpt::math::TPoint3D& hi) {
+    if (hi.z < z_lo || lo.z > z_hi) return;
+    bb.updateWithPoint({lo.x, lo.y, std::max(lo.z, z_lo)});
+    bb.updateWithPoint({hi.x, hi.y, std::min(hi.z, z_hi)});
+    any = true;
+  };
+  switch (impl_->source) {
+    case Source::kOctoMap: {
+      const auto& tree = *impl_->tree;
+      const double res = tree.getResolution();
+      const int depth = static_cast<int>(tree.getTreeDepth());
+      const double centre_key = static_cast<double>(1u << (depth - 1));
+      for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+        if (!tree.isNodeOccupied(*it)) continue;
+        const octomap::OcTreeKey key = it.getIndexKey();
+        const double size =
+            res * static_cast<double>(1u << (depth - static_cast<int>(it.getDepth())));
+        const mrpt::math::TPoint3D lo{(key[0] - centre_key) * res, (key[1] - centre_key) * res,
+                                      (key[2] - centre_key) * res};
+        add(lo, {lo.x + size, lo.y + size, lo.z + size});
+      }
+      break;
+    }
+    case Source::kPointCloud:
+      for (const auto& p : impl_->points) add(p, p);
+      break;
+    case Source::kPrimitives:
+      for (const auto& p : impl_->primitives.primitives()) {
+        const auto b = p.boundingBox();
+        add(b.min, b.max);
+      }
+      break;
+    case Source::kGridMap2D: {
+      const auto& m = *impl_;
+      for (int j = 0; j < m.ny2d; ++j)
+        for (int i = 0; i < m.nx2d; ++i)
+          if (m.cells2d[static_cast<std::size_t>(i) + static_cast<std::size_t>(m.nx2d) * j] ==
+              OccupancyGrid::kOccupied)
+            add({m.x0 + i * m.res2d, m.y0 + j * m.res2d, m.z0},
+                {m.x0 + (i + 1) * m.res2d, m.y0 + (j + 1) * m.res2d, m.z1});
+      break;
+    }
+  }
+  if (any) box = bb;
+  return any;
+}
+
+GridGeometry WorldMap::gridGeometry(const RasterOptions& options,
+                                    const FlightEnvelope* envelope) const {
   options.validate("raster options");
   const double r = options.resolution;
   mrpt::math::TPoint3D lo = impl_->bounds.min, hi = impl_->bounds.max;
@@ -344,12 +498,42 @@ GridGeometry WorldMap::gridGeometry(const RasterOptions& options) const {
     lo = options.region_min;
     hi = options.region_max;
   }
+  bool content_box = false;  // the region holds the content box (a cloud: points on its faces)
+  if (options.region == RasterOptions::Region::kContent) {
+    const double inf = std::numeric_limits<double>::infinity();
+    const double z_lo = envelope ? envelope->box.min.z - options.content_margin : -inf;
+    const double z_hi = envelope ? envelope->box.max.z + options.content_margin : inf;
+    mrpt::math::TBoundingBox c;
+    const bool has_content = contentBounds(c, z_lo, z_hi);
+    if (has_content || envelope) {
+      // The envelope counts within the map's bounds in x and y (outside them, no field is
+      // needed: the map says nothing there), and over its whole altitude band in z.
+      FlightEnvelope e;
+      if (envelope) {
+        const auto& m = impl_->bounds;
+        e.box = envelope->box;
+        e.box.min.x = std::clamp(e.box.min.x, m.min.x, m.max.x);
+        e.box.max.x = std::clamp(e.box.max.x, m.min.x, m.max.x);
+        e.box.min.y = std::clamp(e.box.min.y, m.min.y, m.max.y);
+        e.box.max.y = std::clamp(e.box.max.y, m.min.y, m.max.y);
+      }
+      auto bb = has_content ? c : e.box;
+      if (envelope) {
+        bb = bb.unionWith(e.box);
+        bb.min.z = std::max(bb.min.z, z_lo);
+        bb.max.z = std::min(bb.max.z, z_hi);
+      }
+      lo = bb.min;
+      hi = bb.max;
+      content_box = has_content;
+    }
+  }
   auto snapDown = [r](double v) { return std::floor(v / r + kFaceTol) * r; };
   auto snapUp = [r](double v) { return std::ceil(v / r - kFaceTol) * r; };
   const mrpt::math::TPoint3D a{snapDown(lo.x), snapDown(lo.y), snapDown(lo.z)};
   // A point cloud's extreme points lie on its bounds: keep the cells that hold them.
-  const bool keep_max =
-      impl_->source == Source::kPointCloud && options.region == RasterOptions::Region::kMap;
+  const bool keep_max = impl_->source == Source::kPointCloud &&
+                        (options.region == RasterOptions::Region::kMap || content_box);
   auto upper = [&](double v, double lower) {
     return std::max(keep_max ? (std::floor(v / r) + 1) * r : snapUp(v), lower + r);
   };
@@ -362,8 +546,9 @@ GridGeometry WorldMap::gridGeometry(const RasterOptions& options) const {
   }
 }
 
-OccupancyGrid WorldMap::rasterize(const RasterOptions& options, FloorDetection* floor) const {
-  const GridGeometry g = gridGeometry(options);
+OccupancyGrid WorldMap::rasterize(const RasterOptions& options, FloorDetection* floor,
+                                  const FlightEnvelope* envelope) const {
+  const GridGeometry g = gridGeometry(options, envelope);
   const double r = g.resolution;
   OccupancyGrid grid(g, OccupancyGrid::kUnknown);
   switch (impl_->source) {
@@ -378,6 +563,9 @@ OccupancyGrid WorldMap::rasterize(const RasterOptions& options, FloorDetection* 
       fillCentresIn(grid, impl_->bounds, OccupancyGrid::kFree);
       rasterizePrimitives(impl_->primitives, grid);
       break;
+    case Source::kGridMap2D:
+      rasterizeGridMap2D(*impl_, grid);
+      break;
   }
   // The floor is found in what the map says, before unknown space is turned into obstacles.
   FloorDetection found;
@@ -390,6 +578,16 @@ OccupancyGrid WorldMap::rasterize(const RasterOptions& options, FloorDetection* 
     for (std::size_t idx = 0; idx < g.size(); ++idx)
       if (grid.cellAtIndex(idx) == OccupancyGrid::kUnknown)
         grid.setCellAtIndex(idx, OccupancyGrid::kOccupied);
+  mrpt::math::TBoundingBox content;
+  if (options.unknown_auto && contentBounds(content)) {
+    int lo[3], hi[3];
+    if (centreBox(g, content, lo, hi))
+      for (int k = lo[2]; k <= hi[2]; ++k)
+        for (int j = lo[1]; j <= hi[1]; ++j)
+          for (int i = lo[0]; i <= hi[0]; ++i)
+            if (grid.cell(i, j, k) == OccupancyGrid::kUnknown)
+              grid.setCell(i, j, k, OccupancyGrid::kOccupied);
+  }
   // A voxel that reaches below the height is freed: its lower face, not its centre, is compared.
   const std::size_t layer = static_cast<std::size_t>(g.nx) * g.ny;
   for (int k = 0; k < g.nz && g.min.z + k * r < options.ignore_below_z - kFaceTol * r; ++k)

@@ -82,7 +82,7 @@ std::string resolvePlaybackPath(const std::string& base_dir, const std::string& 
 /// (RawlogReader: a truncated/corrupt rawlog or an unknown class throws InputFileError naming
 /// the entry), extracts the target observations, builds or loads the map and the fields.
 /// Target observations with a non-finite position, or more than kTargetMapMargin outside the
-/// map's grid, are dropped and counted (droppedObservationsText); none left: InputFileError
+/// map's bounds, are dropped and counted (droppedObservationsText); none left: InputFileError
 /// saying what was searched, what was dropped and what the rawlog holds.
 PlaybackScenario loadPlaybackScenario(const std::string& ini_path,
                                       const std::vector<std::string>& overrides = {});

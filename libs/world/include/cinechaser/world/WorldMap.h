@@ -7,11 +7,13 @@
 #include <cinechaser/world/RasterOptions.h>
 #include <mrpt/math/TBoundingBox.h>
 
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
 
 namespace mrpt::maps {
+class COccupancyGridMap2D;
 class COctoMap;
 class CPointsMap;
 class CSimpleMap;
@@ -23,6 +25,13 @@ namespace cinechaser {
 class MapLoadError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+/// The space a run flies in, which its fields must cover (built by the scenario from the target's
+/// path, the chaser's start and reach, and the preplanner's altitude band).
+struct FlightEnvelope {
+  mrpt::math::TBoundingBox box;  ///< [m] xy: the target's path and the chaser's reach; z: the
+                                 ///< altitude band (the target's and the viewpoints' heights)
 };
 
 /// An immutable world map (cheap to copy: copies share the data). Rasterisation rules:
@@ -38,7 +47,7 @@ class MapLoadError : public std::runtime_error {
 /// ignore_below_z becomes free.
 class WorldMap {
  public:
-  enum class Source { kOctoMap, kPointCloud, kPrimitives };
+  enum class Source { kOctoMap, kPointCloud, kPrimitives, kGridMap2D };
 
   /// OctoMap binary tree (.bt) read with octomap::OcTree; nothing is printed. Throws
   /// MapLoadError for a missing, truncated or non-OcTree file.
@@ -58,6 +67,15 @@ class WorldMap {
   static WorldMap loadSimpleMap(const std::string& path);
   static WorldMap fromSimpleMap(const mrpt::maps::CSimpleMap& simplemap,
                                 const std::string& description = "simplemap");
+  /// 2D occupancy grid: a serialized mrpt::maps::COccupancyGridMap2D (.gridmap, .gridmap.gz), or
+  /// an image read by COccupancyGridMap2D::loadFromBitmapFile with `image_resolution` [m] per
+  /// pixel (its centre at (0, 0)). Extruded as fromGridMap does. Throws MapLoadError.
+  static WorldMap loadGridMap(const std::string& path, double ground_z, double wall_height,
+                              double image_resolution = 0);
+  /// A 2D grid extruded over z in [ground_z, ground_z + wall_height]: a cell whose free
+  /// probability is below 0.45 is a wall, above 0.55 free, else unknown; description() says so.
+  static WorldMap fromGridMap(const mrpt::maps::COccupancyGridMap2D& grid, double ground_z,
+                              double wall_height, const std::string& description = "gridmap");
   /// Primitive world INI file (format in doc/world.md); throws ConfigError.
   static WorldMap loadPrimitives(const std::string& ini_path);
   static WorldMap fromPrimitives(const PrimitiveWorld& world,
@@ -83,14 +101,25 @@ class WorldMap {
   /// The primitives (empty unless source() == kPrimitives).
   const PrimitiveWorld& primitives() const;
 
+  /// [m] box of the occupied content (occupied leaves, points, solids) that overlaps the heights
+  /// [z_lo, z_hi], cut to them; false when there is none.
+  bool contentBounds(mrpt::math::TBoundingBox& box,
+                     double z_lo = -std::numeric_limits<double>::infinity(),
+                     double z_hi = std::numeric_limits<double>::infinity()) const;
   /// The grid RasterOptions describe (region snapped outwards to multiples of resolution,
   /// so that voxels align with an octomap's leaves of the same size). Throws as rasterize().
-  GridGeometry gridGeometry(const RasterOptions& options) const;
+  /// region = content: the box of the content within the envelope's heights grown by
+  /// content_margin, joined with the envelope (its x and y clamped to the map's bounds) and cut
+  /// to those heights; without an envelope, the box of all the content; the map's bounds when
+  /// there is neither content nor envelope.
+  GridGeometry gridGeometry(const RasterOptions& options,
+                            const FlightEnvelope* envelope = nullptr) const;
   /// The dense 3-state grid (rules in the class comment). Throws ConfigError when options
   /// fail validate(), std::invalid_argument (naming the map, the grid size and the bytes) when
   /// the grid would exceed options.max_memory_gb (see GridGeometry::covering). With
   /// ignore_below_z = auto, `floor` (if given) receives what detectFloor found.
-  OccupancyGrid rasterize(const RasterOptions& options, FloorDetection* floor = nullptr) const;
+  OccupancyGrid rasterize(const RasterOptions& options, FloorDetection* floor = nullptr,
+                          const FlightEnvelope* envelope = nullptr) const;
 
   struct Impl;
 
