@@ -1,11 +1,12 @@
 #include <cinechaser/io/AtomicFile.h>
 #include <cinechaser/report/Footage.h>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <stdexcept>
@@ -24,38 +25,127 @@ constexpr int kContactSheetColumns = 4;
 constexpr std::size_t kContactSheetMaxFrames = 40;
 const cv::Scalar kDroneColour(150, 60, 0), kTargetColour(40, 40, 215), kFovColour(0, 150, 255);
 
-// Writes `frames` (one call per frame, returning it) as an MJPG AVI at `path`, atomically.
+// Little-endian fields of a RIFF file.
+void putU32(std::string& out, std::uint32_t v) {
+  for (int b = 0; b < 4; ++b) out.push_back(static_cast<char>((v >> (8 * b)) & 0xff));
+}
+void putU16(std::string& out, std::uint16_t v) {
+  out.push_back(static_cast<char>(v & 0xff));
+  out.push_back(static_cast<char>(v >> 8));
+}
+void putFourCc(std::string& out, const char* cc) { out.append(cc, 4); }
+void setU32(std::string& out, std::size_t at, std::uint32_t v) {
+  for (int b = 0; b < 4; ++b) out[at + b] = static_cast<char>((v >> (8 * b)) & 0xff);
+}
+// Opens a chunk or list: its id (and for a list, its type); returns where its size goes.
+std::size_t openChunk(std::string& out, const char* id, const char* list_type = nullptr) {
+  putFourCc(out, id);
+  const std::size_t at = out.size();
+  putU32(out, 0);
+  if (list_type) putFourCc(out, list_type);
+  return at;
+}
+void closeChunk(std::string& out, std::size_t size_at) {
+  setU32(out, size_at, static_cast<std::uint32_t>(out.size() - size_at - 4));
+  if (out.size() % 2) out.push_back('\0');  // chunks are word-aligned
+}
+
+constexpr int kJpegQuality = 90;
+
+// Writes the frames (one call per frame, returning it) as an AVI of Motion-JPEG frames (each
+// encoded by OpenCV's JPEG codec), with an index, atomically. The container is written here:
+// OpenCV's videoio would link FFmpeg and GStreamer into every app for the same file.
 void writeAvi(const std::string& path, double fps, cv::Size size, std::size_t count,
               const std::function<cv::Mat(std::size_t)>& frame) {
-  AtomicFile file(path);
-  // OpenCV's encoder takes only names ending in ".avi": it writes "<temporary>.avi", which is then
-  // renamed onto the temporary and committed (and removed if anything throws before).
-  const std::string encoded = file.tempPath() + ".avi";
-  struct RemoveOnExit {
-    std::string path;
-    ~RemoveOnExit() {
-      std::error_code ec;
-      std::filesystem::remove(path, ec);
-    }
-  } remove_encoded{encoded};
-  {
-    cv::VideoWriter w;
-    // OpenCV's own AVI/MJPG encoder: no FFmpeg or GStreamer back-end is needed.
-    if (!w.open(encoded, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps,
-                size, true))
-      throw std::runtime_error("cannot open the video '" + path + "' for writing (OpenCV MJPG)");
-    for (std::size_t k = 0; k < count; ++k) {
-      const cv::Mat img = frame(k);
-      if (img.size() != size)
-        throw std::logic_error("writeAvi: frame size differs from the video's");
-      w.write(img);
-    }
-    w.release();
+  const auto w = static_cast<std::uint32_t>(size.width),
+             h = static_cast<std::uint32_t>(size.height);
+  const auto n = static_cast<std::uint32_t>(count);
+  constexpr std::uint32_t kRateScale = 1000;  // rate / scale = fps
+  const auto rate = static_cast<std::uint32_t>(std::lround(fps * kRateScale));
+  std::string avi;
+  const std::size_t riff = openChunk(avi, "RIFF", "AVI ");
+  const std::size_t hdrl = openChunk(avi, "LIST", "hdrl");
+  const std::size_t avih = openChunk(avi, "avih");
+  putU32(avi, static_cast<std::uint32_t>(std::lround(1e6 / fps)));  // microseconds per frame
+  putU32(avi, 0);                                                   // max bytes per second
+  putU32(avi, 0);                                                   // padding granularity
+  putU32(avi, 0x10);                                                // AVIF_HASINDEX
+  putU32(avi, n);
+  putU32(avi, 0);  // initial frames
+  putU32(avi, 1);  // streams
+  const std::size_t avih_buffer = avi.size();
+  putU32(avi, 0);  // suggested buffer size (the largest frame, set below)
+  putU32(avi, w);
+  putU32(avi, h);
+  for (int k = 0; k < 4; ++k) putU32(avi, 0);
+  closeChunk(avi, avih);
+  const std::size_t strl = openChunk(avi, "LIST", "strl");
+  const std::size_t strh = openChunk(avi, "strh");
+  putFourCc(avi, "vids");
+  putFourCc(avi, "MJPG");
+  putU32(avi, 0);  // flags
+  putU16(avi, 0);  // priority
+  putU16(avi, 0);  // language
+  putU32(avi, 0);  // initial frames
+  putU32(avi, kRateScale);
+  putU32(avi, rate);
+  putU32(avi, 0);  // start
+  putU32(avi, n);  // length in frames
+  const std::size_t strh_buffer = avi.size();
+  putU32(avi, 0);           // suggested buffer size
+  putU32(avi, 0xffffffff);  // quality: default
+  putU32(avi, 0);           // sample size: varies
+  putU16(avi, 0);
+  putU16(avi, 0);
+  putU16(avi, static_cast<std::uint16_t>(w));
+  putU16(avi, static_cast<std::uint16_t>(h));
+  closeChunk(avi, strh);
+  const std::size_t strf = openChunk(avi, "strf");  // BITMAPINFOHEADER
+  putU32(avi, 40);
+  putU32(avi, w);
+  putU32(avi, h);
+  putU16(avi, 1);   // planes
+  putU16(avi, 24);  // bits per pixel
+  putFourCc(avi, "MJPG");
+  putU32(avi, w * h * 3);
+  for (int k = 0; k < 4; ++k) putU32(avi, 0);
+  closeChunk(avi, strf);
+  closeChunk(avi, strl);
+  closeChunk(avi, hdrl);
+
+  const std::size_t movi = openChunk(avi, "LIST", "movi");
+  const std::size_t movi_type = movi + 4;  // index offsets count from the list's type
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> index;  // offset, size
+  std::uint32_t largest = 0;
+  std::vector<uchar> jpeg;
+  for (std::size_t k = 0; k < count; ++k) {
+    const cv::Mat img = frame(k);
+    if (img.size() != size || img.type() != CV_8UC3)
+      throw std::logic_error("writeAvi: frame size or type differs from the video's");
+    if (!cv::imencode(".jpg", img, jpeg, {cv::IMWRITE_JPEG_QUALITY, kJpegQuality}))
+      throw std::runtime_error("cannot encode frame " + std::to_string(k) + " of '" + path + "'");
+    index.emplace_back(static_cast<std::uint32_t>(avi.size() - movi_type),
+                       static_cast<std::uint32_t>(jpeg.size()));
+    largest = std::max(largest, static_cast<std::uint32_t>(jpeg.size()));
+    const std::size_t chunk = openChunk(avi, "00dc");
+    avi.append(reinterpret_cast<const char*>(jpeg.data()), jpeg.size());
+    closeChunk(avi, chunk);
   }
-  std::error_code ec;
-  std::filesystem::rename(encoded, file.tempPath(), ec);
-  if (ec) throw std::runtime_error("cannot write the video '" + path + "': " + ec.message());
-  file.commit();
+  closeChunk(avi, movi);
+  const std::size_t idx1 = openChunk(avi, "idx1");
+  for (const auto& [offset, bytes] : index) {
+    putFourCc(avi, "00dc");
+    putU32(avi, 0x10);  // AVIIF_KEYFRAME
+    putU32(avi, offset);
+    putU32(avi, bytes);
+  }
+  closeChunk(avi, idx1);
+  closeChunk(avi, riff);
+  setU32(avi, avih_buffer, largest);
+  setU32(avi, strh_buffer, largest);
+  if (avi.size() > 0xffffffffULL)
+    throw std::runtime_error("the video '" + path + "' would exceed the AVI limit of 4 GB");
+  writeFileAtomic(path, avi);
 }
 
 cv::Mat contactSheet(const std::vector<cv::Mat>& tiles) {
