@@ -172,7 +172,7 @@ TEST(OnboardView, TargetAppearsAtTheAimPointWhenVisibleAndNotWhenOccluded) {
         const double yaw = std::atan2(target.y - chaser.y, target.x - chaser.x) + yaw_offset;
         RunSample s = sampleAt(chaser, yaw, target);
         s.line_of_sight_free = visibility(w.visibility, chaser, target) > 0;
-        s.in_fov = inFieldOfView(cam, chaser, yaw, target);
+        s.in_fov = inFieldOfView(cam, chaser, yaw, cam.pitch_down, target);
         const OnboardFrame fr =
             renderOnboardView(world, s, cameraPoseAt(mounted(s, cam)), cam, view);
         const TargetPixels t = targetPixels(fr);
