@@ -193,7 +193,7 @@ TEST(RunOutputs, MetricsCsvCarriesTheVerdictAndItsReasons) {
   v.reasons = {"7 of 20 replans failed", "warning before the run: target, inside \"walls\""};
   const auto rows = parseCsv(metricsCsvText(m, "A", &v));
   ASSERT_EQ(rows.size(), 2u);
-  ASSERT_EQ(rows[0].size(), 3u + 12u + 12u);
+  ASSERT_EQ(rows[0].size(), 3u + 24u + 12u);  // run, verdict, reasons, 24 scalars, timings
   ASSERT_EQ(rows[1].size(), rows[0].size());
   EXPECT_EQ(rows[0][1], "verdict");
   EXPECT_EQ(rows[0][2], "verdict_reasons");
