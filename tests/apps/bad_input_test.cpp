@@ -319,8 +319,9 @@ void expectVerdict(const std::string& ini, const std::string& verdict, int exit_
   EXPECT_NE(r.output.find("verdict: " + verdict), std::string::npos) << r.output;
   const std::string json = read(out + "/" + fs::path(ini).stem().string() + "/metrics.json");
   EXPECT_NE(json.find("\"verdict\": \"" + verdict + "\""), std::string::npos) << json;
-  if (exit_code != 0)
+  if (exit_code != 0) {
     EXPECT_NE(r.output.find("run(s) failed (verdict failed)"), std::string::npos) << r.output;
+  }
 }
 
 constexpr const char* kInsideRoute = "-2.5 -2.5 0.3; 0 -2.5 0.3; 0 0 0.3";

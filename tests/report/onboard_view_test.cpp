@@ -184,8 +184,12 @@ TEST(OnboardView, TargetAppearsAtTheAimPointWhenVisibleAndNotWhenOccluded) {
           EXPECT_NEAR(t.v, fr.aim_pixel->y, kAimPixelTol) << target.asString();
         } else {
           (s.line_of_sight_free ? outside : occluded) += 1;
-          if (!s.line_of_sight_free) EXPECT_EQ(t.count, 0) << target.asString() << " occluded";
-          if (!s.in_fov && !fr.aim_pixel) EXPECT_EQ(t.count, 0) << target.asString() << " behind";
+          if (!s.line_of_sight_free) {
+            EXPECT_EQ(t.count, 0) << target.asString() << " occluded";
+          }
+          if (!s.in_fov && !fr.aim_pixel) {
+            EXPECT_EQ(t.count, 0) << target.asString() << " behind";
+          }
         }
       }
     }

@@ -339,8 +339,9 @@ TEST(CityWorld, WritesTopViewPng) {
     const cv::Point c = pixel(g, v.x, v.y, kScale);
     for (const cv::Point ring :
          {cv::Point(c.x, c.y - kViaRadius), cv::Point(c.x, c.y + kViaRadius)})
-      if (!inSquare(ring))
+      if (!inSquare(ring)) {
         EXPECT_EQ(png.at<cv::Vec3b>(ring), colour(kViaColour)) << "route point " << v.asString();
+      }
   }
   std::size_t route_checked = 0;
   for (std::size_t k = 0; k + 1 < kRoute.size(); ++k)

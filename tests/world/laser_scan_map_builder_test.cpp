@@ -88,7 +88,9 @@ void expectRejectedAtEntry(const std::string& path, long entry,
     thrown = true;
     EXPECT_EQ(e.file(), path);
     EXPECT_EQ(e.where(), InputFileError::Where::kEntry) << e.what();
-    if (entry >= 0) EXPECT_EQ(e.index(), static_cast<std::size_t>(entry)) << e.what();
+    if (entry >= 0) {
+      EXPECT_EQ(e.index(), static_cast<std::size_t>(entry)) << e.what();
+    }
     EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("entry " + std::to_string(e.index())), std::string::npos)
         << e.what();

@@ -444,7 +444,7 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path,
   std::optional<WorldMap> world;
   mrpt::math::TBoundingBox map_box;
   if (ps.map.source == PlaybackMapOptions::Source::kLaserScans) {
-    const auto& g = builder->grid().geometry();
+    const GridGeometry g = builder->grid().geometry();  // grid() returns a copy
     map_box = {g.min, g.max()};
   } else {
     world = ps.map.source == PlaybackMapOptions::Source::kWorld
