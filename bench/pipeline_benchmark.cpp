@@ -3,8 +3,10 @@
 //   build/bench/pipeline_benchmark --benchmark_repetitions=5
 //   --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
+
 #include <cinechaser/simulation/Scenario.h>
 #include <cinechaser/simulation/Simulator.h>
+#include "ChaseStart.h"
 
 #include <memory>
 
@@ -25,16 +27,7 @@ void BM_PipelineReplan(benchmark::State& state) {
   const double period = sc.chase.pipeline.replan_period;
   std::unique_ptr<ChasePipeline> p;
   double t = 0;
-  auto restart = [&] {
-    p = std::make_unique<ChasePipeline>(*sc.collision, *sc.visibility, sc.via_points, sc.chase);
-    ChaserState s;
-    const auto c = chaserStart(sc);
-    s.position = Eigen::Vector3d(c.x, c.y, c.z);
-    p->reset(t0, s);
-    t = 0;
-    for (; t < 2.0; t += 0.1) p->addObservation({addSeconds(t0, t), sc.target.position(t)});
-    p->step(addSeconds(t0, t));
-  };
+  auto restart = [&] { p = startChase(sc, *sc.collision, *sc.visibility, t0, t); };
   restart();
   std::size_t replans = 0, adopted = 0;
   for (auto _ : state) {

@@ -6,9 +6,11 @@
 // the tiled grids and both distance fields, s), the process's peak resident memory (MB) and
 // the cells of one grid. Grids at 0.2 m so that 64x fits the 2-core, 24 GB machine.
 #include <benchmark/benchmark.h>
+
 #include <cinechaser/core/ProcessStats.h>
 #include <cinechaser/simulation/Scenario.h>
 #include <cinechaser/simulation/Simulator.h>
+#include "ChaseStart.h"
 
 #include <algorithm>
 #include <chrono>
@@ -89,16 +91,7 @@ void BM_ReplanOnTiledCity(benchmark::State& state) {
   const double period = sc.chase.pipeline.replan_period;
   std::unique_ptr<ChasePipeline> p;
   double t = 0;
-  auto restart = [&] {
-    p = std::make_unique<ChasePipeline>(*w.collision, *w.visibility, sc.via_points, sc.chase);
-    ChaserState s;
-    const auto c = chaserStart(sc);
-    s.position = Eigen::Vector3d(c.x, c.y, c.z);
-    p->reset(t0, s);
-    t = 0;
-    for (; t < 2.0; t += 0.1) p->addObservation({addSeconds(t0, t), sc.target.position(t)});
-    p->step(addSeconds(t0, t));
-  };
+  auto restart = [&] { p = startChase(sc, *w.collision, *w.visibility, t0, t); };
   std::vector<double> cpu_ms, wall_ms;
   std::size_t adopted = 0;
   for (auto _ : state) {
