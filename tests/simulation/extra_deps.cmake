@@ -1,2 +1,3 @@
-# The end-to-end tests also check the folder a run writes (cinechaser::report, above simulation).
-target_link_libraries(${lib}_${name} PRIVATE cinechaser::report)
+# The end-to-end tests also check the folder a run writes (cinechaser::report, above simulation);
+# the map-kind tests write their own OctoMaps (octomap).
+target_link_libraries(${lib}_${name} PRIVATE cinechaser::report octomap octomath)

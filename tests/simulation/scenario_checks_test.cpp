@@ -206,8 +206,8 @@ TEST(ScenarioChecks, FieldsCoverTheContentWithinTheFlightBand) {
   EXPECT_LT(150.0 * g.size(), bounds_cells);
 }
 
-TEST(ScenarioChecks, AMapThinnerThanTheFlightBandIsAWarning) {
-  // A 2D laser map read as 3D: the walls of a 6 m x 6 m room as points at the scanner's height.
+TEST(ScenarioChecks, A2DMapIsExtrudedAndAThinMapReadAs3DIsAWarning) {
+  // A 2D laser map: the walls of a 6 m x 6 m room as points at the scanner's height.
   std::string xyz;
   for (int i = 0; i <= 60; ++i) {
     const double u = -3.0 + 0.1 * i;
@@ -222,9 +222,17 @@ TEST(ScenarioChecks, AMapThinnerThanTheFlightBandIsAWarning) {
       write("slab.ini", "[include]\nfiles = " + std::string(CINECHASER_SOURCE_DIR) +
                             "/config/planner.ini\n[world]\nsource = points\npath = " + cloud +
                             "\n[target]\ntype = csv\nfile = " + write("slab.csv", csv) + "\n");
-  const Scenario sc = loadScenario(ini);
+  // By default the flat map is extruded into walls, with a note and no warning.
+  const Scenario walls = loadScenario(ini);
+  EXPECT_TRUE(walls.warnings.empty()) << walls.warnings.front();
+  expectAll(walls.world_description, {"note: a 2D map", "extruded to walls from z = 0 to 2.5 m"});
+  EXPECT_EQ(walls.collision_grid.cellAt({3.0, 0.0, 2.0}), OccupancyGrid::kOccupied);
+  // Read as 3D (extrude = false) it is a slab: a warning naming the keys.
+  const Scenario sc = loadScenario(ini, {"world.extrude=false"});
   ASSERT_FALSE(sc.warnings.empty());
-  expectAll(sc.warnings[0], {"the map's content is 0.", "thick in z", "a 2D map", "[world] path"});
+  expectAll(sc.warnings[0], {"the map's content is 0.", "thick in z", "a 2D map",
+                             "[world] extrude = true", "[world] path"});
+  EXPECT_NE(sc.collision_grid.cellAt({3.0, 0.0, 2.0}), OccupancyGrid::kOccupied);
   // The fields still cover the flight band above the slab.
   EXPECT_GE(sc.collision_grid.geometry().max().z, sc.chase.preplanner.d_u);
   // The 3D room of the other tests gives no such warning.

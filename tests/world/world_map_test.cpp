@@ -369,6 +369,195 @@ TEST(WorldMapPoints, BadTextFilesNameTheFile) {
   expectThrowsWith([&] { WorldMap::loadPointCloud(empty); }, {empty});
 }
 
+// ------------------------------------------------------------------ 2D point maps and simplemaps
+
+/// The walls of a 4 m x 3 m room as points at the scanner's height z (every 0.05 m).
+mrpt::maps::CSimplePointsMap flatRoom(double z) {
+  mrpt::maps::CSimplePointsMap pts;
+  for (int i = 0; i <= 80; ++i) {
+    pts.insertPoint(-2 + 0.05 * i, -1.5, z);
+    pts.insertPoint(-2 + 0.05 * i, 1.5, z);
+  }
+  for (int j = 0; j <= 60; ++j) {
+    pts.insertPoint(-2, -1.5 + 0.05 * j, z);
+    pts.insertPoint(2, -1.5 + 0.05 * j, z);
+  }
+  return pts;
+}
+
+/// Brute force of the extrusion rule: a voxel is occupied when a point's cell lies in its
+/// column and its centre lies in [z0, z1]; free when its centre lies in the points' box in x, y
+/// and in [z0, z1]; else unknown.
+void expectExtruded(const OccupancyGrid& grid, const mrpt::maps::CPointsMap& pts, double z0,
+                    double z1) {
+  const auto& g = grid.geometry();
+  std::set<std::pair<int, int>> columns;
+  double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9;
+  for (std::size_t n = 0; n < pts.size(); ++n) {
+    double x, y, z;
+    pts.getPoint(n, x, y, z);
+    const auto c = g.cellOf({x, y, g.min.z});
+    columns.insert({c[0], c[1]});
+    x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+  }
+  std::size_t occupied = 0;
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const auto c = g.cellCenter(i, j, k);
+        const bool in_height = c.z >= z0 && c.z <= z1;
+        const Cell expected = in_height && columns.count({i, j}) ? OccupancyGrid::kOccupied
+                              : in_height && c.x >= x0 && c.x <= x1 && c.y >= y0 && c.y <= y1
+                                  ? OccupancyGrid::kFree
+                                  : OccupancyGrid::kUnknown;
+        ASSERT_EQ(grid.cell(i, j, k), expected) << c.asString();
+        occupied += expected == OccupancyGrid::kOccupied;
+      }
+  EXPECT_GT(occupied, 1000u);
+}
+
+constexpr double kTol = 1e-9;  // [m] bounds set from the options
+constexpr PointExtrusion kAutoExtrusion{MapSourceOptions::Extrude::kAuto, 0.0, 2.5};
+
+TEST(WorldMapPoints2D, FlatPointsAreExtrudedToWallsWithANote) {
+  const auto pts = flatRoom(0.3);
+  const WorldMap map = WorldMap::fromPointCloud(pts, "room", kAutoExtrusion);
+  EXPECT_TRUE(map.extruded());
+  EXPECT_NE(map.description().find("note: a 2D map (its points lie within 0.00 m in z, at z = "
+                                   "0.30), extruded to walls from z = 0 to 2.5 m"),
+            std::string::npos)
+      << map.description();
+  EXPECT_NEAR(map.bounds().min.z, 0, kTol);
+  EXPECT_NEAR(map.bounds().max.z, 2.5, kTol);
+  mrpt::math::TBoundingBox content;
+  ASSERT_TRUE(map.contentBounds(content));
+  EXPECT_NEAR(content.max.z, 2.5, kTol);
+  // A grid reaching beyond the room and above the walls: unknown there.
+  RasterOptions o;
+  o.region = RasterOptions::Region::kBox;
+  o.region_min = {-3, -2.5, -0.5};
+  o.region_max = {3, 2.5, 3.5};
+  expectExtruded(map.rasterize(o), pts, 0, 2.5);
+  // Another base and height.
+  const WorldMap high =
+      WorldMap::fromPointCloud(pts, "room", {MapSourceOptions::Extrude::kAuto, -0.2, 1.0});
+  expectExtruded(high.rasterize(o), pts, -0.2, 0.8);
+  // Not extruded: a slab, as read.
+  const WorldMap slab =
+      WorldMap::fromPointCloud(pts, "room", {MapSourceOptions::Extrude::kNever, 0, 2.5});
+  EXPECT_FALSE(slab.extruded());
+  EXPECT_EQ(slab.description().find("extruded"), std::string::npos);
+  const OccupancyGrid flat = slab.rasterize(o);
+  const int layer = flat.geometry().cellOf({0, 0, 0.3})[2];
+  std::size_t in_layer = 0;
+  for (int j = 0; j < flat.geometry().ny; ++j)
+    for (int i = 0; i < flat.geometry().nx; ++i) in_layer += flat.occupied(i, j, layer);
+  EXPECT_GT(in_layer, 100u);
+  EXPECT_EQ(flat.countOccupied(), in_layer);  // one layer only
+}
+
+TEST(WorldMapPoints2D, OnlyFlatPointsAreExtrudedByDefaultAndTrueExtrudesAny) {
+  auto pts = flatRoom(0.3);
+  pts.insertPoint(0, 0, 0.3 + kFlatMapThickness + 0.01);  // one point above: a 3D cloud
+  EXPECT_FALSE(WorldMap::fromPointCloud(pts, "room", kAutoExtrusion).extruded());
+  const WorldMap forced =
+      WorldMap::fromPointCloud(pts, "room", {MapSourceOptions::Extrude::kAlways, 0, 2.5});
+  EXPECT_TRUE(forced.extruded());
+  RasterOptions o;
+  o.region = RasterOptions::Region::kMap;
+  expectExtruded(forced.rasterize(o), pts, 0, 2.5);
+  // Within the flat thickness: still a 2D map.
+  auto tilted = flatRoom(0.3);
+  tilted.insertPoint(0, 0, 0.3 + kFlatMapThickness - 0.01);
+  EXPECT_TRUE(WorldMap::fromPointCloud(tilted, "room", kAutoExtrusion).extruded());
+  // The library's default keeps the points as they are.
+  EXPECT_FALSE(WorldMap::fromPointCloud(flatRoom(0.3)).extruded());
+}
+
+TEST(WorldMapPoints2D, XYTextFilesAndScanSimplemapsAreFlatMaps) {
+  // "x y" per line: a 2D point map at z = 0.
+  const auto room = flatRoom(0.0);
+  const std::string xy = (tempDir() / "room_xy.txt").string();
+  ASSERT_TRUE(room.save2D_to_text_file(xy));
+  const WorldMap from_xy = WorldMap::loadPointCloud(xy, kAutoExtrusion);
+  EXPECT_TRUE(from_xy.extruded()) << from_xy.description();
+  EXPECT_NE(from_xy.description().find("at z = 0.00"), std::string::npos);
+  RasterOptions o;
+  o.region = RasterOptions::Region::kMap;
+  expectExtruded(from_xy.rasterize(o), room, 0, 2.5);
+  // A simplemap of 2D laser scans (the room, scanned from its middle at 0.3 m).
+  mrpt::maps::COccupancyGridMap2D grid(-3, 3, -3, 3, 0.05f);
+  for (unsigned j = 0; j < grid.getSizeY(); ++j)
+    for (unsigned i = 0; i < grid.getSizeX(); ++i) {
+      const double x = grid.idx2x(i), y = grid.idx2y(j);
+      grid.setCell(i, j, std::fabs(x) > 2 || std::fabs(y) > 1.5 ? 0.0f : 1.0f);
+    }
+  mrpt::maps::CSimpleMap sm;
+  for (const double x : {-1.0, 1.0}) {
+    auto scan = mrpt::obs::CObservation2DRangeScan::Create();
+    scan->aperture = static_cast<float>(2 * M_PI);
+    scan->maxRange = 10;
+    scan->sensorPose = mrpt::poses::CPose3D(0, 0, 0.3, 0, 0, 0);
+    grid.laserScanSimulator(*scan, mrpt::poses::CPose2D(x, 0, 0), 0.5f, 720);
+    auto sf = mrpt::obs::CSensoryFrame::Create();
+    sf->insert(scan);
+    sm.insert(mrpt::poses::CPose3DPDFGaussian::Create(mrpt::poses::CPose3D(x, 0, 0, 0, 0, 0)), sf);
+  }
+  const std::string path = (tempDir() / "scans.simplemap.gz").string();
+  {
+    mrpt::io::CFileGZOutputStream f(path);
+    auto ar = mrpt::serialization::archiveFrom(f);
+    ar << sm;
+  }
+  const WorldMap map = WorldMap::loadSimpleMap(path, kAutoExtrusion);
+  EXPECT_TRUE(map.extruded()) << map.description();
+  EXPECT_NE(map.description().find("at z = 0.30"), std::string::npos) << map.description();
+  mrpt::maps::CSimplePointsMap scanned;
+  scanned.loadFromSimpleMap(sm);
+  expectExtruded(map.rasterize(o), scanned, 0, 2.5);
+  // The walls stand where the room's are (x = 2, within a voxel), the room is free.
+  const auto g3 = map.rasterize(o);
+  EXPECT_TRUE(g3.cellAt({1.95, 0.0, 2.0}) == OccupancyGrid::kOccupied ||
+              g3.cellAt({2.05, 0.0, 2.0}) == OccupancyGrid::kOccupied);
+  EXPECT_EQ(g3.cellAt({0.0, 0.0, 2.0}), OccupancyGrid::kFree);
+}
+
+TEST(WorldMapPoints2D, MrptSimplemapsAreExtruded) {
+  const std::string share = "/usr/share/mrpt/datasets/";
+  for (const std::string name :
+       {"malaga-cs-fac-building.simplemap.gz", "localization_demo.simplemap.gz"}) {
+    if (!fs::exists(share + name)) GTEST_SKIP() << "mrpt-common datasets not installed: " << name;
+    const WorldMap map = WorldMap::loadSimpleMap(share + name, kAutoExtrusion);
+    EXPECT_TRUE(map.extruded()) << map.description();
+    EXPECT_NE(map.description().find("note: a 2D map"), std::string::npos) << map.description();
+    RasterOptions o;
+    o.resolution = 0.2;
+    const auto grid = map.rasterize(o);
+    EXPECT_GT(grid.countOccupied(), 1000u) << map.description();
+    EXPECT_NEAR(grid.geometry().min.z, 0, 0.2 + kTol);
+    EXPECT_NEAR(grid.geometry().max().z, 2.5, 0.2 + kTol);
+  }
+}
+
+TEST(WorldMapPoints2D, ExtrudeKeyIsReadAndCheckedPerSource) {
+  const auto load = [](const std::string& text) {
+    mrpt::config::CConfigFileMemory cfg(text);
+    MapSourceOptions o;
+    loadOptionsStrict(o, cfg, "world");
+    return o;
+  };
+  EXPECT_EQ(load("[world]\nsource = points\npath = a.xyz\n").extrude,
+            MapSourceOptions::Extrude::kAuto);
+  EXPECT_EQ(load("[world]\nsource = simplemap\npath = a\nextrude = true\n").extrude,
+            MapSourceOptions::Extrude::kAlways);
+  EXPECT_EQ(load("[world]\nsource = points\npath = a\nextrude = false\n").extrude,
+            MapSourceOptions::Extrude::kNever);
+  expectThrowsWith([&] { load("[world]\nsource = points\npath = a\nextrude = maybe\n"); },
+                   {"[world]", "extrude = maybe", "auto | true | false"});
+  expectThrowsWith([&] { load("[world]\nsource = octomap\npath = a.bt\nextrude = true\n"); },
+                   {"[world]", "extrude", "points or simplemap only", "octomap"});
+}
+
 TEST(WorldMapPoints, NonFinitePointsAreSkippedAndCounted) {
   mrpt::maps::CSimplePointsMap pts;
   pts.insertPoint(0, 0, 0);

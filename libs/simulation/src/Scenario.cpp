@@ -225,8 +225,9 @@ void rasterizeWorld(const WorldMap& world, const mrpt::config::CConfigFileBase& 
          << " m), thinner than half the flight band (z = " << envelope->box.min.z << " .. "
          << envelope->box.max.z
          << " m): a 2D map (laser scans in a simplemap or a point map) read as 3D is a slab, "
-            "not walls, and the space above and below it is free; give a 3D map in [world] "
-            "path, or replay a 2D-laser rawlog with [playback.map] source = laser_scans";
+            "not walls, and the space above and below it is free; set [world] extrude = true "
+            "(walls of [world] wall_height), give a 3D map in [world] path, or replay a 2D-laser "
+            "rawlog with [playback.map] source = laser_scans";
       sc.warnings.push_back(os.str());
     }
   }

@@ -11,6 +11,9 @@ const ChoiceNames<Source> kSourceNames = {{Source::kOctoMap, "octomap"},
                                           {Source::kSimpleMap, "simplemap"},
                                           {Source::kPrimitives, "primitives"},
                                           {Source::kGridMap, "gridmap"}};
+using Extrude = MapSourceOptions::Extrude;
+const ChoiceNames<Extrude> kExtrudeNames = {
+    {Extrude::kAuto, "auto"}, {Extrude::kAlways, "true"}, {Extrude::kNever, "false"}};
 
 }  // namespace
 
@@ -23,6 +26,7 @@ void MapSourceOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c
   MRPT_LOAD_CONFIG_VAR(image_resolution, double, c, s);
   MRPT_LOAD_CONFIG_VAR(wall_height, double, c, s);
   MRPT_LOAD_CONFIG_VAR(ground_z, double, c, s);
+  loadChoice(c, s, "extrude", extrude, kExtrudeNames);
 }
 
 void MapSourceOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
@@ -32,8 +36,12 @@ void MapSourceOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
   MRPT_SAVE_CONFIG_VAR_COMMENT(path, "map file, relative to this INI file's folder");
   MRPT_SAVE_CONFIG_VAR_COMMENT(image_resolution,
                                "[m] gridmap from an image: one pixel's size (required)");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(wall_height, "[m] gridmap: occupied cells become walls this tall");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(ground_z, "[m] gridmap: height of the walls' base");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(
+      wall_height, "[m] gridmap, extruded points: occupied cells become walls this tall");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(ground_z, "[m] gridmap, extruded points: height of the walls' base");
+  saveChoice(c, s, "extrude", extrude, kExtrudeNames,
+             "points, simplemap: auto (extruded into walls when the points are flat, a 2D map) | "
+             "true | false");
 }
 
 void MapSourceOptions::validate(const std::string& section) const {
@@ -44,6 +52,10 @@ void MapSourceOptions::validate(const std::string& section) const {
                 ground_z, "must be finite, at most 1e4 m in magnitude");
   requireOption(std::isfinite(image_resolution) && image_resolution >= 0 && image_resolution <= 100,
                 section, "image_resolution", image_resolution, "must be in [0, 100] m");
+  requireOption(
+      extrude != Extrude::kAlways || source == Source::kPoints || source == Source::kSimpleMap,
+      section, "extrude", "true",
+      std::string("is for source = points or simplemap only (source = ") + toString(source) + ")");
 }
 
 }  // namespace cinechaser

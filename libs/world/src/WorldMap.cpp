@@ -1,6 +1,7 @@
 #include "OctreeLoader.h"
 
 #include <cinechaser/core/Options.h>
+#include <cinechaser/io/TextFormat.h>
 #include <cinechaser/world/WorldMap.h>
 #include <mrpt/config/CConfigFileMemory.h>
 #include <mrpt/io/CFileGZInputStream.h>
@@ -29,7 +30,8 @@ struct WorldMap::Impl {
   double native_resolution = 0;
   std::unique_ptr<octomap::OcTree> tree;     // kOctoMap
   std::vector<mrpt::math::TPoint3D> points;  // kPointCloud
-  PrimitiveWorld primitives;                 // kPrimitives
+  bool extruded = false;      // kGridMap2D, or kPointCloud whose points become walls over [z0, z1]
+  PrimitiveWorld primitives;  // kPrimitives
   // kGridMap2D: cells of a 2D grid (i + nx * j) from (x0, y0), extruded over [z0, z1].
   double x0 = 0, y0 = 0, res2d = 0, z0 = 0, z1 = 0;
   int nx2d = 0, ny2d = 0;
@@ -155,11 +157,21 @@ void rasterizePrimitives(const PrimitiveWorld& world, OccupancyGrid& grid) {
   }
 }
 
-void rasterizePoints(const std::vector<mrpt::math::TPoint3D>& points, OccupancyGrid& grid) {
+void rasterizePoints(const WorldMap::Impl& m, OccupancyGrid& grid) {
   const auto& g = grid.geometry();
-  for (const auto& p : points) {
-    const auto c = g.cellOf(p);
-    if (g.validCell(c[0], c[1], c[2])) grid.setCell(c[0], c[1], c[2], OccupancyGrid::kOccupied);
+  if (!m.extruded) {
+    for (const auto& p : m.points) {
+      const auto c = g.cellOf(p);
+      if (g.validCell(c[0], c[1], c[2])) grid.setCell(c[0], c[1], c[2], OccupancyGrid::kOccupied);
+    }
+    return;
+  }
+  int k0, k1;  // the walls' heights
+  if (!centreRange(m.z0, m.z1, g.min.z, g.resolution, g.nz, k0, k1)) return;
+  for (const auto& p : m.points) {
+    const auto c = g.cellOf({p.x, p.y, g.min.z});
+    if (!g.validCell(c[0], c[1], 0)) continue;
+    for (int k = k0; k <= k1; ++k) grid.setCell(c[0], c[1], k, OccupancyGrid::kOccupied);
   }
 }
 
@@ -239,20 +251,40 @@ WorldMap WorldMap::fromOctoMap(const mrpt::maps::COctoMap& octo, const std::stri
       octoMapImpl(readOcTreeBytes(all.substr(start, length), description), description)));
 }
 
-WorldMap WorldMap::loadPointCloud(const std::string& xyz_path) {
+namespace {
+
+/// Numbers on the first line of a points file that holds any: 2 for an "x y" file.
+std::size_t columnsOfFirstLine(std::istream& in) {
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream fields(line);
+    std::size_t n = 0;
+    for (std::string word; fields >> word;) ++n;
+    if (n > 0) return n;
+  }
+  return 0;
+}
+
+}  // namespace
+
+WorldMap WorldMap::loadPointCloud(const std::string& xyz_path, const PointExtrusion& extrusion) {
   requireFile("points file", xyz_path);
   std::ifstream f(xyz_path);
   if (!f) throw MapLoadError("points file '" + xyz_path + "': cannot be opened for reading");
+  const bool planar = columnsOfFirstLine(f) == 2;  // "x y": a 2D point map, z = 0
+  f.clear();
+  f.seekg(0);
   mrpt::maps::CSimplePointsMap points;
   std::string error;
-  if (!points.load3D_from_text_stream(f, error))
+  if (!(planar ? points.load2D_from_text_stream(f, error)
+               : points.load3D_from_text_stream(f, error)))
     throw MapLoadError("points file '" + xyz_path + "': " + error);
   if (points.empty()) throw MapLoadError("points file '" + xyz_path + "': holds no points");
-  return fromPointCloud(points, "points '" + xyz_path + "'");
+  return fromPointCloud(points, "points '" + xyz_path + "'", extrusion);
 }
 
 WorldMap WorldMap::fromPointCloud(const mrpt::maps::CPointsMap& points,
-                                  const std::string& description) {
+                                  const std::string& description, const PointExtrusion& extrusion) {
   auto impl = std::make_shared<Impl>();
   impl->source = Source::kPointCloud;
   impl->points.reserve(points.size());
@@ -271,30 +303,49 @@ WorldMap WorldMap::fromPointCloud(const mrpt::maps::CPointsMap& points,
   if (impl->points.empty())
     throw MapLoadError(description + ": holds no finite points (" + std::to_string(points.size()) +
                        " in total)");
-  impl->bounds = bb;
+  using Extrude = MapSourceOptions::Extrude;
+  const double thickness = bb.max.z - bb.min.z;
+  impl->extruded = extrusion.mode == Extrude::kAlways ||
+                   (extrusion.mode == Extrude::kAuto && thickness <= kFlatMapThickness);
   std::ostringstream os;
   os << description << " (" << impl->points.size() << " points";
   if (skipped > 0) os << ", " << skipped << " non-finite points skipped";
+  if (impl->extruded) {
+    if (!(std::isfinite(extrusion.ground_z) && std::isfinite(extrusion.wall_height) &&
+          extrusion.wall_height > 0))
+      throw std::invalid_argument(
+          "WorldMap::fromPointCloud: wall height " + std::to_string(extrusion.wall_height) +
+          " from z = " + std::to_string(extrusion.ground_z) + " must be finite and > 0");
+    impl->z0 = extrusion.ground_z;
+    impl->z1 = extrusion.ground_z + extrusion.wall_height;
+    os << "; note: a 2D map (its points lie within " << textformat::formatFixed(thickness, 2)
+       << " m in z, at z = " << textformat::formatFixed(bb.min.z, 2)
+       << "), extruded to walls from z = " << impl->z0 << " to " << impl->z1
+       << " m ([world] extrude, ground_z, wall_height)";
+    bb.min.z = impl->z0;
+    bb.max.z = impl->z1;
+  }
   os << ")";
+  impl->bounds = bb;
   impl->description = os.str();
   return WorldMap(std::move(impl));
 }
 
-WorldMap WorldMap::loadSimpleMap(const std::string& path) {
+WorldMap WorldMap::loadSimpleMap(const std::string& path, const PointExtrusion& extrusion) {
   requireFile("simplemap", path);
   mrpt::maps::CSimpleMap simplemap;
   readSerialized(path, "simplemap", "MRPT simplemap", simplemap);
   if (simplemap.empty()) throw MapLoadError("simplemap '" + path + "': holds no observations");
-  return fromSimpleMap(simplemap, "simplemap '" + path + "'");
+  return fromSimpleMap(simplemap, "simplemap '" + path + "'", extrusion);
 }
 
 WorldMap WorldMap::fromSimpleMap(const mrpt::maps::CSimpleMap& simplemap,
-                                 const std::string& description) {
+                                 const std::string& description, const PointExtrusion& extrusion) {
   mrpt::maps::CSimplePointsMap points;
   points.loadFromSimpleMap(simplemap);
   std::ostringstream os;
   os << description << ", " << simplemap.size() << " frames";
-  return fromPointCloud(points, os.str());
+  return fromPointCloud(points, os.str(), extrusion);
 }
 
 WorldMap WorldMap::loadGridMap(const std::string& path, double ground_z, double wall_height,
@@ -328,6 +379,7 @@ WorldMap WorldMap::fromGridMap(const mrpt::maps::COccupancyGridMap2D& grid, doub
   constexpr float kOccupiedBelow = 0.45f, kFreeAbove = 0.55f;  // free probability of a cell
   auto impl = std::make_shared<Impl>();
   impl->source = Source::kGridMap2D;
+  impl->extruded = true;
   impl->x0 = grid.getXMin();
   impl->y0 = grid.getYMin();
   impl->res2d = grid.getResolution();
@@ -385,9 +437,9 @@ WorldMap WorldMap::load(const MapSourceOptions& options, const std::string& base
     case MapSourceOptions::Source::kOctoMap:
       return loadOctoMap(path);
     case MapSourceOptions::Source::kPoints:
-      return loadPointCloud(path);
+      return loadPointCloud(path, {options.extrude, options.ground_z, options.wall_height});
     case MapSourceOptions::Source::kSimpleMap:
-      return loadSimpleMap(path);
+      return loadSimpleMap(path, {options.extrude, options.ground_z, options.wall_height});
     case MapSourceOptions::Source::kPrimitives:
       return loadPrimitives(path);
     case MapSourceOptions::Source::kGridMap:
@@ -436,6 +488,7 @@ RasterOptions loadRasterOptions(const std::string& ini_path, const std::string& 
 WorldMap::Source WorldMap::source() const { return impl_->source; }
 const std::string& WorldMap::description() const { return impl_->description; }
 mrpt::math::TBoundingBox WorldMap::bounds() const { return impl_->bounds; }
+bool WorldMap::extruded() const { return impl_->extruded; }
 double WorldMap::nativeResolution() const { return impl_->native_resolution; }
 const PrimitiveWorld& WorldMap::primitives() const { return impl_->primitives; }
 
@@ -466,7 +519,11 @@ bool WorldMap::contentBounds(mrpt::math::TBoundingBox& box, double z_lo, double 
       break;
     }
     case Source::kPointCloud:
-      for (const auto& p : impl_->points) add(p, p);
+      for (const auto& p : impl_->points)
+        if (impl_->extruded)
+          add({p.x, p.y, impl_->z0}, {p.x, p.y, impl_->z1});
+        else
+          add(p, p);
       break;
     case Source::kPrimitives:
       for (const auto& p : impl_->primitives.primitives()) {
@@ -557,7 +614,7 @@ OccupancyGrid WorldMap::rasterize(const RasterOptions& options, FloorDetection* 
       break;
     case Source::kPointCloud:
       fillCentresIn(grid, impl_->bounds, OccupancyGrid::kFree);
-      rasterizePoints(impl_->points, grid);
+      rasterizePoints(*impl_, grid);
       break;
     case Source::kPrimitives:
       fillCentresIn(grid, impl_->bounds, OccupancyGrid::kFree);

@@ -34,11 +34,20 @@ struct FlightEnvelope {
                                  ///< altitude band (the target's and the viewpoints' heights)
 };
 
+/// How a points or simplemap source becomes 3D: a flat point map (a 2D map) is extruded into
+/// walls over z in [ground_z, ground_z + wall_height] (MapSourceOptions' keys of the same names).
+struct PointExtrusion {
+  MapSourceOptions::Extrude mode = MapSourceOptions::Extrude::kNever;  ///< kNever: as read (3D)
+  double ground_z = 0.0;                                               ///< [m] the walls' base
+  double wall_height = 2.5;                                            ///< [m] the walls' height
+};
+
 /// An immutable world map (cheap to copy: copies share the data). Rasterisation rules:
 /// - octomap: a voxel is occupied if an occupied leaf overlaps it, else free if a free
 ///   leaf overlaps it, else unknown (leaves larger than a voxel cover several voxels);
 /// - points: the voxel holding a point is occupied; other voxels inside the cloud's
-///   bounding box are free (a cloud carries no free-space information);
+///   bounding box are free (a cloud carries no free-space information); extruded points: the
+///   same for the column of voxels over each point whose centres lie in the walls' heights;
 /// - primitives: a voxel is occupied if its centre lies in a solid; other voxels inside
 ///   the world's bounds are free.
 /// Voxels outside the map's bounds are unknown. Then RasterOptions apply: with ignore_below_z
@@ -57,16 +66,21 @@ class WorldMap {
   /// likelihood and prunes it. Throws MapLoadError for an empty tree.
   static WorldMap fromOctoMap(const mrpt::maps::COctoMap& octomap,
                               const std::string& description = "in-memory octomap");
-  /// Text file with one "x y z" point per line (MRPT's CPointsMap text format).
-  static WorldMap loadPointCloud(const std::string& xyz_path);
-  /// Any MRPT point cloud (non-finite points are skipped and counted in description()).
+  /// Text file with one "x y z" point per line (MRPT's CPointsMap text format), or "x y" per
+  /// line (a 2D point map, z = 0). Extruded as `extrusion` says.
+  static WorldMap loadPointCloud(const std::string& xyz_path, const PointExtrusion& extrusion = {});
+  /// Any MRPT point cloud (non-finite points are skipped and counted in description()). With
+  /// extrusion.mode kAlways, or kAuto and points spanning at most kFlatMapThickness in z, the
+  /// points become walls and description() says so.
   static WorldMap fromPointCloud(const mrpt::maps::CPointsMap& points,
-                                 const std::string& description = "point cloud");
+                                 const std::string& description = "point cloud",
+                                 const PointExtrusion& extrusion = {});
   /// MRPT simplemap file (.simplemap or .simplemap.gz): its observations are inserted
-  /// into a mrpt::maps::CSimplePointsMap at their poses.
-  static WorldMap loadSimpleMap(const std::string& path);
+  /// into a mrpt::maps::CSimplePointsMap at their poses (2D laser scans at the scanner's height).
+  static WorldMap loadSimpleMap(const std::string& path, const PointExtrusion& extrusion = {});
   static WorldMap fromSimpleMap(const mrpt::maps::CSimpleMap& simplemap,
-                                const std::string& description = "simplemap");
+                                const std::string& description = "simplemap",
+                                const PointExtrusion& extrusion = {});
   /// 2D occupancy grid: a serialized mrpt::maps::COccupancyGridMap2D (.gridmap, .gridmap.gz), or
   /// an image read by COccupancyGridMap2D::loadFromBitmapFile with `image_resolution` [m] per
   /// pixel (its centre at (0, 0)). Extruded as fromGridMap does. Throws MapLoadError.
@@ -96,6 +110,8 @@ class WorldMap {
   const std::string& description() const;
   /// [m] extent of the map (known space for octomap, points' box, primitive world bounds).
   mrpt::math::TBoundingBox bounds() const;
+  /// True for a 2D map extruded into walls (a gridmap, or flat points).
+  bool extruded() const;
   /// [m] leaf size of an octomap, 0 for the other sources.
   double nativeResolution() const;
   /// The primitives (empty unless source() == kPrimitives).
