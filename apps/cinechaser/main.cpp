@@ -98,14 +98,16 @@ int main(int argc, char** argv) {
         auto overrides = runs[i].overrides;
         for (const auto& s : sets.getValue()) overrides.push_back(s);
         const auto load_start = std::chrono::steady_clock::now();
+        const double load_cpu_start = processCpuSeconds();
         Scenario sc = loadScenario(runs[i].ini_path, overrides);
         const std::chrono::duration<double> load_s = std::chrono::steady_clock::now() - load_start;
         if (!runs[i].label.empty()) sc.name = runs[i].label;
         std::printf("[%zu/%zu] %s: %s; target path %.1f m over %.1f s\n", i + 1, runs.size(),
                     sc.name.c_str(), sc.world_description.c_str(), sc.target.length(),
                     sc.target.endTime() - sc.target.startTime());
-        std::printf("  start-up: scenario and fields loaded in %.2f s, peak memory %.0f MB\n",
-                    load_s.count(), peakResidentMemoryMb());
+        std::printf(
+            "  start-up: scenario and fields loaded in %.2f s (%.2f s CPU), peak memory %.0f MB\n",
+            load_s.count(), processCpuSeconds() - load_cpu_start, peakResidentMemoryMb());
         for (const auto& w : sc.warnings) std::printf("  warning: %s\n", w.c_str());
         std::fflush(stdout);
         current = sc.name;

@@ -124,6 +124,7 @@ int main(int argc, char** argv) {
         auto overrides = runs[i].overrides;
         for (const auto& s : sets.getValue()) overrides.push_back(s);
         const auto load_start = std::chrono::steady_clock::now();
+        const double load_cpu_start = processCpuSeconds();
         PlaybackScenario ps = loadPlaybackScenario(runs[i].ini_path, overrides);
         const std::chrono::duration<double> load_s = std::chrono::steady_clock::now() - load_start;
         if (!runs[i].label.empty()) ps.scenario.name = runs[i].label;
@@ -136,8 +137,9 @@ int main(int argc, char** argv) {
             ps.scenario.world_description.c_str());
         if (const std::string dropped = droppedObservationsText(ps.stats); !dropped.empty())
           std::printf("  warning: dropped %s\n", dropped.c_str());
-        std::printf("  start-up: sequence and fields loaded in %.2f s, peak memory %.0f MB\n",
-                    load_s.count(), peakResidentMemoryMb());
+        std::printf(
+            "  start-up: sequence and fields loaded in %.2f s (%.2f s CPU), peak memory %.0f MB\n",
+            load_s.count(), processCpuSeconds() - load_cpu_start, peakResidentMemoryMb());
         for (const auto& w : ps.scenario.warnings) std::printf("  warning: %s\n", w.c_str());
         std::fflush(stdout);
         const bool show = !quiet.getValue() && ps.playback.harness.progress;

@@ -139,6 +139,31 @@ TEST(ScenarioChecks, ATargetMostlyOutsideTheMapIsAFrameError) {
              "[target] file, z_offset"});
 }
 
+TEST(ScenarioChecks, ATargetMostlyInsideAnObstacleIsAFrameError) {
+  // Inside the map's bounds, but 10 of its 12 s inside the block at (2, 2): not the map's frame.
+  std::string s = "t,x,y,z\n";
+  for (int k = 0; k <= 12; ++k)
+    s += std::to_string(k) + "," + std::to_string(k <= 1 ? 0.5 + k : 1.7 + 0.05 * (k - 2)) +
+         ",2,0.5\n";
+  const std::string ini = csvScenario("in_block", write("in_block.csv", s));
+  expectAll(errorOf([&] { loadScenario(ini); }),
+            {"frame disagrees with the map", "occupied (92 %)", "[target] file, z_offset"});
+}
+
+TEST(ScenarioChecks, ATargetBrieflyBelowTheFloorIsAWarning) {
+  // 2 of its 12 s inside the floor slab (z = -0.15 under a top at 0): a warning, not an error.
+  std::string s = "t,x,y,z\n";
+  for (int k = 0; k <= 12; ++k)
+    s += std::to_string(k) + "," + std::to_string(-3.0 + 0.5 * k) + ",-2.5," +
+         (k == 5 || k == 6 ? "-0.15" : "0") + "\n";
+  const Scenario sc = loadScenario(csvScenario("dip", write("dip.csv", s)));
+  // Below the floor (first), and so inside the floor's obstacle.
+  ASSERT_GE(sc.warnings.size(), 1u);
+  expectAll(sc.warnings[0], {"below the floor for", "check [target] file, z_offset"});
+  for (std::size_t i = 1; i < sc.warnings.size(); ++i)
+    expectAll(sc.warnings[i], {"inside obstacles"});
+}
+
 TEST(ScenarioChecks, AChaserStartInsideAnObstacleIsAnErrorNamingTheKey) {
   const std::string ini = csvScenario("start_in_block", straightCsv("start_in_block.csv", 0.0), "",
                                       "[simulation]\nchaser_start = 2 2 1\n");
@@ -233,6 +258,17 @@ TEST(ScenarioChecks, A2DMapIsExtrudedAndAThinMapReadAs3DIsAWarning) {
   expectAll(sc.warnings[0], {"the map's content is 0.", "thick in z", "a 2D map",
                              "[world] extrude = true", "[world] path"});
   EXPECT_NE(sc.collision_grid.cellAt({3.0, 0.0, 2.0}), OccupancyGrid::kOccupied);
+  // The same with a hand-set box region: still the warning.
+  const std::vector<std::string> box = {"world.extrude=false",
+                                        "world.collision.region=box",
+                                        "world.collision.region_min=-4 -4 0",
+                                        "world.collision.region_max=4 4 4",
+                                        "world.visibility.region=box",
+                                        "world.visibility.region_min=-4 -4 0",
+                                        "world.visibility.region_max=4 4 4"};
+  const Scenario boxed = loadScenario(ini, box);
+  ASSERT_FALSE(boxed.warnings.empty());
+  expectAll(boxed.warnings[0], {"thick in z", "[world] extrude = true"});
   // The fields still cover the flight band above the slab.
   EXPECT_GE(sc.collision_grid.geometry().max().z, sc.chase.preplanner.d_u);
   // The 3D room of the other tests gives no such warning.

@@ -9,4 +9,11 @@ double peakResidentMemoryMb() {
   return usage.ru_maxrss / 1024.0;  // Linux: kilobytes
 }
 
+double processCpuSeconds() {
+  rusage usage{};
+  if (getrusage(RUSAGE_SELF, &usage) != 0) return 0;
+  const auto seconds = [](const timeval& t) { return t.tv_sec + 1e-6 * t.tv_usec; };
+  return seconds(usage.ru_utime) + seconds(usage.ru_stime);
+}
+
 }  // namespace cinechaser
