@@ -92,6 +92,13 @@ Outcome chase(const std::string& name, const std::string& world, const std::stri
 }
 
 void expectGoals(const Outcome& o) {
+  // The figures, for doc/results.md (--gtest_output=xml).
+  ::testing::Test::RecordProperty("mean_psi_seen_m", std::to_string(o.mean_psi_seen));
+  ::testing::Test::RecordProperty("occlusion_s", std::to_string(o.metrics.occlusion_duration_s));
+  ::testing::Test::RecordProperty("min_clearance_m", std::to_string(o.metrics.min_clearance_m));
+  ::testing::Test::RecordProperty("replans", o.metrics.replans);
+  ::testing::Test::RecordProperty("cells_per_field",
+                                  std::to_string(o.scenario.collision_grid.geometry().size()));
   for (const auto& w : o.scenario.warnings) ADD_FAILURE() << "warning: " << w;
   EXPECT_EQ(o.metrics.collisions, 0) << o.scenario.world_description;
   EXPECT_GT(o.mean_psi_seen, kMinMeanPsi) << o.scenario.world_description;
