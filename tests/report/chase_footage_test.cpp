@@ -2,6 +2,7 @@
 // asking for the side-by-side video and the 3D scene.
 #include <cinechaser/report/ChaseRun.h>
 #include <cinechaser/report/RunScene.h>
+#include <cinechaser/simulation/PlaybackScenario.h>
 #include <cinechaser/simulation/Scenario.h>
 #include <gtest/gtest.h>
 
@@ -14,7 +15,16 @@ namespace cinechaser {
 namespace {
 
 const std::string kScenario = std::string(CINECHASER_TEST_DATA_DIR) + "/short_city.ini";
-constexpr double kAimPixelTol = 4.0;  // [px] target centroid vs the projected aim point
+const std::string kGeb079Playback =
+    std::string(CINECHASER_SHARE_DIR) + "/playback/geb079_corridor.ini";
+const std::string kGeb079Map = std::string(CINECHASER_SHARED_DATA_DIR) + "/geb079.bt";
+constexpr double kAimPixelTol = 4.0;            // [px] target centroid vs the projected aim point
+constexpr double kRealMapKindAgreement = 0.97;  // [-] raster vs sphere tracer on a real map
+
+// Pixels of the same kind in two frames, as a fraction of all.
+double kindAgreement(const OnboardFrame& a, const OnboardFrame& b) {
+  return 1.0 - static_cast<double>(cv::countNonZero(a.kind != b.kind)) / a.kind.total();
+}
 
 TEST(ChaseFootage, RunWritesTheVideoTheContactSheetAndTheScene) {
   const Scenario sc = loadScenario(kScenario, {"simulation.duration=4", "output.video=side_by_side",
@@ -45,12 +55,16 @@ TEST(ChaseFootage, RunWritesTheVideoTheContactSheetAndTheScene) {
 TEST(ChaseFootage, OnboardViewAgreesWithTheRunsVisibility) {
   const Scenario sc = loadScenario(kScenario, {"simulation.duration=12"});
   const RunRecord run = simulate(sc);
-  const OnboardWorld world{sc.visibility.get(), groundHeight(sc.collision_grid)};
+  const VoxelMesh mesh = meshOccupiedVoxels(sc.visibility_grid);
+  const OnboardWorld world{sc.visibility.get(), groundHeight(sc.collision_grid), &mesh};
   OnboardViewOptions view;
   view.overlays = false;
   int checked = 0;
-  for (std::size_t i = 0; i < run.samples.size(); i += 20) {
-    const RunSample& s = run.samples[i];
+  for (std::size_t j = 0; j < 2 * run.samples.size(); j += 20) {
+    // Every 20th sample, by the raster renderer, then by the sphere tracer.
+    const bool raster = j < run.samples.size();
+    view.renderer = raster ? OnboardRenderer::kRaster : OnboardRenderer::kSphereTrace;
+    const RunSample& s = run.samples[raster ? j : j - run.samples.size()];
     const OnboardFrame fr = renderOnboardView(world, s, cameraPoseAt(s), sc.chase.camera, view);
     double u = 0, v = 0;
     int n = 0;
@@ -69,7 +83,47 @@ TEST(ChaseFootage, OnboardViewAgreesWithTheRunsVisibility) {
       ++checked;
     }
   }
-  EXPECT_GE(checked, 8);
+  EXPECT_GE(checked, 16);
+}
+
+// The playback app's runs get the same outputs: a replay through the real OctoMap of building 079
+// writes the onboard video (duration x fps frames), its contact sheet and the 3D scene, and its
+// raster frames agree with the sphere tracer's on that noisy real map.
+TEST(ChaseFootage, PlaybackOnARealMapWritesTheSameOutputs) {
+  if (!std::filesystem::exists(kGeb079Map)) GTEST_SKIP() << "missing " << kGeb079Map;
+  const PlaybackScenario ps = loadPlaybackScenario(
+      kGeb079Playback,
+      {"playback.duration=3", "output.video=onboard", "output.scene3d=true", "output.video_fps=5"});
+  const std::string out = ::testing::TempDir() + "/chase_footage_playback";
+  std::filesystem::remove_all(out);
+  const PlaybackOutput r = runPlayback(ps, out);
+  const auto& S = r.record.samples;
+  ASSERT_FALSE(S.empty());
+  const auto frames = static_cast<int>(std::lround((S.back().t - S.front().t) * 5));
+  cv::VideoCapture cap(r.directory + "/" + kOnboardVideoFile, cv::CAP_OPENCV_MJPEG);
+  ASSERT_TRUE(cap.isOpened());
+  int read = 0;
+  for (cv::Mat f; cap.read(f);) ++read;
+  EXPECT_EQ(read, frames);
+  EXPECT_FALSE(cv::imread(r.directory + "/" + kContactSheetFile).empty());
+  EXPECT_TRUE(std::filesystem::exists(r.directory + "/" + kRunSceneFile));
+
+  const Scenario& sc = ps.scenario;
+  const VoxelMesh mesh = meshOccupiedVoxels(sc.visibility_grid);
+  const OnboardWorld world{sc.visibility.get(), groundHeight(sc.collision_grid), &mesh};
+  OnboardViewOptions view;
+  view.overlays = false;
+  for (std::size_t i = 0; i < S.size(); i += S.size() / 4 + 1) {
+    const CameraPose pose = cameraPoseAt(S[i]);
+    view.renderer = OnboardRenderer::kRaster;
+    const OnboardFrame a = renderOnboardView(world, S[i], pose, sc.chase.camera, view);
+    view.renderer = OnboardRenderer::kSphereTrace;
+    const OnboardFrame b = renderOnboardView(world, S[i], pose, sc.chase.camera, view);
+    EXPECT_GE(kindAgreement(a, b), kRealMapKindAgreement) << "t = " << S[i].t;
+    EXPECT_GT(cv::countNonZero(a.kind == static_cast<int>(PixelKind::kObstacle)),
+              static_cast<int>(a.kind.total() / 4))
+        << "indoors, walls fill much of the view";
+  }
 }
 
 TEST(ChaseFootage, BadOutputOptionsFailBeforeTheRun) {

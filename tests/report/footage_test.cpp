@@ -57,7 +57,8 @@ TEST(Footage, OptionsAreValidatedAndNamed) {
                                                         {"video_height", "0"},
                                                         {"video_fps", "0"},
                                                         {"contact_sheet_period_s", "-1"},
-                                                        {"framing_guide", "golden"}}) {
+                                                        {"framing_guide", "golden"},
+                                                        {"renderer", "opengl"}}) {
     mrpt::config::CConfigFileMemory c;
     c.write("output", key, value);
     OutputOptions x;
@@ -67,7 +68,10 @@ TEST(Footage, OptionsAreValidatedAndNamed) {
   good.write("output", "video", "side_by_side");
   good.write("output", "scene3d", "true");
   good.write("output", "video_fps", "12.5");
+  EXPECT_EQ(o.renderer, OnboardRenderer::kRaster);  // the default
+  good.write("output", "renderer", "sphere_trace");
   loadOptionsStrict(o, good, "output");
+  EXPECT_EQ(o.renderer, OnboardRenderer::kSphereTrace);
   EXPECT_EQ(o.video, VideoMode::kSideBySide);
   EXPECT_TRUE(o.scene3d);
   EXPECT_EQ(o.video_fps, 12.5);
@@ -83,6 +87,7 @@ FootageInput footageInput(const SmallWorld& sw, const RunRecord& run) {
   FootageInput in;
   in.run = &run;
   in.world = {&sw.w.collision, groundHeight(sw.w.collision_grid)};
+  in.voxels = &sw.w.collision_grid;
   in.grid = &sw.w.collision_grid;
   return in;
 }
@@ -90,10 +95,14 @@ FootageInput footageInput(const SmallWorld& sw, const RunRecord& run) {
 TEST(Footage, WritesTheVideoTheContactSheetAndNoTemporaries) {
   const SmallWorld sw;
   const RunRecord run = testing::syntheticRun(41);  // 4.0 s
-  for (const VideoMode mode : {VideoMode::kOnboard, VideoMode::kSideBySide}) {
+  for (const auto& [mode, renderer] : std::vector<std::pair<VideoMode, OnboardRenderer>>{
+           {VideoMode::kOnboard, OnboardRenderer::kRaster},
+           {VideoMode::kSideBySide, OnboardRenderer::kRaster},
+           {VideoMode::kOnboard, OnboardRenderer::kSphereTrace}}) {
     testing::TempDir d;
     OutputOptions o;
     o.video = mode;
+    o.renderer = renderer;
     o.video_width = 160;
     o.video_height = 120;
     o.video_fps = 10;
@@ -131,6 +140,25 @@ TEST(Footage, WritesTheVideoTheContactSheetAndNoTemporaries) {
     for (const auto& e : std::filesystem::directory_iterator(d.file("")))
       EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
   }
+}
+
+TEST(Footage, TheRasterRendererNeedsTheVoxels) {
+  const SmallWorld sw;
+  const RunRecord run = testing::syntheticRun(11);
+  testing::TempDir d;
+  FootageInput in = footageInput(sw, run);
+  in.voxels = nullptr;
+  OutputOptions o;
+  o.video = VideoMode::kOnboard;
+  try {
+    writeFootage(d.file(""), in, o);
+    FAIL() << "rendered without voxels";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("voxel"), std::string::npos) << e.what();
+  }
+  const VoxelMesh mesh = meshOccupiedVoxels(sw.w.collision_grid);
+  in.world.mesh = &mesh;  // a mesh given replaces the grid
+  EXPECT_EQ(writeFootage(d.file(""), in, o).size(), 2u);
 }
 
 TEST(Footage, OffWritesNothing) {

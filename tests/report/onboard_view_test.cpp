@@ -2,7 +2,10 @@
 #include <cinechaser/world/Visibility.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <random>
 
 #include "TestWorlds.h"
 
@@ -17,6 +20,8 @@ constexpr double kRes = 0.1;          // [m] voxel size of the test worlds
 constexpr double kDepthTol = 0.02;    // [m] surfaces are found to within a bisected step
 constexpr double kAimPixelTol = 3.0;  // [px] target centroid vs the projected aim point
 constexpr double kRoundTripTol = 1e-6;
+constexpr double kRendererKindAgreement = 0.98;  // [-] pixels of the same kind in both renderers
+constexpr double kRendererDepthP99Tol = 0.05;    // [m] 99th percentile of their depth difference
 
 // A 20 m x 10 m x 6 m world with a floor one cell thick (top at z = 0.1) and a wall
 // x in [8, 9], spanning the whole width and height.
@@ -51,22 +56,40 @@ RunSample mounted(RunSample s, const CameraOptions& camera) {
   return s;
 }
 
-OnboardViewOptions plainView(int w, int h) {
-  OnboardViewOptions o;
-  o.width = w;
-  o.height = h;
-  o.overlays = false;
-  return o;
-}
+// A field and its grid's voxel mesh: what either renderer draws from.
+struct RenderWorld {
+  VoxelMesh mesh;
+  OnboardWorld world;
+  RenderWorld(const Esdf& field, const OccupancyGrid& grid, double ground_z)
+      : mesh(meshOccupiedVoxels(grid)), world{&field, ground_z, &mesh} {}
+  RenderWorld(const RenderWorld&) = delete;
+  RenderWorld& operator=(const RenderWorld&) = delete;
+};
+
+// Every test runs with both renderers: the same voxels, drawn two independent ways.
+class OnboardViewTest : public ::testing::TestWithParam<OnboardRenderer> {
+ protected:
+  OnboardViewOptions plainView(int w, int h) const {
+    OnboardViewOptions o;
+    o.width = w;
+    o.height = h;
+    o.overlays = false;
+    o.renderer = GetParam();
+    return o;
+  }
+};
 
 // Hand-computed: a level camera at (0, 0, 2) looking along +x. The ray of pixel (u, v) is
 // (1, -x, y) with x = (2 (u + 0.5) / W - 1) tan 45, y = (1 - 2 (v + 0.5) / H) tan 30; it meets the
 // wall face x = 8 at range 8 |(1, -x, y)|, the floor top z = 0.1 at range 1.9 |(1, -x, y)| / -y.
 // Both with the floor in the field (collision) and without it (visibility: the ground plane).
-TEST(OnboardView, DepthMatchesHandComputedRangesOnALevelCamera) {
+TEST_P(OnboardViewTest, DepthMatchesHandComputedRangesOnALevelCamera) {
   const auto& w = wallWorld();
-  for (const Esdf* field : {&w.collision, &w.visibility}) {
-    const OnboardWorld world{field, groundHeight(w.collision_grid)};
+  for (const bool floor : {true, false}) {
+    const RenderWorld rw(floor ? w.collision : w.visibility,
+                         floor ? w.collision_grid : w.visibility_grid,
+                         groundHeight(w.collision_grid));
+    const OnboardWorld& world = rw.world;
     EXPECT_NEAR(world.ground_z, 0.1, 1e-12);
     const int W = 320, H = 240;
     const RunSample s = sampleAt({0, 0, 2}, 0, {-3, 0, 0.4});  // target behind the camera
@@ -83,10 +106,11 @@ TEST(OnboardView, DepthMatchesHandComputedRangesOnALevelCamera) {
              {160, 120}, {70, 60}, {250, 100}, {100, 40}, {240, 130}, {160, 200}, {5, 235}}) {
       const auto [x, y, len] = ray(u, v);
       const double wall = 8 * len;
-      const double floor = y < 0 ? 1.9 * len / -y : INFINITY;
-      const double expected = std::min(wall, floor);
+      const double floor_range = y < 0 ? 1.9 * len / -y : INFINITY;
+      const double expected = std::min(wall, floor_range);
       const auto kind = static_cast<PixelKind>(fr.kind.at<std::uint8_t>(v, u));
-      EXPECT_EQ(kind, floor < wall ? PixelKind::kGround : PixelKind::kObstacle) << u << "," << v;
+      EXPECT_EQ(kind, floor_range < wall ? PixelKind::kGround : PixelKind::kObstacle)
+          << u << "," << v;
       EXPECT_NEAR(fr.depth.at<float>(v, u), expected, kDepthTol) << u << "," << v;
       ++checked;
     }
@@ -97,9 +121,10 @@ TEST(OnboardView, DepthMatchesHandComputedRangesOnALevelCamera) {
 
 // A camera pitched 30 degrees down at (0, 0, 2) on an odd-sized image: its centre pixel's ray is
 // the optical axis, which meets the floor top at range 1.9 / sin 30 = 3.8 m, whatever the yaw.
-TEST(OnboardView, DepthMatchesHandComputedRangesOnAPitchedCamera) {
+TEST_P(OnboardViewTest, DepthMatchesHandComputedRangesOnAPitchedCamera) {
   const auto& w = wallWorld();
-  const OnboardWorld world{&w.visibility, groundHeight(w.collision_grid)};
+  const RenderWorld rw(w.visibility, w.visibility_grid, groundHeight(w.collision_grid));
+  const OnboardWorld& world = rw.world;
   const int W = 321, H = 241;
   const CameraOptions cam = camera90x60(30);
   for (const double yaw : {0.0, M_PI, 0.5 * M_PI}) {
@@ -158,9 +183,10 @@ TargetPixels targetPixels(const OnboardFrame& fr) {
 // Targets at several places in front of the wall, seen from drones at several places: the
 // target's pixels appear, centred on the projected aim point, exactly when the line of sight is
 // free (psi > 0 in the visibility field) and the aim point is in the camera model's field of view.
-TEST(OnboardView, TargetAppearsAtTheAimPointWhenVisibleAndNotWhenOccluded) {
+TEST_P(OnboardViewTest, TargetAppearsAtTheAimPointWhenVisibleAndNotWhenOccluded) {
   const auto& w = wallWorld();
-  const OnboardWorld world{&w.visibility, groundHeight(w.collision_grid)};
+  const RenderWorld rw(w.visibility, w.visibility_grid, groundHeight(w.collision_grid));
+  const OnboardWorld& world = rw.world;
   const CameraOptions cam = camera90x60(13);
   OnboardViewOptions view = plainView(320, 240);
   view.target_radius = 0.25;
@@ -200,9 +226,10 @@ TEST(OnboardView, TargetAppearsAtTheAimPointWhenVisibleAndNotWhenOccluded) {
   EXPECT_GE(outside, 3);
 }
 
-TEST(OnboardView, OverlaysMarkABlockedLineOfSight) {
+TEST_P(OnboardViewTest, OverlaysMarkABlockedLineOfSight) {
   const auto& w = wallWorld();
-  const OnboardWorld world{&w.visibility, groundHeight(w.collision_grid)};
+  const RenderWorld rw(w.visibility, w.visibility_grid, groundHeight(w.collision_grid));
+  const OnboardWorld& world = rw.world;
   const CameraOptions cam = camera90x60(13);
   RunSample s = sampleAt({0, 0, 2}, 0, {12, 0, 0.4});
   OnboardViewOptions view = plainView(320, 240);
@@ -219,9 +246,10 @@ TEST(OnboardView, OverlaysMarkABlockedLineOfSight) {
   EXPECT_EQ(blocked_corner, cv::Vec3b(200, 0, 200));  // the magenta frame
 }
 
-TEST(OnboardView, ThreadCountDoesNotChangeTheFrame) {
+TEST_P(OnboardViewTest, ThreadCountDoesNotChangeTheFrame) {
   const auto& w = wallWorld();
-  const OnboardWorld world{&w.collision, groundHeight(w.collision_grid)};
+  const RenderWorld rw(w.collision, w.collision_grid, groundHeight(w.collision_grid));
+  const OnboardWorld& world = rw.world;
   const CameraOptions cam = camera90x60(13);
   const RunSample s = sampleAt({0, 0, 2}, 0.2, {5, 1, 0.4});
   OnboardViewOptions view = plainView(96, 72);
@@ -236,15 +264,15 @@ TEST(OnboardView, ThreadCountDoesNotChangeTheFrame) {
   EXPECT_EQ(cv::countNonZero(diff), 0);
 }
 
-TEST(OnboardView, RejectsAnEmptyFieldAndBadSizes) {
+TEST_P(OnboardViewTest, RejectsAnEmptyFieldAndBadSizes) {
   const auto& w = wallWorld();
   const RunSample s = sampleAt({0, 0, 2}, 0, {5, 0, 0.4});
   const CameraOptions cam = camera90x60(13);
   EXPECT_THROW(
       renderOnboardView(OnboardWorld{}, s, cameraPoseAt(mounted(s, cam)), cam, plainView(32, 24)),
       std::invalid_argument);
-  EXPECT_THROW(renderOnboardView(OnboardWorld{&w.visibility, 0}, s, cameraPoseAt(mounted(s, cam)),
-                                 cam, plainView(0, 24)),
+  const RenderWorld rw(w.visibility, w.visibility_grid, 0);
+  EXPECT_THROW(renderOnboardView(rw.world, s, cameraPoseAt(mounted(s, cam)), cam, plainView(0, 24)),
                std::invalid_argument);
 }
 
@@ -256,6 +284,70 @@ TEST(OnboardView, CameraPoseComesFromTheSampleAndTheMount) {
   EXPECT_EQ(p.yaw, 0.4);
   EXPECT_EQ(p.pitch_down, cam.pitch_down);
 }
+
+// The two renderers draw the same voxels two independent ways: on random worlds seen from
+// random free poses, nearly every pixel shows the same kind, and where both show a surface their
+// depths agree (they differ at silhouettes and where the trilinear field rounds voxel edges).
+TEST(OnboardView, RasterAgreesWithTheSphereTracerOnRandomWorlds) {
+  std::mt19937 rng(11);
+  const auto blocks =
+      testing_worlds::randomBlocks(rng, {0, -4, 0}, {10, 4, 3}, 14, {{-2, 0, 1.5}}, 1.0);
+  const auto w = makeWorld({-4, -5, 0}, {12, 5, 4}, kRes, blocks);
+  const CameraOptions cam = camera90x60(13);
+  std::uniform_real_distribution<double> ux(-3.5, 11.5), uy(-4.5, 4.5), uz(0.5, 3.5),
+      yaw(-M_PI, M_PI), pitch(-0.2, 0.6);
+  std::vector<double> depth_errors;
+  long agree = 0, pixels = 0;
+  int frames = 0;
+  for (const bool floor : {true, false}) {
+    const RenderWorld rw(floor ? w.collision : w.visibility,
+                         floor ? w.collision_grid : w.visibility_grid,
+                         groundHeight(w.collision_grid));
+    for (int n = 0; n < 12;) {
+      const TPoint3D chaser(ux(rng), uy(rng), uz(rng));
+      if (w.collision.distance(chaser) < 0.3) continue;
+      ++n;
+      RunSample s = sampleAt(chaser, yaw(rng), {ux(rng), uy(rng), 0.3});
+      s.aim = s.target + TPoint3D(0, 0, 0.5);
+      const CameraPose pose{chaser, s.yaw, pitch(rng)};
+      OnboardViewOptions view;
+      view.width = 160;
+      view.height = 120;
+      view.overlays = false;
+      view.renderer = OnboardRenderer::kRaster;
+      const OnboardFrame a = renderOnboardView(rw.world, s, pose, cam, view);
+      view.renderer = OnboardRenderer::kSphereTrace;
+      const OnboardFrame b = renderOnboardView(rw.world, s, pose, cam, view);
+      ++frames;
+      for (int v = 0; v < view.height; ++v)
+        for (int u = 0; u < view.width; ++u) {
+          const auto ka = a.kind.at<std::uint8_t>(v, u), kb = b.kind.at<std::uint8_t>(v, u);
+          ++pixels;
+          if (ka != kb) continue;
+          ++agree;
+          if (ka != static_cast<std::uint8_t>(PixelKind::kSky))
+            depth_errors.push_back(std::abs(a.depth.at<float>(v, u) - b.depth.at<float>(v, u)));
+        }
+    }
+  }
+  ASSERT_EQ(frames, 24);
+  std::sort(depth_errors.begin(), depth_errors.end());
+  ASSERT_GT(depth_errors.size(), static_cast<std::size_t>(pixels / 2));
+  const double agreement = static_cast<double>(agree) / pixels;
+  const double median = depth_errors[depth_errors.size() / 2],
+               p99 = depth_errors[depth_errors.size() * 99 / 100];
+  EXPECT_GE(agreement, kRendererKindAgreement);
+  EXPECT_LE(median, kDepthTol);
+  EXPECT_LE(p99, kRendererDepthP99Tol);
+  std::printf("kind agreement %.4f, depth error median %.4f m, p99 %.4f m\n", agreement, median,
+              p99);
+}
+
+INSTANTIATE_TEST_SUITE_P(Renderers, OnboardViewTest,
+                         ::testing::Values(OnboardRenderer::kRaster, OnboardRenderer::kSphereTrace),
+                         [](const ::testing::TestParamInfo<OnboardRenderer>& p) {
+                           return p.param == OnboardRenderer::kRaster ? "raster" : "sphere_trace";
+                         });
 
 }  // namespace
 }  // namespace cinechaser

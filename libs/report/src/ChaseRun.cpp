@@ -60,6 +60,8 @@ std::vector<std::string> writeRunFootage(const std::string& dir, const Scenario&
     FootageInput in;
     in.run = &run;
     in.world.field = sc.visibility.get();  // the floor is the ground plane
+    // The grid the field was computed from (one field for both when they are shared).
+    in.voxels = sc.visibility == sc.collision ? &sc.collision_grid : &sc.visibility_grid;
     in.world.ground_z = groundHeight(sc.collision_grid);
     in.grid = &sc.collision_grid;
     in.camera = sc.chase.camera;

@@ -20,6 +20,8 @@ const ChoiceNames<VideoMode> kVideoModeNames = {{VideoMode::kOff, "off"},
 const ChoiceNames<FramingGuide> kFramingGuideNames = {{FramingGuide::kOff, "off"},
                                                       {FramingGuide::kCentre, "centre"},
                                                       {FramingGuide::kThirds, "thirds"}};
+const ChoiceNames<OnboardRenderer> kRendererNames = {
+    {OnboardRenderer::kRaster, "raster"}, {OnboardRenderer::kSphereTrace, "sphere_trace"}};
 
 constexpr int kContactSheetColumns = 4;
 constexpr std::size_t kContactSheetMaxFrames = 40;
@@ -176,6 +178,7 @@ void OutputOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
   MRPT_LOAD_CONFIG_VAR(contact_sheet_period_s, double, c, s);
   loadChoice(c, s, "framing_guide", framing_guide, kFramingGuideNames);
   MRPT_LOAD_CONFIG_VAR(scene3d, bool, c, s);
+  loadChoice(c, s, "renderer", renderer, kRendererNames);
 }
 
 void OutputOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
@@ -189,6 +192,8 @@ void OutputOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std
   saveChoice(c, s, "framing_guide", framing_guide, kFramingGuideNames,
              "guide drawn over the onboard view: " + choiceList(kFramingGuideNames));
   MRPT_SAVE_CONFIG_VAR_COMMENT(scene3d, "write the run as an MRPT 3D scene (run.3Dscene)");
+  saveChoice(c, s, "renderer", renderer, kRendererNames,
+             "how the onboard view is rendered: " + choiceList(kRendererNames));
 }
 
 void OutputOptions::validate(const std::string& s) const {
@@ -266,6 +271,15 @@ std::vector<std::string> writeFootage(const std::string& dir, const FootageInput
   view.width = output.video_width;
   view.height = output.video_height;
   view.guide = output.framing_guide;
+  view.renderer = output.renderer;
+  OnboardWorld world = in.world;
+  VoxelMesh mesh;  // built once, for the raster renderer
+  if (view.renderer == OnboardRenderer::kRaster && world.mesh == nullptr) {
+    if (in.voxels == nullptr)
+      throw std::invalid_argument("writeFootage: the raster renderer needs a voxel grid or mesh");
+    mesh = meshOccupiedVoxels(*in.voxels);
+    world.mesh = &mesh;
+  }
   const double t0 = S.front().t, duration = S.back().t - t0;
 
   const bool side = output.video == VideoMode::kSideBySide;
@@ -290,7 +304,7 @@ std::vector<std::string> writeFootage(const std::string& dir, const FootageInput
 
   const auto render = [&](std::size_t k) {
     const RunSample& s = S[frames[k]];
-    const OnboardFrame fr = renderOnboardView(in.world, s, cameraPoseAt(s), in.camera, view);
+    const OnboardFrame fr = renderOnboardView(world, s, cameraPoseAt(s), in.camera, view);
     const double t_frame = t0 + static_cast<double>(k) / output.video_fps;
     if (t_frame + 1e-9 >= next_tile) {
       tiles.push_back(fr.image.clone());

@@ -1,6 +1,8 @@
 #include <cinechaser/report/Figures.h>
 #include <cinechaser/report/OnboardView.h>
 
+#include "OnboardShading.h"
+
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -13,70 +15,8 @@
 #include <vector>
 
 namespace cinechaser {
-namespace {
+namespace onboard {
 
-using mrpt::math::TPoint3D;
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr int kMaxSteps = 400;         // sphere-tracing steps per ray
-constexpr int kBisections = 8;         // refinement of a crossing: 2^-8 of the last step
-constexpr double kMinStepCells = 0.4;  // [cells] smallest step: obstacles are at least a cell thick
-// [cells] how far phi may exceed the distance to the nearest surface: phi is measured between
-// cell centres, a surface is a cell face (half a cell diagonal away from its centre).
-constexpr double kFieldOvershootCells = 0.87;
-
-const cv::Vec3d kSkyHorizon(235, 218, 196), kSkyZenith(205, 150, 90);  // BGR
-const cv::Vec3d kGroundLight(150, 172, 150), kGroundDark(122, 146, 124);
-const cv::Vec3d kObstacleLow(150, 156, 166), kObstacleHigh(214, 222, 230);
-const cv::Vec3d kTargetColour(40, 40, 215);
-
-double dot(const TPoint3D& a, const TPoint3D& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-
-// Camera axes in the world frame: forward, right, up (right = -left of inFieldOfView).
-struct CameraAxes {
-  TPoint3D f, r, u;
-  double tan_h, tan_v;
-};
-
-CameraAxes cameraAxes(const CameraPose& pose, const CameraOptions& cam) {
-  const double cy = std::cos(pose.yaw), sy = std::sin(pose.yaw), cp = std::cos(pose.pitch_down),
-               sp = std::sin(pose.pitch_down);
-  return {{cp * cy, cp * sy, -sp},
-          {sy, -cy, 0},
-          {sp * cy, sp * sy, cp},
-          std::tan(0.5 * cam.hfov),
-          std::tan(0.5 * cam.vfov)};
-}
-
-TPoint3D rayThrough(const CameraAxes& a, int width, int height, double u, double v) {
-  const double x = (2 * (u + 0.5) / width - 1) * a.tan_h,
-               y = (1 - 2 * (v + 0.5) / height) * a.tan_v;
-  TPoint3D d = a.f + a.r * x + a.u * y;
-  return d * (1.0 / d.norm());
-}
-
-// Entry and exit of the ray o + t d in the box [lo, hi]; false when it misses.
-bool rayBox(const TPoint3D& o, const TPoint3D& d, const TPoint3D& lo, const TPoint3D& hi,
-            double* t0, double* t1) {
-  double a = 0, b = kInf;
-  const double os[3] = {o.x, o.y, o.z}, ds[3] = {d.x, d.y, d.z}, los[3] = {lo.x, lo.y, lo.z},
-               his[3] = {hi.x, hi.y, hi.z};
-  for (int k = 0; k < 3; ++k) {
-    if (std::abs(ds[k]) < 1e-12) {
-      if (os[k] < los[k] || os[k] > his[k]) return false;
-      continue;
-    }
-    double ta = (los[k] - os[k]) / ds[k], tb = (his[k] - os[k]) / ds[k];
-    if (ta > tb) std::swap(ta, tb);
-    a = std::max(a, ta);
-    b = std::min(b, tb);
-  }
-  *t0 = a;
-  *t1 = b;
-  return a <= b;
-}
-
-// First t >= 0 at which o + t d meets the capsule of radius r around segment a-b (inf: none).
 double rayCapsule(const TPoint3D& o, const TPoint3D& d, const TPoint3D& a, const TPoint3D& b,
                   double r) {
   const TPoint3D ab = b - a, ao = o - a;
@@ -118,6 +58,57 @@ TPoint3D capsuleNormal(const TPoint3D& p, const TPoint3D& a, const TPoint3D& b) 
   TPoint3D n = p - (a + ab * s);
   const double len = n.norm();
   return len > 0 ? n * (1.0 / len) : TPoint3D(0, 0, 1);
+}
+
+double sunLight(const TPoint3D& normal) {
+  static const TPoint3D sun = [] {
+    const TPoint3D v(0.45, 0.3, 0.84);
+    return v * (1.0 / v.norm());
+  }();
+  return 0.42 + 0.58 * std::max(0.0, dot(normal, sun));
+}
+
+void forRowBands(int height, int threads, const std::function<void(int, int)>& rows) {
+  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  const int n = std::min(height, threads > 0 ? threads : static_cast<int>(hw));
+  std::vector<std::thread> pool;
+  for (int b = 1; b < n; ++b) pool.emplace_back(rows, b * height / n, (b + 1) * height / n);
+  rows(0, height / n);
+  for (auto& th : pool) th.join();
+}
+
+}  // namespace onboard
+
+namespace {
+
+using namespace onboard;
+
+constexpr int kMaxSteps = 400;         // sphere-tracing steps per ray
+constexpr int kBisections = 8;         // refinement of a crossing: 2^-8 of the last step
+constexpr double kMinStepCells = 0.4;  // [cells] smallest step: obstacles are at least a cell thick
+// [cells] how far phi may exceed the distance to the nearest surface: phi is measured between
+// cell centres, a surface is a cell face (half a cell diagonal away from its centre).
+constexpr double kFieldOvershootCells = 0.87;
+
+// Entry and exit of the ray o + t d in the box [lo, hi]; false when it misses.
+bool rayBox(const TPoint3D& o, const TPoint3D& d, const TPoint3D& lo, const TPoint3D& hi,
+            double* t0, double* t1) {
+  double a = 0, b = kInf;
+  const double os[3] = {o.x, o.y, o.z}, ds[3] = {d.x, d.y, d.z}, los[3] = {lo.x, lo.y, lo.z},
+               his[3] = {hi.x, hi.y, hi.z};
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(ds[k]) < 1e-12) {
+      if (os[k] < los[k] || os[k] > his[k]) return false;
+      continue;
+    }
+    double ta = (los[k] - os[k]) / ds[k], tb = (his[k] - os[k]) / ds[k];
+    if (ta > tb) std::swap(ta, tb);
+    a = std::max(a, ta);
+    b = std::min(b, tb);
+  }
+  *t0 = a;
+  *t1 = b;
+  return a <= b;
 }
 
 // The value of the cell holding a point (clamped to the grid), inline: the tracer's hot path.
@@ -171,26 +162,6 @@ double traceField(const Esdf& field, const CellLookup& cells, const TPoint3D& o,
     t += std::max(step, min_step);
   }
   return kInf;
-}
-
-cv::Vec3d mix(const cv::Vec3d& a, const cv::Vec3d& b, double s) { return a * (1 - s) + b * s; }
-
-cv::Vec3d skyColour(const TPoint3D& d) {
-  return mix(kSkyHorizon, kSkyZenith, std::clamp(d.z, 0.0, 1.0));
-}
-
-const TPoint3D& sunDirection() {
-  static const TPoint3D s = [] {
-    const TPoint3D v(0.45, 0.3, 0.84);
-    return v * (1.0 / v.norm());
-  }();
-  return s;
-}
-
-// Lambert under the sun with an ambient term, then fog towards the horizon with depth.
-cv::Vec3d shade(const cv::Vec3d& base, const TPoint3D& normal, double range, double fog) {
-  const double light = 0.42 + 0.58 * std::max(0.0, dot(normal, sunDirection()));
-  return mix(base * light, kSkyHorizon, 1 - std::exp(-range / fog));
 }
 
 void outlinedText(cv::Mat& img, const std::string& s, cv::Point org, double scale,
@@ -276,14 +247,12 @@ std::optional<cv::Point2d> projectToPixel(const CameraPose& pose, const CameraOp
   return cv::Point2d(0.5 * (x + 1) * width - 0.5, 0.5 * (1 - y) * height - 0.5);
 }
 
-OnboardFrame renderOnboardView(const OnboardWorld& world, const RunSample& sample,
-                               const CameraPose& pose, const CameraOptions& camera,
-                               const OnboardViewOptions& opt) {
-  if (world.field == nullptr || world.field->empty())
-    throw std::invalid_argument("renderOnboardView: empty distance field");
-  if (opt.width < 8 || opt.height < 8 || opt.width > 8192 || opt.height > 8192)
-    throw std::invalid_argument("renderOnboardView: image size " + std::to_string(opt.width) +
-                                " x " + std::to_string(opt.height) + " is not in [8, 8192]");
+namespace {
+
+// The sphere tracer: fills `fr`'s image, depth and kind (no overlays) from world.field.
+void sphereTraceOnboardView(const OnboardWorld& world, const RunSample& sample,
+                            const CameraPose& pose, const CameraOptions& camera,
+                            const OnboardViewOptions& opt, OnboardFrame& fr) {
   const Esdf& field = *world.field;
   const GridGeometry& g = field.geometry();
   const TPoint3D lo = g.min, hi = g.max();
@@ -293,14 +262,9 @@ OnboardFrame renderOnboardView(const OnboardWorld& world, const RunSample& sampl
   const CellLookup cells(field);
   // The ground's checkerboard of 1 m squares.
   const auto ground = [&](const TPoint3D& p, double range) {
-    const bool dark = (static_cast<long>(std::floor(p.x)) + static_cast<long>(std::floor(p.y))) & 1;
-    return shade(dark ? kGroundDark : kGroundLight, {0, 0, 1}, range, opt.fog_distance);
+    return shade(darkSquare(p.x, p.y) ? kGroundDark : kGroundLight, {0, 0, 1}, range,
+                 opt.fog_distance);
   };
-
-  OnboardFrame fr;
-  fr.image.create(opt.height, opt.width, CV_8UC3);
-  fr.depth.create(opt.height, opt.width, CV_32F);
-  fr.kind.create(opt.height, opt.width, CV_8U);
   const auto rows = [&](int v_begin, int v_end) {
     for (int v = v_begin; v < v_end; ++v) {
       auto* rgb = fr.image.ptr<cv::Vec3b>(v);
@@ -332,9 +296,7 @@ OnboardFrame renderOnboardView(const OnboardWorld& world, const RunSample& sampl
             c = ground(p, range);
           } else {
             k = PixelKind::kObstacle;
-            const double h =
-                std::clamp((p.z - world.ground_z) / std::max(1.0, hi.z - world.ground_z), 0.0, 1.0);
-            c = shade(mix(kObstacleLow, kObstacleHigh, h), n, range, opt.fog_distance);
+            c = shade(obstacleBase(p.z, world.ground_z, hi.z), n, range, opt.fog_distance);
           }
         } else if (t_target <= t_end) {
           k = PixelKind::kTarget;
@@ -351,20 +313,36 @@ OnboardFrame renderOnboardView(const OnboardWorld& world, const RunSample& sampl
           range = kInf;
           c = skyColour(d);
         }
-        rgb[u] = cv::Vec3b(cv::saturate_cast<uchar>(c[0]), cv::saturate_cast<uchar>(c[1]),
-                           cv::saturate_cast<uchar>(c[2]));
+        rgb[u] = toPixel(c);
         depth[u] = static_cast<float>(range);
         kind[u] = static_cast<std::uint8_t>(k);
       }
     }
   };
-  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-  const int threads = std::min(opt.height, opt.threads > 0 ? opt.threads : static_cast<int>(hw));
-  std::vector<std::thread> pool;
-  for (int b = 1; b < threads; ++b)
-    pool.emplace_back(rows, b * opt.height / threads, (b + 1) * opt.height / threads);
-  rows(0, opt.height / threads);
-  for (auto& th : pool) th.join();
+  forRowBands(opt.height, opt.threads, rows);
+}
+
+}  // namespace
+
+OnboardFrame renderOnboardView(const OnboardWorld& world, const RunSample& sample,
+                               const CameraPose& pose, const CameraOptions& camera,
+                               const OnboardViewOptions& opt) {
+  if (opt.renderer == OnboardRenderer::kRaster && world.mesh == nullptr)
+    throw std::invalid_argument("renderOnboardView: the raster renderer needs a voxel mesh");
+  if (opt.renderer == OnboardRenderer::kSphereTrace &&
+      (world.field == nullptr || world.field->empty()))
+    throw std::invalid_argument("renderOnboardView: empty distance field");
+  if (opt.width < 8 || opt.height < 8 || opt.width > 8192 || opt.height > 8192)
+    throw std::invalid_argument("renderOnboardView: image size " + std::to_string(opt.width) +
+                                " x " + std::to_string(opt.height) + " is not in [8, 8192]");
+  OnboardFrame fr;
+  fr.image.create(opt.height, opt.width, CV_8UC3);
+  fr.depth.create(opt.height, opt.width, CV_32F);
+  fr.kind.create(opt.height, opt.width, CV_8U);
+  if (opt.renderer == OnboardRenderer::kRaster)
+    rasterOnboardView(world, sample, pose, camera, opt, fr);
+  else
+    sphereTraceOnboardView(world, sample, pose, camera, opt, fr);
   fr.aim_pixel = projectToPixel(pose, camera, opt.width, opt.height, sample.aim);
   if (opt.overlays) drawOverlays(fr, sample, pose, camera, opt);
   return fr;

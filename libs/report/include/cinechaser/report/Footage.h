@@ -32,6 +32,8 @@ struct OutputOptions : public StageOptions {
   FramingGuide framing_guide = FramingGuide::kThirds;  ///< guide over the onboard view
                                                        ///< (off | centre | thirds)
   bool scene3d = false;  ///< write the run as an MRPT 3D scene (run.3Dscene)
+  OnboardRenderer renderer = OnboardRenderer::kRaster;  ///< how the onboard view is rendered
+                                                        ///< (raster | sphere_trace)
 
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override;
   void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;
@@ -51,7 +53,10 @@ std::vector<std::size_t> videoFrameSamples(const RunRecord& run, double fps);
 /// What the footage is made from.
 struct FootageInput {
   const RunRecord* run = nullptr;
-  OnboardWorld world;                   ///< the field the onboard view is rendered from
+  OnboardWorld world;  ///< what the onboard view is rendered from (the field for sphere_trace)
+  /// The grid of world.field: the raster renderer meshes its occupied voxels, unless world.mesh
+  /// is given.
+  const OccupancyGrid* voxels = nullptr;
   const OccupancyGrid* grid = nullptr;  ///< for the top-down view (may be null)
   CameraOptions camera;
   FigureOptions figures;  ///< of the top-down view beside the onboard view
@@ -66,7 +71,8 @@ cv::Mat sideBySideFrame(const cv::Mat& onboard, const Figure& topdown, const Run
 /// Writes the video chosen by `output.video` (nothing when off) and the contact sheet into
 /// `dir`, each atomically, calling `progress(t, duration)` after each frame. Returns the paths
 /// written. Throws std::runtime_error when the video cannot be written, std::invalid_argument
-/// for a run without samples or an empty field.
+/// for a run without samples, an empty field (sphere_trace) or neither a mesh nor a grid
+/// (raster).
 std::vector<std::string> writeFootage(const std::string& dir, const FootageInput& input,
                                       const OutputOptions& output,
                                       const ProgressCallback& progress = {});

@@ -1,9 +1,10 @@
 #pragma once
 // The onboard view: the image the drone's camera records, rendered on the CPU (no display, no
-// GPU) by sphere tracing a distance field of the world, with an analytic ground plane and the
-// target drawn as a capsule.
+// GPU) from the world's occupied voxels (rasterised faces with a depth buffer, or sphere tracing
+// of the distance field), with an analytic ground plane and the target drawn as a capsule.
 #include <cinechaser/core/CameraModel.h>
 #include <cinechaser/core/Options.h>
+#include <cinechaser/report/VoxelMesh.h>
 #include <cinechaser/simulation/RunRecord.h>
 #include <cinechaser/world/Esdf.h>
 #include <cinechaser/world/OccupancyGrid.h>
@@ -29,10 +30,17 @@ CameraPose cameraPoseAt(const RunSample& sample);
 /// Framing guide drawn over the onboard view.
 enum class FramingGuide { kOff, kCentre, kThirds };
 
-/// Options of the onboard view (image size, the target's body, overlays).
+/// How the onboard view is rendered.
+enum class OnboardRenderer {
+  kRaster,      ///< raster: the voxel mesh's quads with a depth buffer (OnboardWorld::mesh)
+  kSphereTrace  ///< sphere_trace: each pixel's ray traced through the field (OnboardWorld::field)
+};
+
+/// Options of the onboard view (renderer, image size, the target's body, overlays).
 struct OnboardViewOptions {
-  int width = 320;             ///< [px]
-  int height = 240;            ///< [px]
+  OnboardRenderer renderer = OnboardRenderer::kRaster;  ///< how the image is made
+  int width = 320;                                      ///< [px]
+  int height = 240;                                     ///< [px]
   double target_radius = 0.3;  ///< [m] radius of the target's capsule (target -> aim point)
   double max_range = 80;       ///< [m] rays end here (sky beyond)
   double fog_distance = 45;    ///< [m] depth over which surfaces fade towards the horizon
@@ -44,11 +52,13 @@ struct OnboardViewOptions {
 /// What one pixel shows.
 enum class PixelKind : std::uint8_t { kSky = 0, kGround = 1, kObstacle = 2, kTarget = 3 };
 
-/// The world the onboard view is rendered from.
+/// The world the onboard view is rendered from: the same voxels as a mesh (for the raster
+/// renderer) or as their distance field (for the sphere tracer); only the one used must be set.
 struct OnboardWorld {
   const Esdf* field = nullptr;  ///< surfaces are phi = 0 (best without the floor: the visibility
                                 ///< field; rays then skim the ground plane in long steps)
-  double ground_z = 0;          ///< [m] height of the ground plane, drawn beyond the field too
+  double ground_z = 0;          ///< [m] height of the ground plane, drawn beyond the map too
+  const VoxelMesh* mesh = nullptr;  ///< exposed faces of the field's grid (meshOccupiedVoxels)
 };
 
 /// A rendered frame. `depth` and `kind` are what the image shows before the overlays.
@@ -74,9 +84,10 @@ std::optional<cv::Point2d> projectToPixel(const CameraPose& pose, const CameraOp
                                           int width, int height, const mrpt::math::TPoint3D& point);
 
 /// Renders the view of a camera at `pose` for the run sample `sample` (its target, aim point,
-/// line of sight and time). Surfaces are shaded by their normal (the field's gradient) under a
-/// fixed sun and faded with depth; the ground is a checkerboard of 1 m squares. Throws
-/// std::invalid_argument for an empty field or a bad image size.
+/// line of sight and time). Surfaces are shaded by their normal (the face's, or the field's
+/// gradient) under a fixed sun and faded with depth; the ground is a checkerboard of 1 m squares.
+/// Throws std::invalid_argument for a missing mesh (raster), an empty field (sphere_trace) or a
+/// bad image size.
 OnboardFrame renderOnboardView(const OnboardWorld& world, const RunSample& sample,
                                const CameraPose& pose, const CameraOptions& camera,
                                const OnboardViewOptions& options);
