@@ -13,8 +13,7 @@ namespace {
 
 using namespace onboard;
 
-constexpr double kNear = 0.01;   // [m] near plane: nothing nearer than this to the camera is drawn
-constexpr int kFogSteps = 1024;  // fog table over [0, max_range], linearly interpolated
+constexpr double kNear = 0.01;  // [m] near plane: nothing nearer than this to the camera is drawn
 
 // What a pixel shows, as the raster pass leaves it; faces are kFace + 2 axis + (0: +, 1: -).
 enum Material : std::uint8_t { kSky = 0, kGround, kTarget, kGroundFace, kFace };
@@ -176,9 +175,9 @@ Rgb scaled(const Rgb& c, float s) { return {c.b * s, c.g * s, c.r * s}; }
 Rgb mixRgb(const Rgb& a, const Rgb& b, float s) {
   return {a.b + (b.b - a.b) * s, a.g + (b.g - a.g) * s, a.r + (b.r - a.r) * s};
 }
-// Rounded to the nearest of 0..255 (colours here are never negative).
+// Rounded to the nearest of 0..255: every colour here is a mix of the palette's, all in [0, 235].
 cv::Vec3b rgbOf(const Rgb& c) {
-  const auto q = [](float x) { return static_cast<uchar>(std::min(255.0f, x + 0.5f)); };
+  const auto q = [](float x) { return static_cast<uchar>(x + 0.5f); };
   return {q(c.b), q(c.g), q(c.r)};
 }
 bool darkSquareF(float x, float y) {
@@ -189,6 +188,15 @@ bool darkSquareF(float x, float y) {
   return (fl(x) + fl(y)) & 1;
 }
 constexpr float kInfF = std::numeric_limits<float>::infinity();
+
+// The fog 1 - exp(-x) for x >= 0, to about 1e-5: exp(-x) as (exp(-x / 64))^64 with a cubic for
+// the inner exponential; branch-free, so that a row of it vectorises.
+float hazeOf(float x) {
+  const float y = std::min(x, 16.0f) * (1.0f / 64);
+  float e = 1 - y * (1 - y * (0.5f - y * (1.0f / 6)));
+  for (int k = 0; k < 6; ++k) e *= e;
+  return 1 - e;
+}
 
 struct FloatAxes {
   explicit FloatAxes(const CameraAxes& a)
@@ -231,13 +239,14 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
   const double top_z = mesh.geometry.empty() ? world.ground_z : mesh.geometry.max().z;
 
   std::vector<double> X(W), Y(H);
-  for (int u = 0; u < W; ++u) X[u] = columnX(ax, W, u);
+  std::vector<float> Xf(W);
+  for (int u = 0; u < W; ++u) {
+    X[u] = columnX(ax, W, u);
+    Xf[u] = static_cast<float>(X[u]);
+  }
   for (int v = 0; v < H; ++v) Y[v] = rowY(ax, H, v);
-  // Fog over range, the lit colours of the ground and the light of each face orientation.
-  std::array<float, kFogSteps + 2> fog;
-  const auto fog_scale = static_cast<float>(kFogSteps / opt.max_range);
-  for (int k = 0; k <= kFogSteps + 1; ++k)
-    fog[k] = static_cast<float>(1 - std::exp(-k / fog_scale / opt.fog_distance));
+  // The lit colours of the ground and the light of each face orientation.
+  const auto inv_fog_distance = static_cast<float>(1 / opt.fog_distance);
   std::array<float, 6> face_light;
   for (int f = 0; f < 6; ++f) {
     TPoint3D n(0, 0, 0);
@@ -296,11 +305,11 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
         // Columns whose centres lie in [xl, xr).
         const int c0 = static_cast<int>(std::ceil(std::clamp(xl, 0.0, static_cast<double>(W))));
         const int c1 = static_cast<int>(std::ceil(std::clamp(xr, 0.0, static_cast<double>(W))));
-        const double row = sp.b * Y[v] + sp.c;
+        const auto row = static_cast<float>(sp.b * Y[v] + sp.c), a = static_cast<float>(sp.a);
         float* depth = &inv_depth[static_cast<std::size_t>(v) * W];
         std::uint8_t* mat = &material[static_cast<std::size_t>(v) * W];
         for (int u = c0; u < c1; ++u) {
-          const auto inv = static_cast<float>(sp.a * X[u] + row);
+          const float inv = a * Xf[u] + row;
           if (inv > depth[u]) {
             depth[u] = inv;
             mat[u] = sp.material;
@@ -331,11 +340,13 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
       const auto fy = static_cast<float>(Y[v]);
       const float dir_x = fax.f[0] + fax.u[0] * fy, dir_y = fax.f[1] + fax.u[1] * fy,
                   dir_z = fax.f[2] + fax.u[2] * fy;  // r has no z
+      const float* inv_row = &inv_depth[static_cast<std::size_t>(v) * W];
+      const std::uint8_t* material_row = &material[static_cast<std::size_t>(v) * W];
+      const float* len_row = &lens[static_cast<std::size_t>(v) * W];
       for (int u = 0; u < W; ++u) {
-        const std::size_t idx = static_cast<std::size_t>(v) * W + u;
-        const float len = lens[idx];
-        const std::uint8_t m = material[idx];
-        const float z = m != kSky ? 1.0f / inv_depth[idx] : kInfF;
+        const float len = len_row[u];
+        const std::uint8_t m = material_row[u];
+        const float z = m != kSky ? 1.0f / inv_row[u] : kInfF;
         const float range = z * len;
         if (m == kSky || (range > max_range && m != kTarget)) {
           rgb[u] = rgbOf(mixRgb(kHorizon, kZenith, std::clamp(dir_z / len, 0.0f, 1.0f)));
@@ -352,9 +363,7 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
           kind[u] = static_cast<std::uint8_t>(PixelKind::kTarget);
           continue;
         }
-        const float s = range * fog_scale;
-        const int k = std::min(static_cast<int>(s), kFogSteps);
-        const float haze = fog[k] + (s - k) * (fog[k + 1] - fog[k]);
+        const float haze = hazeOf(range * inv_fog_distance);
         if (m == kGround || m == kGroundFace) {
           const float px = ox + (dir_x + rx[u]) * z, py = oy + (dir_y + ry[u]) * z;
           rgb[u] = rgbOf(mixRgb(darkSquareF(px, py) ? ground_dark : ground_light, kHorizon, haze));
