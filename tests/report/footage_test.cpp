@@ -58,7 +58,8 @@ TEST(Footage, OptionsAreValidatedAndNamed) {
                                                         {"video_fps", "0"},
                                                         {"contact_sheet_period_s", "-1"},
                                                         {"framing_guide", "golden"},
-                                                        {"renderer", "opengl"}}) {
+                                                        {"renderer", "opengl"},
+                                                        {"render_threads", "-1"}}) {
     mrpt::config::CConfigFileMemory c;
     c.write("output", key, value);
     OutputOptions x;

@@ -179,6 +179,7 @@ void OutputOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
   loadChoice(c, s, "framing_guide", framing_guide, kFramingGuideNames);
   MRPT_LOAD_CONFIG_VAR(scene3d, bool, c, s);
   loadChoice(c, s, "renderer", renderer, kRendererNames);
+  MRPT_LOAD_CONFIG_VAR(render_threads, int, c, s);
 }
 
 void OutputOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const {
@@ -194,6 +195,7 @@ void OutputOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c, const std
   MRPT_SAVE_CONFIG_VAR_COMMENT(scene3d, "write the run as an MRPT 3D scene (run.3Dscene)");
   saveChoice(c, s, "renderer", renderer, kRendererNames,
              "how the onboard view is rendered: " + choiceList(kRendererNames));
+  MRPT_SAVE_CONFIG_VAR_COMMENT(render_threads, "[-] threads per onboard frame (0: one per core)");
 }
 
 void OutputOptions::validate(const std::string& s) const {
@@ -205,6 +207,8 @@ void OutputOptions::validate(const std::string& s) const {
                 video_fps, "must be in [1, 120]");
   requireOption(std::isfinite(contact_sheet_period_s) && contact_sheet_period_s > 0, s,
                 "contact_sheet_period_s", contact_sheet_period_s, "must be > 0");
+  requireOption(render_threads >= 0 && render_threads <= 256, s, "render_threads", render_threads,
+                "must be in [0, 256]");
 }
 
 std::vector<std::size_t> videoFrameSamples(const RunRecord& run, double fps) {
@@ -272,6 +276,7 @@ std::vector<std::string> writeFootage(const std::string& dir, const FootageInput
   view.height = output.video_height;
   view.guide = output.framing_guide;
   view.renderer = output.renderer;
+  view.threads = output.render_threads;
   OnboardWorld world = in.world;
   VoxelMesh mesh;  // built once, for the raster renderer
   if (view.renderer == OnboardRenderer::kRaster && world.mesh == nullptr) {

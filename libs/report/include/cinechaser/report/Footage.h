@@ -34,6 +34,8 @@ struct OutputOptions : public StageOptions {
   bool scene3d = false;  ///< write the run as an MRPT 3D scene (run.3Dscene)
   OnboardRenderer renderer = OnboardRenderer::kRaster;  ///< how the onboard view is rendered
                                                         ///< (raster | sphere_trace)
+  int render_threads = 1;  ///< [-] threads per onboard frame (0: one per core); more cut the
+                           ///< wall time and add CPU time
 
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override;
   void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;
