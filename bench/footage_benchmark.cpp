@@ -4,7 +4,8 @@
 // share/playback/geb079_corridor.ini), the voxel mesh's construction, a whole run written without
 // video, and the same run with the onboard video at 320 x 240 and 10 fps by each renderer. The
 // ratio of a run with video to the run without is the slowdown that the video adds. Times are
-// wall and process CPU (the renderers use a thread per core unless told otherwise).
+// wall and process CPU (frames: the threads argument, 0 for one per core; runs: [output]
+// render_threads, 1 by default).
 //   build/bench/footage_benchmark --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 #include <cinechaser/report/ChaseRun.h>

@@ -190,7 +190,7 @@ bool darkSquareF(float x, float y) {
 constexpr float kInfF = std::numeric_limits<float>::infinity();
 
 // The fog 1 - exp(-x) for x >= 0, to about 1e-5: exp(-x) as (exp(-x / 64))^64 with a cubic for
-// the inner exponential; branch-free, so that a row of it vectorises.
+// the inner exponential (cheaper than std::exp, and no table).
 float hazeOf(float x) {
   const float y = std::min(x, 16.0f) * (1.0f / 64);
   float e = 1 - y * (1 - y * (0.5f - y * (1.0f / 6)));
