@@ -17,6 +17,9 @@
 
 #include <filesystem>
 #include <memory>
+#include <string>
+
+#include <unistd.h>
 
 namespace cinechaser {
 namespace {
@@ -143,8 +146,9 @@ BENCHMARK(BM_VoxelMesh)
 // 320 x 240, 10 fps by the raster renderer (1) and by the sphere tracer (2).
 void BM_Run(benchmark::State& state) {
   const Scenario sc = defaultScenario(state.range(0));
-  const std::string out =
-      (std::filesystem::temp_directory_path() / "cinechaser_footage_benchmark").string();
+  const std::string out = (std::filesystem::temp_directory_path() /
+                           ("cinechaser_footage_benchmark." + std::to_string(::getpid())))
+                              .string();
   for (auto _ : state) {
     const RunOutput r = runScenario(sc, out);
     benchmark::DoNotOptimize(r.metrics.flight_distance_m);

@@ -152,7 +152,8 @@ void PlaybackMapOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
              "world | laser_scans ([laser_map]) | scans_3d ([playback.octomap])");
 }
 
-void PlaybackMapOptions::validate(const std::string& s) const {}
+// Every key of the section is a choice, which loadChoice has already checked.
+void PlaybackMapOptions::validate(const std::string& /*section*/) const {}
 
 void PlaybackOctoMapOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
                                                 const std::string& s) {
