@@ -202,24 +202,58 @@ TEST(ChaseFraming, EverySampleOfAPlanKeepsTheForecastAimPointInTheImage) {
   }
 }
 
+// The target heads for the via-point at +x, then at t = kSwerve turns back and runs under the
+// chaser at 2.5 m/s: the forecast (towards the via-point) is wrong and the aim point leaves the
+// image.
+constexpr double kSwerve = 6.0;
+mrpt::math::TPoint3D swervingTarget(double t) {
+  if (t <= kSwerve) return targetAt(t);
+  const auto p = targetAt(kSwerve);
+  return {p.x - 2.5 * (t - kSwerve), p.y + 0.5 * (t - kSwerve), p.z};
+}
+
 TEST(ChaseFraming, TargetSwervingOffItsForecastIsBackInFrameSoon) {
-  // The target heads for the via-point at +x, then at t = 6 s turns back and runs under the
-  // chaser at 2.5 m/s: the forecast (towards the via-point) is wrong and the aim point leaves
-  // the image. Recovery must bring it back within kMaxOutOfFrame (the paper's cost, without
-  // recovery, takes 1.1 s here).
-  constexpr double kSwerve = 6.0, kMaxOutOfFrame = 1.0;
-  auto swerve = [](double t) -> mrpt::math::TPoint3D {
-    if (t <= kSwerve) return targetAt(t);
-    const auto p = targetAt(kSwerve);
-    return {p.x - 2.5 * (t - kSwerve), p.y + 0.5 * (t - kSwerve), p.z};
-  };
+  // Recovery must bring it back within kMaxOutOfFrame (the paper's cost, without recovery,
+  // takes 1.1 s here).
+  constexpr double kMaxOutOfFrame = 0.5;
   ChasePipeline p(world().esdf, world().esdf, {{15, 0, 0.3}}, testOptions());
   int events = 0;
   const double longest = runFramed(
-      p, 14.0, swerve, [&](Timestamp, const StepReport& r) { events += r.recovery_started; },
-      kSwerve);
+      p, 14.0, swervingTarget,
+      [&](Timestamp, const StepReport& r) { events += r.recovery_started; }, kSwerve);
   EXPECT_GE(events, 1) << "the swerve should take the target out of the image";
   EXPECT_LE(longest, kMaxOutOfFrame);
+}
+
+TEST(ChaseFraming, RecoveryStartsAtTheImageEdgeAndAimsAtTheObservedMotion) {
+  // Recovery starts while the observed aim point is still inside the image (within
+  // recovery_margin of its edge), and the recovering replans after the swerve aim at the
+  // target's motion as observed: their aim point one layer ahead is, on average, closer to the
+  // true target than the forecast's.
+  ChasePipeline p(world().esdf, world().esdf, {{15, 0, 0.3}}, testOptions());
+  const CameraOptions& cam = p.options().camera;
+  const double layer = p.options().prediction.horizon / p.options().preplanner.N;
+  int early = 0, recovering = 0;
+  double aim_error = 0, forecast_error = 0;
+  runFramed(p, 14.0, swervingTarget, [&](Timestamp now, const StepReport& r) {
+    const double t = secondsBetween(t0(), now);
+    if (r.recovery_started) {
+      const ChaserState s = p.reference(now);
+      const double t_obs = 0.1 * std::floor(t / 0.1 + 1e-9);  // the last observation
+      early += inFieldOfView(cam, toTPoint(s.position), s.yaw, cam.pitchOf(s.pitch),
+                             swervingTarget(t_obs));
+    }
+    if (!r.recovering || !r.replanned || t <= kSwerve || r.aim_points.empty()) return;
+    const Eigen::Vector3d truth = toEigen(swervingTarget(t + layer));
+    ++recovering;
+    aim_error += (toEigen(r.aim_points.front()) - truth).norm();
+    forecast_error += (toEigen(p.prediction()->positionAt(addSeconds(now, layer))) - truth).norm();
+  });
+  EXPECT_GE(early, 1) << "no recovery started before the aim point left the image";
+  ASSERT_GE(recovering, 1);
+  EXPECT_LT(aim_error, forecast_error)
+      << "over " << recovering << " recovering replans, mean error of their aim points "
+      << aim_error / recovering << " m, of the forecast " << forecast_error / recovering << " m";
 }
 
 TEST(ChaseFraming, ConsecutiveReplansOnAnUnchangedSceneGiveNearlyTheSamePath) {

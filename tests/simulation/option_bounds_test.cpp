@@ -75,6 +75,11 @@ TEST(OptionBounds, IterationCapsAndSolveTime) {
 }
 
 TEST(OptionBounds, SamplingStepsAndRates) {
+  expectBound<PipelineOptions>("pipeline", "recovery_window", "10.5", "10", "must be in [0, 10] s");
+  const std::string margin = loadError<PipelineOptions>("pipeline", "recovery_margin = 25");
+  EXPECT_NE(margin.find("[pipeline] recovery_margin = 25"), std::string::npos) << margin;
+  EXPECT_NE(margin.find("must be in [0, 20] deg"), std::string::npos) << margin;
+  EXPECT_EQ(loadError<PipelineOptions>("pipeline", "recovery_margin = 20"), "");
   expectBound<PipelineOptions>("pipeline", "clearance_check_dt", "0.0001", "0.001",
                                "must be in [0.001, 1] s");
   expectBound<SmootherOptions>("smoother", "yaw_sample_dt", "0.0001", "0.001",

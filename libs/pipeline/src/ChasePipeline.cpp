@@ -63,6 +63,7 @@ void ChasePipeline::reset(Timestamp now, const ChaserState& state) {
   last_replan_ = now;
   recovering_ = false;
   force_replan_ = false;
+  recovery_fit_ = false;
 }
 
 bool ChasePipeline::addObservation(const TimedPoint& obs) {
@@ -183,14 +184,47 @@ void ChasePipeline::runPrediction(Timestamp now, StepReport& report) {
 }
 
 mrpt::math::TPoint3D ChasePipeline::aimAt(Timestamp t) const {
-  auto p = prediction_->positionAt(t);
+  mrpt::math::TPoint3D p;
+  if (recovering_ && recovery_fit_)
+    p = toTPoint(recovery_origin_ + secondsBetween(recovery_stamp_, t) * recovery_velocity_);
+  else
+    p = prediction_->positionAt(t);
   p.z += opts_.pipeline.target_height;
   return p;
 }
 
+void ChasePipeline::fitRecoveryMotion() {
+  // Least-squares line p(t) = origin + velocity (t - t_last) through the observations of the
+  // last recovery_window seconds (at least the last three), its speed capped at
+  // max_target_speed: the target's motion as observed, where the forecast has just failed.
+  const auto& po = opts_.pipeline;
+  recovery_fit_ = false;
+  if (!(po.recovery_window > 0) || buffer_.size() < 2) return;
+  const Timestamp last = buffer_.back().stamp;
+  std::size_t first = buffer_.size() - std::min<std::size_t>(3, buffer_.size());
+  while (first > 0 && secondsBetween(buffer_[first - 1].stamp, last) <= po.recovery_window) --first;
+  const std::size_t n = buffer_.size() - first;
+  double st = 0, stt = 0;
+  Eigen::Vector3d sp = Eigen::Vector3d::Zero(), stp = Eigen::Vector3d::Zero();
+  for (std::size_t i = first; i < buffer_.size(); ++i) {
+    const double t = secondsBetween(last, buffer_[i].stamp);  // <= 0
+    const Eigen::Vector3d p = toEigen(buffer_[i].position);
+    st += t, stt += t * t, sp += p, stp += t * p;
+  }
+  const double det = static_cast<double>(n) * stt - st * st;
+  if (!(det > 1e-12)) return;
+  Eigen::Vector3d v = (static_cast<double>(n) * stp - st * sp) / det;
+  if (v.norm() > po.max_target_speed) v *= po.max_target_speed / v.norm();
+  recovery_velocity_ = v;
+  recovery_origin_ = (sp - st * v) / static_cast<double>(n);
+  recovery_stamp_ = last;
+  recovery_fit_ = true;
+}
+
 void ChasePipeline::updateFraming(Timestamp now, StepReport& report) {
-  // Recovery (cost = footage): when the last observed aim point leaves the image of the
-  // current reference, the target has left its forecast; re-predict and replan at once.
+  // Recovery (cost = footage): when the last observed aim point comes within recovery_margin
+  // of an image edge of the current reference, or leaves the image, the target has left its
+  // forecast; re-predict and replan at once, towards the target's motion as observed.
   if (opts_.preplanner.cost != PreplanOptions::CostVariant::kFootage || buffer_.empty()) {
     recovering_ = false;
     return;
@@ -199,15 +233,18 @@ void ChasePipeline::updateFraming(Timestamp now, StepReport& report) {
   mrpt::math::TPoint3D aim = buffer_.back().position;
   aim.z += opts_.pipeline.target_height;
   const CameraOptions& cam = opts_.camera;
-  const bool in_frame = inFieldOfView(cam, toTPoint(s.position), s.yaw, cam.pitchOf(s.pitch), aim);
-  if (!in_frame && !recovering_) {
+  const bool framed = inFieldOfView(cam, toTPoint(s.position), s.yaw, cam.pitchOf(s.pitch), aim,
+                                    opts_.pipeline.recovery_margin);
+  if (!framed && !recovering_) {
     report.recovery_started = true;
     force_prediction_ = true;
     force_replan_ = true;
     if (logger_)
-      logger_->logStr(mrpt::system::LVL_INFO, "target out of frame: recovering the framing\n");
+      logger_->logStr(mrpt::system::LVL_INFO,
+                      "target at the image edge or out of frame: recovering the framing\n");
   }
-  recovering_ = !in_frame;
+  recovering_ = !framed;
+  if (recovering_) fitRecoveryMotion();
   report.recovering = recovering_;
 }
 

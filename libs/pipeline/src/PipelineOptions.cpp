@@ -1,4 +1,5 @@
 #include <cinechaser/pipeline/PipelineOptions.h>
+#include <mrpt/core/bits_math.h>
 
 namespace cinechaser {
 
@@ -17,6 +18,8 @@ void PipelineOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
   MRPT_LOAD_CONFIG_VAR(outlier_margin, double, c, s);
   MRPT_LOAD_CONFIG_VAR(teleport_confirmations, int, c, s);
   MRPT_LOAD_CONFIG_VAR(target_lost_timeout, double, c, s);
+  MRPT_LOAD_CONFIG_VAR_DEGREES(recovery_margin, c, s);
+  MRPT_LOAD_CONFIG_VAR(recovery_window, double, c, s);
 }
 
 void PipelineOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
@@ -41,6 +44,11 @@ void PipelineOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
                                "consecutive consistent outliers accepted as a target jump");
   MRPT_SAVE_CONFIG_VAR_COMMENT(target_lost_timeout,
                                "[s] no observation for this long: target reported lost");
+  MRPT_SAVE_CONFIG_VAR_DEGREES_COMMENT(
+      "recovery_margin", recovery_margin,
+      "[deg] footage: recovery starts this close to an image edge (0: once out)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(recovery_window,
+                               "[s] recovering: aim points at the constant velocity of this span");
 }
 
 void PipelineOptions::validate(const std::string& s) const {
@@ -63,6 +71,10 @@ void PipelineOptions::validate(const std::string& s) const {
                 "teleport_confirmations", teleport_confirmations, "must be in [1, buffer_size]");
   requireOption(target_lost_timeout > 0, s, "target_lost_timeout", target_lost_timeout,
                 "must be > 0");
+  requireOption(recovery_margin >= 0 && recovery_margin <= 20 * M_PI / 180, s, "recovery_margin",
+                recovery_margin * 180 / M_PI, "must be in [0, 20] deg");
+  requireOption(recovery_window >= 0 && recovery_window <= 10, s, "recovery_window",
+                recovery_window, "must be in [0, 10] s");
 }
 
 }  // namespace cinechaser

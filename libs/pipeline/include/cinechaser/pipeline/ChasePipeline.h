@@ -36,10 +36,12 @@ struct StepReport {
   bool replanned = false;       ///< a replan was attempted at this step
   bool adopted = false;         ///< the new plan was adopted (all stages succeeded in budget)
   bool new_prediction = false;  ///< a prediction was computed and adopted
-  bool recovering = false;  ///< preplanner cost = footage: the last observed aim point is out of
-                            ///< the image, and the replans give the framing priority
-  bool recovery_started = false;  ///< the aim point has just left the image (a recovery event:
-                                  ///< re-prediction and an immediate replan)
+  bool recovering = false;  ///< preplanner cost = footage: the last observed aim point is within
+                            ///< [pipeline] recovery_margin of an image edge or out of the image,
+                            ///< and the replans give the framing priority
+  bool recovery_started = false;  ///< the aim point has just come that close to the edge or left
+                                  ///< the image (a recovery event: re-prediction and an immediate
+                                  ///< replan)
   ReplanStatus status = ReplanStatus::kNotDue;  ///< the outcome of the step
   Fallback fallback = Fallback::kNone;          ///< the fallback engaged instead of a new plan
   std::string message;  ///< the outcome in words: what failed, why, and the fallback (empty when
@@ -105,6 +107,7 @@ class ChasePipeline {
  private:
   bool predictionDue(Timestamp now) const;
   void updateFraming(Timestamp now, StepReport& report);
+  void fitRecoveryMotion();
   void runPrediction(Timestamp now, StepReport& report);
   void replan(Timestamp now, StepReport& report);
   bool extendFirstCorridor(SmootherInput& in, double T1, StepReport& report) const;
@@ -135,8 +138,14 @@ class ChasePipeline {
   Timestamp last_replan_{};
   bool replanned_once_ = false;
   bool forced_failure_ = false;
-  bool recovering_ = false;    // the last observed aim point is out of the image
+  bool recovering_ = false;    // the last observed aim point is near an image edge or out
   bool force_replan_ = false;  // replan at the next step (a recovery started)
+  // While recovering: the observed aim trajectory, recovery_origin_ + recovery_velocity_ * (t -
+  // recovery_stamp_) (constant velocity of the last observations), if it could be fitted.
+  bool recovery_fit_ = false;
+  Timestamp recovery_stamp_{};
+  Eigen::Vector3d recovery_origin_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d recovery_velocity_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace cinechaser

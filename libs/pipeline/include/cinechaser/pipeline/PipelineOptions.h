@@ -27,6 +27,12 @@ struct PipelineOptions : public StageOptions {
                                      ///< accepted as a target jump (buffer reset)
   double target_lost_timeout = 3.0;  ///< [s] with no observation for this long the target is
                                      ///< reported lost (the forecast is kept)
+  double recovery_margin = 5.0 * M_PI / 180;  ///< [rad] (INI: deg) cost = footage: recovery starts
+                                              ///< when the observed aim point comes this close
+                                              ///< to an image edge (0: once it has left)
+  double recovery_window = 0.5;  ///< [s] while recovering, the aim points follow the constant
+                                 ///< velocity of the observations of this last span (at least
+                                 ///< the last 3); 0: they follow the forecast
 
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override;
   void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;

@@ -23,8 +23,9 @@ struct PreplanInput {
   /// [m] the previous plan's chaser position at t_1..t_N (cost = footage: consistency term);
   /// empty, or nullopt at a k: no previous plan there.
   std::vector<std::optional<mrpt::math::TPoint3D>> previous;
-  /// The aim point is out of the image now (cost = footage): the consistency term is dropped
-  /// and the framing term (weight w_recovery) pulls the viewpoints to the desired image ray.
+  /// The observed aim point is at the image edge or out of the image now (cost = footage): the
+  /// consistency term is dropped and the framing term (weight w_recovery) pulls the viewpoints
+  /// to the desired image ray.
   bool recovering = false;
 };
 
