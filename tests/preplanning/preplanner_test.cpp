@@ -211,6 +211,8 @@ struct Reference {
     double tracking = o.w_d * (d - o.d_des) * (d - o.d_des);
     if (o.cost == PreplanOptions::CostVariant::kFootage) {
       if (!framed(k, a, b)) return INFINITY;
+      const V3 t0 = k == 1 ? e(*in.target_start) : e(in.targets[k - 2]);
+      tracking += o.w_m * o.w_v * ((b - a) - (e(in.targets[k - 1]) - t0)).squaredNorm();
       if (!in.recovering && k - 1 < static_cast<int>(in.previous.size()) && in.previous[k - 1])
         tracking += o.w_c * (b - e(*in.previous[k - 1])).squaredNorm();
       if (in.recovering) {
@@ -300,6 +302,7 @@ TEST_P(BruteForce, OptimumEqualsEnumerationOfAllPaths) {
   o.d_des = 1.5;
   o.d_max = 1.5;
   o.w_v = 2.0;
+  o.w_m = 1.5;  // footage: the motion term is in every edge
   o.prune_by_bounds = false;
   const PreplanResult full = preplan(in, o);
   ASSERT_EQ(full.status, PreplanStatus::kOptimal) << full.statusString();
@@ -364,6 +367,7 @@ TEST_P(BruteForce, OptimumEqualsEnumerationOfAllPaths) {
     EXPECT_GT(framing, 0u);
     EXPECT_GT(in.recovering ? full.terms.framing : full.terms.consistency, 0.0);
     EXPECT_EQ(in.recovering ? full.terms.consistency : full.terms.framing, 0.0);
+    EXPECT_GT(full.terms.motion, 0.0);
   }
   // The pruned search finds the same optimum.
   o.prune_by_bounds = true;

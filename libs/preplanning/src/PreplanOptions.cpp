@@ -43,6 +43,7 @@ void PreplanOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& cfg
   loadChoice(cfg, section, "cost", cost, kCostVariantNames);
   MRPT_LOAD_CONFIG_VAR(w_c, double, cfg, section);
   MRPT_LOAD_CONFIG_VAR(w_recovery, double, cfg, section);
+  MRPT_LOAD_CONFIG_VAR(w_m, double, cfg, section);
   loadChoice(cfg, section, "psi_integration", psi_integration, kPsiIntegrationNames);
   MRPT_LOAD_CONFIG_VAR(quadrature_points, int, cfg, section);
   MRPT_LOAD_CONFIG_VAR(prune_by_bounds, bool, cfg, section);
@@ -75,6 +76,9 @@ void PreplanOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
   saveChoice(c, s, "cost", cost, kCostVariantNames, choiceList(kCostVariantNames));
   MRPT_SAVE_CONFIG_VAR_COMMENT(w_c, "[1/m^2] footage: consistency weight (previous plan)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(w_recovery, "[1/rad^2] footage: framing weight while recovering");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(w_m,
+                               "[1/m^2] footage: weight (times w_v) of the step relative to the "
+                               "target's");
   saveChoice(c, s, "psi_integration", psi_integration, kPsiIntegrationNames,
              choiceList(kPsiIntegrationNames));
   MRPT_SAVE_CONFIG_VAR_COMMENT(quadrature_points,
@@ -112,6 +116,7 @@ void PreplanOptions::validate(const std::string& section) const {
   nonNegative(w_v, "w_v");
   nonNegative(w_c, "w_c");
   nonNegative(w_recovery, "w_recovery");
+  nonNegative(w_m, "w_m");
   const double half_pi = 0.5 * M_PI + 1e-12;
   requireOption(finite(elevation_min) && elevation_min >= -half_pi, s, "elevation_min",
                 mrpt::RAD2DEG(elevation_min), "must be >= -90 deg");

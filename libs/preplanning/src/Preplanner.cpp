@@ -159,6 +159,7 @@ class Planner {
                   in.camera->desiredDown();
       if (in.recovering) w_r_ = o.w_recovery;
     }
+    if (footage) w_m_ = o.w_m * o.w_v;
     if (footage && !in.recovering) {
       w_c_ = o.w_c;
       for (const auto& q : in.previous)
@@ -238,6 +239,7 @@ class Planner {
       res.terms.tracking += e.tracking;
       res.terms.consistency += e.consistency;
       res.terms.framing += e.framing;
+      res.terms.motion += e.motion;
     }
     res.cost = last.best[best];
     if (o_.keep_graph) exportGraph(res, chain);
@@ -540,6 +542,7 @@ class Planner {
     }
     if (!combine(len, I1, I2, e)) return false;
     nodeTerms(L, j, e);
+    motionTerm(k, a, b, e);
     return true;
   }
 
@@ -549,6 +552,15 @@ class Planner {
     e.consistency = L.consistency[j];
     e.framing = L.framing[j];
     e.cost = e.interval + e.visibility + L.node[j];
+  }
+
+  /// Footage motion term of edge (a at t_{k-1}) -> (b at t_k): the chaser's step relative to
+  /// the aim point's, w_m w_v ||(b - a) - (x^_{p,k} - x^_{p,k-1})||^2 (non-negative: the
+  /// search's lower bounds still hold).
+  void motionTerm(int k, const Eigen::Vector3d& a, const Eigen::Vector3d& b, PreplanEdge& e) const {
+    if (!(w_m_ > 0)) return;
+    e.motion = w_m_ * ((b - a) - (targets_[k] - targets_[k - 1])).squaredNorm();
+    e.cost += e.motion;
   }
 
   /// Framing window of edge (a at t_{k-1}) -> (b at t_k) against the forecast aim points:
@@ -581,6 +593,7 @@ class Planner {
       fieldIntegrals(0, 1, v0_, L.pos[j], I1, I2);
     if (!combine((L.pos[j] - v0_).norm(), I1, I2, e)) return false;
     nodeTerms(L, j, e);
+    motionTerm(1, v0_, L.pos[j], e);
     return true;
   }
 
@@ -885,6 +898,7 @@ class Planner {
   double dep_lo_ = 0, dep_hi_ = 0;      // [rad] camera depression window (edges)
   double pitch_lo_ = 0, pitch_hi_ = 0;  // [rad] depressions of the desired image ray
   double w_c_ = 0, w_r_ = 0;            // consistency and recovery framing weights in use
+  double w_m_ = 0;                      // motion weight in use (footage)
   std::vector<std::optional<Eigen::Vector3d>> previous_;
   std::vector<double> gl_x_, gl_w_;
   Level lv_{};

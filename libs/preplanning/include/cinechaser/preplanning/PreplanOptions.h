@@ -35,6 +35,9 @@ class PreplanOptions : public StageOptions {
                                               ///< the camera's framing window along every edge,
                                               ///< the consistency and the recovery terms
   double w_c = 2.0;  ///< [1/m^2] footage: weight of the consistency term w_c ||v_k - previous_k||^2
+  double w_m = 0.0;  ///< [1/m^2] footage: weight of the motion term w_m w_v ||(v_k - v_{k-1}) -
+                     ///< (x^_{p,k} - x^_{p,k-1})||^2 (the chaser's step relative to the target's,
+                     ///< scaled with w_v so that it keeps its balance with the visibility term)
   double w_recovery =
       20.0;  ///< [1/rad^2] footage, recovering: weight of the framing term w_r (e_k)^2, e_k the
              ///< depression of x^_{p,k} from v_k minus the desired one

@@ -31,7 +31,8 @@ struct PreplanCostTerms {
   double tracking = 0;     ///< sum w_d (||x^_{p,k} - v_k|| - d_des)^2
   double consistency = 0;  ///< footage: sum w_c ||v_k - previous_k||^2
   double framing = 0;      ///< footage, recovering: sum w_recovery e_k^2
-  double total() const { return interval + visibility + tracking + consistency + framing; }
+  double motion = 0;       ///< footage: sum w_m ||(v_k - v_{k-1}) - (x^_{p,k} - x^_{p,k-1})||^2
+  double total() const { return interval + visibility + tracking + consistency + framing + motion; }
 };
 
 /// Edge of the layered graph (CDirectedGraph needs a struct).
@@ -42,6 +43,7 @@ struct PreplanEdge {
   double tracking = 0;     ///< its w_d tracking term (of the head node)
   double consistency = 0;  ///< its consistency term (of the head node; footage)
   double framing = 0;      ///< its recovery framing term (of the head node; footage)
+  double motion = 0;       ///< its motion term relative to the target (footage)
 };
 
 using PreplanGraph = mrpt::graphs::CDirectedGraph<PreplanEdge>;
