@@ -91,7 +91,8 @@ struct RunMetrics {
   int loops_around_target = 0;        ///< full turns of the chaser's bearing around the target
   int side_switches = 0;    ///< changes of the side (left/right of the target's heading) the
                             ///< chaser films from
-  int recovery_events = 0;  ///< times the pipeline found the aim point out of the image
+  int recovery_events = 0;  ///< times the pipeline found the observed aim point at the image
+                            ///< edge ([pipeline] recovery_margin) or out of the image
 };
 
 /// Computes the metrics; each sample stands for the interval until the next one (the last one
