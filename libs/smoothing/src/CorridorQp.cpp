@@ -23,7 +23,8 @@ constexpr double kDualTolRel = 1e-9;       // multiplier sign tolerance, relativ
 constexpr double kConstantRowTol = 1e-12;  // a Z row this small: coordinate fixed by equalities
 constexpr double kRankTol = 1e-10;         // relative pivot threshold of the rank decisions
 constexpr double kNearBound = 1e-6;        // [m] AL coordinates this close to a face start active
-constexpr int kDenseLimit = 200;           // variables up to which Ceres uses DENSE_QR
+constexpr int kDenseLimit = 200;           // variables up to which Ceres uses a dense solver
+constexpr double kUndampedRadius = 1e32;   // LM radius whose damping 1/radius is negligible
 
 struct NullSpace {
   Eigen::MatrixXd Z;           // n x nz, orthonormal basis of {x : C x = 0}
@@ -42,12 +43,15 @@ bool computeNullSpace(const CorridorQp& qp, NullSpace& ns, std::string& why) {
     why = os.str();
     return false;
   }
-  const Eigen::MatrixXd Q = qr.householderQ();
-  const Eigen::MatrixXd R = qr.matrixR().topLeftCorner(m, m).triangularView<Eigen::Upper>();
+  const auto R = qr.matrixR().topLeftCorner(m, m).triangularView<Eigen::Upper>();
   const Eigen::VectorXd Ptd = qr.colsPermutation().transpose() * qp.d;
-  const Eigen::VectorXd u = R.transpose().triangularView<Eigen::Lower>().solve(Ptd);
-  ns.xp = Q.leftCols(m) * u;
-  ns.Z = Q.rightCols(n - m);
+  // Only the columns of Q that are used are formed: Q [u; 0] and Q [0; I].
+  ns.xp = Eigen::VectorXd::Zero(n);
+  ns.xp.head(m) = R.transpose().solve(Ptd);
+  ns.xp.applyOnTheLeft(qr.householderQ());
+  ns.Z = Eigen::MatrixXd::Zero(n, n - m);
+  ns.Z.bottomRows(n - m).setIdentity();
+  ns.Z.applyOnTheLeft(qr.householderQ());
   ns.constant.assign(static_cast<std::size_t>(n), 0);
   for (Eigen::Index i = 0; i < n; ++i)
     ns.constant[static_cast<std::size_t>(i)] = ns.Z.row(i).norm() < kConstantRowTol;
@@ -78,6 +82,8 @@ int countIterations(const ceres::Solver::Summary& s) {
 }
 
 /// min_w |J w - rhs|^2 with Ceres; returns false if Ceres reports an unusable solution.
+/// The problem is linear, so one undamped Gauss-Newton step from w = 0 is its solution: Ceres
+/// takes that one step (an exact Cholesky solve of the normal equations) and stops.
 bool solveLinearLeastSquares(const Eigen::MatrixXd& J, const Eigen::VectorXd& rhs,
                              int max_iterations, Eigen::VectorXd& w, int& iterations) {
   w = Eigen::VectorXd::Zero(J.cols());
@@ -88,16 +94,15 @@ bool solveLinearLeastSquares(const Eigen::MatrixXd& J, const Eigen::VectorXd& rh
   ceres::Problem problem(po);
   LinearCostFunction cost({J}, rhs);
   problem.AddResidualBlock(&cost, nullptr, w.data());
+  ceres::Solver::Options options = ceresOptions(std::min(max_iterations, 1), true);
+  options.initial_trust_region_radius = options.max_trust_region_radius = kUndampedRadius;
   ceres::Solver::Summary summary;
-  ceres::Solve(ceresOptions(max_iterations, true), &problem, &summary);
+  ceres::Solve(options, &problem, &summary);
   iterations += countIterations(summary);
   return summary.IsSolutionUsable() && w.allFinite();
 }
 
-struct Bound {
-  int index = 0;
-  int sign = 1;  // +1: x_i = h_i, -1: x_i = -h_i
-};
+using Bound = ActiveBound;
 
 /// Equality-constrained subproblem: the QP with the bounds in W held as equalities.
 struct Eqp {
@@ -187,6 +192,40 @@ class RowSpan {
   std::vector<Eigen::VectorXd> basis_;
 };
 
+/// The independent bounds of `guess` on coordinates that the equalities leave free.
+std::vector<Bound> independentBounds(const CorridorQp& qp, const NullSpace& ns,
+                                     const std::vector<Bound>& guess) {
+  std::vector<Bound> W;
+  RowSpan span(ns, W);
+  for (const auto& b : guess)
+    if (b.index >= 0 && b.index < qp.n && !ns.constant[static_cast<std::size_t>(b.index)] &&
+        span.add(b.index))
+      W.push_back(b);
+  return W;
+}
+
+/// Active-set guess from the optimum x without bounds: on each side of each axis of each box,
+/// the control point that violates it most. Consecutive control points of a piece move
+/// together, so holding the worst one usually pulls its neighbours in.
+std::vector<Bound> predictedBounds(const CorridorQp& qp, const NullSpace& ns,
+                                   const Eigen::VectorXd& x) {
+  std::vector<std::pair<double, Bound>> worst(static_cast<std::size_t>(6 * qp.N),
+                                              {kPrimalTol, Bound{-1, 1}});
+  for (int i = 0; i < qp.n; ++i) {
+    if (ns.constant[static_cast<std::size_t>(i)]) continue;
+    const double excess = std::abs(x(i)) - qp.h(i);
+    const int sign = x(i) > 0 ? 1 : -1;
+    auto& w = worst[static_cast<std::size_t>(2 * (3 * (i / qp.blockSize()) + i % 3) + (sign > 0))];
+    if (excess > w.first) w = {excess, Bound{i, sign}};
+  }
+  std::sort(worst.begin(), worst.end(),
+            [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<Bound> guess;
+  for (const auto& w : worst)
+    if (w.second.index >= 0) guess.push_back(w.second);
+  return guess;
+}
+
 struct ActiveSetResult {
   bool certified = false;
   bool infeasible = false;  // proven: a violated bound is implied by releasable-free active ones
@@ -194,6 +233,7 @@ struct ActiveSetResult {
   Eigen::VectorXd x;
   double stationarity = std::numeric_limits<double>::quiet_NaN();
   int active = 0;
+  std::vector<Bound> working_set;  // bounds held at x, when certified
   std::string why;
 };
 
@@ -230,9 +270,39 @@ ActiveSetResult dualActiveSet(const CorridorQp& qp, const NullSpace& ns, const E
     ++counters.outer_iterations;
     return solveEqp(qp, ns, AZ, set, o, counters);
   };
-  Eqp e = eqp(W);
-  if (!e.ok) {
-    res.why = e.why;
+  // Warm start: the subproblem of a guessed working set is a valid dual start once the bounds
+  // with negative multipliers are dropped (x its optimum, all mu >= 0); W = {} always is.
+  Eqp e;
+  auto start = [&](std::vector<Bound> guess) {
+    W = independentBounds(qp, ns, guess);
+    while (true) {
+      if (solves >= o.max_active_set_iterations) return false;
+      e = eqp(W);
+      if (!e.ok) {
+        if (W.empty()) return false;
+        W.clear();
+        continue;
+      }
+      const double dual_tol = kDualTolRel * e.gradient_scale;
+      std::vector<Bound> kept;
+      mu.clear();
+      for (std::size_t j = 0; j < W.size(); ++j) {
+        const double m = W[j].sign * e.nu(static_cast<Eigen::Index>(j));
+        if (m < -dual_tol) continue;
+        kept.push_back(W[j]);
+        mu.push_back(std::max(0.0, m));
+      }
+      if (kept.size() == W.size()) return true;
+      W = std::move(kept);
+    }
+  };
+  bool started = start(o.initial_working_set);
+  if (started && W.empty() && o.predict_active_set) {
+    const std::vector<Bound> guess = predictedBounds(qp, ns, e.x);
+    if (!guess.empty()) started = start(guess);
+  }
+  if (!started) {
+    res.why = e.why.empty() ? "active-set iteration limit reached" : e.why;
     return res;
   }
   Eigen::VectorXd x = e.x;
@@ -256,6 +326,7 @@ ActiveSetResult dualActiveSet(const CorridorQp& qp, const NullSpace& ns, const E
     }
     if (p < 0) {
       res.certified = res.feasible = true;
+      res.working_set = W;
       return res;
     }
     const Bound bp{p, x(p) > 0 ? 1 : -1};
@@ -409,6 +480,7 @@ ActiveSetResult primalActiveSet(const CorridorQp& qp, const NullSpace& ns,
       continue;
     }
     res.certified = true;
+    res.working_set = W;
     break;
   }
   if (res.why.empty() && !res.certified) res.why = "active-set iteration limit reached";
@@ -581,13 +653,19 @@ QpSolution solveCorridorQp(const CorridorQp& qp, const QpSolveOptions& o) {
   QpSolution sol;
   NullSpace ns;
   if (!computeNullSpace(qp, ns, sol.message)) return sol;
-  const Eigen::MatrixXd AZ = qp.A * ns.Z;
+  // A is block diagonal (piece_rows x blockSize per piece).
+  Eigen::MatrixXd AZ(qp.A.rows(), ns.Z.cols());
+  for (int k = 0; k < qp.N; ++k)
+    AZ.middleRows(k * qp.piece_rows, qp.piece_rows).noalias() =
+        qp.A.block(k * qp.piece_rows, k * qp.blockSize(), qp.piece_rows, qp.blockSize()) *
+        ns.Z.middleRows(k * qp.blockSize(), qp.blockSize());
   auto finish = [&](const ActiveSetResult& as) {
     sol.x = as.x;
     clampToBounds(qp, sol.x);  // moves coordinates by <= kPrimalTol
     sol.solved = true;
     sol.certified = as.certified;
     sol.active = as.active;
+    sol.working_set = as.working_set;
     sol.stationarity = as.stationarity;
   };
   Eigen::VectorXd x = ns.xp;

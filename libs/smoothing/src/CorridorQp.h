@@ -44,8 +44,19 @@ CorridorQp buildCorridorQp(int K, int continuity, double lambda, const std::vect
                            const Eigen::Vector3d& v0, const Eigen::Vector3d& a0,
                            const std::vector<Eigen::Vector3d>& viewpoints);
 
+/// A bound held with equality: x_index = sign * h_index.
+struct ActiveBound {
+  int index = 0;
+  int sign = 1;  ///< +1: upper face, -1: lower face
+};
+
 struct QpSolveOptions {
   bool augmented_lagrangian_first = false;  ///< start with the AL loop instead of the active set
+  /// Warm-start the dual active set from a guess read off the optimum without bounds
+  /// (false: start from that optimum with no bound active).
+  bool predict_active_set = true;
+  /// Working set to warm-start from (e.g. that of a similar QP solved before); may be empty.
+  std::vector<ActiveBound> initial_working_set;
   int max_active_set_iterations = 50;
   int max_al_iterations = 40;
   int max_ceres_iterations = 200;
@@ -58,6 +69,7 @@ struct QpSolution {
   bool infeasible = false;  ///< the dual active set proved that no feasible x exists
   Eigen::VectorXd x;
   int active = 0;
+  std::vector<ActiveBound> working_set;  ///< bounds active at x (certified solutions only)
   double stationarity = 0.0;
   int ceres_iterations = 0;
   int outer_iterations = 0;

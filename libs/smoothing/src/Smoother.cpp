@@ -235,6 +235,8 @@ SmootherResult smooth(const SmootherInput& in, const SmootherOptions& opt) {
     const CorridorQp qp =
         buildCorridorQp(K, continuity, opt.lambda, T, in.boxes, x0, v0, a0, viewpoints);
     const QpSolution sol = solveCorridorQp(qp, qo);
+    // A stretched problem keeps nearly the same active bounds: its first guess.
+    qo.initial_working_set = sol.working_set;
     r.ceres_iterations += sol.ceres_iterations;
     r.outer_iterations += sol.outer_iterations;
     r.used_fallback = r.used_fallback || sol.used_fallback;
