@@ -3,7 +3,8 @@
 //   Args: {N pieces, corridor half-width r_c [cm], method (0 active set, 1 AL)}
 // Each benchmark cycles over kCases fixed-seed corridors; counters give the median / p90 of
 // the thread CPU time per smooth() call and the median / max of its wall solve_ms, the largest
-// relative objective gap to the reference, and how many cases had active boxes.
+// relative objective gap to the reference, how many cases had active boxes, and the median /
+// max number of Ceres subproblems per smooth() call.
 #include <benchmark/benchmark.h>
 #include <cinechaser/smoothing/Smoother.h>
 
@@ -70,6 +71,7 @@ void BM_Smoother(benchmark::State& state) {
   std::vector<double> times, cpu;
   double gap = 0;
   int not_optimal = 0, fallbacks = 0;
+  std::vector<double> subproblems;
   std::size_t i = 0;
   for (auto _ : state) {
     const double c0 = threadCpuSeconds();
@@ -79,6 +81,7 @@ void BM_Smoother(benchmark::State& state) {
     times.push_back(r.solve_ms);
     not_optimal += r.status != SmootherStatus::kOptimal;
     fallbacks += r.used_fallback;
+    subproblems.push_back(r.outer_iterations);
     gap = std::max(gap, std::abs(r.objective - ref_obj[i]) / std::max(1.0, ref_obj[i]));
     i = (i + 1) % p.inputs.size();
   }
@@ -90,6 +93,8 @@ void BM_Smoother(benchmark::State& state) {
   state.counters["active_cases"] = active_cases;
   state.counters["not_optimal"] = not_optimal;
   state.counters["fallbacks"] = fallbacks;
+  state.counters["subproblems_median"] = quantile(subproblems, 0.5);
+  state.counters["subproblems_max"] = quantile(subproblems, 1.0);
 }
 
 void BM_InteriorPointReference(benchmark::State& state) {
