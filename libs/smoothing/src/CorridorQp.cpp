@@ -116,7 +116,36 @@ struct Eqp {
 
 /// Solves the subproblem for an independent W: x = xp + Z (zp + N2 w) with Z_W zp = rhs_W,
 /// N2 spanning null(Z_W), and w found by Ceres.
-Eqp solveEqp(const CorridorQp& qp, const NullSpace& ns, const Eigen::MatrixXd& AZ,
+/// The objective in z, |A (x_p + Z z) - a|^2 = |R z + c|^2 + const, with A Z = Q [R; 0]:
+/// nz rows instead of A's, so each Ceres subproblem is smaller.
+struct ReducedObjective {
+  Eigen::MatrixXd R;  // nz x nz, upper triangular
+  Eigen::VectorXd c;  // nz
+};
+
+ReducedObjective reduceObjective(const CorridorQp& qp, const NullSpace& ns) {
+  const auto nz = ns.Z.cols();
+  // A is block diagonal (piece_rows x blockSize per piece).
+  Eigen::MatrixXd AZ(qp.A.rows(), nz);
+  for (int k = 0; k < qp.N; ++k)
+    AZ.middleRows(k * qp.piece_rows, qp.piece_rows).noalias() =
+        qp.A.block(k * qp.piece_rows, k * qp.blockSize(), qp.piece_rows, qp.blockSize()) *
+        ns.Z.middleRows(k * qp.blockSize(), qp.blockSize());
+  ReducedObjective ro;
+  if (AZ.rows() < nz) {  // fewer residuals than unknowns: nothing to compress
+    ro.R = AZ;
+    ro.c = qp.A * ns.xp - qp.a;
+    return ro;
+  }
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(AZ);
+  ro.R = qr.matrixQR().topRows(nz).triangularView<Eigen::Upper>();
+  Eigen::VectorXd c = qp.A * ns.xp - qp.a;
+  c.applyOnTheLeft(qr.householderQ().transpose());
+  ro.c = c.head(nz);
+  return ro;
+}
+
+Eqp solveEqp(const CorridorQp& qp, const NullSpace& ns, const ReducedObjective& AZ,
              const std::vector<Bound>& W, const QpSolveOptions& o, QpSolution& counters) {
   Eqp e;
   const auto nz = ns.Z.cols();
@@ -147,10 +176,10 @@ Eqp solveEqp(const CorridorQp& qp, const NullSpace& ns, const Eigen::MatrixXd& A
     if (nw > 0) v.applyOnTheLeft(qrw.householderQ());
     return v;
   };
-  Eigen::MatrixXd J = AZ;  // A Z Q, whose last nz - nw columns act on w
+  Eigen::MatrixXd J = AZ.R;  // R Q, whose last nz - nw columns act on w
   if (nw > 0) J.applyOnTheRight(qrw.householderQ());
   Eigen::VectorXd z = fromQ(u, Eigen::VectorXd::Zero(nz - nw));
-  const Eigen::VectorXd r0 = qp.A * (ns.xp + ns.Z * z) - qp.a;
+  const Eigen::VectorXd r0 = AZ.R * z + AZ.c;
   Eigen::VectorXd w;
   if (!solveLinearLeastSquares(J.rightCols(nz - nw), -r0, o.max_ceres_iterations, w,
                                counters.ceres_iterations)) {
@@ -259,7 +288,7 @@ Eigen::Index worstMultiplier(const std::vector<Bound>& W, const Eqp& e) {
 /// reaches zero on the way is dropped. Multipliers stay >= 0, so the loop ends at the KKT
 /// point (or proves infeasibility when a violated bound depends on active ones that
 /// cannot be released).
-ActiveSetResult dualActiveSet(const CorridorQp& qp, const NullSpace& ns, const Eigen::MatrixXd& AZ,
+ActiveSetResult dualActiveSet(const CorridorQp& qp, const NullSpace& ns, const ReducedObjective& AZ,
                               const QpSolveOptions& o, QpSolution& counters) {
   ActiveSetResult res;
   std::vector<Bound> W;
@@ -408,7 +437,7 @@ ActiveSetResult dualActiveSet(const CorridorQp& qp, const NullSpace& ns, const E
 /// subproblem's solution up to the first blocking bound, which joins W; drops the most
 /// negative multiplier at a subproblem optimum. Iterates stay feasible.
 ActiveSetResult primalActiveSet(const CorridorQp& qp, const NullSpace& ns,
-                                const Eigen::MatrixXd& AZ, const Eigen::VectorXd& x_start,
+                                const ReducedObjective& AZ, const Eigen::VectorXd& x_start,
                                 const QpSolveOptions& o, QpSolution& counters) {
   ActiveSetResult res;
   // Start: the bounds x_start nearly touches (independent ones), and the projection of
@@ -653,12 +682,7 @@ QpSolution solveCorridorQp(const CorridorQp& qp, const QpSolveOptions& o) {
   QpSolution sol;
   NullSpace ns;
   if (!computeNullSpace(qp, ns, sol.message)) return sol;
-  // A is block diagonal (piece_rows x blockSize per piece).
-  Eigen::MatrixXd AZ(qp.A.rows(), ns.Z.cols());
-  for (int k = 0; k < qp.N; ++k)
-    AZ.middleRows(k * qp.piece_rows, qp.piece_rows).noalias() =
-        qp.A.block(k * qp.piece_rows, k * qp.blockSize(), qp.piece_rows, qp.blockSize()) *
-        ns.Z.middleRows(k * qp.blockSize(), qp.blockSize());
+  const ReducedObjective AZ = reduceObjective(qp, ns);
   auto finish = [&](const ActiveSetResult& as) {
     sol.x = as.x;
     clampToBounds(qp, sol.x);  // moves coordinates by <= kPrimalTol
