@@ -328,10 +328,16 @@ ActiveSetResult dualActiveSet(const CorridorQp& qp, const NullSpace& ns, const R
   bool started = start(o.initial_working_set);
   if (started && W.empty() && o.predict_active_set) {
     const std::vector<Bound> guess = predictedBounds(qp, ns, e.x);
-    if (!guess.empty()) started = start(guess);
+    const Eqp unbounded = e;
+    if (!guess.empty() && !start(guess)) {  // keep the start without bounds
+      W.clear();
+      mu.clear();
+      e = unbounded;
+    }
   }
   if (!started) {
     res.why = e.why.empty() ? "active-set iteration limit reached" : e.why;
+    if (e.ok) res.x = e.x;
     return res;
   }
   Eigen::VectorXd x = e.x;
