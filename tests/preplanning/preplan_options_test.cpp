@@ -25,6 +25,36 @@ TEST(PreplanOptions, DefaultsAreTableTwoAndValid) {
   EXPECT_NEAR(o.elevation_min, 20.0 * M_PI / 180, kAngleTol);
   EXPECT_NEAR(o.elevation_max, 70.0 * M_PI / 180, kAngleTol);
   EXPECT_EQ(o.cost, PreplanOptions::CostVariant::kFootage);
+  EXPECT_EQ(o.search, PreplanOptions::Search::kBounded);
+  EXPECT_EQ(o.time_budget, PreplanOptions::kAutoBudget);
+  EXPECT_EQ(o.work_budget, 0);
+  EXPECT_DOUBLE_EQ(o.budgetSeconds(0.05), 0.05);  // auto: the caller's default
+}
+
+TEST(PreplanOptions, BudgetIsAutoOrSecondsAndSearchAChoice) {
+  PreplanOptions a;
+  a.time_budget = 0.025;
+  a.work_budget = 5000;
+  a.search = PreplanOptions::Search::kExhaustive;
+  mrpt::config::CConfigFileMemory saved;
+  a.saveToConfigFile(saved, "preplanner");
+  std::string text;
+  saved.getContent(text);
+  mrpt::config::CConfigFileMemory cfg(text);
+  PreplanOptions b;
+  loadOptionsStrict(b, cfg, "preplanner");
+  EXPECT_DOUBLE_EQ(b.time_budget, 0.025);
+  EXPECT_DOUBLE_EQ(b.budgetSeconds(0.1), 0.025);
+  EXPECT_EQ(b.work_budget, 5000);
+  EXPECT_EQ(b.search, PreplanOptions::Search::kExhaustive);
+  mrpt::config::CConfigFileMemory ini("[preplanner]\ntime_budget = auto\n");
+  PreplanOptions c;
+  loadOptionsStrict(c, ini, "preplanner");
+  EXPECT_EQ(c.time_budget, PreplanOptions::kAutoBudget);
+  mrpt::config::CConfigFileMemory none("[preplanner]\ntime_budget = 0\n");
+  PreplanOptions d;
+  loadOptionsStrict(d, none, "preplanner");
+  EXPECT_DOUBLE_EQ(d.budgetSeconds(0.1), 0.0);  // 0: no budget, whatever the caller's default
 }
 
 TEST(PreplanOptions, SavedFileLoadsBackAndAnglesAreDegrees) {
@@ -76,6 +106,12 @@ TEST(PreplanOptions, ValidatorNamesTheBrokenRule) {
   expectRejected("[preplanner]\nresolution = 0\n", "resolution");
   expectRejected("[preplanner]\nrelaxed_d_u = 3\n", "relaxed_d_u");
   expectRejected("[preplanner]\nw_vv = 3\n", "w_vv");  // unknown key
+  expectRejected("[preplanner]\nsearch = astar\n",
+                 "search = astar: must be one of bounded | exhaustive");
+  expectRejected("[preplanner]\ntime_budget = soon\n",
+                 "time_budget = soon: must be auto or a number of seconds >= 0");
+  expectRejected("[preplanner]\ntime_budget = -0.5\n", "time_budget = -0.5");
+  expectRejected("[preplanner]\nwork_budget = -3\n", "work_budget = -3: must be >= 0");
   PreplanOptions o;
   o.r_c = 0.35;
   try {

@@ -27,6 +27,9 @@ constexpr double kRefTol =
     2e-4;  // [-] relative: preplanner cost vs the independent dense quadrature
 constexpr int kRefSubintervals = 256;  // composite 3-point Gauss per edge in the reference integral
 
+constexpr PreplanOptions::Search kSearches[] = {PreplanOptions::Search::kBounded,
+                                                PreplanOptions::Search::kExhaustive};
+
 V3 e(const mrpt::math::TPoint3D& p) { return {p.x, p.y, p.z}; }
 mrpt::math::TPoint3D tp(const V3& v) { return {v.x(), v.y(), v.z()}; }
 
@@ -87,7 +90,7 @@ TEST(Preplanner, StreetScenarioMeetsEveryConstraint) {
   for (const auto& l : r.layers) {
     EXPECT_GT(l.nodes, 0u);
     EXPECT_EQ(l.shell_points, l.rejected_elevation + l.rejected_bounds + l.rejected_clearance +
-                                  l.rejected_visibility + l.nodes);
+                                  l.rejected_visibility + l.pruned_candidates + l.nodes);
     EXPECT_LE(l.evaluated + l.pruned_by_bound, l.pairs_in_range);
   }
   // The stored graph holds the optimum: a plain forward DP over it finds the same path.
@@ -109,24 +112,35 @@ TEST(Preplanner, PruningKeepsTheOptimum) {
   for (double w_v : {1.0, 5.0}) {
     for (const auto variant :
          {PreplanOptions::CostVariant::kPaper, PreplanOptions::CostVariant::kReferenceCode}) {
-      PreplanOptions o;
-      o.w_v = w_v;
-      o.cost = variant;
-      const PreplanResult pruned = preplan(in, o);
-      o.prune_by_bounds = false;
-      const PreplanResult full = preplan(in, o);
-      ASSERT_EQ(pruned.status, PreplanStatus::kOptimal);
-      ASSERT_EQ(full.status, PreplanStatus::kOptimal);
-      EXPECT_NEAR(pruned.cost, full.cost, kCostTol * full.cost)
-          << toString(variant) << " w_v=" << w_v;
-      EXPECT_GT(pruned.totalPrunedByBound(), 0u);
-      EXPECT_LT(pruned.totalEdges(), full.totalEdges());
-      // Pruned runs leave the psi of irrelevant nodes unchecked; the checked ones agree.
-      std::size_t unchecked = 0;
-      for (const auto& l : pruned.layers) unchecked += l.unchecked_visibility;
-      EXPECT_GT(unchecked, 0u);
-      EXPECT_LE(full.totalNodes(), pruned.totalNodes());
-      EXPECT_GE(full.totalNodes(), pruned.totalNodes() - unchecked);
+      for (const auto search : kSearches) {
+        PreplanOptions o;
+        o.w_v = w_v;
+        o.cost = variant;
+        o.search = search;
+        const PreplanResult pruned = preplan(in, o);
+        o.prune_by_bounds = false;
+        const PreplanResult full = preplan(in, o);
+        ASSERT_EQ(pruned.status, PreplanStatus::kOptimal);
+        ASSERT_EQ(full.status, PreplanStatus::kOptimal);
+        EXPECT_FALSE(pruned.budget_limited);
+        EXPECT_DOUBLE_EQ(pruned.lower_bound, pruned.cost);
+        EXPECT_NEAR(pruned.cost, full.cost, kCostTol * full.cost)
+            << toString(variant) << " w_v=" << w_v << " " << toString(search);
+        if (search == PreplanOptions::Search::kBounded) {
+          // The dive's path is feasible, so it costs at least the optimum.
+          EXPECT_GE(pruned.incumbent_cost, pruned.cost * (1 - kCostTol));
+        }
+        EXPECT_GT(pruned.totalPrunedByBound(), 0u);
+        EXPECT_LT(pruned.totalEdges(), full.totalEdges());
+        // Pruned runs leave the psi of irrelevant nodes unchecked; the checked ones agree.
+        std::size_t unchecked = 0;
+        for (const auto& l : pruned.layers) unchecked += l.unchecked_visibility;
+        EXPECT_GT(unchecked, 0u);
+        std::size_t skipped = 0;
+        for (const auto& l : pruned.layers) skipped += l.pruned_candidates;
+        EXPECT_LE(full.totalNodes(), pruned.totalNodes() + skipped);
+        EXPECT_GE(full.totalNodes(), pruned.totalNodes() - unchecked);
+      }
     }
   }
 }
@@ -161,18 +175,23 @@ TEST(Preplanner, PruningKeepsTheOptimumInDenseWorlds) {
     const World w = denseWorld(seed, chaser, path);
     const PreplanInput in = denseInput(w, chaser, path);
     PreplanOptions o;
-    const PreplanResult pruned = preplan(in, o);
     o.prune_by_bounds = false;
     const PreplanResult full = preplan(in, o);
-    ASSERT_EQ(pruned.status, full.status) << "seed " << seed;
-    if (!full.usable()) continue;
-    ++compared;
-    EXPECT_NEAR(pruned.cost, full.cost, kCostTol * full.cost) << "seed " << seed;
-    std::size_t pruned_nodes = 0;
-    for (const auto& l : pruned.layers) pruned_nodes += l.pruned_nodes;
-    EXPECT_GT(pruned_nodes + pruned.totalPrunedByBound(), 0u);
+    for (const auto search : kSearches) {
+      o.prune_by_bounds = true;
+      o.search = search;
+      const PreplanResult pruned = preplan(in, o);
+      ASSERT_EQ(pruned.status, full.status) << "seed " << seed << " " << toString(search);
+      if (!full.usable()) continue;
+      ++compared;
+      EXPECT_NEAR(pruned.cost, full.cost, kCostTol * full.cost)
+          << "seed " << seed << " " << toString(search);
+      std::size_t pruned_nodes = 0;
+      for (const auto& l : pruned.layers) pruned_nodes += l.pruned_nodes + l.pruned_candidates;
+      EXPECT_GT(pruned_nodes + pruned.totalPrunedByBound(), 0u);
+    }
   }
-  EXPECT_GE(compared, kMinCompared) << "too few dense worlds had a path: nothing was compared";
+  EXPECT_GE(compared, 2 * kMinCompared) << "too few dense worlds had a path: nothing was compared";
 }
 
 // ------------------------------------------------------------------ brute force
@@ -365,10 +384,13 @@ TEST_P(BruteForce, OptimumEqualsEnumerationOfAllPaths) {
     EXPECT_GT(in.recovering ? full.terms.framing : full.terms.consistency, 0.0);
     EXPECT_EQ(in.recovering ? full.terms.consistency : full.terms.framing, 0.0);
   }
-  // The pruned search finds the same optimum.
+  // The pruned searches find the same optimum.
   o.prune_by_bounds = true;
-  const PreplanResult pruned = preplan(in, o);
-  EXPECT_NEAR(pruned.cost, full.cost, kCostTol * full.cost);
+  for (const auto search : kSearches) {
+    o.search = search;
+    const PreplanResult pruned = preplan(in, o);
+    EXPECT_NEAR(pruned.cost, full.cost, kCostTol * full.cost) << toString(search);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -623,6 +645,107 @@ TEST(Preplanner, ExactPsiQuadratureAlsoMeetsEveryConstraint) {
   const PreplanResult pruned2 = preplan(two, o);
   o.prune_by_bounds = false;
   EXPECT_NEAR(preplan(two, o).cost, pruned2.cost, kCostTol * pruned2.cost);
+}
+
+// ------------------------------------------------------------------ budgets
+constexpr double kWorkOverrun = 1.1;  // [-] a work budget may be passed by one node's scan at most
+constexpr double kWallTolerance = 1.5;  // [-] wall-clock overrun allowed on a loaded test machine
+constexpr int kWallTries = 3;           // best of this many runs (scheduling noise)
+
+/// The street with a camera and a previous plan (cost = footage), or without (other costs).
+PreplanInput budgetInput(const World& w, PreplanOptions::CostVariant variant,
+                         const CameraOptions& camera) {
+  PreplanInput in = streetInput(w);
+  if (variant == PreplanOptions::CostVariant::kFootage) {
+    in.camera = &camera;
+    for (const auto& t : in.targets)
+      in.previous.push_back(t + mrpt::math::TPoint3D{-1.5, 0.5, 1.2});
+  }
+  return in;
+}
+
+TEST(Preplanner, WorkBudgetGivesAFeasiblePathWithAProvenGap) {
+  const World& w = streetWorld();
+  CameraOptions camera;
+  camera.pitch_down = 25.0 * M_PI / 180;
+  for (const auto variant :
+       {PreplanOptions::CostVariant::kPaper, PreplanOptions::CostVariant::kReferenceCode,
+        PreplanOptions::CostVariant::kFootage}) {
+    const PreplanInput in = budgetInput(w, variant, camera);
+    PreplanOptions o;
+    o.cost = variant;
+    o.resolution = 0.2;
+    const PreplanResult exact = preplan(in, o);
+    ASSERT_TRUE(exact.usable()) << exact.statusString();
+    ASSERT_FALSE(exact.budget_limited);
+    const std::size_t full_work = exact.timings.work;
+    ASSERT_GT(full_work, 5000u) << "the problem is too small to test a budget";
+    int limited = 0;
+    for (double share : {0.1, 0.3, 0.6}) {
+      o.work_budget = static_cast<int>(share * full_work);
+      const PreplanResult r = preplan(in, o);
+      const std::string what = std::string(toString(variant)) + " budget " +
+                               std::to_string(o.work_budget) + " of " + std::to_string(full_work);
+      if (!r.usable()) {
+        // Only when the dive itself did not fit the budget.
+        EXPECT_EQ(r.status, PreplanStatus::kHoldNoPath) << what;
+        EXPECT_NE(r.message.find("budget"), std::string::npos) << r.message;
+        continue;
+      }
+      EXPECT_EQ(r.status, exact.status) << what;
+      EXPECT_LE(r.timings.work, kWorkOverrun * o.work_budget) << what;
+      if (!r.budget_limited) {
+        EXPECT_NEAR(r.cost, exact.cost, kCostTol * exact.cost) << what;
+        continue;
+      }
+      ++limited;
+      // A feasible path of the same problem, and a lower bound that holds.
+      EXPECT_GE(r.cost, exact.cost * (1 - kCostTol)) << what;
+      EXPECT_LE(r.lower_bound, exact.cost * (1 + kCostTol)) << what;
+      EXPECT_NEAR(r.gap(), r.cost - r.lower_bound, kCostTol * r.cost) << what;
+      EXPECT_NE(r.message.find("proven gap"), std::string::npos) << r.message;
+      expectViewpointProperties(in, o, r, o.d_l, o.d_u);
+      EXPECT_NEAR(r.cost, r.terms.total(), kCostTol * r.cost) << what;
+      // Deterministic: the same budget gives the same plan and bound.
+      const PreplanResult again = preplan(in, o);
+      EXPECT_EQ(again.cost, r.cost) << what;
+      EXPECT_EQ(again.lower_bound, r.lower_bound) << what;
+    }
+    EXPECT_GE(limited, 1) << toString(variant) << ": no budget stopped the search";
+    // A budget above the work needed changes nothing.
+    o.work_budget = static_cast<int>(2 * full_work);
+    const PreplanResult r = preplan(in, o);
+    EXPECT_FALSE(r.budget_limited);
+    EXPECT_NEAR(r.cost, exact.cost, kCostTol * exact.cost);
+  }
+}
+
+TEST(Preplanner, WallClockBudgetIsKeptOnALargeLattice) {
+  const World& w = streetWorld();
+  const PreplanInput in = streetInput(w);
+  PreplanOptions o;
+  o.cost = PreplanOptions::CostVariant::kPaper;
+  o.resolution = 0.1;
+  o.relaxed_d_u = 5.0;  // <= 50 lattice steps
+  const PreplanResult exact = preplan(in, o);
+  ASSERT_EQ(exact.status, PreplanStatus::kOptimal) << exact.statusString();
+  constexpr double kBudget = 0.05;  // [s] the pipeline's default
+  ASSERT_GT(exact.timings.total_ms, 2e3 * kBudget) << "the problem is too small to test a budget";
+  o.time_budget = kBudget;
+  double best_ms = INFINITY;
+  for (int i = 0; i < kWallTries; ++i) {
+    const PreplanResult r = preplan(in, o);
+    ASSERT_TRUE(r.usable()) << r.statusString() << " (unlimited: dive " << exact.timings.dive_ms
+                            << " ms, candidates " << exact.timings.candidates_ms << " ms, graph "
+                            << exact.timings.graph_ms << " ms, total " << exact.timings.total_ms
+                            << " ms)";
+    if (r.budget_limited) {
+      EXPECT_LE(r.lower_bound, exact.cost * (1 + kCostTol));
+      EXPECT_GE(r.cost, exact.cost * (1 - kCostTol));
+    }
+    best_ms = std::min(best_ms, r.timings.total_ms);
+  }
+  EXPECT_LE(best_ms, kWallTolerance * 1e3 * kBudget);
 }
 
 TEST(Preplanner, GraphvizExportListsNodesAndEdges) {

@@ -2,17 +2,33 @@
 #include <mrpt/core/bits_math.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
 
 namespace cinechaser {
 
 namespace {
 using CostVariant = PreplanOptions::CostVariant;
 using PsiIntegration = PreplanOptions::PsiIntegration;
+using Search = PreplanOptions::Search;
 const ChoiceNames<CostVariant> kCostVariantNames = {{CostVariant::kPaper, "paper"},
                                                     {CostVariant::kReferenceCode, "reference_code"},
                                                     {CostVariant::kFootage, "footage"}};
 const ChoiceNames<PsiIntegration> kPsiIntegrationNames = {{PsiIntegration::kField, "field"},
                                                           {PsiIntegration::kExact, "exact"}};
+const ChoiceNames<Search> kSearchNames = {{Search::kBounded, "bounded"},
+                                          {Search::kExhaustive, "exhaustive"}};
+constexpr const char* kAutoWord = "auto";
+
+/// "auto" or a number of seconds; anything else is a ConfigError naming the key.
+double parseBudget(const std::string& text, const std::string& section) {
+  if (text == kAutoWord) return PreplanOptions::kAutoBudget;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  requireOption(end && end != text.c_str() && *end == '\0' && std::isfinite(v) && v >= 0, section,
+                "time_budget", text, "must be auto or a number of seconds >= 0");
+  return v;
+}
 }  // namespace
 
 const char* toString(PreplanOptions::CostVariant variant) {
@@ -22,6 +38,8 @@ const char* toString(PreplanOptions::CostVariant variant) {
 const char* toString(PreplanOptions::PsiIntegration integration) {
   return choiceName(integration, kPsiIntegrationNames);
 }
+
+const char* toString(PreplanOptions::Search search) { return choiceName(search, kSearchNames); }
 
 void PreplanOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& cfg,
                                         const std::string& section) {
@@ -51,6 +69,10 @@ void PreplanOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& cfg
   MRPT_LOAD_CONFIG_VAR(relaxed_d_u, double, cfg, section);
   MRPT_LOAD_CONFIG_VAR(relaxed_psi_floor, double, cfg, section);
   MRPT_LOAD_CONFIG_VAR(corridor_margin, double, cfg, section);
+  loadChoice(cfg, section, "search", search, kSearchNames);
+  if (cfg.keyExists(section, "time_budget"))
+    time_budget = parseBudget(cfg.read_string(section, "time_budget", kAutoWord), section);
+  MRPT_LOAD_CONFIG_VAR(work_budget, int, cfg, section);
 }
 
 void PreplanOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
@@ -87,6 +109,15 @@ void PreplanOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
   MRPT_SAVE_CONFIG_VAR_COMMENT(relaxed_psi_floor, "[m] lattice psi floor for c_v in relaxed modes");
   MRPT_SAVE_CONFIG_VAR_COMMENT(corridor_margin,
                                "[m] certified phi lower bound of each corridor box");
+  saveChoice(c, s, "search", search, kSearchNames, choiceList(kSearchNames));
+  const std::string budget =
+      time_budget == kAutoBudget ? std::string(kAutoWord) : std::to_string(time_budget);
+  c.write(s, "time_budget", budget, mrpt::config::MRPT_SAVE_NAME_PADDING(),
+          mrpt::config::MRPT_SAVE_VALUE_PADDING(),
+          "[s] wall clock per preplan (bounded search); 0: none; auto: the pipeline's half "
+          "replan period");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(work_budget,
+                               "[-] deterministic work per preplan (bounded search); 0: none");
 }
 
 void PreplanOptions::validate(const std::string& section) const {
@@ -136,6 +167,9 @@ void PreplanOptions::validate(const std::string& section) const {
   nonNegative(corridor_margin, "corridor_margin");
   requireOption(corridor_margin < r_safe, s, "corridor_margin", corridor_margin,
                 "must be < r_safe");
+  requireOption(time_budget == kAutoBudget || (finite(time_budget) && time_budget >= 0), s,
+                "time_budget", time_budget, "must be auto or finite and >= 0");
+  requireOption(work_budget >= 0, s, "work_budget", work_budget, "must be >= 0");
 }
 
 }  // namespace cinechaser

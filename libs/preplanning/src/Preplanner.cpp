@@ -29,11 +29,43 @@ constexpr double kBandDistance = 0.5;
 constexpr int kMaxBoxHalvings = 4;
 /// Intervals of the samples at which an edge's framing window and distance are checked.
 constexpr int kFramingSamples = 8;
+/// Share of the wall-clock budget given to the search; the rest is for the corridors.
+constexpr double kSearchShare = 0.85;
+/// The greedy dive evaluates at most this many exact edges per layer once it has one.
+constexpr int kDiveEvaluations = 24;
+/// Relative margin of the proven-bound tests (keeps the incumbent's own path when bounds tie).
+constexpr double kBoundMargin = 1e-9;
 
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
+
+/// Hard budget of one search: a wall-clock deadline and/or a number of work units.
+class Budget {
+ public:
+  Budget() = default;
+  Budget(std::optional<Clock::time_point> deadline, std::size_t work_limit)
+      : deadline_(deadline), work_limit_(work_limit) {}
+  void spend(std::size_t w = 1) { work_ += w; }
+  /// True, and true from then on, once the deadline or the work limit is passed.
+  bool exhausted() {
+    if (!exhausted_)
+      exhausted_ =
+          (work_limit_ > 0 && work_ >= work_limit_) || (deadline_ && Clock::now() >= *deadline_);
+    return exhausted_;
+  }
+  bool wasExhausted() const { return exhausted_; }
+  std::size_t work() const { return work_; }
+
+ private:
+  std::optional<Clock::time_point> deadline_;
+  std::size_t work_limit_ = 0;
+  std::size_t work_ = 0;
+  bool exhausted_ = false;
+};
+
+double sq(double v) { return v * v; }
 
 Eigen::Vector3d eig(const mrpt::math::TPoint3D& p) { return {p.x, p.y, p.z}; }
 
@@ -121,10 +153,27 @@ struct LayerNodes {
   std::vector<double> phi, psi, tracking, best;
   std::vector<double> consistency, framing;  ///< footage node terms
   std::vector<double> node;                  ///< tracking + consistency + framing
+  std::vector<double> togo;                  ///< search = bounded: toGo() lower bound per node
   std::vector<int> pred;
   std::vector<signed char> vis_state;  ///< 1 visible, -1 psi <= threshold, 0 not checked yet
   std::vector<int> node_of;            ///< lattice index -> local node index or -1
   std::size_t size() const { return pos.size(); }
+};
+
+/// Terms of a lattice point as a candidate of one layer.
+struct CandidateTerms {
+  double phi = 0, tracking = 0, consistency = 0, framing = 0;
+  double node() const { return tracking + consistency + framing; }
+};
+enum class CandidateReject { kNone, kElevation, kBounds, kClearance };
+
+/// One step of the greedy dive's path.
+struct DiveStep {
+  Eigen::Vector3d pos;
+  std::array<int, 3> cell;
+  std::size_t idx = 0;
+  double phi = 0, psi = 0;
+  PreplanEdge edge;
 };
 
 struct KeptEdge {
@@ -134,7 +183,9 @@ struct KeptEdge {
 
 class Planner {
  public:
-  Planner(const PreplanInput& in, const PreplanOptions& o) : in_(in), o_(o) {
+  Planner(const PreplanInput& in, const PreplanOptions& o, Budget* budget)
+      : in_(in), o_(o), budget_(budget) {
+    bounded_ = o.search == PreplanOptions::Search::kBounded;
     col_ = in.collision;
     vis_ = in.visibility ? in.visibility : in.collision;
     v0_ = eig(in.chaser);
@@ -169,7 +220,8 @@ class Planner {
     for (const auto& t : targets_) psi_bound_.push_back(psiUpperBound(t));
   }
 
-  /// Solves one relaxation level; false when some V_k is empty or there is no path.
+  /// Solves one relaxation level; false when some V_k is empty or there is no path, or when
+  /// the budget ran out before any path was found (then budgetExhausted()).
   bool solve(const Level& lv, PreplanResult& res, std::string& why) {
     lv_ = lv;
     const auto t0 = Clock::now();
@@ -177,9 +229,23 @@ class Planner {
     layers_.assign(N_ + 1, LayerNodes{});
     stats_.assign(N_, PreplanLayerStats{});
     kept_.clear();
-    for (int k = 1; k <= N_; ++k) buildCandidates(k);
+    dive_.clear();
+    upper_ = kInf;
+    edge_min_.assign(N_ + 1, 0.0);
+    for (int k = 1; k <= N_; ++k) edge_min_[k] = edgeBoundMin(k);
+    // Lower bound of every path: the bound from v_0 (layer 0) to the end.
+    double lower = toGo(0, v0_);
+    if (bounded_ && o_.prune_by_bounds) {
+      const auto td = Clock::now();
+      prepareStencils();
+      dive();
+      res.timings.dive_ms += msSince(td);
+    }
+    res.incumbent_cost = upper_;
+    for (int k = 1; k <= N_ && !exhausted(); ++k) buildCandidates(k);
     res.timings.candidates_ms += msSince(t0);
     const auto t1 = Clock::now();
+    if (exhausted()) return budgetResult(res, lower, why, t1);
     for (int k = 1; k <= N_; ++k) {
       if (layers_[k].size() == 0) {
         why = "V_" + std::to_string(k) + " is empty";
@@ -190,10 +256,11 @@ class Planner {
       }
     }
     firstLayer();
-    upper_ = kInf;
-    if (o_.prune_by_bounds && N_ >= 2 && o_.w_d > 0) {
-      // Stage A: the same exact DP restricted to nodes near d_des gives a feasible path, whose
-      // cost bounds the optimum from above (its stats and edges are not kept).
+    if (exhausted()) return budgetResult(res, lower, why, t1);
+    if (o_.prune_by_bounds && N_ >= 2 && !std::isfinite(upper_) && o_.w_d > 0) {
+      // Stage A (search = exhaustive, or no dive path): the same exact DP restricted to nodes
+      // near d_des gives a feasible path, whose cost bounds the optimum from above (its stats
+      // and edges are not kept).
       const std::vector<PreplanLayerStats> saved = stats_;
       const std::size_t saved_edges = kept_.size();
       band_ = o_.w_d * kBandDistance * kBandDistance;
@@ -201,9 +268,19 @@ class Planner {
       for (double b : layers_[N_].best) upper_ = std::min(upper_, b);
       stats_ = saved;
       kept_.resize(saved_edges);
-      computeCostToGo();
     }
-    for (int k = 2; k <= N_; ++k) connectLayer(k, false);
+    if (o_.prune_by_bounds && N_ >= 2 && std::isfinite(upper_)) computeCostToGo();
+    for (int k = 2; k <= N_; ++k) {
+      if (!connectLayer(k, false)) {
+        // Layers 1..k-1 are final: every path cheaper than the incumbent runs through one of
+        // their reachable nodes, at its best cost plus at least its toGo bound.
+        const LayerNodes& P = layers_[k - 1];
+        double frontier = kInf;
+        for (std::size_t i = 0; i < P.size(); ++i)
+          if (std::isfinite(P.best[i])) frontier = std::min(frontier, P.best[i] + P.togo[i]);
+        return budgetResult(res, std::max(lower, frontier), why, t1);
+      }
+    }
     res.timings.graph_ms += msSince(t1);
     finishStats();
     res.layers = stats_;
@@ -222,29 +299,65 @@ class Planner {
     std::vector<int> chain(N_ + 1, -1);
     chain[N_] = best;
     for (int k = N_; k >= 2; --k) chain[k - 1] = layers_[k].pred[chain[k]];
-    res.viewpoints.clear();
-    res.edge_costs.clear();
-    res.viewpoint_visibility.clear();
-    res.terms = PreplanCostTerms{};
+    clearPath(res);
     for (int k = 1; k <= N_; ++k) {
       const LayerNodes& L = layers_[k];
       const int j = chain[k];
-      res.viewpoints.push_back(toTPoint(L.pos[j]));
-      res.viewpoint_visibility.push_back(L.psi[j]);
-      const PreplanEdge e = k == 1 ? edgeFromSource(j) : edgeBetween(k, chain[k - 1], j);
-      res.edge_costs.push_back(e);
-      res.terms.interval += e.interval;
-      res.terms.visibility += e.visibility;
-      res.terms.tracking += e.tracking;
-      res.terms.consistency += e.consistency;
-      res.terms.framing += e.framing;
+      addStep(res, L.pos[j], L.psi[j],
+              k == 1 ? edgeFromSource(j) : edgeBetween(k, chain[k - 1], j));
     }
     res.cost = last.best[best];
+    res.lower_bound = res.cost;
+    res.budget_limited = false;
     if (o_.keep_graph) exportGraph(res, chain);
     res.timings.search_ms += msSince(t2);
     return true;
   }
 
+  /// True once the budget (if any) is spent.
+  bool exhausted() const { return budget_ && budget_->wasExhausted(); }
+
+ private:
+  static void clearPath(PreplanResult& res) {
+    res.viewpoints.clear();
+    res.edge_costs.clear();
+    res.viewpoint_visibility.clear();
+    res.terms = PreplanCostTerms{};
+  }
+  static void addStep(PreplanResult& res, const Eigen::Vector3d& v, double psi,
+                      const PreplanEdge& e) {
+    res.viewpoints.push_back(toTPoint(v));
+    res.viewpoint_visibility.push_back(psi);
+    res.edge_costs.push_back(e);
+    res.terms.interval += e.interval;
+    res.terms.visibility += e.visibility;
+    res.terms.tracking += e.tracking;
+    res.terms.consistency += e.consistency;
+    res.terms.framing += e.framing;
+  }
+
+  /// The budget stopped the search: the incumbent (the dive's path) with the proven lower
+  /// bound `lower`, or false when there is none.
+  bool budgetResult(PreplanResult& res, double lower, std::string& why, Clock::time_point t1) {
+    res.timings.graph_ms += msSince(t1);
+    finishStats();
+    res.layers = stats_;
+    if (dive_.empty()) {
+      why = "the budget ran out before any path was found";
+      return false;
+    }
+    clearPath(res);
+    for (const DiveStep& st : dive_) addStep(res, st.pos, st.psi, st.edge);
+    res.cost = upper_;
+    res.lower_bound = std::min(lower, upper_);
+    res.budget_limited = true;
+    res.nodes.clear();
+    res.graph.clearEdges();
+    res.optimal_path.clear();
+    return true;
+  }
+
+ public:
   std::size_t psiEvaluations() const { return psi_evals_; }
   std::size_t exactClearanceChecks() const { return clear_stats_.by_exact; }
 
@@ -301,6 +414,7 @@ class Planner {
     if (std::isnan(v)) {
       v = static_cast<float>(psiOf(*vis_, lat_.point(i, j, k), targets_[m]));
       ++psi_evals_;
+      if (budget_) budget_->spend();
     }
     return v;
   }
@@ -313,46 +427,124 @@ class Planner {
   double fieldPsi(int m, std::size_t idx) { return std::max(rawPsi(m, idx), lv_.psi_floor); }
   double exactPsi(int m, const Eigen::Vector3d& x) {
     ++psi_evals_;
+    if (budget_) budget_->spend();
     return std::max(psiOf(*vis_, x, targets_[m]), lv_.psi_floor);
   }
 
   // ---------------------------------------------------------------- candidates
+  /// Tests lattice point p (at distance d in [d_l, d_u] of x^_{p,k}) as a candidate of layer k
+  /// (all but visibility) and gives its node terms.
+  CandidateReject candidateAt(int k, const Eigen::Vector3d& p, double d, CandidateTerms& c) const {
+    const Eigen::Vector3d& t = targets_[k];
+    const double se = (p.z() - t.z()) / d;
+    if (se < std::sin(elev_lo_) || se > std::sin(elev_hi_)) return CandidateReject::kElevation;
+    if (!col_->contains(toTPoint(p)) || p.z() < o_.min_altitude || p.z() > o_.max_altitude)
+      return CandidateReject::kBounds;
+    c.phi = phiAt(*col_, p);
+    if (c.phi < o_.r_safe) return CandidateReject::kClearance;
+    c.tracking = o_.w_d * sq(d - o_.d_des);
+    const Eigen::Vector3d* prev = previousAt(k);
+    c.consistency = prev ? w_c_ * (p - *prev).squaredNorm() : 0.0;
+    double e = 0.0;  // depression beyond what the optical axis can take
+    if (w_r_ > 0) {
+      const double dep = std::asin(std::clamp(se, -1.0, 1.0));
+      e = dep < pitch_lo_ ? pitch_lo_ - dep : dep > pitch_hi_ ? dep - pitch_hi_ : 0.0;
+    }
+    c.framing = w_r_ * e * e;
+    return CandidateReject::kNone;
+  }
+
+  const Eigen::Vector3d* previousAt(int k) const {
+    return k - 1 < static_cast<int>(previous_.size()) && previous_[k - 1] ? &*previous_[k - 1]
+                                                                          : nullptr;
+  }
+
+  /// Lattice box (local indices, clamped) of the points within `radius` of `c`.
+  void latticeRange(const Eigen::Vector3d& c, double radius, int lo[3], int hi[3]) const {
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::max(0, static_cast<int>(std::ceil((c[a] - radius) / lat_.h)) - lat_.lo[a]);
+      hi[a] = std::min(lat_.n[a] - 1,
+                       static_cast<int>(std::floor((c[a] + radius) / lat_.h)) - lat_.lo[a]);
+    }
+  }
+
+  /// Candidates V_k. With a finite incumbent (search = bounded) a point whose proven lower
+  /// bound of any path through it exceeds the incumbent's cost is skipped (pruned_nodes), and
+  /// the scan covers only the region where such a bound can hold.
   void buildCandidates(int k) {
     const Eigen::Vector3d& t = targets_[k];
     LayerNodes& L = layers_[k];
     PreplanLayerStats& st = stats_[k - 1];
     L.node_of.assign(lat_.size(), -1);
-    const double h = lat_.h;
-    const double s_lo = std::sin(elev_lo_), s_hi = std::sin(elev_hi_);
-    const Eigen::Vector3d* prev = k - 1 < static_cast<int>(previous_.size()) && previous_[k - 1]
-                                      ? &*previous_[k - 1]
-                                      : nullptr;
-    const double dl2 = lv_.d_l * lv_.d_l, du2 = lv_.d_u * lv_.d_u;
-    int rlo[3], rhi[3];
-    for (int a = 0; a < 3; ++a) {
-      rlo[a] = std::max(0, static_cast<int>(std::ceil((t[a] - lv_.d_u) / h)) - lat_.lo[a]);
-      rhi[a] =
-          std::min(lat_.n[a] - 1, static_cast<int>(std::floor((t[a] + lv_.d_u) / h)) - lat_.lo[a]);
+    const bool filter = bounded_ && std::isfinite(upper_);
+    double du = lv_.d_u, dl = lv_.d_l;
+    if (filter && o_.w_d > 0) {
+      // The tracking term alone must stay below the incumbent's cost.
+      du = std::min(du, o_.d_des + std::sqrt(upper_ / o_.w_d));
+      dl = std::max(dl, o_.d_des - std::sqrt(upper_ / o_.w_d));
     }
+    const double dl2 = lv_.d_l * lv_.d_l, du2 = du * du, inner2 = dl * dl;
+    int rlo[3], rhi[3];
+    latticeRange(t, du, rlo, rhi);
+    const Eigen::Vector3d* prev = previousAt(k);
+    if (filter && prev && w_c_ > 0) {
+      int plo[3], phi[3];
+      latticeRange(*prev, std::sqrt(upper_ / w_c_), plo, phi);
+      for (int a = 0; a < 3; ++a)
+        rlo[a] = std::max(rlo[a], plo[a]), rhi[a] = std::min(rhi[a], phi[a]);
+    }
+    const double h = lat_.h;
     for (int kk = rlo[2]; kk <= rhi[2]; ++kk)
-      for (int jj = rlo[1]; jj <= rhi[1]; ++jj)
-        for (int ii = rlo[0]; ii <= rhi[0]; ++ii) {
+      for (int jj = rlo[1]; jj <= rhi[1]; ++jj) {
+        // x range of the row inside the ball of radius du (an empty row is skipped).
+        const double dy = h * (lat_.lo[1] + jj) - t.y(), dz = h * (lat_.lo[2] + kk) - t.z();
+        const double rest = du2 - dy * dy - dz * dz;
+        if (rest < 0) continue;
+        const double half = std::sqrt(rest);
+        const int ilo =
+            std::max(rlo[0], static_cast<int>(std::ceil((t.x() - half) / h - 1e-9)) - lat_.lo[0]);
+        const int ihi =
+            std::min(rhi[0], static_cast<int>(std::floor((t.x() + half) / h + 1e-9)) - lat_.lo[0]);
+        // Points strictly inside the inner ball (radius dl) are skipped as a block.
+        const double inner = inner2 - dy * dy - dz * dz;
+        int skip_lo = ihi + 1, skip_hi = ihi;
+        if (inner > 0 && dl > lv_.d_l) {
+          const double w = std::sqrt(inner);
+          skip_lo = std::max(ilo, static_cast<int>(std::floor((t.x() - w) / h)) + 1 - lat_.lo[0]);
+          skip_hi = std::min(ihi, static_cast<int>(std::ceil((t.x() + w) / h)) - 1 - lat_.lo[0]);
+        }
+        if (budget_ && budget_->exhausted()) return;
+        for (int ii = ilo; ii <= ihi; ++ii) {
+          if (ii == skip_lo && skip_hi >= skip_lo) {
+            ii = skip_hi;  // untested: not counted as shell points
+            continue;
+          }
           const Eigen::Vector3d p = lat_.point(ii, jj, kk);
           const double d2 = (p - t).squaredNorm();
           if (d2 < dl2 || d2 > du2) continue;
           ++st.shell_points;
+          if (budget_) budget_->spend();
           const double d = std::sqrt(d2);
-          const double se = (p.z() - t.z()) / d;
-          if (se < s_lo || se > s_hi) {
+          if (filter) {
+            // Lower bound of every path through p without its framing term (>= 0).
+            double node = o_.w_d * sq(d - o_.d_des);
+            if (prev) node += w_c_ * (p - *prev).squaredNorm();
+            if (beyondUpper(fromStart(k, p) + node + toGo(k, p))) {
+              ++st.pruned_candidates;
+              continue;
+            }
+          }
+          CandidateTerms c;
+          const CandidateReject why = candidateAt(k, p, d, c);
+          if (why == CandidateReject::kElevation) {
             ++st.rejected_elevation;
             continue;
           }
-          if (!col_->contains(toTPoint(p)) || p.z() < o_.min_altitude || p.z() > o_.max_altitude) {
+          if (why == CandidateReject::kBounds) {
             ++st.rejected_bounds;
             continue;
           }
-          const double phi = phiAt(*col_, p);
-          if (phi < o_.r_safe) {
+          if (why == CandidateReject::kClearance) {
             ++st.rejected_clearance;
             continue;
           }
@@ -374,20 +566,17 @@ class Planner {
           L.pos.push_back(p);
           L.cell.push_back({ii, jj, kk});
           L.idx.push_back(idx);
-          L.phi.push_back(phi);
+          L.phi.push_back(c.phi);
           L.psi.push_back(psi);
-          L.tracking.push_back(o_.w_d * (d - o_.d_des) * (d - o_.d_des));
-          L.consistency.push_back(prev ? w_c_ * (p - *prev).squaredNorm() : 0.0);
-          double e = 0.0;  // depression beyond what the optical axis can take
-          if (w_r_ > 0) {
-            const double dep = std::asin(std::clamp(se, -1.0, 1.0));
-            e = dep < pitch_lo_ ? pitch_lo_ - dep : dep > pitch_hi_ ? dep - pitch_hi_ : 0.0;
-          }
-          L.framing.push_back(w_r_ * e * e);
-          L.node.push_back(L.tracking.back() + L.consistency.back() + L.framing.back());
+          L.tracking.push_back(c.tracking);
+          L.consistency.push_back(c.consistency);
+          L.framing.push_back(c.framing);
+          L.node.push_back(c.node());
+          L.togo.push_back(bounded_ ? toGo(k, p) : 0.0);
           L.best.push_back(kInf);
           L.pred.push_back(-1);
         }
+      }
     st.nodes = L.size();
   }
 
@@ -514,31 +703,38 @@ class Planner {
     return s;
   }
 
-  /// Exact terms of edge (node i of layer k-1) -> (node j of layer k), k >= 2; false: c_v infinite.
-  bool latticeEdge(int k, int i, int j, PreplanEdge& e) {
-    const LayerNodes& P = layers_[k - 1];
-    const LayerNodes& L = layers_[k];
-    const Eigen::Vector3d& a = P.pos[i];
-    const Eigen::Vector3d& b = L.pos[j];
+  /// Interval and visibility terms of segment a -> b from layer k-1 to layer k; `ca` (with
+  /// its lattice index ia) when a is a lattice point, as b always is when ca is given.
+  /// False: c_v infinite.
+  bool segmentTerms(int k, const Eigen::Vector3d& a, const std::array<int, 3>* ca, std::size_t ia,
+                    const Eigen::Vector3d& b, const std::array<int, 3>& cb, PreplanEdge& e) {
     const double len = (b - a).norm();
     double I1, I2;
     if (exact_psi_) {
       exactIntegrals(k - 1, k, a, b, I1, I2);
+    } else if (!ca) {
+      fieldIntegrals(k - 1, k, a, b, I1, I2);
     } else if (!paper_ && len == 0.0) {
-      I1 = fieldPsi(k - 1, P.idx[i]);
-      I2 = fieldPsi(k, P.idx[i]);
+      I1 = fieldPsi(k - 1, ia);
+      I2 = fieldPsi(k, ia);
     } else {
-      const Stencil& s = stencil(L.cell[j][0] - P.cell[i][0], L.cell[j][1] - P.cell[i][1],
-                                 L.cell[j][2] - P.cell[i][2]);
+      const Stencil& s = stencil(cb[0] - (*ca)[0], cb[1] - (*ca)[1], cb[2] - (*ca)[2]);
       I1 = I2 = 0.0;
-      const std::int64_t base = static_cast<std::int64_t>(P.idx[i]);
+      const std::int64_t base = static_cast<std::int64_t>(ia);
       for (std::size_t q = 0; q < s.offset.size(); ++q) {
         const std::size_t idx = static_cast<std::size_t>(base + s.offset[q]);
         I1 += s.weight[q] * fieldPsi(k - 1, idx);
         I2 += s.weight[q] * fieldPsi(k, idx);
       }
     }
-    if (!combine(len, I1, I2, e)) return false;
+    return combine(len, I1, I2, e);
+  }
+
+  /// Exact terms of edge (node i of layer k-1) -> (node j of layer k), k >= 2; false: c_v infinite.
+  bool latticeEdge(int k, int i, int j, PreplanEdge& e) {
+    const LayerNodes& P = layers_[k - 1];
+    const LayerNodes& L = layers_[k];
+    if (!segmentTerms(k, P.pos[i], &P.cell[i], P.idx[i], L.pos[j], L.cell[j], e)) return false;
     nodeTerms(L, j, e);
     return true;
   }
@@ -574,12 +770,7 @@ class Planner {
 
   bool sourceEdge(int j, PreplanEdge& e) {
     const LayerNodes& L = layers_[1];
-    double I1, I2;
-    if (exact_psi_)
-      exactIntegrals(0, 1, v0_, L.pos[j], I1, I2);
-    else
-      fieldIntegrals(0, 1, v0_, L.pos[j], I1, I2);
-    if (!combine((L.pos[j] - v0_).norm(), I1, I2, e)) return false;
+    if (!segmentTerms(1, v0_, nullptr, 0, L.pos[j], L.cell[j], e)) return false;
     nodeTerms(L, j, e);
     return true;
   }
@@ -611,6 +802,147 @@ class Planner {
     return interval + o_.w_v / std::sqrt(P);
   }
 
+  /// Smallest costLowerBound(k, len) over 0 < len <= d_max (any edge into layer k).
+  double edgeBoundMin(int k) const {
+    if (o_.w_v == 0.0) return 0.0;
+    const double P =
+        std::max(psi_bound_[k - 1], lv_.psi_floor) * std::max(psi_bound_[k], lv_.psi_floor);
+    if (!(P > 0.0)) return kInf;
+    if (!std::isfinite(P)) return 0.0;
+    if (!paper_) return o_.w_v / std::sqrt(P);
+    // len^2 + w_v / (len sqrt(P)) is convex with its minimum at cbrt(w_v / (2 sqrt(P))).
+    return costLowerBound(k, std::min(o_.d_max, std::cbrt(o_.w_v / (2.0 * std::sqrt(P)))));
+  }
+
+  /// Lower bound of the node terms of layer m for a node within `reach` of x (triangle
+  /// inequality on the tracking distance and on the distance to the previous plan).
+  double nodeBound(int m, const Eigen::Vector3d& x, double reach) const {
+    const double dev = std::abs((x - targets_[m]).norm() - o_.d_des) - reach;
+    double lb = dev > 0 ? o_.w_d * dev * dev : 0.0;
+    if (const Eigen::Vector3d* prev = previousAt(m); prev && w_c_ > 0) {
+      const double r = (x - *prev).norm() - reach;
+      if (r > 0) lb += w_c_ * r * r;
+    }
+    return lb;
+  }
+
+  /// Admissible and consistent lower bound of the cost from x (a node of layer k) to the end.
+  double toGo(int k, const Eigen::Vector3d& x) const {
+    double lb = 0.0;
+    for (int m = k + 1; m <= N_; ++m) lb += edge_min_[m] + nodeBound(m, x, (m - k) * o_.d_max);
+    return lb;
+  }
+
+  /// Lower bound of the cost from v_0 to x (a node of layer k) without x's own node terms:
+  /// its k edges (each at least edgeBoundMin; together at least |x - v_0|^2 / k, or |x - v_0|
+  /// unsquared) and the node terms of layers 1..k-1.
+  double fromStart(int k, const Eigen::Vector3d& x) const {
+    double edges = 0.0;
+    for (int m = 1; m <= k; ++m) edges += edge_min_[m];
+    const double dist = (x - v0_).norm();
+    edges = std::max(edges, paper_ ? dist * dist / k : dist);
+    for (int m = 1; m < k; ++m) edges += nodeBound(m, x, (k - m) * o_.d_max);
+    return edges;
+  }
+
+  // ---------------------------------------------------------------- greedy dive
+  /// A feasible path by a greedy descent: at each layer the lattice points within d_max are
+  /// ranked by their proven bound (path so far + edge bound + node terms + toGo), the best
+  /// ranked are evaluated exactly (visibility, framing, cost, clearance) until the bound of the
+  /// next one cannot beat the best found, and the best (cost so far + toGo) is taken. Its cost
+  /// is the incumbent upper_ (infinity when it gets stuck or the budget runs out).
+  void dive() {
+    dive_.clear();
+    upper_ = kInf;
+    struct Option {
+      double key;  // proven bound without the framing term (>= 0), before the phi test
+      int cell[3];
+      double d;
+    };
+    std::vector<Option> options;
+    std::vector<DiveStep> path;
+    Eigen::Vector3d x = v0_;
+    double phi_x = phiAt(*col_, v0_);
+    const DiveStep* at = nullptr;  // the lattice point of the last step (none at v_0)
+    double g = 0.0;
+    const double d2max = o_.d_max * o_.d_max * (1 + 1e-12);
+    const auto by_key = [](const Option& a, const Option& b) { return a.key < b.key; };
+    for (int k = 1; k <= N_; ++k) {
+      options.clear();
+      const Eigen::Vector3d& t = targets_[k];
+      const Eigen::Vector3d* prev = previousAt(k);
+      const double dl2 = lv_.d_l * lv_.d_l, du2 = lv_.d_u * lv_.d_u;
+      int lo[3], hi[3];
+      latticeRange(x, o_.d_max, lo, hi);
+      for (int kk = lo[2]; kk <= hi[2]; ++kk)
+        for (int jj = lo[1]; jj <= hi[1]; ++jj) {
+          if (budget_ && budget_->exhausted()) return;
+          for (int ii = lo[0]; ii <= hi[0]; ++ii) {
+            const Eigen::Vector3d p = lat_.point(ii, jj, kk);
+            const double len2 = (p - x).squaredNorm();
+            const double d2 = (p - t).squaredNorm();
+            if (len2 > d2max || d2 < dl2 || d2 > du2) continue;
+            if (budget_) budget_->spend();
+            const double d = std::sqrt(d2);
+            const double lb = costLowerBound(k, std::sqrt(len2));
+            if (!std::isfinite(lb)) continue;
+            double node = o_.w_d * sq(d - o_.d_des);
+            if (prev) node += w_c_ * (p - *prev).squaredNorm();
+            options.push_back({g + lb + node + toGo(k, p), {ii, jj, kk}, d});
+          }
+        }
+      // Best bounds first, sorted in growing chunks: the first few usually decide.
+      std::size_t sorted = 0;
+      double best = kInf;
+      DiveStep chosen;
+      int evaluated = 0;
+      for (std::size_t q = 0; q < options.size(); ++q) {
+        if (q >= sorted) {
+          const std::size_t n = std::min(options.size(), std::max<std::size_t>(64, 2 * sorted));
+          std::nth_element(options.begin() + sorted, options.begin() + (n - 1), options.end(),
+                           by_key);
+          std::sort(options.begin() + sorted, options.begin() + n, by_key);
+          sorted = n;
+        }
+        const Option& opt = options[q];
+        if (opt.key >= best || (std::isfinite(best) && evaluated >= kDiveEvaluations)) break;
+        if (budget_ && budget_->exhausted()) return;
+        DiveStep step;
+        step.pos = lat_.point(opt.cell[0], opt.cell[1], opt.cell[2]);
+        step.cell = {opt.cell[0], opt.cell[1], opt.cell[2]};
+        step.idx = lat_.index(opt.cell[0], opt.cell[1], opt.cell[2]);
+        CandidateTerms c;
+        if (candidateAt(k, step.pos, opt.d, c) != CandidateReject::kNone) continue;
+        step.phi = c.phi;
+        step.psi = rawPsi(k, step.idx, opt.cell[0], opt.cell[1], opt.cell[2]);
+        if (!(step.psi > lv_.threshold)) continue;
+        ++evaluated;
+        if (budget_) budget_->spend();
+        if (!edgeFramed(k, x, step.pos)) continue;
+        PreplanEdge& e = step.edge;
+        if (!segmentTerms(k, x, at ? &at->cell : nullptr, at ? at->idx : 0, step.pos, step.cell, e))
+          continue;
+        e.tracking = c.tracking;
+        e.consistency = c.consistency;
+        e.framing = c.framing;
+        e.cost = e.interval + e.visibility + c.node();
+        const double total = g + e.cost + toGo(k, step.pos);
+        if (!(total < best)) continue;
+        if (!clear(x, step.pos, phi_x, step.phi)) continue;
+        best = total;
+        chosen = step;
+      }
+      if (!std::isfinite(best)) return;  // stuck: no incumbent
+      path.push_back(chosen);
+      at = &path.back();
+      g += at->edge.cost;
+      x = at->pos;
+      phi_x = at->phi;
+    }
+    dive_ = std::move(path);
+    upper_ = g;
+  }
+
   // ---------------------------------------------------------------- graph and DP
   mrpt::graphs::TNodeID globalId(int k, int j) const {
     mrpt::graphs::TNodeID id = 1;
@@ -625,9 +957,16 @@ class Planner {
     const double d2max = o_.d_max * o_.d_max;
     for (std::size_t j = 0; j < L.size(); ++j) {
       if ((L.pos[j] - v0_).squaredNorm() > d2max) continue;
+      if (budget_ && budget_->exhausted()) return;
+      if (bounded_ && std::isfinite(upper_) &&
+          beyondUpper(fromStart(1, L.pos[j]) + L.node[j] + L.togo[j])) {
+        ++st.pruned_nodes;  // even a free first edge could not beat the incumbent
+        continue;
+      }
       if (!ensureVisible(1, static_cast<int>(j))) continue;
       ++st.pairs_in_range;
       ++st.evaluated;
+      if (budget_) budget_->spend();
       if (!edgeFramed(1, v0_, L.pos[j])) {
         ++st.rejected_edge_framing;
         continue;
@@ -669,8 +1008,8 @@ class Planner {
                             ((c[1] + R) + static_cast<std::ptrdiff_t>(pad_n_[1]) * (c[2] + R));
   }
 
-  void buildOffsets(int k) {
-    offsets_.clear();
+  /// The stencil table for the lattice offsets within d_max (built lazily per offset).
+  void prepareStencils() {
     const int R = static_cast<int>(std::floor(o_.d_max / lat_.h + 1e-9));
     if (R != stencil_radius_) {
       stencil_radius_ = R;
@@ -678,6 +1017,12 @@ class Planner {
     }
     if (stencils_.empty())
       stencils_.assign(static_cast<std::size_t>(2 * R + 1) * (2 * R + 1) * (2 * R + 1), Stencil{});
+  }
+
+  void buildOffsets(int k) {
+    offsets_.clear();
+    prepareStencils();
+    const int R = stencil_radius_;
     const double d2max = o_.d_max * o_.d_max;
     for (int z = -R; z <= R; ++z)
       for (int y = -R; y <= R; ++y)
@@ -734,15 +1079,23 @@ class Planner {
   /// True when `lower` (a lower bound of a full path's cost) proves the path no better than
   /// the stage-A path; the margin keeps that path itself (equal bounds, rounding) alive.
   bool beyondUpper(double lower) const {
-    return lower > upper_ + 1e-9 * std::max(1.0, std::abs(upper_));
+    return lower > upper_ + kBoundMargin * std::max(1.0, std::abs(upper_));
   }
 
-  void connectLayer(int k, bool band) {
+  /// Connects layer k to layer k-1 (whose best costs are final). False when the budget ran
+  /// out before every node of layer k was done.
+  bool connectLayer(int k, bool band) {
     LayerNodes& L = layers_[k];
     LayerNodes& P = layers_[k - 1];
     PreplanLayerStats& st = stats_[k - 1];
     buildOffsets(k);
-    buildReachMap(P);
+    // The reachable tails: looked up per offset in a padded map, or (when there are fewer
+    // tails than offsets) scanned as a list.
+    std::vector<int> tails;
+    for (std::size_t i = 0; i < P.size(); ++i)
+      if (std::isfinite(P.best[i])) tails.push_back(static_cast<int>(i));
+    const bool by_list = bounded_ && tails.size() < offsets_.size();
+    if (!by_list) buildReachMap(P);
     const bool bounded = !band && std::isfinite(upper_);
     double g_min = kInf;
     for (const Offset& off : offsets_) g_min = std::min(g_min, off.lb);
@@ -751,6 +1104,8 @@ class Planner {
     for (Offset& off : offsets_)
       off.pad_delta = off.d[0] + static_cast<std::ptrdiff_t>(pad_n_[0]) *
                                      (off.d[1] + static_cast<std::ptrdiff_t>(pad_n_[1]) * off.d[2]);
+    const int R = stencil_radius_;
+    const double d2max = o_.d_max * o_.d_max * (1 + 1e-12);
     struct Cand {
       double lb;
       int i;
@@ -763,24 +1118,42 @@ class Planner {
       cands.clear();
       L.best[j] = kInf;
       L.pred[j] = -1;
+      if (budget_ && budget_->exhausted()) return false;
       if (band && L.tracking[j] > band_) continue;
-      if (bounded && beyondUpper(nearbyMin(cj) + g_min + L.node[j] + H)) {
+      const double Hj = bounded_ ? std::max(H, L.togo[j]) : H;
+      if (bounded && beyondUpper(nearbyMin(cj) + g_min + L.node[j] + Hj)) {
         ++st.pruned_nodes;
         continue;
       }
       std::size_t arg = 0;
-      const int* reach = reach_pad_.data() + padIndex(cj);
-      for (const Offset& off : offsets_) {
-        const int i = reach[-off.pad_delta];
-        if (i < 0) continue;
-        const double lb = P.best[i] + off.lb + L.node[j];
-        if (bounded && beyondUpper(lb + H)) {
+      auto visit = [&](int i, double off_lb) {
+        const double lb = P.best[i] + off_lb + L.node[j];
+        if (bounded && beyondUpper(lb + Hj)) {
           ++st.pairs_in_range;
           ++st.pruned_by_bound;
-          continue;
+          return;
         }
         if (!cands.empty() && lb < cands[arg].lb) arg = cands.size();
         cands.push_back({lb, i});
+      };
+      if (by_list) {
+        for (int i : tails) {
+          const auto& ci = P.cell[i];
+          const int dx = cj[0] - ci[0], dy = cj[1] - ci[1], dz = cj[2] - ci[2];
+          if (std::abs(dx) > R || std::abs(dy) > R || std::abs(dz) > R) continue;
+          const double len2 = lat_.h * lat_.h * double(dx * dx + dy * dy + dz * dz);
+          if (len2 > d2max) continue;
+          const double lb = costLowerBound(k, std::sqrt(len2));
+          if (std::isfinite(lb)) visit(i, lb);
+        }
+        if (budget_) budget_->spend(tails.size() / 16 + 1);
+      } else {
+        const int* reach = reach_pad_.data() + padIndex(cj);
+        for (const Offset& off : offsets_) {
+          const int i = reach[-off.pad_delta];
+          if (i >= 0) visit(i, off.lb);
+        }
+        if (budget_) budget_->spend(offsets_.size() / 16 + 1);
       }
       if (cands.empty() || !ensureVisible(k, j)) continue;
       st.pairs_in_range += cands.size();
@@ -788,6 +1161,8 @@ class Planner {
       int pred = -1;
       auto consider = [&](const Cand& c) {
         ++st.evaluated;
+        if (budget_) budget_->spend();
+        if (budget_ && budget_->exhausted()) return;
         if (!edgeFramed(k, P.pos[c.i], L.pos[j])) {
           ++st.rejected_edge_framing;
           return;
@@ -825,10 +1200,12 @@ class Planner {
       } else {
         for (const Cand& c : cands) consider(c);
       }
+      if (exhausted()) return false;  // node j is not final
       L.best[j] = best;
       L.pred[j] = pred;
       if (std::isfinite(best)) ++st.reachable_nodes;
     }
+    return true;
   }
 
   void exportGraph(PreplanResult& res, const std::vector<int>& chain) {
@@ -873,6 +1250,10 @@ class Planner {
 
   const PreplanInput& in_;
   const PreplanOptions& o_;
+  Budget* budget_ = nullptr;      // search = bounded with a budget; nullptr: none
+  bool bounded_ = false;          // search = bounded
+  std::vector<double> edge_min_;  // edgeBoundMin per layer
+  std::vector<DiveStep> dive_;    // the incumbent's path (search = bounded)
   const Esdf* col_ = nullptr;
   const Esdf* vis_ = nullptr;
   Eigen::Vector3d v0_;
@@ -1066,22 +1447,39 @@ PreplanResult preplan(const PreplanInput& input, const PreplanOptions& options) 
                     options.relaxed_psi_floor, false});
   levels.push_back({PreplanStatus::kRelaxedDistance, -kInf, options.relaxed_d_l,
                     options.relaxed_d_u, options.relaxed_psi_floor, false});
-  Planner planner(input, options);
+  // The budget covers the whole search (lattice, candidates, psi, dive, graph); the corridors
+  // get the rest of the wall clock.
+  const bool bounded = options.search == PreplanOptions::Search::kBounded;
+  const double seconds = options.budgetSeconds(0.0);
+  std::optional<Clock::time_point> deadline;
+  if (bounded && seconds > 0)
+    deadline = t0 + std::chrono::duration_cast<Clock::duration>(
+                        std::chrono::duration<double>(kSearchShare * seconds));
+  Budget budget(deadline, bounded ? static_cast<std::size_t>(options.work_budget) : 0);
+  Planner planner(input, options, bounded ? &budget : nullptr);
   std::string reasons;
   bool ok = false;
   for (const Level& lv : levels) {
     std::string why;
     if (planner.solve(lv, res, why)) {
       res.status = lv.status;
-      res.message =
-          reasons.empty() ? "exact optimum" : "exact optimum after relaxation (" + reasons + ")";
+      std::ostringstream os;
+      if (res.budget_limited)
+        os << "best path within the budget, proven gap " << res.gap() << " (lower bound "
+           << res.lower_bound << ")";
+      else
+        os << "exact optimum";
+      if (!reasons.empty()) os << " after relaxation (" << reasons << ")";
+      res.message = os.str();
       ok = true;
       break;
     }
     reasons += (reasons.empty() ? "" : "; ") + std::string(toString(lv.status)) + ": " + why;
+    if (planner.exhausted()) break;  // no budget left for a relaxation
   }
   res.timings.psi_evaluations = planner.psiEvaluations();
   res.timings.exact_clearance_checks = planner.exactClearanceChecks();
+  res.timings.work = budget.work();
   if (!ok) {
     hold(PreplanStatus::kHoldNoPath, reasons);
   } else {

@@ -12,6 +12,11 @@ class PreplanOptions : public StageOptions {
   enum class CostVariant { kPaper, kReferenceCode, kFootage };
   /// How c_v integrates psi along an edge (INI: field | exact).
   enum class PsiIntegration { kField, kExact };
+  /// Search of the layered graph (INI `search`: bounded | exhaustive).
+  enum class Search { kBounded, kExhaustive };
+  /// time_budget value meaning "the caller's default" (INI `auto`): the pipeline gives half its
+  /// replan period, a preplan called alone has no wall-clock budget.
+  static constexpr double kAutoBudget = -1.0;
 
   int N = 4;                ///< [-] number of layers (the pipeline asks the predictor for N points)
   double resolution = 0.4;  ///< [m] spacing of the candidate lattice (world-anchored: points at
@@ -51,6 +56,19 @@ class PreplanOptions : public StageOptions {
       0.05;  ///< [m] in relaxed modes lattice psi is clamped from below to this for c_v
   double corridor_margin =
       0.0;  ///< [m] phi lower bound each corridor box must be certified to keep
+  Search search = Search::kBounded;  ///< bounded: incumbent by a greedy dive, candidates and
+                                     ///< pairs pruned by proven bounds against it, anytime;
+                                     ///< exhaustive: the forward DP over every candidate
+  double time_budget = kAutoBudget;  ///< [s] wall clock of one preplan (search = bounded):
+                                     ///< the best path found in time, with its proven gap;
+                                     ///< 0: none; kAutoBudget (INI auto): the caller's default
+  int work_budget = 0;  ///< [-] deterministic budget (search = bounded): visibility() calls +
+                        ///< edges evaluated + lattice points tested; 0: none
+
+  /// The wall-clock budget in force [s] given the caller's default for `auto` (0: none).
+  double budgetSeconds(double auto_default) const {
+    return time_budget == kAutoBudget ? auto_default : time_budget;
+  }
 
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& cfg,
                           const std::string& section) override;
@@ -63,5 +81,7 @@ class PreplanOptions : public StageOptions {
 const char* toString(PreplanOptions::CostVariant variant);
 /// INI spelling of a psi integration: "field" or "exact".
 const char* toString(PreplanOptions::PsiIntegration integration);
+/// INI spelling of a search: "bounded" or "exhaustive".
+const char* toString(PreplanOptions::Search search);
 
 }  // namespace cinechaser

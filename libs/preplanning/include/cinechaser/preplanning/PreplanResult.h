@@ -4,6 +4,7 @@
 #include <mrpt/math/TPoint3D.h>
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -66,6 +67,9 @@ struct PreplanLayerStats {
   std::size_t rejected_visibility = 0;  ///< psi <= visibility_threshold (among the checked ones)
   std::size_t unchecked_visibility =
       0;  ///< of the nodes: psi never needed (pruned or unreachable first; prune_by_bounds)
+  std::size_t pruned_candidates =
+      0;  ///< shell points skipped untested (search = bounded): the proven lower bound of any
+          ///< path through them exceeds the incumbent's cost
   std::size_t nodes = 0;            ///< |V_k| (including the unchecked ones)
   std::size_t reachable_nodes = 0;  ///< nodes with a finite best cost
   std::size_t pruned_nodes = 0;    ///< nodes skipped: proven no better than the stage-A path (their
@@ -91,6 +95,9 @@ struct PreplanTimings {
   double total_ms = 0;
   std::size_t psi_evaluations = 0;         ///< calls of visibility()
   std::size_t exact_clearance_checks = 0;  ///< edges decided by the exact piecewise-cubic minimum
+  double dive_ms = 0;                      ///< search = bounded: the greedy dive (incumbent)
+  std::size_t work = 0;  ///< work units spent (visibility() calls + edges evaluated + lattice
+                         ///< points tested), the unit of PreplanOptions::work_budget
 };
 
 struct PreplanResult {
@@ -106,6 +113,11 @@ struct PreplanResult {
   std::vector<double> segment_clearance;     ///< [m] exact min phi along v_{k-1} -> v_k
   std::vector<double> viewpoint_visibility;  ///< [m] psi(v_k; x^_{p,k})
   double cost = 0;                           ///< eq. (5) total of sigma
+  /// Proven lower bound of the optimum (of the constraint level of `status`); equals `cost`
+  /// when the search finished, less when the budget stopped it.
+  double lower_bound = 0;
+  bool budget_limited = false;  ///< the budget stopped the search: sigma is the best path found
+  double incumbent_cost = 0;    ///< search = bounded: cost of the greedy dive's path (inf: none)
   PreplanCostTerms terms;
   std::vector<PreplanEdge> edge_costs;              ///< per segment
   std::vector<PreplanLayerStats> layers;            ///< index k-1 for layer k
@@ -119,6 +131,10 @@ struct PreplanResult {
     return status == PreplanStatus::kOptimal || status == PreplanStatus::kRelaxedFraming ||
            status == PreplanStatus::kRelaxedVisibility || status == PreplanStatus::kRelaxedDistance;
   }
+  /// Proven optimality gap cost - lower_bound (0 when exact).
+  double gap() const { return usable() ? std::max(0.0, cost - lower_bound) : 0.0; }
+  /// gap() / cost (0 when exact or cost is 0).
+  double relativeGap() const { return cost > 0 ? gap() / cost : 0.0; }
   /// "status: message".
   std::string statusString() const;
   std::size_t totalNodes() const;
