@@ -33,6 +33,8 @@ constexpr int kFramingSamples = 8;
 constexpr double kSearchShare = 0.85;
 /// The greedy dive evaluates at most this many exact edges per layer once it has one.
 constexpr int kDiveEvaluations = 24;
+/// The coarse pass (every second lattice point) runs when d_max spans at least this many steps.
+constexpr int kCoarseMinRadius = 6;
 /// Relative margin of the proven-bound tests (keeps the incumbent's own path when bounds tie).
 constexpr double kBoundMargin = 1e-9;
 
@@ -239,6 +241,7 @@ class Planner {
       const auto td = Clock::now();
       prepareStencils();
       dive();
+      if (std::isfinite(upper_) && N_ >= 2 && stencil_radius_ >= kCoarseMinRadius) coarsePass();
       res.timings.dive_ms += msSince(td);
     }
     res.incumbent_cost = upper_;
@@ -454,6 +457,12 @@ class Planner {
     return CandidateReject::kNone;
   }
 
+  /// The point is on the coarse lattice (even world indices).
+  bool onCoarse(int i, int j, int k) const {
+    return ((lat_.lo[0] + i) & 1) == 0 && ((lat_.lo[1] + j) & 1) == 0 &&
+           ((lat_.lo[2] + k) & 1) == 0;
+  }
+
   const Eigen::Vector3d* previousAt(int k) const {
     return k - 1 < static_cast<int>(previous_.size()) && previous_[k - 1] ? &*previous_[k - 1]
                                                                           : nullptr;
@@ -519,6 +528,7 @@ class Planner {
             ii = skip_hi;  // untested: not counted as shell points
             continue;
           }
+          if (stride_ > 1 && !onCoarse(ii, jj, kk)) continue;
           const Eigen::Vector3d p = lat_.point(ii, jj, kk);
           const double d2 = (p - t).squaredNorm();
           if (d2 < dl2 || d2 > du2) continue;
@@ -943,6 +953,53 @@ class Planner {
     upper_ = g;
   }
 
+  /// The same bounded DP on the coarse lattice (every second point, the fine edge costs): its
+  /// optimum is a feasible path of the fine lattice, and replaces the dive's path as the
+  /// incumbent when cheaper. Its statistics are not kept.
+  void coarsePass() {
+    stride_ = 2;
+    bool ok = true;
+    for (int k = 1; k <= N_ && ok; ++k) {
+      buildCandidates(k);
+      ok = !exhausted() && layers_[k].size() > 0;
+    }
+    if (ok) firstLayer();
+    ok = ok && !exhausted();
+    if (ok) computeCostToGo();
+    for (int k = 2; k <= N_ && ok; ++k) ok = connectLayer(k, false);
+    if (ok) {
+      const LayerNodes& last = layers_[N_];
+      int best = -1;
+      for (std::size_t j = 0; j < last.size(); ++j)
+        if (std::isfinite(last.best[j]) && (best < 0 || last.best[j] < last.best[best]))
+          best = static_cast<int>(j);
+      if (best >= 0 && last.best[best] < upper_) {
+        std::vector<int> chain(N_ + 1, -1);
+        chain[N_] = best;
+        for (int k = N_; k >= 2; --k) chain[k - 1] = layers_[k].pred[chain[k]];
+        std::vector<DiveStep> path;
+        for (int k = 1; k <= N_; ++k) {
+          const LayerNodes& L = layers_[k];
+          const int j = chain[k];
+          DiveStep st;
+          st.pos = L.pos[j];
+          st.cell = L.cell[j];
+          st.idx = L.idx[j];
+          st.phi = L.phi[j];
+          st.psi = L.psi[j];
+          st.edge = k == 1 ? edgeFromSource(j) : edgeBetween(k, chain[k - 1], j);
+          path.push_back(st);
+        }
+        dive_ = std::move(path);
+        upper_ = last.best[best];
+      }
+    }
+    stride_ = 1;
+    layers_.assign(N_ + 1, LayerNodes{});
+    stats_.assign(N_, PreplanLayerStats{});
+    kept_.clear();
+  }
+
   // ---------------------------------------------------------------- graph and DP
   mrpt::graphs::TNodeID globalId(int k, int j) const {
     mrpt::graphs::TNodeID id = 1;
@@ -1060,6 +1117,26 @@ class Planner {
       m = std::min(m, P.best[i]);
     }
   }
+  /// The tails grouped by the blocks of buildCoarseMin, each block's in ascending best cost.
+  void buildTailBlocks(const LayerNodes& P, const std::vector<int>& tails) {
+    const int B = std::max(1, stencil_radius_);
+    const std::size_t blocks = static_cast<std::size_t>(coarse_n_[0]) * coarse_n_[1] * coarse_n_[2];
+    std::vector<std::pair<std::size_t, int>> keyed;
+    keyed.reserve(tails.size());
+    for (int i : tails)
+      keyed.emplace_back(coarseIndex(P.cell[i][0] / B, P.cell[i][1] / B, P.cell[i][2] / B), i);
+    std::sort(keyed.begin(), keyed.end(), [&](const auto& a, const auto& b) {
+      return a.first != b.first ? a.first < b.first : P.best[a.second] < P.best[b.second];
+    });
+    block_start_.assign(blocks + 1, 0);
+    block_tails_.clear();
+    for (const auto& [blk, i] : keyed) {
+      ++block_start_[blk + 1];
+      block_tails_.push_back(i);
+    }
+    for (std::size_t b = 0; b < blocks; ++b) block_start_[b + 1] += block_start_[b];
+  }
+
   std::size_t coarseIndex(int x, int y, int z) const {
     return static_cast<std::size_t>(x) + static_cast<std::size_t>(coarse_n_[0]) *
                                              (y + static_cast<std::size_t>(coarse_n_[1]) * z);
@@ -1094,13 +1171,14 @@ class Planner {
     std::vector<int> tails;
     for (std::size_t i = 0; i < P.size(); ++i)
       if (std::isfinite(P.best[i])) tails.push_back(static_cast<int>(i));
-    const bool by_list = bounded_ && tails.size() < offsets_.size();
+    const bool by_list = bounded_ && (stride_ > 1 || tails.size() < offsets_.size());
     if (!by_list) buildReachMap(P);
     const bool bounded = !band && std::isfinite(upper_);
     double g_min = kInf;
     for (const Offset& off : offsets_) g_min = std::min(g_min, off.lb);
     const double H = bounded ? cost_to_go_[k] : 0.0;
-    if (bounded) buildCoarseMin(P);
+    if (bounded || by_list) buildCoarseMin(P);
+    if (by_list) buildTailBlocks(P, tails);
     for (Offset& off : offsets_)
       off.pad_delta = off.d[0] + static_cast<std::ptrdiff_t>(pad_n_[0]) *
                                      (off.d[1] + static_cast<std::ptrdiff_t>(pad_n_[1]) * off.d[2]);
@@ -1137,16 +1215,28 @@ class Planner {
         cands.push_back({lb, i});
       };
       if (by_list) {
-        for (int i : tails) {
-          const auto& ci = P.cell[i];
-          const int dx = cj[0] - ci[0], dy = cj[1] - ci[1], dz = cj[2] - ci[2];
-          if (std::abs(dx) > R || std::abs(dy) > R || std::abs(dz) > R) continue;
-          const double len2 = lat_.h * lat_.h * double(dx * dx + dy * dy + dz * dz);
-          if (len2 > d2max) continue;
-          const double lb = costLowerBound(k, std::sqrt(len2));
-          if (std::isfinite(lb)) visit(i, lb);
-        }
-        if (budget_) budget_->spend(tails.size() / 16 + 1);
+        // The tails in the 27 blocks around j, each block's in ascending best cost: a block's
+        // scan stops at the first tail whose bound cannot beat the incumbent.
+        std::size_t scanned = 0;
+        const int B = std::max(1, R);
+        const int bx = cj[0] / B, by = cj[1] / B, bz = cj[2] / B;
+        for (int z = std::max(0, bz - 1); z <= std::min(coarse_n_[2] - 1, bz + 1); ++z)
+          for (int y = std::max(0, by - 1); y <= std::min(coarse_n_[1] - 1, by + 1); ++y)
+            for (int x = std::max(0, bx - 1); x <= std::min(coarse_n_[0] - 1, bx + 1); ++x) {
+              const std::size_t blk = coarseIndex(x, y, z);
+              for (std::size_t q = block_start_[blk]; q < block_start_[blk + 1]; ++q) {
+                const int i = block_tails_[q];
+                if (bounded && beyondUpper(P.best[i] + g_min + L.node[j] + Hj)) break;
+                ++scanned;
+                const auto& ci = P.cell[i];
+                const int dx = cj[0] - ci[0], dy = cj[1] - ci[1], dz = cj[2] - ci[2];
+                const double len2 = lat_.h * lat_.h * double(dx * dx + dy * dy + dz * dz);
+                if (len2 > d2max) continue;
+                const double lb = costLowerBound(k, std::sqrt(len2));
+                if (std::isfinite(lb)) visit(i, lb);
+              }
+            }
+        if (budget_) budget_->spend(scanned / 16 + 1);
       } else {
         const int* reach = reach_pad_.data() + padIndex(cj);
         for (const Offset& off : offsets_) {
@@ -1185,7 +1275,18 @@ class Planner {
         if (o_.keep_graph) kept_.push_back({globalId(k - 1, c.i), globalId(k, j), e});
         if (total < best) best = total, pred = c.i;
       };
-      if (o_.prune_by_bounds) {
+      if (o_.prune_by_bounds && bounded_) {
+        // Ascending bound: once one cannot beat the best found, none of the rest can.
+        std::sort(cands.begin(), cands.end(),
+                  [](const Cand& a, const Cand& b) { return a.lb < b.lb; });
+        for (std::size_t q = 0; q < cands.size(); ++q) {
+          if (cands[q].lb >= best) {
+            st.pruned_by_bound += cands.size() - q;
+            break;
+          }
+          consider(cands[q]);
+        }
+      } else if (o_.prune_by_bounds) {
         if (!cands.empty()) {
           consider(cands[arg]);
           for (std::size_t q = 0; q < cands.size(); ++q) {
@@ -1254,6 +1355,7 @@ class Planner {
   bool bounded_ = false;          // search = bounded
   std::vector<double> edge_min_;  // edgeBoundMin per layer
   std::vector<DiveStep> dive_;    // the incumbent's path (search = bounded)
+  int stride_ = 1;                // 2: candidates on the coarse lattice only (coarsePass)
   const Esdf* col_ = nullptr;
   const Esdf* vis_ = nullptr;
   Eigen::Vector3d v0_;
@@ -1279,6 +1381,8 @@ class Planner {
   std::vector<int> reach_pad_;
   double upper_ = kInf, band_ = kInf;
   std::vector<double> cost_to_go_, coarse_min_;
+  std::vector<std::size_t> block_start_;  // tails of each block: block_tails_[start[b], start[b+1])
+  std::vector<int> block_tails_;
   int coarse_n_[3] = {0, 0, 0};
   int pad_n_[3] = {0, 0, 0};
   std::vector<Stencil> stencils_;
