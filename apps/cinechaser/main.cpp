@@ -48,10 +48,11 @@ void printMetrics(const RunOutput& r) {
   std::printf(
       "  %-22s mean psi %.3f m | occlusion %.2f s | out of FOV %.2f s | flight %.1f m | "
       "min clearance %.3f m | collisions %d | replans %d (failed %d, fallbacks %d) | "
-      "replan median %.2f ms, max %.2f ms\n",
+      "replan median %.2f ms, max %.2f ms | preplan budget-limited %d (max gap %.2f %%)\n",
       r.name.c_str(), m.mean_visibility_m, m.occlusion_duration_s, m.out_of_fov_duration_s,
       m.flight_distance_m, m.min_clearance_m, m.collisions, m.replans, m.replan_failures,
-      m.fallbacks, m.timing_total_ms.median, m.timing_total_ms.max);
+      m.fallbacks, m.timing_total_ms.median, m.timing_total_ms.max, m.preplans_budget_limited,
+      100.0 * m.preplan_relative_gap_max);
 }
 
 }  // namespace

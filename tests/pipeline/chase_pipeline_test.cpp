@@ -141,6 +141,49 @@ TEST(ChasePipeline, ChasesAndReplansContinuously) {
   EXPECT_LT((Eigen::Vector3d(tp.x, tp.y, tp.z) - x).norm(), 4.5);
 }
 
+TEST(ChasePipeline, BudgetLimitedPreplansAreAdoptedNotFallenBackFrom) {
+  // A deterministic work budget of a third of what an exact preplan needs at a 0.2 m lattice
+  // (the median over an unlimited run): the preplanner returns its best path with a proven gap
+  // where the budget stops it, and the pipeline flies it.
+  ChaseOptions o = testOptions();
+  o.preplanner.resolution = 0.2;
+  std::vector<double> work;
+  {
+    ChasePipeline p(world().esdf, world().esdf, {{7, 0, 0.3}, {15, 0, 0.3}}, o);
+    p.reset(t0(), startState());
+    for (double t = 0; t <= 8.0 + 1e-9; t += kDt) {
+      const Timestamp now = addSeconds(t0(), t);
+      if (std::fmod(t + 1e-9, 0.1) < kDt) p.addObservation({now, targetAt(t)});
+      const StepReport r = p.step(now);
+      if (r.preplan && r.preplan->usable())
+        work.push_back(static_cast<double>(r.preplan->timings.work));
+    }
+  }
+  ASSERT_GE(work.size(), 30u);
+  std::sort(work.begin(), work.end());
+  o.preplanner.work_budget = static_cast<int>(work[work.size() / 2] / 3);
+  ChasePipeline p(world().esdf, world().esdf, {{7, 0, 0.3}, {15, 0, 0.3}}, o);
+  p.reset(t0(), startState());
+  int replans = 0, limited = 0, limited_adopted = 0, fallbacks = 0;
+  for (double t = 0; t <= 8.0 + 1e-9; t += kDt) {
+    const Timestamp now = addSeconds(t0(), t);
+    if (std::fmod(t + 1e-9, 0.1) < kDt) p.addObservation({now, targetAt(t)});
+    const StepReport r = p.step(now);
+    if (r.fallback != StepReport::Fallback::kNone) ++fallbacks;
+    if (!r.replanned || !r.preplan) continue;
+    ++replans;
+    if (!r.preplan->budget_limited) continue;
+    ++limited;
+    EXPECT_GE(r.preplan->gap(), 0.0);
+    EXPECT_LE(r.preplan->lower_bound, r.preplan->cost);
+    if (r.adopted) ++limited_adopted;
+  }
+  EXPECT_GE(replans, 30);
+  EXPECT_GE(limited, replans / 3) << "the budget should stop many searches";
+  EXPECT_GE(limited_adopted, limited * 9 / 10);
+  EXPECT_EQ(fallbacks, 0);
+}
+
 /// Runs the loop with the target at target(t); calls visit(now, report, pipeline) after each
 /// step and returns the longest contiguous time [s] the observed aim point was out of the image
 /// of the reference, counted from `count_from` [s].

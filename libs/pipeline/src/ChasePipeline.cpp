@@ -260,7 +260,9 @@ void ChasePipeline::replan(Timestamp now, StepReport& report) {
   }
   report.aim_points = pin.targets;
   mrpt::system::CTicTac tic;
-  PreplanResult pre = preplan(pin, opts_.preplanner);
+  PreplanOptions preplan_options = opts_.preplanner;
+  preplan_options.time_budget = preplan_options.budgetSeconds(opts_.pipeline.preplanBudget());
+  PreplanResult pre = preplan(pin, preplan_options);
   report.preplanning_ms = 1e3 * tic.Tac();
   timelog_.registerUserMeasure("preplanning", report.preplanning_ms * 1e-3);
   const bool pre_ok = pre.usable();

@@ -172,16 +172,17 @@ std::string samplesCsvText(const RunRecord& run) {
 std::string replansCsvText(const RunRecord& run) {
   std::string s =
       "t,status,replanned,ok,fallback,new_prediction,prediction_ms,preplanning_ms,smoothing_ms,"
-      "total_ms,"
+      "total_ms,preplan_budget_limited,preplan_gap,preplan_relative_gap,"
       "planned_points,viewpoints,predicted_points,message\n";
   for (const auto& r : run.replans) {
     s += formatDouble(r.t) + "," + textformat::csvField(toString(r.status)) + "," +
          b01(r.replanned) + "," + b01(r.ok) + "," + textformat::csvField(toString(r.fallback)) +
          "," + b01(r.new_prediction) + "," + formatDouble(r.prediction_ms) + "," +
          formatDouble(r.preplanning_ms) + "," + formatDouble(r.smoothing_ms) + "," +
-         formatDouble(r.total_ms) + "," + std::to_string(r.planned.size()) + "," +
-         std::to_string(r.viewpoints.size()) + "," + std::to_string(r.predicted_target.size()) +
-         "," + textformat::csvField(r.message) + "\n";
+         formatDouble(r.total_ms) + "," + b01(r.preplan_budget_limited) + "," +
+         formatDouble(r.preplan_gap) + "," + formatDouble(r.preplan_relative_gap) + "," +
+         std::to_string(r.planned.size()) + "," + std::to_string(r.viewpoints.size()) + "," +
+         std::to_string(r.predicted_target.size()) + "," + textformat::csvField(r.message) + "\n";
   }
   return s;
 }

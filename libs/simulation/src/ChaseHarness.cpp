@@ -114,6 +114,9 @@ void recordStep(const ChaseNavigator& navigator, double t, Timestamp now, double
   for (double s = 0; s <= horizon + 1e-9; s += plan_sample_dt)
     r.planned.push_back(toTPoint(navigator.reference(addSeconds(now, s)).position));
   if (rep->preplan) {
+    r.preplan_budget_limited = rep->preplan->budget_limited;
+    r.preplan_gap = rep->preplan->gap();
+    r.preplan_relative_gap = rep->preplan->relativeGap();
     r.viewpoints = rep->preplan->viewpoints;
     r.corridors = rep->preplan->corridors;
   }

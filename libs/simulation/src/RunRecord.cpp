@@ -145,6 +145,10 @@ RunMetrics computeMetrics(const RunRecord& run) {
     if (!r.replanned) continue;
     ++m.replans;
     if (!r.ok) ++m.replan_failures;
+    if (r.preplan_budget_limited) {
+      ++m.preplans_budget_limited;
+      m.preplan_relative_gap_max = std::max(m.preplan_relative_gap_max, r.preplan_relative_gap);
+    }
     if (r.new_prediction) tp.push_back(r.prediction_ms);
     tpp.push_back(r.preplanning_ms);
     ts.push_back(r.smoothing_ms);

@@ -1,6 +1,7 @@
 #pragma once
 #include <cinechaser/core/Options.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace cinechaser {
@@ -27,6 +28,13 @@ struct PipelineOptions : public StageOptions {
                                      ///< accepted as a target jump (buffer reset)
   double target_lost_timeout = 3.0;  ///< [s] with no observation for this long the target is
                                      ///< reported lost (the forecast is kept)
+
+  /// [s] the preplanner's wall-clock budget when [preplanner] time_budget = auto: with
+  /// enforce_time_budget half the replan period, at most half of time_budget (the other stages
+  /// need the rest); without it none (0), so that a run does not depend on the machine.
+  double preplanBudget() const {
+    return enforce_time_budget ? std::min(0.5 * replan_period, 0.5 * time_budget) : 0.0;
+  }
 
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override;
   void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;

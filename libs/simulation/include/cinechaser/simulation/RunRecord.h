@@ -40,6 +40,9 @@ struct ReplanRecord {
   bool recovering = false;        ///< the aim point was out of the image (StepReport::recovering)
   bool recovery_started = false;  ///< a recovery event began at this step
   double prediction_ms = 0, preplanning_ms = 0, smoothing_ms = 0, total_ms = 0;
+  bool preplan_budget_limited = false;  ///< the preplanner's budget stopped its search
+  double preplan_gap = 0;  ///< [-] its proven optimality gap (cost - lower bound; 0: exact)
+  double preplan_relative_gap = 0;                     ///< [-] preplan_gap / cost
   std::vector<mrpt::math::TPoint3D> planned;           ///< sampled planned chaser path
   std::vector<mrpt::math::TPoint3D> viewpoints;        ///< preplanner viewpoints v_1..v_N
   std::vector<mrpt::math::TPoint3D> predicted_target;  ///< predicted aim points over the horizon
@@ -78,7 +81,9 @@ struct RunMetrics {
   int replan_failures = 0;  ///< replans whose new plan was not adopted
   int fallbacks = 0;        ///< fallbacks engaged, at a replan or between replans
   TimingStats timing_prediction_ms, timing_preplanning_ms, timing_smoothing_ms, timing_total_ms;
-  double sim_duration_s = 0;  ///< [s] duration covered by the samples
+  int preplans_budget_limited = 0;      ///< replans whose preplan the budget stopped (proven gap)
+  double preplan_relative_gap_max = 0;  ///< [-] the largest proven relative gap of those
+  double sim_duration_s = 0;            ///< [s] duration covered by the samples
   // Footage (the camera operator's view).
   double in_frame_fraction = 0;       ///< [-] share of the time with the aim point in the image
   double max_out_of_frame_s = 0;      ///< [s] longest contiguous time with the aim point out of it
