@@ -22,6 +22,9 @@
 #include <cstdint>
 #include <ctime>
 #include <limits>
+#include <map>
+#include <optional>
+#include <utility>
 #include <vector>
 
 namespace cinechaser {
@@ -178,6 +181,114 @@ BENCHMARK(BM_PreplanCity)
     ->Args({0, 1, 0})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(300);
+
+// ---------------------------------------------------------------- resolution and search
+/// A chase of kReplans preplans on the city at one lattice resolution, with the Table II
+/// distances (city) or the SENA indoor ones (d_des 1.3, d_l 1.0, d_u 1.5, d_max 1.5, w_v 5,
+/// altitude 0.6-2.0 m); cost = footage with the default camera and the previous replan's
+/// viewpoints as the previous plan, as the pipeline passes them.
+struct Chase {
+  PreplanOptions options;
+  std::vector<PreplanInput> inputs;
+};
+
+const CameraOptions& defaultCamera() {
+  static const CameraOptions camera;
+  return camera;
+}
+
+PreplanOptions scalingOptions(bool sena, double resolution) {
+  PreplanOptions o;
+  o.resolution = resolution;
+  o.keep_graph = false;
+  o.relaxed_d_u = std::min(o.relaxed_d_u, 50 * resolution);  // the lattice's half-width
+  if (sena) {
+    o.d_des = 1.3;
+    o.d_l = 1.0;
+    o.d_u = 1.5;
+    o.d_max = 1.5;
+    o.w_v = 5.0;
+    o.min_altitude = 0.6;
+    o.max_altitude = 2.0;
+  }
+  return o;
+}
+
+const Chase& chase(bool sena, int resolution_cm) {
+  static std::map<std::pair<bool, int>, Chase> cache;
+  auto it = cache.find({sena, resolution_cm});
+  if (it != cache.end()) return it->second;
+  Chase out;
+  out.options = scalingOptions(sena, 0.01 * resolution_cm);
+  const City& c = city();
+  std::vector<mrpt::math::TPoint3D> previous;
+  mrpt::math::TPoint3D chaser = c.inputs.front().chaser;
+  for (const PreplanInput& base : c.inputs) {
+    PreplanInput in = base;
+    in.chaser = chaser;
+    in.camera = &defaultCamera();
+    for (std::size_t k = 0; k < in.targets.size(); ++k)
+      if (k + 1 < previous.size())
+        in.previous.emplace_back(previous[k + 1]);
+      else
+        in.previous.emplace_back(std::nullopt);
+    const PreplanResult r = preplan(in, out.options);
+    out.inputs.push_back(in);
+    // The next replan is one layer later: its t_k is this plan's t_{k+1}.
+    if (r.usable()) {
+      chaser = r.viewpoints.front();
+      previous = r.viewpoints;
+    } else {
+      previous.clear();
+    }
+  }
+  return cache.emplace(std::make_pair(sena, resolution_cm), std::move(out)).first->second;
+}
+
+/// One preplan per iteration over a chase. Args: world (0 city, 1 SENA distances), lattice
+/// resolution [cm], search (0 exhaustive DP, 1 bounded, 2 bounded with a 20 ms wall budget).
+/// The iterations stride evenly over the chase's inputs.
+void BM_PreplanResolution(benchmark::State& state) {
+  const Chase& ch = chase(state.range(0) != 0, static_cast<int>(state.range(1)));
+  PreplanOptions o = ch.options;
+  o.search =
+      state.range(2) == 0 ? PreplanOptions::Search::kExhaustive : PreplanOptions::Search::kBounded;
+  if (state.range(2) == 2) o.time_budget = 0.02;
+  const std::size_t n = ch.inputs.size();
+  const std::size_t stride =
+      std::max<std::size_t>(1, n / std::max<std::size_t>(1, state.max_iterations));
+  std::vector<double> ms, gaps, work;
+  double limited = 0, optimal = 0;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const double t0 = threadCpuMs();
+    const PreplanResult r = preplan(ch.inputs[i], o);
+    ms.push_back(threadCpuMs() - t0);
+    benchmark::DoNotOptimize(r.cost);
+    gaps.push_back(r.relativeGap());
+    work.push_back(static_cast<double>(r.timings.work));
+    limited += r.budget_limited;
+    optimal += r.status == PreplanStatus::kOptimal;
+    i = (i + stride) % n;
+  }
+  std::sort(ms.begin(), ms.end());
+  state.counters["cpu_median_ms"] = median(ms);
+  state.counters["cpu_p99_ms"] =
+      ms.empty() ? 0.0 : ms[std::min(ms.size() - 1, ms.size() * 99 / 100)];
+  state.counters["cpu_max_ms"] = ms.empty() ? 0.0 : ms.back();
+  state.counters["work_median"] = median(work);
+  state.counters["limited_share"] = limited / std::max<std::size_t>(1, ms.size());
+  state.counters["optimal_share"] = optimal / std::max<std::size_t>(1, ms.size());
+  state.counters["gap_max_rel"] = gaps.empty() ? 0.0 : *std::max_element(gaps.begin(), gaps.end());
+}
+BENCHMARK(BM_PreplanResolution)
+    ->ArgsProduct({{0, 1}, {40, 20}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(100);
+BENCHMARK(BM_PreplanResolution)
+    ->ArgsProduct({{0, 1}, {10}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5);
 
 // ---------------------------------------------------------------- search on the same graph
 struct FullGraphs {
