@@ -226,6 +226,10 @@ class Planner {
   /// the budget ran out before any path was found (then budgetExhausted()).
   bool solve(const Level& lv, PreplanResult& res, std::string& why) {
     lv_ = lv;
+    if (budget_ && budget_->exhausted()) {
+      why = "the budget ran out before any path was found";
+      return false;
+    }
     const auto t0 = Clock::now();
     buildLattice();
     layers_.assign(N_ + 1, LayerNodes{});
@@ -1579,7 +1583,7 @@ PreplanResult preplan(const PreplanInput& input, const PreplanOptions& options) 
       break;
     }
     reasons += (reasons.empty() ? "" : "; ") + std::string(toString(lv.status)) + ": " + why;
-    if (planner.exhausted()) break;  // no budget left for a relaxation
+    if (budget.exhausted()) break;  // no budget left for a relaxation
   }
   res.timings.psi_evaluations = planner.psiEvaluations();
   res.timings.exact_clearance_checks = planner.exactClearanceChecks();
