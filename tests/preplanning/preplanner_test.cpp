@@ -692,8 +692,14 @@ TEST(Preplanner, WorkBudgetGivesAFeasiblePathWithAProvenGap) {
         EXPECT_NE(r.message.find("budget"), std::string::npos) << r.message;
         continue;
       }
-      EXPECT_EQ(r.status, exact.status) << what;
       EXPECT_LE(r.timings.work, kWorkOverrun * o.work_budget) << what;
+      if (r.status != exact.status) {
+        // A stricter level was left undecided by its share of the budget: a relaxed plan.
+        EXPECT_TRUE(r.budget_limited) << what;
+        EXPECT_GT(static_cast<int>(r.status), static_cast<int>(exact.status)) << what;
+        EXPECT_NE(r.message.find("the budget ran out"), std::string::npos) << r.message;
+        continue;
+      }
       if (!r.budget_limited) {
         EXPECT_NEAR(r.cost, exact.cost, kCostTol * exact.cost) << what;
         continue;
@@ -703,7 +709,7 @@ TEST(Preplanner, WorkBudgetGivesAFeasiblePathWithAProvenGap) {
       EXPECT_GE(r.cost, exact.cost * (1 - kCostTol)) << what;
       EXPECT_LE(r.lower_bound, exact.cost * (1 + kCostTol)) << what;
       EXPECT_NEAR(r.gap(), r.cost - r.lower_bound, kCostTol * r.cost) << what;
-      EXPECT_NE(r.message.find("proven gap"), std::string::npos) << r.message;
+      EXPECT_NE(r.message.find("budget"), std::string::npos) << r.message;
       expectViewpointProperties(in, o, r, o.d_l, o.d_u);
       EXPECT_NEAR(r.cost, r.terms.total(), kCostTol * r.cost) << what;
       // Deterministic: the same budget gives the same plan and bound.

@@ -31,6 +31,8 @@ constexpr int kMaxBoxHalvings = 4;
 constexpr int kFramingSamples = 8;
 /// Share of the wall-clock budget given to the search; the rest is for the corridors.
 constexpr double kSearchShare = 0.85;
+/// Share of the remaining budget a constraint level may use before the next relaxation.
+constexpr double kLevelShare = 0.5;
 /// The greedy dive evaluates at most this many exact edges per layer once it has one.
 constexpr int kDiveEvaluations = 24;
 /// The coarse pass (every second lattice point) runs when d_max spans at least this many steps.
@@ -50,21 +52,50 @@ class Budget {
   Budget(std::optional<Clock::time_point> deadline, std::size_t work_limit)
       : deadline_(deadline), work_limit_(work_limit) {}
   void spend(std::size_t w = 1) { work_ += w; }
-  /// True, and true from then on, once the deadline or the work limit is passed.
+  /// Gives the next constraint level `share` of what is left (1: all of it).
+  void startLevel(double share) {
+    level_expired_ = false;
+    level_deadline_.reset();
+    level_work_limit_ = 0;
+    if (exhausted_) return;
+    if (deadline_) {
+      const auto now = Clock::now();
+      level_deadline_ =
+          now + std::chrono::duration_cast<Clock::duration>(share * (*deadline_ - now));
+    }
+    if (work_limit_ > 0)
+      level_work_limit_ = work_ + static_cast<std::size_t>(share * (work_limit_ - work_));
+  }
+  /// The level has a path: it may use the whole budget left.
+  void releaseLevel() {
+    level_deadline_.reset();
+    level_work_limit_ = 0;
+    level_expired_ = false;
+  }
+  /// True, and true from then on (for the level), once the level's or the whole deadline or
+  /// work limit is passed.
   bool exhausted() {
     if (!exhausted_)
       exhausted_ =
           (work_limit_ > 0 && work_ >= work_limit_) || (deadline_ && Clock::now() >= *deadline_);
+    if (!level_expired_)
+      level_expired_ = (level_work_limit_ > 0 && work_ >= level_work_limit_) ||
+                       (level_deadline_ && Clock::now() >= *level_deadline_);
+    return exhausted_ || level_expired_;
+  }
+  bool wasExhausted() const { return exhausted_ || level_expired_; }
+  /// The whole budget is spent (not only the level's share).
+  bool spent() {
+    exhausted();
     return exhausted_;
   }
-  bool wasExhausted() const { return exhausted_; }
   std::size_t work() const { return work_; }
 
  private:
-  std::optional<Clock::time_point> deadline_;
-  std::size_t work_limit_ = 0;
+  std::optional<Clock::time_point> deadline_, level_deadline_;
+  std::size_t work_limit_ = 0, level_work_limit_ = 0;
   std::size_t work_ = 0;
-  bool exhausted_ = false;
+  bool exhausted_ = false, level_expired_ = false;
 };
 
 double sq(double v) { return v * v; }
@@ -245,6 +276,7 @@ class Planner {
       const auto td = Clock::now();
       prepareStencils();
       dive();
+      if (std::isfinite(upper_) && budget_ && !budget_->wasExhausted()) budget_->releaseLevel();
       if (std::isfinite(upper_) && N_ >= 2 && stencil_radius_ >= kCoarseMinRadius) coarsePass();
       res.timings.dive_ms += msSince(td);
     }
@@ -1567,14 +1599,26 @@ PreplanResult preplan(const PreplanInput& input, const PreplanOptions& options) 
   Planner planner(input, options, bounded ? &budget : nullptr);
   std::string reasons;
   bool ok = false;
-  for (const Level& lv : levels) {
+  bool cut = false;  // a stricter level was left undecided by its share of the budget
+  for (std::size_t li = 0; li < levels.size(); ++li) {
+    const Level& lv = levels[li];
+    // A level still without any path after its share (half of what is left; the last level
+    // all of it) leaves the rest to the relaxations: a relaxed plan rather than none. A level
+    // whose dive found a path keeps the whole budget.
+    budget.startLevel(li + 1 < levels.size() ? kLevelShare : 1.0);
     std::string why;
     if (planner.solve(lv, res, why)) {
       res.status = lv.status;
+      res.budget_limited = res.budget_limited || cut;
       std::ostringstream os;
-      if (res.budget_limited)
+      if (res.budget_limited && !cut)
         os << "best path within the budget, proven gap " << res.gap() << " (lower bound "
            << res.lower_bound << ")";
+      else if (res.budget_limited && res.gap() > 0)
+        os << "best path of this level within the budget, proven gap " << res.gap()
+           << " (lower bound " << res.lower_bound << ")";
+      else if (res.budget_limited)
+        os << "exact optimum of this level (a stricter level was undecided within the budget)";
       else
         os << "exact optimum";
       if (!reasons.empty()) os << " after relaxation (" << reasons << ")";
@@ -1583,7 +1627,8 @@ PreplanResult preplan(const PreplanInput& input, const PreplanOptions& options) 
       break;
     }
     reasons += (reasons.empty() ? "" : "; ") + std::string(toString(lv.status)) + ": " + why;
-    if (budget.exhausted()) break;  // no budget left for a relaxation
+    cut = cut || planner.exhausted();
+    if (budget.spent()) break;  // no budget left for a relaxation
   }
   res.timings.psi_evaluations = planner.psiEvaluations();
   res.timings.exact_clearance_checks = planner.exactClearanceChecks();
