@@ -172,7 +172,7 @@ TEST(ChasePipeline, BudgetLimitedPreplansAreAdoptedNotFallenBackFrom) {
     if (r.fallback != StepReport::Fallback::kNone) ++fallbacks;
     if (!r.replanned || !r.preplan) continue;
     ++replans;
-    if (!r.preplan->budget_limited) continue;
+    if (!r.preplan->budget_limited || !r.preplan->usable()) continue;
     ++limited;
     EXPECT_GE(r.preplan->gap(), 0.0);
     EXPECT_LE(r.preplan->lower_bound, r.preplan->cost);

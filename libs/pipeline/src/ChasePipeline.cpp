@@ -273,7 +273,11 @@ void ChasePipeline::replan(Timestamp now, StepReport& report) {
     if (report.preplan->status == PreplanStatus::kHoldUnsafeStart &&
         escapeUnsafeStart(now, state, "preplan: " + pre_status, report))
       return;
-    engageFallback(now, state, ReplanStatus::kPreplanFailed, "preplan: " + pre_status, report);
+    // A preplan whose budget ran out before any path is a replan over its time budget.
+    engageFallback(now, state,
+                   report.preplan->budget_limited ? ReplanStatus::kOverTimeBudget
+                                                  : ReplanStatus::kPreplanFailed,
+                   "preplan: " + pre_status, report);
     return;
   }
 

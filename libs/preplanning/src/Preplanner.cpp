@@ -52,25 +52,23 @@ class Budget {
   Budget(std::optional<Clock::time_point> deadline, std::size_t work_limit)
       : deadline_(deadline), work_limit_(work_limit) {}
   void spend(std::size_t w = 1) { work_ += w; }
-  /// Gives the next constraint level `share` of what is left (1: all of it).
+  /// The next constraint level may use `share` of what is left (1: all of it) once armed.
   void startLevel(double share) {
+    level_share_ = share;
     level_expired_ = false;
     level_deadline_.reset();
     level_work_limit_ = 0;
-    if (exhausted_) return;
+  }
+  /// Applies the level's share from now on (its dive found no path).
+  void armLevel() {
+    if (exhausted_ || level_share_ >= 1.0) return;
     if (deadline_) {
       const auto now = Clock::now();
       level_deadline_ =
-          now + std::chrono::duration_cast<Clock::duration>(share * (*deadline_ - now));
+          now + std::chrono::duration_cast<Clock::duration>(level_share_ * (*deadline_ - now));
     }
-    if (work_limit_ > 0)
-      level_work_limit_ = work_ + static_cast<std::size_t>(share * (work_limit_ - work_));
-  }
-  /// The level has a path: it may use the whole budget left.
-  void releaseLevel() {
-    level_deadline_.reset();
-    level_work_limit_ = 0;
-    level_expired_ = false;
+    if (work_limit_ > 0 && work_ < work_limit_)
+      level_work_limit_ = work_ + static_cast<std::size_t>(level_share_ * (work_limit_ - work_));
   }
   /// True, and true from then on (for the level), once the level's or the whole deadline or
   /// work limit is passed.
@@ -94,6 +92,7 @@ class Budget {
  private:
   std::optional<Clock::time_point> deadline_, level_deadline_;
   std::size_t work_limit_ = 0, level_work_limit_ = 0;
+  double level_share_ = 1.0;
   std::size_t work_ = 0;
   bool exhausted_ = false, level_expired_ = false;
 };
@@ -276,7 +275,7 @@ class Planner {
       const auto td = Clock::now();
       prepareStencils();
       dive();
-      if (std::isfinite(upper_) && budget_ && !budget_->wasExhausted()) budget_->releaseLevel();
+      if (!std::isfinite(upper_) && budget_) budget_->armLevel();
       if (std::isfinite(upper_) && N_ >= 2 && stencil_radius_ >= kCoarseMinRadius) coarsePass();
       res.timings.dive_ms += msSince(td);
     }
@@ -1602,8 +1601,8 @@ PreplanResult preplan(const PreplanInput& input, const PreplanOptions& options) 
   bool cut = false;  // a stricter level was left undecided by its share of the budget
   for (std::size_t li = 0; li < levels.size(); ++li) {
     const Level& lv = levels[li];
-    // A level still without any path after its share (half of what is left; the last level
-    // all of it) leaves the rest to the relaxations: a relaxed plan rather than none. A level
+    // A level whose dive found no path may use half of what is left (the last level all of it)
+    // before it leaves the rest to the relaxations: a relaxed plan rather than none. A level
     // whose dive found a path keeps the whole budget.
     budget.startLevel(li + 1 < levels.size() ? kLevelShare : 1.0);
     std::string why;
@@ -1635,6 +1634,7 @@ PreplanResult preplan(const PreplanInput& input, const PreplanOptions& options) 
   res.timings.work = budget.work();
   if (!ok) {
     hold(PreplanStatus::kHoldNoPath, reasons);
+    res.budget_limited = budget.spent();  // the budget, not the problem, left no path
   } else {
     const auto tc = Clock::now();
     buildCorridors(col, v0, options, res);

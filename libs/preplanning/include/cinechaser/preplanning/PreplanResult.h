@@ -117,6 +117,7 @@ struct PreplanResult {
   /// when the search finished, less when the budget stopped it.
   double lower_bound = 0;
   bool budget_limited = false;  ///< the budget stopped the search: sigma is the best path found
+                                ///< (hold_no_path: the budget ran out before any path)
   double incumbent_cost = 0;    ///< search = bounded: cost of the greedy dive's path (inf: none)
   PreplanCostTerms terms;
   std::vector<PreplanEdge> edge_costs;              ///< per segment
