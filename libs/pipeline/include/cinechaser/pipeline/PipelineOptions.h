@@ -1,6 +1,7 @@
 #pragma once
 #include <cinechaser/core/Options.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace cinechaser {
@@ -33,6 +34,13 @@ struct PipelineOptions : public StageOptions {
   double recovery_window = 0.5;  ///< [s] while recovering, the aim points follow the constant
                                  ///< velocity of the observations of this last span (at least
                                  ///< the last 3); 0: they follow the forecast
+
+  /// [s] the preplanner's wall-clock budget when [preplanner] time_budget = auto: with
+  /// enforce_time_budget half the replan period, at most half of time_budget (the other stages
+  /// need the rest); without it none (0), so that a run does not depend on the machine.
+  double preplanBudget() const {
+    return enforce_time_budget ? std::min(0.5 * replan_period, 0.5 * time_budget) : 0.0;
+  }
 
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override;
   void saveToConfigFile(mrpt::config::CConfigFileBase& c, const std::string& s) const override;
