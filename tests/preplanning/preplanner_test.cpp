@@ -736,7 +736,7 @@ TEST(Preplanner, WallClockBudgetIsKeptOnALargeLattice) {
   PreplanOptions o;
   o.cost = PreplanOptions::CostVariant::kPaper;
   o.resolution = 0.1;
-  o.relaxed_d_u = 5.0;  // <= 50 lattice steps
+  o.relaxed_d_u = 5.0;  // a smaller relaxation lattice than the default 6 m
   const PreplanResult exact = preplan(in, o);
   ASSERT_EQ(exact.status, PreplanStatus::kOptimal) << exact.statusString();
   constexpr double kBudget = 0.05;  // [s] the pipeline's default

@@ -101,9 +101,9 @@ TEST(OptionBounds, SamplingStepsAndRates) {
 }
 
 TEST(OptionBounds, LatticeExtentsAndRanges) {
-  // resolution 0.4 (the default): the lattice half-width is at most 50 cells = 20 m.
-  expectBound<PreplanOptions>("preplanner", "relaxed_d_u", "20.5", "20",
-                              "must be <= 50 * resolution");
+  // resolution 0.4 (the default): the lattice half-width is at most 64 cells = 25.6 m.
+  expectBound<PreplanOptions>("preplanner", "relaxed_d_u", "25.7", "25.6",
+                              "must be <= 64 * resolution");
   expectBound<LaserScanMapOptions>("laser_map", "max_range", "1001", "1000",
                                    "must be in (0, 1000] m");
   expectBound<PlaybackOctoMapOptions>("playback.octomap", "max_range", "1001", "1000",

@@ -165,9 +165,10 @@ void PreplanOptions::validate(const std::string& section) const {
                 relaxed_d_l, "must be in (0, d_l]");
   requireOption(finite(relaxed_d_u) && relaxed_d_u >= d_u, s, "relaxed_d_u", relaxed_d_u,
                 "must be finite and >= d_u");
-  // The lattice spans the targets +- relaxed_d_u at `resolution`: bound it as d_max is bound.
-  requireOption(relaxed_d_u <= 50 * resolution, s, "relaxed_d_u", relaxed_d_u,
-                "must be <= 50 * resolution (the candidate lattice's half-width in cells)");
+  // The lattice spans the targets +- relaxed_d_u at `resolution`. 64 cells keep it bounded and
+  // admit the shipped relaxed_d_u = 6 m at the paper's indoor grid of 0.1 m.
+  requireOption(relaxed_d_u <= 64 * resolution, s, "relaxed_d_u", relaxed_d_u,
+                "must be <= 64 * resolution (the candidate lattice's half-width in cells)");
   positive(relaxed_psi_floor, "relaxed_psi_floor");
   nonNegative(corridor_margin, "corridor_margin");
   requireOption(corridor_margin < r_safe, s, "corridor_margin", corridor_margin,
