@@ -393,7 +393,8 @@ TEST_P(BruteForce, OptimumEqualsEnumerationOfAllPaths) {
   for (const auto search : kSearches) {
     o.search = search;
     const PreplanResult pruned = preplan(in, o);
-    EXPECT_NEAR(pruned.cost, full.cost, kCostTol * full.cost) << toString(search);
+    EXPECT_NEAR(pruned.cost, full.cost, kCostTol * full.cost)
+        << toString(search) << " " << pruned.statusString();
   }
 }
 

@@ -783,7 +783,7 @@ class Planner {
     const LayerNodes& L = layers_[k];
     if (!segmentTerms(k, P.pos[i], &P.cell[i], P.idx[i], L.pos[j], L.cell[j], e)) return false;
     nodeTerms(L, j, e);
-    motionTerm(k, a, b, e);
+    motionTerm(k, P.pos[i], L.pos[j], e);
     return true;
   }
 
@@ -984,6 +984,7 @@ class Planner {
         e.consistency = c.consistency;
         e.framing = c.framing;
         e.cost = e.interval + e.visibility + c.node();
+        motionTerm(k, x, step.pos, e);
         const double total = g + e.cost + toGo(k, step.pos);
         if (!(total < best)) continue;
         if (!clear(x, step.pos, phi_x, step.phi)) continue;
