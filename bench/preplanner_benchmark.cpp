@@ -201,7 +201,9 @@ PreplanOptions scalingOptions(bool sena, double resolution) {
   PreplanOptions o;
   o.resolution = resolution;
   o.keep_graph = false;
-  o.relaxed_d_u = std::min(o.relaxed_d_u, 50 * resolution);  // the lattice's half-width
+  // The relaxation lattice at most 50 cells wide each way (5 m at 0.1 m), as the figures in
+  // doc/performance.md were measured.
+  o.relaxed_d_u = std::min(o.relaxed_d_u, 50 * resolution);
   if (sena) {
     o.d_des = 1.3;
     o.d_l = 1.0;

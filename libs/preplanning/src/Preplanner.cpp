@@ -782,17 +782,25 @@ class Planner {
     const LayerNodes& P = layers_[k - 1];
     const LayerNodes& L = layers_[k];
     if (!segmentTerms(k, P.pos[i], &P.cell[i], P.idx[i], L.pos[j], L.cell[j], e)) return false;
-    nodeTerms(L, j, e);
-    motionTerm(k, P.pos[i], L.pos[j], e);
+    headTerms(k, P.pos[i], L.pos[j], termsOf(L, j), e);
     return true;
   }
 
-  /// Adds the head node's terms (tracking, consistency, framing) to an edge and sums its cost.
-  static void nodeTerms(const LayerNodes& L, int j, PreplanEdge& e) {
-    e.tracking = L.tracking[j];
-    e.consistency = L.consistency[j];
-    e.framing = L.framing[j];
-    e.cost = e.interval + e.visibility + L.node[j];
+  /// The candidate terms of node j of a layer.
+  static CandidateTerms termsOf(const LayerNodes& L, int j) {
+    return {L.phi[j], L.tracking[j], L.consistency[j], L.framing[j]};
+  }
+
+  /// Completes edge a -> b into layer k, whose interval and visibility terms are set: the head
+  /// node's terms (tracking, consistency, framing), the motion term, and the cost. Every edge
+  /// (lattice, source, the dive's) is completed here, so that all of them cost the same.
+  void headTerms(int k, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const CandidateTerms& c,
+                 PreplanEdge& e) const {
+    e.tracking = c.tracking;
+    e.consistency = c.consistency;
+    e.framing = c.framing;
+    e.cost = e.interval + e.visibility + c.node();
+    motionTerm(k, a, b, e);
   }
 
   /// Footage motion term of edge (a at t_{k-1}) -> (b at t_k): the chaser's step relative to
@@ -828,8 +836,7 @@ class Planner {
   bool sourceEdge(int j, PreplanEdge& e) {
     const LayerNodes& L = layers_[1];
     if (!segmentTerms(1, v0_, nullptr, 0, L.pos[j], L.cell[j], e)) return false;
-    nodeTerms(L, j, e);
-    motionTerm(1, v0_, L.pos[j], e);
+    headTerms(1, v0_, L.pos[j], termsOf(L, j), e);
     return true;
   }
 
@@ -980,11 +987,7 @@ class Planner {
         PreplanEdge& e = step.edge;
         if (!segmentTerms(k, x, at ? &at->cell : nullptr, at ? at->idx : 0, step.pos, step.cell, e))
           continue;
-        e.tracking = c.tracking;
-        e.consistency = c.consistency;
-        e.framing = c.framing;
-        e.cost = e.interval + e.visibility + c.node();
-        motionTerm(k, x, step.pos, e);
+        headTerms(k, x, step.pos, c, e);
         const double total = g + e.cost + toGo(k, step.pos);
         if (!(total < best)) continue;
         if (!clear(x, step.pos, phi_x, step.phi)) continue;

@@ -37,7 +37,8 @@ struct ReplanRecord {
   bool ok = false;  ///< all stages succeeded and the new plan was adopted
   ReplanFallback fallback = ReplanFallback::kNone;  ///< the fallback engaged (kNone: none)
   bool new_prediction = false;                      ///< prediction was (re)computed at this replan
-  bool recovering = false;        ///< the aim point was out of the image (StepReport::recovering)
+  bool recovering = false;        ///< the aim point was near an image edge or out of the image
+                                  ///< (StepReport::recovering)
   bool recovery_started = false;  ///< a recovery event began at this step
   double prediction_ms = 0, preplanning_ms = 0, smoothing_ms = 0, total_ms = 0;
   bool preplan_budget_limited = false;  ///< the preplanner's budget stopped its search
