@@ -4,6 +4,7 @@
 #include <ceres/solver.h>
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
@@ -27,35 +28,66 @@ constexpr int kDenseLimit = 200;           // variables up to which Ceres uses a
 constexpr double kUndampedRadius = 1e32;   // LM radius whose damping 1/radius is negligible
 
 struct NullSpace {
-  Eigen::MatrixXd Z;           // n x nz, orthonormal basis of {x : C x = 0}
-  Eigen::VectorXd xp;          // C xp = d
+  Eigen::MatrixXd Z;           // n x nz, basis of {x : C x = 0}; rows of free coordinates: unit
+  Eigen::VectorXd xp;          // C xp = d, zero on the free coordinates
+  std::vector<int> free;       // z_j is coordinate free[j] of x
   std::vector<char> constant;  // coordinate fixed by the equalities alone
 };
 
+/// Explicit null space: the equalities fix the first control points of each piece (piece 1:
+/// P_0..P_2 from x0, v0, a0; piece k+1: P_0..P_c from the last c+1 of piece k), so those
+/// coordinates are eliminated, x_D = C_D^-1 (d - C_F x_F), and the others are z. C_D is block
+/// lower triangular with invertible diagonal blocks (a rotation times a triangular difference
+/// matrix), so the elimination is well posed; it is checked all the same.
 bool computeNullSpace(const CorridorQp& qp, NullSpace& ns, std::string& why) {
-  const auto n = qp.C.cols(), m = qp.C.rows();
-  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr;
-  qr.setThreshold(kRankTol);
-  qr.compute(qp.C.transpose());
-  if (qr.rank() < m) {
+  const int n = qp.n, m = static_cast<int>(qp.C.rows());
+  std::vector<char> dependent(static_cast<std::size_t>(n), 0);
+  for (const auto& g : qp.groups) {
+    const int piece = g.first_piece + g.num_pieces - 1;  // the piece whose start is fixed
+    for (int i = 0; i < g.rows / 3; ++i)
+      for (int ax = 0; ax < 3; ++ax)
+        dependent[static_cast<std::size_t>(qp.index(piece, i, ax))] = 1;
+  }
+  std::vector<int> dep;
+  ns.free.clear();
+  for (int i = 0; i < n; ++i) (dependent[static_cast<std::size_t>(i)] ? dep : ns.free).push_back(i);
+  if (static_cast<int>(dep.size()) != m) {
     std::ostringstream os;
-    os << "equality system is rank deficient (rank " << qr.rank() << " of " << m << " rows)";
+    os << "equality system: " << m << " rows for " << dep.size() << " eliminated coordinates";
     why = os.str();
     return false;
   }
-  const auto R = qr.matrixR().topLeftCorner(m, m).triangularView<Eigen::Upper>();
-  const Eigen::VectorXd Ptd = qr.colsPermutation().transpose() * qp.d;
-  // Only the columns of Q that are used are formed: Q [u; 0] and Q [0; I].
+  const auto nz = static_cast<Eigen::Index>(ns.free.size());
+  Eigen::MatrixXd CD(m, m), CF(m, nz);
+  for (int j = 0; j < m; ++j) CD.col(j) = qp.C.col(dep[static_cast<std::size_t>(j)]);
+  for (Eigen::Index j = 0; j < nz; ++j) CF.col(j) = qp.C.col(ns.free[static_cast<std::size_t>(j)]);
+  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(CD);
+  if (!(lu.rcond() > kRankTol)) {
+    std::ostringstream os;
+    os << "equality system is singular on the eliminated coordinates (rcond " << lu.rcond() << ")";
+    why = os.str();
+    return false;
+  }
+  const Eigen::VectorXd xd = lu.solve(qp.d);
+  const Eigen::MatrixXd ZD = -lu.solve(CF);
   ns.xp = Eigen::VectorXd::Zero(n);
-  ns.xp.head(m) = R.transpose().solve(Ptd);
-  ns.xp.applyOnTheLeft(qr.householderQ());
-  ns.Z = Eigen::MatrixXd::Zero(n, n - m);
-  ns.Z.bottomRows(n - m).setIdentity();
-  ns.Z.applyOnTheLeft(qr.householderQ());
+  ns.Z = Eigen::MatrixXd::Zero(n, nz);
+  for (int j = 0; j < m; ++j) {
+    ns.xp(dep[static_cast<std::size_t>(j)]) = xd(j);
+    ns.Z.row(dep[static_cast<std::size_t>(j)]) = ZD.row(j);
+  }
+  for (Eigen::Index j = 0; j < nz; ++j) ns.Z(ns.free[static_cast<std::size_t>(j)], j) = 1.0;
   ns.constant.assign(static_cast<std::size_t>(n), 0);
-  for (Eigen::Index i = 0; i < n; ++i)
-    ns.constant[static_cast<std::size_t>(i)] = ns.Z.row(i).norm() < kConstantRowTol;
+  for (int i = 0; i < n; ++i)
+    ns.constant[static_cast<std::size_t>(i)] = ns.Z.row(i).cwiseAbs().maxCoeff() < kConstantRowTol;
   return true;
+}
+
+/// The coordinates z of a point x that meets the equalities.
+Eigen::VectorXd coordinates(const NullSpace& ns, const Eigen::VectorXd& x) {
+  Eigen::VectorXd z(static_cast<Eigen::Index>(ns.free.size()));
+  for (std::size_t j = 0; j < ns.free.size(); ++j) z(static_cast<Eigen::Index>(j)) = x(ns.free[j]);
+  return z;
 }
 
 ceres::Solver::Options ceresOptions(int max_iterations, bool dense) {
@@ -83,9 +115,9 @@ int countIterations(const ceres::Solver::Summary& s) {
 
 /// min_w |J w - rhs|^2 with Ceres; returns false if Ceres reports an unusable solution.
 /// The problem is linear, so one undamped Gauss-Newton step from w = 0 is its solution: Ceres
-/// takes that one step (an exact Cholesky solve of the normal equations) and stops.
+/// takes that one step (an exact solve, by `solver`) and stops.
 bool solveLinearLeastSquares(const Eigen::MatrixXd& J, const Eigen::VectorXd& rhs,
-                             int max_iterations, Eigen::VectorXd& w, int& iterations) {
+                             ceres::LinearSolverType solver, Eigen::VectorXd& w, int& iterations) {
   w = Eigen::VectorXd::Zero(J.cols());
   if (J.cols() == 0) return true;
   ceres::Problem::Options po;
@@ -94,7 +126,8 @@ bool solveLinearLeastSquares(const Eigen::MatrixXd& J, const Eigen::VectorXd& rh
   ceres::Problem problem(po);
   LinearCostFunction cost({J}, rhs);
   problem.AddResidualBlock(&cost, nullptr, w.data());
-  ceres::Solver::Options options = ceresOptions(std::min(max_iterations, 1), true);
+  ceres::Solver::Options options = ceresOptions(1, true);
+  options.linear_solver_type = solver;
   options.initial_trust_region_radius = options.max_trust_region_radius = kUndampedRadius;
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
@@ -114,16 +147,24 @@ struct Eqp {
   std::string why;
 };
 
-/// Solves the subproblem for an independent W: x = xp + Z (zp + N2 w) with Z_W zp = rhs_W,
-/// N2 spanning null(Z_W), and w found by Ceres.
-/// The objective in z, |A (x_p + Z z) - a|^2 = |R z + c|^2 + const, with A Z = Q [R; 0]:
-/// nz rows instead of A's, so each Ceres subproblem is smaller.
+/// The objective in z, |A (x_p + Z z) - a|^2 = |R z + c|^2 + const with A Z = Q [R; 0], and
+/// what every subproblem shares: the optimum without bounds x0 = x_p + Z z0 (solved by Ceres)
+/// and G = Z R^-1, so that the optimum with the bounds W held is x0 + G G_W^T lambda.
 struct ReducedObjective {
-  Eigen::MatrixXd R;  // nz x nz, upper triangular
-  Eigen::VectorXd c;  // nz
+  Eigen::MatrixXd R;                  // nz x nz, upper triangular
+  Eigen::VectorXd c;                  // nz
+  Eigen::MatrixXd G;                  // n x nz
+  Eigen::VectorXd x0;                 // optimum without bounds
+  std::vector<Eigen::VectorXd> pcol;  // column i of G G^T, formed when bound i is first used
+  const Eigen::VectorXd& column(int i) {
+    auto& p = pcol[static_cast<std::size_t>(i)];
+    if (p.size() == 0) p = G * G.row(i).transpose();
+    return p;
+  }
 };
 
-ReducedObjective reduceObjective(const CorridorQp& qp, const NullSpace& ns) {
+bool reduceObjective(const CorridorQp& qp, const NullSpace& ns, ReducedObjective& ro,
+                     QpSolution& counters, std::string& why) {
   const auto nz = ns.Z.cols();
   // A is block diagonal (piece_rows x blockSize per piece).
   Eigen::MatrixXd AZ(qp.A.rows(), nz);
@@ -131,72 +172,88 @@ ReducedObjective reduceObjective(const CorridorQp& qp, const NullSpace& ns) {
     AZ.middleRows(k * qp.piece_rows, qp.piece_rows).noalias() =
         qp.A.block(k * qp.piece_rows, k * qp.blockSize(), qp.piece_rows, qp.blockSize()) *
         ns.Z.middleRows(k * qp.blockSize(), qp.blockSize());
-  ReducedObjective ro;
-  if (AZ.rows() < nz) {  // fewer residuals than unknowns: nothing to compress
-    ro.R = AZ;
-    ro.c = qp.A * ns.xp - qp.a;
-    return ro;
+  Eigen::VectorXd c = qp.A * ns.xp - qp.a;
+  if (AZ.rows() < nz) {
+    why = "objective is not strictly convex (fewer residuals than free coordinates)";
+    return false;
   }
   Eigen::HouseholderQR<Eigen::MatrixXd> qr(AZ);
   ro.R = qr.matrixQR().topRows(nz).triangularView<Eigen::Upper>();
-  Eigen::VectorXd c = qp.A * ns.xp - qp.a;
   c.applyOnTheLeft(qr.householderQ().transpose());
   ro.c = c.head(nz);
-  return ro;
+  const Eigen::VectorXd diag = ro.R.diagonal().cwiseAbs();
+  if (nz > 0 && !(diag.minCoeff() > kRankTol * diag.maxCoeff())) {
+    why = "objective is not strictly convex in the free coordinates";
+    return false;
+  }
+  Eigen::VectorXd z0;
+  if (!solveLinearLeastSquares(ro.R, -ro.c, ceres::DENSE_NORMAL_CHOLESKY, z0,
+                               counters.ceres_iterations)) {
+    why = "Ceres failed on the problem without bounds";
+    return false;
+  }
+  ro.x0 = ns.xp + ns.Z * z0;
+  ro.G = ro.R.triangularView<Eigen::Upper>().solve<Eigen::OnTheRight>(ns.Z);
+  ro.pcol.assign(static_cast<std::size_t>(qp.n), Eigen::VectorXd());
+  return true;
 }
 
-Eqp solveEqp(const CorridorQp& qp, const NullSpace& ns, const ReducedObjective& AZ,
-             const std::vector<Bound>& W, const QpSolveOptions& o, QpSolution& counters) {
+/// Solves the subproblem for an independent W in its range-space (dual) form: with
+/// H = R^T R, the optimum is z = z0 + H^-1 Z_W^T lambda, where lambda minimises
+/// |R^-T Z_W^T lambda - R zh|^2 for any zh with Z_W zh = b_W - x0_W (the bounds' offsets);
+/// Ceres solves that least-squares problem in |W| unknowns. The KKT multipliers of the bounds
+/// are nu = -2 lambda.
+Eqp solveEqp(const CorridorQp& qp, const NullSpace& ns, ReducedObjective& ro,
+             const std::vector<Bound>& W, QpSolution& counters) {
   Eqp e;
   const auto nz = ns.Z.cols();
   const auto nw = static_cast<Eigen::Index>(W.size());
-  // With Z_W^T = Q [R; 0] (Householder, W independent so no pivoting), z = Q [u; w] with
-  // R^T u = rhs_W fixed and w free: the reflectors are applied, never formed (O(nz nw)).
-  Eigen::HouseholderQR<Eigen::MatrixXd> qrw;
-  Eigen::VectorXd u;
+  e.x = ro.x0;
+  e.nu = Eigen::VectorXd::Zero(nw);
   if (nw > 0) {
-    Eigen::MatrixXd ZwT(nz, nw);
+    // zh = Z_W^+ (b_W - x0_W), from Z_W^T = Q [Rw; 0] (Householder; W independent).
+    Eigen::MatrixXd ZwT(nz, nw), M(nz, nw);
     Eigen::VectorXd rhs(nw);
     for (Eigen::Index j = 0; j < nw; ++j) {
       const int i = W[static_cast<std::size_t>(j)].index;
       ZwT.col(j) = ns.Z.row(i).transpose();
-      rhs(j) = W[static_cast<std::size_t>(j)].sign * qp.h(i) - ns.xp(i);
+      M.col(j) = ro.G.row(i).transpose();
+      rhs(j) = W[static_cast<std::size_t>(j)].sign * qp.h(i) - ro.x0(i);
     }
-    qrw.compute(ZwT);
-    const auto R = qrw.matrixQR().topLeftCorner(nw, nw).triangularView<Eigen::Upper>();
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qrw(ZwT);
+    const auto Rw = qrw.matrixQR().topLeftCorner(nw, nw).triangularView<Eigen::Upper>();
     if (qrw.matrixQR().diagonal().cwiseAbs().minCoeff() <= kRankTol * ZwT.cwiseAbs().maxCoeff()) {
       e.why = "dependent active bounds";
       return e;
     }
-    u = R.transpose().solve(rhs);
+    Eigen::VectorXd zh = Eigen::VectorXd::Zero(nz);
+    zh.head(nw) = Rw.transpose().solve(rhs);
+    zh.applyOnTheLeft(qrw.householderQ());
+    const Eigen::VectorXd v = ro.R.triangularView<Eigen::Upper>() * zh;
+    Eigen::VectorXd lambda;
+    if (!solveLinearLeastSquares(M, v, ceres::DENSE_QR, lambda, counters.ceres_iterations)) {
+      e.why = "Ceres failed on an equality-constrained subproblem";
+      return e;
+    }
+    for (Eigen::Index j = 0; j < nw; ++j)
+      e.x += lambda(j) * ro.column(W[static_cast<std::size_t>(j)].index);
+    e.nu = -2.0 * lambda;
   }
-  auto fromQ = [&](const Eigen::VectorXd& head, const Eigen::VectorXd& tail) {
-    Eigen::VectorXd v(nz);
-    v << head, tail;
-    if (nw > 0) v.applyOnTheLeft(qrw.householderQ());
-    return v;
-  };
-  Eigen::MatrixXd J = AZ.R;  // R Q, whose last nz - nw columns act on w
-  if (nw > 0) J.applyOnTheRight(qrw.householderQ());
-  Eigen::VectorXd z = fromQ(u, Eigen::VectorXd::Zero(nz - nw));
-  const Eigen::VectorXd r0 = AZ.R * z + AZ.c;
-  Eigen::VectorXd w;
-  if (!solveLinearLeastSquares(J.rightCols(nz - nw), -r0, o.max_ceres_iterations, w,
-                               counters.ceres_iterations)) {
-    e.why = "Ceres failed on an equality-constrained subproblem";
-    return e;
+  // Certificate: the reduced gradient Z^T (g + sum_W nu_j e_j), 0 at the subproblem optimum.
+  Eigen::VectorXd g(qp.n);
+  for (int k = 0; k < qp.N; ++k) {
+    const auto Ak =
+        qp.A.block(k * qp.piece_rows, k * qp.blockSize(), qp.piece_rows, qp.blockSize());
+    g.segment(k * qp.blockSize(), qp.blockSize()).noalias() =
+        2.0 * Ak.transpose() *
+        (Ak * e.x.segment(k * qp.blockSize(), qp.blockSize()) -
+         qp.a.segment(k * qp.piece_rows, qp.piece_rows));
   }
-  z = fromQ(u, w);
-  e.x = ns.xp + ns.Z * z;
-  const Eigen::VectorXd g = 2.0 * qp.A.transpose() * (qp.A * e.x - qp.a);
   e.gradient_scale = 1.0 + g.cwiseAbs().maxCoeff();
-  Eigen::VectorXd qg = ns.Z.transpose() * g;  // reduced gradient, then rotated by Q^T
-  if (nw > 0) qg.applyOnTheLeft(qrw.householderQ().transpose());
-  e.stationarity = nz > nw ? qg.tail(nz - nw).cwiseAbs().maxCoeff() : 0.0;
-  e.nu = Eigen::VectorXd::Zero(nw);
-  if (nw > 0)
-    e.nu = qrw.matrixQR().topLeftCorner(nw, nw).triangularView<Eigen::Upper>().solve(-qg.head(nw));
-  e.ok = true;
+  for (Eigen::Index j = 0; j < nw; ++j) g(W[static_cast<std::size_t>(j)].index) += e.nu(j);
+  e.stationarity = nz > 0 ? (ns.Z.transpose() * g).cwiseAbs().maxCoeff() : 0.0;
+  e.ok = e.x.allFinite();
+  if (!e.ok) e.why = "non-finite subproblem solution";
   return e;
 }
 
@@ -288,7 +345,7 @@ Eigen::Index worstMultiplier(const std::vector<Bound>& W, const Eqp& e) {
 /// reaches zero on the way is dropped. Multipliers stay >= 0, so the loop ends at the KKT
 /// point (or proves infeasibility when a violated bound depends on active ones that
 /// cannot be released).
-ActiveSetResult dualActiveSet(const CorridorQp& qp, const NullSpace& ns, const ReducedObjective& AZ,
+ActiveSetResult dualActiveSet(const CorridorQp& qp, const NullSpace& ns, ReducedObjective& ro,
                               const QpSolveOptions& o, QpSolution& counters) {
   ActiveSetResult res;
   std::vector<Bound> W;
@@ -297,7 +354,7 @@ ActiveSetResult dualActiveSet(const CorridorQp& qp, const NullSpace& ns, const R
   auto eqp = [&](const std::vector<Bound>& set) {
     ++solves;
     ++counters.outer_iterations;
-    return solveEqp(qp, ns, AZ, set, o, counters);
+    return solveEqp(qp, ns, ro, set, counters);
   };
   // Warm start: the subproblem of a guessed working set is a valid dual start once the bounds
   // with negative multipliers are dropped (x its optimum, all mu >= 0); W = {} always is.
@@ -442,9 +499,9 @@ ActiveSetResult dualActiveSet(const CorridorQp& qp, const NullSpace& ns, const R
 /// Classical primal active-set loop from a point x near feasibility: steps toward each
 /// subproblem's solution up to the first blocking bound, which joins W; drops the most
 /// negative multiplier at a subproblem optimum. Iterates stay feasible.
-ActiveSetResult primalActiveSet(const CorridorQp& qp, const NullSpace& ns,
-                                const ReducedObjective& AZ, const Eigen::VectorXd& x_start,
-                                const QpSolveOptions& o, QpSolution& counters) {
+ActiveSetResult primalActiveSet(const CorridorQp& qp, const NullSpace& ns, ReducedObjective& ro,
+                                const Eigen::VectorXd& x_start, const QpSolveOptions& o,
+                                QpSolution& counters) {
   ActiveSetResult res;
   // Start: the bounds x_start nearly touches (independent ones), and the projection of
   // x_start onto {C x = d, x_W = b_W}.
@@ -458,7 +515,7 @@ ActiveSetResult primalActiveSet(const CorridorQp& qp, const NullSpace& ns,
   }
   Eigen::VectorXd x;
   {
-    Eigen::VectorXd z = ns.Z.transpose() * (x_start - ns.xp);
+    Eigen::VectorXd z = coordinates(ns, x_start);
     if (!W.empty()) {
       const auto nz = ns.Z.cols();
       Eigen::MatrixXd ZwT(nz, static_cast<Eigen::Index>(W.size()));
@@ -475,7 +532,7 @@ ActiveSetResult primalActiveSet(const CorridorQp& qp, const NullSpace& ns,
   }
   for (int it = 0; it < o.max_active_set_iterations; ++it) {
     ++counters.outer_iterations;
-    const Eqp e = solveEqp(qp, ns, AZ, W, o, counters);
+    const Eqp e = solveEqp(qp, ns, ro, W, counters);
     if (!e.ok) {
       res.why = e.why;
       break;
@@ -688,7 +745,8 @@ QpSolution solveCorridorQp(const CorridorQp& qp, const QpSolveOptions& o) {
   QpSolution sol;
   NullSpace ns;
   if (!computeNullSpace(qp, ns, sol.message)) return sol;
-  const ReducedObjective AZ = reduceObjective(qp, ns);
+  ReducedObjective ro;
+  if (!reduceObjective(qp, ns, ro, sol, sol.message)) return sol;
   auto finish = [&](const ActiveSetResult& as) {
     sol.x = as.x;
     clampToBounds(qp, sol.x);  // moves coordinates by <= kPrimalTol
@@ -701,7 +759,7 @@ QpSolution solveCorridorQp(const CorridorQp& qp, const QpSolveOptions& o) {
   Eigen::VectorXd x = ns.xp;
   std::string first_why;
   if (!o.augmented_lagrangian_first) {
-    const ActiveSetResult as = dualActiveSet(qp, ns, AZ, o, sol);
+    const ActiveSetResult as = dualActiveSet(qp, ns, ro, o, sol);
     if (as.certified) {
       finish(as);
       return sol;
@@ -718,7 +776,7 @@ QpSolution solveCorridorQp(const CorridorQp& qp, const QpSolveOptions& o) {
   double residual = std::numeric_limits<double>::infinity();
   const bool al_ok = augmentedLagrangian(qp, x, o, sol, residual);
   // Polish the AL point with the primal active-set loop (exact equalities, KKT certificate).
-  const ActiveSetResult polished = primalActiveSet(qp, ns, AZ, x, o, sol);
+  const ActiveSetResult polished = primalActiveSet(qp, ns, ro, x, o, sol);
   std::ostringstream os;
   os << first_why << "AL equality residual " << residual << (al_ok ? "" : " (not converged)");
   if (polished.certified) {
