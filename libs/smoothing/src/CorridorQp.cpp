@@ -36,50 +36,67 @@ struct NullSpace {
 
 /// Explicit null space: the equalities fix the first control points of each piece (piece 1:
 /// P_0..P_2 from x0, v0, a0; piece k+1: P_0..P_c from the last c+1 of piece k), so those
-/// coordinates are eliminated, x_D = C_D^-1 (d - C_F x_F), and the others are z. C_D is block
-/// lower triangular with invertible diagonal blocks (a rotation times a triangular difference
-/// matrix), so the elimination is well posed; it is checked all the same.
+/// coordinates are eliminated and the others are z. Group by group (each group's rows fix
+/// the start of its last piece, from coordinates that are free or fixed by an earlier group),
+/// x_own = C_own^-1 (d_g - C_rest x_rest): a forward block substitution whose diagonal blocks
+/// (a rotation times a triangular difference matrix) are invertible; it is checked all the same.
 bool computeNullSpace(const CorridorQp& qp, NullSpace& ns, std::string& why) {
-  const int n = qp.n, m = static_cast<int>(qp.C.rows());
+  const int n = qp.n, B = qp.blockSize();
   std::vector<char> dependent(static_cast<std::size_t>(n), 0);
   for (const auto& g : qp.groups) {
-    const int piece = g.first_piece + g.num_pieces - 1;  // the piece whose start is fixed
-    for (int i = 0; i < g.rows / 3; ++i)
-      for (int ax = 0; ax < 3; ++ax)
-        dependent[static_cast<std::size_t>(qp.index(piece, i, ax))] = 1;
+    const int own = qp.index(g.first_piece + g.num_pieces - 1, 0, 0);
+    for (int i = own; i < own + g.rows; ++i) dependent[static_cast<std::size_t>(i)] = 1;
   }
-  std::vector<int> dep;
+  std::vector<int> zindex(static_cast<std::size_t>(n), -1);
   ns.free.clear();
-  for (int i = 0; i < n; ++i) (dependent[static_cast<std::size_t>(i)] ? dep : ns.free).push_back(i);
-  if (static_cast<int>(dep.size()) != m) {
-    std::ostringstream os;
-    os << "equality system: " << m << " rows for " << dep.size() << " eliminated coordinates";
-    why = os.str();
-    return false;
+  for (int i = 0; i < n; ++i) {
+    if (dependent[static_cast<std::size_t>(i)]) continue;
+    zindex[static_cast<std::size_t>(i)] = static_cast<int>(ns.free.size());
+    ns.free.push_back(i);
   }
   const auto nz = static_cast<Eigen::Index>(ns.free.size());
-  Eigen::MatrixXd CD(m, m), CF(m, nz);
-  for (int j = 0; j < m; ++j) CD.col(j) = qp.C.col(dep[static_cast<std::size_t>(j)]);
-  for (Eigen::Index j = 0; j < nz; ++j) CF.col(j) = qp.C.col(ns.free[static_cast<std::size_t>(j)]);
-  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(CD);
-  if (!(lu.rcond() > kRankTol)) {
+  if (n - nz != qp.C.rows()) {
     std::ostringstream os;
-    os << "equality system is singular on the eliminated coordinates (rcond " << lu.rcond() << ")";
+    os << "equality system: " << qp.C.rows() << " rows for " << n - nz << " eliminated coordinates";
     why = os.str();
     return false;
   }
-  const Eigen::VectorXd xd = lu.solve(qp.d);
-  const Eigen::MatrixXd ZD = -lu.solve(CF);
   ns.xp = Eigen::VectorXd::Zero(n);
   ns.Z = Eigen::MatrixXd::Zero(n, nz);
-  for (int j = 0; j < m; ++j) {
-    ns.xp(dep[static_cast<std::size_t>(j)]) = xd(j);
-    ns.Z.row(dep[static_cast<std::size_t>(j)]) = ZD.row(j);
-  }
   for (Eigen::Index j = 0; j < nz; ++j) ns.Z(ns.free[static_cast<std::size_t>(j)], j) = 1.0;
+  for (const auto& g : qp.groups) {
+    const int col0 = g.first_piece * B, own = qp.index(g.first_piece + g.num_pieces - 1, 0, 0);
+    const auto Cg = qp.C.block(g.row_begin, col0, g.rows, g.num_pieces * B);
+    Eigen::MatrixXd T = Eigen::MatrixXd::Zero(g.rows, nz);
+    Eigen::VectorXd rhs = qp.d.segment(g.row_begin, g.rows);
+    for (int c = 0; c < g.num_pieces * B; ++c) {
+      const int i = col0 + c;
+      if (i >= own && i < own + g.rows) continue;
+      const auto col = Cg.col(c);
+      if (col.cwiseAbs().maxCoeff() == 0.0) continue;
+      const int j = zindex[static_cast<std::size_t>(i)];
+      if (j >= 0) {
+        T.col(j) += col;
+      } else {  // fixed by an earlier group
+        T.noalias() += col * ns.Z.row(i);
+        rhs -= ns.xp(i) * col;
+      }
+    }
+    const Eigen::PartialPivLU<Eigen::MatrixXd> lu(Cg.middleCols(own - col0, g.rows));
+    if (!(lu.rcond() > kRankTol)) {
+      std::ostringstream os;
+      os << "equality rows " << g.row_begin << ".." << g.row_begin + g.rows - 1
+         << " are singular on the coordinates they fix (rcond " << lu.rcond() << ")";
+      why = os.str();
+      return false;
+    }
+    ns.Z.middleRows(own, g.rows) = -lu.solve(T);
+    ns.xp.segment(own, g.rows) = lu.solve(rhs);
+  }
   ns.constant.assign(static_cast<std::size_t>(n), 0);
   for (int i = 0; i < n; ++i)
-    ns.constant[static_cast<std::size_t>(i)] = ns.Z.row(i).cwiseAbs().maxCoeff() < kConstantRowTol;
+    ns.constant[static_cast<std::size_t>(i)] = dependent[static_cast<std::size_t>(i)] &&
+                                               ns.Z.row(i).cwiseAbs().maxCoeff() < kConstantRowTol;
   return true;
 }
 
@@ -149,43 +166,57 @@ struct Eqp {
 
 /// The objective in z, |A (x_p + Z z) - a|^2 = |R z + c|^2 + const with A Z = Q [R; 0], and
 /// what every subproblem shares: the optimum without bounds x0 = x_p + Z z0 (solved by Ceres)
-/// and G = Z R^-1, so that the optimum with the bounds W held is x0 + G G_W^T lambda.
+/// and the rows of G = Z R^-1, so that the optimum with the bounds W held is
+/// x0 + Z R^-1 G_W^T lambda.
 struct ReducedObjective {
-  Eigen::MatrixXd R;                  // nz x nz, upper triangular
-  Eigen::VectorXd c;                  // nz
-  Eigen::MatrixXd G;                  // n x nz
-  Eigen::VectorXd x0;                 // optimum without bounds
-  std::vector<Eigen::VectorXd> pcol;  // column i of G G^T, formed when bound i is first used
-  const Eigen::VectorXd& column(int i) {
-    auto& p = pcol[static_cast<std::size_t>(i)];
-    if (p.size() == 0) p = G * G.row(i).transpose();
-    return p;
+  Eigen::MatrixXd R;                    // nz x nz, upper triangular
+  Eigen::VectorXd c;                    // nz
+  Eigen::VectorXd x0;                   // optimum without bounds
+  std::vector<Eigen::VectorXd> g_rows;  // row i of G (transposed), formed when bound i is used
+  const Eigen::VectorXd& gRow(const NullSpace& ns, int i) {
+    auto& g = g_rows[static_cast<std::size_t>(i)];
+    if (g.size() == 0)
+      g = R.transpose().triangularView<Eigen::Lower>().solve(ns.Z.row(i).transpose());
+    return g;
   }
 };
 
 bool reduceObjective(const CorridorQp& qp, const NullSpace& ns, ReducedObjective& ro,
                      QpSolution& counters, std::string& why) {
   const auto nz = ns.Z.cols();
-  // A is block diagonal (piece_rows x blockSize per piece).
-  Eigen::MatrixXd AZ(qp.A.rows(), nz);
-  for (int k = 0; k < qp.N; ++k)
-    AZ.middleRows(k * qp.piece_rows, qp.piece_rows).noalias() =
-        qp.A.block(k * qp.piece_rows, k * qp.blockSize(), qp.piece_rows, qp.blockSize()) *
-        ns.Z.middleRows(k * qp.blockSize(), qp.blockSize());
-  Eigen::VectorXd c = qp.A * ns.xp - qp.a;
-  if (AZ.rows() < nz) {
-    why = "objective is not strictly convex (fewer residuals than free coordinates)";
+  const int B = qp.blockSize(), P = qp.piece_rows;
+  // H = (A Z)^T (A Z) = R^T R and R^T c = (A Z)^T (A x_p - a), piece by piece: A is block
+  // diagonal and the Z rows of piece k vanish outside the columns [lo, hi) (z is ordered by
+  // piece, and a piece's eliminated coordinates depend on earlier pieces only).
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nz, nz);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(nz);
+  for (int k = 0; k < qp.N; ++k) {
+    const auto Zk = ns.Z.middleRows(k * B, B);
+    Eigen::Index lo = nz, hi = 0;
+    for (Eigen::Index j = 0; j < nz; ++j)
+      if (Zk.col(j).cwiseAbs().maxCoeff() != 0.0) {
+        lo = std::min(lo, j);
+        hi = j + 1;
+      }
+    if (hi <= lo) continue;
+    const auto Ak = qp.A.block(k * P, k * B, P, B);
+    const Eigen::MatrixXd AZk = Ak * Zk.middleCols(lo, hi - lo);
+    const Eigen::VectorXd ck = Ak * ns.xp.segment(k * B, B) - qp.a.segment(k * P, P);
+    H.block(lo, lo, hi - lo, hi - lo).selfadjointView<Eigen::Lower>().rankUpdate(AZk.transpose());
+    b.segment(lo, hi - lo).noalias() += AZk.transpose() * ck;
+  }
+  const Eigen::LLT<Eigen::MatrixXd, Eigen::Lower> llt(H);
+  if (llt.info() != Eigen::Success) {
+    why = "objective is not strictly convex in the free coordinates";
     return false;
   }
-  Eigen::HouseholderQR<Eigen::MatrixXd> qr(AZ);
-  ro.R = qr.matrixQR().topRows(nz).triangularView<Eigen::Upper>();
-  c.applyOnTheLeft(qr.householderQ().transpose());
-  ro.c = c.head(nz);
+  ro.R = llt.matrixU();
   const Eigen::VectorXd diag = ro.R.diagonal().cwiseAbs();
   if (nz > 0 && !(diag.minCoeff() > kRankTol * diag.maxCoeff())) {
     why = "objective is not strictly convex in the free coordinates";
     return false;
   }
+  ro.c = ro.R.transpose().triangularView<Eigen::Lower>().solve(b);
   Eigen::VectorXd z0;
   if (!solveLinearLeastSquares(ro.R, -ro.c, ceres::DENSE_NORMAL_CHOLESKY, z0,
                                counters.ceres_iterations)) {
@@ -193,8 +224,7 @@ bool reduceObjective(const CorridorQp& qp, const NullSpace& ns, ReducedObjective
     return false;
   }
   ro.x0 = ns.xp + ns.Z * z0;
-  ro.G = ro.R.triangularView<Eigen::Upper>().solve<Eigen::OnTheRight>(ns.Z);
-  ro.pcol.assign(static_cast<std::size_t>(qp.n), Eigen::VectorXd());
+  ro.g_rows.assign(static_cast<std::size_t>(qp.n), Eigen::VectorXd());
   return true;
 }
 
@@ -217,7 +247,7 @@ Eqp solveEqp(const CorridorQp& qp, const NullSpace& ns, ReducedObjective& ro,
     for (Eigen::Index j = 0; j < nw; ++j) {
       const int i = W[static_cast<std::size_t>(j)].index;
       ZwT.col(j) = ns.Z.row(i).transpose();
-      M.col(j) = ro.G.row(i).transpose();
+      M.col(j) = ro.gRow(ns, i);
       rhs(j) = W[static_cast<std::size_t>(j)].sign * qp.h(i) - ro.x0(i);
     }
     const Eigen::HouseholderQR<Eigen::MatrixXd> qrw(ZwT);
@@ -235,8 +265,7 @@ Eqp solveEqp(const CorridorQp& qp, const NullSpace& ns, ReducedObjective& ro,
       e.why = "Ceres failed on an equality-constrained subproblem";
       return e;
     }
-    for (Eigen::Index j = 0; j < nw; ++j)
-      e.x += lambda(j) * ro.column(W[static_cast<std::size_t>(j)].index);
+    e.x.noalias() += ns.Z * ro.R.triangularView<Eigen::Upper>().solve(M * lambda);
     e.nu = -2.0 * lambda;
   }
   // Certificate: the reduced gradient Z^T (g + sum_W nu_j e_j), 0 at the subproblem optimum.
