@@ -63,34 +63,49 @@ bool computeNullSpace(const CorridorQp& qp, NullSpace& ns, std::string& why) {
   }
   ns.xp = Eigen::VectorXd::Zero(n);
   ns.Z = Eigen::MatrixXd::Zero(n, nz);
+  std::vector<std::pair<Eigen::Index, Eigen::Index>> range(static_cast<std::size_t>(n));
   for (Eigen::Index j = 0; j < nz; ++j) ns.Z(ns.free[static_cast<std::size_t>(j)], j) = 1.0;
   for (const auto& g : qp.groups) {
     const int col0 = g.first_piece * B, own = qp.index(g.first_piece + g.num_pieces - 1, 0, 0);
     const auto Cg = qp.C.block(g.row_begin, col0, g.rows, g.num_pieces * B);
-    Eigen::MatrixXd T = Eigen::MatrixXd::Zero(g.rows, nz);
+    // Z rows of the group's own coordinates are nonzero in the columns [lo, hi) only.
+    Eigen::Index lo = nz, hi = 0;
+    for (int c = 0; c < g.num_pieces * B; ++c) {
+      const int i = col0 + c;
+      if ((i >= own && i < own + g.rows) || Cg.col(c).cwiseAbs().maxCoeff() == 0.0) continue;
+      const int j = zindex[static_cast<std::size_t>(i)];
+      const auto& r = j >= 0 ? std::pair<Eigen::Index, Eigen::Index>{j, j + 1}
+                             : range[static_cast<std::size_t>(i)];
+      lo = std::min(lo, r.first);
+      hi = std::max(hi, r.second);
+    }
+    hi = std::max(hi, lo);
+    Eigen::MatrixXd T = Eigen::MatrixXd::Zero(g.rows, hi - lo);
     Eigen::VectorXd rhs = qp.d.segment(g.row_begin, g.rows);
     for (int c = 0; c < g.num_pieces * B; ++c) {
       const int i = col0 + c;
-      if (i >= own && i < own + g.rows) continue;
+      if ((i >= own && i < own + g.rows) || Cg.col(c).cwiseAbs().maxCoeff() == 0.0) continue;
       const auto col = Cg.col(c);
-      if (col.cwiseAbs().maxCoeff() == 0.0) continue;
       const int j = zindex[static_cast<std::size_t>(i)];
       if (j >= 0) {
-        T.col(j) += col;
+        T.col(j - lo) += col;
       } else {  // fixed by an earlier group
-        T.noalias() += col * ns.Z.row(i);
+        T.noalias() += col * ns.Z.row(i).segment(lo, hi - lo);
         rhs -= ns.xp(i) * col;
       }
     }
     const Eigen::PartialPivLU<Eigen::MatrixXd> lu(Cg.middleCols(own - col0, g.rows));
-    if (!(lu.rcond() > kRankTol)) {
+    const Eigen::VectorXd pivots = lu.matrixLU().diagonal().cwiseAbs();
+    if (!(pivots.minCoeff() > kRankTol * pivots.maxCoeff())) {
       std::ostringstream os;
       os << "equality rows " << g.row_begin << ".." << g.row_begin + g.rows - 1
-         << " are singular on the coordinates they fix (rcond " << lu.rcond() << ")";
+         << " are singular on the coordinates they fix (LU pivots " << pivots.minCoeff() << " to "
+         << pivots.maxCoeff() << ")";
       why = os.str();
       return false;
     }
-    ns.Z.middleRows(own, g.rows) = -lu.solve(T);
+    ns.Z.block(own, lo, g.rows, hi - lo) = -lu.solve(T);
+    for (int i = own; i < own + g.rows; ++i) range[static_cast<std::size_t>(i)] = {lo, hi};
     ns.xp.segment(own, g.rows) = lu.solve(rhs);
   }
   ns.constant.assign(static_cast<std::size_t>(n), 0);
