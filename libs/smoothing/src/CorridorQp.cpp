@@ -156,7 +156,7 @@ bool solveLinearLeastSquares(const Eigen::MatrixXd& J, const Eigen::VectorXd& rh
   po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   po.disable_all_safety_checks = true;
   ceres::Problem problem(po);
-  LinearCostFunction cost({J}, rhs);
+  LinearCostFunction cost({LinearCostFunction::Jacobian(J)}, rhs);
   problem.AddResidualBlock(&cost, nullptr, w.data());
   ceres::Solver::Options options = ceresOptions(1, true);
   options.linear_solver_type = solver;
@@ -284,15 +284,15 @@ Eqp solveEqp(const CorridorQp& qp, const NullSpace& ns, ReducedObjective& ro,
     e.nu = -2.0 * lambda;
   }
   // Certificate: the reduced gradient Z^T (g + sum_W nu_j e_j), 0 at the subproblem optimum.
-  Eigen::VectorXd g(qp.n);
+  Eigen::VectorXd g(qp.n), residual(qp.piece_rows);
   for (int k = 0; k < qp.N; ++k) {
     const auto Ak =
         qp.A.block(k * qp.piece_rows, k * qp.blockSize(), qp.piece_rows, qp.blockSize());
-    g.segment(k * qp.blockSize(), qp.blockSize()).noalias() =
-        2.0 * Ak.transpose() *
-        (Ak * e.x.segment(k * qp.blockSize(), qp.blockSize()) -
-         qp.a.segment(k * qp.piece_rows, qp.piece_rows));
+    residual = -qp.a.segment(k * qp.piece_rows, qp.piece_rows);
+    residual.noalias() += Ak * e.x.segment(k * qp.blockSize(), qp.blockSize());
+    g.segment(k * qp.blockSize(), qp.blockSize()).noalias() = Ak.transpose() * residual;
   }
+  g *= 2.0;
   e.gradient_scale = 1.0 + g.cwiseAbs().maxCoeff();
   for (Eigen::Index j = 0; j < nw; ++j) g(W[static_cast<std::size_t>(j)].index) += e.nu(j);
   e.stationarity = nz > 0 ? (ns.Z.transpose() * g).cwiseAbs().maxCoeff() : 0.0;
@@ -643,9 +643,10 @@ bool augmentedLagrangian(const CorridorQp& qp, Eigen::VectorXd& x, const QpSolve
   ceres::Problem problem(po);
   std::vector<std::unique_ptr<LinearCostFunction>> costs;
   for (int k = 0; k < qp.N; ++k) {
-    costs.push_back(std::make_unique<LinearCostFunction>(
-        std::vector<Eigen::MatrixXd>{qp.A.block(k * qp.piece_rows, k * B, qp.piece_rows, B)},
-        qp.a.segment(k * qp.piece_rows, qp.piece_rows)));
+    costs.push_back(
+        std::make_unique<LinearCostFunction>(std::vector<LinearCostFunction::Jacobian>{qp.A.block(
+                                                 k * qp.piece_rows, k * B, qp.piece_rows, B)},
+                                             qp.a.segment(k * qp.piece_rows, qp.piece_rows)));
     problem.AddResidualBlock(costs.back().get(), nullptr, x.data() + k * B);
   }
   for (int k = 0; k < qp.N; ++k) {
@@ -664,7 +665,7 @@ bool augmentedLagrangian(const CorridorQp& qp, Eigen::VectorXd& x, const QpSolve
            y.segment(g.row_begin, g.rows) / std::sqrt(mu);
   };
   for (const auto& g : qp.groups) {
-    std::vector<Eigen::MatrixXd> J;
+    std::vector<LinearCostFunction::Jacobian> J;
     std::vector<double*> blocks;
     for (int p = g.first_piece; p < g.first_piece + g.num_pieces; ++p) {
       J.push_back(std::sqrt(mu) * qp.C.block(g.row_begin, p * B, g.rows, B));

@@ -4,7 +4,7 @@
 
 namespace cinechaser {
 
-LinearCostFunction::LinearCostFunction(std::vector<Eigen::MatrixXd> jacobians, Eigen::VectorXd rhs)
+LinearCostFunction::LinearCostFunction(std::vector<Jacobian> jacobians, Eigen::VectorXd rhs)
     : J_(std::move(jacobians)), rhs_(std::move(rhs)) {
   set_num_residuals(static_cast<int>(rhs_.size()));
   for (const auto& J : J_) {
@@ -22,9 +22,7 @@ bool LinearCostFunction::Evaluate(double const* const* parameters, double* resid
     const Eigen::Map<const Eigen::VectorXd> x(parameters[b], J_[b].cols());
     r.noalias() += J_[b] * x;
     if (jacobians && jacobians[b]) {
-      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> Jm(
-          jacobians[b], J_[b].rows(), J_[b].cols());
-      Jm = J_[b];
+      Eigen::Map<Jacobian>(jacobians[b], J_[b].rows(), J_[b].cols()) = J_[b];
     }
   }
   return true;

@@ -9,18 +9,21 @@ namespace cinechaser {
 
 class LinearCostFunction : public ceres::CostFunction {
  public:
+  /// Row-major, as Ceres lays out Jacobians: each evaluation copies it whole.
+  using Jacobian = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
   /// jacobians[b] is rows x size_b for parameter block b; rhs has `rows` entries.
-  LinearCostFunction(std::vector<Eigen::MatrixXd> jacobians, Eigen::VectorXd rhs);
+  LinearCostFunction(std::vector<Jacobian> jacobians, Eigen::VectorXd rhs);
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
 
   /// Mutable access, for re-weighting between Ceres solves (same shapes only).
-  Eigen::MatrixXd& jacobian(std::size_t block) { return J_[block]; }
+  Jacobian& jacobian(std::size_t block) { return J_[block]; }
   Eigen::VectorXd& rhs() { return rhs_; }
 
  private:
-  std::vector<Eigen::MatrixXd> J_;
+  std::vector<Jacobian> J_;
   Eigen::VectorXd rhs_;
 };
 
