@@ -31,6 +31,8 @@ struct NullSpace {
   Eigen::MatrixXd Z;           // n x nz, basis of {x : C x = 0}; rows of free coordinates: unit
   Eigen::VectorXd xp;          // C xp = d, zero on the free coordinates
   std::vector<int> free;       // z_j is coordinate free[j] of x
+  std::vector<int> dependent;  // the other coordinates, fixed by z through the rows ZD of Z
+  Eigen::MatrixXd ZD;
   std::vector<char> constant;  // coordinate fixed by the equalities alone
 };
 
@@ -108,6 +110,12 @@ bool computeNullSpace(const CorridorQp& qp, NullSpace& ns, std::string& why) {
     for (int i = own; i < own + g.rows; ++i) range[static_cast<std::size_t>(i)] = {lo, hi};
     ns.xp.segment(own, g.rows) = lu.solve(rhs);
   }
+  ns.dependent.clear();
+  for (int i = 0; i < n; ++i)
+    if (dependent[static_cast<std::size_t>(i)]) ns.dependent.push_back(i);
+  ns.ZD.resize(static_cast<Eigen::Index>(ns.dependent.size()), nz);
+  for (std::size_t r = 0; r < ns.dependent.size(); ++r)
+    ns.ZD.row(static_cast<Eigen::Index>(r)) = ns.Z.row(ns.dependent[r]);
   ns.constant.assign(static_cast<std::size_t>(n), 0);
   for (int i = 0; i < n; ++i)
     ns.constant[static_cast<std::size_t>(i)] = dependent[static_cast<std::size_t>(i)] &&
@@ -120,6 +128,24 @@ Eigen::VectorXd coordinates(const NullSpace& ns, const Eigen::VectorXd& x) {
   Eigen::VectorXd z(static_cast<Eigen::Index>(ns.free.size()));
   for (std::size_t j = 0; j < ns.free.size(); ++j) z(static_cast<Eigen::Index>(j)) = x(ns.free[j]);
   return z;
+}
+
+/// x += Z y (Z's rows of free coordinates are unit rows).
+void addInZ(const NullSpace& ns, const Eigen::VectorXd& y, Eigen::VectorXd& x) {
+  for (std::size_t j = 0; j < ns.free.size(); ++j) x(ns.free[j]) += y(static_cast<Eigen::Index>(j));
+  const Eigen::VectorXd yd = ns.ZD * y;
+  for (std::size_t r = 0; r < ns.dependent.size(); ++r)
+    x(ns.dependent[r]) += yd(static_cast<Eigen::Index>(r));
+}
+
+/// Z^T g.
+Eigen::VectorXd reducedGradient(const NullSpace& ns, const Eigen::VectorXd& g) {
+  Eigen::VectorXd gd(static_cast<Eigen::Index>(ns.dependent.size()));
+  for (std::size_t r = 0; r < ns.dependent.size(); ++r)
+    gd(static_cast<Eigen::Index>(r)) = g(ns.dependent[r]);
+  Eigen::VectorXd out = coordinates(ns, g);
+  out.noalias() += ns.ZD.transpose() * gd;
+  return out;
 }
 
 ceres::Solver::Options ceresOptions(int max_iterations, bool dense) {
@@ -256,7 +282,7 @@ Eqp solveEqp(const CorridorQp& qp, const NullSpace& ns, ReducedObjective& ro,
   e.x = ro.x0;
   e.nu = Eigen::VectorXd::Zero(nw);
   if (nw > 0) {
-    // zh = Z_W^+ (b_W - x0_W), from Z_W^T = Q [Rw; 0] (Householder; W independent).
+    // zh = Z_W^T (Z_W Z_W^T)^-1 (b_W - x0_W); W independent.
     Eigen::MatrixXd ZwT(nz, nw), M(nz, nw);
     Eigen::VectorXd rhs(nw);
     for (Eigen::Index j = 0; j < nw; ++j) {
@@ -265,22 +291,24 @@ Eqp solveEqp(const CorridorQp& qp, const NullSpace& ns, ReducedObjective& ro,
       M.col(j) = ro.gRow(ns, i);
       rhs(j) = W[static_cast<std::size_t>(j)].sign * qp.h(i) - ro.x0(i);
     }
-    const Eigen::HouseholderQR<Eigen::MatrixXd> qrw(ZwT);
-    const auto Rw = qrw.matrixQR().topLeftCorner(nw, nw).triangularView<Eigen::Upper>();
-    if (qrw.matrixQR().diagonal().cwiseAbs().minCoeff() <= kRankTol * ZwT.cwiseAbs().maxCoeff()) {
+    Eigen::MatrixXd gram(nw, nw);
+    gram.triangularView<Eigen::Lower>() = ZwT.transpose() * ZwT;
+    const Eigen::LLT<Eigen::MatrixXd, Eigen::Lower> llt(gram);
+    // The Cholesky diagonal of Z_W Z_W^T is that of the triangular QR factor of Z_W^T.
+    if (llt.info() != Eigen::Success ||
+        llt.matrixLLT().diagonal().minCoeff() <= kRankTol * ZwT.cwiseAbs().maxCoeff()) {
       e.why = "dependent active bounds";
       return e;
     }
-    Eigen::VectorXd zh = Eigen::VectorXd::Zero(nz);
-    zh.head(nw) = Rw.transpose().solve(rhs);
-    zh.applyOnTheLeft(qrw.householderQ());
+    const Eigen::VectorXd zh = ZwT * llt.solve(rhs);
     const Eigen::VectorXd v = ro.R.triangularView<Eigen::Upper>() * zh;
     Eigen::VectorXd lambda;
     if (!solveLinearLeastSquares(M, v, ceres::DENSE_QR, lambda, counters.ceres_iterations)) {
       e.why = "Ceres failed on an equality-constrained subproblem";
       return e;
     }
-    e.x.noalias() += ns.Z * ro.R.triangularView<Eigen::Upper>().solve(M * lambda);
+    const Eigen::VectorXd y = ro.R.triangularView<Eigen::Upper>().solve(M * lambda);
+    addInZ(ns, y, e.x);
     e.nu = -2.0 * lambda;
   }
   // Certificate: the reduced gradient Z^T (g + sum_W nu_j e_j), 0 at the subproblem optimum.
@@ -295,7 +323,7 @@ Eqp solveEqp(const CorridorQp& qp, const NullSpace& ns, ReducedObjective& ro,
   g *= 2.0;
   e.gradient_scale = 1.0 + g.cwiseAbs().maxCoeff();
   for (Eigen::Index j = 0; j < nw; ++j) g(W[static_cast<std::size_t>(j)].index) += e.nu(j);
-  e.stationarity = nz > 0 ? (ns.Z.transpose() * g).cwiseAbs().maxCoeff() : 0.0;
+  e.stationarity = nz > 0 ? reducedGradient(ns, g).cwiseAbs().maxCoeff() : 0.0;
   e.ok = e.x.allFinite();
   if (!e.ok) e.why = "non-finite subproblem solution";
   return e;
