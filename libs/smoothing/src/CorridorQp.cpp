@@ -778,12 +778,17 @@ CorridorQp buildCorridorQp(int K, int continuity, double lambda, const std::vect
   const int rows = 9 + (N - 1) * 3 * (continuity + 1);
   qp.C = Eigen::MatrixXd::Zero(rows, qp.n);
   qp.d = Eigen::VectorXd::Zero(rows);
+  std::vector<Eigen::MatrixXd> differences;
+  for (int j = 0; j <= std::max(2, continuity); ++j)
+    differences.push_back(bernstein::differenceMatrix(K, j));
   auto addDerivative = [&](int row, int k, bool at_end, int j, double sign) {
     const auto sk = static_cast<std::size_t>(k);
-    const Eigen::MatrixXd D = bernstein::differenceMatrix(K, j);
+    const Eigen::MatrixXd& D = differences[static_cast<std::size_t>(j)];
     const double scale = sign * bernstein::fallingFactorial(K, j) / std::pow(T[sk], j);
-    for (int i = 0; i <= K; ++i)
-      qp.C.block<3, 3>(row, qp.index(k, i, 0)) += scale * D(at_end ? K - j : 0, i) * boxes[sk].axes;
+    for (int i = 0; i <= K; ++i) {
+      const double f = D(at_end ? K - j : 0, i);
+      if (f != 0.0) qp.C.block<3, 3>(row, qp.index(k, i, 0)) += scale * f * boxes[sk].axes;
+    }
     if (j == 0) qp.d.segment<3>(row) -= sign * boxes[sk].center;
   };
   int row = 0;
