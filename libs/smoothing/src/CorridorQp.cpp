@@ -173,9 +173,9 @@ int countIterations(const ceres::Solver::Summary& s) {
 
 /// min_w |J w - rhs|^2 with Ceres; returns false if Ceres reports an unusable solution.
 /// The problem is linear, so one undamped Gauss-Newton step from w = 0 is its solution: Ceres
-/// takes that one step (an exact solve, by `solver`) and stops.
+/// takes that one step (an exact Cholesky solve of the normal equations) and stops.
 bool solveLinearLeastSquares(const Eigen::MatrixXd& J, const Eigen::VectorXd& rhs,
-                             ceres::LinearSolverType solver, Eigen::VectorXd& w, int& iterations) {
+                             Eigen::VectorXd& w, int& iterations) {
   w = Eigen::VectorXd::Zero(J.cols());
   if (J.cols() == 0) return true;
   ceres::Problem::Options po;
@@ -185,7 +185,6 @@ bool solveLinearLeastSquares(const Eigen::MatrixXd& J, const Eigen::VectorXd& rh
   LinearCostFunction cost({LinearCostFunction::Jacobian(J)}, rhs);
   problem.AddResidualBlock(&cost, nullptr, w.data());
   ceres::Solver::Options options = ceresOptions(1, true);
-  options.linear_solver_type = solver;
   options.initial_trust_region_radius = options.max_trust_region_radius = kUndampedRadius;
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
@@ -259,8 +258,7 @@ bool reduceObjective(const CorridorQp& qp, const NullSpace& ns, ReducedObjective
   }
   ro.c = ro.R.transpose().triangularView<Eigen::Lower>().solve(b);
   Eigen::VectorXd z0;
-  if (!solveLinearLeastSquares(ro.R, -ro.c, ceres::DENSE_NORMAL_CHOLESKY, z0,
-                               counters.ceres_iterations)) {
+  if (!solveLinearLeastSquares(ro.R, -ro.c, z0, counters.ceres_iterations)) {
     why = "Ceres failed on the problem without bounds";
     return false;
   }
@@ -303,7 +301,7 @@ Eqp solveEqp(const CorridorQp& qp, const NullSpace& ns, ReducedObjective& ro,
     const Eigen::VectorXd zh = ZwT * llt.solve(rhs);
     const Eigen::VectorXd v = ro.R.triangularView<Eigen::Upper>() * zh;
     Eigen::VectorXd lambda;
-    if (!solveLinearLeastSquares(M, v, ceres::DENSE_QR, lambda, counters.ceres_iterations)) {
+    if (!solveLinearLeastSquares(M, v, lambda, counters.ceres_iterations)) {
       e.why = "Ceres failed on an equality-constrained subproblem";
       return e;
     }
