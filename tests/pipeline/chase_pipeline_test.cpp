@@ -414,6 +414,83 @@ TEST(ChasePipeline, FailureAfterGoodPlansKeepsThenBrakes) {
   EXPECT_GT(plan.minClearance(changed_esdf, t_wall, 0.02), 0.0);
 }
 
+// The open world of World() with a slot (occupied cell centres at |y| >= 0.15, phi = 0.2 m on
+// its centre line, x in [-1.7, -0.5]), closed at x = -1.7 and open towards the target's route
+// at +x, its walls 2.5 m high: inside, phi < r_safe.
+struct SlotWorld {
+  Esdf esdf;
+  SlotWorld() {
+    OccupancyGrid grid = world().grid;
+    const auto& g = grid.geometry();
+    for (int k = 0; k < g.nz; ++k)
+      for (int j = 0; j < g.ny; ++j)
+        for (int i = 0; i < g.nx; ++i) {
+          const auto c = g.cellCenter(i, j, k);
+          const bool sides = c.x > -1.9 && c.x < -0.5 && std::abs(c.y) > 0.1 && std::abs(c.y) < 0.4;
+          const bool back = c.x > -1.9 && c.x < -1.7 && std::abs(c.y) < 0.4;
+          if ((sides || back) && c.z < 2.5) grid.setCell(i, j, k, OccupancyGrid::kOccupied);
+        }
+    esdf = Esdf::compute(grid);
+  }
+};
+
+TEST(ChasePipeline, ChaserStartingInsideRSafeWhereNoStraightEscapeExistsGetsOut) {
+  static const SlotWorld slot;
+  const Esdf& esdf = slot.esdf;
+  const ChaseOptions o = testOptions();
+  const double r_safe = o.preplanner.r_safe;
+  ChaserState start;
+  start.position = Eigen::Vector3d(-0.9, 0.06, 1.5);  // 0.4 m inside the slot, near its +y wall
+  auto phiAt = [&](const Eigen::Vector3d& x) { return esdf.distance(toTPoint(x)); };
+  const double phi0 = phiAt(start.position);
+  ASSERT_GT(phi0, 0.0);
+  ASSERT_LT(phi0, r_safe);
+  {
+    // The premise: the straight line up the gradient gets closer to a wall before it reaches
+    // r_safe (the slot's centre has phi = 0.25 m < r_safe).
+    Eigen::Vector3d g;
+    esdf.distanceAndGradient(toTPoint(start.position), &g);
+    double best = phi0, worst = phi0;
+    for (double s = 0; s <= 2.0 && best < r_safe; s += 0.01) {
+      const double phi = phiAt(start.position + s * g.normalized());
+      best = std::max(best, phi);
+      worst = std::min(worst, phi);
+    }
+    ASSERT_TRUE(best < r_safe || worst < phi0 - 0.01)
+        << "a straight escape exists: phi0 " << phi0 << ", best " << best << ", worst " << worst;
+  }
+  ChasePipeline p(esdf, esdf, {{7, 0, 0.3}, {15, 0, 0.3}}, o);
+  p.reset(t0(), start);
+  constexpr double kMaxEscape = 4.0;        // [s] the chaser is outside r_safe within this
+  constexpr double kClearanceSlack = 0.01;  // [m] sampled reference against the exact path
+  double t_safe = -1, min_phi_escaping = phi0, min_phi = phi0;
+  int escapes = 0, adopted_after = 0;
+  for (double t = 0; t <= 12.0 + 1e-9; t += kDt) {
+    const Timestamp now = addSeconds(t0(), t);
+    if (std::fmod(t + 1e-9, 0.1) < kDt) p.addObservation({now, targetAt(t)});
+    const StepReport r = p.step(now);
+    if (r.fallback == StepReport::Fallback::kEscape) {
+      ++escapes;
+      EXPECT_EQ(r.preplan->status, PreplanStatus::kHoldUnsafeStart) << r.message;
+    }
+    if (r.adopted && t_safe >= 0) ++adopted_after;
+    const double phi = phiAt(p.reference(now).position);
+    min_phi = std::min(min_phi, phi);
+    if (t_safe < 0) min_phi_escaping = std::min(min_phi_escaping, phi);
+    if (t_safe < 0 && phi >= r_safe) t_safe = t;
+  }
+  EXPECT_GE(escapes, 1);
+  ASSERT_GE(t_safe, 0.0) << "the chaser never left r_safe";
+  EXPECT_LT(t_safe, kMaxEscape);
+  EXPECT_GE(min_phi_escaping, phi0 - kClearanceSlack) << "it went closer to a wall than it started";
+  EXPECT_GT(min_phi, 0.0) << "collision";
+  // It chased afterwards: plans adopted at the replan rate, and it ends within d_u + 0.5 m.
+  EXPECT_GE(adopted_after, 30);
+  const auto x = p.reference(addSeconds(t0(), 12.0)).position;
+  const auto tp = targetAt(12.0);
+  EXPECT_LT((Eigen::Vector3d(tp.x, tp.y, tp.z) - x).norm(), o.preplanner.d_u + 0.5);
+}
+
 TEST(ReferencePlan, BrakeIsC1AndStops) {
   ChaserState s;
   s.position = Eigen::Vector3d(1, 2, 3);

@@ -1,3 +1,5 @@
+#include "EscapePath.h"
+
 #include <cinechaser/core/OrientedBox.h>
 #include <cinechaser/pipeline/ChasePipeline.h>
 #include <cinechaser/world/SegmentClearance.h>
@@ -421,39 +423,51 @@ bool ChasePipeline::extendFirstCorridor(SmootherInput& in, double T1, StepReport
 
 bool ChasePipeline::escapeUnsafeStart(Timestamp now, const ChaserState& state,
                                       const std::string& why, StepReport& report) {
-  // At rest only (a moving chaser brakes first). The straight path up the gradient must never
-  // get closer to obstacles than the start, and end at phi >= r_safe + kMargin.
-  constexpr double kMargin = 0.05, kStep = 0.02, kSpeed = 0.5;  // [m], [m], [m/s]
+  // At rest only (a moving chaser brakes first). The path (escapePath: it bends round corners
+  // where no straight line up the gradient is clear) ends at phi >= r_safe + kMargin and never
+  // gets closer to obstacles than the start; failing that, than plan_min_clearance.
+  constexpr double kMargin = 0.05, kSpeed = 0.5, kMinPiece = 0.5;  // [m], [m/s], [s]
   if (state.velocity.norm() > 1e-3) return false;
-  const mrpt::math::TPoint3D p0{state.position.x(), state.position.y(), state.position.z()};
-  Eigen::Vector3d g;
-  const double phi0 = collision_->distanceAndGradient(p0, &g);
-  if (!(g.norm() > 1e-9) || !(phi0 > 0)) return false;
-  g.normalize();
-  const double goal = opts_.preplanner.r_safe + kMargin;
-  double s = 0, phi = phi0;
-  for (; phi < goal; s += kStep) {
-    if (s > 2 * goal) return false;
-    const Eigen::Vector3d q = state.position + (s + kStep) * g;
-    phi = collision_->distance({q.x(), q.y(), q.z()});
-    if (phi < phi0 - 1e-6) return false;
+  const double phi0 = collision_->distance(toTPoint(state.position));
+  if (!(phi0 > 0)) return false;
+  EscapeSearch search;
+  search.goal = opts_.preplanner.r_safe + kMargin;
+  std::vector<Eigen::Vector3d> path;
+  for (const double level : {phi0, opts_.pipeline.plan_min_clearance}) {
+    if (level > phi0) continue;
+    search.level = level - 1e-6;
+    path = escapePath(*collision_, state.position, search);
+    if (path.size() >= 2) break;
   }
-  // Rest to rest: a quintic Bezier with its first and last three control points coincident.
-  const double T = std::max(1.0, 1.875 * s / kSpeed);
-  Eigen::Matrix3Xd cp(3, 6);
-  const Eigen::Vector3d x1 = state.position + s * g;
-  for (int i = 0; i < 6; ++i) cp.col(i) = i < 3 ? state.position : x1;
+  if (path.size() < 2) return false;
+  // Rest to rest along each straight piece: quintic Beziers with their first and last three
+  // control points coincident (C2 at the joints, where the chaser stops).
+  std::vector<double> knots{0.0};
+  std::vector<Eigen::Matrix3Xd> pieces;
+  double length = 0;
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const double len = (path[i + 1] - path[i]).norm();
+    length += len;
+    knots.push_back(knots.back() + std::max(kMinPiece, 1.875 * len / kSpeed));
+    Eigen::Matrix3Xd cp(3, 6);
+    for (int c = 0; c < 6; ++c) cp.col(c) = c < 3 ? path[i] : path[i + 1];
+    pieces.push_back(std::move(cp));
+  }
+  const double T = knots.back();
   ReferencePlan candidate =
-      ReferencePlan::smooth(now, PiecewisePolynomialTrajectory({0.0, T}, {cp}),
+      ReferencePlan::smooth(now, PiecewisePolynomialTrajectory(std::move(knots), std::move(pieces)),
                             YawProfile({0.0, T}, {state.yaw, state.yaw}),
                             YawProfile({0.0, T}, {state.pitch, state.pitch}));
-  if (candidate.minClearance(*collision_, now, opts_.pipeline.clearance_check_dt) < phi0 - 1e-6)
+  if (candidate.minClearance(*collision_, now, opts_.pipeline.clearance_check_dt) <
+      search.level - 1e-6)
     return false;
   plan_ = std::move(candidate);
   have_plan_ = true;
   report.fallback = StepReport::Fallback::kEscape;
   std::ostringstream os;
-  os << why << "; fallback: escape " << s << " m up the distance gradient to phi = " << phi << " m";
+  os << why << "; fallback: escape " << length << " m in " << path.size() - 1
+     << " straight piece(s) to phi = " << collision_->distance(toTPoint(path.back()))
+     << " m, never below " << std::max(search.level, 0.0) << " m";
   report.status = ReplanStatus::kPreplanFailed;
   report.message = os.str();
   if (logger_) logger_->logStr(mrpt::system::LVL_WARN, report.message + "\n");

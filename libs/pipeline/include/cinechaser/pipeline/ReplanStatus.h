@@ -21,7 +21,9 @@ const char* toString(ReplanStatus status);
 
 /// What the loop does instead of a new plan.
 /// kEscape: the chaser was at rest closer than r_safe to an obstacle (no graph edge may leave
-/// it); it moves straight up the distance gradient until phi >= r_safe + escape margin.
+/// it); it follows the shortest path, bent round corners where no straight one exists, on which
+/// phi never drops below its start value (failing that, below plan_min_clearance), until
+/// phi >= r_safe + escape margin.
 enum class ReplanFallback { kNone, kKeepLastPlan, kBrake, kHover, kEscape };
 
 /// Name of a fallback in lower snake case, e.g. "keep_last_plan".

@@ -1,0 +1,26 @@
+#pragma once
+// Escape from a start closer than r_safe to an obstacle (the pipeline's escape fallback).
+#include <cinechaser/world/Esdf.h>
+
+#include <Eigen/Core>
+#include <vector>
+
+namespace cinechaser {
+
+/// Bounds of the escape search.
+struct EscapeSearch {
+  double step = 0.05;   ///< [m] spacing of the 26-connected lattice around the start
+  double radius = 1.0;  ///< [m] the lattice spans this far from the start on every axis
+  double level = 0.0;   ///< [m] phi >= level along the whole path
+  double goal = 0.0;    ///< [m] the path ends at the first point with phi >= goal
+};
+
+/// Shortest path on the lattice from `start` to a point with phi >= goal on which phi >= level
+/// everywhere (every segment checked by segmentIsClear), then straightened: each vertex is
+/// joined to the farthest later one whose chord keeps phi >= level. The path may bend round
+/// corners where no straight line up the gradient exists. Empty when there is none within
+/// the radius, or when phi(start) < level.
+std::vector<Eigen::Vector3d> escapePath(const Esdf& esdf, const Eigen::Vector3d& start,
+                                        const EscapeSearch& search);
+
+}  // namespace cinechaser
