@@ -3,6 +3,7 @@
 #include <cinechaser/core/OrientedBox.h>
 #include <cinechaser/pipeline/ChasePipeline.h>
 #include <cinechaser/world/SegmentClearance.h>
+#include <cinechaser/world/Visibility.h>
 #include <mrpt/system/CTicTac.h>
 
 #include <algorithm>
@@ -13,6 +14,11 @@
 #include <stdexcept>
 
 namespace cinechaser {
+
+namespace {
+/// [m] an escape ends this far beyond r_safe, so that the next preplan may start there.
+constexpr double kEscapeMargin = 0.05;
+}  // namespace
 
 void ChaseOptions::load(const mrpt::config::CConfigFileBase& cfg) {
   loadOptionsStrict(pipeline, cfg, "pipeline");
@@ -312,6 +318,9 @@ void ChasePipeline::replan(Timestamp now, StepReport& report) {
     if (report.preplan->status == PreplanStatus::kHoldUnsafeStart &&
         escapeUnsafeStart(now, state, "preplan: " + pre_status, report))
       return;
+    if (report.preplan->status == PreplanStatus::kHoldNoPath && !report.preplan->budget_limited &&
+        escapeToView(now, state, "preplan: " + pre_status, report))
+      return;
     // A preplan whose budget ran out before any path is a replan over its time budget.
     engageFallback(now, state,
                    report.preplan->budget_limited ? ReplanStatus::kOverTimeBudget
@@ -423,22 +432,51 @@ bool ChasePipeline::extendFirstCorridor(SmootherInput& in, double T1, StepReport
 
 bool ChasePipeline::escapeUnsafeStart(Timestamp now, const ChaserState& state,
                                       const std::string& why, StepReport& report) {
-  // At rest only (a moving chaser brakes first). The path (escapePath: it bends round corners
-  // where no straight line up the gradient is clear) ends at phi >= r_safe + kMargin and never
-  // gets closer to obstacles than the start; failing that, than plan_min_clearance.
-  constexpr double kMargin = 0.05, kSpeed = 0.5, kMinPiece = 0.5;  // [m], [m/s], [s]
-  if (state.velocity.norm() > 1e-3) return false;
+  // The path (escapePath: it bends round corners where no straight line up the gradient is
+  // clear) ends at phi >= r_safe + kEscapeMargin and never gets closer to obstacles than the
+  // start; failing that, than plan_min_clearance.
   const double phi0 = collision_->distance(toTPoint(state.position));
-  if (!(phi0 > 0)) return false;
   EscapeSearch search;
-  search.goal = opts_.preplanner.r_safe + kMargin;
-  std::vector<Eigen::Vector3d> path;
+  search.goal = opts_.preplanner.r_safe + kEscapeMargin;
   for (const double level : {phi0, opts_.pipeline.plan_min_clearance}) {
     if (level > phi0) continue;
-    search.level = level - 1e-6;
-    path = escapePath(*collision_, state.position, search);
-    if (path.size() >= 2) break;
+    search.level = level;
+    if (escape(now, state, search, why, "out of r_safe", report)) return true;
   }
+  return false;
+}
+
+bool ChasePipeline::escapeToView(Timestamp now, const ChaserState& state, const std::string& why,
+                                 StepReport& report) {
+  // No graph path from v_0 (e.g. the chaser hovers round a corner from the target, every
+  // straight edge to a viewpoint cutting the corner): fly, with the clearance a graph edge keeps
+  // (or, from closer, the start's), to the nearest point at least r_safe + kEscapeMargin clear
+  // that sees the aim point from [d_l, d_u], within the viewpoints' altitude bounds.
+  constexpr double kStep = 0.1, kRadius = 3.0;  // [m] a coarser, wider lattice than out of r_safe
+  const PreplanOptions& po = opts_.preplanner;
+  const mrpt::math::TPoint3D aim = aimAt(now);
+  const Eigen::Vector3d a = toEigen(aim);
+  EscapeSearch search;
+  search.step = kStep;
+  search.radius = kRadius;
+  search.goal = po.r_safe + kEscapeMargin;
+  search.level = std::min(po.r_safe, collision_->distance(toTPoint(state.position)));
+  search.accept = [&](const Eigen::Vector3d& q) {
+    const double d = (q - a).norm();
+    return d >= po.d_l && d <= po.d_u && q.z() >= po.min_altitude && q.z() <= po.max_altitude &&
+           visibility(*visibility_, toTPoint(q), aim) > po.visibility_threshold;
+  };
+  return escape(now, state, search, why, "to a view of the target", report);
+}
+
+bool ChasePipeline::escape(Timestamp now, const ChaserState& state, EscapeSearch search,
+                           const std::string& why, const char* goal, StepReport& report) {
+  // At rest only (a moving chaser brakes first).
+  constexpr double kSpeed = 0.5, kMinPiece = 0.5;  // [m/s], [s]
+  if (state.velocity.norm() > 1e-3 || !(collision_->distance(toTPoint(state.position)) > 0))
+    return false;
+  search.level -= 1e-6;
+  const std::vector<Eigen::Vector3d> path = escapePath(*collision_, state.position, search);
   if (path.size() < 2) return false;
   // Rest to rest along each straight piece: quintic Beziers with their first and last three
   // control points coincident (C2 at the joints, where the chaser stops).
@@ -465,7 +503,7 @@ bool ChasePipeline::escapeUnsafeStart(Timestamp now, const ChaserState& state,
   have_plan_ = true;
   report.fallback = StepReport::Fallback::kEscape;
   std::ostringstream os;
-  os << why << "; fallback: escape " << length << " m in " << path.size() - 1
+  os << why << "; fallback: escape " << goal << ", " << length << " m in " << path.size() - 1
      << " straight piece(s) to phi = " << collision_->distance(toTPoint(path.back()))
      << " m, never below " << std::max(search.level, 0.0) << " m";
   report.status = ReplanStatus::kPreplanFailed;

@@ -16,7 +16,10 @@ std::vector<Eigen::Vector3d> escapePath(const Esdf& esdf, const Eigen::Vector3d&
   auto phiAt = [&](const Eigen::Vector3d& q) { return esdf.distance({q.x(), q.y(), q.z()}); };
   const double phi0 = phiAt(start);
   if (!(search.step > 0) || !(search.radius >= search.step) || !(phi0 >= search.level)) return {};
-  if (phi0 >= search.goal) return {start};
+  auto isGoal = [&](const Eigen::Vector3d& q, double phi) {
+    return phi >= search.goal && (!search.accept || search.accept(q));
+  };
+  if (isGoal(start, phi0)) return {start};
   const int R = static_cast<int>(std::ceil(search.radius / search.step));
   const int W = 2 * R + 1;
   const auto cells = static_cast<std::size_t>(W) * W * W;
@@ -41,13 +44,13 @@ std::vector<Eigen::Vector3d> escapePath(const Esdf& esdf, const Eigen::Vector3d&
     const auto [c, n] = open.top();
     open.pop();
     if (c > cost[n]) continue;
-    if (phi[n] >= search.goal) {
+    const Eigen::Vector3d a = point(n);
+    if (isGoal(a, phi[n])) {
       reached = n;
       break;
     }
     const int i = static_cast<int>(n % W) - R, j = static_cast<int>((n / W) % W) - R,
               k = static_cast<int>(n / (static_cast<std::size_t>(W) * W)) - R;
-    const Eigen::Vector3d a = point(n);
     for (int dk = -1; dk <= 1; ++dk)
       for (int dj = -1; dj <= 1; ++dj)
         for (int di = -1; di <= 1; ++di) {

@@ -16,6 +16,8 @@
 
 namespace cinechaser {
 
+struct EscapeSearch;  // the escape fallback's search (pipeline src)
+
 /// All options of the chase, one struct per stage, each with its own INI section.
 struct ChaseOptions {
   PipelineOptions pipeline;      ///< [pipeline]
@@ -115,6 +117,10 @@ class ChasePipeline {
                       const std::string& why, StepReport& report);
   bool escapeUnsafeStart(Timestamp now, const ChaserState& state, const std::string& why,
                          StepReport& report);
+  bool escapeToView(Timestamp now, const ChaserState& state, const std::string& why,
+                    StepReport& report);
+  bool escape(Timestamp now, const ChaserState& state, EscapeSearch search, const std::string& why,
+              const char* goal, StepReport& report);
   mrpt::math::TPoint3D aimAt(Timestamp t) const;
   void advanceViaPointsAfterJump(const mrpt::math::TPoint3D& from, const mrpt::math::TPoint3D& to);
 

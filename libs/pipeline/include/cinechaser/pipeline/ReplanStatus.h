@@ -21,9 +21,9 @@ const char* toString(ReplanStatus status);
 
 /// What the loop does instead of a new plan.
 /// kEscape: the chaser was at rest closer than r_safe to an obstacle (no graph edge may leave
-/// it); it follows the shortest path, bent round corners where no straight one exists, on which
-/// phi never drops below its start value (failing that, below plan_min_clearance), until
-/// phi >= r_safe + escape margin.
+/// it), or at rest with no graph path; it follows the shortest path, bent round corners where no
+/// straight one exists, that keeps its clearance, to phi >= r_safe + escape margin (and, with no
+/// graph path, to a point that sees the target from [d_l, d_u]).
 enum class ReplanFallback { kNone, kKeepLastPlan, kBrake, kHover, kEscape };
 
 /// Name of a fallback in lower snake case, e.g. "keep_last_plan".
