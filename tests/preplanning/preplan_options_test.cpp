@@ -36,6 +36,7 @@ TEST(PreplanOptions, BudgetIsAutoOrSecondsAndSearchAChoice) {
   a.time_budget = 0.025;
   a.work_budget = 5000;
   a.search = PreplanOptions::Search::kExhaustive;
+  a.motion = PreplanOptions::MotionTerm::kLateral;
   mrpt::config::CConfigFileMemory saved;
   a.saveToConfigFile(saved, "preplanner");
   std::string text;
@@ -47,6 +48,7 @@ TEST(PreplanOptions, BudgetIsAutoOrSecondsAndSearchAChoice) {
   EXPECT_DOUBLE_EQ(b.budgetSeconds(0.1), 0.025);
   EXPECT_EQ(b.work_budget, 5000);
   EXPECT_EQ(b.search, PreplanOptions::Search::kExhaustive);
+  EXPECT_EQ(b.motion, PreplanOptions::MotionTerm::kLateral);
   mrpt::config::CConfigFileMemory ini("[preplanner]\ntime_budget = auto\n");
   PreplanOptions c;
   loadOptionsStrict(c, ini, "preplanner");
@@ -107,6 +109,8 @@ TEST(PreplanOptions, ValidatorNamesTheBrokenRule) {
   expectRejected("[preplanner]\nresolution = 0\n", "resolution");
   expectRejected("[preplanner]\nrelaxed_d_u = 3\n", "relaxed_d_u");
   expectRejected("[preplanner]\nw_vv = 3\n", "w_vv");  // unknown key
+  expectRejected("[preplanner]\nmotion = sideways\n",
+                 "motion = sideways: must be one of relative | lateral");
   expectRejected("[preplanner]\nsearch = astar\n",
                  "search = astar: must be one of bounded | exhaustive");
   expectRejected("[preplanner]\ntime_budget = soon\n",

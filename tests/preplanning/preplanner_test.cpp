@@ -231,7 +231,12 @@ struct Reference {
     if (o.cost == PreplanOptions::CostVariant::kFootage) {
       if (!framed(k, a, b)) return INFINITY;
       const V3 t0 = k == 1 ? e(*in.target_start) : e(in.targets[k - 2]);
-      tracking += o.w_m * o.w_v * ((b - a) - (e(in.targets[k - 1]) - t0)).squaredNorm();
+      const V3 rel = (b - a) - (e(in.targets[k - 1]) - t0);
+      if (o.motion == PreplanOptions::MotionTerm::kLateral)  // |rel x u|^2, u along the sight line
+        tracking += o.w_m * o.w_v *
+                    rel.cross(((a + b) - (e(in.targets[k - 1]) + t0)).normalized()).squaredNorm();
+      else
+        tracking += o.w_m * o.w_v * rel.squaredNorm();
       if (!in.recovering && k - 1 < static_cast<int>(in.previous.size()) && in.previous[k - 1])
         tracking += o.w_c * (b - e(*in.previous[k - 1])).squaredNorm();
       if (in.recovering) {
@@ -296,8 +301,8 @@ bool lessV(const V3& a, const V3& b) {
   return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
 }
 
-/// Cost variant, and for footage whether the chaser is recovering the framing.
-using BruteForceCase = std::tuple<PreplanOptions::CostVariant, bool>;
+/// Cost variant, for footage whether the chaser is recovering the framing, and the motion term.
+using BruteForceCase = std::tuple<PreplanOptions::CostVariant, bool, PreplanOptions::MotionTerm>;
 class BruteForce : public ::testing::TestWithParam<BruteForceCase> {};
 
 TEST_P(BruteForce, OptimumEqualsEnumerationOfAllPaths) {
@@ -307,6 +312,7 @@ TEST_P(BruteForce, OptimumEqualsEnumerationOfAllPaths) {
   in.chaser = {4.0, 5.6, 2.0};
   PreplanOptions o;
   o.cost = std::get<0>(GetParam());
+  o.motion = std::get<2>(GetParam());
   CameraOptions camera;
   camera.pitch_down = 25.0 * M_PI / 180;  // window 0..50 deg with the 5 deg margin
   if (o.cost == PreplanOptions::CostVariant::kFootage) {
@@ -400,10 +406,16 @@ TEST_P(BruteForce, OptimumEqualsEnumerationOfAllPaths) {
 
 INSTANTIATE_TEST_SUITE_P(
     Variants, BruteForce,
-    ::testing::Values(BruteForceCase{PreplanOptions::CostVariant::kPaper, false},
-                      BruteForceCase{PreplanOptions::CostVariant::kReferenceCode, false},
-                      BruteForceCase{PreplanOptions::CostVariant::kFootage, false},
-                      BruteForceCase{PreplanOptions::CostVariant::kFootage, true}));
+    ::testing::Values(BruteForceCase{PreplanOptions::CostVariant::kPaper, false,
+                                     PreplanOptions::MotionTerm::kRelative},
+                      BruteForceCase{PreplanOptions::CostVariant::kReferenceCode, false,
+                                     PreplanOptions::MotionTerm::kRelative},
+                      BruteForceCase{PreplanOptions::CostVariant::kFootage, false,
+                                     PreplanOptions::MotionTerm::kRelative},
+                      BruteForceCase{PreplanOptions::CostVariant::kFootage, true,
+                                     PreplanOptions::MotionTerm::kRelative},
+                      BruteForceCase{PreplanOptions::CostVariant::kFootage, false,
+                                     PreplanOptions::MotionTerm::kLateral}));
 
 TEST(Preplanner, ReferenceVariantChangesTheCostAsSpecified) {
   const World& w = streetWorld();

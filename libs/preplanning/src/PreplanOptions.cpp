@@ -11,11 +11,14 @@ namespace {
 using CostVariant = PreplanOptions::CostVariant;
 using PsiIntegration = PreplanOptions::PsiIntegration;
 using Search = PreplanOptions::Search;
+using MotionTerm = PreplanOptions::MotionTerm;
 const ChoiceNames<CostVariant> kCostVariantNames = {{CostVariant::kPaper, "paper"},
                                                     {CostVariant::kReferenceCode, "reference_code"},
                                                     {CostVariant::kFootage, "footage"}};
 const ChoiceNames<PsiIntegration> kPsiIntegrationNames = {{PsiIntegration::kField, "field"},
                                                           {PsiIntegration::kExact, "exact"}};
+const ChoiceNames<MotionTerm> kMotionTermNames = {{MotionTerm::kRelative, "relative"},
+                                                  {MotionTerm::kLateral, "lateral"}};
 const ChoiceNames<Search> kSearchNames = {{Search::kBounded, "bounded"},
                                           {Search::kExhaustive, "exhaustive"}};
 constexpr const char* kAutoWord = "auto";
@@ -37,6 +40,10 @@ const char* toString(PreplanOptions::CostVariant variant) {
 
 const char* toString(PreplanOptions::PsiIntegration integration) {
   return choiceName(integration, kPsiIntegrationNames);
+}
+
+const char* toString(PreplanOptions::MotionTerm motion) {
+  return choiceName(motion, kMotionTermNames);
 }
 
 const char* toString(PreplanOptions::Search search) { return choiceName(search, kSearchNames); }
@@ -62,6 +69,7 @@ void PreplanOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& cfg
   MRPT_LOAD_CONFIG_VAR(w_c, double, cfg, section);
   MRPT_LOAD_CONFIG_VAR(w_recovery, double, cfg, section);
   MRPT_LOAD_CONFIG_VAR(w_m, double, cfg, section);
+  loadChoice(cfg, section, "motion", motion, kMotionTermNames);
   loadChoice(cfg, section, "psi_integration", psi_integration, kPsiIntegrationNames);
   MRPT_LOAD_CONFIG_VAR(quadrature_points, int, cfg, section);
   MRPT_LOAD_CONFIG_VAR(prune_by_bounds, bool, cfg, section);
@@ -101,6 +109,7 @@ void PreplanOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
   MRPT_SAVE_CONFIG_VAR_COMMENT(w_m,
                                "[1/m^2] footage: weight (times w_v) of the step relative to the "
                                "target's");
+  saveChoice(c, s, "motion", motion, kMotionTermNames, choiceList(kMotionTermNames));
   saveChoice(c, s, "psi_integration", psi_integration, kPsiIntegrationNames,
              choiceList(kPsiIntegrationNames));
   MRPT_SAVE_CONFIG_VAR_COMMENT(quadrature_points,

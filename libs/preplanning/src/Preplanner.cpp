@@ -804,11 +804,17 @@ class Planner {
   }
 
   /// Footage motion term of edge (a at t_{k-1}) -> (b at t_k): the chaser's step relative to
-  /// the aim point's, w_m w_v ||(b - a) - (x^_{p,k} - x^_{p,k-1})||^2 (non-negative: the
-  /// search's lower bounds still hold).
+  /// the aim point's, r = (b - a) - (x^_{p,k} - x^_{p,k-1}), w_m w_v ||r||^2; with motion =
+  /// lateral only its part across the line of sight at the edge's middle (non-negative either
+  /// way: the search's lower bounds still hold).
   void motionTerm(int k, const Eigen::Vector3d& a, const Eigen::Vector3d& b, PreplanEdge& e) const {
     if (!(w_m_ > 0)) return;
-    e.motion = w_m_ * ((b - a) - (targets_[k] - targets_[k - 1])).squaredNorm();
+    Eigen::Vector3d r = (b - a) - (targets_[k] - targets_[k - 1]);
+    if (o_.motion == PreplanOptions::MotionTerm::kLateral) {
+      const Eigen::Vector3d los = (a + b) - (targets_[k] + targets_[k - 1]);
+      if (los.squaredNorm() > 0) r -= r.dot(los) / los.squaredNorm() * los;
+    }
+    e.motion = w_m_ * r.squaredNorm();
     e.cost += e.motion;
   }
 

@@ -12,6 +12,8 @@ class PreplanOptions : public StageOptions {
   enum class CostVariant { kPaper, kReferenceCode, kFootage };
   /// How c_v integrates psi along an edge (INI: field | exact).
   enum class PsiIntegration { kField, kExact };
+  /// What the footage motion term charges (INI `motion`: relative | lateral).
+  enum class MotionTerm { kRelative, kLateral };
   /// Search of the layered graph (INI `search`: bounded | exhaustive).
   enum class Search { kBounded, kExhaustive };
   /// time_budget value meaning "the caller's default" (INI `auto`): the pipeline gives half its
@@ -43,6 +45,9 @@ class PreplanOptions : public StageOptions {
   double w_m = 0.0;  ///< [1/m^2] footage: weight of the motion term w_m w_v ||(v_k - v_{k-1}) -
                      ///< (x^_{p,k} - x^_{p,k-1})||^2 (the chaser's step relative to the target's,
                      ///< scaled with w_v so that it keeps its balance with the visibility term)
+  MotionTerm motion = MotionTerm::kRelative;  ///< relative: the whole relative step; lateral:
+                                              ///< only its part across the line of sight (the
+                                              ///< swing around the target)
   double w_recovery =
       20.0;  ///< [1/rad^2] footage, recovering: weight of the framing term w_r (e_k)^2, e_k the
              ///< depression of x^_{p,k} from v_k minus the desired one
@@ -82,6 +87,8 @@ class PreplanOptions : public StageOptions {
 
 /// INI spelling of a cost variant: "paper", "reference_code" or "footage".
 const char* toString(PreplanOptions::CostVariant variant);
+/// INI spelling of a motion term: "relative" or "lateral".
+const char* toString(PreplanOptions::MotionTerm motion);
 /// INI spelling of a psi integration: "field" or "exact".
 const char* toString(PreplanOptions::PsiIntegration integration);
 /// INI spelling of a search: "bounded" or "exhaustive".
