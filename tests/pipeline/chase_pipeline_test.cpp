@@ -245,6 +245,29 @@ TEST(ChaseFraming, EverySampleOfAPlanKeepsTheForecastAimPointInTheImage) {
   }
 }
 
+// A target that stops at the via-point (6, 0, 0.3) for 4 s, as the Table I targets do at theirs,
+// moving at 0.75 m/s (run D) along +x before and after.
+mrpt::math::TPoint3D stoppingTarget(double t) {
+  constexpr double kSpeed = 0.75, kStop = 6.0 / kSpeed, kPause = 4.0;  // [m/s], [s], [s]
+  const double moving = t < kStop ? t : std::max(kStop, t - kPause);
+  return {kSpeed * moving, 0.0, 0.3};
+}
+
+TEST(ChaseFraming, EverySampleOfAPlanKeepsItsAimPointInTheImageWhenTheTargetStops) {
+  // The plans made against the forecast (not recovering) keep it in the image at every sample
+  // also round a stop, where the forecast and the target part.
+  ChasePipeline p(world().esdf, world().esdf, {{6, 0, 0.3}, {15, 0, 0.3}}, testOptions());
+  std::size_t plans = 0, samples = 0;
+  int bad = 0;
+  runFramed(p, 20.0, stoppingTarget, [&](Timestamp now, const StepReport& r) {
+    if (!r.adopted || r.recovering || r.preplan->status != PreplanStatus::kOptimal) return;
+    ++plans;
+    bad += framingViolations(p, now, r, samples);
+  });
+  EXPECT_GE(plans, 60u);
+  EXPECT_EQ(bad, 0) << "of " << samples << " samples";
+}
+
 // The target heads for the via-point at +x, then at t = kSwerve turns back and runs under the
 // chaser at 2.5 m/s: the forecast (towards the via-point) is wrong and the aim point leaves the
 // image.
