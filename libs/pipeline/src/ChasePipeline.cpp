@@ -456,6 +456,12 @@ bool ChasePipeline::escapeToView(Timestamp now, const ChaserState& state, const 
   const PreplanOptions& po = opts_.preplanner;
   const mrpt::math::TPoint3D aim = aimAt(now);
   const Eigen::Vector3d a = toEigen(aim);
+  // No point of the lattice's box inside the altitude bounds can be within d_u of the aim point:
+  // the search cannot succeed (e.g. the target is far away or far above).
+  Eigen::Vector3d lo = state.position.array() - kRadius, hi = state.position.array() + kRadius;
+  lo.z() = std::max(lo.z(), po.min_altitude);
+  hi.z() = std::min(hi.z(), po.max_altitude);
+  if (!(lo.z() <= hi.z()) || (a.cwiseMax(lo).cwiseMin(hi) - a).norm() > po.d_u) return false;
   EscapeSearch search;
   search.step = kStep;
   search.radius = kRadius;

@@ -39,11 +39,12 @@ std::vector<Eigen::Vector3d> escapePath(const Esdf& esdf, const Eigen::Vector3d&
   cost[origin] = 0;
   phi[origin] = phi0;
   open.push({0.0, origin});
-  std::size_t reached = cells;
-  while (!open.empty()) {
+  std::size_t reached = cells, expanded = 0;
+  while (!open.empty() && expanded < search.max_expansions) {
     const auto [c, n] = open.top();
     open.pop();
     if (c > cost[n]) continue;
+    ++expanded;
     const Eigen::Vector3d a = point(n);
     if (isGoal(a, phi[n])) {
       reached = n;

@@ -14,6 +14,7 @@ struct EscapeSearch {
   double radius = 1.0;  ///< [m] the lattice spans this far from the start on every axis
   double level = 0.0;   ///< [m] phi >= level along the whole path
   double goal = 0.0;    ///< [m] the path ends at the first point with phi >= goal
+  std::size_t max_expansions = 20000;  ///< the search gives up after this many lattice nodes
   /// If set, the end point must also pass this test (e.g. it sees the target).
   std::function<bool(const Eigen::Vector3d&)> accept;
 };
@@ -22,7 +23,7 @@ struct EscapeSearch {
 /// which phi >= level everywhere (every segment checked by segmentIsClear), then straightened:
 /// each vertex is joined to the farthest later one whose chord keeps phi >= level. The path
 /// may bend round corners where no straight line up the gradient exists. Empty when there is
-/// none within the radius, or when phi(start) < level.
+/// none within the radius or max_expansions, or when phi(start) < level.
 std::vector<Eigen::Vector3d> escapePath(const Esdf& esdf, const Eigen::Vector3d& start,
                                         const EscapeSearch& search);
 
