@@ -1,6 +1,9 @@
+#include "EscapePath.h"
+
 #include <cinechaser/core/OrientedBox.h>
 #include <cinechaser/pipeline/ChasePipeline.h>
 #include <cinechaser/world/SegmentClearance.h>
+#include <cinechaser/world/Visibility.h>
 #include <mrpt/system/CTicTac.h>
 
 #include <algorithm>
@@ -11,6 +14,11 @@
 #include <stdexcept>
 
 namespace cinechaser {
+
+namespace {
+/// [m] an escape ends this far beyond r_safe, so that the next preplan may start there.
+constexpr double kEscapeMargin = 0.05;
+}  // namespace
 
 void ChaseOptions::load(const mrpt::config::CConfigFileBase& cfg) {
   loadOptionsStrict(pipeline, cfg, "pipeline");
@@ -310,6 +318,9 @@ void ChasePipeline::replan(Timestamp now, StepReport& report) {
     if (report.preplan->status == PreplanStatus::kHoldUnsafeStart &&
         escapeUnsafeStart(now, state, "preplan: " + pre_status, report))
       return;
+    if (report.preplan->status == PreplanStatus::kHoldNoPath && !report.preplan->budget_limited &&
+        escapeToView(now, state, "preplan: " + pre_status, report))
+      return;
     // A preplan whose budget ran out before any path is a replan over its time budget.
     engageFallback(now, state,
                    report.preplan->budget_limited ? ReplanStatus::kOverTimeBudget
@@ -421,39 +432,86 @@ bool ChasePipeline::extendFirstCorridor(SmootherInput& in, double T1, StepReport
 
 bool ChasePipeline::escapeUnsafeStart(Timestamp now, const ChaserState& state,
                                       const std::string& why, StepReport& report) {
-  // At rest only (a moving chaser brakes first). The straight path up the gradient must never
-  // get closer to obstacles than the start, and end at phi >= r_safe + kMargin.
-  constexpr double kMargin = 0.05, kStep = 0.02, kSpeed = 0.5;  // [m], [m], [m/s]
-  if (state.velocity.norm() > 1e-3) return false;
-  const mrpt::math::TPoint3D p0{state.position.x(), state.position.y(), state.position.z()};
-  Eigen::Vector3d g;
-  const double phi0 = collision_->distanceAndGradient(p0, &g);
-  if (!(g.norm() > 1e-9) || !(phi0 > 0)) return false;
-  g.normalize();
-  const double goal = opts_.preplanner.r_safe + kMargin;
-  double s = 0, phi = phi0;
-  for (; phi < goal; s += kStep) {
-    if (s > 2 * goal) return false;
-    const Eigen::Vector3d q = state.position + (s + kStep) * g;
-    phi = collision_->distance({q.x(), q.y(), q.z()});
-    if (phi < phi0 - 1e-6) return false;
+  // The path (escapePath: it bends round corners where no straight line up the gradient is
+  // clear) ends at phi >= r_safe + kEscapeMargin and never gets closer to obstacles than the
+  // start; failing that, than plan_min_clearance.
+  const double phi0 = collision_->distance(toTPoint(state.position));
+  EscapeSearch search;
+  search.goal = opts_.preplanner.r_safe + kEscapeMargin;
+  for (const double level : {phi0, opts_.pipeline.plan_min_clearance}) {
+    if (level > phi0) continue;
+    search.level = level;
+    if (escape(now, state, search, why, "out of r_safe", report)) return true;
   }
-  // Rest to rest: a quintic Bezier with its first and last three control points coincident.
-  const double T = std::max(1.0, 1.875 * s / kSpeed);
-  Eigen::Matrix3Xd cp(3, 6);
-  const Eigen::Vector3d x1 = state.position + s * g;
-  for (int i = 0; i < 6; ++i) cp.col(i) = i < 3 ? state.position : x1;
+  return false;
+}
+
+bool ChasePipeline::escapeToView(Timestamp now, const ChaserState& state, const std::string& why,
+                                 StepReport& report) {
+  // No graph path from v_0 (e.g. the chaser hovers round a corner from the target, every
+  // straight edge to a viewpoint cutting the corner): fly, with the clearance a graph edge keeps
+  // (or, from closer, the start's), to the nearest point at least r_safe + kEscapeMargin clear
+  // that sees the aim point from [d_l, d_u], within the viewpoints' altitude bounds.
+  constexpr double kStep = 0.1, kRadius = 3.0;  // [m] a coarser, wider lattice than out of r_safe
+  const PreplanOptions& po = opts_.preplanner;
+  const mrpt::math::TPoint3D aim = aimAt(now);
+  const Eigen::Vector3d a = toEigen(aim);
+  // No point of the lattice's box inside the altitude bounds can be within d_u of the aim point:
+  // the search cannot succeed (e.g. the target is far away or far above).
+  Eigen::Vector3d lo = state.position.array() - kRadius, hi = state.position.array() + kRadius;
+  lo.z() = std::max(lo.z(), po.min_altitude);
+  hi.z() = std::min(hi.z(), po.max_altitude);
+  if (!(lo.z() <= hi.z()) || (a.cwiseMax(lo).cwiseMin(hi) - a).norm() > po.d_u) return false;
+  EscapeSearch search;
+  search.step = kStep;
+  search.radius = kRadius;
+  search.goal = po.r_safe + kEscapeMargin;
+  search.level = std::min(po.r_safe, collision_->distance(toTPoint(state.position)));
+  search.accept = [&](const Eigen::Vector3d& q) {
+    const double d = (q - a).norm();
+    return d >= po.d_l && d <= po.d_u && q.z() >= po.min_altitude && q.z() <= po.max_altitude &&
+           visibility(*visibility_, toTPoint(q), aim) > po.visibility_threshold;
+  };
+  return escape(now, state, search, why, "to a view of the target", report);
+}
+
+bool ChasePipeline::escape(Timestamp now, const ChaserState& state, EscapeSearch search,
+                           const std::string& why, const char* goal, StepReport& report) {
+  // At rest only (a moving chaser brakes first).
+  constexpr double kSpeed = 0.5, kMinPiece = 0.5;  // [m/s], [s]
+  if (state.velocity.norm() > 1e-3 || !(collision_->distance(toTPoint(state.position)) > 0))
+    return false;
+  search.level -= 1e-6;
+  const std::vector<Eigen::Vector3d> path = escapePath(*collision_, state.position, search);
+  if (path.size() < 2) return false;
+  // Rest to rest along each straight piece: quintic Beziers with their first and last three
+  // control points coincident (C2 at the joints, where the chaser stops).
+  std::vector<double> knots{0.0};
+  std::vector<Eigen::Matrix3Xd> pieces;
+  double length = 0;
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const double len = (path[i + 1] - path[i]).norm();
+    length += len;
+    knots.push_back(knots.back() + std::max(kMinPiece, 1.875 * len / kSpeed));
+    Eigen::Matrix3Xd cp(3, 6);
+    for (int c = 0; c < 6; ++c) cp.col(c) = c < 3 ? path[i] : path[i + 1];
+    pieces.push_back(std::move(cp));
+  }
+  const double T = knots.back();
   ReferencePlan candidate =
-      ReferencePlan::smooth(now, PiecewisePolynomialTrajectory({0.0, T}, {cp}),
+      ReferencePlan::smooth(now, PiecewisePolynomialTrajectory(std::move(knots), std::move(pieces)),
                             YawProfile({0.0, T}, {state.yaw, state.yaw}),
                             YawProfile({0.0, T}, {state.pitch, state.pitch}));
-  if (candidate.minClearance(*collision_, now, opts_.pipeline.clearance_check_dt) < phi0 - 1e-6)
+  if (candidate.minClearance(*collision_, now, opts_.pipeline.clearance_check_dt) <
+      search.level - 1e-6)
     return false;
   plan_ = std::move(candidate);
   have_plan_ = true;
   report.fallback = StepReport::Fallback::kEscape;
   std::ostringstream os;
-  os << why << "; fallback: escape " << s << " m up the distance gradient to phi = " << phi << " m";
+  os << why << "; fallback: escape " << goal << ", " << length << " m in " << path.size() - 1
+     << " straight piece(s) to phi = " << collision_->distance(toTPoint(path.back()))
+     << " m, never below " << std::max(search.level, 0.0) << " m";
   report.status = ReplanStatus::kPreplanFailed;
   report.message = os.str();
   if (logger_) logger_->logStr(mrpt::system::LVL_WARN, report.message + "\n");
