@@ -2,6 +2,8 @@
 #include <cinechaser/world/Visibility.h>
 #include <gtest/gtest.h>
 
+#include <opencv2/imgproc.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -244,6 +246,46 @@ TEST_P(OnboardViewTest, OverlaysMarkABlockedLineOfSight) {
           .image.at<cv::Vec3b>(0, 0);
   EXPECT_NE(free_corner, blocked_corner);
   EXPECT_EQ(blocked_corner, cv::Vec3b(200, 0, 200));  // the magenta frame
+}
+
+// The time is stamped from glyphs rendered once; it must look as cv::putText draws it (an
+// outline of thickness 3 in black under the white text, anti-aliased) at the same place.
+TEST_P(OnboardViewTest, OverlayTextLooksAsOpenCvDrawsIt) {
+  const auto& w = wallWorld();
+  const RenderWorld rw(w.visibility, w.visibility_grid, groundHeight(w.collision_grid));
+  const CameraOptions cam = camera90x60(13);
+  for (const double t : {3.25, 1234.5}) {
+    RunSample s = sampleAt({0, 0, 2}, 0, {-6, 0, 0.4});  // the target behind: no box
+    s.t = t;
+    OnboardViewOptions view = plainView(320, 240);
+    const cv::Mat plain =
+        renderOnboardView(rw.world, s, cameraPoseAt(mounted(s, cam)), cam, view).image;
+    view.overlays = true;
+    view.guide = FramingGuide::kOff;
+    const cv::Mat stamped =
+        renderOnboardView(rw.world, s, cameraPoseAt(mounted(s, cam)), cam, view).image;
+    // What the overlay draws: the time at the top left, its size from the image height.
+    cv::Mat drawn = plain.clone();
+    const double scale = 0.4;
+    const cv::Point org(6, static_cast<int>(6 + 28 * scale));
+    char text[32];
+    std::snprintf(text, sizeof text, "t = %.1f s", t);
+    cv::putText(drawn, text, org, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(0, 0, 0), 3,
+                cv::LINE_AA);
+    cv::putText(drawn, text, org, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(255, 255, 255), 1,
+                cv::LINE_AA);
+    cv::Mat changed, off_by;
+    cv::cvtColor(cv::abs(drawn - plain) + cv::abs(plain - drawn), changed, cv::COLOR_BGR2GRAY);
+    cv::Mat diff = cv::abs(stamped - drawn) + cv::abs(drawn - stamped);
+    cv::cvtColor(diff, off_by, cv::COLOR_BGR2GRAY);
+    const int text_pixels = cv::countNonZero(changed > 0);
+    ASSERT_GT(text_pixels, 150) << text;
+    // Glyphs at integer pen positions: edges differ by part of a pixel's coverage (the blue
+    // channel's difference summed over the image is 11.5 a text pixel; with the text drawn one
+    // pixel to the side it is 117).
+    EXPECT_LE(cv::countNonZero(off_by > 96), text_pixels / 20) << text;
+    EXPECT_LE(cv::mean(diff)[0] * diff.total(), 24.0 * text_pixels) << text;
+  }
 }
 
 TEST_P(OnboardViewTest, ThreadCountDoesNotChangeTheFrame) {

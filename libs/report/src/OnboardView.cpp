@@ -6,9 +6,12 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -164,10 +167,85 @@ double traceField(const Esdf& field, const CellLookup& cells, const TPoint3D& o,
   return kInf;
 }
 
+// Anti-aliased text in OpenCV's Hershey simplex font, drawn from coverage masks of its glyphs
+// rendered once per size (cv::putText at each frame costs more than the rest of the overlays).
+// Each mask is the glyph drawn by cv::putText alone, in white on black, at an integer pen
+// position; the text is stamped glyph by glyph with the pen advanced by each glyph's width.
+class GlyphStamps {
+ public:
+  GlyphStamps(double scale, int thickness) : scale_(scale), thickness_(thickness) {
+    int baseline = 0;
+    const cv::Size box =
+        cv::getTextSize("Hg", cv::FONT_HERSHEY_SIMPLEX, scale, thickness, &baseline);
+    pad_ = 2 + thickness;
+    ascent_ = box.height;
+    height_ = box.height + baseline + 2 * pad_;
+  }
+  // Blends `colour` into `img` by the coverage of `text` with its pen starting at `org` (the
+  // left end of its baseline, as for cv::putText).
+  void draw(cv::Mat& img, const std::string& text, cv::Point org, const cv::Scalar& colour) {
+    double pen = org.x;
+    const cv::Vec3f c(static_cast<float>(colour[0]), static_cast<float>(colour[1]),
+                      static_cast<float>(colour[2]));
+    for (const char ch : text) {
+      const Glyph& g = glyph(ch);
+      const cv::Point at(static_cast<int>(std::lround(pen)) - pad_, org.y - ascent_ - pad_);
+      const cv::Rect dst = cv::Rect(at, g.coverage.size()) & cv::Rect(0, 0, img.cols, img.rows);
+      for (int y = dst.y; y < dst.br().y; ++y) {
+        const std::uint8_t* a = g.coverage.ptr<std::uint8_t>(y - at.y) + (dst.x - at.x);
+        auto* p = img.ptr<cv::Vec3b>(y) + dst.x;
+        for (int x = 0; x < dst.width; ++x) {
+          if (a[x] == 0) continue;
+          const float s = a[x] * (1.0f / 255);
+          for (int k = 0; k < 3; ++k)
+            p[x][k] = static_cast<std::uint8_t>(p[x][k] + (c[k] - p[x][k]) * s + 0.5f);
+        }
+      }
+      pen += g.advance;
+    }
+  }
+
+ private:
+  struct Glyph {
+    cv::Mat coverage;  // CV_8U
+    double advance = 0;
+    bool ready = false;
+  };
+  const Glyph& glyph(char ch) {
+    Glyph& g = glyphs_[static_cast<unsigned char>(ch)];
+    if (!g.ready) {
+      const std::string one(1, ch);
+      // The pen's advance: putText moves it by the glyph's width in font units times the scale.
+      g.advance = cv::getTextSize(one, cv::FONT_HERSHEY_SIMPLEX, 1.0, 0, nullptr).width * scale_;
+      g.coverage =
+          cv::Mat::zeros(height_, static_cast<int>(std::ceil(g.advance)) + 2 * pad_, CV_8U);
+      cv::putText(g.coverage, one, {pad_, pad_ + ascent_}, cv::FONT_HERSHEY_SIMPLEX, scale_,
+                  cv::Scalar(255), thickness_, cv::LINE_AA);
+      g.ready = true;
+    }
+    return g;
+  }
+  double scale_;
+  int thickness_, pad_ = 0, ascent_ = 0, height_ = 0;
+  std::array<Glyph, 256> glyphs_;
+};
+
+// Text in `colour` outlined in black, as cv::putText would draw it twice (thickness 3, then 1).
 void outlinedText(cv::Mat& img, const std::string& s, cv::Point org, double scale,
                   const cv::Scalar& colour) {
-  cv::putText(img, s, org, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
-  cv::putText(img, s, org, cv::FONT_HERSHEY_SIMPLEX, scale, colour, 1, cv::LINE_AA);
+  struct Stamps {
+    double scale;
+    GlyphStamps outline, fill;
+  };
+  thread_local std::vector<std::unique_ptr<Stamps>> cache;  // per text size
+  auto it =
+      std::find_if(cache.begin(), cache.end(), [&](const auto& c) { return c->scale == scale; });
+  if (it == cache.end()) {
+    cache.push_back(std::make_unique<Stamps>(Stamps{scale, {scale, 3}, {scale, 1}}));
+    it = cache.end() - 1;
+  }
+  (*it)->outline.draw(img, s, org, cv::Scalar(0, 0, 0));
+  (*it)->fill.draw(img, s, org, colour);
 }
 
 void drawOverlays(OnboardFrame& fr, const RunSample& s, const CameraPose& pose,
@@ -178,13 +256,13 @@ void drawOverlays(OnboardFrame& fr, const RunSample& s, const CameraPose& pose,
   const cv::Scalar guide(235, 235, 235);
   if (opt.guide == FramingGuide::kThirds) {
     for (int k = 1; k <= 2; ++k) {
-      cv::line(img, {k * W / 3, 0}, {k * W / 3, H - 1}, guide, 1, cv::LINE_AA);
-      cv::line(img, {0, k * H / 3}, {W - 1, k * H / 3}, guide, 1, cv::LINE_AA);
+      cv::line(img, {k * W / 3, 0}, {k * W / 3, H - 1}, guide, 1, cv::LINE_8);
+      cv::line(img, {0, k * H / 3}, {W - 1, k * H / 3}, guide, 1, cv::LINE_8);
     }
   } else if (opt.guide == FramingGuide::kCentre) {
     const int c = std::max(4, H / 20);
-    cv::line(img, {W / 2 - c, H / 2}, {W / 2 + c, H / 2}, guide, 1, cv::LINE_AA);
-    cv::line(img, {W / 2, H / 2 - c}, {W / 2, H / 2 + c}, guide, 1, cv::LINE_AA);
+    cv::line(img, {W / 2 - c, H / 2}, {W / 2 + c, H / 2}, guide, 1, cv::LINE_8);
+    cv::line(img, {W / 2, H / 2 - c}, {W / 2, H / 2 + c}, guide, 1, cv::LINE_8);
   }
   // The target's box: the image of its capsule's bounding box.
   const double r = opt.target_radius;
@@ -207,7 +285,7 @@ void drawOverlays(OnboardFrame& fr, const RunSample& s, const CameraPose& pose,
     const cv::Scalar colour =
         s.line_of_sight_free ? cv::Scalar(60, 220, 60) : cv::Scalar(200, 0, 200);
     cv::rectangle(img, cv::Point(static_cast<int>(u0), static_cast<int>(v0)),
-                  cv::Point(static_cast<int>(u1), static_cast<int>(v1)), colour, 1, cv::LINE_AA);
+                  cv::Point(static_cast<int>(u1), static_cast<int>(v1)), colour, 1, cv::LINE_8);
   }
   if (!s.line_of_sight_free) {
     cv::rectangle(img, {0, 0}, {W - 1, H - 1}, cv::Scalar(200, 0, 200), std::max(2, H / 80));
