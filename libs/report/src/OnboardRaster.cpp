@@ -164,38 +164,97 @@ cv::Rect targetBox(const RunSample& s, double radius, const Projector& proj, int
   return cv::Rect(x0, y0, x1 - x0, y1 - y0);
 }
 
-// Colours in single precision (BGR), for the shading pass.
-struct Rgb {
-  float b, g, r;
-};
-Rgb toRgb(const cv::Vec3d& c) {
-  return {static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2])};
-}
-Rgb scaled(const Rgb& c, float s) { return {c.b * s, c.g * s, c.r * s}; }
-Rgb mixRgb(const Rgb& a, const Rgb& b, float s) {
-  return {a.b + (b.b - a.b) * s, a.g + (b.g - a.g) * s, a.r + (b.r - a.r) * s};
-}
-// Rounded to the nearest of 0..255: every colour here is a mix of the palette's, all in [0, 235].
-cv::Vec3b rgbOf(const Rgb& c) {
-  const auto q = [](float x) { return static_cast<uchar>(x + 0.5f); };
-  return {q(c.b), q(c.g), q(c.r)};
-}
-bool darkSquareF(float x, float y) {
-  const auto fl = [](float t) {
-    const auto i = static_cast<int>(t);
-    return i - (t < static_cast<float>(i));
-  };
-  return (fl(x) + fl(y)) & 1;
+// floor(t) for |t| < 2^31, in operations that vectorise.
+int floorToInt(float t) {
+  const auto i = static_cast<int>(t);
+  return i - static_cast<int>(t < static_cast<float>(i));
 }
 constexpr float kInfF = std::numeric_limits<float>::infinity();
+// [m] the forward depth the sky's pixels are given where a finite one is needed (the ground's
+// square and the height, both unused there, are then within int range).
+constexpr float kFarZ = 1e6f;
 
-// The fog 1 - exp(-x) for x >= 0, to about 1e-5: exp(-x) as (exp(-x / 64))^64 with a cubic for
-// the inner exponential (cheaper than std::exp, and no table).
-float hazeOf(float x) {
-  const float y = std::min(x, 16.0f) * (1.0f / 64);
-  float e = 1 - y * (1 - y * (0.5f - y * (1.0f / 6)));
-  for (int k = 0; k < 6; ++k) e *= e;
-  return 1 - e;
+constexpr int kSkySteps = 256;         // the sky's colour by elevation, in steps of 1/256
+constexpr double kFogStepM = 0.05;     // [m] the fog's table, by range
+constexpr int kMaxFogSteps = 1 << 16;  // (coarser steps for a max_range over 3.2 km)
+
+// What the shading reads per pixel that depends on the options and the palette, not on the
+// pose: the fog by range in steps of kFogStepM (what is kept of a colour, and the horizon's part
+// added, per channel), the ground's two squares fogged, the sky by elevation. Kept per thread for
+// the last max_range and fog_distance.
+struct ShadingTables {
+  double max_range = -1, fog_distance = -1;
+  float fog_scale = 0;                             // [1/m] fog step of a range
+  std::vector<float> keep;                         // 1 - fog
+  std::vector<std::array<float, 3>> horizon_part;  // the horizon's colour times the fog
+  std::array<std::vector<cv::Vec3b>, 2> ground;    // light, dark square
+  std::vector<cv::Vec3b> sky;                      // by elevation
+};
+
+const ShadingTables& shadingTables(const OnboardViewOptions& opt) {
+  thread_local ShadingTables t;
+  if (t.max_range == opt.max_range && t.fog_distance == opt.fog_distance) return t;
+  const int steps = static_cast<int>(
+      std::clamp(std::ceil(opt.max_range / kFogStepM), 1.0, static_cast<double>(kMaxFogSteps)));
+  t.fog_scale = static_cast<float>(steps / opt.max_range);
+  t.keep.resize(steps + 1);
+  t.horizon_part.resize(steps + 1);
+  const double up_light = sunLight({0, 0, 1});
+  for (auto& g : t.ground) g.resize(steps + 1);
+  for (int q = 0; q <= steps; ++q) {
+    const double range = (q + 0.5) * opt.max_range / steps;  // the step's middle
+    const double fog = 1 - std::exp(-range / opt.fog_distance);
+    t.keep[q] = static_cast<float>(1 - fog);
+    for (int k = 0; k < 3; ++k) t.horizon_part[q][k] = static_cast<float>(kSkyHorizon[k] * fog);
+    t.ground[0][q] = toPixel(fogged(kGroundLight, up_light, fog));
+    t.ground[1][q] = toPixel(fogged(kGroundDark, up_light, fog));
+  }
+  t.sky.resize(kSkySteps + 1);
+  for (int q = 0; q <= kSkySteps; ++q)
+    t.sky[q] = toPixel(mix(kSkyHorizon, kSkyZenith, static_cast<double>(q) / kSkySteps));
+  t.max_range = opt.max_range;
+  t.fog_distance = opt.fog_distance;
+  return t;
+}
+
+// What a row of pixels is shaded from, beyond its buffers: the camera's centre, the ground's
+// height, the row's ray direction less its right component, the range limits and scales.
+struct RowGeometry {
+  float ox, oy, oz, ground_z, dir_x, dir_y, dir_z, max_range, inv_height, fog_scale;
+};
+
+// For every pixel of a row, whatever it shows, what its colour is looked up by: forward depth,
+// range, height over the ground (0..1 of the map's), fog step, the ground's square, the sky's
+// elevation step. Loops without branches, which the compiler vectorises.
+void rowLookups(const RowGeometry& g, int W, const float* inv, const float* len,
+                const float* inv_len, const float* rx, const float* ry, float* zs, float* ranges,
+                float* heights, int* fog_steps, int* squares, int* sky_steps) {
+  const RowGeometry c = g;  // by value: no store below may alias it
+  for (int u = 0; u < W; ++u) {
+    const float z = 1.0f / inv[u];  // +inf for the sky
+    zs[u] = z;
+    ranges[u] = z * len[u];
+  }
+  // By value, not std::min and std::clamp (their references would be branches).
+  const auto lesser = [](float x, float y) { return x < y ? x : y; };
+  const auto unit = [](float x) {
+    const float above = x < 0.0f ? 0.0f : x;
+    return above > 1.0f ? 1.0f : above;
+  };
+  for (int u = 0; u < W; ++u) {
+    const float z = lesser(zs[u], kFarZ);
+    const float px = c.ox + (c.dir_x + rx[u]) * z, py = c.oy + (c.dir_y + ry[u]) * z;
+    squares[u] = (floorToInt(px) + floorToInt(py)) & 1;
+    heights[u] = unit((c.oz + c.dir_z * z - c.ground_z) * c.inv_height);
+  }
+  // (Loops apart and the sky's step clamped as an int: otherwise GCC 12 leaves them scalar.)
+  for (int u = 0; u < W; ++u)
+    fog_steps[u] = static_cast<int>(lesser(ranges[u], c.max_range) * c.fog_scale);
+  for (int u = 0; u < W; ++u) {
+    const float e = c.dir_z * inv_len[u] * static_cast<float>(kSkySteps) + 0.5f;
+    const auto step = static_cast<int>(e > 0.0f ? e : 0.0f);
+    sky_steps[u] = step < kSkySteps ? step : kSkySteps;
+  }
 }
 
 struct FloatAxes {
@@ -205,19 +264,24 @@ struct FloatAxes {
   float f[3], u[3];
 };
 
-// |f + X r + Y u| per pixel, the same for every pose of a camera: kept per thread for the last
-// image size and field of view.
-const std::vector<float>& rayLengths(const CameraAxes& ax, int W, int H) {
-  thread_local std::vector<float> lens;
+// |f + X r + Y u| per pixel and its inverse, the same for every pose of a camera: kept per
+// thread for the last image size and field of view.
+struct RayLengths {
+  std::vector<float> len, inv_len;
+};
+const RayLengths& rayLengths(const CameraAxes& ax, int W, int H) {
+  thread_local RayLengths lens;
   thread_local int w = 0, h = 0;
   thread_local double tan_h = 0, tan_v = 0;
   if (w != W || h != H || tan_h != ax.tan_h || tan_v != ax.tan_v) {
-    lens.resize(static_cast<std::size_t>(W) * H);
+    lens.len.resize(static_cast<std::size_t>(W) * H);
+    lens.inv_len.resize(lens.len.size());
     for (int v = 0; v < H; ++v)
       for (int u = 0; u < W; ++u) {
         const double x = columnX(ax, W, u), y = rowY(ax, H, v);
-        lens[static_cast<std::size_t>(v) * W + u] =
-            static_cast<float>(std::sqrt(1 + x * x + y * y));
+        const double len = std::sqrt(1 + x * x + y * y);
+        lens.len[static_cast<std::size_t>(v) * W + u] = static_cast<float>(len);
+        lens.inv_len[static_cast<std::size_t>(v) * W + u] = static_cast<float>(1 / len);
       }
     w = W, h = H, tan_h = ax.tan_h, tan_v = ax.tan_v;
   }
@@ -245,19 +309,18 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
     Xf[u] = static_cast<float>(X[u]);
   }
   for (int v = 0; v < H; ++v) Y[v] = rowY(ax, H, v);
-  // The lit colours of the ground and the light of each face orientation.
-  const auto inv_fog_distance = static_cast<float>(1 / opt.fog_distance);
-  std::array<float, 6> face_light;
+  // Each face orientation's colour at the ground (low) and its change to the map's top (rise).
+  std::array<std::array<float, 3>, 6> face_low, face_rise;
   for (int f = 0; f < 6; ++f) {
     TPoint3D n(0, 0, 0);
     (f / 2 == 0 ? n.x : f / 2 == 1 ? n.y : n.z) = (f % 2 == 0) ? 1 : -1;
-    face_light[f] = static_cast<float>(sunLight(n));
+    const double light = sunLight(n);
+    for (int k = 0; k < 3; ++k) {
+      face_low[f][k] = static_cast<float>(kObstacleLow[k] * light);
+      face_rise[f][k] = static_cast<float>((kObstacleHigh[k] - kObstacleLow[k]) * light);
+    }
   }
-  const auto up_light = static_cast<float>(sunLight({0, 0, 1}));
-  const Rgb ground_light = scaled(toRgb(kGroundLight), up_light),
-            ground_dark = scaled(toRgb(kGroundDark), up_light);
-  const Rgb kHorizon = toRgb(kSkyHorizon), kZenith = toRgb(kSkyZenith), kLow = toRgb(kObstacleLow),
-            kHigh = toRgb(kObstacleHigh);
+  const ShadingTables& tables = shadingTables(opt);
   const FloatAxes fax(ax);
   std::vector<float> rx(W), ry(W);
   for (int u = 0; u < W; ++u) {
@@ -268,7 +331,7 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
              oz = static_cast<float>(o.z), ground_z = static_cast<float>(world.ground_z),
              max_range = static_cast<float>(opt.max_range),
              inv_height = static_cast<float>(1 / std::max(1.0, top_z - world.ground_z));
-  const std::vector<float>& lens = rayLengths(ax, W, H);
+  const RayLengths& lens = rayLengths(ax, W, H);
   // Inverse forward depth and material per pixel, every entry written below; kept per thread.
   // (The band threads use these through references: a thread_local named there is their own.)
   thread_local std::vector<float> inv_depth_buffer;
@@ -332,7 +395,12 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
         }
       }
     }
-    // Shading, once per pixel, in single precision: lit colour faded towards the horizon.
+    // Shading, once per pixel, from the tables: lit colour faded towards the horizon.
+    thread_local std::vector<float> scratch;
+    thread_local std::vector<int> steps;
+    scratch.resize(3 * static_cast<std::size_t>(W));
+    steps.resize(scratch.size());
+    const float fog_scale = tables.fog_scale;
     for (int v = v_begin; v < v_end; ++v) {
       auto* rgb = fr.image.ptr<cv::Vec3b>(v);
       auto* depth = fr.depth.ptr<float>(v);
@@ -340,16 +408,29 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
       const auto fy = static_cast<float>(Y[v]);
       const float dir_x = fax.f[0] + fax.u[0] * fy, dir_y = fax.f[1] + fax.u[1] * fy,
                   dir_z = fax.f[2] + fax.u[2] * fy;  // r has no z
-      const float* inv_row = &inv_depth[static_cast<std::size_t>(v) * W];
-      const std::uint8_t* material_row = &material[static_cast<std::size_t>(v) * W];
-      const float* len_row = &lens[static_cast<std::size_t>(v) * W];
+      const std::size_t row = static_cast<std::size_t>(v) * W;
+      const float* inv_row = &inv_depth[row];
+      const std::uint8_t* material_row = &material[row];
+      const float* len_row = &lens.len[row];
+      const float* inv_len_row = &lens.inv_len[row];
+      // What each pixel's colour is looked up by, for every pixel whatever it shows (loops the
+      // compiler vectorises): forward depth, range, fog step, the ground's square, the height
+      // over the ground, the sky's elevation step.
+      float* zs = &scratch[0];
+      float* ranges = &scratch[W];
+      float* heights = &scratch[2 * W];
+      int* fog_steps = &steps[0];
+      int* squares = &steps[W];
+      int* sky_steps = &steps[2 * W];
+      const RowGeometry geometry{ox,    oy,    oz,        ground_z,   dir_x,
+                                 dir_y, dir_z, max_range, inv_height, fog_scale};
+      rowLookups(geometry, W, inv_row, len_row, inv_len_row, rx.data(), ry.data(), zs, ranges,
+                 heights, fog_steps, squares, sky_steps);
       for (int u = 0; u < W; ++u) {
-        const float len = len_row[u];
         const std::uint8_t m = material_row[u];
-        const float z = m != kSky ? 1.0f / inv_row[u] : kInfF;
-        const float range = z * len;
+        const float range = ranges[u];
         if (m == kSky || (range > max_range && m != kTarget)) {
-          rgb[u] = rgbOf(mixRgb(kHorizon, kZenith, std::clamp(dir_z / len, 0.0f, 1.0f)));
+          rgb[u] = tables.sky[sky_steps[u]];
           depth[u] = kInfF;
           kind[u] = static_cast<std::uint8_t>(PixelKind::kSky);
           continue;
@@ -357,24 +438,25 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
         depth[u] = range;
         if (m == kTarget) {
           const TPoint3D d0 = ax.f + ax.r * X[u] + ax.u * Y[v];
-          const TPoint3D p = o + d0 * static_cast<double>(z);
+          const TPoint3D p = o + d0 * static_cast<double>(zs[u]);
           rgb[u] = toPixel(
               fogged(kTargetColour, sunLight(capsuleNormal(p, sample.target, sample.aim)), 0));
           kind[u] = static_cast<std::uint8_t>(PixelKind::kTarget);
           continue;
         }
-        const float haze = hazeOf(range * inv_fog_distance);
+        const int q = fog_steps[u];
         if (m == kGround || m == kGroundFace) {
-          const float px = ox + (dir_x + rx[u]) * z, py = oy + (dir_y + ry[u]) * z;
-          rgb[u] = rgbOf(mixRgb(darkSquareF(px, py) ? ground_dark : ground_light, kHorizon, haze));
+          rgb[u] = tables.ground[squares[u]][q];
           kind[u] = static_cast<std::uint8_t>(PixelKind::kGround);
         } else {
-          const float h = std::clamp((oz + dir_z * z - ground_z) * inv_height, 0.0f, 1.0f);
-          const float light = face_light[m - kFace];
-          const Rgb lit = {(kLow.b + (kHigh.b - kLow.b) * h) * light,
-                           (kLow.g + (kHigh.g - kLow.g) * h) * light,
-                           (kLow.r + (kHigh.r - kLow.r) * h) * light};
-          rgb[u] = rgbOf(mixRgb(lit, kHorizon, haze));
+          const float h = heights[u];
+          const float keep = tables.keep[q];
+          const std::array<float, 3>&low = face_low[m - kFace], &rise = face_rise[m - kFace],
+                                  &add = tables.horizon_part[q];
+          const auto channel = [&](int k) {
+            return static_cast<uchar>((low[k] + rise[k] * h) * keep + add[k] + 0.5f);
+          };
+          rgb[u] = {channel(0), channel(1), channel(2)};
           kind[u] = static_cast<std::uint8_t>(PixelKind::kObstacle);
         }
       }
