@@ -174,86 +174,130 @@ constexpr float kInfF = std::numeric_limits<float>::infinity();
 // square and the height, both unused there, are then within int range).
 constexpr float kFarZ = 1e6f;
 
-constexpr int kSkySteps = 256;         // the sky's colour by elevation, in steps of 1/256
-constexpr double kFogStepM = 0.05;     // [m] the fog's table, by range
-constexpr int kMaxFogSteps = 1 << 16;  // (coarser steps for a max_range over 3.2 km)
+// exp(-x) for x >= 0, to about 1e-5 (0 beyond x = 16): (exp(-x / 64))^64 with a cubic for the
+// inner exponential, in operations that vectorise (std::exp does not).
+float fogKeep(float x) {
+  const float y = (x < 16.0f ? x : 16.0f) * (1.0f / 64);
+  float e = 1 - y * (1 - y * (0.5f - y * (1.0f / 6)));
+  for (int k = 0; k < 6; ++k) e *= e;
+  return e;
+}
 
-// What the shading reads per pixel that depends on the options and the palette, not on the
-// pose: the fog by range in steps of kFogStepM (what is kept of a colour, and the horizon's part
-// added, per channel), the ground's two squares fogged, the sky by elevation. Kept per thread for
-// the last max_range and fog_distance.
-struct ShadingTables {
-  double max_range = -1, fog_distance = -1;
-  float fog_scale = 0;                             // [1/m] fog step of a range
-  std::vector<float> keep;                         // 1 - fog
-  std::vector<std::array<float, 3>> horizon_part;  // the horizon's colour times the fog
-  std::array<std::vector<cv::Vec3b>, 2> ground;    // light, dark square
-  std::vector<cv::Vec3b> sky;                      // by elevation
+// The colours the shading mixes (BGR): the obstacles' at the ground and their rise to the map's
+// top, the ground's two squares lit from above, the horizon and the zenith's difference to it;
+// and the light of each material (of the ground, and of each face orientation; 0 for the rest).
+struct Palette {
+  float low[3], rise[3], ground[2][3], horizon[3], zenith_rise[3];
+  float light[256];  // by material
 };
 
-const ShadingTables& shadingTables(const OnboardViewOptions& opt) {
-  thread_local ShadingTables t;
-  if (t.max_range == opt.max_range && t.fog_distance == opt.fog_distance) return t;
-  const int steps = static_cast<int>(
-      std::clamp(std::ceil(opt.max_range / kFogStepM), 1.0, static_cast<double>(kMaxFogSteps)));
-  t.fog_scale = static_cast<float>(steps / opt.max_range);
-  t.keep.resize(steps + 1);
-  t.horizon_part.resize(steps + 1);
-  const double up_light = sunLight({0, 0, 1});
-  for (auto& g : t.ground) g.resize(steps + 1);
-  for (int q = 0; q <= steps; ++q) {
-    const double range = (q + 0.5) * opt.max_range / steps;  // the step's middle
-    const double fog = 1 - std::exp(-range / opt.fog_distance);
-    t.keep[q] = static_cast<float>(1 - fog);
-    for (int k = 0; k < 3; ++k) t.horizon_part[q][k] = static_cast<float>(kSkyHorizon[k] * fog);
-    t.ground[0][q] = toPixel(fogged(kGroundLight, up_light, fog));
-    t.ground[1][q] = toPixel(fogged(kGroundDark, up_light, fog));
+Palette palette() {
+  Palette p{};
+  p.light[kGround] = p.light[kGroundFace] = static_cast<float>(sunLight({0, 0, 1}));
+  for (int k = 0; k < 3; ++k) {
+    p.low[k] = static_cast<float>(kObstacleLow[k]);
+    p.rise[k] = static_cast<float>(kObstacleHigh[k] - kObstacleLow[k]);
+    p.ground[0][k] = static_cast<float>(kGroundLight[k]);
+    p.ground[1][k] = static_cast<float>(kGroundDark[k]);
+    p.horizon[k] = static_cast<float>(kSkyHorizon[k]);
+    p.zenith_rise[k] = static_cast<float>(kSkyZenith[k] - kSkyHorizon[k]);
   }
-  t.sky.resize(kSkySteps + 1);
-  for (int q = 0; q <= kSkySteps; ++q)
-    t.sky[q] = toPixel(mix(kSkyHorizon, kSkyZenith, static_cast<double>(q) / kSkySteps));
-  t.max_range = opt.max_range;
-  t.fog_distance = opt.fog_distance;
-  return t;
+  for (int f = 0; f < 6; ++f) {
+    TPoint3D n(0, 0, 0);
+    (f / 2 == 0 ? n.x : f / 2 == 1 ? n.y : n.z) = (f % 2 == 0) ? 1 : -1;
+    p.light[kFace + f] = static_cast<float>(sunLight(n));
+  }
+  return p;
 }
 
 // What a row of pixels is shaded from, beyond its buffers: the camera's centre, the ground's
-// height, the row's ray direction less its right component, the range limits and scales.
+// height, the row's ray direction less its right component, the range limit, the map's height
+// and the fog's distance (inverses).
 struct RowGeometry {
-  float ox, oy, oz, ground_z, dir_x, dir_y, dir_z, max_range, inv_height, fog_scale;
+  float ox, oy, oz, ground_z, dir_x, dir_y, dir_z, max_range, inv_height, inv_fog_distance;
 };
 
-// For every pixel of a row, whatever it shows, what its colour is looked up by: forward depth,
-// range, height over the ground (0..1 of the map's), fog step, the ground's square, the sky's
-// elevation step. Loops without branches, which the compiler vectorises.
-void rowLookups(const RowGeometry& g, int W, const float* inv, const float* len,
-                const float* inv_len, const float* rx, const float* ry, float* zs, float* ranges,
-                float* heights, int* fog_steps, int* squares, int* sky_steps) {
-  const RowGeometry c = g;  // by value: no store below may alias it
-  for (int u = 0; u < W; ++u) {
-    const float z = 1.0f / inv[u];  // +inf for the sky
-    zs[u] = z;
-    ranges[u] = z * len[u];
+// Per-pixel working values of a row (each W long).
+struct RowScratch {
+  std::vector<float> z, range, height, keep, elevation, light;
+  std::vector<int> material, square, sky, ground;
+  void resize(int W) {
+    for (auto* v : {&z, &range, &height, &keep, &elevation, &light}) v->resize(W);
+    for (auto* v : {&material, &square, &sky, &ground}) v->resize(W);
   }
+};
+
+// One colour channel of a row from its working values (see shadeRow).
+void shadeChannel(int W, float low, float rise, float light_square, float dark_square,
+                  float horizon, float zenith_rise, const RowScratch& s, std::uint8_t* out) {
+  const float *height = s.height.data(), *keep = s.keep.data(), *elevation = s.elevation.data(),
+              *light = s.light.data();
+  const int *square = s.square.data(), *sky = s.sky.data(), *ground = s.ground.data();
+  for (int u = 0; u < W; ++u) {  // (every load unconditional, or the loop is not vectorised)
+    const float ground_base = square[u] ? dark_square : light_square,
+                face_base = low + rise * height[u];
+    const float base = ground[u] ? ground_base : face_base;
+    const float fogged = base * light[u] * keep[u] + horizon * (1 - keep[u]),
+                sky_colour = horizon + zenith_rise * elevation[u];
+    const float colour = sky[u] ? sky_colour : fogged;
+    out[u] = static_cast<std::uint8_t>(static_cast<int>(colour + 0.5f));
+  }
+}
+
+// Shades a row of the raster's buffers (inverse forward depth and material per pixel) into
+// planar colour channels, range and kind, for every pixel whatever it shows (the target's pixels
+// are coloured apart): the lit colour faded towards the horizon, or the sky's. Loops without
+// branches, which the compiler vectorises.
+void shadeRow(const RowGeometry& g, const Palette& pal, int W, const float* inv,
+              const std::uint8_t* material, const float* len, const float* inv_len, const float* rx,
+              const float* ry, RowScratch& s, std::uint8_t* const out[3], float* depth,
+              std::uint8_t* kind) {
+  const RowGeometry c = g;  // by value: no store below may alias it
+  const Palette p = pal;    // (the same)
   // By value, not std::min and std::clamp (their references would be branches).
   const auto lesser = [](float x, float y) { return x < y ? x : y; };
   const auto unit = [](float x) {
     const float above = x < 0.0f ? 0.0f : x;
     return above > 1.0f ? 1.0f : above;
   };
+  float *z = s.z.data(), *range = s.range.data(), *height = s.height.data(), *keep = s.keep.data(),
+        *elevation = s.elevation.data(), *light = s.light.data();
+  int *m = s.material.data(), *square = s.square.data(), *sky = s.sky.data(),
+      *ground = s.ground.data();
   for (int u = 0; u < W; ++u) {
-    const float z = lesser(zs[u], kFarZ);
-    const float px = c.ox + (c.dir_x + rx[u]) * z, py = c.oy + (c.dir_y + ry[u]) * z;
-    squares[u] = (floorToInt(px) + floorToInt(py)) & 1;
-    heights[u] = unit((c.oz + c.dir_z * z - c.ground_z) * c.inv_height);
+    z[u] = 1.0f / inv[u];  // +inf for the sky
+    range[u] = z[u] * len[u];
+    m[u] = material[u];
   }
-  // (Loops apart and the sky's step clamped as an int: otherwise GCC 12 leaves them scalar.)
-  for (int u = 0; u < W; ++u)
-    fog_steps[u] = static_cast<int>(lesser(ranges[u], c.max_range) * c.fog_scale);
   for (int u = 0; u < W; ++u) {
-    const float e = c.dir_z * inv_len[u] * static_cast<float>(kSkySteps) + 0.5f;
-    const auto step = static_cast<int>(e > 0.0f ? e : 0.0f);
-    sky_steps[u] = step < kSkySteps ? step : kSkySteps;
+    const float zf = lesser(z[u], kFarZ);
+    const float px = c.ox + (c.dir_x + rx[u]) * zf, py = c.oy + (c.dir_y + ry[u]) * zf;
+    square[u] = (floorToInt(px) + floorToInt(py)) & 1;
+    height[u] = unit((c.oz + c.dir_z * zf - c.ground_z) * c.inv_height);
+  }
+  // (Loops apart: in fewer, GCC 12 leaves some scalar.)
+  for (int u = 0; u < W; ++u) keep[u] = fogKeep(range[u] * c.inv_fog_distance);
+  for (int u = 0; u < W; ++u) {
+    const float e = c.dir_z * inv_len[u];
+    elevation[u] = e > 0.0f ? e : 0.0f;  // at most 1: the ray's unit z
+  }
+  for (int u = 0; u < W; ++u) {
+    sky[u] = (m[u] == kSky) | ((range[u] > c.max_range) & (m[u] != kTarget));
+    ground[u] = (m[u] == kGround) | (m[u] == kGroundFace);
+  }
+  for (int u = 0; u < W; ++u) light[u] = p.light[material[u]];
+  for (int k = 0; k < 3; ++k)
+    shadeChannel(W, p.low[k], p.rise[k], p.ground[0][k], p.ground[1][k], p.horizon[k],
+                 p.zenith_rise[k], s, out[k]);
+  for (int u = 0; u < W; ++u) {
+    const float r = range[u];
+    depth[u] = sky[u] ? kInfF : r;
+  }
+  for (int u = 0; u < W; ++u) {
+    const int target = m[u] == kTarget ? static_cast<int>(PixelKind::kTarget)
+                                       : static_cast<int>(PixelKind::kObstacle);
+    const int shown = ground[u] ? static_cast<int>(PixelKind::kGround) : target;
+    kind[u] = static_cast<std::uint8_t>(sky[u] ? static_cast<int>(PixelKind::kSky) : shown);
   }
 }
 
@@ -309,18 +353,7 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
     Xf[u] = static_cast<float>(X[u]);
   }
   for (int v = 0; v < H; ++v) Y[v] = rowY(ax, H, v);
-  // Each face orientation's colour at the ground (low) and its change to the map's top (rise).
-  std::array<std::array<float, 3>, 6> face_low, face_rise;
-  for (int f = 0; f < 6; ++f) {
-    TPoint3D n(0, 0, 0);
-    (f / 2 == 0 ? n.x : f / 2 == 1 ? n.y : n.z) = (f % 2 == 0) ? 1 : -1;
-    const double light = sunLight(n);
-    for (int k = 0; k < 3; ++k) {
-      face_low[f][k] = static_cast<float>(kObstacleLow[k] * light);
-      face_rise[f][k] = static_cast<float>((kObstacleHigh[k] - kObstacleLow[k]) * light);
-    }
-  }
-  const ShadingTables& tables = shadingTables(opt);
+  const Palette pal = palette();
   const FloatAxes fax(ax);
   std::vector<float> rx(W), ry(W);
   for (int u = 0; u < W; ++u) {
@@ -330,7 +363,8 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
   const auto ox = static_cast<float>(o.x), oy = static_cast<float>(o.y),
              oz = static_cast<float>(o.z), ground_z = static_cast<float>(world.ground_z),
              max_range = static_cast<float>(opt.max_range),
-             inv_height = static_cast<float>(1 / std::max(1.0, top_z - world.ground_z));
+             inv_height = static_cast<float>(1 / std::max(1.0, top_z - world.ground_z)),
+             inv_fog_distance = static_cast<float>(1 / opt.fog_distance);
   const RayLengths& lens = rayLengths(ax, W, H);
   // Inverse forward depth and material per pixel, every entry written below; kept per thread.
   // (The band threads use these through references: a thread_local named there is their own.)
@@ -395,71 +429,48 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
         }
       }
     }
-    // Shading, once per pixel, from the tables: lit colour faded towards the horizon.
-    thread_local std::vector<float> scratch;
-    thread_local std::vector<int> steps;
-    scratch.resize(3 * static_cast<std::size_t>(W));
-    steps.resize(scratch.size());
-    const float fog_scale = tables.fog_scale;
+    // Shading, once per pixel: planar channels row by row, interleaved into the image per band.
+    thread_local RowScratch scratch;
+    thread_local std::array<std::vector<std::uint8_t>, 3> planes;
+    scratch.resize(W);
+    const int band_rows = v_end - v_begin;
+    for (auto& plane : planes) plane.resize(static_cast<std::size_t>(W) * band_rows);
     for (int v = v_begin; v < v_end; ++v) {
-      auto* rgb = fr.image.ptr<cv::Vec3b>(v);
-      auto* depth = fr.depth.ptr<float>(v);
-      auto* kind = fr.kind.ptr<std::uint8_t>(v);
       const auto fy = static_cast<float>(Y[v]);
-      const float dir_x = fax.f[0] + fax.u[0] * fy, dir_y = fax.f[1] + fax.u[1] * fy,
-                  dir_z = fax.f[2] + fax.u[2] * fy;  // r has no z
-      const std::size_t row = static_cast<std::size_t>(v) * W;
-      const float* inv_row = &inv_depth[row];
-      const std::uint8_t* material_row = &material[row];
-      const float* len_row = &lens.len[row];
-      const float* inv_len_row = &lens.inv_len[row];
-      // What each pixel's colour is looked up by, for every pixel whatever it shows (loops the
-      // compiler vectorises): forward depth, range, fog step, the ground's square, the height
-      // over the ground, the sky's elevation step.
-      float* zs = &scratch[0];
-      float* ranges = &scratch[W];
-      float* heights = &scratch[2 * W];
-      int* fog_steps = &steps[0];
-      int* squares = &steps[W];
-      int* sky_steps = &steps[2 * W];
-      const RowGeometry geometry{ox,    oy,    oz,        ground_z,   dir_x,
-                                 dir_y, dir_z, max_range, inv_height, fog_scale};
-      rowLookups(geometry, W, inv_row, len_row, inv_len_row, rx.data(), ry.data(), zs, ranges,
-                 heights, fog_steps, squares, sky_steps);
-      for (int u = 0; u < W; ++u) {
-        const std::uint8_t m = material_row[u];
-        const float range = ranges[u];
-        if (m == kSky || (range > max_range && m != kTarget)) {
-          rgb[u] = tables.sky[sky_steps[u]];
-          depth[u] = kInfF;
-          kind[u] = static_cast<std::uint8_t>(PixelKind::kSky);
-          continue;
-        }
-        depth[u] = range;
-        if (m == kTarget) {
-          const TPoint3D d0 = ax.f + ax.r * X[u] + ax.u * Y[v];
-          const TPoint3D p = o + d0 * static_cast<double>(zs[u]);
-          rgb[u] = toPixel(
-              fogged(kTargetColour, sunLight(capsuleNormal(p, sample.target, sample.aim)), 0));
-          kind[u] = static_cast<std::uint8_t>(PixelKind::kTarget);
-          continue;
-        }
-        const int q = fog_steps[u];
-        if (m == kGround || m == kGroundFace) {
-          rgb[u] = tables.ground[squares[u]][q];
-          kind[u] = static_cast<std::uint8_t>(PixelKind::kGround);
-        } else {
-          const float h = heights[u];
-          const float keep = tables.keep[q];
-          const std::array<float, 3>&low = face_low[m - kFace], &rise = face_rise[m - kFace],
-                                  &add = tables.horizon_part[q];
-          const auto channel = [&](int k) {
-            return static_cast<uchar>((low[k] + rise[k] * h) * keep + add[k] + 0.5f);
-          };
-          rgb[u] = {channel(0), channel(1), channel(2)};
-          kind[u] = static_cast<std::uint8_t>(PixelKind::kObstacle);
-        }
+      const RowGeometry geometry{ox,
+                                 oy,
+                                 oz,
+                                 ground_z,
+                                 fax.f[0] + fax.u[0] * fy,
+                                 fax.f[1] + fax.u[1] * fy,
+                                 fax.f[2] + fax.u[2] * fy,  // r has no z
+                                 max_range,
+                                 inv_height,
+                                 inv_fog_distance};
+      const std::size_t row = static_cast<std::size_t>(v) * W,
+                        plane_row = static_cast<std::size_t>(v - v_begin) * W;
+      std::uint8_t* const out[3] = {&planes[0][plane_row], &planes[1][plane_row],
+                                    &planes[2][plane_row]};
+      shadeRow(geometry, pal, W, &inv_depth[row], &material[row], &lens.len[row],
+               &lens.inv_len[row], rx.data(), ry.data(), scratch, out, fr.depth.ptr<float>(v),
+               fr.kind.ptr<std::uint8_t>(v));
+      if (v < target_box.y || v >= target_box.br().y) continue;
+      // The target's pixels: lit by the capsule's normal, not faded with depth.
+      for (int u = target_box.x; u < target_box.br().x; ++u) {
+        if (material[row + u] != kTarget) continue;
+        const TPoint3D d0 = ax.f + ax.r * X[u] + ax.u * Y[v];
+        const TPoint3D p = o + d0 * static_cast<double>(1.0f / inv_depth[row + u]);
+        const cv::Vec3b c = toPixel(
+            fogged(kTargetColour, sunLight(capsuleNormal(p, sample.target, sample.aim)), 0));
+        for (int k = 0; k < 3; ++k) out[k][u] = c[k];
       }
+    }
+    if (band_rows > 0) {
+      const cv::Mat channels[3] = {cv::Mat(band_rows, W, CV_8U, planes[0].data()),
+                                   cv::Mat(band_rows, W, CV_8U, planes[1].data()),
+                                   cv::Mat(band_rows, W, CV_8U, planes[2].data())};
+      cv::Mat band = fr.image.rowRange(v_begin, v_end);
+      cv::merge(channels, 3, band);
     }
   };
   forRowBands(H, opt.threads, rows);
