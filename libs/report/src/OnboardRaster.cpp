@@ -139,6 +139,22 @@ std::vector<ScreenPolygon> visiblePolygons(const VoxelMesh& mesh, double ground_
   return out;
 }
 
+// Over columns [c0, c1) of a row, the plane of inverse depth a X + row where it is not farther
+// than what the buffers hold (inverse depth: larger is nearer), with its material. Two loops the
+// compiler vectorises (in one, the selects of two widths are left scalar); a tie goes to the
+// plane (of two surfaces at the same depth the one drawn last is shown).
+void depthTestSpan(float a, float row, const float* X, int c0, int c1, std::uint8_t material,
+                   float* depth, std::uint8_t* mat) {
+  for (int u = c0; u < c1; ++u) {
+    const float inv = a * X[u] + row, held = depth[u];
+    depth[u] = inv > held ? inv : held;
+  }
+  for (int u = c0; u < c1; ++u) {
+    const float inv = a * X[u] + row;
+    mat[u] = inv == depth[u] ? material : mat[u];
+  }
+}
+
 // Pixel box [u0, u1) x [v0, v1) holding the target's capsule (the whole image when a corner of
 // its bounding box is not in front of the camera).
 cv::Rect targetBox(const RunSample& s, double radius, const Projector& proj, int width,
@@ -405,13 +421,7 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
         const auto row = static_cast<float>(sp.b * Y[v] + sp.c), a = static_cast<float>(sp.a);
         float* depth = &inv_depth[static_cast<std::size_t>(v) * W];
         std::uint8_t* mat = &material[static_cast<std::size_t>(v) * W];
-        for (int u = c0; u < c1; ++u) {
-          const float inv = a * Xf[u] + row;
-          if (inv > depth[u]) {
-            depth[u] = inv;
-            mat[u] = sp.material;
-          }
-        }
+        depthTestSpan(a, row, Xf.data(), c0, c1, sp.material, depth, mat);
       }
     }
     // The target's capsule, where nothing nearer hides it.
