@@ -13,6 +13,15 @@ namespace {
 
 using namespace onboard;
 
+// The loops that shade and depth-test rows, compiled twice, for AVX2 (twice the lanes of the
+// baseline SSE2) and for any x86-64, the one the CPU runs chosen when the program loads. Without
+// FMA: the results are the same on either.
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+#define CINECHASER_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define CINECHASER_VECTOR_CLONES
+#endif
+
 constexpr double kNear = 0.01;  // [m] near plane: nothing nearer than this to the camera is drawn
 
 // What a pixel shows, as the raster pass leaves it; faces are kFace + 2 axis + (0: +, 1: -).
@@ -143,8 +152,9 @@ std::vector<ScreenPolygon> visiblePolygons(const VoxelMesh& mesh, double ground_
 // than what the buffers hold (inverse depth: larger is nearer), with its material. Two loops the
 // compiler vectorises (in one, the selects of two widths are left scalar); a tie goes to the
 // plane (of two surfaces at the same depth the one drawn last is shown).
-void depthTestSpan(float a, float row, const float* X, int c0, int c1, std::uint8_t material,
-                   float* depth, std::uint8_t* mat) {
+CINECHASER_VECTOR_CLONES void depthTestSpan(float a, float row, const float* X, int c0, int c1,
+                                            std::uint8_t material, float* depth,
+                                            std::uint8_t* mat) {
   for (int u = c0; u < c1; ++u) {
     const float inv = a * X[u] + row, held = depth[u];
     depth[u] = inv > held ? inv : held;
@@ -244,8 +254,9 @@ struct RowScratch {
 };
 
 // One colour channel of a row from its working values (see shadeRow).
-void shadeChannel(int W, float low, float rise, float light_square, float dark_square,
-                  float horizon, float zenith_rise, const RowScratch& s, std::uint8_t* out) {
+CINECHASER_VECTOR_CLONES void shadeChannel(int W, float low, float rise, float light_square,
+                                           float dark_square, float horizon, float zenith_rise,
+                                           const RowScratch& s, std::uint8_t* out) {
   const float *height = s.height.data(), *keep = s.keep.data(), *elevation = s.elevation.data(),
               *light = s.light.data();
   const int *square = s.square.data(), *sky = s.sky.data(), *ground = s.ground.data();
@@ -264,10 +275,11 @@ void shadeChannel(int W, float low, float rise, float light_square, float dark_s
 // planar colour channels, range and kind, for every pixel whatever it shows (the target's pixels
 // are coloured apart): the lit colour faded towards the horizon, or the sky's. Loops without
 // branches, which the compiler vectorises.
-void shadeRow(const RowGeometry& g, const Palette& pal, int W, const float* inv,
-              const std::uint8_t* material, const float* len, const float* inv_len, const float* rx,
-              const float* ry, RowScratch& s, std::uint8_t* const out[3], float* depth,
-              std::uint8_t* kind) {
+CINECHASER_VECTOR_CLONES void shadeRow(const RowGeometry& g, const Palette& pal, int W,
+                                       const float* inv, const std::uint8_t* material,
+                                       const float* len, const float* inv_len, const float* rx,
+                                       const float* ry, RowScratch& s, std::uint8_t* const out[3],
+                                       float* depth, std::uint8_t* kind) {
   const RowGeometry c = g;  // by value: no store below may alias it
   const Palette p = pal;    // (the same)
   // By value, not std::min and std::clamp (their references would be branches).
