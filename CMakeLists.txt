@@ -25,6 +25,7 @@ find_package(Threads REQUIRED)
 find_package(octomap REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(JPEG REQUIRED)  # the video's frames (libjpeg-turbo, which OpenCV uses too)
 
 include(GNUInstallDirs)
 set(CINECHASER_SHARE_DIR "${CMAKE_SOURCE_DIR}/share")
