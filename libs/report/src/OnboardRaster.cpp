@@ -165,12 +165,18 @@ CINECHASER_VECTOR_CLONES void depthTestSpan(float a, float row, const float* X, 
   }
 }
 
-// Pixel box [u0, u1) x [v0, v1) holding the target's capsule (the whole image when a corner of
-// its bounding box is not in front of the camera).
-cv::Rect targetBox(const RunSample& s, double radius, const Projector& proj, int width,
-                   int height) {
-  const cv::Rect all(0, 0, width, height);
-  double u0 = kInf, v0 = kInf, u1 = -kInf, v1 = -kInf;
+// Where the target's capsule may show: the pixel box [u0, u1) x [v0, v1) holding it (the whole
+// image when a corner of its bounding box is not in front of the camera), and the least forward
+// depth of its bounding box (0 then), which no point of the capsule is nearer than.
+struct TargetBox {
+  cv::Rect pixels;
+  double nearest_z = 0;
+};
+
+TargetBox targetBox(const RunSample& s, double radius, const Projector& proj, int width,
+                    int height) {
+  const TargetBox all{cv::Rect(0, 0, width, height), 0};
+  double u0 = kInf, v0 = kInf, u1 = -kInf, v1 = -kInf, nearest_z = kInf;
   for (int k = 0; k < 8; ++k) {
     const TPoint3D c(
         (k & 1) ? std::max(s.target.x, s.aim.x) + radius : std::min(s.target.x, s.aim.x) - radius,
@@ -181,13 +187,14 @@ cv::Rect targetBox(const RunSample& s, double radius, const Projector& proj, int
     double x, y;
     proj.project(q, &x, &y);
     u0 = std::min(u0, x), v0 = std::min(v0, y), u1 = std::max(u1, x), v1 = std::max(v1, y);
+    nearest_z = std::min(nearest_z, q.z);
   }
   const auto clampTo = [](double v, int hi) {
     return static_cast<int>(std::clamp(v, 0.0, static_cast<double>(hi)));
   };
   const int x0 = clampTo(std::floor(u0), width), x1 = clampTo(std::ceil(u1) + 1, width),
             y0 = clampTo(std::floor(v0), height), y1 = clampTo(std::ceil(v1) + 1, height);
-  return cv::Rect(x0, y0, x1 - x0, y1 - y0);
+  return {cv::Rect(x0, y0, x1 - x0, y1 - y0), nearest_z};
 }
 
 // floor(t) for |t| < 2^31, in operations that vectorise.
@@ -371,7 +378,8 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
   const TPoint3D& o = pose.position;
   const Projector proj(ax, o, W, H, opt.max_range);
   const std::vector<ScreenPolygon> polygons = visiblePolygons(mesh, world.ground_z, proj, ax, o);
-  const cv::Rect target_box = targetBox(sample, opt.target_radius, proj, W, H);
+  const TargetBox target = targetBox(sample, opt.target_radius, proj, W, H);
+  const cv::Rect& target_box = target.pixels;
   const double top_z = mesh.geometry.empty() ? world.ground_z : mesh.geometry.max().z;
 
   std::vector<double> X(W), Y(H);
@@ -437,13 +445,17 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
       }
     }
     // The target's capsule, where nothing nearer hides it.
+    // A pixel whose surface is nearer than the capsule's bounding box cannot show it (a margin
+    // of 1e-6 of the depth against rounding).
+    const double hidden_inv = (1 + 1e-6) / target.nearest_z;
     for (int v = std::max(v_begin, target_box.y); v < std::min(v_end, target_box.br().y); ++v) {
       for (int u = target_box.x; u < target_box.br().x; ++u) {
+        const std::size_t idx = static_cast<std::size_t>(v) * W + u;
+        if (inv_depth[idx] > hidden_inv) continue;
         const TPoint3D d0 = ax.f + ax.r * X[u] + ax.u * Y[v];
         const double len = d0.norm();
         const double t =
             rayCapsule(o, d0 * (1.0 / len), sample.target, sample.aim, opt.target_radius);
-        const std::size_t idx = static_cast<std::size_t>(v) * W + u;
         const double range = inv_depth[idx] > 0 ? len / inv_depth[idx] : kInf;
         if (t <= opt.max_range && t < range) {
           inv_depth[idx] = static_cast<float>(len / t);
