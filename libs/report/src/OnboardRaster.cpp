@@ -13,6 +13,15 @@ namespace {
 
 using namespace onboard;
 
+// The loops that shade and depth-test rows, compiled twice, for AVX2 (twice the lanes of the
+// baseline SSE2) and for any x86-64, the one the CPU runs chosen when the program loads. Without
+// FMA: the results are the same on either.
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+#define CINECHASER_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define CINECHASER_VECTOR_CLONES
+#endif
+
 constexpr double kNear = 0.01;  // [m] near plane: nothing nearer than this to the camera is drawn
 
 // What a pixel shows, as the raster pass leaves it; faces are kFace + 2 axis + (0: +, 1: -).
@@ -139,12 +148,35 @@ std::vector<ScreenPolygon> visiblePolygons(const VoxelMesh& mesh, double ground_
   return out;
 }
 
-// Pixel box [u0, u1) x [v0, v1) holding the target's capsule (the whole image when a corner of
-// its bounding box is not in front of the camera).
-cv::Rect targetBox(const RunSample& s, double radius, const Projector& proj, int width,
-                   int height) {
-  const cv::Rect all(0, 0, width, height);
-  double u0 = kInf, v0 = kInf, u1 = -kInf, v1 = -kInf;
+// Over columns [c0, c1) of a row, the plane of inverse depth a X + row where it is not farther
+// than what the buffers hold (inverse depth: larger is nearer), with its material. Two loops the
+// compiler vectorises (in one, the selects of two widths are left scalar); a tie goes to the
+// plane (of two surfaces at the same depth the one drawn last is shown).
+CINECHASER_VECTOR_CLONES void depthTestSpan(float a, float row, const float* X, int c0, int c1,
+                                            std::uint8_t material, float* depth,
+                                            std::uint8_t* mat) {
+  for (int u = c0; u < c1; ++u) {
+    const float inv = a * X[u] + row, held = depth[u];
+    depth[u] = inv > held ? inv : held;
+  }
+  for (int u = c0; u < c1; ++u) {
+    const float inv = a * X[u] + row;
+    mat[u] = inv == depth[u] ? material : mat[u];
+  }
+}
+
+// Where the target's capsule may show: the pixel box [u0, u1) x [v0, v1) holding it (the whole
+// image when a corner of its bounding box is not in front of the camera), and the least forward
+// depth of its bounding box (0 then), which no point of the capsule is nearer than.
+struct TargetBox {
+  cv::Rect pixels;
+  double nearest_z = 0;
+};
+
+TargetBox targetBox(const RunSample& s, double radius, const Projector& proj, int width,
+                    int height) {
+  const TargetBox all{cv::Rect(0, 0, width, height), 0};
+  double u0 = kInf, v0 = kInf, u1 = -kInf, v1 = -kInf, nearest_z = kInf;
   for (int k = 0; k < 8; ++k) {
     const TPoint3D c(
         (k & 1) ? std::max(s.target.x, s.aim.x) + radius : std::min(s.target.x, s.aim.x) - radius,
@@ -155,47 +187,153 @@ cv::Rect targetBox(const RunSample& s, double radius, const Projector& proj, int
     double x, y;
     proj.project(q, &x, &y);
     u0 = std::min(u0, x), v0 = std::min(v0, y), u1 = std::max(u1, x), v1 = std::max(v1, y);
+    nearest_z = std::min(nearest_z, q.z);
   }
   const auto clampTo = [](double v, int hi) {
     return static_cast<int>(std::clamp(v, 0.0, static_cast<double>(hi)));
   };
   const int x0 = clampTo(std::floor(u0), width), x1 = clampTo(std::ceil(u1) + 1, width),
             y0 = clampTo(std::floor(v0), height), y1 = clampTo(std::ceil(v1) + 1, height);
-  return cv::Rect(x0, y0, x1 - x0, y1 - y0);
+  return {cv::Rect(x0, y0, x1 - x0, y1 - y0), nearest_z};
 }
 
-// Colours in single precision (BGR), for the shading pass.
-struct Rgb {
-  float b, g, r;
-};
-Rgb toRgb(const cv::Vec3d& c) {
-  return {static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2])};
-}
-Rgb scaled(const Rgb& c, float s) { return {c.b * s, c.g * s, c.r * s}; }
-Rgb mixRgb(const Rgb& a, const Rgb& b, float s) {
-  return {a.b + (b.b - a.b) * s, a.g + (b.g - a.g) * s, a.r + (b.r - a.r) * s};
-}
-// Rounded to the nearest of 0..255: every colour here is a mix of the palette's, all in [0, 235].
-cv::Vec3b rgbOf(const Rgb& c) {
-  const auto q = [](float x) { return static_cast<uchar>(x + 0.5f); };
-  return {q(c.b), q(c.g), q(c.r)};
-}
-bool darkSquareF(float x, float y) {
-  const auto fl = [](float t) {
-    const auto i = static_cast<int>(t);
-    return i - (t < static_cast<float>(i));
-  };
-  return (fl(x) + fl(y)) & 1;
+// floor(t) for |t| < 2^31, in operations that vectorise.
+int floorToInt(float t) {
+  const auto i = static_cast<int>(t);
+  return i - static_cast<int>(t < static_cast<float>(i));
 }
 constexpr float kInfF = std::numeric_limits<float>::infinity();
+// [m] the forward depth the sky's pixels are given where a finite one is needed (the ground's
+// square and the height, both unused there, are then within int range).
+constexpr float kFarZ = 1e6f;
 
-// The fog 1 - exp(-x) for x >= 0, to about 1e-5: exp(-x) as (exp(-x / 64))^64 with a cubic for
-// the inner exponential (cheaper than std::exp, and no table).
-float hazeOf(float x) {
-  const float y = std::min(x, 16.0f) * (1.0f / 64);
+// exp(-x) for x >= 0, to about 1e-5 (0 beyond x = 16): (exp(-x / 64))^64 with a cubic for the
+// inner exponential, in operations that vectorise (std::exp does not).
+float fogKeep(float x) {
+  const float y = (x < 16.0f ? x : 16.0f) * (1.0f / 64);
   float e = 1 - y * (1 - y * (0.5f - y * (1.0f / 6)));
   for (int k = 0; k < 6; ++k) e *= e;
-  return 1 - e;
+  return e;
+}
+
+// The colours the shading mixes (BGR): the obstacles' at the ground and their rise to the map's
+// top, the ground's two squares lit from above, the horizon and the zenith's difference to it;
+// and the light of each material (of the ground, and of each face orientation; 0 for the rest).
+struct Palette {
+  float low[3], rise[3], ground[2][3], horizon[3], zenith_rise[3];
+  float light[256];  // by material
+};
+
+Palette palette() {
+  Palette p{};
+  p.light[kGround] = p.light[kGroundFace] = static_cast<float>(sunLight({0, 0, 1}));
+  for (int k = 0; k < 3; ++k) {
+    p.low[k] = static_cast<float>(kObstacleLow[k]);
+    p.rise[k] = static_cast<float>(kObstacleHigh[k] - kObstacleLow[k]);
+    p.ground[0][k] = static_cast<float>(kGroundLight[k]);
+    p.ground[1][k] = static_cast<float>(kGroundDark[k]);
+    p.horizon[k] = static_cast<float>(kSkyHorizon[k]);
+    p.zenith_rise[k] = static_cast<float>(kSkyZenith[k] - kSkyHorizon[k]);
+  }
+  for (int f = 0; f < 6; ++f) {
+    TPoint3D n(0, 0, 0);
+    (f / 2 == 0 ? n.x : f / 2 == 1 ? n.y : n.z) = (f % 2 == 0) ? 1 : -1;
+    p.light[kFace + f] = static_cast<float>(sunLight(n));
+  }
+  return p;
+}
+
+// What a row of pixels is shaded from, beyond its buffers: the camera's centre, the ground's
+// height, the row's ray direction less its right component, the range limit, the map's height
+// and the fog's distance (inverses).
+struct RowGeometry {
+  float ox, oy, oz, ground_z, dir_x, dir_y, dir_z, max_range, inv_height, inv_fog_distance;
+};
+
+// Per-pixel working values of a row (each W long).
+struct RowScratch {
+  std::vector<float> z, range, height, keep, elevation, light;
+  std::vector<int> material, square, sky, ground;
+  void resize(int W) {
+    for (auto* v : {&z, &range, &height, &keep, &elevation, &light}) v->resize(W);
+    for (auto* v : {&material, &square, &sky, &ground}) v->resize(W);
+  }
+};
+
+// One colour channel of a row from its working values (see shadeRow).
+CINECHASER_VECTOR_CLONES void shadeChannel(int W, float low, float rise, float light_square,
+                                           float dark_square, float horizon, float zenith_rise,
+                                           const RowScratch& s, std::uint8_t* out) {
+  const float *height = s.height.data(), *keep = s.keep.data(), *elevation = s.elevation.data(),
+              *light = s.light.data();
+  const int *square = s.square.data(), *sky = s.sky.data(), *ground = s.ground.data();
+  for (int u = 0; u < W; ++u) {  // (every load unconditional, or the loop is not vectorised)
+    const float ground_base = square[u] ? dark_square : light_square,
+                face_base = low + rise * height[u];
+    const float base = ground[u] ? ground_base : face_base;
+    const float fogged = base * light[u] * keep[u] + horizon * (1 - keep[u]),
+                sky_colour = horizon + zenith_rise * elevation[u];
+    const float colour = sky[u] ? sky_colour : fogged;
+    out[u] = static_cast<std::uint8_t>(static_cast<int>(colour + 0.5f));
+  }
+}
+
+// Shades a row of the raster's buffers (inverse forward depth and material per pixel) into
+// planar colour channels, range and kind, for every pixel whatever it shows (the target's pixels
+// are coloured apart): the lit colour faded towards the horizon, or the sky's. Loops without
+// branches, which the compiler vectorises.
+CINECHASER_VECTOR_CLONES void shadeRow(const RowGeometry& g, const Palette& pal, int W,
+                                       const float* inv, const std::uint8_t* material,
+                                       const float* len, const float* inv_len, const float* rx,
+                                       const float* ry, RowScratch& s, std::uint8_t* const out[3],
+                                       float* depth, std::uint8_t* kind) {
+  const RowGeometry c = g;  // by value: no store below may alias it
+  const Palette p = pal;    // (the same)
+  // By value, not std::min and std::clamp (their references would be branches).
+  const auto lesser = [](float x, float y) { return x < y ? x : y; };
+  const auto unit = [](float x) {
+    const float above = x < 0.0f ? 0.0f : x;
+    return above > 1.0f ? 1.0f : above;
+  };
+  float *z = s.z.data(), *range = s.range.data(), *height = s.height.data(), *keep = s.keep.data(),
+        *elevation = s.elevation.data(), *light = s.light.data();
+  int *m = s.material.data(), *square = s.square.data(), *sky = s.sky.data(),
+      *ground = s.ground.data();
+  for (int u = 0; u < W; ++u) {
+    z[u] = 1.0f / inv[u];  // +inf for the sky
+    range[u] = z[u] * len[u];
+    m[u] = material[u];
+  }
+  for (int u = 0; u < W; ++u) {
+    const float zf = lesser(z[u], kFarZ);
+    const float px = c.ox + (c.dir_x + rx[u]) * zf, py = c.oy + (c.dir_y + ry[u]) * zf;
+    square[u] = (floorToInt(px) + floorToInt(py)) & 1;
+    height[u] = unit((c.oz + c.dir_z * zf - c.ground_z) * c.inv_height);
+  }
+  // (Loops apart: in fewer, GCC 12 leaves some scalar.)
+  for (int u = 0; u < W; ++u) keep[u] = fogKeep(range[u] * c.inv_fog_distance);
+  for (int u = 0; u < W; ++u) {
+    const float e = c.dir_z * inv_len[u];
+    elevation[u] = e > 0.0f ? e : 0.0f;  // at most 1: the ray's unit z
+  }
+  for (int u = 0; u < W; ++u) {
+    sky[u] = (m[u] == kSky) | ((range[u] > c.max_range) & (m[u] != kTarget));
+    ground[u] = (m[u] == kGround) | (m[u] == kGroundFace);
+  }
+  for (int u = 0; u < W; ++u) light[u] = p.light[material[u]];
+  for (int k = 0; k < 3; ++k)
+    shadeChannel(W, p.low[k], p.rise[k], p.ground[0][k], p.ground[1][k], p.horizon[k],
+                 p.zenith_rise[k], s, out[k]);
+  for (int u = 0; u < W; ++u) {
+    const float r = range[u];
+    depth[u] = sky[u] ? kInfF : r;
+  }
+  for (int u = 0; u < W; ++u) {
+    const int target = m[u] == kTarget ? static_cast<int>(PixelKind::kTarget)
+                                       : static_cast<int>(PixelKind::kObstacle);
+    const int shown = ground[u] ? static_cast<int>(PixelKind::kGround) : target;
+    kind[u] = static_cast<std::uint8_t>(sky[u] ? static_cast<int>(PixelKind::kSky) : shown);
+  }
 }
 
 struct FloatAxes {
@@ -205,19 +343,24 @@ struct FloatAxes {
   float f[3], u[3];
 };
 
-// |f + X r + Y u| per pixel, the same for every pose of a camera: kept per thread for the last
-// image size and field of view.
-const std::vector<float>& rayLengths(const CameraAxes& ax, int W, int H) {
-  thread_local std::vector<float> lens;
+// |f + X r + Y u| per pixel and its inverse, the same for every pose of a camera: kept per
+// thread for the last image size and field of view.
+struct RayLengths {
+  std::vector<float> len, inv_len;
+};
+const RayLengths& rayLengths(const CameraAxes& ax, int W, int H) {
+  thread_local RayLengths lens;
   thread_local int w = 0, h = 0;
   thread_local double tan_h = 0, tan_v = 0;
   if (w != W || h != H || tan_h != ax.tan_h || tan_v != ax.tan_v) {
-    lens.resize(static_cast<std::size_t>(W) * H);
+    lens.len.resize(static_cast<std::size_t>(W) * H);
+    lens.inv_len.resize(lens.len.size());
     for (int v = 0; v < H; ++v)
       for (int u = 0; u < W; ++u) {
         const double x = columnX(ax, W, u), y = rowY(ax, H, v);
-        lens[static_cast<std::size_t>(v) * W + u] =
-            static_cast<float>(std::sqrt(1 + x * x + y * y));
+        const double len = std::sqrt(1 + x * x + y * y);
+        lens.len[static_cast<std::size_t>(v) * W + u] = static_cast<float>(len);
+        lens.inv_len[static_cast<std::size_t>(v) * W + u] = static_cast<float>(1 / len);
       }
     w = W, h = H, tan_h = ax.tan_h, tan_v = ax.tan_v;
   }
@@ -235,7 +378,8 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
   const TPoint3D& o = pose.position;
   const Projector proj(ax, o, W, H, opt.max_range);
   const std::vector<ScreenPolygon> polygons = visiblePolygons(mesh, world.ground_z, proj, ax, o);
-  const cv::Rect target_box = targetBox(sample, opt.target_radius, proj, W, H);
+  const TargetBox target = targetBox(sample, opt.target_radius, proj, W, H);
+  const cv::Rect& target_box = target.pixels;
   const double top_z = mesh.geometry.empty() ? world.ground_z : mesh.geometry.max().z;
 
   std::vector<double> X(W), Y(H);
@@ -245,19 +389,7 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
     Xf[u] = static_cast<float>(X[u]);
   }
   for (int v = 0; v < H; ++v) Y[v] = rowY(ax, H, v);
-  // The lit colours of the ground and the light of each face orientation.
-  const auto inv_fog_distance = static_cast<float>(1 / opt.fog_distance);
-  std::array<float, 6> face_light;
-  for (int f = 0; f < 6; ++f) {
-    TPoint3D n(0, 0, 0);
-    (f / 2 == 0 ? n.x : f / 2 == 1 ? n.y : n.z) = (f % 2 == 0) ? 1 : -1;
-    face_light[f] = static_cast<float>(sunLight(n));
-  }
-  const auto up_light = static_cast<float>(sunLight({0, 0, 1}));
-  const Rgb ground_light = scaled(toRgb(kGroundLight), up_light),
-            ground_dark = scaled(toRgb(kGroundDark), up_light);
-  const Rgb kHorizon = toRgb(kSkyHorizon), kZenith = toRgb(kSkyZenith), kLow = toRgb(kObstacleLow),
-            kHigh = toRgb(kObstacleHigh);
+  const Palette pal = palette();
   const FloatAxes fax(ax);
   std::vector<float> rx(W), ry(W);
   for (int u = 0; u < W; ++u) {
@@ -267,8 +399,9 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
   const auto ox = static_cast<float>(o.x), oy = static_cast<float>(o.y),
              oz = static_cast<float>(o.z), ground_z = static_cast<float>(world.ground_z),
              max_range = static_cast<float>(opt.max_range),
-             inv_height = static_cast<float>(1 / std::max(1.0, top_z - world.ground_z));
-  const std::vector<float>& lens = rayLengths(ax, W, H);
+             inv_height = static_cast<float>(1 / std::max(1.0, top_z - world.ground_z)),
+             inv_fog_distance = static_cast<float>(1 / opt.fog_distance);
+  const RayLengths& lens = rayLengths(ax, W, H);
   // Inverse forward depth and material per pixel, every entry written below; kept per thread.
   // (The band threads use these through references: a thread_local named there is their own.)
   thread_local std::vector<float> inv_depth_buffer;
@@ -308,23 +441,21 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
         const auto row = static_cast<float>(sp.b * Y[v] + sp.c), a = static_cast<float>(sp.a);
         float* depth = &inv_depth[static_cast<std::size_t>(v) * W];
         std::uint8_t* mat = &material[static_cast<std::size_t>(v) * W];
-        for (int u = c0; u < c1; ++u) {
-          const float inv = a * Xf[u] + row;
-          if (inv > depth[u]) {
-            depth[u] = inv;
-            mat[u] = sp.material;
-          }
-        }
+        depthTestSpan(a, row, Xf.data(), c0, c1, sp.material, depth, mat);
       }
     }
     // The target's capsule, where nothing nearer hides it.
+    // A pixel whose surface is nearer than the capsule's bounding box cannot show it (a margin
+    // of 1e-6 of the depth against rounding).
+    const double hidden_inv = (1 + 1e-6) / target.nearest_z;
     for (int v = std::max(v_begin, target_box.y); v < std::min(v_end, target_box.br().y); ++v) {
       for (int u = target_box.x; u < target_box.br().x; ++u) {
+        const std::size_t idx = static_cast<std::size_t>(v) * W + u;
+        if (inv_depth[idx] > hidden_inv) continue;
         const TPoint3D d0 = ax.f + ax.r * X[u] + ax.u * Y[v];
         const double len = d0.norm();
         const double t =
             rayCapsule(o, d0 * (1.0 / len), sample.target, sample.aim, opt.target_radius);
-        const std::size_t idx = static_cast<std::size_t>(v) * W + u;
         const double range = inv_depth[idx] > 0 ? len / inv_depth[idx] : kInf;
         if (t <= opt.max_range && t < range) {
           inv_depth[idx] = static_cast<float>(len / t);
@@ -332,52 +463,48 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
         }
       }
     }
-    // Shading, once per pixel, in single precision: lit colour faded towards the horizon.
+    // Shading, once per pixel: planar channels row by row, interleaved into the image per band.
+    thread_local RowScratch scratch;
+    thread_local std::array<std::vector<std::uint8_t>, 3> planes;
+    scratch.resize(W);
+    const int band_rows = v_end - v_begin;
+    for (auto& plane : planes) plane.resize(static_cast<std::size_t>(W) * band_rows);
     for (int v = v_begin; v < v_end; ++v) {
-      auto* rgb = fr.image.ptr<cv::Vec3b>(v);
-      auto* depth = fr.depth.ptr<float>(v);
-      auto* kind = fr.kind.ptr<std::uint8_t>(v);
       const auto fy = static_cast<float>(Y[v]);
-      const float dir_x = fax.f[0] + fax.u[0] * fy, dir_y = fax.f[1] + fax.u[1] * fy,
-                  dir_z = fax.f[2] + fax.u[2] * fy;  // r has no z
-      const float* inv_row = &inv_depth[static_cast<std::size_t>(v) * W];
-      const std::uint8_t* material_row = &material[static_cast<std::size_t>(v) * W];
-      const float* len_row = &lens[static_cast<std::size_t>(v) * W];
-      for (int u = 0; u < W; ++u) {
-        const float len = len_row[u];
-        const std::uint8_t m = material_row[u];
-        const float z = m != kSky ? 1.0f / inv_row[u] : kInfF;
-        const float range = z * len;
-        if (m == kSky || (range > max_range && m != kTarget)) {
-          rgb[u] = rgbOf(mixRgb(kHorizon, kZenith, std::clamp(dir_z / len, 0.0f, 1.0f)));
-          depth[u] = kInfF;
-          kind[u] = static_cast<std::uint8_t>(PixelKind::kSky);
-          continue;
-        }
-        depth[u] = range;
-        if (m == kTarget) {
-          const TPoint3D d0 = ax.f + ax.r * X[u] + ax.u * Y[v];
-          const TPoint3D p = o + d0 * static_cast<double>(z);
-          rgb[u] = toPixel(
-              fogged(kTargetColour, sunLight(capsuleNormal(p, sample.target, sample.aim)), 0));
-          kind[u] = static_cast<std::uint8_t>(PixelKind::kTarget);
-          continue;
-        }
-        const float haze = hazeOf(range * inv_fog_distance);
-        if (m == kGround || m == kGroundFace) {
-          const float px = ox + (dir_x + rx[u]) * z, py = oy + (dir_y + ry[u]) * z;
-          rgb[u] = rgbOf(mixRgb(darkSquareF(px, py) ? ground_dark : ground_light, kHorizon, haze));
-          kind[u] = static_cast<std::uint8_t>(PixelKind::kGround);
-        } else {
-          const float h = std::clamp((oz + dir_z * z - ground_z) * inv_height, 0.0f, 1.0f);
-          const float light = face_light[m - kFace];
-          const Rgb lit = {(kLow.b + (kHigh.b - kLow.b) * h) * light,
-                           (kLow.g + (kHigh.g - kLow.g) * h) * light,
-                           (kLow.r + (kHigh.r - kLow.r) * h) * light};
-          rgb[u] = rgbOf(mixRgb(lit, kHorizon, haze));
-          kind[u] = static_cast<std::uint8_t>(PixelKind::kObstacle);
-        }
+      const RowGeometry geometry{ox,
+                                 oy,
+                                 oz,
+                                 ground_z,
+                                 fax.f[0] + fax.u[0] * fy,
+                                 fax.f[1] + fax.u[1] * fy,
+                                 fax.f[2] + fax.u[2] * fy,  // r has no z
+                                 max_range,
+                                 inv_height,
+                                 inv_fog_distance};
+      const std::size_t row = static_cast<std::size_t>(v) * W,
+                        plane_row = static_cast<std::size_t>(v - v_begin) * W;
+      std::uint8_t* const out[3] = {&planes[0][plane_row], &planes[1][plane_row],
+                                    &planes[2][plane_row]};
+      shadeRow(geometry, pal, W, &inv_depth[row], &material[row], &lens.len[row],
+               &lens.inv_len[row], rx.data(), ry.data(), scratch, out, fr.depth.ptr<float>(v),
+               fr.kind.ptr<std::uint8_t>(v));
+      if (v < target_box.y || v >= target_box.br().y) continue;
+      // The target's pixels: lit by the capsule's normal, not faded with depth.
+      for (int u = target_box.x; u < target_box.br().x; ++u) {
+        if (material[row + u] != kTarget) continue;
+        const TPoint3D d0 = ax.f + ax.r * X[u] + ax.u * Y[v];
+        const TPoint3D p = o + d0 * static_cast<double>(1.0f / inv_depth[row + u]);
+        const cv::Vec3b c = toPixel(
+            fogged(kTargetColour, sunLight(capsuleNormal(p, sample.target, sample.aim)), 0));
+        for (int k = 0; k < 3; ++k) out[k][u] = c[k];
       }
+    }
+    if (band_rows > 0) {
+      const cv::Mat channels[3] = {cv::Mat(band_rows, W, CV_8U, planes[0].data()),
+                                   cv::Mat(band_rows, W, CV_8U, planes[1].data()),
+                                   cv::Mat(band_rows, W, CV_8U, planes[2].data())};
+      cv::Mat band = fr.image.rowRange(v_begin, v_end);
+      cv::merge(channels, 3, band);
     }
   };
   forRowBands(H, opt.threads, rows);
