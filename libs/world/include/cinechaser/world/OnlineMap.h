@@ -1,0 +1,93 @@
+#pragma once
+// The planner's map while chasing in unknown space: an OctoMap fed with depth scans, and the
+// collision and visibility fields kept equal to Esdf::compute of their grids, updated over the
+// cells each scan changed (IncrementalEsdf).
+#include <cinechaser/world/IncrementalEsdf.h>
+#include <mrpt/math/TBoundingBox.h>
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace cinechaser {
+
+/// One depth scan in the world frame.
+struct RangeScan {
+  mrpt::math::TPoint3D origin{0, 0, 0};       ///< [m] the sensor's position
+  std::vector<mrpt::math::TPoint3D> hits;     ///< [m] ray ends that returned (obstacle surface)
+  std::vector<mrpt::math::TPoint3D> no_hits;  ///< [m] points along the rays that returned
+                                              ///< nothing (cleared up to the maximum range)
+};
+
+/// What one OnlineMap::insert changed, and what it took.
+struct MapUpdateStats {
+  std::size_t octomap_changes = 0;     ///< voxels the OctoMap created or flipped
+  std::size_t collision_changes = 0;   ///< cells of the collision grid that changed state
+  std::size_t visibility_changes = 0;  ///< cells of the visibility grid that changed state
+  double insert_ms = 0;                ///< [ms] OctoMap ray casting
+  double fields_ms = 0;                ///< [ms] the grids and their incremental fields
+  bool changed() const { return collision_changes + visibility_changes > 0; }
+};
+
+/// How the planner's map starts.
+struct OnlineMapSetup {
+  GridGeometry geometry;  ///< the grid of both fields (aligned with the OctoMap's voxels:
+                          ///< geometry.min a multiple of the resolution)
+  /// What is known before the flight, on `geometry` (kUnknown: not known); null: nothing.
+  const OccupancyGrid* prior = nullptr;
+  /// Cells the visibility field counts free whatever is seen there (the floor the visibility
+  /// raster rules remove, 1 = ignored), indexed like geometry; empty: none.
+  std::vector<std::uint8_t> visibility_ignored;
+  mrpt::math::TPoint3D start{0, 0, 0};  ///< [m] the chaser's start
+  double start_bubble = 1.0;            ///< [m] radius around start counted free while unseen
+  double max_range = 8.0;               ///< [m] the sensor's range (ray casting stops there)
+  EsdfOptions esdf;                     ///< options of both fields
+};
+
+/// The online map. Each cell has a state: the OctoMap's (occupied or free, by its occupancy
+/// probability) where a scan has reached it, else the prior's, else unknown. The fields count:
+/// - collision: occupied and unknown cells as obstacles, except unknown cells within
+///   start_bubble of the start;
+/// - visibility: occupied and unknown cells as obstacles (a line of sight through unknown space
+///   is not free), except the visibility_ignored cells.
+/// Both fields equal Esdf::compute of their grids after every insert.
+class OnlineMap {
+ public:
+  /// Throws std::invalid_argument for an empty or misaligned geometry, a prior or mask of
+  /// another size, or a non-positive range.
+  explicit OnlineMap(const OnlineMapSetup& setup);
+  ~OnlineMap();
+  OnlineMap(const OnlineMap&) = delete;
+  OnlineMap& operator=(const OnlineMap&) = delete;
+
+  /// Casts the scan's rays into the OctoMap (free along each ray, occupied at its hit, up to
+  /// max_range) and updates both grids and fields over the cells that changed. Non-finite
+  /// points are skipped. Throws std::invalid_argument for a non-finite origin.
+  MapUpdateStats insert(const RangeScan& scan);
+
+  const Esdf& collisionField() const { return collision_.field(); }
+  const Esdf& visibilityField() const { return visibility_.field(); }
+  const OccupancyGrid& collisionGrid() const { return collision_.grid(); }
+  const OccupancyGrid& visibilityGrid() const { return visibility_.grid(); }
+  /// The cells' states (kFree, kOccupied, kUnknown) as the class comment defines them.
+  const OccupancyGrid& knownGrid() const { return known_; }
+  /// [-] share of the cells whose centre lies in `box` that are no longer unknown (0 for a box
+  /// holding no cell centre).
+  double knownFraction(const mrpt::math::TBoundingBox& box) const;
+  /// Voxels of the OctoMap (leaves, after pruning).
+  std::size_t octomapLeaves() const;
+
+  struct Tree;
+
+ private:
+  OccupancyGrid::Cell collisionState(std::size_t idx, OccupancyGrid::Cell known) const;
+  OccupancyGrid::Cell visibilityState(std::size_t idx, OccupancyGrid::Cell known) const;
+
+  OnlineMapSetup setup_;
+  OccupancyGrid known_;
+  std::vector<std::uint8_t> bubble_;  // 1: within start_bubble of the start
+  std::unique_ptr<Tree> tree_;
+  IncrementalEsdf collision_, visibility_;
+};
+
+}  // namespace cinechaser

@@ -1,0 +1,205 @@
+#include <cinechaser/world/OnlineMap.h>
+#include <mrpt/system/CTicTac.h>
+#include <octomap/OcTree.h>
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace cinechaser {
+
+struct OnlineMap::Tree {
+  explicit Tree(double resolution) : octree(resolution) { octree.enableChangeDetection(true); }
+  octomap::OcTree octree;
+};
+
+namespace {
+
+using Cell = OccupancyGrid::Cell;
+
+const OnlineMapSetup& checked(const OnlineMapSetup& s) {
+  const GridGeometry& g = s.geometry;
+  std::ostringstream os;
+  os << "OnlineMap: ";
+  if (g.empty() || !(g.resolution > 0)) {
+    os << "empty grid (" << g.nx << "x" << g.ny << "x" << g.nz << ")";
+    throw std::invalid_argument(os.str());
+  }
+  const double m[3] = {g.min.x, g.min.y, g.min.z};
+  for (double v : m) {
+    const double q = v / g.resolution;
+    if (!std::isfinite(q) || std::abs(q - std::round(q)) > 1e-6) {
+      os << "the grid's corner " << g.min.asString() << " is not a multiple of its resolution "
+         << g.resolution << " (its cells would not align with the OctoMap's voxels)";
+      throw std::invalid_argument(os.str());
+    }
+  }
+  if (s.prior && s.prior->data().size() != g.size()) {
+    os << "the prior grid has " << s.prior->data().size() << " cells, the map " << g.size();
+    throw std::invalid_argument(os.str());
+  }
+  if (!s.visibility_ignored.empty() && s.visibility_ignored.size() != g.size()) {
+    os << "visibility_ignored has " << s.visibility_ignored.size() << " cells, the map "
+       << g.size();
+    throw std::invalid_argument(os.str());
+  }
+  if (!(s.max_range > 0) || !std::isfinite(s.max_range) || !(s.start_bubble >= 0)) {
+    os << "max_range = " << s.max_range
+       << " must be positive and finite, start_bubble = " << s.start_bubble << " >= 0";
+    throw std::invalid_argument(os.str());
+  }
+  return s;
+}
+
+OccupancyGrid initialKnown(const OnlineMapSetup& s) {
+  return s.prior ? *s.prior : OccupancyGrid(s.geometry, OccupancyGrid::kUnknown);
+}
+
+std::vector<std::uint8_t> bubbleMask(const OnlineMapSetup& s) {
+  const GridGeometry& g = s.geometry;
+  std::vector<std::uint8_t> mask(g.size(), 0);
+  const double r2 = s.start_bubble * s.start_bubble;
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const auto c = g.cellCenter(i, j, k);
+        const double dx = c.x - s.start.x, dy = c.y - s.start.y, dz = c.z - s.start.z;
+        if (dx * dx + dy * dy + dz * dz <= r2) mask[g.index(i, j, k)] = 1;
+      }
+  return mask;
+}
+
+bool finite(const mrpt::math::TPoint3D& p) {
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+}
+
+}  // namespace
+
+OnlineMap::OnlineMap(const OnlineMapSetup& setup)
+    : setup_(checked(setup)),
+      known_(initialKnown(setup_)),
+      bubble_(bubbleMask(setup_)),
+      tree_(std::make_unique<Tree>(setup_.geometry.resolution)),
+      collision_(
+          [this] {
+            OccupancyGrid g(setup_.geometry);
+            for (std::size_t n = 0; n < g.data().size(); ++n)
+              g.setCellAtIndex(n, collisionState(n, known_.cellAtIndex(n)));
+            return g;
+          }(),
+          setup_.esdf),
+      visibility_(
+          [this] {
+            OccupancyGrid g(setup_.geometry);
+            for (std::size_t n = 0; n < g.data().size(); ++n)
+              g.setCellAtIndex(n, visibilityState(n, known_.cellAtIndex(n)));
+            return g;
+          }(),
+          setup_.esdf) {
+  setup_.prior = nullptr;  // not kept: known_ holds it
+}
+
+OnlineMap::~OnlineMap() = default;
+
+Cell OnlineMap::collisionState(std::size_t idx, Cell known) const {
+  if (known == OccupancyGrid::kFree) return OccupancyGrid::kFree;
+  if (known == OccupancyGrid::kUnknown && bubble_[idx]) return OccupancyGrid::kFree;
+  return OccupancyGrid::kOccupied;
+}
+
+Cell OnlineMap::visibilityState(std::size_t idx, Cell known) const {
+  if (!setup_.visibility_ignored.empty() && setup_.visibility_ignored[idx])
+    return OccupancyGrid::kFree;
+  return known == OccupancyGrid::kFree ? OccupancyGrid::kFree : OccupancyGrid::kOccupied;
+}
+
+MapUpdateStats OnlineMap::insert(const RangeScan& scan) {
+  if (!finite(scan.origin))
+    throw std::invalid_argument("OnlineMap::insert: non-finite sensor origin " +
+                                scan.origin.asString());
+  MapUpdateStats stats;
+  mrpt::system::CTicTac tic;
+  auto& tree = tree_->octree;
+  const octomap::point3d origin(static_cast<float>(scan.origin.x),
+                                static_cast<float>(scan.origin.y),
+                                static_cast<float>(scan.origin.z));
+  octomap::Pointcloud cloud;
+  cloud.reserve(scan.hits.size() + scan.no_hits.size());
+  std::vector<octomap::OcTreeKey> hit_keys;
+  const double range = setup_.max_range;
+  for (const auto& p : scan.hits) {
+    if (!finite(p)) continue;
+    cloud.push_back(static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z));
+    octomap::OcTreeKey key;
+    if (p.distanceTo(scan.origin) <= range &&
+        tree.coordToKeyChecked(octomap::point3d(static_cast<float>(p.x), static_cast<float>(p.y),
+                                                static_cast<float>(p.z)),
+                               key))
+      hit_keys.push_back(key);
+  }
+  for (const auto& p : scan.no_hits) {
+    if (!finite(p)) continue;
+    // Pushed beyond the range: OctoMap then clears the ray up to the range and marks nothing.
+    const double d = p.distanceTo(scan.origin);
+    if (!(d > 0)) continue;
+    const double s = (range + setup_.geometry.resolution) / d;
+    cloud.push_back(static_cast<float>(scan.origin.x + s * (p.x - scan.origin.x)),
+                    static_cast<float>(scan.origin.y + s * (p.y - scan.origin.y)),
+                    static_cast<float>(scan.origin.z + s * (p.z - scan.origin.z)));
+  }
+  tree.insertPointCloud(cloud, origin, range);
+  stats.insert_ms = tic.Tac() * 1e3;
+
+  tic.Tic();
+  // The voxels whose state may have changed: OctoMap's changed keys (created or flipped), and
+  // the hit voxels (a voxel created and flipped within one scan is not among the changed keys).
+  const GridGeometry& g = setup_.geometry;
+  std::vector<CellChange> col, vis;
+  stats.octomap_changes = tree.numChangesDetected();
+  const auto visit = [&](const octomap::OcTreeKey& key) {
+    const octomap::point3d c = tree.keyToCoord(key);
+    const auto cell = g.cellOf({c.x(), c.y(), c.z()});
+    if (!g.validCell(cell[0], cell[1], cell[2])) return;
+    const std::size_t idx = g.index(cell[0], cell[1], cell[2]);
+    const octomap::OcTreeNode* node = tree.search(key);
+    if (!node) return;
+    const Cell now = tree.isNodeOccupied(node) ? OccupancyGrid::kOccupied : OccupancyGrid::kFree;
+    if (known_.cellAtIndex(idx) == now) return;
+    known_.setCellAtIndex(idx, now);
+    const Cell c_col = collisionState(idx, now), c_vis = visibilityState(idx, now);
+    if (collision_.grid().cellAtIndex(idx) != c_col)
+      col.push_back({cell[0], cell[1], cell[2], c_col});
+    if (visibility_.grid().cellAtIndex(idx) != c_vis)
+      vis.push_back({cell[0], cell[1], cell[2], c_vis});
+  };
+  for (auto it = tree.changedKeysBegin(); it != tree.changedKeysEnd(); ++it) visit(it->first);
+  for (const auto& key : hit_keys) visit(key);
+  tree.resetChangeDetection();
+  stats.collision_changes = col.size();
+  stats.visibility_changes = vis.size();
+  if (!col.empty()) collision_.update(col);
+  if (!vis.empty()) visibility_.update(vis);
+  stats.fields_ms = tic.Tac() * 1e3;
+  return stats;
+}
+
+double OnlineMap::knownFraction(const mrpt::math::TBoundingBox& box) const {
+  const GridGeometry& g = setup_.geometry;
+  std::size_t total = 0, known = 0;
+  const auto lo = g.cellOf(box.min), hi = g.cellOf(box.max);
+  for (int k = std::max(0, lo[2]); k <= std::min(g.nz - 1, hi[2]); ++k)
+    for (int j = std::max(0, lo[1]); j <= std::min(g.ny - 1, hi[1]); ++j)
+      for (int i = std::max(0, lo[0]); i <= std::min(g.nx - 1, hi[0]); ++i) {
+        const auto c = g.cellCenter(i, j, k);
+        if (c.x < box.min.x || c.y < box.min.y || c.z < box.min.z || c.x > box.max.x ||
+            c.y > box.max.y || c.z > box.max.z)
+          continue;
+        ++total;
+        known += known_.cell(i, j, k) != OccupancyGrid::kUnknown;
+      }
+  return total == 0 ? 0.0 : static_cast<double>(known) / static_cast<double>(total);
+}
+
+std::size_t OnlineMap::octomapLeaves() const { return tree_->octree.getNumLeafNodes(); }
+
+}  // namespace cinechaser

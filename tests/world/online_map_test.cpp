@@ -1,0 +1,219 @@
+#include <cinechaser/world/OnlineMap.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace cinechaser {
+namespace {
+
+constexpr double kRes = 0.1;
+constexpr double kRange = 3.0;
+constexpr double kInset = 1e-4;  // [m] a return lies this far inside the surface
+
+struct Box {
+  mrpt::math::TPoint3D lo, hi;
+};
+const Box kBox{{1.0, -0.5, 0.0}, {1.6, 0.5, 1.2}};
+
+GridGeometry worldGeometry() {
+  return GridGeometry::covering({-1.0, -1.5, 0.0}, {3.0, 1.5, 1.6}, kRes);
+}
+
+/// The true grid: occupied where a cell centre lies in the box.
+OccupancyGrid trueGrid() {
+  OccupancyGrid grid(worldGeometry());
+  const GridGeometry& g = grid.geometry();
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const auto c = g.cellCenter(i, j, k);
+        if (c.x > kBox.lo.x && c.x < kBox.hi.x && c.y > kBox.lo.y && c.y < kBox.hi.y &&
+            c.z > kBox.lo.z && c.z < kBox.hi.z)
+          grid.setCell(i, j, k, OccupancyGrid::kOccupied);
+      }
+  return grid;
+}
+
+/// Ray o + t d (|d| = 1) against the box by slabs: the entry t, or -1 when it misses.
+double rayBox(const mrpt::math::TPoint3D& o, const mrpt::math::TPoint3D& d) {
+  double t0 = 0, t1 = 1e9;
+  const double oo[3] = {o.x, o.y, o.z}, dd[3] = {d.x, d.y, d.z};
+  const double lo[3] = {kBox.lo.x, kBox.lo.y, kBox.lo.z}, hi[3] = {kBox.hi.x, kBox.hi.y, kBox.hi.z};
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(dd[a]) < 1e-12) {
+      if (oo[a] < lo[a] || oo[a] > hi[a]) return -1;
+      continue;
+    }
+    double ta = (lo[a] - oo[a]) / dd[a], tb = (hi[a] - oo[a]) / dd[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  return t0 <= t1 ? t0 : -1;
+}
+
+/// A scan of `rays` random directions from `o` against the box (independent of the simulator's
+/// sensor: analytic intersection).
+RangeScan scanFrom(const mrpt::math::TPoint3D& o, int rays, std::mt19937& rng) {
+  RangeScan s;
+  s.origin = o;
+  std::normal_distribution<double> n(0, 1);
+  for (int r = 0; r < rays; ++r) {
+    mrpt::math::TPoint3D d(n(rng), n(rng), 0.3 * n(rng));
+    d *= 1.0 / d.norm();
+    const double t = rayBox(o, d);
+    if (t >= 0 && t + kInset <= kRange)
+      s.hits.push_back(o + d * (t + kInset));
+    else
+      s.no_hits.push_back(o + d * kRange);
+  }
+  return s;
+}
+
+OnlineMapSetup setupFor(const mrpt::math::TPoint3D& start) {
+  OnlineMapSetup s;
+  s.geometry = worldGeometry();
+  s.start = start;
+  s.start_bubble = 0.5;
+  s.max_range = kRange;
+  s.esdf.max_distance = 5.0;
+  return s;
+}
+
+void expectFieldsExact(const OnlineMap& map, const EsdfOptions& eo) {
+  const Esdf col = Esdf::compute(map.collisionGrid(), eo);
+  const Esdf vis = Esdf::compute(map.visibilityGrid(), eo);
+  ASSERT_EQ(col.data().size(), map.collisionField().data().size());
+  std::size_t bad_col = 0, bad_vis = 0;
+  for (std::size_t n = 0; n < col.data().size(); ++n) {
+    bad_col += col.data()[n] != map.collisionField().data()[n];
+    bad_vis += vis.data()[n] != map.visibilityField().data()[n];
+  }
+  EXPECT_EQ(bad_col, 0u);
+  EXPECT_EQ(bad_vis, 0u);
+}
+
+TEST(OnlineMap, StartsUnknownAndConservativeWithAFreeBubbleAtTheStart) {
+  const mrpt::math::TPoint3D start(-0.5, 0.0, 0.8);
+  const OnlineMapSetup setup = setupFor(start);
+  OnlineMap map(setup);
+  const GridGeometry& g = setup.geometry;
+  std::size_t bubble = 0;
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        ASSERT_EQ(map.knownGrid().cell(i, j, k), OccupancyGrid::kUnknown);
+        const bool in_bubble = g.cellCenter(i, j, k).distanceTo(start) <= setup.start_bubble;
+        bubble += in_bubble;
+        EXPECT_EQ(map.collisionGrid().cell(i, j, k),
+                  in_bubble ? OccupancyGrid::kFree : OccupancyGrid::kOccupied);
+        EXPECT_EQ(map.visibilityGrid().cell(i, j, k), OccupancyGrid::kOccupied);
+      }
+  EXPECT_GT(bubble, 400u);  // (4/3) pi 5^3 cells
+  EXPECT_GT(map.collisionField().distance(start), 0.4);
+  EXPECT_DOUBLE_EQ(map.knownFraction({g.min, g.max()}), 0.0);
+  expectFieldsExact(map, setup.esdf);
+}
+
+TEST(OnlineMap, ScansAgreeWithTheTrueGridWhereSeenAndFieldsStayExact) {
+  const OccupancyGrid truth = trueGrid();
+  const mrpt::math::TPoint3D start(-0.5, 0.0, 0.8);
+  const OnlineMapSetup setup = setupFor(start);
+  OnlineMap map(setup);
+  std::mt19937 rng(11);
+  const std::vector<mrpt::math::TPoint3D> origins = {
+      start, {0.0, -1.0, 0.6}, {0.3, 1.1, 1.0}, {2.4, 0.0, 1.4}, {2.2, -1.2, 0.3}};
+  std::size_t changed = 0;
+  for (const auto& o : origins) {
+    const MapUpdateStats st = map.insert(scanFrom(o, 3000, rng));
+    changed += st.collision_changes;
+    EXPECT_GT(st.octomap_changes, 0u);
+    expectFieldsExact(map, setup.esdf);
+  }
+  EXPECT_GT(changed, 1000u);
+  const GridGeometry& g = setup.geometry;
+  std::size_t known = 0, known_occupied = 0, mismatched = 0, unknown = 0;
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const auto state = map.knownGrid().cell(i, j, k);
+        const bool in_bubble = g.cellCenter(i, j, k).distanceTo(start) <= setup.start_bubble;
+        if (state == OccupancyGrid::kUnknown) {
+          ++unknown;
+          EXPECT_EQ(map.collisionGrid().cell(i, j, k),
+                    in_bubble ? OccupancyGrid::kFree : OccupancyGrid::kOccupied);
+          EXPECT_EQ(map.visibilityGrid().cell(i, j, k), OccupancyGrid::kOccupied);
+          continue;
+        }
+        ++known;
+        known_occupied += state == OccupancyGrid::kOccupied;
+        mismatched += state != truth.cell(i, j, k);
+        EXPECT_EQ(map.collisionGrid().cell(i, j, k), state);
+        EXPECT_EQ(map.visibilityGrid().cell(i, j, k), state);
+      }
+  EXPECT_GT(known, g.size() / 4);
+  EXPECT_GT(unknown, 0u);  // inside the box, and beyond the range
+  // The box (6 x 10 x 12 cells) has 400 surface cells; the five origins see over half of them.
+  EXPECT_GT(known_occupied, 200u);
+  EXPECT_EQ(mismatched, 0u) << "of " << known << " known cells";
+  const double f = map.knownFraction({g.min, g.max()});
+  EXPECT_NEAR(f, static_cast<double>(known) / static_cast<double>(g.size()), 1e-12);
+}
+
+TEST(OnlineMap, PriorIsUsedUntilSeenAndSeeingOverridesIt) {
+  const OccupancyGrid truth = trueGrid();
+  OccupancyGrid prior(worldGeometry(), OccupancyGrid::kFree);  // a prior without the box
+  OnlineMapSetup setup = setupFor({-0.5, 0, 0.8});
+  setup.prior = &prior;
+  OnlineMap map(setup);
+  EXPECT_EQ(map.collisionGrid().countOccupied(), 0u);
+  EXPECT_DOUBLE_EQ(map.knownFraction({setup.geometry.min, setup.geometry.max()}), 1.0);
+  const auto face = worldGeometry().cellOf({1.05, 0.0, 0.65});
+  EXPECT_EQ(map.collisionGrid().cell(face[0], face[1], face[2]), OccupancyGrid::kFree);
+  std::mt19937 rng(5);
+  map.insert(scanFrom({-0.5, 0, 0.8}, 4000, rng));
+  EXPECT_EQ(map.collisionGrid().cell(face[0], face[1], face[2]), OccupancyGrid::kOccupied);
+  EXPECT_LT(map.collisionField().distance({1.05, 0.0, 0.65}), 0.0);
+  expectFieldsExact(map, setup.esdf);
+}
+
+TEST(OnlineMap, VisibilityIgnoredCellsStayFreeForVisibilityOnly) {
+  OnlineMapSetup setup = setupFor({-0.5, 0, 0.8});
+  const GridGeometry& g = setup.geometry;
+  setup.visibility_ignored.assign(g.size(), 0);
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) setup.visibility_ignored[g.index(i, j, 0)] = 1;
+  OnlineMap map(setup);
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      EXPECT_EQ(map.visibilityGrid().cell(i, j, 0), OccupancyGrid::kFree);
+      EXPECT_EQ(map.collisionGrid().cell(i, j, 0), OccupancyGrid::kOccupied);
+    }
+}
+
+TEST(OnlineMap, BadSetupAndScanAreRejectedWithTheReason) {
+  OnlineMapSetup setup = setupFor({0, 0, 0.8});
+  setup.geometry.min.x += 0.05;
+  try {
+    OnlineMap bad(setup);
+    FAIL() << "misaligned grid accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("not a multiple of its resolution"), std::string::npos)
+        << e.what();
+  }
+  setup = setupFor({0, 0, 0.8});
+  OccupancyGrid small(GridGeometry::covering({0, 0, 0}, {1, 1, 1}, kRes));
+  setup.prior = &small;
+  EXPECT_THROW(OnlineMap{setup}, std::invalid_argument);
+  setup = setupFor({0, 0, 0.8});
+  setup.max_range = 0;
+  EXPECT_THROW(OnlineMap{setup}, std::invalid_argument);
+  OnlineMap map(setupFor({0, 0, 0.8}));
+  RangeScan s;
+  s.origin.x = std::nan("");
+  EXPECT_THROW(map.insert(s), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace cinechaser
