@@ -9,6 +9,7 @@
 #include <cinechaser/report/SummaryTable.h>
 #include <cinechaser/simulation/Suite.h>
 #include <cinechaser/world/MapSourceOptions.h>
+#include <cinechaser/world/MappingOptions.h>
 #include <cinechaser/world/RasterOptions.h>
 #include <mrpt/3rdparty/tclap/CmdLine.h>
 
@@ -37,6 +38,7 @@ void writeDefaults(const std::string& path) {
   RasterOptions::visibilityDefaults().saveToConfigFile(cfg, "world.visibility");
   TargetOptions().saveToConfigFile(cfg, "target");
   SimulationOptions().saveToConfigFile(cfg, "simulation");
+  MappingOptions().saveToConfigFile(cfg, "mapping");
   OutputOptions().saveToConfigFile(cfg, "output");
   ChaseOptions().save(cfg);
   writeFileAtomic(path,
@@ -53,6 +55,12 @@ void printMetrics(const RunOutput& r) {
       m.flight_distance_m, m.min_clearance_m, m.collisions, m.replans, m.replan_failures,
       m.fallbacks, m.timing_total_ms.median, m.timing_total_ms.max, m.preplans_budget_limited,
       100.0 * m.preplan_relative_gap_max);
+  if (m.map_scans > 0)
+    std::printf(
+        "  %-22s online map: %d scans | update median %.2f ms, p95 %.2f ms, max %.2f ms | "
+        "envelope seen %.1f %%\n",
+        "", m.map_scans, m.timing_map_update_ms.median, m.timing_map_update_ms.p95,
+        m.timing_map_update_ms.max, 100.0 * m.envelope_seen_fraction);
 }
 
 }  // namespace

@@ -68,6 +68,46 @@ TEST(RunRawlog, ReadsBackWithTheExpectedEntriesPerLabel) {
   EXPECT_EQ(read, expected);
 }
 
+TEST(RunRawlog, DepthScansAreSensorFramePointCloudsWithTheSensorPose) {
+  RunRecord run = testing::syntheticRun(10);
+  for (int n = 0; n < 3; ++n) {
+    ScanRecord sc;
+    sc.t = 0.1 * n;
+    sc.origin = {1.0 + n, -2.0, 1.5};
+    sc.yaw = 0.3 * n;
+    sc.pitch_down = 0.2;
+    sc.points = {{2.0, 0.5, -0.25}, {3.0, -1.0, 0.5 * n}};
+    run.scans.push_back(sc);
+  }
+  testing::TempDir d;
+  const auto written = writeRunRawlog(d.file("r.rawlog"), run);
+  EXPECT_EQ(written.at(kRawlogDepth), 3u);
+  RawlogReader reader(d.file("r.rawlog"));
+  RawlogReader::Entry e;
+  std::size_t n = 0;
+  while (reader.next(e)) {
+    if (e.observation->sensorLabel != kRawlogDepth) continue;
+    const auto* c = dynamic_cast<const mrpt::obs::CObservationPointCloud*>(e.observation.get());
+    ASSERT_NE(c, nullptr);
+    const ScanRecord& sc = run.scans[n++];
+    EXPECT_NEAR(secondsBetween(run.start, c->timestamp), sc.t, kStampTol);
+    EXPECT_NEAR(c->sensorPose.x(), sc.origin.x, kFloatTol);
+    EXPECT_NEAR(c->sensorPose.yaw(), sc.yaw, kFloatTol);
+    EXPECT_NEAR(c->sensorPose.pitch(), sc.pitch_down, kFloatTol);
+    ASSERT_EQ(c->pointcloud->size(), 2u);
+    float x = 0, y = 0, z = 0;
+    c->pointcloud->getPoint(1, x, y, z);
+    EXPECT_NEAR(z, sc.points[1].z, kFloatTol);
+    // The world-frame return: the sensor pose composed with the sensor-frame point.
+    const auto w = c->sensorPose.composePoint(mrpt::math::TPoint3D(x, y, z));
+    const auto expect =
+        mrpt::poses::CPose3D(sc.origin.x, sc.origin.y, sc.origin.z, sc.yaw, sc.pitch_down, 0)
+            .composePoint(sc.points[1]);
+    EXPECT_NEAR(w.distanceTo(expect), 0.0, kFloatTol * 10);
+  }
+  EXPECT_EQ(n, 3u);
+}
+
 TEST(RunRawlog, EmptyPlanStillGivesOnePlanEntryPerReplan) {
   RunRecord run = testing::syntheticRun(10);
   for (auto& r : run.replans) {

@@ -244,8 +244,8 @@ void ChaseNavigator::navigationStep() {
       }
     } else if (state_ == State::kChasing && readVehicle(now, pose)) {
       if (obstacles_.pollUpdate(now)) {
-        pipeline_->setCollisionField(obstacles_.collisionField());
-        logStr(mrpt::system::LVL_INFO, "collision field updated\n");
+        if (pipeline_->mapChanged(now, obstacles_.collisionField(), obstacles_.visibilityField()))
+          logStr(mrpt::system::LVL_INFO, "map updated under the current plan: replanning\n");
       }
       pollTarget(now);
       const ChaserState before = commanded_.stateAt(now);

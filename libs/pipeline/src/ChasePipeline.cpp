@@ -248,6 +248,18 @@ void ChasePipeline::updateFraming(Timestamp now, StepReport& report) {
   report.recovering = recovering_;
 }
 
+bool ChasePipeline::mapChanged(Timestamp now, const Esdf& collision, const Esdf& visibility) {
+  if (collision.empty() || visibility.empty())
+    throw std::invalid_argument("ChasePipeline::mapChanged: empty field");
+  collision_ = &collision;
+  visibility_ = &visibility;
+  if (!have_plan_ || plan_.minClearance(*collision_, now, opts_.pipeline.clearance_check_dt) >=
+                         opts_.preplanner.r_safe)
+    return false;
+  force_replan_ = true;
+  return true;
+}
+
 StepReport ChasePipeline::step(Timestamp now) {
   StepReport report;
   updateFraming(now, report);

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 #include <cinechaser/io/TextFormat.h>
@@ -382,6 +383,88 @@ Figure renderTopDownFigure(const RunRecord& run, const OccupancyGrid* grid,
       text(img, tickLabel(t, step), {bar.x + bar.width + 9, v + 5});
     }
   }
+  fig.frames.push_back(f);
+  return fig;
+}
+
+Figure renderKnownSpaceFigure(const OccupancyGrid& known, double z, const RunRecord* run,
+                              const FigureOptions& opt, const std::string& title) {
+  opt.validate("figures");
+  const GridGeometry& g = known.geometry();
+  const int k = g.cellIndex(z, g.min.z);
+  if (g.empty() || k < 0 || k >= g.nz) {
+    std::ostringstream os;
+    os << "renderKnownSpaceFigure: z = " << z << " m is outside the grid's heights " << g.min.z
+       << " .. " << g.max().z << " m (" << g.nx << "x" << g.ny << "x" << g.nz << " cells)";
+    throw std::invalid_argument(os.str());
+  }
+  const double x0 = g.min.x, y0 = g.min.y, x1 = g.max().x, y1 = g.max().y;
+  const double ppm =
+      std::min(opt.pixels_per_metre, opt.max_map_px / std::max(std::max(x1 - x0, y1 - y0), 1e-6));
+  PlotFrame f;
+  f.x_min = x0;
+  f.x_max = x1;
+  f.y_min = y0;
+  f.y_max = y1;
+  const int w = std::max(50, static_cast<int>(std::lround((x1 - x0) * ppm)));
+  const int h = std::max(50, static_cast<int>(std::lround((y1 - y0) * ppm)));
+  constexpr int kLeft = 80, kTop = 50, kBottom = 60, kRight = 260;
+  f.area = cv::Rect(kLeft, kTop, w, h);
+  Figure fig;
+  fig.image = cv::Mat(std::max(h + kTop + kBottom, 260), w + kLeft + kRight, CV_8UC3, kWhite);
+  cv::Mat& img = fig.image;
+  const cv::Vec3b free_c(255, 255, 255), occupied_c(50, 50, 50), unknown_c(185, 185, 185);
+  cv::Mat cells(g.ny, g.nx, CV_8UC3);
+  std::size_t counts[3] = {0, 0, 0};
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      const auto c = known.cell(i, j, k);
+      ++counts[c];
+      cells.at<cv::Vec3b>(g.ny - 1 - j, i) = c == OccupancyGrid::kFree       ? free_c
+                                             : c == OccupancyGrid::kOccupied ? occupied_c
+                                                                             : unknown_c;
+    }
+  cv::Mat big;
+  cv::resize(cells, big, f.area.size(), 0, 0, cv::INTER_NEAREST);
+  big.copyTo(img(f.area));
+  drawAxes(img, f, "x [m]", "y [m]", false);
+  if (run) {
+    std::vector<cv::Point2d> target, chaser;
+    for (const auto& s : run->samples) {
+      target.emplace_back(s.target.x, s.target.y);
+      chaser.emplace_back(s.chaser.x, s.chaser.y);
+    }
+    drawPolyline(img, f, target, kTargetColour, 2);
+    drawPolyline(img, f, chaser, kChaserColour, 2);
+    for (const auto& sc : run->scans)
+      cv::circle(img, px(f.toPixel(sc.origin.x, sc.origin.y)), 2, kOcclusionColour, cv::FILLED,
+                 cv::LINE_AA);
+  }
+  text(img, title, {kLeft, 30}, kTitleScale, kBlack, 2);
+  const int lx = kLeft + w + 30;
+  int ly = kTop + 10;
+  const double n = static_cast<double>(g.nx) * g.ny;
+  const auto swatch = [&](const cv::Vec3b& c, const std::string& label, std::size_t count) {
+    cv::rectangle(img, cv::Rect(lx, ly - 8, 22, 14), cv::Scalar(c), cv::FILLED);
+    cv::rectangle(img, cv::Rect(lx, ly - 8, 22, 14), kAxisGrey, 1);
+    text(img, label + " " + textformat::formatFixed(100.0 * count / n, 1) + " %",
+         {lx + 30, ly + 4});
+    ly += 24;
+  };
+  swatch(free_c, "free", counts[OccupancyGrid::kFree]);
+  swatch(occupied_c, "occupied", counts[OccupancyGrid::kOccupied]);
+  swatch(unknown_c, "unknown", counts[OccupancyGrid::kUnknown]);
+  if (run) {
+    legendLine(img, {lx, ly}, kTargetColour, 2, "target path");
+    legendLine(img, {lx, ly += 24}, kChaserColour, 2, "chaser path");
+    if (!run->scans.empty())
+      legendMarker(img, {lx, ly += 24}, "depth scan", [](cv::Mat& m, cv::Point c) {
+        cv::circle(m, c, 3, kOcclusionColour, cv::FILLED, cv::LINE_AA);
+      });
+    ly += 24;
+  }
+  text(img, "slice z = " + textformat::formatFixed(g.min.z + (k + 0.5) * g.resolution, 2) + " m",
+       {lx, ly + 10});
   fig.frames.push_back(f);
   return fig;
 }

@@ -2,6 +2,7 @@
 #include <cinechaser/report/RunOutputs.h>
 #include <cinechaser/report/RunRawlog.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <stdexcept>
 #include <system_error>
@@ -34,6 +35,18 @@ std::vector<std::string> writeRunOutputFolder(const std::string& dir, const RunR
     writePng(
         written.emplace_back(path(kTimePlotsPngFile)),
         renderTimePlots(run, figures, run.name + ": target clearance, visibility, distance").image);
+  }
+  if (run.online_map && !run.samples.empty()) {
+    std::vector<double> z;
+    for (const auto& s : run.samples) z.push_back(s.chaser.z);
+    std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
+    const GridGeometry& g = run.online_map->geometry();
+    const double zc =
+        std::clamp(z[z.size() / 2], g.min.z + 0.5 * g.resolution, g.max().z - 0.5 * g.resolution);
+    writePng(written.emplace_back(path(kKnownSpacePngFile)),
+             renderKnownSpaceFigure(*run.online_map, zc, &run, figures,
+                                    run.name + ": online map (known and unknown space)")
+                 .image);
   }
   return written;
 }

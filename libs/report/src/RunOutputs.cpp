@@ -49,6 +49,9 @@ std::vector<MetricField> scalarFields(const RunMetrics& m) {
        "loops around the target", true},
       {"side_switches", static_cast<double>(m.side_switches), "", "side switches", true},
       {"recovery_events", static_cast<double>(m.recovery_events), "", "recovery events", true},
+      {"map_scans", static_cast<double>(m.map_scans), "", "depth scans mapped (online map)", true},
+      {"envelope_seen_fraction", m.envelope_seen_fraction, "",
+       "flight envelope seen or known (online map)"},
   };
 }
 
@@ -56,7 +59,8 @@ std::vector<std::pair<std::string, const TimingStats*>> timingFields(const RunMe
   return {{"prediction", &m.timing_prediction_ms},
           {"preplanning", &m.timing_preplanning_ms},
           {"smoothing", &m.timing_smoothing_ms},
-          {"total", &m.timing_total_ms}};
+          {"total", &m.timing_total_ms},
+          {"map_update", &m.timing_map_update_ms}};
 }
 
 std::string jsonNumber(double v) { return std::isfinite(v) ? formatDouble(v) : "null"; }

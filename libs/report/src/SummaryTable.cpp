@@ -85,6 +85,15 @@ SummaryTable::SummaryTable(std::vector<SummaryColumn> columns) : columns_(std::m
             [](const RunMetrics& m) { return formatFixed(m.timing_total_ms.max, 2); });
   metricRow("fallbacks", [](const RunMetrics& m) { return std::to_string(m.fallbacks); });
   if (std::any_of(columns_.begin(), columns_.end(),
+                  [](const SummaryColumn& c) { return c.metrics.map_scans > 0; })) {
+    metricRow("map update median / p95 [ms]", [](const RunMetrics& m) {
+      return formatFixed(m.timing_map_update_ms.median, 2) + " / " +
+             formatFixed(m.timing_map_update_ms.p95, 2);
+    });
+    metricRow("envelope seen [%]",
+              [](const RunMetrics& m) { return formatFixed(100 * m.envelope_seen_fraction, 1); });
+  }
+  if (std::any_of(columns_.begin(), columns_.end(),
                   [](const SummaryColumn& c) { return !c.verdict.empty(); })) {
     Row r{"verdict", {}};
     for (const auto& c : columns_) r.cells.push_back(c.verdict);

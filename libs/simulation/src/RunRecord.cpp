@@ -158,6 +158,11 @@ RunMetrics computeMetrics(const RunRecord& run) {
   m.timing_preplanning_ms = timingStats(tpp);
   m.timing_smoothing_ms = timingStats(ts);
   m.timing_total_ms = timingStats(tt);
+  std::vector<double> tu;
+  for (const auto& sc : run.scans) tu.push_back(sc.update_ms);
+  m.map_scans = static_cast<int>(run.scans.size());
+  m.timing_map_update_ms = timingStats(tu);
+  m.envelope_seen_fraction = run.envelope_seen_fraction;
   return m;
 }
 

@@ -106,6 +106,43 @@ void requireTargetNearMap(const std::vector<mrpt::math::TPoint3D>& points,
   }
 }
 
+// [mapping]: strict keys; with mode = online, both fields on one grid and the prior rasterised
+// on it.
+void loadMapping(const mrpt::config::CConfigFileBase& cfg, const std::string& base_dir,
+                 Scenario& sc) {
+  loadOptionsStrict(sc.mapping, cfg, "mapping");
+  if (sc.mapping.mode != MappingOptions::Mode::kOnline) return;
+  const GridGeometry& g = sc.collision_grid.geometry();
+  const GridGeometry& v = sc.visibility_grid.geometry();
+  if (g.nx != v.nx || g.ny != v.ny || g.nz != v.nz || g.resolution != v.resolution ||
+      g.min.distanceTo(v.min) > 1e-9)
+    throw ConfigError(
+        "[mapping] mode = online: [world.collision] and [world.visibility] must give the same "
+        "grid (resolution and region): the online map keeps both fields on one grid");
+  if (sc.mapping.prior.empty()) return;
+  const std::string path = resolvePath(base_dir, sc.mapping.prior);
+  const auto ends = [&](const std::string& ext) {
+    return path.size() >= ext.size() &&
+           path.compare(path.size() - ext.size(), ext.size(), ext) == 0;
+  };
+  WorldMap prior = ends(".bt")    ? WorldMap::loadOctoMap(path)
+                   : ends(".ini") ? WorldMap::loadPrimitives(path)
+                                  : throw ConfigError("[mapping] prior = " + sc.mapping.prior +
+                                                      ": must be an octomap .bt or a primitives "
+                                                      ".ini file");
+  RasterOptions ro;
+  ro.resolution = g.resolution;
+  ro.region = RasterOptions::Region::kBox;
+  ro.region_min = g.min;
+  ro.region_max = g.max();
+  auto grid = std::make_shared<OccupancyGrid>(prior.rasterize(ro));
+  const GridGeometry& p = grid->geometry();
+  if (p.nx != g.nx || p.ny != g.ny || p.nz != g.nz || p.min.distanceTo(g.min) > 1e-9)
+    throw ConfigError("[mapping] prior = " + sc.mapping.prior +
+                      ": its grid does not line up with the collision grid's");
+  sc.mapping_prior = std::move(grid);
+}
+
 }  // namespace
 
 bool nearMap(const mrpt::math::TPoint3D& p, const mrpt::math::TBoundingBox& b) {
@@ -122,9 +159,10 @@ bool nearMap(const mrpt::math::TPoint3D& p, const GridGeometry& g) {
 const std::vector<std::string>& scenarioSections() {
   static const std::vector<std::string> s = [] {
     std::vector<std::string> v = {
-        "scenario",        "world",    "world.collision", "world.visibility", "target",
-        "target.mrpt_nav", "camera",   "simulation",      "pipeline",         "prediction",
-        "preplanner",      "smoother", "navigator",       "via_points",       "output"};
+        "scenario",  "world",           "world.collision", "world.visibility",
+        "target",    "target.mrpt_nav", "camera",          "simulation",
+        "pipeline",  "prediction",      "preplanner",      "smoother",
+        "navigator", "via_points",      "output",          "mapping"};
     const auto& mrpt =
         reactiveNavigationSections();  // read by MRPT itself for [target] type = mrpt_nav
     v.insert(v.end(), mrpt.begin(), mrpt.end());
@@ -248,6 +286,7 @@ Scenario loadScenario(const std::string& ini_path, const std::vector<std::string
   const std::string base = dirOf(ini_path);
   resolveFileOption(cfg, dirs, "world", "path", base);
   resolveFileOption(cfg, dirs, "target", "file", base);
+  resolveFileOption(cfg, dirs, "mapping", "prior", base);
   Scenario sc = loadScenario(cfg, base, stem(ini_path));
   sc.ini_path = ini_path;
   return sc;
@@ -307,6 +346,7 @@ Scenario loadScenario(const mrpt::config::CConfigFileMemory& cfg, const std::str
     rasterizeWorld(world, cfg, sc, &envelope);
   }
   computeFields(sc);
+  loadMapping(cfg, base_dir, sc);
   CheckKeys keys;
   keys.target_keys = sc.target_options.type == TargetOptions::Type::kScripted ||
                              sc.target_options.type == TargetOptions::Type::kMrptNav

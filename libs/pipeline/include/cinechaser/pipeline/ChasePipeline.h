@@ -91,6 +91,11 @@ class ChasePipeline {
   /// Replaces the collision field (e.g. the map changed); the current plan is re-checked at the
   /// next step.
   void setCollisionField(const Esdf& collision) { collision_ = &collision; }
+  /// The map changed (fields replaced, or updated in place): both fields are re-read, and when
+  /// the current plan's clearance on the new collision field from `now` on falls below the
+  /// preplanner's r_safe, the next step replans at once (the fallbacks cover a failed replan).
+  /// Returns true in that case.
+  bool mapChanged(Timestamp now, const Esdf& collision, const Esdf& visibility);
   /// Fault injection (simulator, tests): while on, every replan's result is discarded as if it
   /// had passed its time budget, and a fallback is engaged and reported.
   void setForcedReplanFailure(bool on) { forced_failure_ = on; }

@@ -33,9 +33,10 @@ class ObstacleSource {
   virtual ~ObstacleSource() = default;
   /// phi for clearance (floor included).
   virtual const Esdf& collisionField() const = 0;
-  /// phi for visibility psi (floor removed; may be the collision field). Read once per chase.
+  /// phi for visibility psi (floor removed; may be the collision field).
   virtual const Esdf& visibilityField() const = 0;
-  /// Polled at every step; returns true when collisionField() changed since the last call.
+  /// Polled at every step; returns true when a field changed since the last call (both are then
+  /// read again).
   virtual bool pollUpdate(Timestamp now) {
     (void)now;
     return false;

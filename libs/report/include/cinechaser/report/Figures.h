@@ -57,6 +57,13 @@ Figure renderTopDownFigure(const RunRecord& run, const OccupancyGrid* grid,
 /// grey. Throws std::invalid_argument for a run without samples.
 Figure renderTimePlots(const RunRecord& run, const FigureOptions& opt, const std::string& title);
 
+/// Top-down slice of an online map at height `z`: the layer of cells holding z, free cells
+/// white, occupied dark, unknown grey; with `run` (may be null) its target and chaser paths and,
+/// when it has depth scans, the sensor positions. Throws std::invalid_argument for an empty grid
+/// or z outside it.
+Figure renderKnownSpaceFigure(const OccupancyGrid& known, double z, const RunRecord* run,
+                              const FigureOptions& opt, const std::string& title);
+
 /// Encodes `image` as PNG and writes it atomically; throws std::runtime_error on failure.
 void writePng(const std::string& path, const cv::Mat& image);
 

@@ -18,6 +18,9 @@ inline constexpr const char* kReplansCsvFile = "replans.csv";
 inline constexpr const char* kRunRawlogFile = "run.rawlog";
 inline constexpr const char* kTopDownPngFile = "topdown.png";
 inline constexpr const char* kTimePlotsPngFile = "timeplots.png";
+/// [mapping] mode = online: the online map's known and unknown space at the end, a top-down
+/// slice at the chaser's median height.
+inline constexpr const char* kKnownSpacePngFile = "known_space.png";
 
 /// Creates `dir` (with parents) and writes the files above for `run` (metrics computed with
 /// computeMetrics, verdict with computeVerdict). `grid` may be null (no obstacles in the top-down

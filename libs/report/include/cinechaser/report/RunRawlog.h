@@ -18,12 +18,16 @@ inline constexpr const char* kRawlogPlan = "plan";    ///< CObservationPointClou
 inline constexpr const char* kRawlogViewpoints =
     "plan_viewpoints";                                          ///< CObservationPointCloud (if any)
 inline constexpr const char* kRawlogPrediction = "prediction";  ///< CObservationPointCloud (if any)
+/// CObservationPointCloud per depth scan ([mapping] mode = online): the returns in the sensor
+/// frame, sensorPose the sensor's pose in the world frame.
+inline constexpr const char* kRawlogDepth = "depth";
 
 /// Writes `run` to `path` (gzip rawlog, observations format) atomically, entries sorted by
 /// timestamp (stable): run.observations as "target_observation" at their own stamps; per sample
 /// "target_truth" and "drone" (pose x,y,z,yaw) at run.start + t; per replan a "plan" point
 /// cloud of the sampled planned path (possibly empty) at run.start + t, plus "plan_viewpoints"
-/// and "prediction" clouds when those are non-empty. Returns the number of entries per label.
+/// and "prediction" clouds when those are non-empty; per depth scan a "depth" cloud at
+/// run.start + t. Returns the number of entries per label.
 /// Throws std::runtime_error if the file cannot be written.
 std::map<std::string, std::size_t> writeRunRawlog(const std::string& path, const RunRecord& run);
 

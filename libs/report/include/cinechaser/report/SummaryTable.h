@@ -21,8 +21,9 @@ struct SummaryColumn {
 /// A summary table. Rows, in order: "run", "target speed [m/s]", one row per parameter name
 /// (in order of first appearance over the columns; "" where a column lacks it),
 /// "mean ψ [m]", "occlusion [s]", "flight distance [m]", "out of FOV [s]", "collisions",
-/// "min clearance [m]", "replan median [ms]", "replan max [ms]", "fallbacks", and "verdict"
-/// when a column gives one.
+/// "min clearance [m]", "replan median [ms]", "replan max [ms]", "fallbacks", then "map update
+/// median / p95 [ms]" and "envelope seen [%]" when a column mapped online (map_scans > 0), and
+/// "verdict" when a column gives one.
 class SummaryTable {
  public:
   explicit SummaryTable(std::vector<SummaryColumn> columns);

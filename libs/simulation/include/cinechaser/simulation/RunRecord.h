@@ -3,8 +3,10 @@
 #include <cinechaser/core/OrientedBox.h>
 #include <cinechaser/core/TimedPoint.h>
 #include <cinechaser/pipeline/ReplanStatus.h>
+#include <cinechaser/world/OccupancyGrid.h>
 #include <mrpt/math/TPoint3D.h>
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -50,6 +52,21 @@ struct ReplanRecord {
   std::vector<OrientedBox> corridors;  ///< the preplanner's corridor boxes (when it ran)
 };
 
+/// One scan of the drone's depth sensor and the online map's update from it ([mapping] mode =
+/// online).
+struct ScanRecord {
+  double t = 0;                              ///< [s] since the run start
+  mrpt::math::TPoint3D origin{0, 0, 0};      ///< [m] the sensor's position
+  double yaw = 0;                            ///< [rad] the sensor's yaw
+  double pitch_down = 0;                     ///< [rad] the sensor's pitch below the horizon
+  std::vector<mrpt::math::TPoint3D> points;  ///< [m] the returns, sensor frame (x ahead, z up)
+  std::size_t rays = 0;                      ///< rays cast
+  std::size_t changed_cells = 0;  ///< cells of the collision or visibility grid that changed
+  double insert_ms = 0;           ///< [ms] OctoMap ray casting
+  double fields_ms = 0;           ///< [ms] the grids and their incremental fields
+  double update_ms = 0;           ///< [ms] insert_ms + fields_ms
+};
+
 /// Everything a run produced, in run-relative seconds.
 struct RunRecord {
   std::string name;                              ///< scenario name
@@ -58,6 +75,11 @@ struct RunRecord {
   std::vector<TimedPoint> observations;          ///< observations fed to the pipeline
   std::vector<RunSample> samples;                ///< executed chase, equally spaced in t
   std::vector<ReplanRecord> replans;
+  std::vector<ScanRecord> scans;  ///< the depth scans ([mapping] mode = online; else none)
+  /// mode = online: the online map's cell states at the end (kFree, kOccupied, kUnknown).
+  std::shared_ptr<const OccupancyGrid> online_map;
+  double envelope_seen_fraction = 0;  ///< mode = online: share of the flight envelope's cells
+                                      ///< known at the end (seen, or from the prior)
   std::vector<std::string> warnings;  ///< found before the run; each makes the verdict degraded
 };
 
@@ -99,6 +121,11 @@ struct RunMetrics {
                             ///< chaser films from
   int recovery_events = 0;  ///< times the pipeline found the observed aim point at the image
                             ///< edge ([pipeline] recovery_margin) or out of the image
+  // Online mapping ([mapping] mode = online; 0 without scans).
+  int map_scans = 0;                  ///< depth scans inserted into the online map
+  TimingStats timing_map_update_ms;   ///< [ms] OctoMap insert + incremental fields, per scan
+  double envelope_seen_fraction = 0;  ///< [-] share of the flight envelope's cells known at the
+                                      ///< end of the run (seen, or from the prior)
 };
 
 /// Computes the metrics; each sample stands for the interval until the next one (the last one

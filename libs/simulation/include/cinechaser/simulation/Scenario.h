@@ -3,6 +3,7 @@
 #include <cinechaser/pipeline/NavigatorOptions.h>
 #include <cinechaser/simulation/SimulationOptions.h>
 #include <cinechaser/world/Esdf.h>
+#include <cinechaser/world/MappingOptions.h>
 #include <cinechaser/world/OccupancyGrid.h>
 #include <mrpt/config/CConfigFileMemory.h>
 #include <mrpt/math/TBoundingBox.h>
@@ -20,9 +21,9 @@ struct FlightEnvelope;
 
 /// A fully loaded chase scenario: world, fields, target motion and every option.
 /// INI sections: [scenario] (name), [world] (+ [world.collision], [world.visibility]),
-/// [target], [camera], [simulation], [pipeline], [prediction], [preplanner], [smoother],
-/// [navigator], and [output] (read by the report library). Any other section is an error (a typo
-/// must not be ignored).
+/// [target], [camera], [simulation], [mapping], [pipeline], [prediction], [preplanner],
+/// [smoother], [navigator], and [output] (read by the report library). Any other section is an
+/// error (a typo must not be ignored).
 struct Scenario {
   std::string name;      ///< [scenario] name (default: the file's stem)
   std::string ini_path;  ///< the file it was loaded from
@@ -39,6 +40,10 @@ struct Scenario {
   ChaseOptions chase;
   NavigatorOptions navigator;  ///< [navigator]
   SimulationOptions simulation;
+  MappingOptions mapping;  ///< [mapping]: known map, or built online from the drone's scans
+  /// mode = online: [mapping] prior rasterised on the collision grid's geometry (kUnknown where
+  /// it says nothing); null without a prior.
+  std::shared_ptr<const OccupancyGrid> mapping_prior;
   mrpt::config::CConfigFileMemory config;  ///< the merged configuration (after overrides)
 };
 

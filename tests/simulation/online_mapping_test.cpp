@@ -1,0 +1,119 @@
+#include <cinechaser/simulation/Scenario.h>
+#include <cinechaser/simulation/Simulator.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace cinechaser {
+namespace {
+
+const char* kGround =
+    "[bounds]\nmin = -11 -5 -0.2\nmax = 11 5 6\n"
+    "[ground]\ntype = ground\nz = 0\nthickness = 0.2\nmin = -11 -5\nmax = 11 5\n";
+const char* kTarget = "[target]\ntype = scripted\nwaypoints = -7 0 0.3; 7 0 0.3\nspeed = 0.6\n";
+
+/// A scenario on a primitive world (and its prior) written to a temporary folder.
+Scenario scenarioIn(const std::string& name, const std::string& world, const std::string& prior,
+                    const std::string& extra) {
+  const std::string dir = ::testing::TempDir() + "/online_mapping_" + name;
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/world.ini") << world;
+  std::ofstream(dir + "/prior.ini") << prior;
+  std::ofstream(dir + "/scenario.ini")
+      << "[include]\nfiles = " << CINECHASER_SOURCE_DIR << "/config/planner.ini\n"
+      << "[world]\nsource = primitives\npath = world.ini\n"
+      << "[world.collision]\nresolution = 0.1\n"
+      << "[world.visibility]\nresolution = 0.1\n"
+      << kTarget << "[simulation]\ndt = 0.05\ntail = 2\nobservation_rate = 10\nseed = 3\n"
+      << extra;
+  return loadScenario(dir + "/scenario.ini");
+}
+
+TEST(OnlineMapping, ObstacleAbsentFromThePriorIsDiscoveredAndAvoided) {
+  // Where the chaser flies 10 s into the chase on the prior (the ground alone): a 1.2 m cube
+  // is put there in the true world. The prior does not have it.
+  const Scenario nominal = scenarioIn("nominal", kGround, kGround, "");
+  const RunRecord nom = simulate(nominal);
+  constexpr double kAt = 10.0, kHalf = 0.6;
+  mrpt::math::TPoint3D c = nom.samples.back().chaser;
+  for (const auto& s : nom.samples)
+    if (s.t >= kAt) {
+      c = s.chaser;
+      break;
+    }
+  std::ostringstream cube;
+  cube << kGround << "[cube]\ntype = box\ncenter = " << c.x << " " << c.y
+       << "\nsize = " << 2 * kHalf << " " << 2 * kHalf << "\nheight = " << 2 * kHalf
+       << "\nbase_z = " << c.z - kHalf << "\n";
+  const std::string extra = "[mapping]\nmode = online\nprior = prior.ini\n";
+  const Scenario online = scenarioIn("online", cube.str(), kGround, extra);
+  // The plan made on the prior would fly into the cube.
+  double nominal_min = 1e9;
+  for (const auto& s : nom.samples)
+    nominal_min = std::min(nominal_min, online.collision->distance(s.chaser));
+  ASSERT_LE(nominal_min, 0.0);
+  ASSERT_TRUE(online.mapping_prior);
+
+  const RunRecord rec = simulate(online);
+  const RunMetrics m = computeMetrics(rec);
+  EXPECT_EQ(m.collisions, 0);
+  EXPECT_GT(m.min_clearance_m, 0.0);
+  // Discovered: the online map ends with the cube's faces occupied (its inside, never seen,
+  // stays as the prior has it).
+  ASSERT_TRUE(rec.online_map);
+  const GridGeometry& g = rec.online_map->geometry();
+  std::size_t cube_occupied = 0;
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const auto p = g.cellCenter(i, j, k);
+        if (std::abs(p.x - c.x) > kHalf || std::abs(p.y - c.y) > kHalf ||
+            std::abs(p.z - c.z) > kHalf)
+          continue;
+        cube_occupied += rec.online_map->cell(i, j, k) == OccupancyGrid::kOccupied;
+      }
+  EXPECT_GT(cube_occupied, 100u);  // its faces: 6 x 12 x 12 cells, some seen
+  // The map was built from scans at [mapping] rate, timed; the chase went on.
+  EXPECT_NEAR(static_cast<double>(m.map_scans), 10.0 * m.sim_duration_s, 2.0);
+  EXPECT_GT(m.timing_map_update_ms.median, 0.0);
+  EXPECT_GT(m.envelope_seen_fraction, 0.99);  // the prior knows the whole envelope
+  EXPECT_GT(m.in_frame_fraction, 0.9);
+}
+
+TEST(OnlineMapping, WithoutAPriorTheChaseSeesItsWayAndStaysClear) {
+  const Scenario sc = scenarioIn("no_prior", kGround, kGround, "[mapping]\nmode = online\n");
+  EXPECT_FALSE(sc.mapping_prior);
+  const RunRecord rec = simulate(sc);
+  const RunMetrics m = computeMetrics(rec);
+  EXPECT_EQ(m.collisions, 0);
+  EXPECT_GT(m.min_clearance_m, 0.0);
+  EXPECT_GT(m.envelope_seen_fraction, 0.2);
+  EXPECT_LT(m.envelope_seen_fraction, 1.0);
+  EXPECT_GT(m.in_frame_fraction, 0.9);
+  std::size_t returns = 0;
+  for (const auto& s : rec.scans) returns += s.points.size();
+  EXPECT_GT(returns, rec.scans.size() * 100);  // the ground, ahead and below
+}
+
+TEST(OnlineMapping, MappingSectionIsStrict) {
+  EXPECT_THROW(scenarioIn("typo", kGround, kGround, "[mapping]\nmode = online\nrnage = 5\n"),
+               ConfigError);
+  try {
+    scenarioIn("bad_mode", kGround, kGround, "[mapping]\nmode = offline\n");
+    FAIL() << "mode = offline accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("[mapping] mode = offline"), std::string::npos)
+        << e.what();
+  }
+  try {
+    scenarioIn("bad_prior", kGround, kGround, "[mapping]\nmode = online\nprior = map.txt\n");
+    FAIL() << "prior = map.txt accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("[mapping] prior = "), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace cinechaser
