@@ -84,7 +84,9 @@ TEST(RunOutputs, MetricsJsonHasTheIssueKeysAndRoundTrips) {
       {"camera_jerk_p95", m.camera_jerk_p95},
       {"loops_around_target", m.loops_around_target},
       {"side_switches", m.side_switches},
-      {"recovery_events", m.recovery_events}};
+      {"recovery_events", m.recovery_events},
+      {"map_scans", m.map_scans},
+      {"envelope_seen_fraction", m.envelope_seen_fraction}};
   for (const auto& [k, v] : scalars) {
     ASSERT_TRUE(j.has(k)) << k;
     EXPECT_EQ(j.at(k).type, Json::Type::kNumber) << k;
@@ -99,8 +101,9 @@ TEST(RunOutputs, MetricsJsonHasTheIssueKeysAndRoundTrips) {
       {"prediction", &m.timing_prediction_ms},
       {"preplanning", &m.timing_preplanning_ms},
       {"smoothing", &m.timing_smoothing_ms},
-      {"total", &m.timing_total_ms}};
-  ASSERT_EQ(t.object.size(), 4u);
+      {"total", &m.timing_total_ms},
+      {"map_update", &m.timing_map_update_ms}};
+  ASSERT_EQ(t.object.size(), 5u);
   for (const auto& [phase, s] : phases) {
     EXPECT_NEAR(t.at(phase).at("median").number, s->median, kExact) << phase;
     EXPECT_NEAR(t.at(phase).at("p95").number, s->p95, kExact) << phase;
@@ -168,14 +171,14 @@ TEST(RunOutputs, MetricsCsvAndMarkdown) {
   const auto rows = parseCsv(metricsCsvText(m, "A"));
   ASSERT_EQ(rows.size(), 2u);
   ASSERT_EQ(rows[0].size(), rows[1].size());
-  EXPECT_EQ(rows[0].size(), 1u + 24u + 12u);  // run, 24 scalars, 4 timings x 3
+  EXPECT_EQ(rows[0].size(), 1u + 26u + 15u);  // run, 26 scalars, 5 timings x 3
   const auto it = std::find(rows[0].begin(), rows[0].end(), "timing_ms_total_p95");
   ASSERT_NE(it, rows[0].end());
   EXPECT_EQ(std::stod(rows[1][it - rows[0].begin()]), m.timing_total_ms.p95);
   const std::string md = metricsMarkdownText(m, "A");
   EXPECT_NE(md.find("| metric | value | unit |"), std::string::npos);
   EXPECT_NE(md.find("| collisions (episodes) | 0 |  |"), std::string::npos) << md;
-  // 24 scalars + 4 timing lines + header, separator: every row has 4 pipes.
+  // 26 scalars + 5 timing lines + header, separator: every row has 4 pipes.
   int table_rows = 0;
   std::istringstream in(md);
   for (std::string line; std::getline(in, line);) {
@@ -183,7 +186,7 @@ TEST(RunOutputs, MetricsCsvAndMarkdown) {
     ++table_rows;
     EXPECT_EQ(std::count(line.begin(), line.end(), '|'), 4) << line;
   }
-  EXPECT_EQ(table_rows, 2 + 24 + 4);
+  EXPECT_EQ(table_rows, 2 + 26 + 5);
 }
 
 TEST(RunOutputs, MetricsCsvCarriesTheVerdictAndItsReasons) {
@@ -193,7 +196,7 @@ TEST(RunOutputs, MetricsCsvCarriesTheVerdictAndItsReasons) {
   v.reasons = {"7 of 20 replans failed", "warning before the run: target, inside \"walls\""};
   const auto rows = parseCsv(metricsCsvText(m, "A", &v));
   ASSERT_EQ(rows.size(), 2u);
-  ASSERT_EQ(rows[0].size(), 3u + 24u + 12u);  // run, verdict, reasons, 24 scalars, timings
+  ASSERT_EQ(rows[0].size(), 3u + 26u + 15u);  // run, verdict, reasons, 26 scalars, timings
   ASSERT_EQ(rows[1].size(), rows[0].size());
   EXPECT_EQ(rows[0][1], "verdict");
   EXPECT_EQ(rows[0][2], "verdict_reasons");
