@@ -1,11 +1,12 @@
 // The online map's update per depth scan (OctoMap ray casting + both incremental fields) on
-// the default city at 0.1 m, for a drone flying 10 m down the south street at 1 m/s with the
-// default sensor (48 x 32 rays, 90 x 60 deg, 8 m, 10 Hz): 100 scans from an empty map, or from
+// the default city at 0.2 m and 0.1 m, for a drone flying 10 m down the south street at 1 m/s with
+// the default sensor (48 x 32 rays, 90 x 60 deg, 8 m, 10 Hz): 100 scans from an empty map, or from
 // a prior that already holds the true map. The scans are cast before timing.
 #include <benchmark/benchmark.h>
 #include <cinechaser/simulation/DepthSensor.h>
 #include <cinechaser/world/WorldMap.h>
 
+#include <map>
 #include <memory>
 
 namespace cinechaser {
@@ -19,11 +20,15 @@ struct Fixture {
   std::vector<DepthScan> scans;
 };
 
-const Fixture& fixture() {
-  static const Fixture f = [] {
+/// The city at `resolution` [m] and the scans cast on it.
+const Fixture& fixture(double resolution) {
+  static std::map<double, Fixture> cache;
+  if (cache.count(resolution)) return cache.at(resolution);
+  Fixture& f = cache[resolution];
+  f = [&] {
     Fixture x;
     RasterOptions o = RasterOptions::collisionDefaults();
-    o.resolution = 0.1;
+    o.resolution = resolution;
     x.truth = WorldMap::loadPrimitives(kCity).rasterize(o);
     DepthSensor sensor(x.truth, MappingOptions{});
     for (int n = 0; n < kScans; ++n)
@@ -33,10 +38,11 @@ const Fixture& fixture() {
   return f;
 }
 
-/// Argument: 0 no prior (all unknown), 1 the true map as prior.
+/// Arguments: 0 no prior (all unknown) or 1 the true map as prior; the resolution in cm.
 void BM_OnlineMapScanSequence(benchmark::State& state) {
-  const Fixture& f = fixture();
+  const Fixture& f = fixture(0.01 * static_cast<double>(state.range(1)));
   std::size_t changes = 0;
+  double insert_ms = 0, fields_ms = 0;
   for (auto _ : state) {
     state.PauseTiming();
     OnlineMapSetup s;
@@ -45,8 +51,14 @@ void BM_OnlineMapScanSequence(benchmark::State& state) {
     s.start = f.scans.front().pose.position;
     auto map = std::make_unique<OnlineMap>(s);
     changes = 0;
+    insert_ms = fields_ms = 0;
     state.ResumeTiming();
-    for (const auto& scan : f.scans) changes += map->insert(scan.world).collision_changes;
+    for (const auto& scan : f.scans) {
+      const MapUpdateStats st = map->insert(scan.world);
+      changes += st.collision_changes;
+      insert_ms += st.insert_ms;
+      fields_ms += st.fields_ms;
+    }
     benchmark::DoNotOptimize(map->collisionField().data().data());
     state.PauseTiming();
     map.reset();
@@ -54,9 +66,18 @@ void BM_OnlineMapScanSequence(benchmark::State& state) {
   }
   state.counters["scans"] = kScans;
   state.counters["collision_changes"] = static_cast<double>(changes);
-  state.SetLabel(state.range(0) == 1 ? "prior = true map" : "no prior");
+  state.counters["insert_ms_per_scan"] = insert_ms / kScans;  // wall, as MapUpdateStats
+  state.counters["fields_ms_per_scan"] = fields_ms / kScans;
+  state.SetLabel(std::string(state.range(0) == 1 ? "prior = true map, " : "no prior, ") +
+                 std::to_string(f.truth.geometry().size()) + " cells");
 }
-BENCHMARK(BM_OnlineMapScanSequence)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OnlineMapScanSequence)
+    ->Args({0, 20})
+    ->Args({1, 20})
+    ->Args({0, 10})
+    ->Args({1, 10})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace cinechaser
