@@ -389,6 +389,7 @@ Figure renderTopDownFigure(const RunRecord& run, const OccupancyGrid* grid,
 
 Figure renderKnownSpaceFigure(const OccupancyGrid& known, double z, const RunRecord* run,
                               const FigureOptions& opt, const std::string& title) {
+  constexpr std::size_t kScanMarkerStride = 10;  // every 10th scan position is marked
   opt.validate("figures");
   const GridGeometry& g = known.geometry();
   const int k = g.cellIndex(z, g.min.z);
@@ -434,11 +435,11 @@ Figure renderKnownSpaceFigure(const OccupancyGrid& known, double z, const RunRec
       target.emplace_back(s.target.x, s.target.y);
       chaser.emplace_back(s.chaser.x, s.chaser.y);
     }
+    for (std::size_t n = 0; n < run->scans.size(); n += kScanMarkerStride)
+      cv::circle(img, px(f.toPixel(run->scans[n].origin.x, run->scans[n].origin.y)), 3,
+                 kOcclusionColour, cv::FILLED, cv::LINE_AA);
     drawPolyline(img, f, target, kTargetColour, 2);
     drawPolyline(img, f, chaser, kChaserColour, 2);
-    for (const auto& sc : run->scans)
-      cv::circle(img, px(f.toPixel(sc.origin.x, sc.origin.y)), 2, kOcclusionColour, cv::FILLED,
-                 cv::LINE_AA);
   }
   text(img, title, {kLeft, 30}, kTitleScale, kBlack, 2);
   const int lx = kLeft + w + 30;
@@ -458,7 +459,7 @@ Figure renderKnownSpaceFigure(const OccupancyGrid& known, double z, const RunRec
     legendLine(img, {lx, ly}, kTargetColour, 2, "target path");
     legendLine(img, {lx, ly += 24}, kChaserColour, 2, "chaser path");
     if (!run->scans.empty())
-      legendMarker(img, {lx, ly += 24}, "depth scan", [](cv::Mat& m, cv::Point c) {
+      legendMarker(img, {lx, ly += 24}, "every 10th depth scan", [](cv::Mat& m, cv::Point c) {
         cv::circle(m, c, 3, kOcclusionColour, cv::FILLED, cv::LINE_AA);
       });
     ly += 24;

@@ -59,8 +59,8 @@ Figure renderTimePlots(const RunRecord& run, const FigureOptions& opt, const std
 
 /// Top-down slice of an online map at height `z`: the layer of cells holding z, free cells
 /// white, occupied dark, unknown grey; with `run` (may be null) its target and chaser paths and,
-/// when it has depth scans, the sensor positions. Throws std::invalid_argument for an empty grid
-/// or z outside it.
+/// when it has depth scans, every 10th sensor position. Throws std::invalid_argument for an empty
+/// grid or z outside it.
 Figure renderKnownSpaceFigure(const OccupancyGrid& known, double z, const RunRecord* run,
                               const FigureOptions& opt, const std::string& title);
 
