@@ -414,6 +414,50 @@ TEST(ChasePipeline, FailureAfterGoodPlansKeepsThenBrakes) {
   EXPECT_GT(plan.minClearance(changed_esdf, t_wall, 0.02), 0.0);
 }
 
+TEST(ChasePipeline, MapChangeUnderThePlanReplansAtOnceElseNot) {
+  ChasePipeline p(world().esdf, world().esdf, {{15, 0, 0.3}}, testOptions());
+  runLoop(p, 6.0);
+  ASSERT_EQ(p.plan().kind(), ReferencePlan::Kind::kSmooth);
+  const Timestamp now = addSeconds(t0(), 6.0 + 0.5 * kDt);  // between two steps of runLoop
+  const double dt = testOptions().pipeline.clearance_check_dt;
+  // An obstacle far from the plan: nothing to do.
+  OccupancyGrid far = world().grid;
+  const auto& g = far.geometry();
+  for (int k = 0; k < 20; ++k)
+    for (int j = 0; j < 5; ++j)
+      for (int i = 0; i < 5; ++i) far.setCell(i, g.ny - 1 - j, k, OccupancyGrid::kOccupied);
+  const Esdf far_esdf = Esdf::compute(far);
+  ASSERT_GE(p.plan().minClearance(far_esdf, now, dt), testOptions().preplanner.r_safe);
+  EXPECT_FALSE(p.mapChanged(now, far_esdf, world().esdf));
+  // A 0.6 m cube where the plan will be 1 s from now: its clearance falls below r_safe, and the
+  // next step replans (before its period is due) on the new field.
+  OccupancyGrid near = world().grid;
+  const Eigen::Vector3d c = p.reference(addSeconds(now, 1.0)).position;
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const auto q = g.cellCenter(i, j, k);
+        if (std::abs(q.x - c.x()) < 0.3 && std::abs(q.y - c.y()) < 0.3 &&
+            std::abs(q.z - c.z()) < 0.3)
+          near.setCell(i, j, k, OccupancyGrid::kOccupied);
+      }
+  const Esdf near_esdf = Esdf::compute(near);
+  ASSERT_LT(p.plan().minClearance(near_esdf, now, dt), testOptions().preplanner.r_safe);
+  EXPECT_TRUE(p.mapChanged(now, near_esdf, world().esdf));
+  // The same loop without the change does not replan at that step (not due).
+  ChasePipeline same(world().esdf, world().esdf, {{15, 0, 0.3}}, testOptions());
+  runLoop(same, 6.0);
+  EXPECT_FALSE(same.step(addSeconds(now, 0.01)).replanned);
+  const StepReport rep = p.step(addSeconds(now, 0.01));
+  EXPECT_TRUE(rep.replanned) << rep.message;
+  if (rep.adopted) {
+    EXPECT_GT(p.plan().minClearance(near_esdf, addSeconds(now, 0.01), dt), 0.0);
+  } else {
+    EXPECT_NE(rep.fallback, StepReport::Fallback::kNone) << rep.message;
+  }
+  EXPECT_THROW(p.mapChanged(now, Esdf{}, world().esdf), std::invalid_argument);
+}
+
 TEST(ReferencePlan, BrakeIsC1AndStops) {
   ChaserState s;
   s.position = Eigen::Vector3d(1, 2, 3);
