@@ -141,6 +141,52 @@ TEST(ChasePipeline, ChasesAndReplansContinuously) {
   EXPECT_LT((Eigen::Vector3d(tp.x, tp.y, tp.z) - x).norm(), 4.5);
 }
 
+// Every forecast of a 16 s chase of a target walking along +x at y = 0.8 m, past the block's
+// face at y = 1 m, where the forecast's obstacle term is active.
+std::vector<PredictionResult> forecastsPastTheBlock(const ChaseOptions& o) {
+  ChasePipeline p(world().esdf, world().esdf, {{15, 0.8, 0.3}}, o);
+  p.reset(t0(), startState());
+  std::vector<PredictionResult> out;
+  for (double t = 0; t <= 16.0; t += kDt) {
+    const Timestamp now = addSeconds(t0(), t);
+    if (std::fmod(t + 1e-9, 0.1) < kDt) p.addObservation({now, {0.5 * t, 0.8, 0.3}});
+    StepReport r = p.step(now);
+    if (r.prediction) out.push_back(std::move(*r.prediction));
+  }
+  return out;
+}
+
+// Largest distance between two runs' forecasts over the horizon (infinite when they differ in
+// number or one is unusable).
+double forecastDifference(const std::vector<PredictionResult>& a,
+                          const std::vector<PredictionResult>& b, double horizon) {
+  if (a.size() != b.size()) return std::numeric_limits<double>::infinity();
+  double d = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (!a[i].usable() || !b[i].usable()) return std::numeric_limits<double>::infinity();
+    for (double s = 0; s <= horizon + 1e-9; s += 0.1) {
+      const auto pa = a[i].positionAt(addSeconds(a[i].reference_time, s));
+      const auto pb = b[i].positionAt(addSeconds(b[i].reference_time, s));
+      d = std::max(d, (pa - pb).norm());
+    }
+  }
+  return d;
+}
+
+TEST(ChasePipeline, WithoutTheTimeBudgetTheForecastDoesNotDependOnTheWallClock) {
+  ChaseOptions o = testOptions();
+  ASSERT_FALSE(o.pipeline.enforce_time_budget);
+  const auto reference = forecastsPastTheBlock(o);
+  ASSERT_GE(reference.size(), 4u);
+  // A wall-clock limit no solve can keep: without the time budget it is not applied.
+  o.prediction.max_solve_time = 1e-9;
+  EXPECT_EQ(forecastDifference(reference, forecastsPastTheBlock(o), o.prediction.horizon), 0.0);
+  // With the time budget the same limit stops the solves early, so the comparison above can
+  // fail.
+  o.pipeline.enforce_time_budget = true;
+  EXPECT_GT(forecastDifference(reference, forecastsPastTheBlock(o), o.prediction.horizon), 1e-6);
+}
+
 TEST(ChasePipeline, BudgetLimitedPreplansAreAdoptedNotFallenBackFrom) {
   // A deterministic work budget of a third of what an exact preplan needs at a 0.2 m lattice
   // (the median over an unlimited run): the preplanner returns its best path with a proven gap

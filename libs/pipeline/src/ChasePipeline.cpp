@@ -172,8 +172,13 @@ void ChasePipeline::runPrediction(Timestamp now, StepReport& report) {
   in.via_point_index = via_index_;
   in.esdf = collision_;
   in.t = now;
+  // Without enforce_time_budget the solve is bounded by its iteration caps (and the largest
+  // valid wall-clock limit, 60 s, as a last guard), so that a run does not depend on the
+  // machine's load, as with the preplanner's budget.
+  PredictionOptions popts = opts_.prediction;
+  if (!opts_.pipeline.enforce_time_budget) popts.max_solve_time = 60.0;
   mrpt::system::CTicTac tic;
-  PredictionResult res = predictTarget(in, opts_.prediction);
+  PredictionResult res = predictTarget(in, popts);
   report.prediction_ms = 1e3 * tic.Tac();
   timelog_.registerUserMeasure("prediction", report.prediction_ms * 1e-3);
   via_index_ = std::max(via_index_, res.via_point_index);
