@@ -194,6 +194,110 @@ TEST(Preplanner, PruningKeepsTheOptimumInDenseWorlds) {
   EXPECT_GE(compared, 2 * kMinCompared) << "too few dense worlds had a path: nothing was compared";
 }
 
+/// Random dense worlds with the footage cost and a camera whose window the chaser starts far
+/// from: many constraint levels have no path, and the dive finds none on them.
+struct HardCase {
+  unsigned seed;
+  double pitch_down_deg;
+  double chaser_z;
+};
+constexpr HardCase kHardCases[] = {{11, 10, 4.5}, {12, 10, 4.5}, {13, 30, 0.8},
+                                   {14, 30, 4.5}, {15, 5, 4.0},  {16, 40, 0.8}};
+
+TEST(Preplanner, FeasibilityPassKeepsEveryStatusAndOptimum) {
+  std::vector<V3> path;
+  for (int k = 0; k <= 4; ++k) path.push_back(V3(4.0 + 0.9 * k, 5.0 + 0.4 * k, 1.0));
+  std::size_t proofs = 0, relaxed = 0, compared = 0;
+  for (const HardCase& hc : kHardCases) {
+    const V3 chaser(3.0, 3.0, hc.chaser_z);
+    const World w = denseWorld(hc.seed, chaser, path);
+    PreplanInput in = denseInput(w, chaser, path);
+    CameraOptions camera;
+    camera.pitch_down = hc.pitch_down_deg * M_PI / 180;
+    in.camera = &camera;
+    PreplanOptions o;
+    o.resolution = 0.2;
+    o.d_u = 3.0;
+    o.relaxed_d_u = 4.0;
+    o.search = PreplanOptions::Search::kExhaustive;
+    const PreplanResult exhaustive = preplan(in, o);
+    o.search = PreplanOptions::Search::kBounded;
+    const PreplanResult bounded = preplan(in, o);
+    const std::string what = "seed " + std::to_string(hc.seed) + ": " + bounded.statusString() +
+                             " / " + exhaustive.statusString();
+    ASSERT_EQ(bounded.status, exhaustive.status) << what;
+    proofs += bounded.timings.feasibility_proofs;
+    relaxed += bounded.status != PreplanStatus::kOptimal;
+    EXPECT_FALSE(bounded.budget_limited) << what;
+    if (!exhaustive.usable()) continue;
+    ++compared;
+    EXPECT_NEAR(bounded.cost, exhaustive.cost, kCostTol * exhaustive.cost) << what;
+    EXPECT_DOUBLE_EQ(bounded.lower_bound, bounded.cost) << what;
+    EXPECT_GE(bounded.incumbent_cost, bounded.cost * (1 - kCostTol)) << what;
+  }
+  // The cases exercise what they are for: levels proven without a path, relaxed optima.
+  EXPECT_GE(proofs, 3u);
+  EXPECT_GE(relaxed, 3u);
+  EXPECT_GE(compared, 4u);
+}
+
+TEST(Preplanner, PreviousPlanIncumbentKeepsTheOptimum) {
+  // Random dense worlds and target runs, each without a previous plan, with the exhaustive
+  // optimum itself as the previous plan (the last layer not covered, as in the pipeline), and
+  // with that plan randomly displaced: the bounded search's optimum is the exhaustive DP's.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::size_t compared = 0, dives = 0, wins = 0;
+  for (unsigned seed = 21; seed <= 26; ++seed) {
+    const V3 chaser(2.5 + 0.5 * u(rng), 2.5 + 0.5 * u(rng), 2.0);
+    std::vector<V3> path;
+    const V3 dir = V3(0.9 + 0.2 * u(rng), 0.5 + 0.3 * u(rng), 0).normalized();
+    for (int k = 0; k <= 4; ++k) path.push_back(V3(4.0, 4.5, 1.0) + 0.9 * k * dir);
+    const World w = denseWorld(seed, chaser, path);
+    PreplanInput in = denseInput(w, chaser, path);
+    CameraOptions camera;
+    in.camera = &camera;
+    PreplanOptions o;
+    o.resolution = 0.2;
+    o.search = PreplanOptions::Search::kExhaustive;
+    const PreplanResult plain = preplan(in, o);
+    if (!plain.usable()) continue;
+    for (int variant = 0; variant < 3; ++variant) {
+      in.previous.clear();
+      if (variant > 0) {
+        for (std::size_t k = 0; k + 1 < plain.viewpoints.size(); ++k) {
+          const double s = variant == 1 ? 0.0 : 0.8;
+          in.previous.push_back(plain.viewpoints[k] +
+                                mrpt::math::TPoint3D{s * u(rng), s * u(rng), 0.3 * s * u(rng)});
+        }
+        in.previous.push_back(std::nullopt);
+      }
+      o.search = PreplanOptions::Search::kExhaustive;
+      const PreplanResult exhaustive = preplan(in, o);
+      o.search = PreplanOptions::Search::kBounded;
+      const PreplanResult bounded = preplan(in, o);
+      const std::string what = "seed " + std::to_string(seed) + " variant " +
+                               std::to_string(variant) + ": " + bounded.statusString();
+      ASSERT_EQ(bounded.status, exhaustive.status) << what;
+      ASSERT_TRUE(bounded.usable()) << what;
+      EXPECT_NEAR(bounded.cost, exhaustive.cost, kCostTol * exhaustive.cost) << what;
+      EXPECT_GE(bounded.incumbent_cost, bounded.cost * (1 - kCostTol)) << what;
+      if (variant == 0) {
+        EXPECT_EQ(bounded.timings.previous_dives, 0u) << what;
+      } else {
+        EXPECT_GE(bounded.timings.previous_dives, 1u) << what;
+      }
+      dives += bounded.timings.previous_dives;
+      wins += bounded.timings.previous_incumbents;
+      ++compared;
+    }
+  }
+  EXPECT_GE(compared, 12u);
+  EXPECT_GE(dives, 8u);
+  // The previous plan gave the incumbent at least once (else this test tests nothing new).
+  EXPECT_GE(wins, 1u);
+}
+
 // ------------------------------------------------------------------ brute force
 struct Reference {
   const PreplanInput& in;
@@ -555,6 +659,14 @@ TEST(Preplanner, OccludedTargetRelaxesVisibilityFirst) {
   // Candidates inside the room see the target but cannot be reached from outside.
   EXPECT_NE(r.message.find("optimal: no path"), std::string::npos) << r.message;
   expectViewpointProperties(in, o, r, o.d_l, o.d_u);
+  // The dive finds no path on the nominal level; the feasibility pass proves that none exists
+  // without a costed search, and the relaxed optimum is the exhaustive DP's.
+  EXPECT_EQ(r.timings.feasibility_proofs, 1u) << r.message;
+  EXPECT_NE(r.message.find("is unreachable"), std::string::npos) << r.message;
+  o.search = PreplanOptions::Search::kExhaustive;
+  const PreplanResult exhaustive = preplan(in, o);
+  ASSERT_EQ(exhaustive.status, r.status) << exhaustive.statusString();
+  EXPECT_NEAR(r.cost, exhaustive.cost, kCostTol * exhaustive.cost);
 }
 
 TEST(Preplanner, BlockedShellRelaxesTheDistanceBounds) {

@@ -248,6 +248,9 @@ class Planner {
       for (const auto& q : in.previous)
         previous_.push_back(q ? std::optional<Eigen::Vector3d>(eig(*q)) : std::nullopt);
     }
+    for (const auto& q : in.previous)
+      follow_.push_back(q && finitePoint(*q) ? std::optional<Eigen::Vector3d>(eig(*q))
+                                             : std::nullopt);
     exact_psi_ = o.psi_integration == PreplanOptions::PsiIntegration::kExact;
     if (exact_psi_) gaussLegendre(o.quadrature_points, gl_x_, gl_w_);
     for (const auto& t : targets_) psi_bound_.push_back(psiUpperBound(t));
@@ -275,8 +278,22 @@ class Planner {
     if (bounded_ && o_.prune_by_bounds) {
       const auto td = Clock::now();
       prepareStencils();
-      dive();
+      incumbentDives();
       if (!std::isfinite(upper_) && budget_) budget_->armLevel();
+      if (!std::isfinite(upper_) && !exhausted()) {
+        // No dive path: decide the level's feasibility without costs first.
+        const auto tf = Clock::now();
+        const bool feasible = feasibilityPass(why);
+        res.timings.feasibility_ms += msSince(tf);
+        if (!feasible) {
+          res.timings.dive_ms += msSince(td);
+          ++res.timings.feasibility_proofs;
+          finishStats();
+          res.layers = stats_;
+          return false;
+        }
+        if (std::isfinite(upper_) && budget_) budget_->startLevel(1.0);
+      }
       if (std::isfinite(upper_) && N_ >= 2 && stencil_radius_ >= kCoarseMinRadius) coarsePass();
       res.timings.dive_ms += msSince(td);
     }
@@ -400,6 +417,8 @@ class Planner {
  public:
   std::size_t psiEvaluations() const { return psi_evals_; }
   std::size_t exactClearanceChecks() const { return clear_stats_.by_exact; }
+  std::size_t previousDives() const { return follow_dives_; }
+  std::size_t previousIncumbents() const { return follow_wins_; }
 
  private:
   // ---------------------------------------------------------------- lattice and psi
@@ -916,9 +935,12 @@ class Planner {
   /// ranked are evaluated exactly (visibility, framing, cost, clearance) until the bound of the
   /// next one cannot beat the best found, and the best (cost so far + toGo) is taken. Its cost
   /// is the incumbent upper_ (infinity when it gets stuck or the budget runs out).
-  void dive() {
-    dive_.clear();
-    upper_ = kInf;
+  /// With `follow`, a layer whose time the previous plan covers (PreplanInput::previous) takes
+  /// only the 8 lattice points around the previous plan's position there: the previous plan
+  /// shifted in time, costed exactly under the current input. Returns the path's cost (inf and
+  /// an empty path when stuck or the budget ran out).
+  double dive(bool follow, std::vector<DiveStep>& out) {
+    out.clear();
     struct Option {
       double key;  // proven bound without the framing term (>= 0), before the phi test
       int cell[3];
@@ -939,9 +961,15 @@ class Planner {
       const double dl2 = lv_.d_l * lv_.d_l, du2 = lv_.d_u * lv_.d_u;
       int lo[3], hi[3];
       latticeRange(x, o_.d_max, lo, hi);
+      if (follow && k - 1 < static_cast<int>(follow_.size()) && follow_[k - 1]) {
+        for (int a = 0; a < 3; ++a) {
+          const int c = static_cast<int>(std::floor((*follow_[k - 1])[a] / lat_.h)) - lat_.lo[a];
+          lo[a] = std::max(lo[a], c), hi[a] = std::min(hi[a], c + 1);
+        }
+      }
       for (int kk = lo[2]; kk <= hi[2]; ++kk)
         for (int jj = lo[1]; jj <= hi[1]; ++jj) {
-          if (budget_ && budget_->exhausted()) return;
+          if (budget_ && budget_->exhausted()) return kInf;
           for (int ii = lo[0]; ii <= hi[0]; ++ii) {
             const Eigen::Vector3d p = lat_.point(ii, jj, kk);
             const double len2 = (p - x).squaredNorm();
@@ -971,7 +999,7 @@ class Planner {
         }
         const Option& opt = options[q];
         if (opt.key >= best || (std::isfinite(best) && evaluated >= kDiveEvaluations)) break;
-        if (budget_ && budget_->exhausted()) return;
+        if (budget_ && budget_->exhausted()) return kInf;
         DiveStep step;
         step.pos = lat_.point(opt.cell[0], opt.cell[1], opt.cell[2]);
         step.cell = {opt.cell[0], opt.cell[1], opt.cell[2]};
@@ -994,15 +1022,32 @@ class Planner {
         best = total;
         chosen = step;
       }
-      if (!std::isfinite(best)) return;  // stuck: no incumbent
+      if (!std::isfinite(best)) return kInf;  // stuck: no incumbent
       path.push_back(chosen);
       at = &path.back();
       g += at->edge.cost;
       x = at->pos;
       phi_x = at->phi;
     }
-    dive_ = std::move(path);
-    upper_ = g;
+    out = std::move(path);
+    return g;
+  }
+
+  /// The incumbent: the cheaper of the greedy dive and (with a previous plan) the previous
+  /// plan followed by the same dive.
+  void incumbentDives() {
+    dive_.clear();
+    upper_ = dive(false, dive_);
+    if (std::none_of(follow_.begin(), follow_.end(), [](const auto& q) { return q.has_value(); }))
+      return;
+    std::vector<DiveStep> path;
+    const double cost = dive(true, path);
+    ++follow_dives_;
+    if (cost < upper_) {
+      upper_ = cost;
+      dive_ = std::move(path);
+      ++follow_wins_;
+    }
   }
 
   /// The same bounded DP on the coarse lattice (every second point, the fine edge costs): its
@@ -1029,20 +1074,7 @@ class Planner {
         std::vector<int> chain(N_ + 1, -1);
         chain[N_] = best;
         for (int k = N_; k >= 2; --k) chain[k - 1] = layers_[k].pred[chain[k]];
-        std::vector<DiveStep> path;
-        for (int k = 1; k <= N_; ++k) {
-          const LayerNodes& L = layers_[k];
-          const int j = chain[k];
-          DiveStep st;
-          st.pos = L.pos[j];
-          st.cell = L.cell[j];
-          st.idx = L.idx[j];
-          st.phi = L.phi[j];
-          st.psi = L.psi[j];
-          st.edge = k == 1 ? edgeFromSource(j) : edgeBetween(k, chain[k - 1], j);
-          path.push_back(st);
-        }
-        dive_ = std::move(path);
+        dive_ = pathOf(chain);
         upper_ = last.best[best];
       }
     }
@@ -1050,6 +1082,71 @@ class Planner {
     layers_.assign(N_ + 1, LayerNodes{});
     stats_.assign(N_, PreplanLayerStats{});
     kept_.clear();
+  }
+
+  /// Feasibility of the level without costs, for a level whose dive found no path: the same
+  /// forward pass as the DP over every candidate, but a node is reachable as soon as one tail
+  /// gives it a feasible edge (every hard constraint of the level: psi of the node, framing
+  /// window, finite c_v, clearance), the tails' framing window tested before the node's psi,
+  /// then in ascending (best cost so far + edge bound) until the first feasible edge. False
+  /// (with `why`) when a layer has no reachable node: the level has no path, proven, and no
+  /// costed search is needed. Otherwise true, and the path it found, whose edges are costed
+  /// exactly, is the incumbent (when the budget ran out first: true, no incumbent). Its
+  /// candidates, statistics and edges are not kept when it finds a path.
+  bool feasibilityPass(std::string& why) {
+    feasibility_ = true;
+    bool decided = false;  // some layer has no reachable node
+    for (int k = 1; k <= N_ && !exhausted(); ++k) {
+      buildCandidates(k);
+      if (layers_[k].size() == 0) {
+        why = "V_" + std::to_string(k) + " is empty";
+        decided = true;
+        break;
+      }
+    }
+    if (!decided && !exhausted()) firstLayer();
+    for (int k = 1; k <= N_ && !decided && !exhausted(); ++k) {
+      if (k >= 2 && !connectLayer(k, false)) break;
+      const std::vector<double>& best = layers_[k].best;
+      if (std::none_of(best.begin(), best.end(), [](double b) { return std::isfinite(b); })) {
+        why = "no path through the layered graph (V_" + std::to_string(k) + " is unreachable)";
+        decided = true;
+      }
+    }
+    feasibility_ = false;
+    if (decided) return false;
+    const LayerNodes& last = layers_[N_];
+    if (!exhausted()) {
+      const int best = static_cast<int>(std::min_element(last.best.begin(), last.best.end()) -
+                                        last.best.begin());
+      std::vector<int> chain(N_ + 1, -1);
+      chain[N_] = best;
+      for (int k = N_; k >= 2; --k) chain[k - 1] = layers_[k].pred[chain[k]];
+      dive_ = pathOf(chain);
+      upper_ = last.best[best];
+    }
+    layers_.assign(N_ + 1, LayerNodes{});
+    stats_.assign(N_, PreplanLayerStats{});
+    kept_.clear();
+    return true;
+  }
+
+  /// The steps of the path through node chain[k] of each layer k, with its exact edges.
+  std::vector<DiveStep> pathOf(const std::vector<int>& chain) {
+    std::vector<DiveStep> path;
+    for (int k = 1; k <= N_; ++k) {
+      const LayerNodes& L = layers_[k];
+      const int j = chain[k];
+      DiveStep st;
+      st.pos = L.pos[j];
+      st.cell = L.cell[j];
+      st.idx = L.idx[j];
+      st.phi = L.phi[j];
+      st.psi = L.psi[j];
+      st.edge = k == 1 ? edgeFromSource(j) : edgeBetween(k, chain[k - 1], j);
+      path.push_back(st);
+    }
+    return path;
   }
 
   // ---------------------------------------------------------------- graph and DP
@@ -1297,6 +1394,17 @@ class Planner {
         }
         if (budget_) budget_->spend(offsets_.size() / 16 + 1);
       }
+      if (feasibility_) {
+        // The framing window is the cheapest test: the node's psi is needed only when a tail
+        // passes it.
+        cands.erase(std::remove_if(cands.begin(), cands.end(),
+                                   [&](const Cand& c) {
+                                     if (edgeFramed(k, P.pos[c.i], L.pos[j])) return false;
+                                     ++st.rejected_edge_framing;
+                                     return true;
+                                   }),
+                    cands.end());
+      }
       if (cands.empty() || !ensureVisible(k, j)) continue;
       st.pairs_in_range += cands.size();
       double best = kInf;
@@ -1332,7 +1440,7 @@ class Planner {
         std::sort(cands.begin(), cands.end(),
                   [](const Cand& a, const Cand& b) { return a.lb < b.lb; });
         for (std::size_t q = 0; q < cands.size(); ++q) {
-          if (cands[q].lb >= best) {
+          if (cands[q].lb >= best || (feasibility_ && std::isfinite(best))) {
             st.pruned_by_bound += cands.size() - q;
             break;
           }
@@ -1408,6 +1516,9 @@ class Planner {
   std::vector<double> edge_min_;  // edgeBoundMin per layer
   std::vector<DiveStep> dive_;    // the incumbent's path (search = bounded)
   int stride_ = 1;                // 2: candidates on the coarse lattice only (coarsePass)
+  bool feasibility_ = false;      // connectLayer stops at a node's first feasible edge
+  std::vector<std::optional<Eigen::Vector3d>> follow_;  // the previous plan at t_1..t_N
+  std::size_t follow_dives_ = 0, follow_wins_ = 0;
   const Esdf* col_ = nullptr;
   const Esdf* vis_ = nullptr;
   Eigen::Vector3d v0_;
@@ -1649,6 +1760,8 @@ PreplanResult preplan(const PreplanInput& input, const PreplanOptions& options) 
   }
   res.timings.psi_evaluations = planner.psiEvaluations();
   res.timings.exact_clearance_checks = planner.exactClearanceChecks();
+  res.timings.previous_dives = planner.previousDives();
+  res.timings.previous_incumbents = planner.previousIncumbents();
   res.timings.work = budget.work();
   if (!ok) {
     hold(PreplanStatus::kHoldNoPath, reasons);

@@ -98,6 +98,11 @@ struct PreplanTimings {
   std::size_t psi_evaluations = 0;         ///< calls of visibility()
   std::size_t exact_clearance_checks = 0;  ///< edges decided by the exact piecewise-cubic minimum
   double dive_ms = 0;                      ///< search = bounded: the greedy dive (incumbent)
+  /// search = bounded: the feasibility passes of levels whose dive found no path (in dive_ms)
+  double feasibility_ms = 0;
+  std::size_t feasibility_proofs = 0;   ///< levels proven without a path by a feasibility pass
+  std::size_t previous_dives = 0;       ///< dives along the previous plan (one per level)
+  std::size_t previous_incumbents = 0;  ///< ... whose path was cheaper than the greedy dive's
   std::size_t work = 0;  ///< work units spent (visibility() calls + edges evaluated + lattice
                          ///< points tested), the unit of PreplanOptions::work_budget
 };
