@@ -138,8 +138,19 @@ TEST(Preplanner, PruningKeepsTheOptimum) {
         EXPECT_GT(unchecked, 0u);
         std::size_t skipped = 0;
         for (const auto& l : pruned.layers) skipped += l.pruned_candidates;
-        EXPECT_LE(full.totalNodes(), pruned.totalNodes() + skipped);
-        EXPECT_GE(full.totalNodes(), pruned.totalNodes() - unchecked);
+        // The bounded search scans only the candidates of layer k within k d_max of v_0 (the
+        // others are on no path); the exhaustive one lists them all.
+        std::size_t in_reach = full.totalNodes();
+        if (search == PreplanOptions::Search::kBounded) {
+          in_reach = 0;
+          for (const auto& n : full.nodes)
+            if (n.layer > 0 &&
+                (e(n.position) - e(in.chaser)).norm() <= n.layer * o.d_max + kGeomTol)
+              ++in_reach;
+          EXPECT_LT(in_reach, full.totalNodes());
+        }
+        EXPECT_LE(in_reach, pruned.totalNodes() + skipped);
+        EXPECT_GE(in_reach, pruned.totalNodes() - unchecked);
       }
     }
   }

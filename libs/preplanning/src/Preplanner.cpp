@@ -188,7 +188,6 @@ struct LayerNodes {
   std::vector<double> togo;                  ///< search = bounded: toGo() lower bound per node
   std::vector<int> pred;
   std::vector<signed char> vis_state;  ///< 1 visible, -1 psi <= threshold, 0 not checked yet
-  std::vector<int> node_of;            ///< lattice index -> local node index or -1
   std::size_t size() const { return pos.size(); }
 };
 
@@ -304,7 +303,7 @@ class Planner {
     if (exhausted()) return budgetResult(res, lower, why, t1);
     for (int k = 1; k <= N_; ++k) {
       if (layers_[k].size() == 0) {
-        why = "V_" + std::to_string(k) + " is empty";
+        why = emptyLayer(k);
         res.timings.graph_ms += msSince(t1);
         finishStats();
         res.layers = stats_;
@@ -540,7 +539,6 @@ class Planner {
     const Eigen::Vector3d& t = targets_[k];
     LayerNodes& L = layers_[k];
     PreplanLayerStats& st = stats_[k - 1];
-    L.node_of.assign(lat_.size(), -1);
     const bool filter = bounded_ && std::isfinite(upper_);
     double du = lv_.d_u, dl = lv_.d_l;
     if (filter && o_.w_d > 0) {
@@ -558,18 +556,37 @@ class Planner {
       for (int a = 0; a < 3; ++a)
         rlo[a] = std::max(rlo[a], plo[a]), rhi[a] = std::min(rhi[a], phi[a]);
     }
+    // search = bounded: a point farther than k d_max from v_0 is on no path (each edge is at
+    // most d_max long), so the scan covers only the ball of that radius around v_0; those
+    // points are left untested (the exhaustive search and the full graph list every candidate).
+    const bool reach_cut = bounded_ && o_.prune_by_bounds;
+    const double reach = k * o_.d_max * (1 + 1e-9), reach2 = reach * reach;
+    if (reach_cut) {
+      int vlo[3], vhi[3];
+      latticeRange(v0_, reach, vlo, vhi);
+      for (int a = 0; a < 3; ++a)
+        rlo[a] = std::max(rlo[a], vlo[a]), rhi[a] = std::min(rhi[a], vhi[a]);
+    }
     const double h = lat_.h;
+    // Lattice x range [ilo, ihi] of the row (y, z) inside the ball of radius^2 r2 around c,
+    // within [ilo, ihi]; false: the row misses the ball.
+    auto rowInBall = [&](const Eigen::Vector3d& c, double r2, double y, double z, int& ilo,
+                         int& ihi) {
+      const double rest = r2 - sq(y - c.y()) - sq(z - c.z());
+      if (rest < 0) return false;
+      const double half = std::sqrt(rest);
+      ilo = std::max(ilo, static_cast<int>(std::ceil((c.x() - half) / h - 1e-9)) - lat_.lo[0]);
+      ihi = std::min(ihi, static_cast<int>(std::floor((c.x() + half) / h + 1e-9)) - lat_.lo[0]);
+      return true;
+    };
     for (int kk = rlo[2]; kk <= rhi[2]; ++kk)
       for (int jj = rlo[1]; jj <= rhi[1]; ++jj) {
         // x range of the row inside the ball of radius du (an empty row is skipped).
-        const double dy = h * (lat_.lo[1] + jj) - t.y(), dz = h * (lat_.lo[2] + kk) - t.z();
-        const double rest = du2 - dy * dy - dz * dz;
-        if (rest < 0) continue;
-        const double half = std::sqrt(rest);
-        const int ilo =
-            std::max(rlo[0], static_cast<int>(std::ceil((t.x() - half) / h - 1e-9)) - lat_.lo[0]);
-        const int ihi =
-            std::min(rhi[0], static_cast<int>(std::floor((t.x() + half) / h + 1e-9)) - lat_.lo[0]);
+        const double y = h * (lat_.lo[1] + jj), z = h * (lat_.lo[2] + kk);
+        const double dy = y - t.y(), dz = z - t.z();
+        int ilo = rlo[0], ihi = rhi[0];
+        if (!rowInBall(t, du2, y, z, ilo, ihi)) continue;
+        if (reach_cut && !rowInBall(v0_, reach2, y, z, ilo, ihi)) continue;
         // Points strictly inside the inner ball (radius dl) are skipped as a block.
         const double inner = inner2 - dy * dy - dz * dz;
         int skip_lo = ihi + 1, skip_hi = ihi;
@@ -627,7 +644,6 @@ class Planner {
             }
             state = 1;
           }
-          L.node_of[idx] = static_cast<int>(L.pos.size());
           L.vis_state.push_back(state);
           L.pos.push_back(p);
           L.cell.push_back({ii, jj, kk});
@@ -644,6 +660,13 @@ class Planner {
         }
       }
     st.nodes = L.size();
+  }
+
+  /// Why layer k has no candidate.
+  std::string emptyLayer(int k) const {
+    std::string why = "V_" + std::to_string(k) + " is empty";
+    if (bounded_ && o_.prune_by_bounds) why += " within " + std::to_string(k) + " d_max of v_0";
+    return why;
   }
 
   /// Checks (once) that node j of layer k sees its target: psi > threshold.
@@ -1099,7 +1122,7 @@ class Planner {
     for (int k = 1; k <= N_ && !exhausted(); ++k) {
       buildCandidates(k);
       if (layers_[k].size() == 0) {
-        why = "V_" + std::to_string(k) + " is empty";
+        why = emptyLayer(k);
         decided = true;
         break;
       }
