@@ -12,6 +12,7 @@
 #include <random>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 #include <tuple>
 
 namespace cinechaser {
@@ -307,6 +308,30 @@ TEST(Preplanner, PreviousPlanIncumbentKeepsTheOptimum) {
   EXPECT_GE(dives, 8u);
   // The previous plan gave the incumbent at least once (else this test tests nothing new).
   EXPECT_GE(wins, 1u);
+}
+
+TEST(Preplanner, StencilsKeptBetweenPreplansGiveTheSameCosts) {
+  // The edge stencils of one lattice step are kept from one preplan to the next (per thread);
+  // a preplan with kept stencils, after another step, and on a fresh thread agree bit for bit.
+  const World& w = streetWorld();
+  PreplanInput in = streetInput(w);
+  PreplanOptions o;
+  o.resolution = 0.2;
+  PreplanResult fresh;
+  std::thread([&] { fresh = preplan(in, o); }).join();
+  ASSERT_TRUE(fresh.usable()) << fresh.statusString();
+  const PreplanResult first = preplan(in, o);
+  const PreplanResult kept = preplan(in, o);
+  PreplanOptions other = o;
+  other.resolution = 0.25;
+  ASSERT_TRUE(preplan(in, other).usable());
+  const PreplanResult rebuilt = preplan(in, o);
+  for (const PreplanResult* r : {&first, &kept, &rebuilt}) {
+    EXPECT_EQ(r->cost, fresh.cost);
+    ASSERT_EQ(r->edge_costs.size(), fresh.edge_costs.size());
+    for (std::size_t k = 0; k < r->edge_costs.size(); ++k)
+      EXPECT_EQ(r->edge_costs[k].visibility, fresh.edge_costs[k].visibility) << "edge " << k;
+  }
 }
 
 // ------------------------------------------------------------------ brute force

@@ -178,6 +178,35 @@ struct Stencil {
   std::vector<double> weight;        ///< [m] sum of weights = segment length
 };
 
+/// The same weights with lattice offsets (dx, dy, dz) instead of linear ones: they depend on
+/// the lattice step and the edge's offset only, not on where the lattice is.
+struct GeometricStencil {
+  bool built = false;
+  std::vector<std::array<int, 3>> offset;  ///< (dx, dy, dz) from the tail point
+  std::vector<double> weight;              ///< [m]
+};
+
+/// Geometric stencils of every offset within radius R at lattice step h, kept from one preplan
+/// to the next (of the same thread) while h and R stay the same.
+struct StencilCache {
+  double h = 0;
+  int R = -1;
+  std::vector<GeometricStencil> stencils;
+  GeometricStencil& at(int dx, int dy, int dz) {
+    return stencils[(dx + R) + (2 * R + 1) * ((dy + R) + (2 * R + 1) * (dz + R))];
+  }
+};
+StencilCache& stencilCache(double h, int R) {
+  thread_local StencilCache cache;
+  if (cache.h != h || cache.R != R) {
+    cache.h = h;
+    cache.R = R;
+    cache.stencils.assign(static_cast<std::size_t>(2 * R + 1) * (2 * R + 1) * (2 * R + 1),
+                          GeometricStencil{});
+  }
+  return cache;
+}
+
 struct LayerNodes {
   std::vector<Eigen::Vector3d> pos;
   std::vector<std::array<int, 3>> cell;
@@ -477,6 +506,8 @@ class Planner {
     return v;
   }
   double rawPsi(int m, std::size_t idx) {
+    // The lattice coordinates (three integer divisions) only when the value is not cached.
+    if (const float v = psi_[m][idx]; !std::isnan(v)) return v;
     const int i = static_cast<int>(idx % lat_.n[0]);
     const int j = static_cast<int>((idx / lat_.n[0]) % lat_.n[1]);
     const int k = static_cast<int>(idx / (static_cast<std::size_t>(lat_.n[0]) * lat_.n[1]));
@@ -763,6 +794,21 @@ class Planner {
     Stencil& s = stencils_[(dx + R) + (2 * R + 1) * ((dy + R) + (2 * R + 1) * (dz + R))];
     if (s.built) return s;
     s.built = true;
+    const GeometricStencil& geo = geometricStencil(dx, dy, dz);
+    s.offset.reserve(geo.offset.size());
+    for (const auto& o : geo.offset)
+      s.offset.push_back(o[0] + static_cast<std::int64_t>(lat_.n[0]) *
+                                    (o[1] + static_cast<std::int64_t>(lat_.n[1]) * o[2]));
+    s.weight = geo.weight;
+    return s;
+  }
+
+  /// The weights of offset (dx, dy, dz) from the thread's stencil cache (built once).
+  const GeometricStencil& geometricStencil(int dx, int dy, int dz) {
+    const int R = stencil_radius_;
+    GeometricStencil& s = stencilCache(lat_.h, R).at(dx, dy, dz);
+    if (s.built) return s;
+    s.built = true;
     // Virtual lattice with the tail at cell (R, R, R); unit spacing (weights scale with h).
     GridGeometry g;
     g.resolution = 1.0;
@@ -770,7 +816,7 @@ class Planner {
     g.nx = g.ny = g.nz = 2 * R + 1;
     const Eigen::Vector3d d(dx, dy, dz);
     const double len = lat_.h * d.norm();
-    std::map<std::int64_t, double> acc;
+    std::map<std::array<int, 3>, double> acc;
     detail::forEachTrilinearPiece(
         g, Eigen::Vector3d::Zero(), d, breaks_, [&](const detail::TrilinearPiece& p) {
           for (int c = 0; c < 8; ++c) {
@@ -778,15 +824,13 @@ class Planner {
             v[c] = 1.0;
             const double w = len * detail::cubicIntegral(detail::pieceCubic(p, v), p.s1 - p.s0);
             if (w == 0.0) continue;
-            const std::int64_t ox = ((c & 1) ? p.i1[0] : p.i0[0]) - R,
-                               oy = ((c & 2) ? p.i1[1] : p.i0[1]) - R,
-                               oz = ((c & 4) ? p.i1[2] : p.i0[2]) - R;
-            acc[ox + static_cast<std::int64_t>(lat_.n[0]) *
-                         (oy + static_cast<std::int64_t>(lat_.n[1]) * oz)] += w;
+            // Keyed (z, y, x): the order of the linear offsets, in which they are summed.
+            acc[{((c & 4) ? p.i1[2] : p.i0[2]) - R, ((c & 2) ? p.i1[1] : p.i0[1]) - R,
+                 ((c & 1) ? p.i1[0] : p.i0[0]) - R}] += w;
           }
         });
     for (const auto& [off, w] : acc) {
-      s.offset.push_back(off);
+      s.offset.push_back({off[2], off[1], off[0]});
       s.weight.push_back(w);
     }
     return s;
