@@ -1292,20 +1292,54 @@ class Planner {
       stencils_.assign(static_cast<std::size_t>(2 * R + 1) * (2 * R + 1) * (2 * R + 1), Stencil{});
   }
 
-  void buildOffsets(int k) {
-    offsets_.clear();
+  /// The lattice offsets within d_max (with their lengths), and their distinct lengths with
+  /// how many offsets have each: built once per offset radius.
+  void prepareOffsetGeometry() {
     prepareStencils();
+    if (offset_radius_ == stencil_radius_) return;
+    offset_radius_ = stencil_radius_;
     const int R = stencil_radius_;
     const double d2max = o_.d_max * o_.d_max;
+    offset_geom_.clear();
+    std::map<int, std::size_t> by_norm2;
     for (int z = -R; z <= R; ++z)
       for (int y = -R; y <= R; ++y)
         for (int x = -R; x <= R; ++x) {
-          const double len = lat_.h * std::sqrt(double(x * x + y * y + z * z));
+          const int n2 = x * x + y * y + z * z;
+          const double len = lat_.h * std::sqrt(double(n2));
           if (len * len > d2max * (1 + 1e-12)) continue;
-          const double lb = costLowerBound(k, len);
-          if (!std::isfinite(lb)) continue;  // proven inadmissible (e.g. zero length, paper c_v)
-          offsets_.push_back({{x, y, z}, len, lb, 0});
+          offset_geom_.push_back({{x, y, z}, len, 0, 0});
+          ++by_norm2[n2];
         }
+    offset_lengths_.clear();
+    for (const auto& [n2, count] : by_norm2)
+      offset_lengths_.emplace_back(lat_.h * std::sqrt(double(n2)), count);
+  }
+
+  /// The offsets into layer k with a finite cost bound, and the smallest bound.
+  void buildOffsets(int k) {
+    prepareOffsetGeometry();
+    offsets_.clear();
+    for (const Offset& g : offset_geom_) {
+      const double lb = costLowerBound(k, g.len);
+      if (!std::isfinite(lb)) continue;  // proven inadmissible (e.g. zero length, paper c_v)
+      offsets_.push_back({{g.d[0], g.d[1], g.d[2]}, g.len, lb, 0});
+    }
+  }
+
+  /// The smallest finite offset bound into layer k (inf: none) and the number of such offsets,
+  /// from the distinct offset lengths.
+  std::pair<double, std::size_t> offsetBounds(int k) {
+    prepareOffsetGeometry();
+    double g = kInf;
+    std::size_t count = 0;
+    for (const auto& [len, n] : offset_lengths_) {
+      const double lb = costLowerBound(k, len);
+      if (!std::isfinite(lb)) continue;
+      g = std::min(g, lb);
+      count += n;
+    }
+    return {g, count};
   }
 
   /// Lower bounds H_k of the cost from any node of layer k to the end (every further edge
@@ -1313,9 +1347,7 @@ class Planner {
   void computeCostToGo() {
     cost_to_go_.assign(N_ + 1, 0.0);
     for (int m = N_; m >= 2; --m) {
-      buildOffsets(m);
-      double g = kInf;
-      for (const Offset& off : offsets_) g = std::min(g, off.lb);
+      const double g = offsetBounds(m).first;
       double n = kInf;
       for (double t : layers_[m].node) n = std::min(n, t);
       cost_to_go_[m - 1] = cost_to_go_[m] + g + n;
@@ -1381,17 +1413,20 @@ class Planner {
     LayerNodes& L = layers_[k];
     LayerNodes& P = layers_[k - 1];
     PreplanLayerStats& st = stats_[k - 1];
-    buildOffsets(k);
     // The reachable tails: looked up per offset in a padded map, or (when there are fewer
     // tails than offsets) scanned as a list.
     std::vector<int> tails;
     for (std::size_t i = 0; i < P.size(); ++i)
       if (std::isfinite(P.best[i])) tails.push_back(static_cast<int>(i));
-    const bool by_list = bounded_ && (stride_ > 1 || tails.size() < offsets_.size());
-    if (!by_list) buildReachMap(P);
+    const auto [g_min, offset_count] = offsetBounds(k);
+    const bool by_list = bounded_ && (stride_ > 1 || tails.size() < offset_count);
+    if (by_list) {
+      offsets_.clear();
+    } else {
+      buildOffsets(k);
+      buildReachMap(P);
+    }
     const bool bounded = !band && std::isfinite(upper_);
-    double g_min = kInf;
-    for (const Offset& off : offsets_) g_min = std::min(g_min, off.lb);
     const double H = bounded ? cost_to_go_[k] : 0.0;
     if (bounded || by_list) buildCoarseMin(P);
     if (by_list) buildTailBlocks(P, tails);
@@ -1405,7 +1440,7 @@ class Planner {
       int i;
     };
     std::vector<Cand> cands;
-    cands.reserve(offsets_.size());
+    cands.reserve(offset_count);
     for (std::size_t jj = 0; jj < L.size(); ++jj) {
       const int j = static_cast<int>(jj);
       const auto& cj = L.cell[j];
@@ -1609,6 +1644,9 @@ class Planner {
   std::vector<PreplanLayerStats> stats_;
   std::vector<KeptEdge> kept_;
   std::vector<Offset> offsets_;
+  std::vector<Offset> offset_geom_;  // every offset within d_max (lb unset)
+  std::vector<std::pair<double, std::size_t>> offset_lengths_;  // distinct lengths, counts
+  int offset_radius_ = -1;
   std::vector<int> reach_pad_;
   double upper_ = kInf, band_ = kInf;
   std::vector<double> cost_to_go_, coarse_min_;
