@@ -1496,18 +1496,7 @@ class Planner {
         }
         if (budget_) budget_->spend(offsets_.size() / 16 + 1);
       }
-      if (feasibility_) {
-        // The framing window is the cheapest test: the node's psi is needed only when a tail
-        // passes it.
-        cands.erase(std::remove_if(cands.begin(), cands.end(),
-                                   [&](const Cand& c) {
-                                     if (edgeFramed(k, P.pos[c.i], L.pos[j])) return false;
-                                     ++st.rejected_edge_framing;
-                                     return true;
-                                   }),
-                    cands.end());
-      }
-      if (cands.empty() || !ensureVisible(k, j)) continue;
+      if (cands.empty() || (!feasibility_ && !ensureVisible(k, j))) continue;
       st.pairs_in_range += cands.size();
       double best = kInf;
       int pred = -1;
@@ -1537,12 +1526,35 @@ class Planner {
         if (o_.keep_graph) kept_.push_back({globalId(k - 1, c.i), globalId(k, j), e});
         if (total < best) best = total, pred = c.i;
       };
-      if (o_.prune_by_bounds && bounded_) {
+      if (feasibility_) {
+        // The first feasible edge decides: tails in ascending bound, sorted in growing chunks,
+        // the framing window (cheap) tested first and the node's psi once a tail passes it.
+        const auto by_lb = [](const Cand& a, const Cand& b) { return a.lb < b.lb; };
+        bool seen = false;
+        for (std::size_t q = 0, sorted = 0; q < cands.size() && !std::isfinite(best); ++q) {
+          if (q >= sorted) {
+            const std::size_t n = std::min(cands.size(), std::max<std::size_t>(8, 2 * sorted));
+            std::nth_element(cands.begin() + sorted, cands.begin() + (n - 1), cands.end(), by_lb);
+            std::sort(cands.begin() + sorted, cands.begin() + n, by_lb);
+            sorted = n;
+          }
+          if (!edgeFramed(k, P.pos[cands[q].i], L.pos[j])) {
+            ++st.rejected_edge_framing;
+            continue;
+          }
+          if (!seen) {
+            seen = true;
+            if (!ensureVisible(k, j)) break;
+          }
+          consider(cands[q]);
+          if (exhausted()) break;
+        }
+      } else if (o_.prune_by_bounds && bounded_) {
         // Ascending bound: once one cannot beat the best found, none of the rest can.
         std::sort(cands.begin(), cands.end(),
                   [](const Cand& a, const Cand& b) { return a.lb < b.lb; });
         for (std::size_t q = 0; q < cands.size(); ++q) {
-          if (cands[q].lb >= best || (feasibility_ && std::isfinite(best))) {
+          if (cands[q].lb >= best) {
             st.pruned_by_bound += cands.size() - q;
             break;
           }
