@@ -260,7 +260,7 @@ void BM_PreplanResolution(benchmark::State& state) {
   const std::size_t stride =
       std::max<std::size_t>(1, n / std::max<std::size_t>(1, state.max_iterations));
   std::vector<double> ms, gaps, work;
-  double limited = 0, optimal = 0;
+  double limited = 0, optimal = 0, proofs = 0, previous = 0;
   std::size_t i = 0;
   for (auto _ : state) {
     const double t0 = threadCpuMs();
@@ -271,6 +271,8 @@ void BM_PreplanResolution(benchmark::State& state) {
     work.push_back(static_cast<double>(r.timings.work));
     limited += r.budget_limited;
     optimal += r.status == PreplanStatus::kOptimal;
+    proofs += static_cast<double>(r.timings.feasibility_proofs);
+    previous += static_cast<double>(r.timings.previous_incumbents);
     i = (i + stride) % n;
   }
   std::sort(ms.begin(), ms.end());
@@ -282,6 +284,10 @@ void BM_PreplanResolution(benchmark::State& state) {
   state.counters["limited_share"] = limited / std::max<std::size_t>(1, ms.size());
   state.counters["optimal_share"] = optimal / std::max<std::size_t>(1, ms.size());
   state.counters["gap_max_rel"] = gaps.empty() ? 0.0 : *std::max_element(gaps.begin(), gaps.end());
+  // Levels proven without a path by the feasibility pass, and incumbents from the previous
+  // plan, per preplan.
+  state.counters["proofs_per_plan"] = proofs / std::max<std::size_t>(1, ms.size());
+  state.counters["previous_incumbents_per_plan"] = previous / std::max<std::size_t>(1, ms.size());
 }
 BENCHMARK(BM_PreplanResolution)
     ->ArgsProduct({{0, 1}, {40, 20}, {0, 1, 2}})
