@@ -207,19 +207,20 @@ TEST(Preplanner, PruningKeepsTheOptimumInDenseWorlds) {
 }
 
 /// Random dense worlds with the footage cost and a camera whose window the chaser starts far
-/// from: many constraint levels have no path, and the dive finds none on them.
+/// from: many constraint levels have no path, and the dive finds none on them (in world 25
+/// the dive gets stuck on levels that have a path).
 struct HardCase {
   unsigned seed;
   double pitch_down_deg;
   double chaser_z;
 };
-constexpr HardCase kHardCases[] = {{11, 10, 4.5}, {12, 10, 4.5}, {13, 30, 0.8},
-                                   {14, 30, 4.5}, {15, 5, 4.0},  {16, 40, 0.8}};
+constexpr HardCase kHardCases[] = {{11, 10, 4.5}, {12, 10, 4.5}, {13, 30, 0.8}, {14, 30, 4.5},
+                                   {15, 5, 4.0},  {16, 40, 0.8}, {25, 10, 2.0}, {25, 10, 4.5}};
 
 TEST(Preplanner, FeasibilityPassKeepsEveryStatusAndOptimum) {
   std::vector<V3> path;
   for (int k = 0; k <= 4; ++k) path.push_back(V3(4.0 + 0.9 * k, 5.0 + 0.4 * k, 1.0));
-  std::size_t proofs = 0, relaxed = 0, compared = 0;
+  std::size_t proofs = 0, paths = 0, relaxed = 0, compared = 0;
   for (const HardCase& hc : kHardCases) {
     const V3 chaser(3.0, 3.0, hc.chaser_z);
     const World w = denseWorld(hc.seed, chaser, path);
@@ -239,6 +240,7 @@ TEST(Preplanner, FeasibilityPassKeepsEveryStatusAndOptimum) {
                              " / " + exhaustive.statusString();
     ASSERT_EQ(bounded.status, exhaustive.status) << what;
     proofs += bounded.timings.feasibility_proofs;
+    paths += bounded.timings.feasibility_paths;
     relaxed += bounded.status != PreplanStatus::kOptimal;
     EXPECT_FALSE(bounded.budget_limited) << what;
     if (!exhaustive.usable()) continue;
@@ -247,8 +249,10 @@ TEST(Preplanner, FeasibilityPassKeepsEveryStatusAndOptimum) {
     EXPECT_DOUBLE_EQ(bounded.lower_bound, bounded.cost) << what;
     EXPECT_GE(bounded.incumbent_cost, bounded.cost * (1 - kCostTol)) << what;
   }
-  // The cases exercise what they are for: levels proven without a path, relaxed optima.
+  // The cases exercise what they are for: levels proven without a path, levels whose only
+  // incumbent came from the feasibility pass, relaxed optima.
   EXPECT_GE(proofs, 3u);
+  EXPECT_GE(paths, 1u);
   EXPECT_GE(relaxed, 3u);
   EXPECT_GE(compared, 4u);
 }

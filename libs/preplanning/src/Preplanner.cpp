@@ -320,7 +320,10 @@ class Planner {
           res.layers = stats_;
           return false;
         }
-        if (std::isfinite(upper_) && budget_) budget_->startLevel(1.0);
+        if (std::isfinite(upper_)) {
+          ++res.timings.feasibility_paths;
+          if (budget_) budget_->startLevel(1.0);
+        }
       }
       if (std::isfinite(upper_) && N_ >= 2 && stencil_radius_ >= kCoarseMinRadius) coarsePass();
       res.timings.dive_ms += msSince(td);
