@@ -178,6 +178,35 @@ struct Stencil {
   std::vector<double> weight;        ///< [m] sum of weights = segment length
 };
 
+/// The same weights with lattice offsets (dx, dy, dz) instead of linear ones: they depend on
+/// the lattice step and the edge's offset only, not on where the lattice is.
+struct GeometricStencil {
+  bool built = false;
+  std::vector<std::array<int, 3>> offset;  ///< (dx, dy, dz) from the tail point
+  std::vector<double> weight;              ///< [m]
+};
+
+/// Geometric stencils of every offset within radius R at lattice step h, kept from one preplan
+/// to the next (of the same thread) while h and R stay the same.
+struct StencilCache {
+  double h = 0;
+  int R = -1;
+  std::vector<GeometricStencil> stencils;
+  GeometricStencil& at(int dx, int dy, int dz) {
+    return stencils[(dx + R) + (2 * R + 1) * ((dy + R) + (2 * R + 1) * (dz + R))];
+  }
+};
+StencilCache& stencilCache(double h, int R) {
+  thread_local StencilCache cache;
+  if (cache.h != h || cache.R != R) {
+    cache.h = h;
+    cache.R = R;
+    cache.stencils.assign(static_cast<std::size_t>(2 * R + 1) * (2 * R + 1) * (2 * R + 1),
+                          GeometricStencil{});
+  }
+  return cache;
+}
+
 struct LayerNodes {
   std::vector<Eigen::Vector3d> pos;
   std::vector<std::array<int, 3>> cell;
@@ -188,7 +217,6 @@ struct LayerNodes {
   std::vector<double> togo;                  ///< search = bounded: toGo() lower bound per node
   std::vector<int> pred;
   std::vector<signed char> vis_state;  ///< 1 visible, -1 psi <= threshold, 0 not checked yet
-  std::vector<int> node_of;            ///< lattice index -> local node index or -1
   std::size_t size() const { return pos.size(); }
 };
 
@@ -248,6 +276,9 @@ class Planner {
       for (const auto& q : in.previous)
         previous_.push_back(q ? std::optional<Eigen::Vector3d>(eig(*q)) : std::nullopt);
     }
+    for (const auto& q : in.previous)
+      follow_.push_back(q && finitePoint(*q) ? std::optional<Eigen::Vector3d>(eig(*q))
+                                             : std::nullopt);
     exact_psi_ = o.psi_integration == PreplanOptions::PsiIntegration::kExact;
     if (exact_psi_) gaussLegendre(o.quadrature_points, gl_x_, gl_w_);
     for (const auto& t : targets_) psi_bound_.push_back(psiUpperBound(t));
@@ -275,8 +306,25 @@ class Planner {
     if (bounded_ && o_.prune_by_bounds) {
       const auto td = Clock::now();
       prepareStencils();
-      dive();
+      incumbentDives();
       if (!std::isfinite(upper_) && budget_) budget_->armLevel();
+      if (!std::isfinite(upper_) && !exhausted()) {
+        // No dive path: decide the level's feasibility without costs first.
+        const auto tf = Clock::now();
+        const bool feasible = feasibilityPass(why);
+        res.timings.feasibility_ms += msSince(tf);
+        if (!feasible) {
+          res.timings.dive_ms += msSince(td);
+          ++res.timings.feasibility_proofs;
+          finishStats();
+          res.layers = stats_;
+          return false;
+        }
+        if (std::isfinite(upper_)) {
+          ++res.timings.feasibility_paths;
+          if (budget_) budget_->startLevel(1.0);
+        }
+      }
       if (std::isfinite(upper_) && N_ >= 2 && stencil_radius_ >= kCoarseMinRadius) coarsePass();
       res.timings.dive_ms += msSince(td);
     }
@@ -287,7 +335,7 @@ class Planner {
     if (exhausted()) return budgetResult(res, lower, why, t1);
     for (int k = 1; k <= N_; ++k) {
       if (layers_[k].size() == 0) {
-        why = "V_" + std::to_string(k) + " is empty";
+        why = emptyLayer(k);
         res.timings.graph_ms += msSince(t1);
         finishStats();
         res.layers = stats_;
@@ -400,6 +448,8 @@ class Planner {
  public:
   std::size_t psiEvaluations() const { return psi_evals_; }
   std::size_t exactClearanceChecks() const { return clear_stats_.by_exact; }
+  std::size_t previousDives() const { return follow_dives_; }
+  std::size_t previousIncumbents() const { return follow_wins_; }
 
  private:
   // ---------------------------------------------------------------- lattice and psi
@@ -459,6 +509,8 @@ class Planner {
     return v;
   }
   double rawPsi(int m, std::size_t idx) {
+    // The lattice coordinates (three integer divisions) only when the value is not cached.
+    if (const float v = psi_[m][idx]; !std::isnan(v)) return v;
     const int i = static_cast<int>(idx % lat_.n[0]);
     const int j = static_cast<int>((idx / lat_.n[0]) % lat_.n[1]);
     const int k = static_cast<int>(idx / (static_cast<std::size_t>(lat_.n[0]) * lat_.n[1]));
@@ -521,7 +573,6 @@ class Planner {
     const Eigen::Vector3d& t = targets_[k];
     LayerNodes& L = layers_[k];
     PreplanLayerStats& st = stats_[k - 1];
-    L.node_of.assign(lat_.size(), -1);
     const bool filter = bounded_ && std::isfinite(upper_);
     double du = lv_.d_u, dl = lv_.d_l;
     if (filter && o_.w_d > 0) {
@@ -539,18 +590,37 @@ class Planner {
       for (int a = 0; a < 3; ++a)
         rlo[a] = std::max(rlo[a], plo[a]), rhi[a] = std::min(rhi[a], phi[a]);
     }
+    // search = bounded: a point farther than k d_max from v_0 is on no path (each edge is at
+    // most d_max long), so the scan covers only the ball of that radius around v_0; those
+    // points are left untested (the exhaustive search and the full graph list every candidate).
+    const bool reach_cut = bounded_ && o_.prune_by_bounds;
+    const double reach = k * o_.d_max * (1 + 1e-9), reach2 = reach * reach;
+    if (reach_cut) {
+      int vlo[3], vhi[3];
+      latticeRange(v0_, reach, vlo, vhi);
+      for (int a = 0; a < 3; ++a)
+        rlo[a] = std::max(rlo[a], vlo[a]), rhi[a] = std::min(rhi[a], vhi[a]);
+    }
     const double h = lat_.h;
+    // Lattice x range [ilo, ihi] of the row (y, z) inside the ball of radius^2 r2 around c,
+    // within [ilo, ihi]; false: the row misses the ball.
+    auto rowInBall = [&](const Eigen::Vector3d& c, double r2, double y, double z, int& ilo,
+                         int& ihi) {
+      const double rest = r2 - sq(y - c.y()) - sq(z - c.z());
+      if (rest < 0) return false;
+      const double half = std::sqrt(rest);
+      ilo = std::max(ilo, static_cast<int>(std::ceil((c.x() - half) / h - 1e-9)) - lat_.lo[0]);
+      ihi = std::min(ihi, static_cast<int>(std::floor((c.x() + half) / h + 1e-9)) - lat_.lo[0]);
+      return true;
+    };
     for (int kk = rlo[2]; kk <= rhi[2]; ++kk)
       for (int jj = rlo[1]; jj <= rhi[1]; ++jj) {
         // x range of the row inside the ball of radius du (an empty row is skipped).
-        const double dy = h * (lat_.lo[1] + jj) - t.y(), dz = h * (lat_.lo[2] + kk) - t.z();
-        const double rest = du2 - dy * dy - dz * dz;
-        if (rest < 0) continue;
-        const double half = std::sqrt(rest);
-        const int ilo =
-            std::max(rlo[0], static_cast<int>(std::ceil((t.x() - half) / h - 1e-9)) - lat_.lo[0]);
-        const int ihi =
-            std::min(rhi[0], static_cast<int>(std::floor((t.x() + half) / h + 1e-9)) - lat_.lo[0]);
+        const double y = h * (lat_.lo[1] + jj), z = h * (lat_.lo[2] + kk);
+        const double dy = y - t.y(), dz = z - t.z();
+        int ilo = rlo[0], ihi = rhi[0];
+        if (!rowInBall(t, du2, y, z, ilo, ihi)) continue;
+        if (reach_cut && !rowInBall(v0_, reach2, y, z, ilo, ihi)) continue;
         // Points strictly inside the inner ball (radius dl) are skipped as a block.
         const double inner = inner2 - dy * dy - dz * dz;
         int skip_lo = ihi + 1, skip_hi = ihi;
@@ -608,7 +678,6 @@ class Planner {
             }
             state = 1;
           }
-          L.node_of[idx] = static_cast<int>(L.pos.size());
           L.vis_state.push_back(state);
           L.pos.push_back(p);
           L.cell.push_back({ii, jj, kk});
@@ -625,6 +694,13 @@ class Planner {
         }
       }
     st.nodes = L.size();
+  }
+
+  /// Why layer k has no candidate.
+  std::string emptyLayer(int k) const {
+    std::string why = "V_" + std::to_string(k) + " is empty";
+    if (bounded_ && o_.prune_by_bounds) why += " within " + std::to_string(k) + " d_max of v_0";
+    return why;
   }
 
   /// Checks (once) that node j of layer k sees its target: psi > threshold.
@@ -721,6 +797,21 @@ class Planner {
     Stencil& s = stencils_[(dx + R) + (2 * R + 1) * ((dy + R) + (2 * R + 1) * (dz + R))];
     if (s.built) return s;
     s.built = true;
+    const GeometricStencil& geo = geometricStencil(dx, dy, dz);
+    s.offset.reserve(geo.offset.size());
+    for (const auto& o : geo.offset)
+      s.offset.push_back(o[0] + static_cast<std::int64_t>(lat_.n[0]) *
+                                    (o[1] + static_cast<std::int64_t>(lat_.n[1]) * o[2]));
+    s.weight = geo.weight;
+    return s;
+  }
+
+  /// The weights of offset (dx, dy, dz) from the thread's stencil cache (built once).
+  const GeometricStencil& geometricStencil(int dx, int dy, int dz) {
+    const int R = stencil_radius_;
+    GeometricStencil& s = stencilCache(lat_.h, R).at(dx, dy, dz);
+    if (s.built) return s;
+    s.built = true;
     // Virtual lattice with the tail at cell (R, R, R); unit spacing (weights scale with h).
     GridGeometry g;
     g.resolution = 1.0;
@@ -728,7 +819,7 @@ class Planner {
     g.nx = g.ny = g.nz = 2 * R + 1;
     const Eigen::Vector3d d(dx, dy, dz);
     const double len = lat_.h * d.norm();
-    std::map<std::int64_t, double> acc;
+    std::map<std::array<int, 3>, double> acc;
     detail::forEachTrilinearPiece(
         g, Eigen::Vector3d::Zero(), d, breaks_, [&](const detail::TrilinearPiece& p) {
           for (int c = 0; c < 8; ++c) {
@@ -736,15 +827,13 @@ class Planner {
             v[c] = 1.0;
             const double w = len * detail::cubicIntegral(detail::pieceCubic(p, v), p.s1 - p.s0);
             if (w == 0.0) continue;
-            const std::int64_t ox = ((c & 1) ? p.i1[0] : p.i0[0]) - R,
-                               oy = ((c & 2) ? p.i1[1] : p.i0[1]) - R,
-                               oz = ((c & 4) ? p.i1[2] : p.i0[2]) - R;
-            acc[ox + static_cast<std::int64_t>(lat_.n[0]) *
-                         (oy + static_cast<std::int64_t>(lat_.n[1]) * oz)] += w;
+            // Keyed (z, y, x): the order of the linear offsets, in which they are summed.
+            acc[{((c & 4) ? p.i1[2] : p.i0[2]) - R, ((c & 2) ? p.i1[1] : p.i0[1]) - R,
+                 ((c & 1) ? p.i1[0] : p.i0[0]) - R}] += w;
           }
         });
     for (const auto& [off, w] : acc) {
-      s.offset.push_back(off);
+      s.offset.push_back({off[2], off[1], off[0]});
       s.weight.push_back(w);
     }
     return s;
@@ -922,9 +1011,12 @@ class Planner {
   /// ranked are evaluated exactly (visibility, framing, cost, clearance) until the bound of the
   /// next one cannot beat the best found, and the best (cost so far + toGo) is taken. Its cost
   /// is the incumbent upper_ (infinity when it gets stuck or the budget runs out).
-  void dive() {
-    dive_.clear();
-    upper_ = kInf;
+  /// With `follow`, a layer whose time the previous plan covers (PreplanInput::previous) takes
+  /// only the 8 lattice points around the previous plan's position there: the previous plan
+  /// shifted in time, costed exactly under the current input. Returns the path's cost (inf and
+  /// an empty path when stuck or the budget ran out).
+  double dive(bool follow, std::vector<DiveStep>& out) {
+    out.clear();
     struct Option {
       double key;  // proven bound without the framing term (>= 0), before the phi test
       int cell[3];
@@ -945,9 +1037,15 @@ class Planner {
       const double dl2 = lv_.d_l * lv_.d_l, du2 = lv_.d_u * lv_.d_u;
       int lo[3], hi[3];
       latticeRange(x, o_.d_max, lo, hi);
+      if (follow && k - 1 < static_cast<int>(follow_.size()) && follow_[k - 1]) {
+        for (int a = 0; a < 3; ++a) {
+          const int c = static_cast<int>(std::floor((*follow_[k - 1])[a] / lat_.h)) - lat_.lo[a];
+          lo[a] = std::max(lo[a], c), hi[a] = std::min(hi[a], c + 1);
+        }
+      }
       for (int kk = lo[2]; kk <= hi[2]; ++kk)
         for (int jj = lo[1]; jj <= hi[1]; ++jj) {
-          if (budget_ && budget_->exhausted()) return;
+          if (budget_ && budget_->exhausted()) return kInf;
           for (int ii = lo[0]; ii <= hi[0]; ++ii) {
             const Eigen::Vector3d p = lat_.point(ii, jj, kk);
             const double len2 = (p - x).squaredNorm();
@@ -977,7 +1075,7 @@ class Planner {
         }
         const Option& opt = options[q];
         if (opt.key >= best || (std::isfinite(best) && evaluated >= kDiveEvaluations)) break;
-        if (budget_ && budget_->exhausted()) return;
+        if (budget_ && budget_->exhausted()) return kInf;
         DiveStep step;
         step.pos = lat_.point(opt.cell[0], opt.cell[1], opt.cell[2]);
         step.cell = {opt.cell[0], opt.cell[1], opt.cell[2]};
@@ -1000,15 +1098,32 @@ class Planner {
         best = total;
         chosen = step;
       }
-      if (!std::isfinite(best)) return;  // stuck: no incumbent
+      if (!std::isfinite(best)) return kInf;  // stuck: no incumbent
       path.push_back(chosen);
       at = &path.back();
       g += at->edge.cost;
       x = at->pos;
       phi_x = at->phi;
     }
-    dive_ = std::move(path);
-    upper_ = g;
+    out = std::move(path);
+    return g;
+  }
+
+  /// The incumbent: the cheaper of the greedy dive and (with a previous plan) the previous
+  /// plan followed by the same dive.
+  void incumbentDives() {
+    dive_.clear();
+    upper_ = dive(false, dive_);
+    if (std::none_of(follow_.begin(), follow_.end(), [](const auto& q) { return q.has_value(); }))
+      return;
+    std::vector<DiveStep> path;
+    const double cost = dive(true, path);
+    ++follow_dives_;
+    if (cost < upper_) {
+      upper_ = cost;
+      dive_ = std::move(path);
+      ++follow_wins_;
+    }
   }
 
   /// The same bounded DP on the coarse lattice (every second point, the fine edge costs): its
@@ -1035,20 +1150,7 @@ class Planner {
         std::vector<int> chain(N_ + 1, -1);
         chain[N_] = best;
         for (int k = N_; k >= 2; --k) chain[k - 1] = layers_[k].pred[chain[k]];
-        std::vector<DiveStep> path;
-        for (int k = 1; k <= N_; ++k) {
-          const LayerNodes& L = layers_[k];
-          const int j = chain[k];
-          DiveStep st;
-          st.pos = L.pos[j];
-          st.cell = L.cell[j];
-          st.idx = L.idx[j];
-          st.phi = L.phi[j];
-          st.psi = L.psi[j];
-          st.edge = k == 1 ? edgeFromSource(j) : edgeBetween(k, chain[k - 1], j);
-          path.push_back(st);
-        }
-        dive_ = std::move(path);
+        dive_ = pathOf(chain);
         upper_ = last.best[best];
       }
     }
@@ -1056,6 +1158,71 @@ class Planner {
     layers_.assign(N_ + 1, LayerNodes{});
     stats_.assign(N_, PreplanLayerStats{});
     kept_.clear();
+  }
+
+  /// Feasibility of the level without costs, for a level whose dive found no path: the same
+  /// forward pass as the DP over every candidate, but a node is reachable as soon as one tail
+  /// gives it a feasible edge (every hard constraint of the level: psi of the node, framing
+  /// window, finite c_v, clearance), the tails' framing window tested before the node's psi,
+  /// then in ascending (best cost so far + edge bound) until the first feasible edge. False
+  /// (with `why`) when a layer has no reachable node: the level has no path, proven, and no
+  /// costed search is needed. Otherwise true, and the path it found, whose edges are costed
+  /// exactly, is the incumbent (when the budget ran out first: true, no incumbent). Its
+  /// candidates, statistics and edges are not kept when it finds a path.
+  bool feasibilityPass(std::string& why) {
+    feasibility_ = true;
+    bool decided = false;  // some layer has no reachable node
+    for (int k = 1; k <= N_ && !exhausted(); ++k) {
+      buildCandidates(k);
+      if (layers_[k].size() == 0) {
+        why = emptyLayer(k);
+        decided = true;
+        break;
+      }
+    }
+    if (!decided && !exhausted()) firstLayer();
+    for (int k = 1; k <= N_ && !decided && !exhausted(); ++k) {
+      if (k >= 2 && !connectLayer(k, false)) break;
+      const std::vector<double>& best = layers_[k].best;
+      if (std::none_of(best.begin(), best.end(), [](double b) { return std::isfinite(b); })) {
+        why = "no path through the layered graph (V_" + std::to_string(k) + " is unreachable)";
+        decided = true;
+      }
+    }
+    feasibility_ = false;
+    if (decided) return false;
+    const LayerNodes& last = layers_[N_];
+    if (!exhausted()) {
+      const int best = static_cast<int>(std::min_element(last.best.begin(), last.best.end()) -
+                                        last.best.begin());
+      std::vector<int> chain(N_ + 1, -1);
+      chain[N_] = best;
+      for (int k = N_; k >= 2; --k) chain[k - 1] = layers_[k].pred[chain[k]];
+      dive_ = pathOf(chain);
+      upper_ = last.best[best];
+    }
+    layers_.assign(N_ + 1, LayerNodes{});
+    stats_.assign(N_, PreplanLayerStats{});
+    kept_.clear();
+    return true;
+  }
+
+  /// The steps of the path through node chain[k] of each layer k, with its exact edges.
+  std::vector<DiveStep> pathOf(const std::vector<int>& chain) {
+    std::vector<DiveStep> path;
+    for (int k = 1; k <= N_; ++k) {
+      const LayerNodes& L = layers_[k];
+      const int j = chain[k];
+      DiveStep st;
+      st.pos = L.pos[j];
+      st.cell = L.cell[j];
+      st.idx = L.idx[j];
+      st.phi = L.phi[j];
+      st.psi = L.psi[j];
+      st.edge = k == 1 ? edgeFromSource(j) : edgeBetween(k, chain[k - 1], j);
+      path.push_back(st);
+    }
+    return path;
   }
 
   // ---------------------------------------------------------------- graph and DP
@@ -1134,20 +1301,54 @@ class Planner {
       stencils_.assign(static_cast<std::size_t>(2 * R + 1) * (2 * R + 1) * (2 * R + 1), Stencil{});
   }
 
-  void buildOffsets(int k) {
-    offsets_.clear();
+  /// The lattice offsets within d_max (with their lengths), and their distinct lengths with
+  /// how many offsets have each: built once per offset radius.
+  void prepareOffsetGeometry() {
     prepareStencils();
+    if (offset_radius_ == stencil_radius_) return;
+    offset_radius_ = stencil_radius_;
     const int R = stencil_radius_;
     const double d2max = o_.d_max * o_.d_max;
+    offset_geom_.clear();
+    std::map<int, std::size_t> by_norm2;
     for (int z = -R; z <= R; ++z)
       for (int y = -R; y <= R; ++y)
         for (int x = -R; x <= R; ++x) {
-          const double len = lat_.h * std::sqrt(double(x * x + y * y + z * z));
+          const int n2 = x * x + y * y + z * z;
+          const double len = lat_.h * std::sqrt(double(n2));
           if (len * len > d2max * (1 + 1e-12)) continue;
-          const double lb = costLowerBound(k, len);
-          if (!std::isfinite(lb)) continue;  // proven inadmissible (e.g. zero length, paper c_v)
-          offsets_.push_back({{x, y, z}, len, lb, 0});
+          offset_geom_.push_back({{x, y, z}, len, 0, 0});
+          ++by_norm2[n2];
         }
+    offset_lengths_.clear();
+    for (const auto& [n2, count] : by_norm2)
+      offset_lengths_.emplace_back(lat_.h * std::sqrt(double(n2)), count);
+  }
+
+  /// The offsets into layer k with a finite cost bound, and the smallest bound.
+  void buildOffsets(int k) {
+    prepareOffsetGeometry();
+    offsets_.clear();
+    for (const Offset& g : offset_geom_) {
+      const double lb = costLowerBound(k, g.len);
+      if (!std::isfinite(lb)) continue;  // proven inadmissible (e.g. zero length, paper c_v)
+      offsets_.push_back({{g.d[0], g.d[1], g.d[2]}, g.len, lb, 0});
+    }
+  }
+
+  /// The smallest finite offset bound into layer k (inf: none) and the number of such offsets,
+  /// from the distinct offset lengths.
+  std::pair<double, std::size_t> offsetBounds(int k) {
+    prepareOffsetGeometry();
+    double g = kInf;
+    std::size_t count = 0;
+    for (const auto& [len, n] : offset_lengths_) {
+      const double lb = costLowerBound(k, len);
+      if (!std::isfinite(lb)) continue;
+      g = std::min(g, lb);
+      count += n;
+    }
+    return {g, count};
   }
 
   /// Lower bounds H_k of the cost from any node of layer k to the end (every further edge
@@ -1155,9 +1356,7 @@ class Planner {
   void computeCostToGo() {
     cost_to_go_.assign(N_ + 1, 0.0);
     for (int m = N_; m >= 2; --m) {
-      buildOffsets(m);
-      double g = kInf;
-      for (const Offset& off : offsets_) g = std::min(g, off.lb);
+      const double g = offsetBounds(m).first;
       double n = kInf;
       for (double t : layers_[m].node) n = std::min(n, t);
       cost_to_go_[m - 1] = cost_to_go_[m] + g + n;
@@ -1223,17 +1422,20 @@ class Planner {
     LayerNodes& L = layers_[k];
     LayerNodes& P = layers_[k - 1];
     PreplanLayerStats& st = stats_[k - 1];
-    buildOffsets(k);
     // The reachable tails: looked up per offset in a padded map, or (when there are fewer
     // tails than offsets) scanned as a list.
     std::vector<int> tails;
     for (std::size_t i = 0; i < P.size(); ++i)
       if (std::isfinite(P.best[i])) tails.push_back(static_cast<int>(i));
-    const bool by_list = bounded_ && (stride_ > 1 || tails.size() < offsets_.size());
-    if (!by_list) buildReachMap(P);
+    const auto [g_min, offset_count] = offsetBounds(k);
+    const bool by_list = bounded_ && (stride_ > 1 || tails.size() < offset_count);
+    if (by_list) {
+      offsets_.clear();
+    } else {
+      buildOffsets(k);
+      buildReachMap(P);
+    }
     const bool bounded = !band && std::isfinite(upper_);
-    double g_min = kInf;
-    for (const Offset& off : offsets_) g_min = std::min(g_min, off.lb);
     const double H = bounded ? cost_to_go_[k] : 0.0;
     if (bounded || by_list) buildCoarseMin(P);
     if (by_list) buildTailBlocks(P, tails);
@@ -1247,7 +1449,7 @@ class Planner {
       int i;
     };
     std::vector<Cand> cands;
-    cands.reserve(offsets_.size());
+    cands.reserve(offset_count);
     for (std::size_t jj = 0; jj < L.size(); ++jj) {
       const int j = static_cast<int>(jj);
       const auto& cj = L.cell[j];
@@ -1303,7 +1505,7 @@ class Planner {
         }
         if (budget_) budget_->spend(offsets_.size() / 16 + 1);
       }
-      if (cands.empty() || !ensureVisible(k, j)) continue;
+      if (cands.empty() || (!feasibility_ && !ensureVisible(k, j))) continue;
       st.pairs_in_range += cands.size();
       double best = kInf;
       int pred = -1;
@@ -1333,7 +1535,30 @@ class Planner {
         if (o_.keep_graph) kept_.push_back({globalId(k - 1, c.i), globalId(k, j), e});
         if (total < best) best = total, pred = c.i;
       };
-      if (o_.prune_by_bounds && bounded_) {
+      if (feasibility_) {
+        // The first feasible edge decides: tails in ascending bound, sorted in growing chunks,
+        // the framing window (cheap) tested first and the node's psi once a tail passes it.
+        const auto by_lb = [](const Cand& a, const Cand& b) { return a.lb < b.lb; };
+        bool seen = false;
+        for (std::size_t q = 0, sorted = 0; q < cands.size() && !std::isfinite(best); ++q) {
+          if (q >= sorted) {
+            const std::size_t n = std::min(cands.size(), std::max<std::size_t>(8, 2 * sorted));
+            std::nth_element(cands.begin() + sorted, cands.begin() + (n - 1), cands.end(), by_lb);
+            std::sort(cands.begin() + sorted, cands.begin() + n, by_lb);
+            sorted = n;
+          }
+          if (!edgeFramed(k, P.pos[cands[q].i], L.pos[j])) {
+            ++st.rejected_edge_framing;
+            continue;
+          }
+          if (!seen) {
+            seen = true;
+            if (!ensureVisible(k, j)) break;
+          }
+          consider(cands[q]);
+          if (exhausted()) break;
+        }
+      } else if (o_.prune_by_bounds && bounded_) {
         // Ascending bound: once one cannot beat the best found, none of the rest can.
         std::sort(cands.begin(), cands.end(),
                   [](const Cand& a, const Cand& b) { return a.lb < b.lb; });
@@ -1414,6 +1639,9 @@ class Planner {
   std::vector<double> edge_min_;  // edgeBoundMin per layer
   std::vector<DiveStep> dive_;    // the incumbent's path (search = bounded)
   int stride_ = 1;                // 2: candidates on the coarse lattice only (coarsePass)
+  bool feasibility_ = false;      // connectLayer stops at a node's first feasible edge
+  std::vector<std::optional<Eigen::Vector3d>> follow_;  // the previous plan at t_1..t_N
+  std::size_t follow_dives_ = 0, follow_wins_ = 0;
   const Esdf* col_ = nullptr;
   const Esdf* vis_ = nullptr;
   Eigen::Vector3d v0_;
@@ -1437,6 +1665,9 @@ class Planner {
   std::vector<PreplanLayerStats> stats_;
   std::vector<KeptEdge> kept_;
   std::vector<Offset> offsets_;
+  std::vector<Offset> offset_geom_;  // every offset within d_max (lb unset)
+  std::vector<std::pair<double, std::size_t>> offset_lengths_;  // distinct lengths, counts
+  int offset_radius_ = -1;
   std::vector<int> reach_pad_;
   double upper_ = kInf, band_ = kInf;
   std::vector<double> cost_to_go_, coarse_min_;
@@ -1655,6 +1886,8 @@ PreplanResult preplan(const PreplanInput& input, const PreplanOptions& options) 
   }
   res.timings.psi_evaluations = planner.psiEvaluations();
   res.timings.exact_clearance_checks = planner.exactClearanceChecks();
+  res.timings.previous_dives = planner.previousDives();
+  res.timings.previous_incumbents = planner.previousIncumbents();
   res.timings.work = budget.work();
   if (!ok) {
     hold(PreplanStatus::kHoldNoPath, reasons);
