@@ -218,6 +218,25 @@ void legendMarker(cv::Mat& img, cv::Point at, const std::string& label,
   text(img, label, at + cv::Point(36, 5));
 }
 
+/// A top-down figure: `f` maps [x0, x1] × [y0, y1] at `ppm` pixels per metre into a plot area
+/// with margins for the axes and title, and `legend_px` to its right for the legend; the image
+/// is white and at least `min_height` pixels tall.
+Figure mapFigure(PlotFrame& f, double x0, double y0, double x1, double y1, double ppm,
+                 int legend_px, int min_height) {
+  f.x_min = x0;
+  f.x_max = x1;
+  f.y_min = y0;
+  f.y_max = y1;
+  const int w = std::max(50, static_cast<int>(std::lround((x1 - x0) * ppm)));
+  const int h = std::max(50, static_cast<int>(std::lround((y1 - y0) * ppm)));
+  constexpr int kLeft = 80, kTop = 50, kBottom = 60;
+  f.area = cv::Rect(kLeft, kTop, w, h);
+  Figure fig;
+  fig.image =
+      cv::Mat(std::max(h + kTop + kBottom, min_height), w + kLeft + legend_px, CV_8UC3, kWhite);
+  return fig;
+}
+
 void drawDiamond(cv::Mat& img, cv::Point c, int r, const cv::Scalar& colour) {
   std::vector<cv::Point> d = {c + cv::Point(0, -r), c + cv::Point(r, 0), c + cv::Point(0, r),
                               c + cv::Point(-r, 0)};
@@ -261,16 +280,7 @@ Figure renderTopDownFigure(const RunRecord& run, const OccupancyGrid* grid,
   const double ppm = std::min(opt.pixels_per_metre, opt.max_map_px / std::max(span, 1e-6));
 
   PlotFrame f;
-  f.x_min = x0;
-  f.x_max = x1;
-  f.y_min = y0;
-  f.y_max = y1;
-  const int w = std::max(50, static_cast<int>(std::lround((x1 - x0) * ppm)));
-  const int h = std::max(50, static_cast<int>(std::lround((y1 - y0) * ppm)));
-  constexpr int kLeft = 80, kTop = 50, kBottom = 60, kRight = 300;
-  f.area = cv::Rect(kLeft, kTop, w, h);
-  Figure fig;
-  fig.image = cv::Mat(std::max(h + kTop + kBottom, 430), w + kLeft + kRight, CV_8UC3, kWhite);
+  Figure fig = mapFigure(f, x0, y0, x1, y1, ppm, 300, 430);
   cv::Mat& img = fig.image;
 
   // Obstacles coloured by height: a one-pixel-per-cell image resized into the grid's footprint.
@@ -349,9 +359,9 @@ Figure renderTopDownFigure(const RunRecord& run, const OccupancyGrid* grid,
   }
 
   // Title, legend and colour bar to the right of the plot.
-  text(img, title, {kLeft, 30}, kTitleScale, kBlack, 2);
-  const int lx = kLeft + w + 30;
-  int ly = kTop + 10;
+  text(img, title, {f.area.x, 30}, kTitleScale, kBlack, 2);
+  const int lx = f.area.br().x + 30;
+  int ly = f.area.y + 10;
   legendLine(img, {lx, ly}, kTargetColour, 2, "target path");
   legendLine(img, {lx, ly += 24}, kChaserColour, 2, "chaser path");
   legendLine(img, {lx, ly += 24}, kLosColour, 1,
@@ -403,16 +413,7 @@ Figure renderKnownSpaceFigure(const OccupancyGrid& known, double z, const RunRec
   const double ppm =
       std::min(opt.pixels_per_metre, opt.max_map_px / std::max(std::max(x1 - x0, y1 - y0), 1e-6));
   PlotFrame f;
-  f.x_min = x0;
-  f.x_max = x1;
-  f.y_min = y0;
-  f.y_max = y1;
-  const int w = std::max(50, static_cast<int>(std::lround((x1 - x0) * ppm)));
-  const int h = std::max(50, static_cast<int>(std::lround((y1 - y0) * ppm)));
-  constexpr int kLeft = 80, kTop = 50, kBottom = 60, kRight = 260;
-  f.area = cv::Rect(kLeft, kTop, w, h);
-  Figure fig;
-  fig.image = cv::Mat(std::max(h + kTop + kBottom, 260), w + kLeft + kRight, CV_8UC3, kWhite);
+  Figure fig = mapFigure(f, x0, y0, x1, y1, ppm, 260, 260);
   cv::Mat& img = fig.image;
   const cv::Vec3b free_c(255, 255, 255), occupied_c(50, 50, 50), unknown_c(185, 185, 185);
   cv::Mat cells(g.ny, g.nx, CV_8UC3);
@@ -441,9 +442,9 @@ Figure renderKnownSpaceFigure(const OccupancyGrid& known, double z, const RunRec
     drawPolyline(img, f, target, kTargetColour, 2);
     drawPolyline(img, f, chaser, kChaserColour, 2);
   }
-  text(img, title, {kLeft, 30}, kTitleScale, kBlack, 2);
-  const int lx = kLeft + w + 30;
-  int ly = kTop + 10;
+  text(img, title, {f.area.x, 30}, kTitleScale, kBlack, 2);
+  const int lx = f.area.br().x + 30;
+  int ly = f.area.y + 10;
   const double n = static_cast<double>(g.nx) * g.ny;
   const auto swatch = [&](const cv::Vec3b& c, const std::string& label, std::size_t count) {
     cv::rectangle(img, cv::Rect(lx, ly - 8, 22, 14), cv::Scalar(c), cv::FILLED);
