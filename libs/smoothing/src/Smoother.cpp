@@ -1,3 +1,4 @@
+#include <cinechaser/core/TimedPoint.h>
 #include <cinechaser/smoothing/Smoother.h>
 
 #include <Eigen/LU>
@@ -21,10 +22,6 @@ constexpr double kContainTol = 1e-9;      // [m] x0, P1, P2 may be this far outs
 constexpr double kRescaleMargin = 1.02;   // stretch a little more than the bound ratio
 constexpr int kMaxRescales = 8;
 
-bool finite(const mrpt::math::TPoint3D& p) {
-  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
-}
-
 std::string vec(const Eigen::Vector3d& v) {
   std::ostringstream os;
   os << "(" << v.x() << ", " << v.y() << ", " << v.z() << ")";
@@ -39,7 +36,7 @@ bool checkInput(const SmootherInput& in, SmootherResult& r) {
     r.message = os.str();
     return false;
   };
-  if (!finite(in.x0) || !finite(in.v0) || !finite(in.a0)) {
+  if (!isFinite(in.x0) || !isFinite(in.v0) || !isFinite(in.a0)) {
     os << "initial state is not finite";
     return fail(SmootherStatus::kNonFiniteInput);
   }
@@ -58,7 +55,7 @@ bool checkInput(const SmootherInput& in, SmootherResult& r) {
     }
   }
   for (std::size_t k = 0; k < in.viewpoints.size(); ++k) {
-    if (!finite(in.viewpoints[k])) {
+    if (!isFinite(in.viewpoints[k])) {
       os << "viewpoint v_" << k + 1 << " is not finite";
       return fail(SmootherStatus::kNonFiniteInput);
     }
@@ -71,7 +68,7 @@ bool checkInput(const SmootherInput& in, SmootherResult& r) {
     }
   }
   for (const auto& p : in.target.points()) {
-    if (!finite(p)) {
+    if (!isFinite(p)) {
       os << "target trajectory has a non-finite point";
       return fail(SmootherStatus::kNonFiniteInput);
     }

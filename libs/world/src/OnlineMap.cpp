@@ -1,3 +1,4 @@
+#include <cinechaser/core/TimedPoint.h>
 #include <cinechaser/world/OnlineMap.h>
 #include <mrpt/system/CTicTac.h>
 #include <octomap/OcTree.h>
@@ -69,10 +70,6 @@ std::vector<std::uint8_t> bubbleMask(const OnlineMapSetup& s) {
   return mask;
 }
 
-bool finite(const mrpt::math::TPoint3D& p) {
-  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
-}
-
 }  // namespace
 
 OnlineMap::OnlineMap(const OnlineMapSetup& setup)
@@ -80,26 +77,19 @@ OnlineMap::OnlineMap(const OnlineMapSetup& setup)
       known_(initialKnown(setup_)),
       bubble_(bubbleMask(setup_)),
       tree_(std::make_unique<Tree>(setup_.geometry.resolution)),
-      collision_(
-          [this] {
-            OccupancyGrid g(setup_.geometry);
-            for (std::size_t n = 0; n < g.data().size(); ++n)
-              g.setCellAtIndex(n, collisionState(n, known_.cellAtIndex(n)));
-            return g;
-          }(),
-          setup_.esdf),
-      visibility_(
-          [this] {
-            OccupancyGrid g(setup_.geometry);
-            for (std::size_t n = 0; n < g.data().size(); ++n)
-              g.setCellAtIndex(n, visibilityState(n, known_.cellAtIndex(n)));
-            return g;
-          }(),
-          setup_.esdf) {
+      collision_(fieldGrid(&OnlineMap::collisionState), setup_.esdf),
+      visibility_(fieldGrid(&OnlineMap::visibilityState), setup_.esdf) {
   setup_.prior = nullptr;  // not kept: known_ holds it
 }
 
 OnlineMap::~OnlineMap() = default;
+
+OccupancyGrid OnlineMap::fieldGrid(CellState state) const {
+  OccupancyGrid g(setup_.geometry);
+  for (std::size_t n = 0; n < g.data().size(); ++n)
+    g.setCellAtIndex(n, (this->*state)(n, known_.cellAtIndex(n)));
+  return g;
+}
 
 Cell OnlineMap::collisionState(std::size_t idx, Cell known) const {
   if (known == OccupancyGrid::kFree) return OccupancyGrid::kFree;
@@ -114,7 +104,7 @@ Cell OnlineMap::visibilityState(std::size_t idx, Cell known) const {
 }
 
 MapUpdateStats OnlineMap::insert(const RangeScan& scan) {
-  if (!finite(scan.origin))
+  if (!isFinite(scan.origin))
     throw std::invalid_argument("OnlineMap::insert: non-finite sensor origin " +
                                 scan.origin.asString());
   MapUpdateStats stats;
@@ -128,7 +118,7 @@ MapUpdateStats OnlineMap::insert(const RangeScan& scan) {
   std::vector<octomap::OcTreeKey> hit_keys;
   const double range = setup_.max_range;
   for (const auto& p : scan.hits) {
-    if (!finite(p)) continue;
+    if (!isFinite(p)) continue;
     cloud.push_back(static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z));
     octomap::OcTreeKey key;
     if (p.distanceTo(scan.origin) <= range &&
@@ -138,7 +128,7 @@ MapUpdateStats OnlineMap::insert(const RangeScan& scan) {
       hit_keys.push_back(key);
   }
   for (const auto& p : scan.no_hits) {
-    if (!finite(p)) continue;
+    if (!isFinite(p)) continue;
     // Pushed beyond the range: OctoMap then clears the ray up to the range and marks nothing.
     const double d = p.distanceTo(scan.origin);
     if (!(d > 0)) continue;

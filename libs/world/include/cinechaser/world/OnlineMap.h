@@ -80,8 +80,11 @@ class OnlineMap {
   struct Tree;
 
  private:
+  using CellState = OccupancyGrid::Cell (OnlineMap::*)(std::size_t, OccupancyGrid::Cell) const;
   OccupancyGrid::Cell collisionState(std::size_t idx, OccupancyGrid::Cell known) const;
   OccupancyGrid::Cell visibilityState(std::size_t idx, OccupancyGrid::Cell known) const;
+  /// A field's grid: each cell's state from its known state (collisionState or visibilityState).
+  OccupancyGrid fieldGrid(CellState state) const;
 
   OnlineMapSetup setup_;
   OccupancyGrid known_;
