@@ -59,16 +59,9 @@ std::map<std::string, std::size_t> writeRunRawlog(const std::string& path, const
       entries.push_back(pointCloud(kRawlogPrediction, stamp, r.predicted_target));
   }
   for (const auto& sc : run.scans) {
-    auto o = mrpt::obs::CObservationPointCloud::Create();
-    o->sensorLabel = kRawlogDepth;
-    o->timestamp = addSeconds(run.start, sc.t);
-    o->sensorPose =
-        mrpt::poses::CPose3D(sc.origin.x, sc.origin.y, sc.origin.z, sc.yaw, sc.pitch_down, 0);
-    auto map = mrpt::maps::CSimplePointsMap::Create();
-    map->reserve(sc.points.size());
-    for (const auto& p : sc.points)
-      map->insertPoint(static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z));
-    o->pointcloud = map;
+    auto o = pointCloud(kRawlogDepth, addSeconds(run.start, sc.t), sc.points);
+    o->setSensorPose(
+        mrpt::poses::CPose3D(sc.origin.x, sc.origin.y, sc.origin.z, sc.yaw, sc.pitch_down, 0));
     entries.push_back(o);
   }
   std::stable_sort(entries.begin(), entries.end(),
