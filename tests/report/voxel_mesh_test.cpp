@@ -14,8 +14,6 @@ using mrpt::math::TPoint3D;
 // A face: the cell it bounds, the normal's axis and direction.
 using Face = std::tuple<int, int, int, int, bool>;
 
-double at(const TPoint3D& p, int axis) { return axis == 0 ? p.x : axis == 1 ? p.y : p.z; }
-
 // Brute force: every face of an occupied cell whose neighbour is free, unknown or outside.
 std::map<Face, int> exposedFaces(const OccupancyGrid& grid) {
   const GridGeometry& g = grid.geometry();
@@ -42,12 +40,12 @@ void coverFaces(const VoxelMesh& mesh, std::map<Face, int>* faces) {
   const double lo[3] = {g.min.x, g.min.y, g.min.z};
   for (const VoxelQuad& q : mesh.quads) {
     const int a = q.axis, du = (a + 1) % 3, dv = (a + 2) % 3;
-    ASSERT_EQ(at(q.lo, a), at(q.hi, a));
-    const int plane = static_cast<int>(std::lround((at(q.lo, a) - lo[a]) / r));
-    const int u0 = static_cast<int>(std::lround((at(q.lo, du) - lo[du]) / r)),
-              u1 = static_cast<int>(std::lround((at(q.hi, du) - lo[du]) / r)),
-              v0 = static_cast<int>(std::lround((at(q.lo, dv) - lo[dv]) / r)),
-              v1 = static_cast<int>(std::lround((at(q.hi, dv) - lo[dv]) / r));
+    ASSERT_EQ(q.lo[a], q.hi[a]);
+    const int plane = static_cast<int>(std::lround((q.lo[a] - lo[a]) / r));
+    const int u0 = static_cast<int>(std::lround((q.lo[du] - lo[du]) / r)),
+              u1 = static_cast<int>(std::lround((q.hi[du] - lo[du]) / r)),
+              v0 = static_cast<int>(std::lround((q.lo[dv] - lo[dv]) / r)),
+              v1 = static_cast<int>(std::lround((q.hi[dv] - lo[dv]) / r));
     ASSERT_LT(u0, u1);
     ASSERT_LT(v0, v1);
     for (int u = u0; u < u1; ++u)
@@ -90,8 +88,8 @@ TEST(VoxelMesh, CoversEveryExposedFaceExactlyOnceOnRandomGrids) {
           next = ch.end;
           for (std::size_t i = ch.begin; i < ch.end; ++i)
             for (int a = 0; a < 3; ++a) {
-              EXPECT_LE(at(ch.lo, a), at(mesh.quads[i].lo, a));
-              EXPECT_GE(at(ch.hi, a), at(mesh.quads[i].hi, a));
+              EXPECT_LE(ch.lo[a], mesh.quads[i].lo[a]);
+              EXPECT_GE(ch.hi[a], mesh.quads[i].hi[a]);
             }
         }
         EXPECT_EQ(next, mesh.quads.size());
@@ -109,7 +107,7 @@ TEST(VoxelMesh, ABoxIsSixQuads) {
   ASSERT_EQ(mesh.quads.size(), 6u);
   EXPECT_EQ(mesh.faces, 2u * (10 * 6 + 6 * 4 + 10 * 4));
   for (const VoxelQuad& q : mesh.quads) {
-    EXPECT_NEAR(q.positive ? at(q.hi, q.axis) : at(q.lo, q.axis),
+    EXPECT_NEAR(q.positive ? q.hi[q.axis] : q.lo[q.axis],
                 q.axis == 0   ? (q.positive ? 1.5 : 0.5)
                 : q.axis == 1 ? (q.positive ? 0.8 : 0.2)
                               : (q.positive ? 0.7 : 0.3),

@@ -42,8 +42,6 @@ struct ScreenPolygon {
   std::uint8_t material = kFace;
 };
 
-double component(const TPoint3D& p, int axis) { return axis == 0 ? p.x : axis == 1 ? p.y : p.z; }
-
 class Projector {
  public:
   Projector(const CameraAxes& axes, const TPoint3D& o, int width, int height, double max_range)
@@ -112,14 +110,14 @@ std::vector<ScreenPolygon> visiblePolygons(const VoxelMesh& mesh, double ground_
     for (std::size_t i = ch.begin; i < ch.end; ++i) {
       const VoxelQuad& q = mesh.quads[i];
       const int a = q.axis;
-      const double plane = component(q.lo, a), offset = plane - component(o, a);
+      const double plane = q.lo[a], offset = plane - o[a];
       if (q.positive ? offset >= 0 : offset <= 0) continue;  // seen from behind, or edge-on
       const int du = (a + 1) % 3;
       // Corners in order around the quad: lo, lo + du, hi, lo + dv.
       TPoint3D c1 = q.lo, c3 = q.lo;
-      (du == 0 ? c1.x : du == 1 ? c1.y : c1.z) = component(q.hi, du);
+      c1[du] = q.hi[du];
       const int dv = (a + 2) % 3;
-      (dv == 0 ? c3.x : dv == 1 ? c3.y : c3.z) = component(q.hi, dv);
+      c3[dv] = q.hi[dv];
       const CamPoint cam[4] = {proj.toCamera(q.lo), proj.toCamera(c1), proj.toCamera(q.hi),
                                proj.toCamera(c3)};
       if (proj.allOutside(cam, 4)) continue;
@@ -136,9 +134,9 @@ std::vector<ScreenPolygon> visiblePolygons(const VoxelMesh& mesh, double ground_
         sp.y_max = std::max(sp.y_max, sp.y[k]);
       }
       // On the face's plane x_a = plane: 1/z = (f_a + X r_a + Y u_a) / (plane - o_a).
-      sp.a = component(ax.r, a) / offset;
-      sp.b = component(ax.u, a) / offset;
-      sp.c = component(ax.f, a) / offset;
+      sp.a = ax.r[a] / offset;
+      sp.b = ax.u[a] / offset;
+      sp.c = ax.f[a] / offset;
       sp.material = (a == 2 && q.positive && plane <= ground_face_z)
                         ? static_cast<std::uint8_t>(kGroundFace)
                         : static_cast<std::uint8_t>(kFace + 2 * a + (q.positive ? 0 : 1));
@@ -237,7 +235,7 @@ Palette palette() {
   }
   for (int f = 0; f < 6; ++f) {
     TPoint3D n(0, 0, 0);
-    (f / 2 == 0 ? n.x : f / 2 == 1 ? n.y : n.z) = (f % 2 == 0) ? 1 : -1;
+    n[f / 2] = (f % 2 == 0) ? 1 : -1;
     p.light[kFace + f] = static_cast<float>(sunLight(n));
   }
   return p;

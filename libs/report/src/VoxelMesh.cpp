@@ -10,8 +10,6 @@ namespace {
 
 using mrpt::math::TPoint3D;
 
-double& coord(TPoint3D& p, int axis) { return axis == 0 ? p.x : axis == 1 ? p.y : p.z; }
-
 }  // namespace
 
 VoxelMesh meshOccupiedVoxels(const OccupancyGrid& grid, int chunk_cells) {
@@ -78,11 +76,11 @@ VoxelMesh meshOccupiedVoxels(const OccupancyGrid& grid, int chunk_cells) {
             VoxelQuad q;
             q.axis = static_cast<std::uint8_t>(a);
             q.positive = positive;
-            coord(q.lo, a) = coord(q.hi, a) = plane;
-            coord(q.lo, du) = origin[du] + u * res;
-            coord(q.hi, du) = origin[du] + (u + w) * res;
-            coord(q.lo, dv) = origin[dv] + v * res;
-            coord(q.hi, dv) = origin[dv] + (v + h) * res;
+            q.lo[a] = q.hi[a] = plane;
+            q.lo[du] = origin[du] + u * res;
+            q.hi[du] = origin[du] + (u + w) * res;
+            q.lo[dv] = origin[dv] + v * res;
+            q.hi[dv] = origin[dv] + (v + h) * res;
             std::array<int, 3> cell;
             cell[a] = c;
             cell[du] = u + w / 2;
