@@ -73,12 +73,14 @@ class Budget {
   /// True, and true from then on (for the level), once the level's or the whole deadline or
   /// work limit is passed.
   bool exhausted() {
+    // One clock reading for both deadlines, and none when neither is still to be checked.
+    const bool timed = (!exhausted_ && deadline_) || (!level_expired_ && level_deadline_);
+    const Clock::time_point now = timed ? Clock::now() : Clock::time_point{};
     if (!exhausted_)
-      exhausted_ =
-          (work_limit_ > 0 && work_ >= work_limit_) || (deadline_ && Clock::now() >= *deadline_);
+      exhausted_ = (work_limit_ > 0 && work_ >= work_limit_) || (deadline_ && now >= *deadline_);
     if (!level_expired_)
       level_expired_ = (level_work_limit_ > 0 && work_ >= level_work_limit_) ||
-                       (level_deadline_ && Clock::now() >= *level_deadline_);
+                       (level_deadline_ && now >= *level_deadline_);
     return exhausted_ || level_expired_;
   }
   bool wasExhausted() const { return exhausted_ || level_expired_; }
@@ -642,11 +644,13 @@ class Planner {
           ++st.shell_points;
           if (budget_) budget_->spend();
           const double d = std::sqrt(d2);
+          double togo = 0.0;  // toGo(k, p), computed here when filtering
           if (filter) {
             // Lower bound of every path through p without its framing term (>= 0).
             double node = o_.w_d * sq(d - o_.d_des);
             if (prev) node += w_c_ * (p - *prev).squaredNorm();
-            if (beyondUpper(fromStart(k, p) + node + toGo(k, p))) {
+            togo = toGo(k, p);
+            if (beyondUpper(fromStart(k, p) + node + togo)) {
               ++st.pruned_candidates;
               continue;
             }
@@ -688,7 +692,7 @@ class Planner {
           L.consistency.push_back(c.consistency);
           L.framing.push_back(c.framing);
           L.node.push_back(c.node());
-          L.togo.push_back(bounded_ ? toGo(k, p) : 0.0);
+          L.togo.push_back(filter ? togo : bounded_ ? toGo(k, p) : 0.0);
           L.best.push_back(kInf);
           L.pred.push_back(-1);
         }
