@@ -24,9 +24,10 @@
 namespace cinechaser {
 namespace {
 
-// Arguments: 0 off, 1 raster, 2 sphere_trace.
+// BM_Run's argument: 0 off, 1 raster, 2 sphere_trace.
 const char* videoArg(int64_t v) { return v == 0 ? "off" : "onboard"; }
 const char* rendererArg(int64_t v) { return v == 2 ? "sphere_trace" : "raster"; }
+// BM_OnboardFrame's `sphere` argument: 0 raster, 1 sphere_trace.
 OnboardRenderer renderer(int64_t v) {
   return v == 1 ? OnboardRenderer::kSphereTrace : OnboardRenderer::kRaster;
 }

@@ -54,7 +54,8 @@ void SmootherOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_active_set_iterations,
                                "[-] active-set changes before AL fallback");
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_al_iterations, "[-] augmented-Lagrangian outer iterations");
-  MRPT_SAVE_CONFIG_VAR_COMMENT(max_ceres_iterations, "[-] trust-region iterations per Ceres solve");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(max_ceres_iterations,
+                               "[-] trust-region iterations per Ceres solve of the AL loop");
   MRPT_SAVE_CONFIG_VAR_COMMENT(equality_tolerance, "[m] AL equality tolerance");
 }
 

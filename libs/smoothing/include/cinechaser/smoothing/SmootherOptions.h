@@ -29,7 +29,8 @@ struct SmootherOptions : public StageOptions {
   int max_active_set_iterations =
       50;                            ///< [-] active-set changes before falling back to the AL loop
   int max_al_iterations = 40;        ///< [-] augmented-Lagrangian outer iterations
-  int max_ceres_iterations = 200;    ///< [-] trust-region iterations per Ceres solve
+  int max_ceres_iterations = 200;    ///< [-] trust-region iterations per Ceres solve of the
+                                     ///< AL loop (the active set's solves take one step)
   double equality_tolerance = 1e-7;  ///< [m] AL loop stops at this equality residual; the
                                      ///< active-set polish then makes them exact
 
