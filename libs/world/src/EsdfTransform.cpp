@@ -21,7 +21,27 @@ void adviseHugePages(void* p, std::size_t bytes) {
 #endif
 }
 
-void rowPass(const std::uint8_t* cells, int n, Sq* out) {
+Sq squaredLimit(float resolution, float cap) {
+  const auto below = [&](std::int64_t m) {
+    return m < kNone && signedDistance(static_cast<Sq>(m), resolution, cap) < cap;
+  };
+  const double guess =
+      std::floor(static_cast<double>(cap) / resolution * (static_cast<double>(cap) / resolution));
+  std::int64_t m = static_cast<std::int64_t>(std::min(guess, static_cast<double>(kNone - 1)));
+  // signedDistance is non-decreasing in m, so the values below the cap are a prefix [0, m].
+  while (m > 0 && !below(m)) --m;
+  while (below(m + 1)) ++m;
+  return static_cast<Sq>(m);
+}
+
+int limitRadius(Sq limit) {
+  std::int64_t r = static_cast<std::int64_t>(std::sqrt(static_cast<double>(limit)));
+  while (r * r > limit) --r;
+  while ((r + 1) * (r + 1) <= limit) ++r;
+  return static_cast<int>(r);
+}
+
+void rowPass(const std::uint8_t* cells, int n, Sq* out, Sq limit) {
   // A row of one kind has no cell of the other kind (the sky, the ground slab).
   const bool first = cells[0] == OccupancyGrid::kOccupied;
   int i0 = 1;
@@ -46,7 +66,7 @@ void rowPass(const std::uint8_t* cells, int n, Sq* out) {
     const int other = occ ? last_free : last_occ;
     Sq d = out[i];
     if (other >= 0) d = std::min(d, other - i);
-    out[i] = encode(occ, d == kNone ? kNone : d * d);
+    out[i] = encode(occ, d == kNone || d * static_cast<std::int64_t>(d) > limit ? kNone : d * d);
   }
 }
 
@@ -84,7 +104,7 @@ inline Sq LineTransform::at(const Parabola* p, int top, int& j, int q) {
   return static_cast<Sq>(dq * dq + p[j].g - static_cast<std::int64_t>(p[j].site) * p[j].site);
 }
 
-void LineTransform::run(const Sq* in, int n, Sq* out) {
+void LineTransform::run(const Sq* in, int n, Sq* out, Sq limit) {
   if (static_cast<int>(free_.size()) < n) {
     free_.resize(n);
     occupied_.resize(n);
@@ -111,10 +131,9 @@ void LineTransform::run(const Sq* in, int n, Sq* out) {
   // out keeps them, so in and out may alias.
   int jf = 0, jo = 0;
   for (int q = 0; q < n; ++q) {
-    if (in[q] >= 0)
-      out[q] = tf < 0 ? kNone : at(pf, tf, jf, q);
-    else
-      out[q] = -1 - (to < 0 ? kNone : at(po, to, jo, q));
+    const bool occ = in[q] < 0;
+    const Sq m = occ ? (to < 0 ? kNone : at(po, to, jo, q)) : (tf < 0 ? kNone : at(pf, tf, jf, q));
+    out[q] = encode(occ, m > limit ? kNone : m);
   }
 }
 
@@ -123,12 +142,13 @@ void squaredSignedEdt(const GridGeometry& g, const std::vector<std::uint8_t>& ce
                       std::vector<Sq>* after_column, bool keep_squared, float* distance,
                       float resolution, float cap) {
   const int nx = g.nx, ny = g.ny, nz = g.nz;
+  const Sq limit = squaredLimit(resolution, cap);
   resizeHuge(field, g.size());
   // Pass 1, along x (contiguous).
   parallelFor(nz, threads, [&](int k0, int k1) {
     for (int k = k0; k < k1; ++k)
       for (int j = 0; j < ny; ++j)
-        rowPass(cells.data() + g.index(0, j, k), nx, field.data() + g.index(0, j, k));
+        rowPass(cells.data() + g.index(0, j, k), nx, field.data() + g.index(0, j, k), limit);
   });
   if (after_row) {
     resizeHuge(*after_row, field.size());
@@ -143,7 +163,7 @@ void squaredSignedEdt(const GridGeometry& g, const std::vector<std::uint8_t>& ce
         for (int i = 0; i < nx; ++i) {
           Sq* base = field.data() + g.index(i, 0, k);
           for (int j = 0; j < ny; ++j) col[j] = base[static_cast<std::size_t>(j) * nx];
-          lt.run(col.data(), ny, col.data());
+          lt.run(col.data(), ny, col.data(), limit);
           for (int j = 0; j < ny; ++j) base[static_cast<std::size_t>(j) * nx] = col[j];
         }
     });
@@ -166,7 +186,7 @@ void squaredSignedEdt(const GridGeometry& g, const std::vector<std::uint8_t>& ce
         for (int i = 0; i < nx; ++i) {
           const std::size_t base = g.index(i, j, 0);
           for (int k = 0; k < nz; ++k) col[k] = field[base + k * slice];
-          lt.run(col.data(), nz, col.data());
+          lt.run(col.data(), nz, col.data(), limit);
           for (int k = 0; k < nz; ++k) finish(base + k * slice, col[k]);
         }
     });

@@ -23,20 +23,33 @@ inline bool isOccupied(Sq v) { return v < 0; }
 /// Squared distance held by an encoded value (kNone stays kNone).
 inline Sq magnitude(Sq v) { return v < 0 ? -1 - v : v; }
 inline Sq encode(bool occupied, Sq s) { return occupied ? -1 - s : s; }
+/// v with a squared distance above `limit` replaced by kNone of the same kind.
+inline Sq truncated(Sq v, Sq limit) {
+  return magnitude(v) > limit ? encode(isOccupied(v), kNone) : v;
+}
+
+/// [cells^2] the largest squared distance m whose signedDistance() is below the cap (all
+/// larger ones give the cap), at most kNone - 1. Squared distances above it may be dropped
+/// (set to kNone) after any pass without changing a final distance: a term of the minimum
+/// above it stays above it.
+Sq squaredLimit(float resolution, float cap);
+/// [cells] the largest r with r * r <= limit: a site farther than r along a line cannot give
+/// a value within the limit.
+int limitRadius(Sq limit);
 
 /// Pass 1 along one x-row of OccupancyGrid cells: the exact 1D squared distance of every cell
-/// to the nearest cell of the other kind (two scans), encoded.
-void rowPass(const std::uint8_t* cells, int n, Sq* out);
+/// to the nearest cell of the other kind (two scans), encoded, values above `limit` as kNone.
+void rowPass(const std::uint8_t* cells, int n, Sq* out, Sq limit);
 
 /// Passes 2 and 3 along one line (contiguous buffers; in and out may alias): exact lower
 /// envelope of parabolas (Felzenszwalb & Huttenlocher) in integer arithmetic, once for the
 /// free cells of the line and once for its occupied ones. The features of one kind's
 /// transform are the cells of the other kind (value 0) and the cells of its own kind (their
 /// value so far); of a run of the other kind only the cells next to its ends can be nearest,
-/// so a line costs about one transform, not two.
+/// so a line costs about one transform, not two. Output values above `limit` become kNone.
 class LineTransform {
  public:
-  void run(const Sq* in, int n, Sq* out);
+  void run(const Sq* in, int n, Sq* out, Sq limit);
 
  private:
   /// One parabola of a lower envelope: (q - site)^2 + f with g = f + site^2; it is the
@@ -54,7 +67,8 @@ class LineTransform {
 /// z, `threads` workers. When `after_row` / `after_column` are not null they receive copies of
 /// the pass-1 and pass-2 values. Pass 3 writes the final values into `field` when
 /// keep_squared (else field is left with scratch values) and, when `distance` is not null,
-/// signedDistance() of them into distance[0, g.size()).
+/// signedDistance() of them into distance[0, g.size()). Every pass drops the values above
+/// squaredLimit(resolution, cap).
 void squaredSignedEdt(const GridGeometry& g, const std::vector<std::uint8_t>& cells,
                       std::vector<Sq>& field, int threads, std::vector<Sq>* after_row,
                       std::vector<Sq>* after_column, bool keep_squared, float* distance,

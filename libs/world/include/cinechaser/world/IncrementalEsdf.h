@@ -17,21 +17,31 @@ struct CellChange {
 /// What one IncrementalEsdf::update recomputed.
 struct EsdfUpdateStats {
   std::size_t flipped_cells = 0;  ///< cells that became or stopped being occupied
-  std::size_t rows = 0;           ///< x-lines of pass 1 recomputed
-  std::size_t columns = 0;        ///< y-lines of pass 2 recomputed
-  std::size_t pillars = 0;        ///< z-lines of pass 3 recomputed
+  std::size_t rows = 0;           ///< x-lines of pass 1 recomputed (over a window)
+  std::size_t columns = 0;        ///< y-lines of pass 2 recomputed (over a window)
+  std::size_t pillars = 0;        ///< z-lines of pass 3 recomputed (over a window)
+  std::size_t row_cells = 0;      ///< cells of the windows pass 1 transformed
+  std::size_t column_cells = 0;   ///< cells of the windows pass 2 transformed
+  std::size_t pillar_cells = 0;   ///< cells of the windows pass 3 transformed
   std::size_t changed_cells = 0;  ///< cells whose distance changed
+  /// Cells transformed by the three passes together.
+  std::size_t recomputedCells() const { return row_cells + column_cells + pillar_cells; }
 };
 
 /// An Esdf that follows changes of its occupancy grid.
 ///
 /// The separable transform of Esdf::compute is kept pass by pass: the squared distances after
-/// pass 1 (x), pass 2 (y) and pass 3 (z). A change of cells inside the box B changes the
-/// pass-1 values of the x-rows through B only; update() recomputes those rows, then only the
-/// y-lines through the x-range where pass 1 changed, then only the z-lines over the (x, y)
-/// range where pass 2 changed. The cost follows the region whose values change (times the
-/// line length), not the map, and the field stays exactly equal to Esdf::compute of the
-/// changed grid (the same integer arithmetic on the same lines).
+/// pass 1 (x), pass 2 (y) and pass 3 (z). Every pass drops squared distances beyond the cap
+/// (options.max_distance, c = its length in cells): they give the cap whatever their value,
+/// so a value within the cap comes from a site at most c cells away along each line. Then a
+/// change of cells inside a box B changes pass-1 values only on the x-rows through B, within
+/// c cells of the changed cells; update() recomputes each such row over that window, from the
+/// cells within 2c, then the y-lines whose pass-1 input changed, over the window c around the
+/// change, then likewise the z-lines. With B of size bx x by x bz the cells transformed are
+/// at most 3 (bx + 4c)(by + 4c)(bz + 4c) and the distances that can change lie in B grown by
+/// c: the cost is O(affected cells), not O(map) nor O(lines x line length) (with a cap
+/// longer than the grid, a window is the whole line). The field stays exactly equal to
+/// Esdf::compute of the changed grid (the same integer arithmetic and the same dropping).
 ///
 /// Memory: 12 B per cell on top of the Esdf (4 B) and the grid (1 B).
 class IncrementalEsdf {
@@ -51,6 +61,8 @@ class IncrementalEsdf {
   EsdfOptions opts_;
   Esdf esdf_;
   std::vector<std::int32_t> row_, column_, sq_;  ///< after passes 1, 2 and 3 (encoded)
+  std::int32_t limit_ = 0;                       ///< [cells^2] largest squared distance kept
+  int radius_ = 0;                               ///< [cells] floor(sqrt(limit_))
 };
 
 }  // namespace cinechaser
