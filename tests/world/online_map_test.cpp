@@ -1,3 +1,5 @@
+#include <cinechaser/core/Options.h>
+#include <cinechaser/world/MappingOptions.h>
 #include <cinechaser/world/OnlineMap.h>
 #include <gtest/gtest.h>
 
@@ -116,10 +118,14 @@ TEST(OnlineMap, StartsUnknownAndConservativeWithAFreeBubbleAtTheStart) {
   expectFieldsExact(map, setup.esdf);
 }
 
-TEST(OnlineMap, ScansAgreeWithTheTrueGridWhereSeenAndFieldsStayExact) {
+/// The fields' cap [m]: beyond the grid (windows as long as the lines), or a few cells.
+class OnlineMapCapped : public ::testing::TestWithParam<double> {};
+
+TEST_P(OnlineMapCapped, ScansAgreeWithTheTrueGridWhereSeenAndFieldsStayExact) {
   const OccupancyGrid truth = trueGrid();
   const mrpt::math::TPoint3D start(-0.5, 0.0, 0.8);
-  const OnlineMapSetup setup = setupFor(start);
+  OnlineMapSetup setup = setupFor(start);
+  setup.esdf.max_distance = GetParam();
   OnlineMap map(setup);
   std::mt19937 rng(11);
   const std::vector<mrpt::math::TPoint3D> origins = {
@@ -159,6 +165,21 @@ TEST(OnlineMap, ScansAgreeWithTheTrueGridWhereSeenAndFieldsStayExact) {
   EXPECT_EQ(mismatched, 0u) << "of " << known << " known cells";
   const double f = map.knownFraction({g.min, g.max()});
   EXPECT_NEAR(f, static_cast<double>(known) / static_cast<double>(g.size()), 1e-12);
+}
+
+INSTANTIATE_TEST_SUITE_P(Caps, OnlineMapCapped, ::testing::Values(5.0, 0.25));
+
+TEST(OnlineMap, FieldCapOptionIsValidated) {
+  MappingOptions o;
+  o.field_cap = 0;
+  try {
+    o.validate("mapping");
+    FAIL() << "field_cap = 0 accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("[mapping] field_cap = 0"), std::string::npos) << e.what();
+  }
+  o.field_cap = 4;
+  EXPECT_NO_THROW(o.validate("mapping"));
 }
 
 TEST(OnlineMap, PriorIsUsedUntilSeenAndSeeingOverridesIt) {

@@ -98,7 +98,8 @@ OnlineMapSetup onlineSetup(const Scenario& sc, const mrpt::math::TPoint3D& start
   s.start = start;
   s.start_bubble = sc.mapping.start_bubble;
   s.max_range = sc.mapping.range;
-  return s;  // the fields' options are the known map's (computeFields: EsdfOptions defaults)
+  s.esdf.max_distance = sc.mapping.field_cap;  // else the known map's EsdfOptions defaults
+  return s;
 }
 
 }  // namespace

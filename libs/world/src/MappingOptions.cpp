@@ -26,6 +26,7 @@ void MappingOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
   loadChoice(c, s, "look", look, kLookNames);
   MRPT_LOAD_CONFIG_VAR(prior, string, c, s);
   MRPT_LOAD_CONFIG_VAR(start_bubble, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(field_cap, double, c, s);
 }
 
 void MappingOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
@@ -45,6 +46,7 @@ void MappingOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
   MRPT_SAVE_CONFIG_VAR_COMMENT(prior, "map known before the flight (.bt or primitives .ini)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(start_bubble,
                                "[m] radius around the start counted free while unseen");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(field_cap, "[m] |phi| of both online fields is capped here");
 }
 
 void MappingOptions::validate(const std::string& s) const {
@@ -62,6 +64,8 @@ void MappingOptions::validate(const std::string& s) const {
                 noise_std, "must be in [0, 10] m");
   requireOption(std::isfinite(start_bubble) && start_bubble >= 0 && start_bubble <= 100, s,
                 "start_bubble", start_bubble, "must be in [0, 100] m");
+  requireOption(std::isfinite(field_cap) && field_cap > 0 && field_cap <= 1000, s, "field_cap",
+                field_cap, "must be in (0, 1000] m");
 }
 
 }  // namespace cinechaser

@@ -33,6 +33,9 @@ struct MappingOptions : public StageOptions {
                               ///< relative to the INI file's folder); empty: none
   double start_bubble = 1.0;  ///< [m] radius around the chaser's start that the collision field
                               ///< counts free while unseen (the drone must leave its start)
+  double field_cap = 4.0;     ///< [m] |phi| of both online fields is capped at this value
+                              ///< (EsdfOptions::max_distance): a scan's update then costs the
+                              ///< cells within it of the change, not whole lines
 
   /// [m/s] look = travel follows the velocity only above this speed.
   static constexpr double kLookTravelMinSpeed = 0.2;
