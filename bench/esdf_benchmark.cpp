@@ -48,20 +48,29 @@ bool prepare(benchmark::State& state, const OccupancyGrid*& g) {
   return true;
 }
 
+/// The options of our field: the cap in dm from `arg` (0: the default, 50 m).
+EsdfOptions capped(std::int64_t arg, int threads) {
+  EsdfOptions o;
+  if (arg > 0) o.max_distance = 0.1 * static_cast<double>(arg);
+  o.threads = threads;
+  return o;
+}
+
 /// Second argument: EsdfOptions::threads (1: the single-thread figure compared with
-/// DynamicEDT3D, which is single-threaded; 0: one per core).
+/// DynamicEDT3D, which is single-threaded; 0: one per core); third: the cap in dm (0: 50 m).
 void BM_EsdfOurs(benchmark::State& state) {
   const OccupancyGrid* g;
   if (!prepare(state, g)) return;
-  EsdfOptions o;
-  o.threads = static_cast<int>(state.range(1));
+  const EsdfOptions o = capped(state.range(2), static_cast<int>(state.range(1)));
   for (auto _ : state) {
     Esdf e = Esdf::compute(*g, o);
     benchmark::DoNotOptimize(e.data().data());
   }
 }
 BENCHMARK(BM_EsdfOurs)
-    ->ArgsProduct({{0, 1, 2}, {1, 0}})
+    ->ArgsProduct({{0, 1, 2}, {1, 0}, {0}})
+    ->Args({0, 1, 20})
+    ->Args({2, 1, 20})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
@@ -162,30 +171,31 @@ std::vector<CellChange> cubeChange(const OccupancyGrid& g, int side, OccupancyGr
 }
 
 /// One change per iteration, alternately adding and removing a cube of 4^3 cells (0.4 m at
-/// 0.1 m, 0.32 m on geb079), so the map returns to the start every two iterations.
+/// 0.1 m, 0.32 m on geb079), so the map returns to the start every two iterations. Second
+/// argument: the cap in dm (20: DynamicEDT3D's 2 m; 0: the default 50 m, no cap on these maps).
 void BM_EsdfIncrementalUpdate(benchmark::State& state) {
   const OccupancyGrid* g;
   if (!prepare(state, g)) return;
-  EsdfOptions o;
-  o.threads = 1;
-  IncrementalEsdf inc(*g, o);
+  IncrementalEsdf inc(*g, capped(state.range(1), 1));
   const auto add = cubeChange(*g, 4, OccupancyGrid::kOccupied);
   const auto remove = cubeChange(*g, 4, OccupancyGrid::kFree);
-  std::size_t n = 0, changed = 0, rows = 0, columns = 0, pillars = 0;
+  std::size_t n = 0, changed = 0, rows = 0, columns = 0, pillars = 0, cells = 0;
   for (auto _ : state) {
     const EsdfUpdateStats st = inc.update(n++ % 2 == 0 ? add : remove);
     changed += st.changed_cells;
     rows += st.rows;
     columns += st.columns;
     pillars += st.pillars;
+    cells += st.recomputedCells();
   }
   const double per = 1.0 / static_cast<double>(std::max<std::size_t>(1, n));
   state.counters["changed_cells"] = per * changed;
   state.counters["x_lines"] = per * rows;
   state.counters["y_lines"] = per * columns;
   state.counters["z_lines"] = per * pillars;
+  state.counters["transformed_cells"] = per * cells;
 }
-BENCHMARK(BM_EsdfIncrementalUpdate)->DenseRange(0, 2, 2)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_EsdfIncrementalUpdate)->ArgsProduct({{0, 2}, {20, 0}})->Unit(benchmark::kMicrosecond);
 
 /// DynamicEDT3D's own incremental update() on the same change (second argument: cap [m]).
 void BM_EsdfDynamicEdtUpdate(benchmark::State& state) {

@@ -6,14 +6,25 @@
 #include <cinechaser/simulation/DepthSensor.h>
 #include <cinechaser/world/WorldMap.h>
 
+#include <algorithm>
+#include <cmath>
+#include <ctime>
 #include <map>
 #include <memory>
+#include <vector>
 
 namespace cinechaser {
 namespace {
 
 const std::string kCity = std::string(CINECHASER_SHARE_DIR) + "/worlds/city.ini";
 constexpr int kScans = 100;
+
+/// [s] CPU time of this thread.
+double cpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 struct Fixture {
   OccupancyGrid truth;
@@ -38,29 +49,39 @@ const Fixture& fixture(double resolution) {
   return f;
 }
 
-/// Arguments: 0 no prior (all unknown) or 1 the true map as prior; the resolution in cm.
+/// Arguments: 0 no prior (all unknown) or 1 the true map as prior; the resolution in cm; the
+/// fields' cap in dm (0: EsdfOptions' default, 50 m: no cap on this map).
 void BM_OnlineMapScanSequence(benchmark::State& state) {
   const Fixture& f = fixture(0.01 * static_cast<double>(state.range(1)));
   std::size_t changes = 0;
   double insert_ms = 0, fields_ms = 0;
+  std::vector<double> per_scan;
+  float max_psi = 0;  // the largest visibility phi at the end, a bound of every psi
   for (auto _ : state) {
     state.PauseTiming();
     OnlineMapSetup s;
     s.geometry = f.truth.geometry();
     s.prior = state.range(0) == 1 ? &f.truth : nullptr;
     s.start = f.scans.front().pose.position;
+    if (state.range(2) > 0) s.esdf.max_distance = 0.1 * static_cast<double>(state.range(2));
+    s.esdf.threads = 1;
     auto map = std::make_unique<OnlineMap>(s);
     changes = 0;
     insert_ms = fields_ms = 0;
+    per_scan.clear();
     state.ResumeTiming();
     for (const auto& scan : f.scans) {
+      const double t0 = cpuSeconds();
       const MapUpdateStats st = map->insert(scan.world);
+      per_scan.push_back(1e3 * (cpuSeconds() - t0));
       changes += st.collision_changes;
       insert_ms += st.insert_ms;
       fields_ms += st.fields_ms;
     }
     benchmark::DoNotOptimize(map->collisionField().data().data());
     state.PauseTiming();
+    const auto& vis = map->visibilityField().data();
+    max_psi = *std::max_element(vis.begin(), vis.end());
     map.reset();
     state.ResumeTiming();
   }
@@ -68,14 +89,19 @@ void BM_OnlineMapScanSequence(benchmark::State& state) {
   state.counters["collision_changes"] = static_cast<double>(changes);
   state.counters["insert_ms_per_scan"] = insert_ms / kScans;  // wall, as MapUpdateStats
   state.counters["fields_ms_per_scan"] = fields_ms / kScans;
+  std::sort(per_scan.begin(), per_scan.end());
+  const auto quantile = [&](double q) {
+    return per_scan[static_cast<std::size_t>(std::ceil(q * per_scan.size())) - 1];
+  };
+  state.counters["cpu_ms_median"] = quantile(0.5);  // CPU time of one insert, over the scans
+  state.counters["cpu_ms_p99"] = quantile(0.99);
+  state.counters["cpu_ms_max"] = per_scan.back();
+  state.counters["max_visibility_phi_m"] = max_psi;
   state.SetLabel(std::string(state.range(0) == 1 ? "prior = true map, " : "no prior, ") +
                  std::to_string(f.truth.geometry().size()) + " cells");
 }
 BENCHMARK(BM_OnlineMapScanSequence)
-    ->Args({0, 20})
-    ->Args({1, 20})
-    ->Args({0, 10})
-    ->Args({1, 10})
+    ->ArgsProduct({{0, 1}, {20, 10}, {0, 10, 20, 40}})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 
