@@ -2,6 +2,7 @@
 
 #include <cinechaser/world/TrilinearSegment.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -16,6 +17,33 @@ constexpr double kRoundingSlack = 1e-6;
 double phiAt(const Esdf& esdf, const Eigen::Vector3d& p) {
   const double q[3] = {p.x(), p.y(), p.z()};
   return esdf.distance<double>(q);
+}
+
+/// Box certification gives up on a piece whose half diagonal is below this times the ESDF
+/// resolution.
+constexpr double kMinPieceHalfDiagonal = 1e-6;
+
+/// Smallest ESDF centre value among the cells whose trilinear stencil reaches the axis-aligned
+/// box [lo, hi]: phi there is a convex combination of those values, so this bounds it below.
+double gridMinimum(const Esdf& esdf, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  const GridGeometry& g = esdf.geometry();
+  const double mins[3] = {g.min.x, g.min.y, g.min.z};
+  const int n[3] = {g.nx, g.ny, g.nz};
+  int first[3], last[3];
+  for (int a = 0; a < 3; ++a) {
+    const double u0 = (lo[a] - mins[a]) / g.resolution - 0.5;
+    const double u1 = (hi[a] - mins[a]) / g.resolution - 0.5;
+    first[a] = static_cast<int>(std::clamp(std::floor(u0), 0.0, n[a] - 1.0));
+    last[a] = static_cast<int>(std::clamp(std::floor(u1) + 1.0, 0.0, n[a] - 1.0));
+  }
+  double m = std::numeric_limits<double>::infinity();
+  for (int k = first[2]; k <= last[2]; ++k)
+    for (int j = first[1]; j <= last[1]; ++j) {
+      const std::size_t row = g.index(0, j, k);
+      for (int i = first[0]; i <= last[0]; ++i)
+        m = std::min(m, static_cast<double>(esdf.cellDistanceAtIndex(row + i)));
+    }
+  return m;
 }
 
 }  // namespace
@@ -81,6 +109,8 @@ BoxClearance certifyBoxClearance(const Esdf& esdf, const OrientedBox& box, doubl
                                  std::size_t max_evaluations) {
   BoxClearance out;
   const double L = esdfLipschitz(esdf, level);
+  const Eigen::Matrix3d abs_axes = box.axes.cwiseAbs();
+  const double smallest = kMinPieceHalfDiagonal * esdf.geometry().resolution;
   struct Cell {
     Eigen::Vector3d c, h;  // local centre and half extents
   };
@@ -90,7 +120,8 @@ BoxClearance certifyBoxClearance(const Esdf& esdf, const OrientedBox& box, doubl
   while (!stack.empty()) {
     const Cell cell = stack.back();
     stack.pop_back();
-    const double v = phiAt(esdf, box.fromLocal(cell.c));
+    const Eigen::Vector3d centre = box.fromLocal(cell.c);
+    const double v = phiAt(esdf, centre);
     ++out.evaluations;
     const double bound = v - L * cell.h.norm();
     if (bound >= level) {
@@ -101,8 +132,18 @@ BoxClearance certifyBoxClearance(const Esdf& esdf, const OrientedBox& box, doubl
       out.witness = v;
       return out;
     }
-    if (out.evaluations >= max_evaluations) {
-      out.witness = bound;
+    // The centre values that the points of the piece's axis-aligned hull interpolate.
+    const Eigen::Vector3d reach = abs_axes * cell.h;
+    const double grid = gridMinimum(esdf, centre - reach, centre + reach);
+    if (grid >= level) {
+      lb = std::min(lb, grid);
+      continue;
+    }
+    // Where phi touches the level (e.g. halfway between a free and an occupied centre) the
+    // Lipschitz bound never passes: such a piece would be halved down to denormal sizes
+    // until the budget is spent.
+    if (out.evaluations >= max_evaluations || cell.h.norm() < smallest) {
+      out.witness = std::max(bound, grid);
       return out;
     }
     int ax = 0;

@@ -34,12 +34,17 @@ struct BoxClearance {
   double lower_bound =
       0;               ///< [m] if certified: a proven lower bound of phi over the box (>= level)
   double witness = 0;  ///< [m] if not certified: the smallest phi met at a box point (or the
-                       ///< last bound when the evaluation budget ran out)
+                       ///< last bound when the evaluation budget ran out or the piece became
+                       ///< too small)
   std::size_t evaluations = 0;
 };
 
-/// Certifies phi >= level on a box by recursive bisection with the Lipschitz bound of
-/// esdfLipschitz (phi(centre) - L * half_diagonal), within `max_evaluations` phi evaluations.
+/// Certifies phi >= level on a box by recursive bisection, within `max_evaluations` phi
+/// evaluations. A piece passes with the Lipschitz bound of esdfLipschitz
+/// (phi(centre) - L * half_diagonal) or when every ESDF centre value that its axis-aligned hull
+/// interpolates is >= level (phi is their convex combination there); a piece smaller than
+/// 1e-6 cells that passes neither is not certified (phi touches the level there, e.g. halfway
+/// between a free and an occupied centre, and bisecting it further would only spend the budget).
 BoxClearance certifyBoxClearance(const Esdf& esdf, const OrientedBox& box, double level,
                                  std::size_t max_evaluations = 50000);
 
