@@ -260,12 +260,14 @@ void BM_PreplanResolution(benchmark::State& state) {
   const std::size_t stride =
       std::max<std::size_t>(1, n / std::max<std::size_t>(1, state.max_iterations));
   std::vector<double> ms, gaps, work;
-  double limited = 0, optimal = 0, proofs = 0, previous = 0;
+  double limited = 0, optimal = 0, proofs = 0, previous = 0, wall_max = 0, corridors_max = 0;
   std::size_t i = 0;
   for (auto _ : state) {
     const double t0 = threadCpuMs();
     const PreplanResult r = preplan(ch.inputs[i], o);
     ms.push_back(threadCpuMs() - t0);
+    wall_max = std::max(wall_max, r.timings.total_ms);
+    corridors_max = std::max(corridors_max, r.timings.corridors_ms);
     benchmark::DoNotOptimize(r.cost);
     gaps.push_back(r.relativeGap());
     work.push_back(static_cast<double>(r.timings.work));
@@ -281,6 +283,12 @@ void BM_PreplanResolution(benchmark::State& state) {
       ms.empty() ? 0.0 : ms[std::min(ms.size() - 1, ms.size() * 99 / 100)];
   state.counters["cpu_max_ms"] = ms.empty() ? 0.0 : ms.back();
   state.counters["work_median"] = median(work);
+  // The preplan's own wall clock: the largest, over the budget with one (the overrun), and the
+  // largest time of the corridors (after the search's share of the budget).
+  state.counters["wall_max_ms"] = wall_max;
+  const double budget_s = o.budgetSeconds(0.0);
+  if (budget_s > 0) state.counters["wall_max_over_budget"] = wall_max / (1e3 * budget_s);
+  state.counters["corridors_max_ms"] = corridors_max;
   state.counters["limited_share"] = limited / std::max<std::size_t>(1, ms.size());
   state.counters["optimal_share"] = optimal / std::max<std::size_t>(1, ms.size());
   state.counters["gap_max_rel"] = gaps.empty() ? 0.0 : *std::max_element(gaps.begin(), gaps.end());
