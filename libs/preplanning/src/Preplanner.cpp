@@ -604,6 +604,10 @@ class Planner {
         rlo[a] = std::max(rlo[a], vlo[a]), rhi[a] = std::min(rhi[a], vhi[a]);
     }
     const double h = lat_.h;
+    // Rows outside [min_altitude, max_altitude] hold no candidate (candidateAt rejects them):
+    // they are not scanned (one row of margin each way, which candidateAt decides).
+    rlo[2] = std::max(rlo[2], static_cast<int>(std::ceil(o_.min_altitude / h)) - 1 - lat_.lo[2]);
+    rhi[2] = std::min(rhi[2], static_cast<int>(std::floor(o_.max_altitude / h)) + 1 - lat_.lo[2]);
     // Lattice x range [ilo, ihi] of the row (y, z) inside the ball of radius^2 r2 around c,
     // within [ilo, ihi]; false: the row misses the ball.
     auto rowInBall = [&](const Eigen::Vector3d& c, double r2, double y, double z, int& ilo,
