@@ -222,7 +222,7 @@ struct ReducedObjective {
 };
 
 bool reduceObjective(const CorridorQp& qp, const NullSpace& ns, ReducedObjective& ro,
-                     QpSolution& counters, std::string& why) {
+                     std::string& why) {
   const auto nz = ns.Z.cols();
   const int B = qp.blockSize(), P = qp.piece_rows;
   // H = (A Z)^T (A Z) = R^T R and R^T c = (A Z)^T (A x_p - a), piece by piece: A is block
@@ -257,28 +257,40 @@ bool reduceObjective(const CorridorQp& qp, const NullSpace& ns, ReducedObjective
     return false;
   }
   ro.c = ro.R.transpose().triangularView<Eigen::Lower>().solve(b);
-  Eigen::VectorXd z0;
-  if (!solveLinearLeastSquares(ro.R, -ro.c, z0, counters.ceres_iterations)) {
-    why = "Ceres failed on the problem without bounds";
-    return false;
-  }
+  // The optimum without bounds, z0 = -R^-1 c, is the base point of the active-set steps;
+  // Ceres solves the QP at the final working set (solveEqp with SubproblemSolver::kCeres).
+  const Eigen::VectorXd z0 = -(ro.R.triangularView<Eigen::Upper>().solve(ro.c));
   ro.x0 = ns.xp + ns.Z * z0;
   ro.g_rows.assign(static_cast<std::size_t>(qp.n), Eigen::VectorXd());
   return true;
 }
 
+/// Who solves a subproblem's least-squares problem: Ceres, or the Cholesky factor of its
+/// |W| x |W| normal equations (the same equations Ceres forms), for the steps that only
+/// identify the working set.
+enum class SubproblemSolver { kCeres, kNormalEquations };
+
 /// Solves the subproblem for an independent W in its range-space (dual) form: with
 /// H = R^T R, the optimum is z = z0 + H^-1 Z_W^T lambda, where lambda minimises
-/// |R^-T Z_W^T lambda - R zh|^2 for any zh with Z_W zh = b_W - x0_W (the bounds' offsets);
-/// Ceres solves that least-squares problem in |W| unknowns. The KKT multipliers of the bounds
-/// are nu = -2 lambda.
+/// |R^-T Z_W^T lambda - R zh|^2 for any zh with Z_W zh = b_W - x0_W (the bounds' offsets),
+/// a least-squares problem in |W| unknowns. The KKT multipliers of the bounds are
+/// nu = -2 lambda. With Ceres and W empty, Ceres solves the QP without bounds, min |R z + c|^2.
 Eqp solveEqp(const CorridorQp& qp, const NullSpace& ns, ReducedObjective& ro,
-             const std::vector<Bound>& W, QpSolution& counters) {
+             const std::vector<Bound>& W, SubproblemSolver solver, QpSolution& counters) {
   Eqp e;
   const auto nz = ns.Z.cols();
   const auto nw = static_cast<Eigen::Index>(W.size());
   e.x = ro.x0;
   e.nu = Eigen::VectorXd::Zero(nw);
+  if (nw == 0 && solver == SubproblemSolver::kCeres) {
+    Eigen::VectorXd z;
+    if (!solveLinearLeastSquares(ro.R, -ro.c, z, counters.ceres_iterations)) {
+      e.why = "Ceres failed on the problem without bounds";
+      return e;
+    }
+    e.x = ns.xp;
+    addInZ(ns, z, e.x);
+  }
   if (nw > 0) {
     // zh = Z_W^T (Z_W Z_W^T)^-1 (b_W - x0_W); W independent.
     Eigen::MatrixXd ZwT(nz, nw), M(nz, nw);
@@ -298,12 +310,23 @@ Eqp solveEqp(const CorridorQp& qp, const NullSpace& ns, ReducedObjective& ro,
       e.why = "dependent active bounds";
       return e;
     }
-    const Eigen::VectorXd zh = ZwT * llt.solve(rhs);
-    const Eigen::VectorXd v = ro.R.triangularView<Eigen::Upper>() * zh;
     Eigen::VectorXd lambda;
-    if (!solveLinearLeastSquares(M, v, lambda, counters.ceres_iterations)) {
-      e.why = "Ceres failed on an equality-constrained subproblem";
-      return e;
+    if (solver == SubproblemSolver::kCeres) {
+      const Eigen::VectorXd zh = ZwT * llt.solve(rhs);
+      const Eigen::VectorXd v = ro.R.triangularView<Eigen::Upper>() * zh;
+      if (!solveLinearLeastSquares(M, v, lambda, counters.ceres_iterations)) {
+        e.why = "Ceres failed on an equality-constrained subproblem";
+        return e;
+      }
+    } else {  // M^T M lambda = M^T R zh = Z_W zh = rhs
+      Eigen::MatrixXd normal(nw, nw);
+      normal.triangularView<Eigen::Lower>() = M.transpose() * M;
+      const Eigen::LLT<Eigen::MatrixXd, Eigen::Lower> normal_llt(normal);
+      if (normal_llt.info() != Eigen::Success) {
+        e.why = "dependent active bounds";
+        return e;
+      }
+      lambda = normal_llt.solve(rhs);
     }
     const Eigen::VectorXd y = ro.R.triangularView<Eigen::Upper>().solve(M * lambda);
     addInZ(ns, y, e.x);
@@ -416,7 +439,8 @@ Eigen::Index worstMultiplier(const std::vector<Bound>& W, const Eqp& e) {
 /// point (or proves infeasibility when a violated bound depends on active ones that
 /// cannot be released).
 ActiveSetResult dualActiveSet(const CorridorQp& qp, const NullSpace& ns, ReducedObjective& ro,
-                              const QpSolveOptions& o, QpSolution& counters) {
+                              const QpSolveOptions& o, SubproblemSolver solver,
+                              QpSolution& counters) {
   ActiveSetResult res;
   std::vector<Bound> W;
   std::vector<double> mu;  // mu_j = sign_j * nu_j >= 0, for each bound in W
@@ -424,7 +448,7 @@ ActiveSetResult dualActiveSet(const CorridorQp& qp, const NullSpace& ns, Reduced
   auto eqp = [&](const std::vector<Bound>& set) {
     ++solves;
     ++counters.outer_iterations;
-    return solveEqp(qp, ns, ro, set, counters);
+    return solveEqp(qp, ns, ro, set, solver, counters);
   };
   // Warm start: the subproblem of a guessed working set is a valid dual start once the bounds
   // with negative multipliers are dropped (x its optimum, all mu >= 0); W = {} always is.
@@ -566,6 +590,38 @@ ActiveSetResult dualActiveSet(const CorridorQp& qp, const NullSpace& ns, Reduced
   }
 }
 
+/// Ceres solves the QP with the bounds of W held (W empty: the QP without bounds), and the
+/// KKT conditions are checked on its solution: every other bound met, every multiplier of W
+/// of the right sign, the reduced gradient reported.
+ActiveSetResult solveAtWorkingSet(const CorridorQp& qp, const NullSpace& ns, ReducedObjective& ro,
+                                  const std::vector<Bound>& W, QpSolution& counters) {
+  ActiveSetResult res;
+  const Eqp e = solveEqp(qp, ns, ro, W, SubproblemSolver::kCeres, counters);
+  if (!e.ok) {
+    res.why = e.why;
+    return res;
+  }
+  res.x = e.x;
+  res.stationarity = e.stationarity;
+  res.active = static_cast<int>(W.size());
+  std::vector<char> in_w(static_cast<std::size_t>(qp.n), 0);
+  for (const auto& b : W) in_w[static_cast<std::size_t>(b.index)] = 1;
+  for (int i = 0; i < qp.n; ++i) {
+    const auto si = static_cast<std::size_t>(i);
+    if (!in_w[si] && !ns.constant[si] && std::abs(e.x(i)) - qp.h(i) > kPrimalTol) {
+      res.why = "the Ceres solution violates a bound outside the working set";
+      return res;
+    }
+  }
+  if (worstMultiplier(W, e) >= 0) {
+    res.why = "the Ceres solution has a multiplier of the wrong sign";
+    return res;
+  }
+  res.certified = res.feasible = true;
+  res.working_set = W;
+  return res;
+}
+
 /// Classical primal active-set loop from a point x near feasibility: steps toward each
 /// subproblem's solution up to the first blocking bound, which joins W; drops the most
 /// negative multiplier at a subproblem optimum. Iterates stay feasible.
@@ -602,7 +658,7 @@ ActiveSetResult primalActiveSet(const CorridorQp& qp, const NullSpace& ns, Reduc
   }
   for (int it = 0; it < o.max_active_set_iterations; ++it) {
     ++counters.outer_iterations;
-    const Eqp e = solveEqp(qp, ns, ro, W, counters);
+    const Eqp e = solveEqp(qp, ns, ro, W, SubproblemSolver::kCeres, counters);
     if (!e.ok) {
       res.why = e.why;
       break;
@@ -822,7 +878,7 @@ QpSolution solveCorridorQp(const CorridorQp& qp, const QpSolveOptions& o) {
   NullSpace ns;
   if (!computeNullSpace(qp, ns, sol.message)) return sol;
   ReducedObjective ro;
-  if (!reduceObjective(qp, ns, ro, sol, sol.message)) return sol;
+  if (!reduceObjective(qp, ns, ro, sol.message)) return sol;
   auto finish = [&](const ActiveSetResult& as) {
     sol.x = as.x;
     clampToBounds(qp, sol.x);  // moves coordinates by <= kPrimalTol
@@ -835,7 +891,23 @@ QpSolution solveCorridorQp(const CorridorQp& qp, const QpSolveOptions& o) {
   Eigen::VectorXd x = ns.xp;
   std::string first_why;
   if (!o.augmented_lagrangian_first) {
-    const ActiveSetResult as = dualActiveSet(qp, ns, ro, o, sol);
+    // The dual active set finds the working set with normal-equation steps; Ceres then solves
+    // the QP at that working set, and its solution is certified. Should the certificate fail,
+    // the dual active set goes on from there with a Ceres solve at every step.
+    ActiveSetResult as = dualActiveSet(qp, ns, ro, o, SubproblemSolver::kNormalEquations, sol);
+    if (as.certified) {
+      const std::vector<Bound> found = as.working_set;
+      as = solveAtWorkingSet(qp, ns, ro, found, sol);
+      if (as.certified) {
+        finish(as);
+        return sol;
+      }
+      QpSolveOptions per_step = o;
+      per_step.initial_working_set = found;
+      per_step.max_active_set_iterations = o.max_active_set_iterations - sol.outer_iterations;
+      if (per_step.max_active_set_iterations > 0)
+        as = dualActiveSet(qp, ns, ro, per_step, SubproblemSolver::kCeres, sol);
+    }
     if (as.certified) {
       finish(as);
       return sol;
