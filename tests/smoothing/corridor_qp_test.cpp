@@ -102,6 +102,28 @@ TEST(CorridorQp, PredictionSavesSubproblemsOverFixedSeeds) {
   EXPECT_LT(warm_solves, cold_solves);
 }
 
+TEST(CorridorQp, CeresAtEveryStepFindsTheSameWorkingSetAndOptimum) {
+  for (unsigned seed = 1000; seed < 1016; ++seed) {
+    const CorridorQp qp = qpOf(qpref::makeCorridorCase(4, 0.2, seed));
+    QpSolveOptions every_step;
+    every_step.ceres_every_step = true;
+    const QpSolution a = solveCorridorQp(qp, every_step);
+    const QpSolution b = solveCorridorQp(qp, QpSolveOptions{});
+    ASSERT_TRUE(a.certified && b.certified) << "seed " << seed;
+    EXPECT_FALSE(a.used_fallback || b.used_fallback);
+    EXPECT_EQ(a.outer_iterations, b.outer_iterations) << "seed " << seed;
+    ASSERT_EQ(a.working_set.size(), b.working_set.size()) << "seed " << seed;
+    for (std::size_t j = 0; j < a.working_set.size(); ++j) {
+      EXPECT_EQ(a.working_set[j].index, b.working_set[j].index);
+      EXPECT_EQ(a.working_set[j].sign, b.working_set[j].sign);
+    }
+    EXPECT_LE((a.x - b.x).cwiseAbs().maxCoeff(), kSameSolutionTol);
+    // Ceres solves at every step, or once at the end; each solve counts the same iterations.
+    EXPECT_GE(b.ceres_iterations, 1);
+    EXPECT_EQ(a.ceres_iterations, b.ceres_iterations * a.outer_iterations);
+  }
+}
+
 TEST(CorridorQp, NoActiveBoxNeedsOneSubproblem) {
   const CorridorQp qp = qpOf(qpref::makeCorridorCase(4, 10.0, 3));
   const QpSolution s = solveCorridorQp(qp, QpSolveOptions{});
@@ -109,6 +131,7 @@ TEST(CorridorQp, NoActiveBoxNeedsOneSubproblem) {
   EXPECT_EQ(s.outer_iterations, 1);
   EXPECT_EQ(s.active, 0);
   EXPECT_TRUE(s.working_set.empty());
+  EXPECT_GE(s.ceres_iterations, 1);  // Ceres solves the QP without bounds
 }
 
 }  // namespace

@@ -894,8 +894,10 @@ QpSolution solveCorridorQp(const CorridorQp& qp, const QpSolveOptions& o) {
     // The dual active set finds the working set with normal-equation steps; Ceres then solves
     // the QP at that working set, and its solution is certified. Should the certificate fail,
     // the dual active set goes on from there with a Ceres solve at every step.
-    ActiveSetResult as = dualActiveSet(qp, ns, ro, o, SubproblemSolver::kNormalEquations, sol);
-    if (as.certified) {
+    ActiveSetResult as = dualActiveSet(
+        qp, ns, ro, o,
+        o.ceres_every_step ? SubproblemSolver::kCeres : SubproblemSolver::kNormalEquations, sol);
+    if (as.certified && !o.ceres_every_step) {
       const std::vector<Bound> found = as.working_set;
       as = solveAtWorkingSet(qp, ns, ro, found, sol);
       if (as.certified) {

@@ -57,6 +57,9 @@ struct QpSolveOptions {
   bool predict_active_set = true;
   /// Working set to warm-start from (e.g. that of a similar QP solved before); may be empty.
   std::vector<ActiveBound> initial_working_set;
+  /// Solve every step of the dual active set with Ceres (false: the steps solve their small
+  /// normal equations, and Ceres solves the QP once, at the working set they find).
+  bool ceres_every_step = false;
   int max_active_set_iterations = 50;
   int max_al_iterations = 40;
   int max_ceres_iterations = 200;
@@ -77,10 +80,11 @@ struct QpSolution {
   std::string message;
 };
 
-/// Solves the QP with Ceres: an active-set loop whose equality-constrained subproblems are
-/// solved by Ceres in a null-space parameterisation, and an augmented-Lagrangian loop over
-/// bound-constrained Ceres solves (fallback, or first with augmented_lagrangian_first);
-/// the AL result is polished by the active-set loop and certified by KKT.
+/// Solves the QP with Ceres: a dual active set over the explicit null space of the
+/// equalities finds the working set, Ceres solves the QP with it held, and the KKT conditions
+/// certify Ceres' solution; an augmented-Lagrangian loop over bound-constrained Ceres solves
+/// is the fallback (or first, with augmented_lagrangian_first), polished by a primal active
+/// set and certified the same way.
 QpSolution solveCorridorQp(const CorridorQp& qp, const QpSolveOptions& options);
 
 }  // namespace cinechaser
