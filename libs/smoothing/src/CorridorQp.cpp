@@ -302,7 +302,7 @@ Eqp solveEqp(const CorridorQp& qp, const NullSpace& ns, ReducedObjective& ro,
       rhs(j) = W[static_cast<std::size_t>(j)].sign * qp.h(i) - ro.x0(i);
     }
     Eigen::MatrixXd gram(nw, nw);
-    gram.triangularView<Eigen::Lower>() = ZwT.transpose() * ZwT;
+    gram.noalias() = ZwT.transpose().lazyProduct(ZwT);  // |W| x |W|: no blocked product
     const Eigen::LLT<Eigen::MatrixXd, Eigen::Lower> llt(gram);
     // The Cholesky diagonal of Z_W Z_W^T is that of the triangular QR factor of Z_W^T.
     if (llt.info() != Eigen::Success ||
@@ -320,7 +320,7 @@ Eqp solveEqp(const CorridorQp& qp, const NullSpace& ns, ReducedObjective& ro,
       }
     } else {  // M^T M lambda = M^T R zh = Z_W zh = rhs
       Eigen::MatrixXd normal(nw, nw);
-      normal.triangularView<Eigen::Lower>() = M.transpose() * M;
+      normal.noalias() = M.transpose().lazyProduct(M);
       const Eigen::LLT<Eigen::MatrixXd, Eigen::Lower> normal_llt(normal);
       if (normal_llt.info() != Eigen::Success) {
         e.why = "dependent active bounds";
@@ -343,8 +343,14 @@ Eqp solveEqp(const CorridorQp& qp, const NullSpace& ns, ReducedObjective& ro,
   }
   g *= 2.0;
   e.gradient_scale = 1.0 + g.cwiseAbs().maxCoeff();
-  for (Eigen::Index j = 0; j < nw; ++j) g(W[static_cast<std::size_t>(j)].index) += e.nu(j);
-  e.stationarity = nz > 0 ? reducedGradient(ns, g).cwiseAbs().maxCoeff() : 0.0;
+  // The certificate is reported for the Ceres solutions; the steps that only identify the
+  // working set skip it.
+  if (solver == SubproblemSolver::kCeres) {
+    for (Eigen::Index j = 0; j < nw; ++j) g(W[static_cast<std::size_t>(j)].index) += e.nu(j);
+    e.stationarity = nz > 0 ? reducedGradient(ns, g).cwiseAbs().maxCoeff() : 0.0;
+  } else {
+    e.stationarity = std::numeric_limits<double>::quiet_NaN();
+  }
   e.ok = e.x.allFinite();
   if (!e.ok) e.why = "non-finite subproblem solution";
   return e;
