@@ -98,6 +98,27 @@ TEST(VoxelMesh, CoversEveryExposedFaceExactlyOnceOnRandomGrids) {
   }
 }
 
+TEST(VoxelMesh, CoversEveryExposedFaceOnGridsOneCellThick) {
+  std::mt19937 rng(11);
+  std::bernoulli_distribution occupied(0.6);
+  for (const auto& [nx, ny, nz] :
+       {std::tuple{1, 13, 7}, std::tuple{9, 1, 11}, std::tuple{12, 8, 1}, std::tuple{1, 1, 1}}) {
+    // Cells of 0.1 m covering [0, n * 0.1 - 0.05] on each axis.
+    OccupancyGrid grid(GridGeometry::covering(
+        {0, 0, 0}, {0.1 * nx - 0.05, 0.1 * ny - 0.05, 0.1 * nz - 0.05}, 0.1));
+    ASSERT_EQ(grid.geometry().nx, nx);
+    ASSERT_EQ(grid.geometry().ny, ny);
+    ASSERT_EQ(grid.geometry().nz, nz);
+    for (std::size_t idx = 0; idx < grid.geometry().size(); ++idx)
+      grid.setCellAtIndex(idx, occupied(rng) ? OccupancyGrid::kOccupied : OccupancyGrid::kFree);
+    const VoxelMesh mesh = meshOccupiedVoxels(grid, 4);
+    std::map<Face, int> faces = exposedFaces(grid);
+    coverFaces(mesh, &faces);
+    for (const auto& [face, count] : faces) ASSERT_EQ(count, 1);
+    EXPECT_EQ(mesh.faces, faces.size());
+  }
+}
+
 TEST(VoxelMesh, ABoxIsSixQuads) {
   OccupancyGrid grid(GridGeometry::covering({0, 0, 0}, {2, 2, 2}, 0.1));
   for (int k = 3; k < 7; ++k)

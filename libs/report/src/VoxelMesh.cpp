@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -9,6 +10,63 @@ namespace cinechaser {
 namespace {
 
 using mrpt::math::TPoint3D;
+
+std::uint64_t loadWord(const std::uint8_t* p) {
+  std::uint64_t w;
+  std::memcpy(&w, p, sizeof w);
+  return w;
+}
+
+// Where a slice's mask row lies in the flags markExposed fills: slice c across `axis`, row v
+// along the slice's second axis ((axis + 2) % 3), in the order the grid's memory is read.
+std::size_t rowFlag(const GridGeometry& g, int axis, int c, int v) {
+  const auto nx = static_cast<std::size_t>(g.nx), ny = static_cast<std::size_t>(g.ny);
+  return axis == 0 ? v * nx + c : axis == 1 ? c * nx + v : c * ny + v;
+}
+
+// exposed[idx] = 1 where cell idx is occupied and its neighbour towards +-axis is not occupied or
+// lies outside the grid, else 0; rows[rowFlag(g, axis, c, v)] = 1 where row v of slice c holds
+// any. Loops over the grid in memory order that the compiler vectorises.
+void markExposed(const std::uint8_t* occ, const GridGeometry& g, int axis, bool positive,
+                 std::uint8_t* exposed, std::vector<std::uint8_t>* rows) {
+  const auto nx = static_cast<std::size_t>(g.nx);
+  const int n_axis = axis == 0 ? g.nx : axis == 1 ? g.ny : g.nz;
+  rows->assign(g.size() / (axis == 0 ? g.ny : axis == 1 ? g.nz : g.nx), 0);
+  constexpr std::uint8_t kOcc = OccupancyGrid::kOccupied;
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j) {
+      const std::size_t row = nx * (j + static_cast<std::size_t>(g.ny) * k);
+      const std::uint8_t* o = occ + row;
+      std::uint8_t* e = exposed + row;
+      if (axis == 0) {
+        // Along the row: the neighbour is the next (previous) cell, none past the row's end.
+        if (positive) {
+          for (std::size_t i = 0; i + 1 < nx; ++i) e[i] = (o[i] == kOcc) & (o[i + 1] != kOcc);
+          e[nx - 1] = o[nx - 1] == kOcc;
+        } else {
+          for (std::size_t i = 1; i < nx; ++i) e[i] = (o[i] == kOcc) & (o[i - 1] != kOcc);
+          e[0] = o[0] == kOcc;
+        }
+      } else {
+        const int c = axis == 1 ? j : k, next = positive ? c + 1 : c - 1;
+        if (next < 0 || next >= n_axis) {
+          for (std::size_t i = 0; i < nx; ++i) e[i] = o[i] == kOcc;
+        } else {
+          const std::size_t step = axis == 1 ? nx : nx * g.ny;
+          const std::uint8_t* beyond = positive ? o + step : o - step;
+          for (std::size_t i = 0; i < nx; ++i) e[i] = (o[i] == kOcc) & (beyond[i] != kOcc);
+        }
+      }
+      if (axis == 2) {  // row j of slice k is this memory row
+        std::uint8_t found = 0;
+        for (std::size_t i = 0; i < nx; ++i) found |= e[i];
+        (*rows)[rowFlag(g, 2, k, j)] = found;
+      } else {  // cell i is in row k of slice i (x), or in row i of slice j (y)
+        std::uint8_t* r = &(*rows)[axis == 0 ? rowFlag(g, 0, 0, k) : rowFlag(g, 1, j, 0)];
+        for (std::size_t i = 0; i < nx; ++i) r[i] |= e[i];
+      }
+    }
+}
 
 }  // namespace
 
@@ -34,34 +92,37 @@ VoxelMesh meshOccupiedVoxels(const OccupancyGrid& grid, int chunk_cells) {
   const std::array<int, 3> nchunks = {(g.nx + chunk_cells - 1) / chunk_cells,
                                       (g.ny + chunk_cells - 1) / chunk_cells,
                                       (g.nz + chunk_cells - 1) / chunk_cells};
-  std::vector<std::uint8_t> mask;
+  // Per orientation, the exposed faces of the whole grid and which rows of which slices hold
+  // any; only those rows are gathered into a slice's mask, which the meshing leaves all zero.
+  std::vector<std::uint8_t> exposed(g.size()), rows, mask;
   for (int a = 0; a < 3; ++a) {
     const int du = (a + 1) % 3, dv = (a + 2) % 3;
     const int nu = n[du], nv = n[dv];
     mask.assign(static_cast<std::size_t>(nu) * nv, 0);
     for (const bool positive : {true, false}) {
+      markExposed(occ, g, a, positive, exposed.data(), &rows);
       for (int c = 0; c < n[a]; ++c) {
         // The exposed faces of slice c towards +-a.
-        const int beyond = positive ? c + 1 : c - 1;
-        const bool edge = beyond < 0 || beyond >= n[a];
-        bool any = false;
+        int v_first = nv;
         for (int v = 0; v < nv; ++v) {
-          const std::size_t row = c * stride[a] + v * stride[dv];
+          if (!rows[rowFlag(g, a, c, v)]) continue;
+          v_first = std::min(v_first, v);
+          const std::uint8_t* e = &exposed[c * stride[a] + v * stride[dv]];
           std::uint8_t* m = &mask[static_cast<std::size_t>(v) * nu];
-          for (int u = 0; u < nu; ++u) {
-            const std::size_t idx = row + u * stride[du];
-            const bool exposed = occ[idx] == OccupancyGrid::kOccupied &&
-                                 (edge || occ[positive ? idx + stride[a] : idx - stride[a]] !=
-                                              OccupancyGrid::kOccupied);
-            m[u] = exposed;
-            any = any || exposed;
-          }
+          if (stride[du] == 1)
+            std::copy_n(e, nu, m);
+          else
+            for (int u = 0; u < nu; ++u) m[u] = e[u * stride[du]];
         }
-        if (!any) continue;
         const double plane = origin[a] + (positive ? c + 1 : c) * res;
-        for (int v = 0; v < nv; ++v) {
+        for (int v = v_first; v < nv; ++v) {
+          if (!rows[rowFlag(g, a, c, v)]) continue;  // (all zero)
           std::uint8_t* m = &mask[static_cast<std::size_t>(v) * nu];
           for (int u = 0; u < nu; ++u) {
+            if (u + 8 <= nu && !(loadWord(m + u))) {  // eight empty cells at once
+              u += 7;
+              continue;
+            }
             if (!m[u]) continue;
             int w = 1;
             while (u + w < nu && m[u + w]) ++w;
