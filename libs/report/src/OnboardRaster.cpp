@@ -417,26 +417,35 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
       std::fill_n(&inv_depth[static_cast<std::size_t>(v) * W], W, static_cast<float>(inv));
       std::fill_n(&material[static_cast<std::size_t>(v) * W], W, inv > 0 ? kGround : kSky);
     }
-    // The faces, nearest wins (a larger inverse depth).
+    // The faces, nearest wins (a larger inverse depth). A row's span lies between the crossings
+    // of the edges that cover it (half-open in y), each edge visited over its own rows only.
+    thread_local std::vector<double> span_left, span_right;
     for (const ScreenPolygon& sp : polygons) {
       const int r0 = std::max(v_begin, static_cast<int>(std::ceil(sp.y_min)));
       const int r1 = std::min(v_end, static_cast<int>(std::ceil(sp.y_max)));
-      for (int v = r0; v < r1; ++v) {
-        double xl = kInf, xr = -kInf;
-        for (int k = 0; k < sp.n; ++k) {
-          const int k1 = k + 1 == sp.n ? 0 : k + 1;
-          const double y0 = sp.y[k], y1 = sp.y[k1];
-          if ((y0 <= v && v < y1) || (y1 <= v && v < y0)) {
-            const double x = sp.x[k] + (v - y0) * (sp.x[k1] - sp.x[k]) / (y1 - y0);
-            xl = std::min(xl, x);
-            xr = std::max(xr, x);
-          }
+      if (r0 >= r1) continue;
+      span_left.assign(r1 - r0, kInf);
+      span_right.assign(r1 - r0, -kInf);
+      for (int k = 0; k < sp.n; ++k) {
+        const int k1 = k + 1 == sp.n ? 0 : k + 1;
+        const double y0 = sp.y[k], y1 = sp.y[k1];
+        // Rows v with y0 <= v < y1 or y1 <= v < y0.
+        const int e0 = std::max(r0, static_cast<int>(std::ceil(std::min(y0, y1))));
+        const int e1 = std::min(r1, static_cast<int>(std::ceil(std::max(y0, y1))));
+        for (int v = e0; v < e1; ++v) {
+          const double x = sp.x[k] + (v - y0) * (sp.x[k1] - sp.x[k]) / (y1 - y0);
+          span_left[v - r0] = std::min(span_left[v - r0], x);
+          span_right[v - r0] = std::max(span_right[v - r0], x);
         }
+      }
+      const auto a = static_cast<float>(sp.a);
+      for (int v = r0; v < r1; ++v) {
+        const double xl = span_left[v - r0], xr = span_right[v - r0];
         if (!(xl < xr)) continue;
         // Columns whose centres lie in [xl, xr).
         const int c0 = static_cast<int>(std::ceil(std::clamp(xl, 0.0, static_cast<double>(W))));
         const int c1 = static_cast<int>(std::ceil(std::clamp(xr, 0.0, static_cast<double>(W))));
-        const auto row = static_cast<float>(sp.b * Y[v] + sp.c), a = static_cast<float>(sp.a);
+        const auto row = static_cast<float>(sp.b * Y[v] + sp.c);
         float* depth = &inv_depth[static_cast<std::size_t>(v) * W];
         std::uint8_t* mat = &material[static_cast<std::size_t>(v) * W];
         depthTestSpan(a, row, Xf.data(), c0, c1, sp.material, depth, mat);
