@@ -26,6 +26,7 @@ constexpr double kNear = 0.01;  // [m] near plane: nothing nearer than this to t
 
 // What a pixel shows, as the raster pass leaves it; faces are kFace + 2 axis + (0: +, 1: -).
 enum Material : std::uint8_t { kSky = 0, kGround, kTarget, kGroundFace, kFace };
+constexpr int kMaterials = kFace + 6;
 
 // A point in the camera's frame: right, up, forward [m].
 struct CamPoint {
@@ -219,7 +220,7 @@ float fogKeep(float x) {
 // and the light of each material (of the ground, and of each face orientation; 0 for the rest).
 struct Palette {
   float low[3], rise[3], ground[2][3], horizon[3], zenith_rise[3];
-  float light[256];  // by material
+  float light[kMaterials];  // by material
 };
 
 Palette palette() {
