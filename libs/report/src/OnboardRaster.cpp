@@ -280,7 +280,8 @@ CINECHASER_VECTOR_CLONES void shadeChannel(int W, float low, float rise, float l
 // Shades a row of the raster's buffers (inverse forward depth and material per pixel) into
 // planar colour channels, range and kind, for every pixel whatever it shows (the target's pixels
 // are coloured apart): the lit colour faded towards the horizon, or the sky's. Loops without
-// branches, which the compiler vectorises.
+// branches, which the compiler vectorises; a row that shows only sky is given the sky's colour
+// alone.
 CINECHASER_VECTOR_CLONES void shadeRow(const RowGeometry& g, const Palette& pal, int W,
                                        const float* inv, const std::uint8_t* material,
                                        const float* len, const float* inv_len, const float* rx,
@@ -296,6 +297,22 @@ CINECHASER_VECTOR_CLONES void shadeRow(const RowGeometry& g, const Palette& pal,
   };
   float *z = s.z.data(), *range = s.range.data(), *height = s.height.data(), *keep = s.keep.data(),
         *elevation = s.elevation.data(), *light = s.light.data();
+  for (int u = 0; u < W; ++u) {
+    const float e = c.dir_z * inv_len[u];
+    elevation[u] = e > 0.0f ? e : 0.0f;  // at most 1: the ray's unit z
+  }
+  std::uint8_t drawn = 0;
+  for (int u = 0; u < W; ++u) drawn |= material[u];
+  if (drawn == kSky) {  // a row of sky only: its colour, as below
+    for (int k = 0; k < 3; ++k)
+      for (int u = 0; u < W; ++u) {
+        const float colour = p.horizon[k] + p.zenith_rise[k] * elevation[u];
+        out[k][u] = static_cast<std::uint8_t>(static_cast<int>(colour + 0.5f));
+      }
+    std::fill_n(depth, W, kInfF);
+    std::fill_n(kind, W, static_cast<std::uint8_t>(PixelKind::kSky));
+    return;
+  }
   int *m = s.material.data(), *square = s.square.data(), *sky = s.sky.data(),
       *ground = s.ground.data();
   for (int u = 0; u < W; ++u) {
@@ -311,10 +328,6 @@ CINECHASER_VECTOR_CLONES void shadeRow(const RowGeometry& g, const Palette& pal,
   }
   // (Loops apart: in fewer, GCC 12 leaves some scalar.)
   for (int u = 0; u < W; ++u) keep[u] = fogKeep(range[u] * c.inv_fog_distance);
-  for (int u = 0; u < W; ++u) {
-    const float e = c.dir_z * inv_len[u];
-    elevation[u] = e > 0.0f ? e : 0.0f;  // at most 1: the ray's unit z
-  }
   for (int u = 0; u < W; ++u) {
     sky[u] = (m[u] == kSky) | ((range[u] > c.max_range) & (m[u] != kTarget));
     ground[u] = (m[u] == kGround) | (m[u] == kGroundFace);
