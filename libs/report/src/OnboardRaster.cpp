@@ -26,6 +26,7 @@ constexpr double kNear = 0.01;  // [m] near plane: nothing nearer than this to t
 
 // What a pixel shows, as the raster pass leaves it; faces are kFace + 2 axis + (0: +, 1: -).
 enum Material : std::uint8_t { kSky = 0, kGround, kTarget, kGroundFace, kFace };
+constexpr int kMaterials = kFace + 6;
 
 // A point in the camera's frame: right, up, forward [m].
 struct CamPoint {
@@ -219,7 +220,7 @@ float fogKeep(float x) {
 // and the light of each material (of the ground, and of each face orientation; 0 for the rest).
 struct Palette {
   float low[3], rise[3], ground[2][3], horizon[3], zenith_rise[3];
-  float light[256];  // by material
+  float light[kMaterials];  // by material
 };
 
 Palette palette() {
@@ -279,7 +280,8 @@ CINECHASER_VECTOR_CLONES void shadeChannel(int W, float low, float rise, float l
 // Shades a row of the raster's buffers (inverse forward depth and material per pixel) into
 // planar colour channels, range and kind, for every pixel whatever it shows (the target's pixels
 // are coloured apart): the lit colour faded towards the horizon, or the sky's. Loops without
-// branches, which the compiler vectorises.
+// branches, which the compiler vectorises; a row that shows only sky is given the sky's colour
+// alone.
 CINECHASER_VECTOR_CLONES void shadeRow(const RowGeometry& g, const Palette& pal, int W,
                                        const float* inv, const std::uint8_t* material,
                                        const float* len, const float* inv_len, const float* rx,
@@ -295,6 +297,22 @@ CINECHASER_VECTOR_CLONES void shadeRow(const RowGeometry& g, const Palette& pal,
   };
   float *z = s.z.data(), *range = s.range.data(), *height = s.height.data(), *keep = s.keep.data(),
         *elevation = s.elevation.data(), *light = s.light.data();
+  for (int u = 0; u < W; ++u) {
+    const float e = c.dir_z * inv_len[u];
+    elevation[u] = e > 0.0f ? e : 0.0f;  // at most 1: the ray's unit z
+  }
+  std::uint8_t drawn = 0;
+  for (int u = 0; u < W; ++u) drawn |= material[u];
+  if (drawn == kSky) {  // a row of sky only: its colour, as below
+    for (int k = 0; k < 3; ++k)
+      for (int u = 0; u < W; ++u) {
+        const float colour = p.horizon[k] + p.zenith_rise[k] * elevation[u];
+        out[k][u] = static_cast<std::uint8_t>(static_cast<int>(colour + 0.5f));
+      }
+    std::fill_n(depth, W, kInfF);
+    std::fill_n(kind, W, static_cast<std::uint8_t>(PixelKind::kSky));
+    return;
+  }
   int *m = s.material.data(), *square = s.square.data(), *sky = s.sky.data(),
       *ground = s.ground.data();
   for (int u = 0; u < W; ++u) {
@@ -310,10 +328,6 @@ CINECHASER_VECTOR_CLONES void shadeRow(const RowGeometry& g, const Palette& pal,
   }
   // (Loops apart: in fewer, GCC 12 leaves some scalar.)
   for (int u = 0; u < W; ++u) keep[u] = fogKeep(range[u] * c.inv_fog_distance);
-  for (int u = 0; u < W; ++u) {
-    const float e = c.dir_z * inv_len[u];
-    elevation[u] = e > 0.0f ? e : 0.0f;  // at most 1: the ray's unit z
-  }
   for (int u = 0; u < W; ++u) {
     sky[u] = (m[u] == kSky) | ((range[u] > c.max_range) & (m[u] != kTarget));
     ground[u] = (m[u] == kGround) | (m[u] == kGroundFace);
@@ -417,26 +431,35 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
       std::fill_n(&inv_depth[static_cast<std::size_t>(v) * W], W, static_cast<float>(inv));
       std::fill_n(&material[static_cast<std::size_t>(v) * W], W, inv > 0 ? kGround : kSky);
     }
-    // The faces, nearest wins (a larger inverse depth).
+    // The faces, nearest wins (a larger inverse depth). A row's span lies between the crossings
+    // of the edges that cover it (half-open in y), each edge visited over its own rows only.
+    thread_local std::vector<double> span_left, span_right;
     for (const ScreenPolygon& sp : polygons) {
       const int r0 = std::max(v_begin, static_cast<int>(std::ceil(sp.y_min)));
       const int r1 = std::min(v_end, static_cast<int>(std::ceil(sp.y_max)));
-      for (int v = r0; v < r1; ++v) {
-        double xl = kInf, xr = -kInf;
-        for (int k = 0; k < sp.n; ++k) {
-          const int k1 = k + 1 == sp.n ? 0 : k + 1;
-          const double y0 = sp.y[k], y1 = sp.y[k1];
-          if ((y0 <= v && v < y1) || (y1 <= v && v < y0)) {
-            const double x = sp.x[k] + (v - y0) * (sp.x[k1] - sp.x[k]) / (y1 - y0);
-            xl = std::min(xl, x);
-            xr = std::max(xr, x);
-          }
+      if (r0 >= r1) continue;
+      span_left.assign(r1 - r0, kInf);
+      span_right.assign(r1 - r0, -kInf);
+      for (int k = 0; k < sp.n; ++k) {
+        const int k1 = k + 1 == sp.n ? 0 : k + 1;
+        const double y0 = sp.y[k], y1 = sp.y[k1];
+        // Rows v with y0 <= v < y1 or y1 <= v < y0.
+        const int e0 = std::max(r0, static_cast<int>(std::ceil(std::min(y0, y1))));
+        const int e1 = std::min(r1, static_cast<int>(std::ceil(std::max(y0, y1))));
+        for (int v = e0; v < e1; ++v) {
+          const double x = sp.x[k] + (v - y0) * (sp.x[k1] - sp.x[k]) / (y1 - y0);
+          span_left[v - r0] = std::min(span_left[v - r0], x);
+          span_right[v - r0] = std::max(span_right[v - r0], x);
         }
+      }
+      const auto a = static_cast<float>(sp.a);
+      for (int v = r0; v < r1; ++v) {
+        const double xl = span_left[v - r0], xr = span_right[v - r0];
         if (!(xl < xr)) continue;
         // Columns whose centres lie in [xl, xr).
         const int c0 = static_cast<int>(std::ceil(std::clamp(xl, 0.0, static_cast<double>(W))));
         const int c1 = static_cast<int>(std::ceil(std::clamp(xr, 0.0, static_cast<double>(W))));
-        const auto row = static_cast<float>(sp.b * Y[v] + sp.c), a = static_cast<float>(sp.a);
+        const auto row = static_cast<float>(sp.b * Y[v] + sp.c);
         float* depth = &inv_depth[static_cast<std::size_t>(v) * W];
         std::uint8_t* mat = &material[static_cast<std::size_t>(v) * W];
         depthTestSpan(a, row, Xf.data(), c0, c1, sp.material, depth, mat);
