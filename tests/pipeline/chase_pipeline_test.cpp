@@ -337,6 +337,43 @@ TEST(ChaseFraming, TargetSwervingOffItsForecastIsBackInFrameSoon) {
   EXPECT_LE(longest, kMaxOutOfFrame);
 }
 
+// A target running at 1.5 m/s along +x that stops dead at x = 9 m for 6 s.
+mrpt::math::TPoint3D haltingTarget(double t) {
+  constexpr double kSpeed = 1.5, kStop = 9.0 / kSpeed, kPause = 6.0;  // [m/s], [s], [s]
+  const double moving = t < kStop ? t : std::max(kStop, t - kPause);
+  return {kSpeed * moving, 0.0, 0.3};
+}
+
+TEST(ChaseFraming, TargetStoppingDeadStaysInFrameWhenRecoveryAllowsForBraking) {
+  // The chaser closes in at the target's speed when it stops; the forecast goes on. Recovery
+  // started at the image edge leaves the replan too little room to brake and the target below
+  // the image; started where braking at recovery_deceleration would leave the depression
+  // window, it keeps the target in frame.
+  auto outOfFrame = [](double deceleration, int& events) {
+    ChaseOptions o = testOptions();
+    o.pipeline.recovery_deceleration = deceleration;
+    ChasePipeline p(world().esdf, world().esdf, {{9, 0, 0.3}, {18, 0, 0.3}}, o);
+    events = 0;
+    double out = 0;
+    const CameraOptions& cam = p.options().camera;
+    runFramed(p, 14.0, haltingTarget, [&](Timestamp now, const StepReport& r) {
+      events += r.recovery_started;
+      const ChaserState s = p.reference(now);
+      const double t = secondsBetween(t0(), now);
+      if (!inFieldOfView(cam, toTPoint(s.position), s.yaw, cam.pitchOf(s.pitch), haltingTarget(t)))
+        out += kDt;
+    });
+    return out;
+  };
+  int at_edge_events = 0, braking_events = 0;
+  const double at_edge = outOfFrame(0.0, at_edge_events);
+  const double braking = outOfFrame(testOptions().pipeline.recovery_deceleration, braking_events);
+  EXPECT_GT(at_edge, 0.0) << "the stop should take the target out of frame without the margin";
+  EXPECT_EQ(braking, 0.0) << "out of frame for " << braking << " s (" << at_edge
+                          << " s without the braking margin)";
+  EXPECT_GE(braking_events, 1);
+}
+
 TEST(ChaseFraming, RecoveryStartsAtTheImageEdgeAndAimsAtTheObservedMotion) {
   // Recovery starts while the observed aim point is still inside the image (within
   // recovery_margin of its edge), and the recovering replans after the swerve aim at the

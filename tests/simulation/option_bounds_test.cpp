@@ -76,6 +76,8 @@ TEST(OptionBounds, IterationCapsAndSolveTime) {
 
 TEST(OptionBounds, SamplingStepsAndRates) {
   expectBound<PipelineOptions>("pipeline", "recovery_window", "10.5", "10", "must be in [0, 10] s");
+  expectBound<PipelineOptions>("pipeline", "recovery_deceleration", "20.5", "20",
+                               "must be in [0, 20] m/s^2");
   const std::string margin = loadError<PipelineOptions>("pipeline", "recovery_margin = 25");
   EXPECT_NE(margin.find("[pipeline] recovery_margin = 25"), std::string::npos) << margin;
   EXPECT_NE(margin.find("must be in [0, 20] deg"), std::string::npos) << margin;

@@ -207,12 +207,15 @@ mrpt::math::TPoint3D ChasePipeline::aimAt(Timestamp t) const {
 }
 
 void ChasePipeline::fitRecoveryMotion() {
-  // Least-squares line p(t) = origin + velocity (t - t_last) through the observations of the
-  // last recovery_window seconds (at least the last three), its speed capped at
-  // max_target_speed: the target's motion as observed, where the forecast has just failed.
+  recovery_fit_ = fitObservedMotion(recovery_origin_, recovery_velocity_);
+  if (recovery_fit_) recovery_stamp_ = buffer_.back().stamp;
+}
+
+bool ChasePipeline::fitObservedMotion(Eigen::Vector3d& origin, Eigen::Vector3d& velocity) const {
+  // p(t) = origin + velocity (t - t_last): the target's motion as observed, where the forecast
+  // may have just failed.
   const auto& po = opts_.pipeline;
-  recovery_fit_ = false;
-  if (!(po.recovery_window > 0) || buffer_.size() < 2) return;
+  if (!(po.recovery_window > 0) || buffer_.size() < 2) return false;
   const Timestamp last = buffer_.back().stamp;
   std::size_t first = buffer_.size() - std::min<std::size_t>(3, buffer_.size());
   while (first > 0 && secondsBetween(buffer_[first - 1].stamp, last) <= po.recovery_window) --first;
@@ -225,19 +228,35 @@ void ChasePipeline::fitRecoveryMotion() {
     st += t, stt += t * t, sp += p, stp += t * p;
   }
   const double det = static_cast<double>(n) * stt - st * st;
-  if (!(det > 1e-12)) return;
+  if (!(det > 1e-12)) return false;
   Eigen::Vector3d v = (static_cast<double>(n) * stp - st * sp) / det;
   if (v.norm() > po.max_target_speed) v *= po.max_target_speed / v.norm();
-  recovery_velocity_ = v;
-  recovery_origin_ = (sp - st * v) / static_cast<double>(n);
-  recovery_stamp_ = last;
-  recovery_fit_ = true;
+  velocity = v;
+  origin = (sp - st * v) / static_cast<double>(n);
+  return true;
+}
+
+bool ChasePipeline::brakingLeavesWindow(const ChaserState& s,
+                                        const mrpt::math::TPoint3D& aim) const {
+  const double a = opts_.pipeline.recovery_deceleration;
+  Eigen::Vector3d origin, target_velocity;
+  if (!(a > 0) || !fitObservedMotion(origin, target_velocity)) return false;
+  const Eigen::Vector3d closing = s.velocity - target_velocity;
+  const double speed = closing.norm();
+  if (!(speed > 0)) return false;
+  // Stopping distance v^2 / (2 a) along the relative velocity.
+  const Eigen::Vector3d stop = s.position + closing * (speed / (2 * a));
+  const auto [lo, hi] = opts_.camera.depressionWindow();
+  const double dep = depression(toTPoint(stop), aim);
+  return dep < lo || dep > hi;
 }
 
 void ChasePipeline::updateFraming(Timestamp now, StepReport& report) {
   // Recovery (cost = footage): when the last observed aim point comes within recovery_margin
   // of an image edge of the current reference, or leaves the image, the target has left its
-  // forecast; re-predict and replan at once, towards the target's motion as observed.
+  // forecast; re-predict and replan at once, towards the target's motion as observed. Also
+  // when the chaser closes in on the target faster than it can brake inside the depression
+  // window (the target has stopped): the jerk-minimal replan needs that distance to stop.
   if (opts_.preplanner.cost != PreplanOptions::CostVariant::kFootage || buffer_.empty()) {
     recovering_ = false;
     return;
@@ -247,7 +266,8 @@ void ChasePipeline::updateFraming(Timestamp now, StepReport& report) {
   aim.z += opts_.pipeline.target_height;
   const CameraOptions& cam = opts_.camera;
   const bool framed = inFieldOfView(cam, toTPoint(s.position), s.yaw, cam.pitchOf(s.pitch), aim,
-                                    opts_.pipeline.recovery_margin);
+                                    opts_.pipeline.recovery_margin) &&
+                      !brakingLeavesWindow(s, aim);
   if (!framed && !recovering_) {
     report.recovery_started = true;
     force_prediction_ = true;

@@ -20,6 +20,7 @@ void PipelineOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
   MRPT_LOAD_CONFIG_VAR(target_lost_timeout, double, c, s);
   MRPT_LOAD_CONFIG_VAR_DEGREES(recovery_margin, c, s);
   MRPT_LOAD_CONFIG_VAR(recovery_window, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(recovery_deceleration, double, c, s);
 }
 
 void PipelineOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
@@ -49,6 +50,9 @@ void PipelineOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
       "[deg] footage: recovery starts this close to an image edge (0: once out)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(recovery_window,
                                "[s] recovering: aim points at the constant velocity of this span");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(
+      recovery_deceleration,
+      "[m/s^2] footage: recovery starts when braking at this rate would leave the window (0: off)");
 }
 
 void PipelineOptions::validate(const std::string& s) const {
@@ -75,6 +79,8 @@ void PipelineOptions::validate(const std::string& s) const {
                 recovery_margin * 180 / M_PI, "must be in [0, 20] deg");
   requireOption(recovery_window >= 0 && recovery_window <= 10, s, "recovery_window",
                 recovery_window, "must be in [0, 10] s");
+  requireOption(recovery_deceleration >= 0 && recovery_deceleration <= 20, s,
+                "recovery_deceleration", recovery_deceleration, "must be in [0, 20] m/s^2");
 }
 
 }  // namespace cinechaser

@@ -115,6 +115,13 @@ class ChasePipeline {
   bool predictionDue(Timestamp now) const;
   void updateFraming(Timestamp now, StepReport& report);
   void fitRecoveryMotion();
+  /// Least-squares line through the observations of the last recovery_window seconds (at least
+  /// the last three), its speed capped at max_target_speed; false when it cannot be fitted.
+  bool fitObservedMotion(Eigen::Vector3d& origin, Eigen::Vector3d& velocity) const;
+  /// True when the chaser in `s`, braking its motion relative to the observed target at
+  /// [pipeline] recovery_deceleration, would stop where `aim` is outside the camera's
+  /// depression window (a target that stops while the chaser closes in).
+  bool brakingLeavesWindow(const ChaserState& s, const mrpt::math::TPoint3D& aim) const;
   void runPrediction(Timestamp now, StepReport& report);
   void replan(Timestamp now, StepReport& report);
   bool extendFirstCorridor(SmootherInput& in, double T1, StepReport& report) const;

@@ -31,9 +31,14 @@ struct PipelineOptions : public StageOptions {
   double recovery_margin = 5.0 * M_PI / 180;  ///< [rad] (INI: deg) cost = footage: recovery starts
                                               ///< when the observed aim point comes this close
                                               ///< to an image edge (0: once it has left)
-  double recovery_window = 0.5;  ///< [s] while recovering, the aim points follow the constant
-                                 ///< velocity of the observations of this last span (at least
-                                 ///< the last 3); 0: they follow the forecast
+  double recovery_window = 0.5;        ///< [s] while recovering, the aim points follow the constant
+                                       ///< velocity of the observations of this last span (at least
+                                       ///< the last 3); 0: they follow the forecast
+  double recovery_deceleration = 0.7;  ///< [m/s^2] cost = footage: recovery also starts when,
+                                       ///< braking its motion relative to the target (as
+                                       ///< observed) at this rate, the chaser would stop where
+                                       ///< the aim point is outside the camera's depression
+                                       ///< window; 0: off
 
   /// [s] the preplanner's wall-clock budget when [preplanner] time_budget = auto: with
   /// enforce_time_budget half the replan period, at most half of time_budget (the other stages
