@@ -104,6 +104,8 @@ TEST(PreplanOptions, ValidatorNamesTheBrokenRule) {
   expectRejected("[preplanner]\nw_c = -1\n", "w_c = -1: must be finite and >= 0");
   expectRejected("[preplanner]\nw_recovery = nan\n", "w_recovery = nan: must be finite and >= 0");
   expectRejected("[preplanner]\nw_m = -0.5\n", "w_m = -0.5: must be finite and >= 0");
+  expectRejected("[preplanner]\nmotion_gate = -0.1\n",
+                 "motion_gate = -0.1: must be finite and >= 0");
   expectRejected("[preplanner]\npsi_integration = mc\n", "psi_integration");
   expectRejected("[preplanner]\nelevation_min = 80\n", "elevation_max");  // max must exceed min
   expectRejected("[preplanner]\nresolution = 0\n", "resolution");

@@ -376,11 +376,19 @@ struct Reference {
       if (!framed(k, a, b)) return INFINITY;
       const V3 t0 = k == 1 ? e(*in.target_start) : e(in.targets[k - 2]);
       const V3 rel = (b - a) - (e(in.targets[k - 1]) - t0);
+      // The gate: the share of the motion term left when b sees its aim point better than a
+      // saw the one before.
+      double gate = 1.0;
+      if (o.motion_gate > 0) {
+        const double gain = visibility(*in.visibility, tp(b), in.targets[k - 1]) -
+                            visibility(*in.visibility, tp(a), tp(t0));
+        gate = std::clamp(1.0 - gain / o.motion_gate, 0.0, 1.0);
+      }
       if (o.motion == PreplanOptions::MotionTerm::kLateral)  // |rel x u|^2, u along the sight line
-        tracking += o.w_m * o.w_v *
+        tracking += gate * o.w_m * o.w_v *
                     rel.cross(((a + b) - (e(in.targets[k - 1]) + t0)).normalized()).squaredNorm();
       else
-        tracking += o.w_m * o.w_v * rel.squaredNorm();
+        tracking += gate * o.w_m * o.w_v * rel.squaredNorm();
       if (!in.recovering && k - 1 < static_cast<int>(in.previous.size()) && in.previous[k - 1])
         tracking += o.w_c * (b - e(*in.previous[k - 1])).squaredNorm();
       if (in.recovering) {
@@ -445,8 +453,10 @@ bool lessV(const V3& a, const V3& b) {
   return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
 }
 
-/// Cost variant, for footage whether the chaser is recovering the framing, and the motion term.
-using BruteForceCase = std::tuple<PreplanOptions::CostVariant, bool, PreplanOptions::MotionTerm>;
+/// Cost variant, for footage whether the chaser is recovering the framing, the motion term and
+/// its gate [m].
+using BruteForceCase =
+    std::tuple<PreplanOptions::CostVariant, bool, PreplanOptions::MotionTerm, double>;
 class BruteForce : public ::testing::TestWithParam<BruteForceCase> {};
 
 TEST_P(BruteForce, OptimumEqualsEnumerationOfAllPaths) {
@@ -457,6 +467,7 @@ TEST_P(BruteForce, OptimumEqualsEnumerationOfAllPaths) {
   PreplanOptions o;
   o.cost = std::get<0>(GetParam());
   o.motion = std::get<2>(GetParam());
+  o.motion_gate = std::get<3>(GetParam());
   CameraOptions camera;
   camera.pitch_down = 25.0 * M_PI / 180;  // window 0..50 deg with the 5 deg margin
   if (o.cost == PreplanOptions::CostVariant::kFootage) {
@@ -528,6 +539,13 @@ TEST_P(BruteForce, OptimumEqualsEnumerationOfAllPaths) {
     ++checked;
   }
   EXPECT_EQ(checked, full.totalEdges());
+  if (o.motion_gate > 0) {
+    // The gate frees some edges of the motion term and leaves it on others.
+    std::size_t free = 0, charged = 0;
+    for (const auto& [ids, edge] : full.graph.edges) ++(edge.motion == 0 ? free : charged);
+    EXPECT_GT(free, 0u);
+    EXPECT_GT(charged, 0u);
+  }
   if (in.camera) {
     // The framing rule rejected edges between admissible candidates, and the footage terms
     // are in the optimum.
@@ -551,15 +569,17 @@ TEST_P(BruteForce, OptimumEqualsEnumerationOfAllPaths) {
 INSTANTIATE_TEST_SUITE_P(
     Variants, BruteForce,
     ::testing::Values(BruteForceCase{PreplanOptions::CostVariant::kPaper, false,
-                                     PreplanOptions::MotionTerm::kRelative},
+                                     PreplanOptions::MotionTerm::kRelative, 0.0},
                       BruteForceCase{PreplanOptions::CostVariant::kReferenceCode, false,
-                                     PreplanOptions::MotionTerm::kRelative},
+                                     PreplanOptions::MotionTerm::kRelative, 0.0},
                       BruteForceCase{PreplanOptions::CostVariant::kFootage, false,
-                                     PreplanOptions::MotionTerm::kRelative},
+                                     PreplanOptions::MotionTerm::kRelative, 0.0},
                       BruteForceCase{PreplanOptions::CostVariant::kFootage, true,
-                                     PreplanOptions::MotionTerm::kRelative},
+                                     PreplanOptions::MotionTerm::kRelative, 0.0},
                       BruteForceCase{PreplanOptions::CostVariant::kFootage, false,
-                                     PreplanOptions::MotionTerm::kLateral}));
+                                     PreplanOptions::MotionTerm::kLateral, 0.0},
+                      BruteForceCase{PreplanOptions::CostVariant::kFootage, false,
+                                     PreplanOptions::MotionTerm::kLateral, 0.3}));
 
 TEST(Preplanner, ReferenceVariantChangesTheCostAsSpecified) {
   const World& w = streetWorld();

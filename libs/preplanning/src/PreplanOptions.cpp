@@ -70,6 +70,7 @@ void PreplanOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& cfg
   MRPT_LOAD_CONFIG_VAR(w_recovery, double, cfg, section);
   MRPT_LOAD_CONFIG_VAR(w_m, double, cfg, section);
   loadChoice(cfg, section, "motion", motion, kMotionTermNames);
+  MRPT_LOAD_CONFIG_VAR(motion_gate, double, cfg, section);
   loadChoice(cfg, section, "psi_integration", psi_integration, kPsiIntegrationNames);
   MRPT_LOAD_CONFIG_VAR(quadrature_points, int, cfg, section);
   MRPT_LOAD_CONFIG_VAR(prune_by_bounds, bool, cfg, section);
@@ -110,6 +111,9 @@ void PreplanOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
                                "[1/m^2] footage: weight (times w_v) of the step relative to the "
                                "target's");
   saveChoice(c, s, "motion", motion, kMotionTermNames, choiceList(kMotionTermNames));
+  MRPT_SAVE_CONFIG_VAR_COMMENT(motion_gate,
+                               "[m] footage: an edge gaining this much psi pays no motion term "
+                               "(less in proportion; 0: no gate)");
   saveChoice(c, s, "psi_integration", psi_integration, kPsiIntegrationNames,
              choiceList(kPsiIntegrationNames));
   MRPT_SAVE_CONFIG_VAR_COMMENT(quadrature_points,
@@ -157,6 +161,7 @@ void PreplanOptions::validate(const std::string& section) const {
   nonNegative(w_c, "w_c");
   nonNegative(w_recovery, "w_recovery");
   nonNegative(w_m, "w_m");
+  nonNegative(motion_gate, "motion_gate");
   const double half_pi = 0.5 * M_PI + 1e-12;
   requireOption(finite(elevation_min) && elevation_min >= -half_pi, s, "elevation_min",
                 mrpt::RAD2DEG(elevation_min), "must be >= -90 deg");

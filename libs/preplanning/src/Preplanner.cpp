@@ -273,6 +273,8 @@ class Planner {
       if (in.recovering) w_r_ = o.w_recovery;
     }
     if (footage) w_m_ = o.w_m * o.w_v;
+    // psi of v_0 for the aim point at the start: the motion gate's tail on source edges.
+    if (w_m_ > 0 && o.motion_gate > 0) psi0_ = psiOf(*vis_, v0_, targets_.front());
     if (footage && !in.recovering) {
       w_c_ = o.w_c;
       for (const auto& q : in.previous)
@@ -875,7 +877,7 @@ class Planner {
     const LayerNodes& P = layers_[k - 1];
     const LayerNodes& L = layers_[k];
     if (!segmentTerms(k, P.pos[i], &P.cell[i], P.idx[i], L.pos[j], L.cell[j], e)) return false;
-    headTerms(k, P.pos[i], L.pos[j], termsOf(L, j), e);
+    headTerms(k, P.pos[i], L.pos[j], termsOf(L, j), P.psi[i], L.psi[j], e);
     return true;
   }
 
@@ -887,27 +889,34 @@ class Planner {
   /// Completes edge a -> b into layer k, whose interval and visibility terms are set: the head
   /// node's terms (tracking, consistency, framing), the motion term, and the cost. Every edge
   /// (lattice, source, the dive's) is completed here, so that all of them cost the same.
+  /// psi_a, psi_b: psi of a for x^_{p,k-1} and of b for x^_{p,k} (the motion gate).
   void headTerms(int k, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const CandidateTerms& c,
-                 PreplanEdge& e) const {
+                 double psi_a, double psi_b, PreplanEdge& e) const {
     e.tracking = c.tracking;
     e.consistency = c.consistency;
     e.framing = c.framing;
     e.cost = e.interval + e.visibility + c.node();
-    motionTerm(k, a, b, e);
+    motionTerm(k, a, b, psi_a, psi_b, e);
   }
 
   /// Footage motion term of edge (a at t_{k-1}) -> (b at t_k): the chaser's step relative to
   /// the aim point's, r = (b - a) - (x^_{p,k} - x^_{p,k-1}), w_m w_v ||r||^2; with motion =
-  /// lateral only its part across the line of sight at the edge's middle (non-negative either
-  /// way: the search's lower bounds still hold).
-  void motionTerm(int k, const Eigen::Vector3d& a, const Eigen::Vector3d& b, PreplanEdge& e) const {
+  /// lateral only its part across the line of sight at the edge's middle; with motion_gate g,
+  /// times max(0, 1 - (psi_b - psi_a) / g), so that a step that buys psi pays less
+  /// (non-negative in every case: the search's lower bounds still hold).
+  void motionTerm(int k, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double psi_a,
+                  double psi_b, PreplanEdge& e) const {
     if (!(w_m_ > 0)) return;
+    double gate = 1.0;
+    if (o_.motion_gate > 0 && std::isfinite(psi_a) && std::isfinite(psi_b))
+      gate = std::clamp(1.0 - (psi_b - psi_a) / o_.motion_gate, 0.0, 1.0);
+    if (gate == 0.0) return;
     Eigen::Vector3d r = (b - a) - (targets_[k] - targets_[k - 1]);
     if (o_.motion == PreplanOptions::MotionTerm::kLateral) {
       const Eigen::Vector3d los = (a + b) - (targets_[k] + targets_[k - 1]);
       if (los.squaredNorm() > 0) r -= r.dot(los) / los.squaredNorm() * los;
     }
-    e.motion = w_m_ * r.squaredNorm();
+    e.motion = gate * w_m_ * r.squaredNorm();
     e.cost += e.motion;
   }
 
@@ -935,7 +944,7 @@ class Planner {
   bool sourceEdge(int j, PreplanEdge& e) {
     const LayerNodes& L = layers_[1];
     if (!segmentTerms(1, v0_, nullptr, 0, L.pos[j], L.cell[j], e)) return false;
-    headTerms(1, v0_, L.pos[j], termsOf(L, j), e);
+    headTerms(1, v0_, L.pos[j], termsOf(L, j), psi0_, L.psi[j], e);
     return true;
   }
 
@@ -1095,7 +1104,7 @@ class Planner {
         PreplanEdge& e = step.edge;
         if (!segmentTerms(k, x, at ? &at->cell : nullptr, at ? at->idx : 0, step.pos, step.cell, e))
           continue;
-        headTerms(k, x, step.pos, c, e);
+        headTerms(k, x, step.pos, c, at ? at->psi : psi0_, step.psi, e);
         const double total = g + e.cost + toGo(k, step.pos);
         if (!(total < best)) continue;
         if (!clear(x, step.pos, phi_x, step.phi)) continue;
@@ -1659,6 +1668,7 @@ class Planner {
   double pitch_lo_ = 0, pitch_hi_ = 0;  // [rad] depressions of the desired image ray
   double w_c_ = 0, w_r_ = 0;            // consistency and recovery framing weights in use
   double w_m_ = 0;                      // motion weight in use (footage)
+  double psi0_ = kNaN;                  // psi of v_0 for x^_{p,0} (motion gate; NaN: unused)
   std::vector<std::optional<Eigen::Vector3d>> previous_;
   std::vector<double> gl_x_, gl_w_;
   Level lv_{};

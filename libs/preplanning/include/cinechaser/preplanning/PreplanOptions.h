@@ -48,6 +48,10 @@ class PreplanOptions : public StageOptions {
   MotionTerm motion = MotionTerm::kRelative;  ///< relative: the whole relative step; lateral:
                                               ///< only its part across the line of sight (the
                                               ///< swing around the target)
+  double motion_gate = 0.0;  ///< [m] footage, w_m > 0: an edge whose head psi exceeds its
+                             ///< tail's by delta pays max(0, 1 - delta / motion_gate) of the
+                             ///< motion term (a swing that buys psi pays less, one that buys
+                             ///< motion_gate or more nothing); 0: no gate
   double w_recovery =
       20.0;  ///< [1/rad^2] footage, recovering: weight of the framing term w_r (e_k)^2, e_k the
              ///< depression of x^_{p,k} from v_k minus the desired one
