@@ -34,7 +34,7 @@ struct PipelineOptions : public StageOptions {
   double recovery_window = 0.5;        ///< [s] while recovering, the aim points follow the constant
                                        ///< velocity of the observations of this last span (at least
                                        ///< the last 3); 0: they follow the forecast
-  double recovery_deceleration = 0.7;  ///< [m/s^2] cost = footage: recovery also starts when,
+  double recovery_deceleration = 1.0;  ///< [m/s^2] cost = footage: recovery also starts when,
                                        ///< braking its motion relative to the target (as
                                        ///< observed) at this rate, the chaser would stop where
                                        ///< the aim point is outside the camera's depression
