@@ -55,12 +55,7 @@ void printMetrics(const RunOutput& r) {
       m.flight_distance_m, m.min_clearance_m, m.collisions, m.replans, m.replan_failures,
       m.fallbacks, m.timing_total_ms.median, m.timing_total_ms.max, m.preplans_budget_limited,
       100.0 * m.preplan_relative_gap_max);
-  if (m.map_scans > 0)
-    std::printf(
-        "  %-22s online map: %d scans | update median %.2f ms, p95 %.2f ms, max %.2f ms | "
-        "envelope seen %.1f %%\n",
-        "", m.map_scans, m.timing_map_update_ms.median, m.timing_map_update_ms.p95,
-        m.timing_map_update_ms.max, 100.0 * m.envelope_seen_fraction);
+  std::fputs(onlineMapText(m, std::string(25, ' ')).c_str(), stdout);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 #include <cinechaser/report/SummaryTable.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <limits>
 #include <sstream>
 
@@ -98,17 +99,17 @@ TEST(RunOutputs, MetricsJsonHasTheIssueKeysAndRoundTrips) {
   EXPECT_EQ(j.at("replan_failures").number, 1);
   const Json& t = j.at("timing_ms");
   const std::vector<std::pair<std::string, const TimingStats*>> phases = {
-      {"prediction", &m.timing_prediction_ms},
-      {"preplanning", &m.timing_preplanning_ms},
-      {"smoothing", &m.timing_smoothing_ms},
-      {"total", &m.timing_total_ms},
-      {"map_update", &m.timing_map_update_ms}};
-  ASSERT_EQ(t.object.size(), 5u);
+      {"prediction", &m.timing_prediction_ms}, {"preplanning", &m.timing_preplanning_ms},
+      {"smoothing", &m.timing_smoothing_ms},   {"total", &m.timing_total_ms},
+      {"map_update", &m.timing_map_update_ms}, {"map_update_cpu", &m.timing_map_update_cpu_ms},
+      {"map_cycle", &m.timing_map_cycle_ms},   {"map_cycle_cpu", &m.timing_map_cycle_cpu_ms}};
+  ASSERT_EQ(t.object.size(), 8u);
   for (const auto& [phase, s] : phases) {
     EXPECT_NEAR(t.at(phase).at("median").number, s->median, kExact) << phase;
     EXPECT_NEAR(t.at(phase).at("p95").number, s->p95, kExact) << phase;
+    EXPECT_NEAR(t.at(phase).at("p99").number, s->p99, kExact) << phase;
     EXPECT_NEAR(t.at(phase).at("max").number, s->max, kExact) << phase;
-    EXPECT_EQ(t.at(phase).object.size(), 3u);
+    EXPECT_EQ(t.at(phase).object.size(), 4u);
   }
   EXPECT_EQ(d.list(), std::vector<std::string>{"metrics.json"});
 }
@@ -171,14 +172,14 @@ TEST(RunOutputs, MetricsCsvAndMarkdown) {
   const auto rows = parseCsv(metricsCsvText(m, "A"));
   ASSERT_EQ(rows.size(), 2u);
   ASSERT_EQ(rows[0].size(), rows[1].size());
-  EXPECT_EQ(rows[0].size(), 1u + 26u + 15u);  // run, 26 scalars, 5 timings x 3
+  EXPECT_EQ(rows[0].size(), 1u + 26u + 32u);  // run, 26 scalars, 8 timings x 4
   const auto it = std::find(rows[0].begin(), rows[0].end(), "timing_ms_total_p95");
   ASSERT_NE(it, rows[0].end());
   EXPECT_EQ(std::stod(rows[1][it - rows[0].begin()]), m.timing_total_ms.p95);
   const std::string md = metricsMarkdownText(m, "A");
   EXPECT_NE(md.find("| metric | value | unit |"), std::string::npos);
   EXPECT_NE(md.find("| collisions (episodes) | 0 |  |"), std::string::npos) << md;
-  // 26 scalars + 5 timing lines + header, separator: every row has 4 pipes.
+  // 26 scalars + 8 timing lines + header, separator: every row has 4 pipes.
   int table_rows = 0;
   std::istringstream in(md);
   for (std::string line; std::getline(in, line);) {
@@ -186,7 +187,9 @@ TEST(RunOutputs, MetricsCsvAndMarkdown) {
     ++table_rows;
     EXPECT_EQ(std::count(line.begin(), line.end(), '|'), 4) << line;
   }
-  EXPECT_EQ(table_rows, 2 + 26 + 5);
+  EXPECT_EQ(table_rows, 2 + 26 + 8);
+  EXPECT_NE(md.find("| time, map_cycle_cpu (median / p95 / p99 / max) | "), std::string::npos)
+      << md;
 }
 
 TEST(RunOutputs, MetricsCsvCarriesTheVerdictAndItsReasons) {
@@ -196,7 +199,7 @@ TEST(RunOutputs, MetricsCsvCarriesTheVerdictAndItsReasons) {
   v.reasons = {"7 of 20 replans failed", "warning before the run: target, inside \"walls\""};
   const auto rows = parseCsv(metricsCsvText(m, "A", &v));
   ASSERT_EQ(rows.size(), 2u);
-  ASSERT_EQ(rows[0].size(), 3u + 26u + 15u);  // run, verdict, reasons, 26 scalars, timings
+  ASSERT_EQ(rows[0].size(), 3u + 26u + 32u);  // run, verdict, reasons, 26 scalars, timings
   ASSERT_EQ(rows[1].size(), rows[0].size());
   EXPECT_EQ(rows[0][1], "verdict");
   EXPECT_EQ(rows[0][2], "verdict_reasons");
@@ -266,5 +269,40 @@ TEST(SummaryTable, ShapedLikeTableOne) {
   EXPECT_EQ(testing::readText(d.file("summary.csv")), t.csv());
 }
 
+TEST(SummaryTable, OnlineRunsAddTheMapRowsWithTheCycleQuantiles) {
+  RunMetrics known, online;
+  online.map_scans = 120;
+  online.timing_map_update_ms = {4.5, 9.25, 11.0, 12.5};
+  online.timing_map_cycle_ms = {20.0, 40.0, 60.0, 80.0};
+  online.timing_map_cycle_cpu_ms = {5.0, 10.5, 15.25, 30.0};
+  online.envelope_seen_fraction = 0.4567;
+  EXPECT_EQ(SummaryTable({{"K", known, {}, ""}}).rowNames().size() + 4,
+            SummaryTable({{"K", known, {}, ""}, {"O", online, {}, ""}}).rowNames().size());
+  const SummaryTable t({{"K", known, {}, ""}, {"O", online, {}, ""}});
+  const auto names = t.rowNames();
+  const auto row = [&](const std::string& n) {
+    const auto it = std::find(names.begin(), names.end(), n);
+    EXPECT_NE(it, names.end()) << n;
+    return static_cast<std::size_t>(it - names.begin());
+  };
+  EXPECT_EQ(t.cell(row("map update median / p95 [ms]"), 1), "4.50 / 9.25");
+  EXPECT_EQ(t.cell(row("map update + replan median / p95 / p99 / max [ms], wall"), 1),
+            "20.00 / 40.00 / 60.00 / 80.00");
+  EXPECT_EQ(t.cell(row("map update + replan median / p95 / p99 / max [ms], CPU"), 1),
+            "5.00 / 10.50 / 15.25 / 30.00");
+  EXPECT_EQ(t.cell(row("map update + replan median / p95 / p99 / max [ms], CPU"), 0),
+            "0.00 / 0.00 / 0.00 / 0.00");
+  EXPECT_EQ(t.cell(row("envelope seen [%]"), 1), "45.7");
+  // The apps' lines: nothing for a known-map run, both lines for an online one.
+  EXPECT_EQ(onlineMapText(known, "  "), "");
+  const std::string text = onlineMapText(online, "  ");
+  EXPECT_NE(text.find("  online map: 120 scans | update median 4.50 ms, p95 9.25 ms, max 12.50 ms"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("wall 20.00 / 40.00 / 60.00 / 80.00 ms, CPU 5.00 / 10.50 / 15.25 / 30.00"),
+            std::string::npos)
+      << text;
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 2);
+}
 }  // namespace
 }  // namespace cinechaser

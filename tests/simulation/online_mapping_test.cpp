@@ -78,6 +78,20 @@ TEST(OnlineMapping, ObstacleAbsentFromThePriorIsDiscoveredAndAvoided) {
   // The map was built from scans at [mapping] rate, timed; the chase went on.
   EXPECT_NEAR(static_cast<double>(m.map_scans), 10.0 * m.sim_duration_s, 2.0);
   EXPECT_GT(m.timing_map_update_ms.median, 0.0);
+  // Each scan's control cycle (update + replan) is timed, wall and thread CPU: the cycle holds
+  // the update, and a thread's CPU time cannot exceed the wall time it spans.
+  constexpr double kClockSlackMs = 0.05;
+  std::size_t cycles_with_more_than_the_update = 0;
+  for (const auto& sc : rec.scans) {
+    EXPECT_GT(sc.update_cpu_ms, 0.0);
+    EXPECT_GE(sc.cycle_cpu_ms + kClockSlackMs, sc.update_cpu_ms);
+    EXPECT_GE(sc.cycle_ms + kClockSlackMs, sc.update_ms);
+    EXPECT_LE(sc.cycle_cpu_ms, sc.cycle_ms + kClockSlackMs);
+    cycles_with_more_than_the_update += sc.cycle_cpu_ms > sc.update_cpu_ms;
+  }
+  EXPECT_GT(cycles_with_more_than_the_update, rec.scans.size() / 2);
+  EXPECT_GE(m.timing_map_cycle_cpu_ms.p99, m.timing_map_cycle_cpu_ms.median);
+  EXPECT_GE(m.timing_map_cycle_cpu_ms.max, m.timing_map_cycle_cpu_ms.p99);
   EXPECT_GT(m.envelope_seen_fraction, 0.99);  // the prior knows the whole envelope
   EXPECT_GT(m.in_frame_fraction, 0.9);
 }

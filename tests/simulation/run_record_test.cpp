@@ -142,7 +142,38 @@ TEST(TimingStats, QuantilesInterpolateBetweenSortedValues) {
   const TimingStats s = timingStats({4, 1, 3, 2});
   EXPECT_NEAR(s.median, 2.5, kTol);
   EXPECT_NEAR(s.p95, 3 + 0.85 * 1, kTol);
+  EXPECT_NEAR(s.p99, 3 + 0.97 * 1, kTol);
   EXPECT_NEAR(s.max, 4, kTol);
+}
+
+TEST(TimingStats, P99OfAHundredAndOneValuesIsTheNinetyNinthRank) {
+  std::vector<double> v;
+  for (int i = 100; i >= 0; --i) v.push_back(i * 0.5);  // 0, 0.5, ..., 50, unsorted
+  const TimingStats s = timingStats(v);
+  EXPECT_NEAR(s.median, 25, kTol);
+  EXPECT_NEAR(s.p95, 47.5, kTol);
+  EXPECT_NEAR(s.p99, 49.5, kTol);
+  EXPECT_NEAR(s.max, 50, kTol);
+}
+
+TEST(ComputeMetrics, MapCycleTimesAreOverTheScans) {
+  RunRecord run;
+  for (int i = 1; i <= 5; ++i) {
+    ScanRecord sc;
+    sc.update_ms = i;
+    sc.update_cpu_ms = 0.5 * i;
+    sc.cycle_ms = 10.0 * i;
+    sc.cycle_cpu_ms = 2.0 * i;
+    run.scans.push_back(sc);
+  }
+  const RunMetrics m = computeMetrics(run);
+  EXPECT_EQ(m.map_scans, 5);
+  EXPECT_NEAR(m.timing_map_update_ms.median, 3, kTol);
+  EXPECT_NEAR(m.timing_map_update_cpu_ms.median, 1.5, kTol);
+  EXPECT_NEAR(m.timing_map_cycle_ms.median, 30, kTol);
+  EXPECT_NEAR(m.timing_map_cycle_ms.p99, 40 + 0.96 * 10, kTol);
+  EXPECT_NEAR(m.timing_map_cycle_cpu_ms.p95, 8 + 0.8 * 2, kTol);
+  EXPECT_NEAR(m.timing_map_cycle_cpu_ms.max, 10, kTol);
 }
 
 }  // namespace

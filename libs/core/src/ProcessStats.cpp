@@ -1,5 +1,6 @@
 #include <cinechaser/core/ProcessStats.h>
 #include <sys/resource.h>
+#include <ctime>
 
 namespace cinechaser {
 
@@ -14,6 +15,12 @@ double processCpuSeconds() {
   if (getrusage(RUSAGE_SELF, &usage) != 0) return 0;
   const auto seconds = [](const timeval& t) { return t.tv_sec + 1e-6 * t.tv_usec; };
   return seconds(usage.ru_utime) + seconds(usage.ru_stime);
+}
+
+double threadCpuSeconds() {
+  timespec t{};
+  if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t) != 0) return 0;
+  return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 
 }  // namespace cinechaser

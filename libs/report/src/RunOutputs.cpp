@@ -56,11 +56,10 @@ std::vector<MetricField> scalarFields(const RunMetrics& m) {
 }
 
 std::vector<std::pair<std::string, const TimingStats*>> timingFields(const RunMetrics& m) {
-  return {{"prediction", &m.timing_prediction_ms},
-          {"preplanning", &m.timing_preplanning_ms},
-          {"smoothing", &m.timing_smoothing_ms},
-          {"total", &m.timing_total_ms},
-          {"map_update", &m.timing_map_update_ms}};
+  return {{"prediction", &m.timing_prediction_ms}, {"preplanning", &m.timing_preplanning_ms},
+          {"smoothing", &m.timing_smoothing_ms},   {"total", &m.timing_total_ms},
+          {"map_update", &m.timing_map_update_ms}, {"map_update_cpu", &m.timing_map_update_cpu_ms},
+          {"map_cycle", &m.timing_map_cycle_ms},   {"map_cycle_cpu", &m.timing_map_cycle_cpu_ms}};
 }
 
 std::string jsonNumber(double v) { return std::isfinite(v) ? formatDouble(v) : "null"; }
@@ -111,7 +110,8 @@ std::string metricsJsonText(const RunMetrics& m, const std::string& run_name,
     s += first ? "\n" : ",\n";
     first = false;
     s += "    " + jsonString(phase) + ": {\"median\": " + jsonNumber(t->median) +
-         ", \"p95\": " + jsonNumber(t->p95) + ", \"max\": " + jsonNumber(t->max) + "}";
+         ", \"p95\": " + jsonNumber(t->p95) + ", \"p99\": " + jsonNumber(t->p99) +
+         ", \"max\": " + jsonNumber(t->max) + "}";
   }
   s += "\n  }\n}\n";
   return s;
@@ -133,8 +133,10 @@ std::string metricsCsvText(const RunMetrics& m, const std::string& run_name,
     row += "," + formatDouble(f.value);
   }
   for (const auto& [phase, t] : timingFields(m)) {
-    for (const auto& [stat, v] :
-         {std::pair<const char*, double>{"median", t->median}, {"p95", t->p95}, {"max", t->max}}) {
+    for (const auto& [stat, v] : {std::pair<const char*, double>{"median", t->median},
+                                  {"p95", t->p95},
+                                  {"p99", t->p99},
+                                  {"max", t->max}}) {
       head += ",timing_ms_" + phase + "_" + stat;
       row += "," + formatDouble(v);
     }
@@ -152,9 +154,10 @@ std::string metricsMarkdownText(const RunMetrics& m, const std::string& run_name
     s += "| " + f.label + " | " + v + " | " + f.unit + " |\n";
   }
   for (const auto& [phase, t] : timingFields(m)) {
-    s += "| replan time, " + phase + " (median / p95 / max) | " +
+    s += "| time, " + phase + " (median / p95 / p99 / max) | " +
          textformat::formatFixed(t->median, 2) + " / " + textformat::formatFixed(t->p95, 2) +
-         " / " + textformat::formatFixed(t->max, 2) + " | ms |\n";
+         " / " + textformat::formatFixed(t->p99, 2) + " / " + textformat::formatFixed(t->max, 2) +
+         " | ms |\n";
   }
   return s;
 }

@@ -20,6 +20,12 @@ std::string markdownCell(std::string s) {
   return out;
 }
 
+/// "median / p95 / p99 / max" of `t`, 2 decimals.
+std::string quantilesCell(const TimingStats& t) {
+  return formatFixed(t.median, 2) + " / " + formatFixed(t.p95, 2) + " / " + formatFixed(t.p99, 2) +
+         " / " + formatFixed(t.max, 2);
+}
+
 }  // namespace
 
 SummaryTable::SummaryTable(std::vector<SummaryColumn> columns) : columns_(std::move(columns)) {
@@ -90,6 +96,10 @@ SummaryTable::SummaryTable(std::vector<SummaryColumn> columns) : columns_(std::m
       return formatFixed(m.timing_map_update_ms.median, 2) + " / " +
              formatFixed(m.timing_map_update_ms.p95, 2);
     });
+    metricRow("map update + replan median / p95 / p99 / max [ms], wall",
+              [](const RunMetrics& m) { return quantilesCell(m.timing_map_cycle_ms); });
+    metricRow("map update + replan median / p95 / p99 / max [ms], CPU",
+              [](const RunMetrics& m) { return quantilesCell(m.timing_map_cycle_cpu_ms); });
     metricRow("envelope seen [%]",
               [](const RunMetrics& m) { return formatFixed(100 * m.envelope_seen_fraction, 1); });
   }
@@ -134,6 +144,18 @@ std::string SummaryTable::csv() const {
     s += "\n";
   }
   return s;
+}
+
+std::string onlineMapText(const RunMetrics& m, const std::string& indent) {
+  if (m.map_scans == 0) return "";
+  const TimingStats& u = m.timing_map_update_ms;
+  return indent + "online map: " + std::to_string(m.map_scans) + " scans | update median " +
+         formatFixed(u.median, 2) + " ms, p95 " + formatFixed(u.p95, 2) + " ms, max " +
+         formatFixed(u.max, 2) + " ms | envelope seen " +
+         formatFixed(100 * m.envelope_seen_fraction, 1) + " %\n" + indent +
+         "update + replan per scan cycle, median / p95 / p99 / max: wall " +
+         quantilesCell(m.timing_map_cycle_ms) + " ms, CPU " +
+         quantilesCell(m.timing_map_cycle_cpu_ms) + " ms\n";
 }
 
 void writeSummaryTable(const SummaryTable& table, const std::string& markdown_path,

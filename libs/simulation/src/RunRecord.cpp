@@ -102,6 +102,7 @@ TimingStats timingStats(std::vector<double> v) {
   };
   s.median = quantile(0.5);
   s.p95 = quantile(0.95);
+  s.p99 = quantile(0.99);
   s.max = v.back();
   return s;
 }
@@ -158,10 +159,18 @@ RunMetrics computeMetrics(const RunRecord& run) {
   m.timing_preplanning_ms = timingStats(tpp);
   m.timing_smoothing_ms = timingStats(ts);
   m.timing_total_ms = timingStats(tt);
-  std::vector<double> tu;
-  for (const auto& sc : run.scans) tu.push_back(sc.update_ms);
+  std::vector<double> tu, tuc, tc, tcc;
+  for (const auto& sc : run.scans) {
+    tu.push_back(sc.update_ms);
+    tuc.push_back(sc.update_cpu_ms);
+    tc.push_back(sc.cycle_ms);
+    tcc.push_back(sc.cycle_cpu_ms);
+  }
   m.map_scans = static_cast<int>(run.scans.size());
   m.timing_map_update_ms = timingStats(tu);
+  m.timing_map_update_cpu_ms = timingStats(tuc);
+  m.timing_map_cycle_ms = timingStats(tc);
+  m.timing_map_cycle_cpu_ms = timingStats(tcc);
   m.envelope_seen_fraction = run.envelope_seen_fraction;
   return m;
 }

@@ -1,6 +1,7 @@
+#include "OnlineObstacles.h"
+
 #include <cinechaser/pipeline/ChaseNavigator.h>
 #include <cinechaser/pipeline/SimulatedVehicle.h>
-#include <cinechaser/simulation/DepthSensor.h>
 #include <cinechaser/simulation/Simulator.h>
 #include <cinechaser/world/WorldMap.h>
 
@@ -38,68 +39,6 @@ struct SimulatedMap : public ObstacleSource {
     return true;
   }
 };
-
-/// [mapping] mode = online: the planner's fields are the online map's, fed at [mapping] rate by
-/// the drone's depth sensor (rays cast on the true collision grid) from the drone's pose.
-struct OnlineObstacles : public ObstacleSource {
-  const Scenario& sc;
-  const SimulatedVehicle& drone;
-  Timestamp start;
-  RunRecord& rec;
-  OnlineMap map;
-  DepthSensor sensor;
-  double next_scan = 0;
-  OnlineObstacles(const Scenario& s, const SimulatedVehicle& d, Timestamp t0, RunRecord& r,
-                  const OnlineMapSetup& setup)
-      : sc(s), drone(d), start(t0), rec(r), map(setup), sensor(s.collision_grid, s.mapping) {}
-  const Esdf& collisionField() const override { return map.collisionField(); }
-  const Esdf& visibilityField() const override { return map.visibilityField(); }
-  bool pollUpdate(Timestamp now) override {
-    const double t = secondsBetween(start, now);
-    if (t + 1e-9 < next_scan) return false;
-    while (next_scan <= t + 1e-9) next_scan += 1.0 / sc.mapping.rate;
-    const ChaserState& c = drone.state();
-    SensorPose pose;
-    pose.position = toTPoint(c.position);
-    pose.yaw = c.yaw;
-    const Eigen::Vector2d v = c.velocity.head<2>();
-    if (sc.mapping.look == MappingOptions::Look::kTravel &&
-        v.norm() > MappingOptions::kLookTravelMinSpeed)
-      pose.yaw = std::atan2(v.y(), v.x());
-    pose.pitch_down = sc.chase.camera.pitchOf(c.pitch);
-    DepthScan scan = sensor.scan(pose);
-    const MapUpdateStats st = map.insert(scan.world);
-    ScanRecord r;
-    r.t = t;
-    r.origin = pose.position;
-    r.yaw = pose.yaw;
-    r.pitch_down = pose.pitch_down;
-    r.points = std::move(scan.sensor_hits);
-    r.rays = sensor.directions().size();
-    r.changed_cells = st.collision_changes + st.visibility_changes;
-    r.insert_ms = st.insert_ms;
-    r.fields_ms = st.fields_ms;
-    r.update_ms = st.insert_ms + st.fields_ms;
-    rec.scans.push_back(std::move(r));
-    return st.changed();
-  }
-};
-
-/// The online map's start: the prior, the start bubble, and the visibility raster's floor (the
-/// cells [world.visibility] frees although [world.collision] has them occupied) kept free.
-OnlineMapSetup onlineSetup(const Scenario& sc, const mrpt::math::TPoint3D& start) {
-  OnlineMapSetup s;
-  s.geometry = sc.collision_grid.geometry();
-  s.prior = sc.mapping_prior.get();
-  s.visibility_ignored.assign(s.geometry.size(), 0);
-  for (std::size_t n = 0; n < s.geometry.size(); ++n)
-    s.visibility_ignored[n] = sc.collision_grid.cellAtIndex(n) == OccupancyGrid::kOccupied &&
-                              sc.visibility_grid.cellAtIndex(n) == OccupancyGrid::kFree;
-  s.start = start;
-  s.start_bubble = sc.mapping.start_bubble;
-  s.max_range = sc.mapping.range;
-  return s;  // the fields' options are the known map's (computeFields: EsdfOptions defaults)
-}
 
 }  // namespace
 
@@ -149,8 +88,8 @@ RunRecord simulate(const Scenario& sc, const ProgressCallback& progress,
   SimulatedMap known_map(sc, faults, rec.start);
   std::unique_ptr<OnlineObstacles> online_map;
   if (online)
-    online_map = std::make_unique<OnlineObstacles>(sc, drone, rec.start, rec,
-                                                   onlineSetup(sc, toTPoint(start.position)));
+    online_map =
+        std::make_unique<OnlineObstacles>(sc, drone, rec.start, rec, toTPoint(start.position));
   ObstacleSource& map = online ? static_cast<ObstacleSource&>(*online_map) : known_map;
   // The executed chase is measured on the true fields.
   const auto truth = [&]() -> const Esdf& { return known_map.collisionField(); };
@@ -194,18 +133,17 @@ RunRecord simulate(const Scenario& sc, const ProgressCallback& progress,
       }
     }
     navigator.setForcedReplanFailure(inWindows(faults.stage_failures, t));
-    navigator.navigationStep();
+    if (online_map)
+      online_map->navigationStep(navigator);
+    else
+      navigator.navigationStep();
     recordStep(navigator, t, now, so.harness.plan_sample_dt, rec);
     drone.track(now, dt);
     rec.samples.push_back(sampleChase(t, x_true, h, drone.state(), truth(), *sc.visibility,
                                       sc.chase.camera, observed));
     if (progress && (i % 20 == 0 || i == steps)) progress(t, t_end);
   }
-  if (online) {
-    rec.online_map = std::make_shared<const OccupancyGrid>(online_map->map.knownGrid());
-    rec.envelope_seen_fraction = online_map->map.knownFraction(
-        flightEnvelope(sc.target.points(), sc.chase, sc.simulation.harness).box);
-  }
+  if (online_map) online_map->finish(so.harness);
   return rec;
 }
 

@@ -1,5 +1,6 @@
 #pragma once
-// What the process has used so far, for the apps' start-up line.
+// What the process (or the calling thread) has used so far: the apps' start-up line, and the
+// one-core cost of a control cycle.
 
 namespace cinechaser {
 
@@ -9,5 +10,9 @@ double peakResidentMemoryMb();
 /// [s] CPU time this process has used so far, user and system, all threads (getrusage), 0 when
 /// unknown.
 double processCpuSeconds();
+
+/// [s] CPU time the calling thread has used so far (CLOCK_THREAD_CPUTIME_ID): a cost on one core
+/// that other processes' load does not inflate; 0 when unknown.
+double threadCpuSeconds();
 
 }  // namespace cinechaser

@@ -22,8 +22,9 @@ struct SummaryColumn {
 /// (in order of first appearance over the columns; "" where a column lacks it),
 /// "mean ψ [m]", "occlusion [s]", "flight distance [m]", "out of FOV [s]", "collisions",
 /// "min clearance [m]", "replan median [ms]", "replan max [ms]", "fallbacks", then "map update
-/// median / p95 [ms]" and "envelope seen [%]" when a column mapped online (map_scans > 0), and
-/// "verdict" when a column gives one.
+/// median / p95 [ms]", "map update + replan median / p95 / p99 / max [ms], wall" and "..., CPU"
+/// (per control cycle that had a scan; CPU: thread CPU time) and "envelope seen [%]" when a
+/// column mapped online (map_scans > 0), and "verdict" when a column gives one.
 class SummaryTable {
  public:
   explicit SummaryTable(std::vector<SummaryColumn> columns);
@@ -48,6 +49,11 @@ class SummaryTable {
   std::vector<SummaryColumn> columns_;
   std::vector<Row> rows_;
 };
+
+/// The online map's figures of a run as the apps print them, two lines each starting with
+/// `indent`: scans, map update per scan, envelope seen; map update + replan per control cycle
+/// with a scan, wall and thread CPU. "" when the run made no scan.
+std::string onlineMapText(const RunMetrics& m, const std::string& indent);
 
 /// Writes table.markdown() to `markdown_path` and table.csv() to `csv_path`, each atomically.
 void writeSummaryTable(const SummaryTable& table, const std::string& markdown_path,

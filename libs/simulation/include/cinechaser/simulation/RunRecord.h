@@ -65,6 +65,11 @@ struct ScanRecord {
   double insert_ms = 0;           ///< [ms] OctoMap ray casting
   double fields_ms = 0;           ///< [ms] the grids and their incremental fields
   double update_ms = 0;           ///< [ms] insert_ms + fields_ms
+  double update_cpu_ms = 0;       ///< [ms] the same, thread CPU time
+  /// [ms] the control cycle the scan came in: map update + replan (when one ran) and the rest of
+  /// the navigation step, the simulated sensor's ray casting excluded; wall time.
+  double cycle_ms = 0;
+  double cycle_cpu_ms = 0;  ///< [ms] the same, thread CPU time (the cost on one core)
 };
 
 /// Everything a run produced, in run-relative seconds.
@@ -83,9 +88,9 @@ struct RunRecord {
   std::vector<std::string> warnings;  ///< found before the run; each makes the verdict degraded
 };
 
-/// Median / 95th percentile / maximum of a series.
+/// Median / 95th / 99th percentile / maximum of a series (linear interpolation between ranks).
 struct TimingStats {
-  double median = 0, p95 = 0, max = 0;
+  double median = 0, p95 = 0, p99 = 0, max = 0;
 };
 TimingStats timingStats(std::vector<double> values);
 
@@ -122,10 +127,14 @@ struct RunMetrics {
   int recovery_events = 0;  ///< times the pipeline found the observed aim point at the image
                             ///< edge ([pipeline] recovery_margin) or out of the image
   // Online mapping ([mapping] mode = online; 0 without scans).
-  int map_scans = 0;                  ///< depth scans inserted into the online map
-  TimingStats timing_map_update_ms;   ///< [ms] OctoMap insert + incremental fields, per scan
-  double envelope_seen_fraction = 0;  ///< [-] share of the flight envelope's cells known at the
-                                      ///< end of the run (seen, or from the prior)
+  int map_scans = 0;                     ///< depth scans inserted into the online map
+  TimingStats timing_map_update_ms;      ///< [ms] OctoMap insert + incremental fields, per scan
+  TimingStats timing_map_update_cpu_ms;  ///< [ms] the same, thread CPU time
+  /// [ms] per control cycle that had a scan: map update + replan (ScanRecord::cycle_ms)
+  TimingStats timing_map_cycle_ms;
+  TimingStats timing_map_cycle_cpu_ms;  ///< [ms] the same, thread CPU time (one core)
+  double envelope_seen_fraction = 0;    ///< [-] share of the flight envelope's cells known at the
+                                        ///< end of the run (seen, or from the prior)
 };
 
 /// Computes the metrics; each sample stands for the interval until the next one (the last one

@@ -1,0 +1,99 @@
+#include "OnlineObstacles.h"
+
+#include <cinechaser/core/ProcessStats.h>
+#include <cinechaser/world/WorldMap.h>
+#include <mrpt/system/CTicTac.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace cinechaser {
+namespace {
+
+/// The online map's start: the prior, the start bubble, and the visibility raster's floor (the
+/// cells [world.visibility] frees although [world.collision] has them occupied) kept free.
+OnlineMapSetup onlineSetup(const Scenario& sc, const mrpt::math::TPoint3D& start) {
+  OnlineMapSetup s;
+  s.geometry = sc.collision_grid.geometry();
+  s.prior = sc.mapping_prior.get();
+  s.visibility_ignored.assign(s.geometry.size(), 0);
+  for (std::size_t n = 0; n < s.geometry.size(); ++n)
+    s.visibility_ignored[n] = sc.collision_grid.cellAtIndex(n) == OccupancyGrid::kOccupied &&
+                              sc.visibility_grid.cellAtIndex(n) == OccupancyGrid::kFree;
+  s.start = start;
+  s.start_bubble = sc.mapping.start_bubble;
+  s.max_range = sc.mapping.range;
+  return s;  // the fields' options are the known map's (computeFields: EsdfOptions defaults)
+}
+
+/// Wall and thread CPU time since construction, in ms.
+struct CycleClock {
+  mrpt::system::CTicTac wall;
+  double cpu0 = threadCpuSeconds();
+  double wallMs() const { return 1e3 * wall.Tac(); }
+  double cpuMs() const { return 1e3 * (threadCpuSeconds() - cpu0); }
+};
+
+}  // namespace
+
+OnlineObstacles::OnlineObstacles(const Scenario& sc, const SimulatedVehicle& drone, Timestamp start,
+                                 RunRecord& rec, const mrpt::math::TPoint3D& chaser_start)
+    : sc_(sc),
+      drone_(drone),
+      start_(start),
+      rec_(rec),
+      map_(onlineSetup(sc, chaser_start)),
+      sensor_(sc.collision_grid, sc.mapping) {}
+
+bool OnlineObstacles::pollUpdate(Timestamp now) {
+  const double t = secondsBetween(start_, now);
+  if (t + 1e-9 < next_scan_) return false;
+  while (next_scan_ <= t + 1e-9) next_scan_ += 1.0 / sc_.mapping.rate;
+  const ChaserState& c = drone_.state();
+  SensorPose pose;
+  pose.position = toTPoint(c.position);
+  pose.yaw = c.yaw;
+  const Eigen::Vector2d v = c.velocity.head<2>();
+  if (sc_.mapping.look == MappingOptions::Look::kTravel &&
+      v.norm() > MappingOptions::kLookTravelMinSpeed)
+    pose.yaw = std::atan2(v.y(), v.x());
+  pose.pitch_down = sc_.chase.camera.pitchOf(c.pitch);
+  const CycleClock sensing;
+  DepthScan scan = sensor_.scan(pose);
+  sense_ms_ = sensing.wallMs();
+  sense_cpu_ms_ = sensing.cpuMs();
+  const double cpu0 = threadCpuSeconds();
+  const MapUpdateStats st = map_.insert(scan.world);
+  ScanRecord r;
+  r.update_cpu_ms = 1e3 * (threadCpuSeconds() - cpu0);
+  r.t = t;
+  r.origin = pose.position;
+  r.yaw = pose.yaw;
+  r.pitch_down = pose.pitch_down;
+  r.points = std::move(scan.sensor_hits);
+  r.rays = sensor_.directions().size();
+  r.changed_cells = st.collision_changes + st.visibility_changes;
+  r.insert_ms = st.insert_ms;
+  r.fields_ms = st.fields_ms;
+  r.update_ms = st.insert_ms + st.fields_ms;
+  rec_.scans.push_back(std::move(r));
+  return st.changed();
+}
+
+void OnlineObstacles::navigationStep(ChaseNavigator& navigator) {
+  const std::size_t scans = rec_.scans.size();
+  const CycleClock step;
+  navigator.navigationStep();
+  if (rec_.scans.size() == scans) return;
+  ScanRecord& r = rec_.scans.back();
+  r.cycle_ms = std::max(0.0, step.wallMs() - sense_ms_);
+  r.cycle_cpu_ms = std::max(0.0, step.cpuMs() - sense_cpu_ms_);
+}
+
+void OnlineObstacles::finish(const HarnessOptions& harness) {
+  rec_.online_map = std::make_shared<const OccupancyGrid>(map_.knownGrid());
+  rec_.envelope_seen_fraction =
+      map_.knownFraction(flightEnvelope(sc_.target.points(), sc_.chase, harness).box);
+}
+
+}  // namespace cinechaser
