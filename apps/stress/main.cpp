@@ -2,8 +2,10 @@
 //   stress: cinechaser_stress --planner config/planner.ini --worlds 200 [--first-seed 1] [--dir D]
 //   [--json F]
 //     seeded random dense worlds, each with a random target route through random via-points;
-//     reports collisions, occlusion-ratio and visibility distributions, replan failures and
-//     fallbacks, and the worst replan time. Exit code 2 when any run collided.
+//     reports collisions, occlusion-ratio, in-frame and visibility distributions, replan failures
+//     and fallbacks, the worst replan time, and with [mapping] mode = online the map update and
+//     the map update + replan cycle per scan (wall and thread CPU). Exit code 2 when any run
+//     collided.
 //   soak:   cinechaser_stress --planner config/planner.ini --soak 3600 [--first-seed 1] [--json F]
 //     one chase of that many simulated seconds on a looping route; reports resident memory
 //     over the run and the replan time at its start and end.
@@ -47,6 +49,13 @@ Distribution distribution(std::vector<double> v) {
   return d;
 }
 
+std::string json(const TimingStats& t) {
+  std::ostringstream os;
+  os << "{\"median\": " << t.median << ", \"p95\": " << t.p95 << ", \"p99\": " << t.p99
+     << ", \"max\": " << t.max << "}";
+  return os.str();
+}
+
 std::string json(const Distribution& d) {
   std::ostringstream os;
   os << "{\"min\": " << d.min << ", \"p5\": " << d.p5 << ", \"p25\": " << d.p25
@@ -84,7 +93,8 @@ double recordMb(const RunRecord& r) {
 
 int stress(int worlds, unsigned first_seed, const RandomChaseSpec& spec, const std::string& dir,
            const std::string& planner, const std::string& json_path) {
-  std::vector<double> occlusion, visibility, clearance, world_max_ms, all_ms;
+  std::vector<double> occlusion, in_frame, visibility, clearance, world_max_ms, all_ms;
+  std::vector<double> update_ms, cycle_ms, cycle_cpu_ms;  // every scan of every world
   std::map<std::string, int> fallbacks, reasons;
   int collisions = 0, collided_worlds = 0, replans = 0, failures = 0, redraws = 0;
   double worst_ms = 0, sim_s = 0;
@@ -92,8 +102,9 @@ int stress(int worlds, unsigned first_seed, const RandomChaseSpec& spec, const s
   std::ostringstream per_world;
   mrpt::system::CTicTac wall;
   std::printf(
-      "seed obst cover route_m dur_s | coll min_clear_m occl_ratio mean_psi_m | replans fail "
-      "fallbacks | max_ms\n");
+      "seed obst cover route_m dur_s | coll min_clear_m occl_ratio in_frame_%% mean_psi_m | "
+      "replans "
+      "fail fallbacks | max_ms | scans update_ms_med cycle_cpu_ms_med/p99\n");
   for (int w = 0; w < worlds; ++w) {
     const unsigned seed = first_seed + static_cast<unsigned>(w);
     const RandomChase rc = generateRandomChase(seed, spec, dir, planner);
@@ -115,30 +126,49 @@ int stress(int worlds, unsigned first_seed, const RandomChaseSpec& spec, const s
     failures += m.replan_failures;
     sim_s += m.sim_duration_s;
     occlusion.push_back(m.occlusion_duration_s / m.sim_duration_s);
+    in_frame.push_back(m.in_frame_fraction);
+    for (const auto& sc : rec.scans) {
+      update_ms.push_back(sc.update_ms);
+      cycle_ms.push_back(sc.cycle_ms);
+      cycle_cpu_ms.push_back(sc.cycle_cpu_ms);
+    }
     visibility.push_back(m.mean_visibility_m);
     clearance.push_back(m.min_clearance_m);
     world_max_ms.push_back(max_ms);
-    std::printf("%4u %4d %5.2f %7.1f %5.1f | %4d %11.3f %10.3f %10.3f | %7d %4d %9d | %6.1f%s\n",
-                seed, rc.obstacles, rc.footprint_fraction, rc.route_length, m.sim_duration_s,
-                m.collisions, m.min_clearance_m, occlusion.back(), m.mean_visibility_m, m.replans,
-                m.replan_failures, fb, max_ms, m.collisions ? "  <-- COLLISION" : "");
+    std::printf(
+        "%4u %4d %5.2f %7.1f %5.1f | %4d %11.3f %10.3f %10.2f %10.3f | %7d %4d %9d | %6.1f | %5d "
+        "%14.2f %8.2f/%.2f%s\n",
+        seed, rc.obstacles, rc.footprint_fraction, rc.route_length, m.sim_duration_s, m.collisions,
+        m.min_clearance_m, occlusion.back(), 100 * m.in_frame_fraction, m.mean_visibility_m,
+        m.replans, m.replan_failures, fb, max_ms, m.map_scans, m.timing_map_update_ms.median,
+        m.timing_map_cycle_cpu_ms.median, m.timing_map_cycle_cpu_ms.p99,
+        m.collisions ? "  <-- COLLISION" : "");
     std::fflush(stdout);
     per_world << (w ? ",\n    " : "") << "{\"seed\": " << seed
               << ", \"collisions\": " << m.collisions
               << ", \"min_clearance_m\": " << m.min_clearance_m
               << ", \"occlusion_ratio\": " << occlusion.back()
+              << ", \"in_frame_fraction\": " << m.in_frame_fraction
               << ", \"mean_visibility_m\": " << m.mean_visibility_m
               << ", \"replans\": " << m.replans << ", \"replan_failures\": " << m.replan_failures
-              << ", \"fallbacks\": " << fb << ", \"max_replan_ms\": " << max_ms << "}";
+              << ", \"fallbacks\": " << fb << ", \"max_replan_ms\": " << max_ms
+              << ", \"map_scans\": " << m.map_scans
+              << ", \"map_update_ms_median\": " << m.timing_map_update_ms.median
+              << ", \"map_cycle_cpu_ms_median\": " << m.timing_map_cycle_cpu_ms.median
+              << ", \"map_cycle_cpu_ms_p99\": " << m.timing_map_cycle_cpu_ms.p99 << "}";
   }
-  const Distribution occ = distribution(occlusion), vis = distribution(visibility),
-                     clr = distribution(clearance), ms = distribution(all_ms);
+  const Distribution occ = distribution(occlusion), frame = distribution(in_frame),
+                     vis = distribution(visibility), clr = distribution(clearance),
+                     ms = distribution(all_ms);
+  const TimingStats upd = timingStats(update_ms), cyc = timingStats(cycle_ms),
+                    cyc_cpu = timingStats(cycle_cpu_ms);
   std::printf(
       "\n%d worlds (%d redrawn for lack of a route or a clear start), %.0f s simulated in %.0f s\n",
       worlds, redraws, sim_s, wall.Tac());
   std::printf("  collisions: %d (in %d worlds); lowest min clearance %.3f m\n", collisions,
               collided_worlds, clr.min);
   print("occlusion ratio", occ, "");
+  print("in frame", frame, "");
   print("mean visibility psi", vis, "m");
   print("min clearance", clr, "m");
   std::printf("  replans %d, failures %d (%.2f %%)\n", replans, failures,
@@ -147,19 +177,31 @@ int stress(int worlds, unsigned first_seed, const RandomChaseSpec& spec, const s
   for (const auto& [k, n] : reasons) std::printf("    failed: %-60s %d\n", k.c_str(), n);
   std::printf("  replan time: median %.2f ms, p95 %.2f ms, worst %.2f ms (seed %u)\n", ms.median,
               ms.p95, worst_ms, worst_seed);
+  if (!update_ms.empty()) {
+    std::printf("  online map, %zu scans: update median %.2f ms, p95 %.2f ms, max %.2f ms (wall)\n",
+                update_ms.size(), upd.median, upd.p95, upd.max);
+    std::printf(
+        "  update + replan per scan cycle, median / p95 / p99 / max: wall %.2f / %.2f / %.2f / "
+        "%.2f ms, thread CPU %.2f / %.2f / %.2f / %.2f ms\n",
+        cyc.median, cyc.p95, cyc.p99, cyc.max, cyc_cpu.median, cyc_cpu.p95, cyc_cpu.p99,
+        cyc_cpu.max);
+  }
   if (!json_path.empty()) {
     std::ofstream f(json_path);
     f << "{\n  \"worlds\": " << worlds << ",\n  \"redrawn\": " << redraws
       << ",\n  \"collisions\": " << collisions
       << ",\n  \"worlds_with_collisions\": " << collided_worlds
-      << ",\n  \"min_clearance_m\": " << json(clr) << ",\n  \"occlusion_ratio\": " << json(occ)
-      << ",\n  \"mean_visibility_m\": " << json(vis) << ",\n  \"replans\": " << replans
-      << ",\n  \"replan_failures\": " << failures << ",\n  \"fallbacks\": {";
+      << ",\n  \"in_frame_fraction\": " << json(frame) << ",\n  \"min_clearance_m\": " << json(clr)
+      << ",\n  \"occlusion_ratio\": " << json(occ) << ",\n  \"mean_visibility_m\": " << json(vis)
+      << ",\n  \"replans\": " << replans << ",\n  \"replan_failures\": " << failures
+      << ",\n  \"fallbacks\": {";
     bool first = true;
     for (const auto& [k, n] : fallbacks)
       f << (first ? "" : ", ") << "\"" << k << "\": " << n, first = false;
     f << "},\n  \"replan_ms\": " << json(ms) << ",\n  \"worst_replan_ms\": " << worst_ms
-      << ",\n  \"worst_replan_seed\": " << worst_seed << ",\n  \"per_world\": [\n    "
+      << ",\n  \"worst_replan_seed\": " << worst_seed << ",\n  \"map_scans\": " << update_ms.size()
+      << ",\n  \"map_update_ms\": " << json(upd) << ",\n  \"map_cycle_ms\": " << json(cyc)
+      << ",\n  \"map_cycle_cpu_ms\": " << json(cyc_cpu) << ",\n  \"per_world\": [\n    "
       << per_world.str() << "\n  ]\n}\n";
   }
   return collisions > 0 ? 2 : 0;

@@ -72,7 +72,8 @@ TEST(Stress, TwentyRandomDenseWorldsWithoutCollision) {
   EXPECT_EQ(counted, kWorlds);
   EXPECT_EQ(failures_per_world, failures);
   // The distributions are reported.
-  for (const char* k : {"occlusion_ratio", "mean_visibility_m", "replan_ms", "fallbacks"})
+  for (const char* k : {"occlusion_ratio", "in_frame_fraction", "mean_visibility_m", "replan_ms",
+                        "fallbacks", "map_update_ms", "map_cycle_cpu_ms"})
     EXPECT_NE(text.find(std::string("\"") + k + "\": {"), std::string::npos) << k;
 }
 
