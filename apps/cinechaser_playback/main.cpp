@@ -11,6 +11,7 @@
 #include <cinechaser/report/SummaryTable.h>
 #include <cinechaser/simulation/Suite.h>
 #include <cinechaser/world/MapSourceOptions.h>
+#include <cinechaser/world/MappingOptions.h>
 #include <cinechaser/world/RasterOptions.h>
 #include <mrpt/3rdparty/tclap/CmdLine.h>
 
@@ -43,6 +44,7 @@ void writeDefaults(const std::string& path) {
   NavigatorOptions().saveToConfigFile(cfg, "navigator");
   PredictionEvaluationOptions().saveToConfigFile(cfg, "prediction_eval");
   ViaPointPlacementOptions().saveToConfigFile(cfg, "via_points");
+  MappingOptions().saveToConfigFile(cfg, "mapping");
   OutputOptions().saveToConfigFile(cfg, "output");
   writeFileAtomic(path, "# cinechaser_playback: every option with its default and meaning.\n" +
                             cfg.getContent());
@@ -70,6 +72,7 @@ void printRun(const PlaybackOutput& r) {
       m.flight_distance_m, m.min_clearance_m, m.collisions, m.replans, m.replan_failures,
       m.fallbacks, m.timing_total_ms.median, m.timing_total_ms.max, m.preplans_budget_limited,
       100.0 * m.preplan_relative_gap_max, m.sim_duration_s);
+  std::fputs(onlineMapText(m, "  ").c_str(), stdout);
   if (r.prediction) {
     for (const auto& row : r.prediction->rows)
       if (row.subset == "all")

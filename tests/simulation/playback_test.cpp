@@ -30,6 +30,7 @@
 #include <iterator>
 #include <limits>
 #include <map>
+#include <sstream>
 
 using namespace cinechaser;
 namespace fs = std::filesystem;
@@ -288,6 +289,58 @@ TEST_F(PlaybackTest, RunFolderHoldsTheOutputsAndTheRawlogReplaysAgain) {
     EXPECT_EQ(again.observations[k].stamp, ps.observations[k].stamp);
     EXPECT_NEAR(again.observations[k].position.x, ps.observations[k].position.x, kTol);
   }
+}
+
+// [mapping] mode = online in playback: the drone's sensor casts on the playback's map, the
+// planner plans on the map built from it, and the run reports the map metrics as a simulated
+// one does.
+TEST_F(PlaybackTest, OnlineMappingBuildsTheMapFromThePlaybackMapAndReportsItsMetrics) {
+  const std::string rawlog = (dir_ / "obs.rawlog").string();
+  writeObservationsFormat(rawlog);
+  const std::string ini = writeIni(rawlog, "source = robot_pose\nsensor_label = target");
+  const PlaybackScenario known = loadPlaybackScenario(ini);
+  EXPECT_EQ(known.scenario.mapping.mode, MappingOptions::Mode::kKnown);
+  EXPECT_TRUE(replay(known).scans.empty());
+  const PlaybackScenario ps = loadPlaybackScenario(ini, {"mapping.mode=online"});
+  ASSERT_EQ(ps.scenario.mapping.mode, MappingOptions::Mode::kOnline);
+  const PlaybackOutput out = runPlayback(ps, (dir_ / "out").string());
+  const RunRecord& rec = out.record;
+  const RunMetrics& m = out.metrics;
+  // Scans at [mapping] rate over the replay, each cycle timed.
+  EXPECT_NEAR(static_cast<double>(m.map_scans), ps.scenario.mapping.rate * m.sim_duration_s, 2.0);
+  EXPECT_GT(m.timing_map_update_ms.median, 0.0);
+  EXPECT_GT(m.timing_map_cycle_cpu_ms.median, 0.0);
+  EXPECT_GE(m.timing_map_cycle_cpu_ms.p99, m.timing_map_cycle_cpu_ms.median);
+  EXPECT_GT(m.envelope_seen_fraction, 0.0);
+  EXPECT_LT(m.envelope_seen_fraction, 1.0);
+  EXPECT_EQ(m.collisions, 0);
+  EXPECT_GT(m.min_clearance_m, 0.0);
+  // The rays were cast on the playback's map: every cell seen occupied is occupied there, and
+  // the pillar was seen.
+  ASSERT_TRUE(rec.online_map);
+  const OccupancyGrid& truth_grid = ps.scenario.collision_grid;
+  const GridGeometry& g = rec.online_map->geometry();
+  ASSERT_EQ(g.size(), truth_grid.geometry().size());
+  std::size_t seen_occupied = 0, pillar_seen = 0;
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const std::size_t n = g.index(i, j, k);
+        if (rec.online_map->cellAtIndex(n) != OccupancyGrid::kOccupied) continue;
+        ++seen_occupied;
+        EXPECT_EQ(truth_grid.cellAtIndex(n), OccupancyGrid::kOccupied) << i << " " << j << " " << k;
+        const auto p = g.cellCenter(i, j, k);
+        pillar_seen += std::abs(p.x) < 0.7 && std::abs(p.y - 0.4) < 0.7;
+      }
+  EXPECT_GT(seen_occupied, 0u);
+  EXPECT_GT(pillar_seen, 0u);
+  // The outputs: the map metrics in metrics.json and the known-space figure.
+  std::stringstream js;
+  js << std::ifstream(fs::path(out.directory) / kMetricsJsonFile).rdbuf();
+  for (const char* k : {"\"map_scans\": ", "\"map_cycle_cpu\": {\"median\": ", "\"p99\": "})
+    EXPECT_NE(js.str().find(k), std::string::npos) << k;
+  EXPECT_EQ(js.str().find("\"map_scans\": 0,"), std::string::npos);
+  EXPECT_TRUE(fs::exists(fs::path(out.directory) / "known_space.png"));
 }
 
 // The playback app gets the footage and the 3D scene of [output], as a simulated run does.

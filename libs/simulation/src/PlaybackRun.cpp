@@ -1,8 +1,11 @@
+#include "OnlineObstacles.h"
+
 #include <cinechaser/pipeline/ChaseNavigator.h>
 #include <cinechaser/pipeline/SimulatedVehicle.h>
 #include <cinechaser/simulation/PlaybackRun.h>
 
 #include <cmath>
+#include <memory>
 
 namespace cinechaser {
 
@@ -32,7 +35,12 @@ RunRecord replay(const PlaybackScenario& ps, const ProgressCallback& progress) {
     start.pitch = sc.chase.camera.pitch_down;
   }
   SimulatedVehicle drone(rec.start, start);
-  FixedObstacles map(*sc.collision, *sc.visibility);
+  FixedObstacles known_map(*sc.collision, *sc.visibility);
+  std::unique_ptr<OnlineObstacles> online_map;
+  if (sc.mapping.mode == MappingOptions::Mode::kOnline)
+    online_map =
+        std::make_unique<OnlineObstacles>(sc, drone, rec.start, rec, toTPoint(start.position));
+  ObstacleSource& map = online_map ? static_cast<ObstacleSource&>(*online_map) : known_map;
   ObservationQueue queue;
   ChaseNavigator navigator(drone, map, queue);
   navigator.setOptions(sc.chase, sc.navigator);
@@ -46,7 +54,10 @@ RunRecord replay(const PlaybackScenario& ps, const ProgressCallback& progress) {
   auto stepAt = [&](Timestamp now) {
     drone.setTime(now);
     drone.track(now, dt);
-    navigator.navigationStep();
+    if (online_map)
+      online_map->navigationStep(navigator);
+    else
+      navigator.navigationStep();
     recordStep(navigator, secondsBetween(rec.start, now), now, ho.plan_sample_dt, rec);
   };
 
@@ -71,6 +82,7 @@ RunRecord replay(const PlaybackScenario& ps, const ProgressCallback& progress) {
                                       *sc.visibility, sc.chase.camera, observed));
     if (progress && (i % 20 == 0 || i == steps)) progress(t, t_end);
   }
+  if (online_map) online_map->finish(ho);
   return rec;
 }
 

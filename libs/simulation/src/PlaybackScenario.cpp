@@ -1,3 +1,5 @@
+#include "MappingSection.h"
+
 #include <cinechaser/io/AtomicFile.h>
 #include <cinechaser/io/InputFileError.h>
 #include <cinechaser/io/RawlogReader.h>
@@ -315,11 +317,10 @@ std::string droppedObservationsText(const PlaybackInputStats& stats) {
 
 const std::vector<std::string>& playbackSections() {
   static const std::vector<std::string> s = {
-      "playback",         "playback.target", "playback.robot",  "playback.map",
-      "playback.octomap", "world",           "world.collision", "world.visibility",
-      "laser_map",        "camera",          "pipeline",        "prediction",
-      "preplanner",       "smoother",        "navigator",       "prediction_eval",
-      "via_points",       "output"};
+      "playback",        "playback.target", "playback.robot",   "playback.map", "playback.octomap",
+      "world",           "world.collision", "world.visibility", "laser_map",    "camera",
+      "pipeline",        "prediction",      "preplanner",       "smoother",     "navigator",
+      "prediction_eval", "via_points",      "output",           "mapping"};
   return s;
 }
 
@@ -367,6 +368,7 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path,
   ps.rawlog_path = fileOption("playback", "rawlog");
   fileOption("playback.robot", "file");
   fileOption("world", "path");
+  fileOption("mapping", "prior");
 
   Scenario& sc = ps.scenario;
   loadOptionsStrict(ps.playback, cfg, "playback");
@@ -488,6 +490,7 @@ PlaybackScenario loadPlaybackScenario(const std::string& ini_path,
     rasterizeWorld(*world, cfg, sc, &envelope);
   }
   computeFields(sc, ps.map.source == PlaybackMapOptions::Source::kLaserScans);
+  loadMappingSection(cfg, dirOf(ini_path), sc);
   if (planned) {
     ps.observations = filterObservations(targetCandidates(ps, rc, robot, ps.stats), ps.playback,
                                          ps.target, map_box, ps.stats);

@@ -1,3 +1,5 @@
+#include "MappingSection.h"
+
 #include <cinechaser/io/AtomicFile.h>
 #include <cinechaser/io/TrajectoryFiles.h>
 #include <cinechaser/prediction/PredictionEvaluation.h>
@@ -106,10 +108,10 @@ void requireTargetNearMap(const std::vector<mrpt::math::TPoint3D>& points,
   }
 }
 
-// [mapping]: strict keys; with mode = online, both fields on one grid and the prior rasterised
-// on it.
-void loadMapping(const mrpt::config::CConfigFileBase& cfg, const std::string& base_dir,
-                 Scenario& sc) {
+}  // namespace
+
+void loadMappingSection(const mrpt::config::CConfigFileBase& cfg, const std::string& base_dir,
+                        Scenario& sc) {
   loadOptionsStrict(sc.mapping, cfg, "mapping");
   if (sc.mapping.mode != MappingOptions::Mode::kOnline) return;
   const GridGeometry& g = sc.collision_grid.geometry();
@@ -142,8 +144,6 @@ void loadMapping(const mrpt::config::CConfigFileBase& cfg, const std::string& ba
                       ": its grid does not line up with the collision grid's");
   sc.mapping_prior = std::move(grid);
 }
-
-}  // namespace
 
 bool nearMap(const mrpt::math::TPoint3D& p, const mrpt::math::TBoundingBox& b) {
   const auto near = [](double v, double lo, double hi) {
@@ -346,7 +346,7 @@ Scenario loadScenario(const mrpt::config::CConfigFileMemory& cfg, const std::str
     rasterizeWorld(world, cfg, sc, &envelope);
   }
   computeFields(sc);
-  loadMapping(cfg, base_dir, sc);
+  loadMappingSection(cfg, base_dir, sc);
   CheckKeys keys;
   keys.target_keys = sc.target_options.type == TargetOptions::Type::kScripted ||
                              sc.target_options.type == TargetOptions::Type::kMrptNav
