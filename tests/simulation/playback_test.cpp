@@ -578,6 +578,52 @@ TEST(PlaybackShippedSequence, SenaFacultyReplaysWithoutCollision) {
   EXPECT_GT(m.flight_distance_m, 0.5 * ps.scenario.target.length());  // it followed the robot
 }
 
+// The map built from SENA's 2D scans starts at the scans' bounds, not on a multiple of its
+// resolution: the online map takes the aligned grid covering it, and the drone's sensor still
+// casts on the laser map itself.
+TEST(PlaybackShippedSequence, SenaFacultyReplaysOnTheOnlineMap) {
+  const std::string ini = std::string(CINECHASER_SHARE_DIR) + "/playback/sena_faculty.ini";
+  if (!std::filesystem::exists(mrpt::system::find_mrpt_shared_dir() +
+                               "/datasets/2006-01ENE-21-SENA_Telecom Faculty_one_loop_only.rawlog"))
+    GTEST_SKIP() << "mrpt-common is not installed: no SENA rawlog (apt-get install mrpt-common)";
+  constexpr double kDuration = 10.0;  // [s] of the loop
+  const PlaybackScenario ps =
+      loadPlaybackScenario(ini, {"playback.duration=" + std::to_string(kDuration),
+                                 "laser_map.resolution=0.2", "mapping.mode=online"});
+  const GridGeometry& truth = ps.scenario.collision_grid.geometry();
+  const double q = truth.min.x / truth.resolution;
+  ASSERT_GT(std::abs(q - std::round(q)), 1e-3) << "the laser map happens to be aligned";
+  const RunRecord rec = replay(ps);
+  const RunMetrics m = computeMetrics(rec);
+  EXPECT_EQ(m.collisions, 0);
+  EXPECT_GT(m.min_clearance_m, 0.0);
+  EXPECT_GT(m.map_scans, 0);
+  ASSERT_TRUE(rec.online_map);
+  const GridGeometry& g = rec.online_map->geometry();
+  EXPECT_EQ(g.resolution, truth.resolution);
+  // Every cell seen occupied overlaps a wall cell of the laser map (within half a cell).
+  std::size_t occupied = 0;
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        if (rec.online_map->cell(i, j, k) != OccupancyGrid::kOccupied) continue;
+        ++occupied;
+        const auto c = g.cellCenter(i, j, k);
+        bool wall = false;
+        for (double dx : {-0.5, 0.5})
+          for (double dy : {-0.5, 0.5})
+            for (double dz : {-0.5, 0.5}) {
+              const auto t = truth.cellOf(
+                  {c.x + dx * g.resolution, c.y + dy * g.resolution, c.z + dz * g.resolution});
+              wall = wall || (truth.validCell(t[0], t[1], t[2]) &&
+                              ps.scenario.collision_grid.cell(t[0], t[1], t[2]) ==
+                                  OccupancyGrid::kOccupied);
+            }
+        EXPECT_TRUE(wall) << i << " " << j << " " << k;
+      }
+  EXPECT_GT(occupied, 0u);
+}
+
 namespace {
 
 /// The observations format with the target's observation k replaced by `bad[k]` where given.

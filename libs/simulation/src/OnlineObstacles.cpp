@@ -1,5 +1,7 @@
 #include "OnlineObstacles.h"
 
+#include "MappingSection.h"
+
 #include <cinechaser/core/ProcessStats.h>
 #include <cinechaser/world/WorldMap.h>
 #include <mrpt/system/CTicTac.h>
@@ -12,14 +14,25 @@ namespace {
 
 /// The online map's start: the prior, the start bubble, and the visibility raster's floor (the
 /// cells [world.visibility] frees although [world.collision] has them occupied) kept free.
+/// The map's grid is onlineMapGeometry of the true one; its cells take the floor from the true
+/// cell holding their centre.
 OnlineMapSetup onlineSetup(const Scenario& sc, const mrpt::math::TPoint3D& start) {
   OnlineMapSetup s;
-  s.geometry = sc.collision_grid.geometry();
+  const GridGeometry& truth = sc.collision_grid.geometry();
+  s.geometry = onlineMapGeometry(truth);
   s.prior = sc.mapping_prior.get();
-  s.visibility_ignored.assign(s.geometry.size(), 0);
-  for (std::size_t n = 0; n < s.geometry.size(); ++n)
-    s.visibility_ignored[n] = sc.collision_grid.cellAtIndex(n) == OccupancyGrid::kOccupied &&
-                              sc.visibility_grid.cellAtIndex(n) == OccupancyGrid::kFree;
+  const GridGeometry& g = s.geometry;
+  s.visibility_ignored.assign(g.size(), 0);
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const auto c = truth.cellOf(g.cellCenter(i, j, k));
+        if (!truth.validCell(c[0], c[1], c[2])) continue;
+        const std::size_t n = truth.index(c[0], c[1], c[2]);
+        s.visibility_ignored[g.index(i, j, k)] =
+            sc.collision_grid.cellAtIndex(n) == OccupancyGrid::kOccupied &&
+            sc.visibility_grid.cellAtIndex(n) == OccupancyGrid::kFree;
+      }
   s.start = start;
   s.start_bubble = sc.mapping.start_bubble;
   s.max_range = sc.mapping.range;

@@ -10,6 +10,7 @@
 #include <cinechaser/world/WorldMap.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <map>
@@ -132,17 +133,32 @@ void loadMappingSection(const mrpt::config::CConfigFileBase& cfg, const std::str
                                   : throw ConfigError("[mapping] prior = " + sc.mapping.prior +
                                                       ": must be an octomap .bt or a primitives "
                                                       ".ini file");
+  const GridGeometry on = onlineMapGeometry(g);
   RasterOptions ro;
-  ro.resolution = g.resolution;
+  ro.resolution = on.resolution;
   ro.region = RasterOptions::Region::kBox;
-  ro.region_min = g.min;
-  ro.region_max = g.max();
+  ro.region_min = on.min;
+  ro.region_max = on.max();
   auto grid = std::make_shared<OccupancyGrid>(prior.rasterize(ro));
   const GridGeometry& p = grid->geometry();
-  if (p.nx != g.nx || p.ny != g.ny || p.nz != g.nz || p.min.distanceTo(g.min) > 1e-9)
+  if (p.nx != on.nx || p.ny != on.ny || p.nz != on.nz || p.min.distanceTo(on.min) > 1e-9)
     throw ConfigError("[mapping] prior = " + sc.mapping.prior +
-                      ": its grid does not line up with the collision grid's");
+                      ": its grid does not line up with the online map's grid");
   sc.mapping_prior = std::move(grid);
+}
+
+GridGeometry onlineMapGeometry(const GridGeometry& truth) {
+  constexpr double kAligned = 1e-6;  // [cells] OnlineMap's tolerance on its corner
+  GridGeometry g = truth;
+  double* corner[3] = {&g.min.x, &g.min.y, &g.min.z};
+  int* cells[3] = {&g.nx, &g.ny, &g.nz};
+  for (int a = 0; a < 3; ++a) {
+    const double q = *corner[a] / g.resolution;
+    if (std::abs(q - std::round(q)) <= kAligned) continue;
+    *corner[a] = std::floor(q) * g.resolution;
+    ++*cells[a];
+  }
+  return g;
 }
 
 bool nearMap(const mrpt::math::TPoint3D& p, const mrpt::math::TBoundingBox& b) {
