@@ -30,6 +30,7 @@
 #include <iterator>
 #include <limits>
 #include <map>
+#include <sstream>
 
 using namespace cinechaser;
 namespace fs = std::filesystem;
@@ -290,6 +291,58 @@ TEST_F(PlaybackTest, RunFolderHoldsTheOutputsAndTheRawlogReplaysAgain) {
   }
 }
 
+// [mapping] mode = online in playback: the drone's sensor casts on the playback's map, the
+// planner plans on the map built from it, and the run reports the map metrics as a simulated
+// one does.
+TEST_F(PlaybackTest, OnlineMappingBuildsTheMapFromThePlaybackMapAndReportsItsMetrics) {
+  const std::string rawlog = (dir_ / "obs.rawlog").string();
+  writeObservationsFormat(rawlog);
+  const std::string ini = writeIni(rawlog, "source = robot_pose\nsensor_label = target");
+  const PlaybackScenario known = loadPlaybackScenario(ini);
+  EXPECT_EQ(known.scenario.mapping.mode, MappingOptions::Mode::kKnown);
+  EXPECT_TRUE(replay(known).scans.empty());
+  const PlaybackScenario ps = loadPlaybackScenario(ini, {"mapping.mode=online"});
+  ASSERT_EQ(ps.scenario.mapping.mode, MappingOptions::Mode::kOnline);
+  const PlaybackOutput out = runPlayback(ps, (dir_ / "out").string());
+  const RunRecord& rec = out.record;
+  const RunMetrics& m = out.metrics;
+  // Scans at [mapping] rate over the replay, each cycle timed.
+  EXPECT_NEAR(static_cast<double>(m.map_scans), ps.scenario.mapping.rate * m.sim_duration_s, 2.0);
+  EXPECT_GT(m.timing_map_update_ms.median, 0.0);
+  EXPECT_GT(m.timing_map_cycle_cpu_ms.median, 0.0);
+  EXPECT_GE(m.timing_map_cycle_cpu_ms.p99, m.timing_map_cycle_cpu_ms.median);
+  EXPECT_GT(m.envelope_seen_fraction, 0.0);
+  EXPECT_LT(m.envelope_seen_fraction, 1.0);
+  EXPECT_EQ(m.collisions, 0);
+  EXPECT_GT(m.min_clearance_m, 0.0);
+  // The rays were cast on the playback's map: every cell seen occupied is occupied there, and
+  // the pillar was seen.
+  ASSERT_TRUE(rec.online_map);
+  const OccupancyGrid& truth_grid = ps.scenario.collision_grid;
+  const GridGeometry& g = rec.online_map->geometry();
+  ASSERT_EQ(g.size(), truth_grid.geometry().size());
+  std::size_t seen_occupied = 0, pillar_seen = 0;
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const std::size_t n = g.index(i, j, k);
+        if (rec.online_map->cellAtIndex(n) != OccupancyGrid::kOccupied) continue;
+        ++seen_occupied;
+        EXPECT_EQ(truth_grid.cellAtIndex(n), OccupancyGrid::kOccupied) << i << " " << j << " " << k;
+        const auto p = g.cellCenter(i, j, k);
+        pillar_seen += std::abs(p.x) < 0.7 && std::abs(p.y - 0.4) < 0.7;
+      }
+  EXPECT_GT(seen_occupied, 0u);
+  EXPECT_GT(pillar_seen, 0u);
+  // The outputs: the map metrics in metrics.json and the known-space figure.
+  std::stringstream js;
+  js << std::ifstream(fs::path(out.directory) / kMetricsJsonFile).rdbuf();
+  for (const char* k : {"\"map_scans\": ", "\"map_cycle_cpu\": {\"median\": ", "\"p99\": "})
+    EXPECT_NE(js.str().find(k), std::string::npos) << k;
+  EXPECT_EQ(js.str().find("\"map_scans\": 0,"), std::string::npos);
+  EXPECT_TRUE(fs::exists(fs::path(out.directory) / "known_space.png"));
+}
+
 // The playback app gets the footage and the 3D scene of [output], as a simulated run does.
 TEST_F(PlaybackTest, OutputSectionAddsTheVideoAndTheScene) {
   const std::string rawlog = (dir_ / "obs.rawlog").string();
@@ -523,6 +576,52 @@ TEST(PlaybackShippedSequence, SenaFacultyReplaysWithoutCollision) {
   EXPECT_GE(static_cast<std::size_t>(m.replans),
             replanBound(kDuration, ps.scenario.chase.pipeline.replan_period));
   EXPECT_GT(m.flight_distance_m, 0.5 * ps.scenario.target.length());  // it followed the robot
+}
+
+// The map built from SENA's 2D scans starts at the scans' bounds, not on a multiple of its
+// resolution: the online map takes the aligned grid covering it, and the drone's sensor still
+// casts on the laser map itself.
+TEST(PlaybackShippedSequence, SenaFacultyReplaysOnTheOnlineMap) {
+  const std::string ini = std::string(CINECHASER_SHARE_DIR) + "/playback/sena_faculty.ini";
+  if (!std::filesystem::exists(mrpt::system::find_mrpt_shared_dir() +
+                               "/datasets/2006-01ENE-21-SENA_Telecom Faculty_one_loop_only.rawlog"))
+    GTEST_SKIP() << "mrpt-common is not installed: no SENA rawlog (apt-get install mrpt-common)";
+  constexpr double kDuration = 10.0;  // [s] of the loop
+  const PlaybackScenario ps =
+      loadPlaybackScenario(ini, {"playback.duration=" + std::to_string(kDuration),
+                                 "laser_map.resolution=0.2", "mapping.mode=online"});
+  const GridGeometry& truth = ps.scenario.collision_grid.geometry();
+  const double q = truth.min.x / truth.resolution;
+  ASSERT_GT(std::abs(q - std::round(q)), 1e-3) << "the laser map happens to be aligned";
+  const RunRecord rec = replay(ps);
+  const RunMetrics m = computeMetrics(rec);
+  EXPECT_EQ(m.collisions, 0);
+  EXPECT_GT(m.min_clearance_m, 0.0);
+  EXPECT_GT(m.map_scans, 0);
+  ASSERT_TRUE(rec.online_map);
+  const GridGeometry& g = rec.online_map->geometry();
+  EXPECT_EQ(g.resolution, truth.resolution);
+  // Every cell seen occupied overlaps a wall cell of the laser map (within half a cell).
+  std::size_t occupied = 0;
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        if (rec.online_map->cell(i, j, k) != OccupancyGrid::kOccupied) continue;
+        ++occupied;
+        const auto c = g.cellCenter(i, j, k);
+        bool wall = false;
+        for (double dx : {-0.5, 0.5})
+          for (double dy : {-0.5, 0.5})
+            for (double dz : {-0.5, 0.5}) {
+              const auto t = truth.cellOf(
+                  {c.x + dx * g.resolution, c.y + dy * g.resolution, c.z + dz * g.resolution});
+              wall = wall || (truth.validCell(t[0], t[1], t[2]) &&
+                              ps.scenario.collision_grid.cell(t[0], t[1], t[2]) ==
+                                  OccupancyGrid::kOccupied);
+            }
+        EXPECT_TRUE(wall) << i << " " << j << " " << k;
+      }
+  EXPECT_GT(occupied, 0u);
 }
 
 namespace {

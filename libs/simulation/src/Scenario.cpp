@@ -1,3 +1,5 @@
+#include "MappingSection.h"
+
 #include <cinechaser/io/AtomicFile.h>
 #include <cinechaser/io/TrajectoryFiles.h>
 #include <cinechaser/prediction/PredictionEvaluation.h>
@@ -8,6 +10,7 @@
 #include <cinechaser/world/WorldMap.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <map>
@@ -106,10 +109,10 @@ void requireTargetNearMap(const std::vector<mrpt::math::TPoint3D>& points,
   }
 }
 
-// [mapping]: strict keys; with mode = online, both fields on one grid and the prior rasterised
-// on it.
-void loadMapping(const mrpt::config::CConfigFileBase& cfg, const std::string& base_dir,
-                 Scenario& sc) {
+}  // namespace
+
+void loadMappingSection(const mrpt::config::CConfigFileBase& cfg, const std::string& base_dir,
+                        Scenario& sc) {
   loadOptionsStrict(sc.mapping, cfg, "mapping");
   if (sc.mapping.mode != MappingOptions::Mode::kOnline) return;
   const GridGeometry& g = sc.collision_grid.geometry();
@@ -130,20 +133,33 @@ void loadMapping(const mrpt::config::CConfigFileBase& cfg, const std::string& ba
                                   : throw ConfigError("[mapping] prior = " + sc.mapping.prior +
                                                       ": must be an octomap .bt or a primitives "
                                                       ".ini file");
+  const GridGeometry on = onlineMapGeometry(g);
   RasterOptions ro;
-  ro.resolution = g.resolution;
+  ro.resolution = on.resolution;
   ro.region = RasterOptions::Region::kBox;
-  ro.region_min = g.min;
-  ro.region_max = g.max();
+  ro.region_min = on.min;
+  ro.region_max = on.max();
   auto grid = std::make_shared<OccupancyGrid>(prior.rasterize(ro));
   const GridGeometry& p = grid->geometry();
-  if (p.nx != g.nx || p.ny != g.ny || p.nz != g.nz || p.min.distanceTo(g.min) > 1e-9)
+  if (p.nx != on.nx || p.ny != on.ny || p.nz != on.nz || p.min.distanceTo(on.min) > 1e-9)
     throw ConfigError("[mapping] prior = " + sc.mapping.prior +
-                      ": its grid does not line up with the collision grid's");
+                      ": its grid does not line up with the online map's grid");
   sc.mapping_prior = std::move(grid);
 }
 
-}  // namespace
+GridGeometry onlineMapGeometry(const GridGeometry& truth) {
+  constexpr double kAligned = 1e-6;  // [cells] OnlineMap's tolerance on its corner
+  GridGeometry g = truth;
+  double* corner[3] = {&g.min.x, &g.min.y, &g.min.z};
+  int* cells[3] = {&g.nx, &g.ny, &g.nz};
+  for (int a = 0; a < 3; ++a) {
+    const double q = *corner[a] / g.resolution;
+    if (std::abs(q - std::round(q)) <= kAligned) continue;
+    *corner[a] = std::floor(q) * g.resolution;
+    ++*cells[a];
+  }
+  return g;
+}
 
 bool nearMap(const mrpt::math::TPoint3D& p, const mrpt::math::TBoundingBox& b) {
   const auto near = [](double v, double lo, double hi) {
@@ -346,7 +362,7 @@ Scenario loadScenario(const mrpt::config::CConfigFileMemory& cfg, const std::str
     rasterizeWorld(world, cfg, sc, &envelope);
   }
   computeFields(sc);
-  loadMapping(cfg, base_dir, sc);
+  loadMappingSection(cfg, base_dir, sc);
   CheckKeys keys;
   keys.target_keys = sc.target_options.type == TargetOptions::Type::kScripted ||
                              sc.target_options.type == TargetOptions::Type::kMrptNav
