@@ -2,6 +2,7 @@
 #include <cinechaser/simulation/Simulator.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -109,6 +110,39 @@ TEST(OnlineMapping, WithoutAPriorTheChaseSeesItsWayAndStaysClear) {
   std::size_t returns = 0;
   for (const auto& s : rec.scans) returns += s.points.size();
   EXPECT_GT(returns, rec.scans.size() * 100);  // the ground, ahead and below
+}
+
+TEST(OnlineMapping, ForecastRunsIntoSpaceTheDroneHasNotSeen) {
+  // A sensor of 2.5 m range, the chaser about 1.3 m behind the target: the 4 s forecast of a
+  // target walking straight on at 0.6 m/s ends 2.4 m ahead of it, past what has been seen.
+  // Unknown space blocks the drone, not the target: the forecast must not stop at its edge.
+  const Scenario sc =
+      scenarioIn("forecast", kGround, kGround, "[mapping]\nmode = online\nrange = 2.5\n");
+  ASSERT_DOUBLE_EQ(sc.chase.prediction.horizon, 4.0);
+  const RunRecord rec = simulate(sc);
+  constexpr double kSpeed = 0.6, kEndX = 7.0;
+  std::vector<double> progress;  // forecast's end ahead of the target, over speed * horizon
+  for (const auto& r : rec.replans) {
+    if (!r.new_prediction || r.predicted_target.empty() || r.t < 2.0) continue;
+    const RunSample* at = nullptr;
+    for (const auto& smp : rec.samples)
+      if (smp.t >= r.t) {
+        at = &smp;
+        break;
+      }
+    ASSERT_NE(at, nullptr);
+    // Forecasts whose horizon reaches the last waypoint stop there.
+    if (at->target.x + kSpeed * sc.chase.prediction.horizon > kEndX - 0.2) continue;
+    progress.push_back((r.predicted_target.back().x - at->target.x) /
+                       (kSpeed * sc.chase.prediction.horizon));
+  }
+  ASSERT_GT(progress.size(), 5u);
+  std::sort(progress.begin(), progress.end());
+  const double median = progress[progress.size() / 2];
+  EXPECT_GT(median, 0.85) << "of " << progress.size() << " forecasts, lowest " << progress.front();
+  const RunMetrics m = computeMetrics(rec);
+  EXPECT_EQ(m.collisions, 0);
+  EXPECT_GT(m.in_frame_fraction, 0.9);
 }
 
 TEST(OnlineMapping, MappingSectionIsStrict) {

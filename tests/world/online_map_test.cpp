@@ -86,14 +86,18 @@ OnlineMapSetup setupFor(const mrpt::math::TPoint3D& start) {
 void expectFieldsExact(const OnlineMap& map, const EsdfOptions& eo) {
   const Esdf col = Esdf::compute(map.collisionGrid(), eo);
   const Esdf vis = Esdf::compute(map.visibilityGrid(), eo);
+  const Esdf obs = Esdf::compute(map.obstacleGrid(), eo);
   ASSERT_EQ(col.data().size(), map.collisionField().data().size());
-  std::size_t bad_col = 0, bad_vis = 0;
+  ASSERT_EQ(obs.data().size(), map.obstacleField().data().size());
+  std::size_t bad_col = 0, bad_vis = 0, bad_obs = 0;
   for (std::size_t n = 0; n < col.data().size(); ++n) {
     bad_col += col.data()[n] != map.collisionField().data()[n];
     bad_vis += vis.data()[n] != map.visibilityField().data()[n];
+    bad_obs += obs.data()[n] != map.obstacleField().data()[n];
   }
   EXPECT_EQ(bad_col, 0u);
   EXPECT_EQ(bad_vis, 0u);
+  EXPECT_EQ(bad_obs, 0u);
 }
 
 TEST(OnlineMap, StartsUnknownAndConservativeWithAFreeBubbleAtTheStart) {
@@ -111,6 +115,7 @@ TEST(OnlineMap, StartsUnknownAndConservativeWithAFreeBubbleAtTheStart) {
         EXPECT_EQ(map.collisionGrid().cell(i, j, k),
                   in_bubble ? OccupancyGrid::kFree : OccupancyGrid::kOccupied);
         EXPECT_EQ(map.visibilityGrid().cell(i, j, k), OccupancyGrid::kOccupied);
+        EXPECT_EQ(map.obstacleGrid().cell(i, j, k), OccupancyGrid::kFree);
       }
   EXPECT_GT(bubble, 400u);  // (4/3) pi 5^3 cells
   EXPECT_GT(map.collisionField().distance(start), 0.4);
@@ -150,6 +155,7 @@ TEST_P(OnlineMapCapped, ScansAgreeWithTheTrueGridWhereSeenAndFieldsStayExact) {
           EXPECT_EQ(map.collisionGrid().cell(i, j, k),
                     in_bubble ? OccupancyGrid::kFree : OccupancyGrid::kOccupied);
           EXPECT_EQ(map.visibilityGrid().cell(i, j, k), OccupancyGrid::kOccupied);
+          EXPECT_EQ(map.obstacleGrid().cell(i, j, k), OccupancyGrid::kFree);
           continue;
         }
         ++known;
@@ -157,6 +163,7 @@ TEST_P(OnlineMapCapped, ScansAgreeWithTheTrueGridWhereSeenAndFieldsStayExact) {
         mismatched += state != truth.cell(i, j, k);
         EXPECT_EQ(map.collisionGrid().cell(i, j, k), state);
         EXPECT_EQ(map.visibilityGrid().cell(i, j, k), state);
+        EXPECT_EQ(map.obstacleGrid().cell(i, j, k), state);
       }
   EXPECT_GT(known, g.size() / 4);
   EXPECT_GT(unknown, 0u);  // inside the box, and beyond the range

@@ -113,7 +113,8 @@ void ChaseNavigator::setEventListener(ChaseEventListener* listener) {
 void ChaseNavigator::initialize() {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
   requireState("initialize", {State::kIdle});
-  if (obstacles_.collisionField().empty() || obstacles_.visibilityField().empty())
+  if (obstacles_.collisionField().empty() || obstacles_.visibilityField().empty() ||
+      obstacles_.predictionField().empty())
     throw std::invalid_argument(
         "ChaseNavigator::initialize(): the obstacle source has an empty distance field");
   nav_opts_.validate("navigator");
@@ -165,6 +166,8 @@ void ChaseNavigator::newPipeline(Timestamp now, const mrpt::poses::CPose3D& pose
   start.position = {pose.x(), pose.y(), pose.z()};
   start.yaw = pose.yaw();
   start.pitch = chase_opts_.camera.pitch_down;  // the gimbal restarts from its initial pitch
+  if (&obstacles_.predictionField() != &obstacles_.collisionField())
+    pipeline_->setPredictionField(obstacles_.predictionField());
   pipeline_->reset(now, start);
   pipeline_->setForcedReplanFailure(forced_failure_);
   for (const auto& o : history) pipeline_->addObservation(o);

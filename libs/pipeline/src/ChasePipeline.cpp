@@ -170,7 +170,7 @@ void ChasePipeline::runPrediction(Timestamp now, StepReport& report) {
   in.observations.assign(buffer_.begin(), buffer_.end());
   in.via_points = via_points_;
   in.via_point_index = via_index_;
-  in.esdf = collision_;
+  in.esdf = prediction_field_ ? prediction_field_ : collision_;
   in.t = now;
   // Without enforce_time_budget the solve is bounded by its iteration caps (and the largest
   // valid wall-clock limit, 60 s, as a last guard), so that a run does not depend on the

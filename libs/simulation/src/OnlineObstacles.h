@@ -22,6 +22,7 @@ class OnlineObstacles : public ObstacleSource {
 
   const Esdf& collisionField() const override { return map_.collisionField(); }
   const Esdf& visibilityField() const override { return map_.visibilityField(); }
+  const Esdf& predictionField() const override { return map_.obstacleField(); }
   bool pollUpdate(Timestamp now) override;
 
   /// Runs one navigation step of `navigator` (whose obstacle source is this). When a scan came

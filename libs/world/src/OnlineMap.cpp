@@ -78,7 +78,8 @@ OnlineMap::OnlineMap(const OnlineMapSetup& setup)
       bubble_(bubbleMask(setup_)),
       tree_(std::make_unique<Tree>(setup_.geometry.resolution)),
       collision_(fieldGrid(&OnlineMap::collisionState), setup_.esdf),
-      visibility_(fieldGrid(&OnlineMap::visibilityState), setup_.esdf) {
+      visibility_(fieldGrid(&OnlineMap::visibilityState), setup_.esdf),
+      obstacles_(fieldGrid(&OnlineMap::obstacleState), setup_.esdf) {
   setup_.prior = nullptr;  // not kept: known_ holds it
 }
 
@@ -101,6 +102,11 @@ Cell OnlineMap::visibilityState(std::size_t idx, Cell known) const {
   if (!setup_.visibility_ignored.empty() && setup_.visibility_ignored[idx])
     return OccupancyGrid::kFree;
   return known == OccupancyGrid::kFree ? OccupancyGrid::kFree : OccupancyGrid::kOccupied;
+}
+
+Cell OnlineMap::obstacleState(std::size_t idx, Cell known) const {
+  (void)idx;
+  return known == OccupancyGrid::kOccupied ? OccupancyGrid::kOccupied : OccupancyGrid::kFree;
 }
 
 MapUpdateStats OnlineMap::insert(const RangeScan& scan) {
@@ -144,7 +150,7 @@ MapUpdateStats OnlineMap::insert(const RangeScan& scan) {
   // The voxels whose state may have changed: OctoMap's changed keys (created or flipped), and
   // the hit voxels (a voxel created and flipped within one scan is not among the changed keys).
   const GridGeometry& g = setup_.geometry;
-  std::vector<CellChange> col, vis;
+  std::vector<CellChange> col, vis, obs;
   stats.octomap_changes = tree.numChangesDetected();
   const auto visit = [&](const octomap::OcTreeKey& key) {
     const octomap::point3d c = tree.keyToCoord(key);
@@ -156,19 +162,24 @@ MapUpdateStats OnlineMap::insert(const RangeScan& scan) {
     const Cell now = tree.isNodeOccupied(node) ? OccupancyGrid::kOccupied : OccupancyGrid::kFree;
     if (known_.cellAtIndex(idx) == now) return;
     known_.setCellAtIndex(idx, now);
-    const Cell c_col = collisionState(idx, now), c_vis = visibilityState(idx, now);
+    const Cell c_col = collisionState(idx, now), c_vis = visibilityState(idx, now),
+               c_obs = obstacleState(idx, now);
     if (collision_.grid().cellAtIndex(idx) != c_col)
       col.push_back({cell[0], cell[1], cell[2], c_col});
     if (visibility_.grid().cellAtIndex(idx) != c_vis)
       vis.push_back({cell[0], cell[1], cell[2], c_vis});
+    if (obstacles_.grid().cellAtIndex(idx) != c_obs)
+      obs.push_back({cell[0], cell[1], cell[2], c_obs});
   };
   for (auto it = tree.changedKeysBegin(); it != tree.changedKeysEnd(); ++it) visit(it->first);
   for (const auto& key : hit_keys) visit(key);
   tree.resetChangeDetection();
   stats.collision_changes = col.size();
   stats.visibility_changes = vis.size();
+  stats.obstacle_changes = obs.size();
   if (!col.empty()) collision_.update(col);
   if (!vis.empty()) visibility_.update(vis);
+  if (!obs.empty()) obstacles_.update(obs);
   stats.fields_ms = tic.Tac() * 1e3;
   return stats;
 }

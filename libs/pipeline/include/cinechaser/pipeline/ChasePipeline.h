@@ -93,6 +93,9 @@ class ChasePipeline {
   /// Replaces the collision field (e.g. the map changed); the current plan is re-checked at the
   /// next step.
   void setCollisionField(const Esdf& collision) { collision_ = &collision; }
+  /// The field the target's forecast bends around (held by reference; default: the collision
+  /// field, whichever is current).
+  void setPredictionField(const Esdf& field) { prediction_field_ = &field; }
   /// The map changed (fields replaced, or updated in place): both fields are re-read, and when
   /// the current plan's clearance on the new collision field from `now` on falls below the
   /// preplanner's r_safe, the next step replans at once (the fallbacks cover a failed replan).
@@ -138,6 +141,7 @@ class ChasePipeline {
 
   const Esdf* collision_;
   const Esdf* visibility_;
+  const Esdf* prediction_field_ = nullptr;  // null: collision_
   std::vector<mrpt::math::TPoint3D> via_points_;
   ChaseOptions opts_;
   mrpt::system::COutputLogger* logger_;

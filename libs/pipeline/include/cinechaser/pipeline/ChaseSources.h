@@ -35,6 +35,10 @@ class ObstacleSource {
   virtual const Esdf& collisionField() const = 0;
   /// phi for visibility psi (floor removed; may be the collision field).
   virtual const Esdf& visibilityField() const = 0;
+  /// phi of the obstacles the target's forecast bends around (the collision field unless a
+  /// source says otherwise: with an online map, only the obstacles seen so far; the target
+  /// walks through space the drone has not seen yet).
+  virtual const Esdf& predictionField() const { return collisionField(); }
   /// Polled at every step; returns true when a field changed since the last call (both are then
   /// read again).
   virtual bool pollUpdate(Timestamp now) {

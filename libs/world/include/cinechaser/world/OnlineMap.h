@@ -24,9 +24,10 @@ struct MapUpdateStats {
   std::size_t octomap_changes = 0;     ///< voxels the OctoMap created or flipped
   std::size_t collision_changes = 0;   ///< cells of the collision grid that changed state
   std::size_t visibility_changes = 0;  ///< cells of the visibility grid that changed state
+  std::size_t obstacle_changes = 0;    ///< cells of the seen-obstacle grid that changed state
   double insert_ms = 0;                ///< [ms] OctoMap ray casting
   double fields_ms = 0;                ///< [ms] the grids and their incremental fields
-  bool changed() const { return collision_changes + visibility_changes > 0; }
+  bool changed() const { return collision_changes + visibility_changes + obstacle_changes > 0; }
 };
 
 /// How the planner's map starts.
@@ -49,8 +50,10 @@ struct OnlineMapSetup {
 /// - collision: occupied and unknown cells as obstacles, except unknown cells within
 ///   start_bubble of the start;
 /// - visibility: occupied and unknown cells as obstacles (a line of sight through unknown space
-///   is not free), except the visibility_ignored cells.
-/// Both fields equal Esdf::compute of their grids after every insert.
+///   is not free), except the visibility_ignored cells;
+/// - seen obstacles: occupied cells only (unknown cells free), for the target's forecast: the
+///   target walks where it walks, whether the drone has seen that space or not.
+/// The three fields equal Esdf::compute of their grids after every insert.
 class OnlineMap {
  public:
   /// Throws std::invalid_argument for an empty or misaligned geometry, a prior or mask of
@@ -67,8 +70,10 @@ class OnlineMap {
 
   const Esdf& collisionField() const { return collision_.field(); }
   const Esdf& visibilityField() const { return visibility_.field(); }
+  const Esdf& obstacleField() const { return obstacles_.field(); }
   const OccupancyGrid& collisionGrid() const { return collision_.grid(); }
   const OccupancyGrid& visibilityGrid() const { return visibility_.grid(); }
+  const OccupancyGrid& obstacleGrid() const { return obstacles_.grid(); }
   /// The cells' states (kFree, kOccupied, kUnknown) as the class comment defines them.
   const OccupancyGrid& knownGrid() const { return known_; }
   /// [-] share of the cells whose centre lies in `box` that are no longer unknown (0 for a box
@@ -83,6 +88,7 @@ class OnlineMap {
   using CellState = OccupancyGrid::Cell (OnlineMap::*)(std::size_t, OccupancyGrid::Cell) const;
   OccupancyGrid::Cell collisionState(std::size_t idx, OccupancyGrid::Cell known) const;
   OccupancyGrid::Cell visibilityState(std::size_t idx, OccupancyGrid::Cell known) const;
+  OccupancyGrid::Cell obstacleState(std::size_t idx, OccupancyGrid::Cell known) const;
   /// A field's grid: each cell's state from its known state (collisionState or visibilityState).
   OccupancyGrid fieldGrid(CellState state) const;
 
@@ -90,7 +96,7 @@ class OnlineMap {
   OccupancyGrid known_;
   std::vector<std::uint8_t> bubble_;  // 1: within start_bubble of the start
   std::unique_ptr<Tree> tree_;
-  IncrementalEsdf collision_, visibility_;
+  IncrementalEsdf collision_, visibility_, obstacles_;
 };
 
 }  // namespace cinechaser
