@@ -741,9 +741,9 @@ TEST(Preplanner, OccludedTargetRelaxesVisibilityFirst) {
   EXPECT_NEAR(r.cost, exhaustive.cost, kCostTol * exhaustive.cost);
 }
 
-TEST(Preplanner, BlockedShellRelaxesTheDistanceBounds) {
-  // A thick solid shell fills every point between 0.7 m and 1.8 m around the target (except the
-  // target's pocket), so no candidate exists in [1.0, 1.5] even without visibility.
+/// A thick solid shell fills every point between 0.7 m and 1.8 m around the target (except the
+/// target's pocket), so no candidate exists in [1.0, 1.5] even without visibility.
+World blockedShellWorld() {
   std::vector<Block> blocks{Block{V3(5.2, 5.2, 0), V3(8.8, 8.8, 2.8)}};
   World w = testing_worlds::makeWorld(V3(0, 0, 0), V3(14, 14, 6), 0.1, blocks);
   // Hollow pocket around the target.
@@ -763,16 +763,34 @@ TEST(Preplanner, BlockedShellRelaxesTheDistanceBounds) {
     w.collision = Esdf::compute(w.collision_grid, eo);
     w.visibility = Esdf::compute(w.visibility_grid, eo);
   }
+  return w;
+}
+
+/// The target in the pocket at every layer, or (`walking_in`) outside the shell at the first
+/// three layers and in the pocket only at the last.
+PreplanInput blockedShellInput(const World& w, bool walking_in = false) {
   PreplanInput in;
   in.chaser = {3.0, 7.0, 3.0};
-  in.target_start = mrpt::math::TPoint3D{7.0, 7.0, 1.0};
-  for (int k = 1; k <= 4; ++k) in.targets.push_back({7.0, 7.0, 1.0});
+  in.target_start = mrpt::math::TPoint3D{walking_in ? 3.5 : 7.0, 7.0, 1.0};
+  for (int k = 1; k <= 4; ++k)
+    in.targets.push_back({walking_in && k < 4 ? 3.5 + 0.5 * k : 7.0, 7.0, 1.0});
   in.collision = &w.collision;
   in.visibility = &w.visibility;
+  return in;
+}
+
+PreplanOptions blockedShellOptions() {
   PreplanOptions o;
   o.d_l = 1.0;
   o.d_des = 1.2;
   o.d_u = 1.5;
+  return o;
+}
+
+TEST(Preplanner, BlockedShellRelaxesTheDistanceBounds) {
+  const World w = blockedShellWorld();
+  const PreplanInput in = blockedShellInput(w);
+  const PreplanOptions o = blockedShellOptions();
   const PreplanResult r = preplan(in, o);
   EXPECT_EQ(r.status, PreplanStatus::kRelaxedDistance) << r.statusString();
   EXPECT_TRUE(r.usable());
@@ -913,6 +931,60 @@ TEST(Preplanner, WorkBudgetGivesAFeasiblePathWithAProvenGap) {
     EXPECT_FALSE(r.budget_limited);
     EXPECT_NEAR(r.cost, exact.cost, kCostTol * exact.cost);
   }
+}
+
+/// The reason given for constraint level `level` in a preplan's message ("" when none).
+std::string levelReason(const std::string& message, PreplanStatus level) {
+  const std::string key = std::string(toString(level)) + ": ";
+  const std::size_t at = message.find(key);
+  if (at == std::string::npos) return "";
+  const std::size_t end = message.find_first_of(";)", at);
+  return message.substr(at, end == std::string::npos ? std::string::npos : end - at);
+}
+
+TEST(Preplanner, BudgetCutLevelIsNeverReportedWithoutAPath) {
+  // The stricter levels have candidates at the first three layers and none at the last: their
+  // proofs scan three layers. A budget that cuts a scan short must say so, never report the
+  // level proven without a path, and a path found must keep the exact optimum's bounds.
+  const World w = blockedShellWorld();
+  const PreplanInput in = blockedShellInput(w, true);
+  PreplanOptions o = blockedShellOptions();
+  o.resolution = 0.2;
+  const PreplanResult exact = preplan(in, o);
+  ASSERT_EQ(exact.status, PreplanStatus::kRelaxedDistance) << exact.statusString();
+  ASSERT_FALSE(exact.budget_limited);
+  const std::size_t full_work = exact.timings.work;
+  ASSERT_GT(full_work, 5000u) << "the problem is too small to test a budget";
+  int cut = 0, usable = 0;
+  for (double share : {0.01, 0.02, 0.035, 0.05, 0.075, 0.1, 0.2, 0.3}) {
+    o.work_budget = static_cast<int>(share * full_work);
+    const std::string what =
+        "budget " + std::to_string(o.work_budget) + " of " + std::to_string(full_work);
+    const PreplanResult r = preplan(in, o);
+    EXPECT_LE(r.timings.work, kWorkOverrun * o.work_budget) << what;
+    for (const auto level : {PreplanStatus::kOptimal, PreplanStatus::kRelaxedVisibility}) {
+      const std::string reason = levelReason(r.message, level);
+      if (reason.empty()) continue;
+      if (reason.find("the budget ran out") != std::string::npos) {
+        ++cut;
+        continue;
+      }
+      EXPECT_EQ(reason, levelReason(exact.message, level)) << what << ": " << r.message;
+    }
+    if (!r.usable()) {
+      EXPECT_EQ(r.status, PreplanStatus::kHoldNoPath) << what;
+      EXPECT_NE(r.message.find("the budget ran out"), std::string::npos) << r.message;
+      continue;
+    }
+    ++usable;
+    EXPECT_EQ(r.status, PreplanStatus::kRelaxedDistance) << what << ": " << r.statusString();
+    EXPECT_GE(r.cost, exact.cost * (1 - kCostTol)) << what;
+    EXPECT_LE(r.lower_bound, exact.cost * (1 + kCostTol)) << what;
+    EXPECT_NEAR(r.cost, r.terms.total(), kCostTol * r.cost) << what;
+    expectViewpointProperties(in, o, r, o.relaxed_d_l, o.relaxed_d_u);
+  }
+  EXPECT_GE(cut, 1) << "no budget cut a stricter level's proof";
+  EXPECT_GE(usable, 1) << "no budget left a path";
 }
 
 TEST(Preplanner, WallClockBudgetIsKeptOnALargeLattice) {

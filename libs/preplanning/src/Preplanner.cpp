@@ -1191,6 +1191,7 @@ class Planner {
     bool decided = false;  // some layer has no reachable node
     for (int k = 1; k <= N_ && !exhausted(); ++k) {
       buildCandidates(k);
+      if (exhausted()) break;  // a scan cut short proves nothing
       if (layers_[k].size() == 0) {
         why = emptyLayer(k);
         decided = true;
