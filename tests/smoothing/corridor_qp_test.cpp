@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "CorridorQp.h"
 #include "QpReference.h"
@@ -87,14 +88,18 @@ INSTANTIATE_TEST_SUITE_P(Seeds, CorridorQpWarmStart,
                          ::testing::Values(Case{2, 11}, Case{4, 12}, Case{4, 13}, Case{4, 14},
                                            Case{6, 15}, Case{8, 16}));
 
+/// The QP of the fixed-seed corridor case solved with `variant` (a) and with the defaults (b).
+std::pair<QpSolution, QpSolution> variantAndDefault(unsigned seed, const QpSolveOptions& variant) {
+  const CorridorQp qp = qpOf(qpref::makeCorridorCase(4, 0.2, seed));
+  return {solveCorridorQp(qp, variant), solveCorridorQp(qp, QpSolveOptions{})};
+}
+
 TEST(CorridorQp, PredictionSavesSubproblemsOverFixedSeeds) {
   int cold_solves = 0, warm_solves = 0;
+  QpSolveOptions cold;
+  cold.predict_active_set = false;
   for (unsigned seed = 1000; seed < 1016; ++seed) {
-    const CorridorQp qp = qpOf(qpref::makeCorridorCase(4, 0.2, seed));
-    QpSolveOptions cold;
-    cold.predict_active_set = false;
-    const QpSolution a = solveCorridorQp(qp, cold);
-    const QpSolution b = solveCorridorQp(qp, QpSolveOptions{});
+    const auto [a, b] = variantAndDefault(seed, cold);
     ASSERT_TRUE(a.certified && b.certified) << "seed " << seed;
     cold_solves += a.outer_iterations;
     warm_solves += b.outer_iterations;
@@ -103,12 +108,10 @@ TEST(CorridorQp, PredictionSavesSubproblemsOverFixedSeeds) {
 }
 
 TEST(CorridorQp, CeresAtEveryStepFindsTheSameWorkingSetAndOptimum) {
+  QpSolveOptions every_step;
+  every_step.ceres_every_step = true;
   for (unsigned seed = 1000; seed < 1016; ++seed) {
-    const CorridorQp qp = qpOf(qpref::makeCorridorCase(4, 0.2, seed));
-    QpSolveOptions every_step;
-    every_step.ceres_every_step = true;
-    const QpSolution a = solveCorridorQp(qp, every_step);
-    const QpSolution b = solveCorridorQp(qp, QpSolveOptions{});
+    const auto [a, b] = variantAndDefault(seed, every_step);
     ASSERT_TRUE(a.certified && b.certified) << "seed " << seed;
     EXPECT_FALSE(a.used_fallback || b.used_fallback);
     EXPECT_EQ(a.outer_iterations, b.outer_iterations) << "seed " << seed;
