@@ -3,12 +3,12 @@
 // the default sensor (48 x 32 rays, 90 x 60 deg, 8 m, 10 Hz): 100 scans from an empty map, or from
 // a prior that already holds the true map. The scans are cast before timing.
 #include <benchmark/benchmark.h>
+#include <cinechaser/core/ProcessStats.h>
 #include <cinechaser/simulation/DepthSensor.h>
 #include <cinechaser/world/WorldMap.h>
 
 #include <algorithm>
 #include <cmath>
-#include <ctime>
 #include <map>
 #include <memory>
 #include <vector>
@@ -18,13 +18,6 @@ namespace {
 
 const std::string kCity = std::string(CINECHASER_SHARE_DIR) + "/worlds/city.ini";
 constexpr int kScans = 100;
-
-/// [s] CPU time of this thread.
-double cpuSeconds() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
 
 struct Fixture {
   OccupancyGrid truth;
@@ -71,9 +64,9 @@ void BM_OnlineMapScanSequence(benchmark::State& state) {
     per_scan.clear();
     state.ResumeTiming();
     for (const auto& scan : f.scans) {
-      const double t0 = cpuSeconds();
+      const double t0 = threadCpuSeconds();
       const MapUpdateStats st = map->insert(scan.world);
-      per_scan.push_back(1e3 * (cpuSeconds() - t0));
+      per_scan.push_back(1e3 * (threadCpuSeconds() - t0));
       changes += st.collision_changes;
       insert_ms += st.insert_ms;
       fields_ms += st.fields_ms;

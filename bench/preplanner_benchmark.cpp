@@ -8,6 +8,7 @@
 // 0.7 m above the 0.3 m target height), target at 0.6 m/s, H = 4 s, N = 4; the chaser of
 // replan i+1 is v_1 of replan i. All inputs are prepared outside the timed loops.
 #include <benchmark/benchmark.h>
+#include <cinechaser/core/ProcessStats.h>
 // GCC 12 reports a false -Wmaybe-uninitialized inside Boost's edge iterator (boost::optional).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
@@ -20,7 +21,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <ctime>
 #include <limits>
 #include <map>
 #include <optional>
@@ -89,11 +89,7 @@ const City& city() {
 }
 
 /// [ms] CPU time of this thread (the machine is shared: wall time is dominated by other load).
-double threadCpuMs() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e3 * ts.tv_sec + 1e-6 * ts.tv_nsec;
-}
+double threadCpuMs() { return 1e3 * threadCpuSeconds(); }
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());

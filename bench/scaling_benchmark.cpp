@@ -14,7 +14,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <memory>
 #include <vector>
 
@@ -41,12 +40,6 @@ OccupancyGrid tiled(const OccupancyGrid& tile, int n) {
     for (int j = 0; j < g.ny; ++j)
       for (int i = 0; i < g.nx; ++i) out.setCell(i, j, k, tile.cell(i % t.nx, j % t.ny, k));
   return out;
-}
-
-double threadSeconds() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
 double percentile(std::vector<double> v, double p) {
@@ -100,12 +93,12 @@ void BM_ReplanOnTiledCity(benchmark::State& state) {
     for (double to = t + 0.1; to <= t_next + 1e-9; to += 0.1)
       p->addObservation({addSeconds(t0, to), sc.target.position(to)});
     t = t_next;
-    const double c0 = threadSeconds();
+    const double c0 = threadCpuSeconds();
     const auto w0 = std::chrono::steady_clock::now();
     const StepReport r = p->step(addSeconds(t0, t));
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-    const double cpu = threadSeconds() - c0;
+    const double cpu = threadCpuSeconds() - c0;
     if (r.replanned) {
       cpu_ms.push_back(1e3 * cpu);
       wall_ms.push_back(1e3 * wall);

@@ -6,9 +6,8 @@
 // relative objective gap to the reference, how many cases had active boxes, and the median /
 // max number of Ceres subproblems per smooth() call.
 #include <benchmark/benchmark.h>
+#include <cinechaser/core/ProcessStats.h>
 #include <cinechaser/smoothing/Smoother.h>
-
-#include <time.h>
 
 #include <algorithm>
 #include <vector>
@@ -42,13 +41,6 @@ SmootherOptions options(int method) {
   o.method = method == 0 ? SmootherOptions::Method::kActiveSet
                          : SmootherOptions::Method::kAugmentedLagrangian;
   return o;
-}
-
-/// [s] CPU time of this thread (the machine is shared, so wall time is inflated by load).
-double threadCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 double quantile(std::vector<double> v, double q) {
