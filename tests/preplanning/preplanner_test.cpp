@@ -141,16 +141,23 @@ TEST(Preplanner, PruningKeepsTheOptimum) {
         for (const auto& l : pruned.layers) skipped += l.pruned_candidates;
         // The bounded search scans only the candidates of layer k within k d_max of v_0 (the
         // others are on no path); the exhaustive one lists them all.
-        std::size_t in_reach = full.totalNodes();
+        // Of those it tests (node or pruned candidate) every one whose tracking term alone
+        // does not exceed the incumbent's cost (the others are skipped as a block, untested).
+        std::size_t in_reach = full.totalNodes(), needed = full.totalNodes();
         if (search == PreplanOptions::Search::kBounded) {
-          in_reach = 0;
-          for (const auto& n : full.nodes)
-            if (n.layer > 0 &&
-                (e(n.position) - e(in.chaser)).norm() <= n.layer * o.d_max + kGeomTol)
-              ++in_reach;
+          in_reach = needed = 0;
+          for (const auto& n : full.nodes) {
+            if (n.layer == 0 ||
+                (e(n.position) - e(in.chaser)).norm() > n.layer * o.d_max + kGeomTol)
+              continue;
+            ++in_reach;
+            const double d = (e(n.position) - e(in.targets[n.layer - 1])).norm();
+            if (o.w_d * (d - o.d_des) * (d - o.d_des) <= pruned.incumbent_cost * (1 + kCostTol))
+              ++needed;
+          }
           EXPECT_LT(in_reach, full.totalNodes());
         }
-        EXPECT_LE(in_reach, pruned.totalNodes() + skipped);
+        EXPECT_LE(needed, pruned.totalNodes() + skipped);
         EXPECT_GE(in_reach, pruned.totalNodes() - unchecked);
       }
     }
@@ -220,7 +227,7 @@ constexpr HardCase kHardCases[] = {{11, 10, 4.5}, {12, 10, 4.5}, {13, 30, 0.8}, 
 TEST(Preplanner, FeasibilityPassKeepsEveryStatusAndOptimum) {
   std::vector<V3> path;
   for (int k = 0; k <= 4; ++k) path.push_back(V3(4.0 + 0.9 * k, 5.0 + 0.4 * k, 1.0));
-  std::size_t proofs = 0, paths = 0, relaxed = 0, compared = 0;
+  std::size_t proofs = 0, paths = 0, coarse_paths = 0, backtracks = 0, relaxed = 0, compared = 0;
   for (const HardCase& hc : kHardCases) {
     const V3 chaser(3.0, 3.0, hc.chaser_z);
     const World w = denseWorld(hc.seed, chaser, path);
@@ -241,6 +248,8 @@ TEST(Preplanner, FeasibilityPassKeepsEveryStatusAndOptimum) {
     ASSERT_EQ(bounded.status, exhaustive.status) << what;
     proofs += bounded.timings.feasibility_proofs;
     paths += bounded.timings.feasibility_paths;
+    coarse_paths += bounded.timings.feasibility_coarse_paths;
+    backtracks += bounded.timings.dive_backtracks;
     relaxed += bounded.status != PreplanStatus::kOptimal;
     EXPECT_FALSE(bounded.budget_limited) << what;
     if (!exhaustive.usable()) continue;
@@ -250,11 +259,15 @@ TEST(Preplanner, FeasibilityPassKeepsEveryStatusAndOptimum) {
     EXPECT_GE(bounded.incumbent_cost, bounded.cost * (1 - kCostTol)) << what;
   }
   // The cases exercise what they are for: levels proven without a path, levels whose only
-  // incumbent came from the feasibility pass, relaxed optima.
+  // incumbent came from the feasibility pass, relaxed optima...
   EXPECT_GE(proofs, 3u);
   EXPECT_GE(paths, 1u);
   EXPECT_GE(relaxed, 3u);
   EXPECT_GE(compared, 4u);
+  // ... and the dive's backtracking after a dead end, and the feasibility pass on the coarse
+  // lattice giving the incumbent (d_max spans 10 steps of 0.2 m).
+  EXPECT_GE(backtracks, 1u);
+  EXPECT_GE(coarse_paths, 1u);
 }
 
 TEST(Preplanner, PreviousPlanIncumbentKeepsTheOptimum) {

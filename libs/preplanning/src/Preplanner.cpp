@@ -35,6 +35,8 @@ constexpr double kSearchShare = 0.85;
 constexpr double kLevelShare = 0.5;
 /// The greedy dive evaluates at most this many exact edges per layer once it has one.
 constexpr int kDiveEvaluations = 24;
+/// The dive scans at most this many layers in all (the first pass and its backtracking).
+constexpr int kDiveExpansions = 8;
 /// The coarse pass (every second lattice point) runs when d_max spans at least this many steps.
 constexpr int kCoarseMinRadius = 6;
 /// Relative margin of the proven-bound tests (keeps the incumbent's own path when bounds tie).
@@ -238,6 +240,22 @@ struct DiveStep {
   PreplanEdge edge;
 };
 
+/// A lattice point ranked by the dive: its proven bound without the framing term (>= 0),
+/// before the phi test.
+struct DiveRank {
+  double key;
+  int cell[3];
+  double d;
+};
+
+/// An evaluated step of the dive with its cost so far + toGo, and its edge's clearance
+/// (1 kept, -1 not kept, 0 not checked yet).
+struct DiveOption {
+  DiveStep step;
+  double total = 0;
+  int clearance = 0;
+};
+
 struct KeptEdge {
   mrpt::graphs::TNodeID from, to;
   PreplanEdge e;
@@ -312,6 +330,25 @@ class Planner {
       prepareStencils();
       incumbentDives();
       if (!std::isfinite(upper_) && budget_) budget_->armLevel();
+      if (!std::isfinite(upper_) && !exhausted() && N_ >= 2 &&
+          stencil_radius_ >= kCoarseMinRadius) {
+        // No dive path: the feasibility pass on the coarse lattice first (8x fewer candidates).
+        // A path it finds is a path of the fine lattice, the incumbent; finding none proves
+        // nothing, and the fine pass below decides.
+        const auto tf = Clock::now();
+        stride_ = 2;
+        std::string coarse_why;
+        if (feasibilityPass(coarse_why) && std::isfinite(upper_)) {
+          ++res.timings.feasibility_paths;
+          ++res.timings.feasibility_coarse_paths;
+          if (budget_) budget_->startLevel(1.0);
+        }
+        stride_ = 1;
+        layers_.assign(N_ + 1, LayerNodes{});
+        stats_.assign(N_, PreplanLayerStats{});
+        kept_.clear();
+        res.timings.feasibility_ms += msSince(tf);
+      }
       if (!std::isfinite(upper_) && !exhausted()) {
         // No dive path: decide the level's feasibility without costs first.
         const auto tf = Clock::now();
@@ -454,6 +491,7 @@ class Planner {
   std::size_t exactClearanceChecks() const { return clear_stats_.by_exact; }
   std::size_t previousDives() const { return follow_dives_; }
   std::size_t previousIncumbents() const { return follow_wins_; }
+  std::size_t diveBacktracks() const { return backtracks_; }
 
  private:
   // ---------------------------------------------------------------- lattice and psi
@@ -621,18 +659,31 @@ class Planner {
       ihi = std::min(ihi, static_cast<int>(std::floor((c.x() + half) / h + 1e-9)) - lat_.lo[0]);
       return true;
     };
+    // search = bounded: the line-of-sight elevation asin(dz / d) of a row at height dz above
+    // the aim point is in [elev_lo, elev_hi] only for dz / sin(elev_hi) <= d <= dz / sin(elev_lo)
+    // (both sines > 0), so the row is cut to that shell too (a relative margin leaves the
+    // boundary points to candidateAt); the points cut are left untested.
+    const double s_lo = std::sin(elev_lo_), s_hi = std::sin(elev_hi_);
+    const bool elevation_cut = reach_cut && s_lo > 0 && s_hi > 0;
     for (int kk = rlo[2]; kk <= rhi[2]; ++kk)
       for (int jj = rlo[1]; jj <= rhi[1]; ++jj) {
         // x range of the row inside the ball of radius du (an empty row is skipped).
         const double y = h * (lat_.lo[1] + jj), z = h * (lat_.lo[2] + kk);
         const double dy = y - t.y(), dz = z - t.z();
         int ilo = rlo[0], ihi = rhi[0];
-        if (!rowInBall(t, du2, y, z, ilo, ihi)) continue;
+        double outer2 = du2, inner_r2 = dl > lv_.d_l ? inner2 : 0.0;
+        if (elevation_cut) {
+          if (!(dz > 0)) continue;  // no point of the row is above the aim point
+          outer2 = std::min(outer2, sq(dz / s_lo) * (1 + 1e-9));
+          inner_r2 = std::max(inner_r2, sq(dz / s_hi) * (1 - 1e-9));
+        }
+        if (!rowInBall(t, outer2, y, z, ilo, ihi)) continue;
         if (reach_cut && !rowInBall(v0_, reach2, y, z, ilo, ihi)) continue;
-        // Points strictly inside the inner ball (radius dl) are skipped as a block.
-        const double inner = inner2 - dy * dy - dz * dz;
+        // Points strictly inside the inner ball (radius dl, or the elevation's) are skipped as
+        // a block.
+        const double inner = inner_r2 - dy * dy - dz * dz;
         int skip_lo = ihi + 1, skip_hi = ihi;
-        if (inner > 0 && dl > lv_.d_l) {
+        if (inner > 0) {
           const double w = std::sqrt(inner);
           skip_lo = std::max(ilo, static_cast<int>(std::floor((t.x() - w) / h)) + 1 - lat_.lo[0]);
           skip_hi = std::min(ihi, static_cast<int>(std::ceil((t.x() + w) / h)) - 1 - lat_.lo[0]);
@@ -1030,100 +1081,145 @@ class Planner {
   /// is the incumbent upper_ (infinity when it gets stuck or the budget runs out).
   /// With `follow`, a layer whose time the previous plan covers (PreplanInput::previous) takes
   /// only the 8 lattice points around the previous plan's position there: the previous plan
-  /// shifted in time, costed exactly under the current input. Returns the path's cost (inf and
-  /// an empty path when stuck or the budget ran out).
+  /// shifted in time, costed exactly under the current input. A layer without any feasible
+  /// step sends the dive back to the latest layer with another evaluated step (the next in
+  /// cost so far + toGo, its clearance checked when taken), at most kDiveExpansions layer
+  /// scans in all. Returns the path's cost (inf and an empty path when stuck or the budget ran
+  /// out).
   double dive(bool follow, std::vector<DiveStep>& out) {
     out.clear();
-    struct Option {
-      double key;  // proven bound without the framing term (>= 0), before the phi test
-      int cell[3];
-      double d;
-    };
-    std::vector<Option> options;
+    std::vector<std::vector<DiveOption>> alts(N_ + 1);  // per layer, ascending total
+    std::vector<std::size_t> pick(N_ + 1, 0);
     std::vector<DiveStep> path;
-    Eigen::Vector3d x = v0_;
-    double phi_x = phiAt(*col_, v0_);
-    const DiveStep* at = nullptr;  // the lattice point of the last step (none at v_0)
-    double g = 0.0;
-    const double d2max = o_.d_max * o_.d_max * (1 + 1e-12);
-    const auto by_key = [](const Option& a, const Option& b) { return a.key < b.key; };
-    for (int k = 1; k <= N_; ++k) {
-      options.clear();
-      const Eigen::Vector3d& t = targets_[k];
-      const Eigen::Vector3d* prev = previousAt(k);
-      const double dl2 = lv_.d_l * lv_.d_l, du2 = lv_.d_u * lv_.d_u;
-      int lo[3], hi[3];
-      latticeRange(x, o_.d_max, lo, hi);
-      if (follow && k - 1 < static_cast<int>(follow_.size()) && follow_[k - 1]) {
-        for (int a = 0; a < 3; ++a) {
-          const int c = static_cast<int>(std::floor((*follow_[k - 1])[a] / lat_.h)) - lat_.lo[a];
-          lo[a] = std::max(lo[a], c), hi[a] = std::min(hi[a], c + 1);
+    std::vector<double> cost(N_ + 1, 0.0);  // cost so far at each layer of the path
+    const double phi0 = phiAt(*col_, v0_);
+    int expansions = 0;
+    for (int k = 1; k <= N_;) {
+      const DiveStep* at = path.empty() ? nullptr : &path.back();
+      const Eigen::Vector3d x = at ? at->pos : v0_;
+      if (!diveLayer(follow, k, x, at, cost[k - 1], alts[k])) return kInf;
+      ++expansions;
+      pick[k] = 0;
+      // The first alternative whose edge keeps the clearance (the best one is checked).
+      auto take = [&](int m) {
+        const DiveStep* from = m >= 2 ? &path[m - 2] : nullptr;
+        for (; pick[m] < alts[m].size(); ++pick[m]) {
+          DiveOption& a = alts[m][pick[m]];
+          if (a.clearance == 0)
+            a.clearance =
+                clear(from ? from->pos : v0_, a.step.pos, from ? from->phi : phi0, a.step.phi) ? 1
+                                                                                               : -1;
+          if (a.clearance > 0) return true;
         }
+        return false;
+      };
+      while (!take(k)) {
+        // Stuck at layer k: back to the latest layer with an untried alternative.
+        if (k == 1 || expansions >= kDiveExpansions) return kInf;
+        --k;
+        path.pop_back();
+        ++pick[k];
+        ++backtracks_;
       }
-      for (int kk = lo[2]; kk <= hi[2]; ++kk)
-        for (int jj = lo[1]; jj <= hi[1]; ++jj) {
-          if (budget_ && budget_->exhausted()) return kInf;
-          for (int ii = lo[0]; ii <= hi[0]; ++ii) {
-            const Eigen::Vector3d p = lat_.point(ii, jj, kk);
-            const double len2 = (p - x).squaredNorm();
-            const double d2 = (p - t).squaredNorm();
-            if (len2 > d2max || d2 < dl2 || d2 > du2) continue;
-            if (budget_) budget_->spend();
-            const double d = std::sqrt(d2);
-            const double lb = costLowerBound(k, std::sqrt(len2));
-            if (!std::isfinite(lb)) continue;
-            double node = o_.w_d * sq(d - o_.d_des);
-            if (prev) node += w_c_ * (p - *prev).squaredNorm();
-            options.push_back({g + lb + node + toGo(k, p), {ii, jj, kk}, d});
-          }
-        }
-      // Best bounds first, sorted in growing chunks: the first few usually decide.
-      std::size_t sorted = 0;
-      double best = kInf;
-      DiveStep chosen;
-      int evaluated = 0;
-      for (std::size_t q = 0; q < options.size(); ++q) {
-        if (q >= sorted) {
-          const std::size_t n = std::min(options.size(), std::max<std::size_t>(64, 2 * sorted));
-          std::nth_element(options.begin() + sorted, options.begin() + (n - 1), options.end(),
-                           by_key);
-          std::sort(options.begin() + sorted, options.begin() + n, by_key);
-          sorted = n;
-        }
-        const Option& opt = options[q];
-        if (opt.key >= best || (std::isfinite(best) && evaluated >= kDiveEvaluations)) break;
-        if (budget_ && budget_->exhausted()) return kInf;
-        DiveStep step;
-        step.pos = lat_.point(opt.cell[0], opt.cell[1], opt.cell[2]);
-        step.cell = {opt.cell[0], opt.cell[1], opt.cell[2]};
-        step.idx = lat_.index(opt.cell[0], opt.cell[1], opt.cell[2]);
-        CandidateTerms c;
-        if (candidateAt(k, step.pos, opt.d, c) != CandidateReject::kNone) continue;
-        step.phi = c.phi;
-        step.psi = rawPsi(k, step.idx, opt.cell[0], opt.cell[1], opt.cell[2]);
-        if (!(step.psi > lv_.threshold)) continue;
-        ++evaluated;
-        if (budget_) budget_->spend();
-        if (!edgeFramed(k, x, step.pos)) continue;
-        PreplanEdge& e = step.edge;
-        if (!segmentTerms(k, x, at ? &at->cell : nullptr, at ? at->idx : 0, step.pos, step.cell, e))
-          continue;
-        headTerms(k, x, step.pos, c, at ? at->psi : psi0_, step.psi, e);
-        const double total = g + e.cost + toGo(k, step.pos);
-        if (!(total < best)) continue;
-        if (!clear(x, step.pos, phi_x, step.phi)) continue;
-        best = total;
-        chosen = step;
-      }
-      if (!std::isfinite(best)) return kInf;  // stuck: no incumbent
-      path.push_back(chosen);
-      at = &path.back();
-      g += at->edge.cost;
-      x = at->pos;
-      phi_x = at->phi;
+      path.push_back(alts[k][pick[k]].step);
+      cost[k] = cost[k - 1] + path.back().edge.cost;
+      ++k;
     }
     out = std::move(path);
-    return g;
+    return cost[N_];
+  }
+
+  /// One layer of the dive from x (the step `at` of layer k-1, none at v_0) with cost so far
+  /// g: the evaluated steps of layer k with a finite cost, ascending in g + cost + toGo; the
+  /// first is the best and its clearance is checked, the others' only when taken. False when
+  /// the budget ran out.
+  bool diveLayer(bool follow, int k, const Eigen::Vector3d& x, const DiveStep* at, double g,
+                 std::vector<DiveOption>& alts) {
+    alts.clear();
+    using Option = DiveRank;
+    std::vector<Option>& options = dive_options_;
+    options.clear();
+    const double phi_x = at ? at->phi : phiAt(*col_, v0_);
+    const double d2max = o_.d_max * o_.d_max * (1 + 1e-12);
+    const auto by_key = [](const Option& a, const Option& b) { return a.key < b.key; };
+    const Eigen::Vector3d& t = targets_[k];
+    const Eigen::Vector3d* prev = previousAt(k);
+    const double dl2 = lv_.d_l * lv_.d_l, du2 = lv_.d_u * lv_.d_u;
+    const double s_lo = std::sin(elev_lo_), s_hi = std::sin(elev_hi_);
+    int lo[3], hi[3];
+    latticeRange(x, o_.d_max, lo, hi);
+    if (follow && k - 1 < static_cast<int>(follow_.size()) && follow_[k - 1]) {
+      for (int a = 0; a < 3; ++a) {
+        const int c = static_cast<int>(std::floor((*follow_[k - 1])[a] / lat_.h)) - lat_.lo[a];
+        lo[a] = std::max(lo[a], c), hi[a] = std::min(hi[a], c + 1);
+      }
+    }
+    for (int kk = lo[2]; kk <= hi[2]; ++kk)
+      for (int jj = lo[1]; jj <= hi[1]; ++jj) {
+        if (budget_ && budget_->exhausted()) return false;
+        for (int ii = lo[0]; ii <= hi[0]; ++ii) {
+          const Eigen::Vector3d p = lat_.point(ii, jj, kk);
+          const double len2 = (p - x).squaredNorm();
+          const double d2 = (p - t).squaredNorm();
+          if (len2 > d2max || d2 < dl2 || d2 > du2) continue;
+          const double d = std::sqrt(d2);
+          // Outside the elevation window or the altitude bounds: candidateAt would reject it
+          // (not ranked, not spent).
+          const double se = (p.z() - t.z()) / d;
+          if (se < s_lo || se > s_hi || p.z() < o_.min_altitude || p.z() > o_.max_altitude)
+            continue;
+          if (budget_) budget_->spend();
+          const double lb = costLowerBound(k, std::sqrt(len2));
+          if (!std::isfinite(lb)) continue;
+          double node = o_.w_d * sq(d - o_.d_des);
+          if (prev) node += w_c_ * (p - *prev).squaredNorm();
+          options.push_back({g + lb + node + toGo(k, p), {ii, jj, kk}, d});
+        }
+      }
+    // Best bounds first, sorted in growing chunks: the first few usually decide.
+    std::size_t sorted = 0;
+    double best = kInf;
+    int evaluated = 0;
+    for (std::size_t q = 0; q < options.size(); ++q) {
+      if (q >= sorted) {
+        const std::size_t n = std::min(options.size(), std::max<std::size_t>(64, 2 * sorted));
+        std::nth_element(options.begin() + sorted, options.begin() + (n - 1), options.end(),
+                         by_key);
+        std::sort(options.begin() + sorted, options.begin() + n, by_key);
+        sorted = n;
+      }
+      const Option& opt = options[q];
+      if (opt.key >= best || (std::isfinite(best) && evaluated >= kDiveEvaluations)) break;
+      if (budget_ && budget_->exhausted()) return false;
+      DiveStep step;
+      step.pos = lat_.point(opt.cell[0], opt.cell[1], opt.cell[2]);
+      step.cell = {opt.cell[0], opt.cell[1], opt.cell[2]};
+      step.idx = lat_.index(opt.cell[0], opt.cell[1], opt.cell[2]);
+      CandidateTerms c;
+      if (candidateAt(k, step.pos, opt.d, c) != CandidateReject::kNone) continue;
+      step.phi = c.phi;
+      step.psi = rawPsi(k, step.idx, opt.cell[0], opt.cell[1], opt.cell[2]);
+      if (!(step.psi > lv_.threshold)) continue;
+      ++evaluated;
+      if (budget_) budget_->spend();
+      if (!edgeFramed(k, x, step.pos)) continue;
+      PreplanEdge& e = step.edge;
+      if (!segmentTerms(k, x, at ? &at->cell : nullptr, at ? at->idx : 0, step.pos, step.cell, e))
+        continue;
+      headTerms(k, x, step.pos, c, at ? at->psi : psi0_, step.psi, e);
+      const double total = g + e.cost + toGo(k, step.pos);
+      if (!(total < best)) {
+        alts.push_back({step, total, 0});  // a fallback; its clearance is checked if taken
+        continue;
+      }
+      if (!clear(x, step.pos, phi_x, step.phi)) continue;
+      best = total;
+      alts.push_back({step, total, 1});
+    }
+    // Ascending total: the best (checked) first; stable, so the order is reproducible.
+    std::stable_sort(alts.begin(), alts.end(),
+                     [](const DiveOption& a, const DiveOption& b) { return a.total < b.total; });
+    return true;
   }
 
   /// The incumbent: the cheaper of the greedy dive and (with a previous plan) the previous
@@ -1431,7 +1527,8 @@ class Planner {
   /// True when `lower` (a lower bound of a full path's cost) proves the path no better than
   /// the stage-A path; the margin keeps that path itself (equal bounds, rounding) alive.
   bool beyondUpper(double lower) const {
-    return lower > upper_ + kBoundMargin * std::max(1.0, std::abs(upper_));
+    const double u = std::min(upper_, last_upper_);
+    return lower > u + kBoundMargin * std::max(1.0, std::abs(u));
   }
 
   /// Connects layer k to layer k-1 (whose best costs are final). False when the budget ran
@@ -1468,8 +1565,25 @@ class Planner {
     };
     std::vector<Cand> cands;
     cands.reserve(offset_count);
+    // Last layer of the costed search: a node's best cost is a complete path's, so the least
+    // one found so far bounds the optimum like the incumbent (last_upper_), and the nodes are
+    // taken in ascending lower bound so that it falls early. Every node that could beat it is
+    // still solved exactly; the others' best costs are upper bounds, as for pruned pairs.
+    const bool last_cut = bounded && bounded_ && !feasibility_ && k == N_;
+    struct ResetCut {
+      double& cut;
+      ~ResetCut() { cut = kInf; }
+    } reset_cut{last_upper_};
+    std::vector<std::pair<double, int>> order;
+    if (last_cut) {
+      order.reserve(L.size());
+      for (std::size_t jj = 0; jj < L.size(); ++jj)
+        order.emplace_back(nearbyMin(L.cell[jj]) + L.node[jj], static_cast<int>(jj));
+      std::stable_sort(order.begin(), order.end(),
+                       [](const auto& a, const auto& b) { return a.first < b.first; });
+    }
     for (std::size_t jj = 0; jj < L.size(); ++jj) {
-      const int j = static_cast<int>(jj);
+      const int j = last_cut ? order[jj].second : static_cast<int>(jj);
       const auto& cj = L.cell[j];
       cands.clear();
       L.best[j] = kInf;
@@ -1581,7 +1695,7 @@ class Planner {
         std::sort(cands.begin(), cands.end(),
                   [](const Cand& a, const Cand& b) { return a.lb < b.lb; });
         for (std::size_t q = 0; q < cands.size(); ++q) {
-          if (cands[q].lb >= best) {
+          if (cands[q].lb >= best || (bounded && beyondUpper(cands[q].lb + Hj))) {
             st.pruned_by_bound += cands.size() - q;
             break;
           }
@@ -1606,6 +1720,7 @@ class Planner {
       L.best[j] = best;
       L.pred[j] = pred;
       if (std::isfinite(best)) ++st.reachable_nodes;
+      if (last_cut) last_upper_ = std::min(last_upper_, best);
     }
     return true;
   }
@@ -1652,14 +1767,16 @@ class Planner {
 
   const PreplanInput& in_;
   const PreplanOptions& o_;
-  Budget* budget_ = nullptr;      // search = bounded with a budget; nullptr: none
-  bool bounded_ = false;          // search = bounded
-  std::vector<double> edge_min_;  // edgeBoundMin per layer
-  std::vector<DiveStep> dive_;    // the incumbent's path (search = bounded)
-  int stride_ = 1;                // 2: candidates on the coarse lattice only (coarsePass)
-  bool feasibility_ = false;      // connectLayer stops at a node's first feasible edge
+  Budget* budget_ = nullptr;            // search = bounded with a budget; nullptr: none
+  bool bounded_ = false;                // search = bounded
+  std::vector<double> edge_min_;        // edgeBoundMin per layer
+  std::vector<DiveStep> dive_;          // the incumbent's path (search = bounded)
+  std::vector<DiveRank> dive_options_;  // diveLayer's ranked lattice points (kept allocated)
+  int stride_ = 1;                      // 2: candidates on the coarse lattice only (coarsePass)
+  bool feasibility_ = false;            // connectLayer stops at a node's first feasible edge
   std::vector<std::optional<Eigen::Vector3d>> follow_;  // the previous plan at t_1..t_N
   std::size_t follow_dives_ = 0, follow_wins_ = 0;
+  std::size_t backtracks_ = 0;  // dive: alternatives tried after a layer without a step
   const Esdf* col_ = nullptr;
   const Esdf* vis_ = nullptr;
   Eigen::Vector3d v0_;
@@ -1689,6 +1806,7 @@ class Planner {
   int offset_radius_ = -1;
   std::vector<int> reach_pad_;
   double upper_ = kInf, band_ = kInf;
+  double last_upper_ = kInf;  // connectLayer, last layer: the least best cost found so far
   std::vector<double> cost_to_go_, coarse_min_;
   std::vector<std::size_t> block_start_;  // tails of each block: block_tails_[start[b], start[b+1])
   std::vector<int> block_tails_;
@@ -1907,6 +2025,7 @@ PreplanResult preplan(const PreplanInput& input, const PreplanOptions& options) 
   res.timings.exact_clearance_checks = planner.exactClearanceChecks();
   res.timings.previous_dives = planner.previousDives();
   res.timings.previous_incumbents = planner.previousIncumbents();
+  res.timings.dive_backtracks = planner.diveBacktracks();
   res.timings.work = budget.work();
   if (!ok) {
     hold(PreplanStatus::kHoldNoPath, reasons);

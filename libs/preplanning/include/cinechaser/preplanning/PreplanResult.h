@@ -100,8 +100,10 @@ struct PreplanTimings {
   double dive_ms = 0;                      ///< search = bounded: the greedy dive (incumbent)
   /// search = bounded: the feasibility passes of levels whose dive found no path (in dive_ms)
   double feasibility_ms = 0;
-  std::size_t feasibility_proofs = 0;   ///< levels proven without a path by a feasibility pass
-  std::size_t feasibility_paths = 0;    ///< levels whose incumbent came from a feasibility pass
+  std::size_t feasibility_proofs = 0;  ///< levels proven without a path by a feasibility pass
+  std::size_t feasibility_paths = 0;   ///< levels whose incumbent came from a feasibility pass
+  std::size_t feasibility_coarse_paths = 0;  ///< ... of them: from the pass on the coarse lattice
+  std::size_t dive_backtracks = 0;      ///< dive steps taken after a layer without a feasible step
   std::size_t previous_dives = 0;       ///< dives along the previous plan (one per level)
   std::size_t previous_incumbents = 0;  ///< ... whose path was cheaper than the greedy dive's
   std::size_t work = 0;  ///< work units spent (visibility() calls + edges evaluated + lattice
