@@ -439,6 +439,39 @@ TEST(ChaseFraming, ConsecutiveReplansOnAnUnchangedSceneGiveNearlyTheSamePath) {
   EXPECT_LE(2 * footage, paper);
 }
 
+// Target moving at 0.5 m/s at 20 deg to the lattice's x axis through the open part of the world.
+mrpt::math::TPoint3D diagonalTarget(double t) {
+  const double a = -20 * M_PI / 180;
+  return {0.5 * t * std::cos(a), 0.5 * t * std::sin(a), 0.3};
+}
+
+TEST(ChaseFraming, ChaserFollowingATargetInTheOpenFliesNoFartherThanIt) {
+  // On an open, unchanged scene the flight after the first seconds is barely longer than the
+  // target's path. With eq. (6)'s psi integrals a longer edge pays less visibility cost, so the
+  // cheapest step is cbrt(w_v / (2 psi)) per layer (0.8 m for psi = 1 m, the target makes 0.5 m):
+  // the plans zigzag from node to node to make up the length (1.2x the target's path).
+  auto flightRatio = [](PreplanOptions::VisibilityTerm term) {
+    ChaseOptions o = testOptions();
+    o.preplanner.visibility_term = term;
+    o.preplanner.visibility_length = 0.5;
+    ChasePipeline p(world().esdf, world().esdf, {diagonalTarget(30.0)}, o);
+    constexpr double kFrom = 4.0, kTo = 16.0;  // [s]
+    double flight = 0;
+    std::optional<Eigen::Vector3d> last;
+    runFramed(p, kTo, diagonalTarget, [&](Timestamp now, const StepReport&) {
+      if (secondsBetween(t0(), now) < kFrom) return;
+      const Eigen::Vector3d x = p.reference(now).position;
+      if (last) flight += (x - *last).norm();
+      last = x;
+    });
+    return flight / (toEigen(diagonalTarget(kTo)) - toEigen(diagonalTarget(kFrom))).norm();
+  };
+  const double integral = flightRatio(PreplanOptions::VisibilityTerm::kIntegral);
+  const double mean = flightRatio(PreplanOptions::VisibilityTerm::kMean);
+  EXPECT_GT(integral, 1.1) << "the zigzag of the psi integrals should show here";
+  EXPECT_LE(mean, 1.05) << "the integrals fly " << integral << "x the target's path";
+}
+
 TEST(ChasePipeline, ForcedStageFailureFallsBackAndStaysClear) {
   ChaseOptions o = testOptions();
   o.pipeline.time_budget = 1e-9;  // every replan is "too slow"

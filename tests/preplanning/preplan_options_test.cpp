@@ -37,6 +37,8 @@ TEST(PreplanOptions, BudgetIsAutoOrSecondsAndSearchAChoice) {
   a.work_budget = 5000;
   a.search = PreplanOptions::Search::kExhaustive;
   a.motion = PreplanOptions::MotionTerm::kLateral;
+  a.visibility_term = PreplanOptions::VisibilityTerm::kMean;
+  a.visibility_length = 0.45;
   mrpt::config::CConfigFileMemory saved;
   a.saveToConfigFile(saved, "preplanner");
   std::string text;
@@ -49,6 +51,8 @@ TEST(PreplanOptions, BudgetIsAutoOrSecondsAndSearchAChoice) {
   EXPECT_EQ(b.work_budget, 5000);
   EXPECT_EQ(b.search, PreplanOptions::Search::kExhaustive);
   EXPECT_EQ(b.motion, PreplanOptions::MotionTerm::kLateral);
+  EXPECT_EQ(b.visibility_term, PreplanOptions::VisibilityTerm::kMean);
+  EXPECT_DOUBLE_EQ(b.visibility_length, 0.45);
   mrpt::config::CConfigFileMemory ini("[preplanner]\ntime_budget = auto\n");
   PreplanOptions c;
   loadOptionsStrict(c, ini, "preplanner");
@@ -113,6 +117,10 @@ TEST(PreplanOptions, ValidatorNamesTheBrokenRule) {
   expectRejected("[preplanner]\nw_vv = 3\n", "w_vv");  // unknown key
   expectRejected("[preplanner]\nmotion = sideways\n",
                  "motion = sideways: must be one of relative | lateral");
+  expectRejected("[preplanner]\nvisibility_term = sum\n",
+                 "visibility_term = sum: must be one of mean | integral");
+  expectRejected("[preplanner]\nvisibility_length = 0\n",
+                 "visibility_length = 0: must be finite and > 0");
   expectRejected("[preplanner]\nsearch = astar\n",
                  "search = astar: must be one of bounded | exhaustive");
   expectRejected("[preplanner]\ntime_budget = soon\n",

@@ -399,7 +399,9 @@ struct Reference {
         tracking += o.w_recovery * (dep - want) * (dep - want);
       }
     }
-    if (o.cost != PreplanOptions::CostVariant::kReferenceCode) {
+    const bool reference = o.cost == PreplanOptions::CostVariant::kReferenceCode;
+    if (!reference && !(o.cost == PreplanOptions::CostVariant::kFootage &&
+                        o.visibility_term == PreplanOptions::VisibilityTerm::kMean)) {
       if (!(I1 > 0 && I2 > 0)) return INFINITY;
       return len * len + o.w_v / std::sqrt(I1 * I2) + tracking;
     }
@@ -407,7 +409,8 @@ struct Reference {
     const double m1 = len > 0 ? I1 / len : fields[k - 1].interpolate(tp(a));
     const double m2 = len > 0 ? I2 / len : fields[k].interpolate(tp(a));
     if (!(m1 > 0 && m2 > 0)) return INFINITY;
-    return len + o.w_v / std::sqrt(m1 * m2) + tracking;
+    if (reference) return len + o.w_v / std::sqrt(m1 * m2) + tracking;
+    return len * len + o.w_v / (o.visibility_length * std::sqrt(m1 * m2)) + tracking;
   }
   /// Footage framing rule: at s = i/8 (i = 1..7) of the edge, chaser and aim point moving
   /// linearly, the aim point is at least d_l away and its depression inside the camera window.
@@ -453,10 +456,10 @@ bool lessV(const V3& a, const V3& b) {
   return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
 }
 
-/// Cost variant, for footage whether the chaser is recovering the framing, the motion term and
-/// its gate [m].
-using BruteForceCase =
-    std::tuple<PreplanOptions::CostVariant, bool, PreplanOptions::MotionTerm, double>;
+/// Cost variant, for footage whether the chaser is recovering the framing, the motion term, its
+/// gate [m] and the visibility term.
+using BruteForceCase = std::tuple<PreplanOptions::CostVariant, bool, PreplanOptions::MotionTerm,
+                                  double, PreplanOptions::VisibilityTerm>;
 class BruteForce : public ::testing::TestWithParam<BruteForceCase> {};
 
 TEST_P(BruteForce, OptimumEqualsEnumerationOfAllPaths) {
@@ -468,6 +471,8 @@ TEST_P(BruteForce, OptimumEqualsEnumerationOfAllPaths) {
   o.cost = std::get<0>(GetParam());
   o.motion = std::get<2>(GetParam());
   o.motion_gate = std::get<3>(GetParam());
+  o.visibility_term = std::get<4>(GetParam());
+  o.visibility_length = 0.7;  // footage, mean: c_v scaled by 1 / 0.7
   CameraOptions camera;
   camera.pitch_down = 25.0 * M_PI / 180;  // window 0..50 deg with the 5 deg margin
   if (o.cost == PreplanOptions::CostVariant::kFootage) {
@@ -566,20 +571,26 @@ TEST_P(BruteForce, OptimumEqualsEnumerationOfAllPaths) {
   }
 }
 
+constexpr auto kIntegral = PreplanOptions::VisibilityTerm::kIntegral;
+constexpr auto kMean = PreplanOptions::VisibilityTerm::kMean;
 INSTANTIATE_TEST_SUITE_P(
     Variants, BruteForce,
     ::testing::Values(BruteForceCase{PreplanOptions::CostVariant::kPaper, false,
-                                     PreplanOptions::MotionTerm::kRelative, 0.0},
+                                     PreplanOptions::MotionTerm::kRelative, 0.0, kIntegral},
                       BruteForceCase{PreplanOptions::CostVariant::kReferenceCode, false,
-                                     PreplanOptions::MotionTerm::kRelative, 0.0},
+                                     PreplanOptions::MotionTerm::kRelative, 0.0, kIntegral},
                       BruteForceCase{PreplanOptions::CostVariant::kFootage, false,
-                                     PreplanOptions::MotionTerm::kRelative, 0.0},
+                                     PreplanOptions::MotionTerm::kRelative, 0.0, kIntegral},
                       BruteForceCase{PreplanOptions::CostVariant::kFootage, true,
-                                     PreplanOptions::MotionTerm::kRelative, 0.0},
+                                     PreplanOptions::MotionTerm::kRelative, 0.0, kIntegral},
                       BruteForceCase{PreplanOptions::CostVariant::kFootage, false,
-                                     PreplanOptions::MotionTerm::kLateral, 0.0},
+                                     PreplanOptions::MotionTerm::kLateral, 0.0, kIntegral},
                       BruteForceCase{PreplanOptions::CostVariant::kFootage, false,
-                                     PreplanOptions::MotionTerm::kLateral, 0.3}));
+                                     PreplanOptions::MotionTerm::kLateral, 0.3, kIntegral},
+                      BruteForceCase{PreplanOptions::CostVariant::kFootage, false,
+                                     PreplanOptions::MotionTerm::kRelative, 0.0, kMean},
+                      BruteForceCase{PreplanOptions::CostVariant::kFootage, true,
+                                     PreplanOptions::MotionTerm::kLateral, 0.3, kMean}));
 
 TEST(Preplanner, ReferenceVariantChangesTheCostAsSpecified) {
   const World& w = streetWorld();

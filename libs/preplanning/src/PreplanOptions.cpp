@@ -12,6 +12,7 @@ using CostVariant = PreplanOptions::CostVariant;
 using PsiIntegration = PreplanOptions::PsiIntegration;
 using Search = PreplanOptions::Search;
 using MotionTerm = PreplanOptions::MotionTerm;
+using VisibilityTerm = PreplanOptions::VisibilityTerm;
 const ChoiceNames<CostVariant> kCostVariantNames = {{CostVariant::kPaper, "paper"},
                                                     {CostVariant::kReferenceCode, "reference_code"},
                                                     {CostVariant::kFootage, "footage"}};
@@ -19,6 +20,8 @@ const ChoiceNames<PsiIntegration> kPsiIntegrationNames = {{PsiIntegration::kFiel
                                                           {PsiIntegration::kExact, "exact"}};
 const ChoiceNames<MotionTerm> kMotionTermNames = {{MotionTerm::kRelative, "relative"},
                                                   {MotionTerm::kLateral, "lateral"}};
+const ChoiceNames<VisibilityTerm> kVisibilityTermNames = {{VisibilityTerm::kMean, "mean"},
+                                                          {VisibilityTerm::kIntegral, "integral"}};
 const ChoiceNames<Search> kSearchNames = {{Search::kBounded, "bounded"},
                                           {Search::kExhaustive, "exhaustive"}};
 constexpr const char* kAutoWord = "auto";
@@ -46,6 +49,10 @@ const char* toString(PreplanOptions::MotionTerm motion) {
   return choiceName(motion, kMotionTermNames);
 }
 
+const char* toString(PreplanOptions::VisibilityTerm term) {
+  return choiceName(term, kVisibilityTermNames);
+}
+
 const char* toString(PreplanOptions::Search search) { return choiceName(search, kSearchNames); }
 
 void PreplanOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& cfg,
@@ -66,6 +73,8 @@ void PreplanOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& cfg
   MRPT_LOAD_CONFIG_VAR(min_altitude, double, cfg, section);
   MRPT_LOAD_CONFIG_VAR(max_altitude, double, cfg, section);
   loadChoice(cfg, section, "cost", cost, kCostVariantNames);
+  loadChoice(cfg, section, "visibility_term", visibility_term, kVisibilityTermNames);
+  MRPT_LOAD_CONFIG_VAR(visibility_length, double, cfg, section);
   MRPT_LOAD_CONFIG_VAR(w_c, double, cfg, section);
   MRPT_LOAD_CONFIG_VAR(w_recovery, double, cfg, section);
   MRPT_LOAD_CONFIG_VAR(w_m, double, cfg, section);
@@ -105,6 +114,10 @@ void PreplanOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
   MRPT_SAVE_CONFIG_VAR_COMMENT(min_altitude, "[m] lowest viewpoint z");
   MRPT_SAVE_CONFIG_VAR_COMMENT(max_altitude, "[m] highest viewpoint z");
   saveChoice(c, s, "cost", cost, kCostVariantNames, choiceList(kCostVariantNames));
+  saveChoice(c, s, "visibility_term", visibility_term, kVisibilityTermNames,
+             choiceList(kVisibilityTermNames));
+  MRPT_SAVE_CONFIG_VAR_COMMENT(visibility_length,
+                               "[m] footage, mean: c_v is the integral term of an edge this long");
   MRPT_SAVE_CONFIG_VAR_COMMENT(w_c, "[1/m^2] footage: consistency weight (previous plan)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(w_recovery, "[1/rad^2] footage: framing weight while recovering");
   MRPT_SAVE_CONFIG_VAR_COMMENT(w_m,
@@ -162,6 +175,7 @@ void PreplanOptions::validate(const std::string& section) const {
   nonNegative(w_recovery, "w_recovery");
   nonNegative(w_m, "w_m");
   nonNegative(motion_gate, "motion_gate");
+  positive(visibility_length, "visibility_length");
   const double half_pi = 0.5 * M_PI + 1e-12;
   requireOption(finite(elevation_min) && elevation_min >= -half_pi, s, "elevation_min",
                 mrpt::RAD2DEG(elevation_min), "must be >= -90 deg");

@@ -255,6 +255,11 @@ class Planner {
     for (const auto& t : in.targets) targets_.push_back(eig(t));
     N_ = static_cast<int>(in.targets.size());
     paper_ = o.cost != PreplanOptions::CostVariant::kReferenceCode;
+    mean_psi_ = !paper_ || (o.cost == PreplanOptions::CostVariant::kFootage &&
+                            o.visibility_term == PreplanOptions::VisibilityTerm::kMean);
+    // footage, mean: w_v / (visibility_length sqrt(mean psi products)), the paper's c_v of an
+    // edge of that fixed length.
+    w_v_ = mean_psi_ && paper_ ? o.w_v / o.visibility_length : o.w_v;
     const bool footage = o.cost == PreplanOptions::CostVariant::kFootage;
     elev_lo_ = o.elevation_min;
     elev_hi_ = o.elevation_max;
@@ -740,14 +745,14 @@ class Planner {
   /// Interval and visibility terms from the two psi integrals (or means) of an edge.
   bool combine(double len, double I1, double I2, PreplanEdge& e) const {
     e.interval = paper_ ? len * len : len;
-    if (o_.w_v == 0.0) {
+    if (w_v_ == 0.0) {
       e.visibility = 0.0;
       return true;
     }
     double a = I1, b = I2;
-    if (!paper_ && len > 0) a /= len, b /= len;
+    if (mean_psi_ && len > 0) a /= len, b /= len;
     if (!(a > 0.0) || !(b > 0.0)) return false;
-    e.visibility = o_.w_v / std::sqrt(a * b);
+    e.visibility = w_v_ / std::sqrt(a * b);
     return true;
   }
 
@@ -756,7 +761,7 @@ class Planner {
                       double& I1, double& I2) {
     const double len = (b - a).norm();
     I1 = I2 = 0.0;
-    if (!paper_ && len == 0.0) {
+    if (mean_psi_ && len == 0.0) {
       // The reference variant's mean at a point is the field value there.
       len0Means(m1, m2, a, I1, I2);
       return;
@@ -790,7 +795,7 @@ class Planner {
                       double& I1, double& I2) {
     const double len = (b - a).norm();
     I1 = I2 = 0.0;
-    if (!paper_ && len == 0.0) {
+    if (mean_psi_ && len == 0.0) {
       I1 = exactPsi(m1, a);
       I2 = exactPsi(m2, a);
       return;
@@ -860,7 +865,7 @@ class Planner {
       exactIntegrals(k - 1, k, a, b, I1, I2);
     } else if (!ca) {
       fieldIntegrals(k - 1, k, a, b, I1, I2);
-    } else if (!paper_ && len == 0.0) {
+    } else if (mean_psi_ && len == 0.0) {
       I1 = fieldPsi(k - 1, ia);
       I2 = fieldPsi(k, ia);
     } else {
@@ -970,25 +975,25 @@ class Planner {
   /// Lower bound of interval + w_v c_v over edges of length len between layers k-1 and k.
   double costLowerBound(int k, double len) const {
     const double interval = paper_ ? len * len : len;
-    if (o_.w_v == 0.0) return interval;
+    if (w_v_ == 0.0) return interval;
     const double P =
         std::max(psi_bound_[k - 1], lv_.psi_floor) * std::max(psi_bound_[k], lv_.psi_floor);
     if (!(P > 0.0)) return kInf;  // every psi <= 0: c_v infinite
     if (!std::isfinite(P)) return interval;
-    if (paper_) return len > 0 ? interval + o_.w_v / (len * std::sqrt(P)) : kInf;
-    return interval + o_.w_v / std::sqrt(P);
+    if (!mean_psi_) return len > 0 ? interval + w_v_ / (len * std::sqrt(P)) : kInf;
+    return interval + w_v_ / std::sqrt(P);
   }
 
   /// Smallest costLowerBound(k, len) over 0 < len <= d_max (any edge into layer k).
   double edgeBoundMin(int k) const {
-    if (o_.w_v == 0.0) return 0.0;
+    if (w_v_ == 0.0) return 0.0;
     const double P =
         std::max(psi_bound_[k - 1], lv_.psi_floor) * std::max(psi_bound_[k], lv_.psi_floor);
     if (!(P > 0.0)) return kInf;
     if (!std::isfinite(P)) return 0.0;
-    if (!paper_) return o_.w_v / std::sqrt(P);
+    if (mean_psi_) return w_v_ / std::sqrt(P);
     // len^2 + w_v / (len sqrt(P)) is convex with its minimum at cbrt(w_v / (2 sqrt(P))).
-    return costLowerBound(k, std::min(o_.d_max, std::cbrt(o_.w_v / (2.0 * std::sqrt(P)))));
+    return costLowerBound(k, std::min(o_.d_max, std::cbrt(w_v_ / (2.0 * std::sqrt(P)))));
   }
 
   /// Lower bound of the node terms of layer m for a node within `reach` of x (triangle
@@ -1674,6 +1679,11 @@ class Planner {
   double w_c_ = 0, w_r_ = 0;            // consistency and recovery framing weights in use
   double w_m_ = 0;                      // motion weight in use (footage)
   double psi0_ = kNaN;                  // psi of v_0 for x^_{p,0} (motion gate; NaN: unused)
+
+  // paper_ above: the squared interval ||Delta||^2 (reference_code: unsquared).
+  bool mean_psi_ = false;  // c_v from the means of psi along the edge, not the integrals
+  double w_v_ = 0;         // weight of c_v (footage, mean: w_v / visibility_length)
+
   std::vector<std::optional<Eigen::Vector3d>> previous_;
   std::vector<double> gl_x_, gl_w_;
   Level lv_{};

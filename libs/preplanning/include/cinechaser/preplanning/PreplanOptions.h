@@ -14,6 +14,8 @@ class PreplanOptions : public StageOptions {
   enum class PsiIntegration { kField, kExact };
   /// What the footage motion term charges (INI `motion`: relative | lateral).
   enum class MotionTerm { kRelative, kLateral };
+  /// What the footage visibility term divides w_v by (INI `visibility_term`: mean | integral).
+  enum class VisibilityTerm { kMean, kIntegral };
   /// Search of the layered graph (INI `search`: bounded | exhaustive).
   enum class Search { kBounded, kExhaustive };
   /// time_budget value meaning "the caller's default" (INI `auto`): the pipeline gives half its
@@ -42,6 +44,15 @@ class PreplanOptions : public StageOptions {
                                               ///< the camera's framing window along every edge,
                                               ///< the consistency and the recovery terms
   double w_c = 2.0;  ///< [1/m^2] footage: weight of the consistency term w_c ||v_k - previous_k||^2
+  VisibilityTerm visibility_term =
+      VisibilityTerm::kIntegral;   ///< footage: integral: c_v of eq. (6), the psi integrals along
+                                   ///< the edge (a longer edge pays less, so the cheapest step is
+                                   ///< cbrt(w_v / (2 psi)) whatever the target does); mean: the
+                                   ///< means of psi along the edge (the step length is paid by
+                                   ///< ||Delta||^2 alone)
+  double visibility_length = 1.0;  ///< [m] footage, visibility_term = mean: c_v = w_v /
+                                   ///< (visibility_length sqrt(mean psi_{k-1} mean psi_k)), the
+                                   ///< integral term of an edge this long
   double w_m = 0.0;  ///< [1/m^2] footage: weight of the motion term w_m w_v ||(v_k - v_{k-1}) -
                      ///< (x^_{p,k} - x^_{p,k-1})||^2 (the chaser's step relative to the target's,
                      ///< scaled with w_v so that it keeps its balance with the visibility term)
@@ -93,6 +104,8 @@ class PreplanOptions : public StageOptions {
 const char* toString(PreplanOptions::CostVariant variant);
 /// INI spelling of a motion term: "relative" or "lateral".
 const char* toString(PreplanOptions::MotionTerm motion);
+/// INI spelling of a visibility term: "mean" or "integral".
+const char* toString(PreplanOptions::VisibilityTerm term);
 /// INI spelling of a psi integration: "field" or "exact".
 const char* toString(PreplanOptions::PsiIntegration integration);
 /// INI spelling of a search: "bounded" or "exhaustive".
