@@ -409,11 +409,17 @@ TEST(ChaseFraming, ConsecutiveReplansOnAnUnchangedSceneGiveNearlyTheSamePath) {
   // The target moves exactly as forecast; each adopted plan is compared with the one before
   // over their common time (largest distance). The lattice is world-anchored and the knots
   // move 0.2 s per replan, so a plan cannot stay exactly on the previous one: the median gap
-  // must stay within 1.5 lattice steps (0.54 m here), and the consistency term must at least
-  // halve the paper cost's gap (1.92 m here).
-  auto medianGap = [](PreplanOptions::CostVariant cost) {
+  // must stay within 1.5 lattice steps (0.55 m here), and the consistency term must at least
+  // halve the paper cost's gap (1.92 m here). Most of the footage gap is the zigzag that eq.
+  // (6)'s integrals buy (a longer edge pays less): with the means of psi the plans keep within
+  // half a lattice step of each other (0.11 m here).
+  auto medianGap = [](PreplanOptions::CostVariant cost,
+                      PreplanOptions::VisibilityTerm term =
+                          PreplanOptions::VisibilityTerm::kIntegral) {
     ChaseOptions o = testOptions();
     o.preplanner.cost = cost;
+    o.preplanner.visibility_term = term;
+    o.preplanner.visibility_length = 0.34;
     ChasePipeline p(world().esdf, world().esdf, {{15, 0, 0.3}}, o);
     std::vector<double> gaps;
     std::optional<ReferencePlan> last;
@@ -437,6 +443,10 @@ TEST(ChaseFraming, ConsecutiveReplansOnAnUnchangedSceneGiveNearlyTheSamePath) {
   const double paper = medianGap(PreplanOptions::CostVariant::kPaper);
   EXPECT_LE(footage, 1.5 * testOptions().preplanner.resolution);
   EXPECT_LE(2 * footage, paper);
+  const double mean =
+      medianGap(PreplanOptions::CostVariant::kFootage, PreplanOptions::VisibilityTerm::kMean);
+  EXPECT_LE(mean, 0.5 * testOptions().preplanner.resolution)
+      << "the psi integrals' median gap is " << footage << " m";
 }
 
 // Target moving at 0.5 m/s at 20 deg to the lattice's x axis through the open part of the world.
@@ -453,7 +463,7 @@ TEST(ChaseFraming, ChaserFollowingATargetInTheOpenFliesNoFartherThanIt) {
   auto flightRatio = [](PreplanOptions::VisibilityTerm term) {
     ChaseOptions o = testOptions();
     o.preplanner.visibility_term = term;
-    o.preplanner.visibility_length = 0.5;
+    o.preplanner.visibility_length = 0.34;
     ChasePipeline p(world().esdf, world().esdf, {diagonalTarget(30.0)}, o);
     constexpr double kFrom = 4.0, kTo = 16.0;  // [s]
     double flight = 0;
