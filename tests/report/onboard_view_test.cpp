@@ -24,6 +24,8 @@ constexpr double kAimPixelTol = 3.0;  // [px] target centroid vs the projected a
 constexpr double kRoundTripTol = 1e-6;
 constexpr double kRendererKindAgreement = 0.98;  // [-] pixels of the same kind in both renderers
 constexpr double kRendererDepthP99Tol = 0.05;    // [m] 99th percentile of their depth difference
+constexpr double kColourRoundingTol = 2;         // [levels] of a colour channel, float rounding
+constexpr int kMaxRoundingKindChanges = 3;       // [px] pixels on a silhouette that may flip
 
 // A 20 m x 10 m x 6 m world with a floor one cell thick (top at z = 0.1) and a wall
 // x in [8, 9], spanning the whole width and height.
@@ -304,6 +306,46 @@ TEST_P(OnboardViewTest, ThreadCountDoesNotChangeTheFrame) {
   EXPECT_EQ(cv::norm(a.kind, b.kind, cv::NORM_INF), 0);
   cv::Mat diff = a.depth != b.depth;  // +inf compares equal to itself
   EXPECT_EQ(cv::countNonZero(diff), 0);
+}
+
+// The raster shades eight pixels at a time; a width that is not a multiple of eight ends in lanes
+// shaded twice. A frame 100 px wide and one 104 px wide whose field of view is widened by 104 / 100
+// in tangent cast the same rays through column u of the first and column u + 2 of the second: the
+// two agree pixel for pixel (to the rounding of the fields of view), the last columns included.
+TEST(OnboardView, RasterShadesTheLastColumnsOfAnyWidth) {
+  const auto& w = wallWorld();
+  const RenderWorld rw(w.collision, w.collision_grid, groundHeight(w.collision_grid));
+  const CameraOptions narrow = camera90x60(13);
+  CameraOptions wide = narrow;
+  wide.hfov = 2 * std::atan(1.04 * std::tan(0.5 * narrow.hfov));
+  const RunSample s = sampleAt({0, 0, 2}, 0.2, {5, 1, 0.4});
+  OnboardViewOptions view;
+  view.overlays = false;
+  view.height = 60;
+  view.width = 100;
+  const OnboardFrame a =
+      renderOnboardView(rw.world, s, cameraPoseAt(mounted(s, narrow)), narrow, view);
+  view.width = 104;
+  const OnboardFrame b = renderOnboardView(rw.world, s, cameraPoseAt(mounted(s, wide)), wide, view);
+  const cv::Rect shared(2, 0, 100, 60);
+  cv::Mat colour_diff;
+  cv::absdiff(a.image, b.image(shared), colour_diff);
+  EXPECT_LE(cv::norm(colour_diff, cv::NORM_INF), kColourRoundingTol);
+  const cv::Mat kinds_differ = a.kind != b.kind(shared);
+  EXPECT_LE(cv::countNonZero(kinds_differ), kMaxRoundingKindChanges);
+  int target = 0;
+  for (int v = 0; v < a.kind.rows; ++v)
+    for (int u = 0; u < a.kind.cols; ++u)
+      target += a.kind.at<std::uint8_t>(v, u) == static_cast<std::uint8_t>(PixelKind::kTarget);
+  EXPECT_GT(target, 0);  // the target's pixels are shaded by the same pass
+  for (int v = 0; v < 60; ++v)
+    for (int u = 92; u < 100; ++u) {  // the lanes shaded twice
+      const float da = a.depth.at<float>(v, u), db = b.depth.at<float>(v, u + 2);
+      if (std::isinf(da) || std::isinf(db))
+        EXPECT_EQ(da, db) << u << "," << v;  // sky in both
+      else
+        EXPECT_NEAR(da, db, kDepthTol) << u << "," << v;
+    }
 }
 
 TEST_P(OnboardViewTest, RejectsAnEmptyFieldAndBadSizes) {

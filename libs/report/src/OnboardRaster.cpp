@@ -4,6 +4,7 @@
 // every pixel is shaded once at the end.
 #include <array>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "OnboardShading.h"
@@ -196,48 +197,62 @@ TargetBox targetBox(const RunSample& s, double radius, const Projector& proj, in
   return {cv::Rect(x0, y0, x1 - x0, y1 - y0), nearest_z};
 }
 
-// floor(t) for |t| < 2^31, in operations that vectorise.
-int floorToInt(float t) {
-  const auto i = static_cast<int>(t);
-  return i - static_cast<int>(t < static_cast<float>(i));
-}
 constexpr float kInfF = std::numeric_limits<float>::infinity();
 // [m] the forward depth the sky's pixels are given where a finite one is needed (the ground's
 // square and the height, both unused there, are then within int range).
 constexpr float kFarZ = 1e6f;
 
-// exp(-x) for x >= 0, to about 1e-5 (0 beyond x = 16): (exp(-x / 64))^64 with a cubic for the
-// inner exponential, in operations that vectorise (std::exp does not).
-float fogKeep(float x) {
-  const float y = (x < 16.0f ? x : 16.0f) * (1.0f / 64);
-  float e = 1 - y * (1 - y * (0.5f - y * (1.0f / 6)));
-  for (int k = 0; k < 6; ++k) e *= e;
-  return e;
+// Eight lanes of floats and of ints (GCC's vector extensions: one AVX2 register, or two SSE2
+// ones).
+typedef float Floats8 __attribute__((vector_size(32)));
+typedef std::int32_t Ints8 __attribute__((vector_size(32)));
+constexpr int kLanes = 8;
+
+// A row's materials, colour levels and kinds as ints (each W long).
+struct RowScratch {
+  std::vector<std::int32_t> material, colour[3], kind;
+  void resize(int W) {
+    for (auto* v : {&material, &colour[0], &colour[1], &colour[2], &kind}) v->resize(W);
+  }
+};
+
+// What a pixel's lit colour is looked up by: its ground square (0 light, 1 dark) on the ground,
+// else 2 + its face's orientation (the sky's and the target's entries are never shown).
+constexpr int kShadeEntries = 8;
+int shadeEntry(int material) {
+  return material == kGround || material == kGroundFace ? 0 : (material - 2) & 7;
 }
 
-// The colours the shading mixes (BGR): the obstacles' at the ground and their rise to the map's
-// top, the ground's two squares lit from above, the horizon and the zenith's difference to it;
-// and the light of each material (of the ground, and of each face orientation; 0 for the rest).
+// The shading's tables by shade entry (BGR): the light, and the base colour as low + rise x the
+// height over the ground (the ground's squares: rise 0); the horizon's colour and the zenith's
+// difference to it.
 struct Palette {
-  float low[3], rise[3], ground[2][3], horizon[3], zenith_rise[3];
-  float light[kMaterials];  // by material
+  alignas(32) float light[kShadeEntries];
+  alignas(32) float low[3][kShadeEntries];
+  alignas(32) float rise[3][kShadeEntries];
+  float horizon[3], zenith_rise[3];
 };
 
 Palette palette() {
   Palette p{};
-  p.light[kGround] = p.light[kGroundFace] = static_cast<float>(sunLight({0, 0, 1}));
+  const auto ground_light = static_cast<float>(sunLight({0, 0, 1}));
   for (int k = 0; k < 3; ++k) {
-    p.low[k] = static_cast<float>(kObstacleLow[k]);
-    p.rise[k] = static_cast<float>(kObstacleHigh[k] - kObstacleLow[k]);
-    p.ground[0][k] = static_cast<float>(kGroundLight[k]);
-    p.ground[1][k] = static_cast<float>(kGroundDark[k]);
+    for (int sq = 0; sq < 2; ++sq) {
+      p.low[k][sq] = static_cast<float>((sq == 0 ? kGroundLight : kGroundDark)[k]);
+      p.rise[k][sq] = 0;
+    }
+    for (int f = 0; f < 6; ++f) {
+      p.low[k][shadeEntry(kFace + f)] = static_cast<float>(kObstacleLow[k]);
+      p.rise[k][shadeEntry(kFace + f)] = static_cast<float>(kObstacleHigh[k] - kObstacleLow[k]);
+    }
     p.horizon[k] = static_cast<float>(kSkyHorizon[k]);
     p.zenith_rise[k] = static_cast<float>(kSkyZenith[k] - kSkyHorizon[k]);
   }
+  p.light[0] = p.light[1] = ground_light;
   for (int f = 0; f < 6; ++f) {
     TPoint3D n(0, 0, 0);
     n[f / 2] = (f % 2 == 0) ? 1 : -1;
-    p.light[kFace + f] = static_cast<float>(sunLight(n));
+    p.light[shadeEntry(kFace + f)] = static_cast<float>(sunLight(n));
   }
   return p;
 }
@@ -249,103 +264,121 @@ struct RowGeometry {
   float ox, oy, oz, ground_z, dir_x, dir_y, dir_z, max_range, inv_height, inv_fog_distance;
 };
 
-// Per-pixel working values of a row (each W long).
-struct RowScratch {
-  std::vector<float> z, range, height, keep, elevation, light;
-  std::vector<int> material, square, sky, ground;
-  void resize(int W) {
-    for (auto* v : {&z, &range, &height, &keep, &elevation, &light}) v->resize(W);
-    for (auto* v : {&material, &square, &sky, &ground}) v->resize(W);
-  }
-};
-
-// One colour channel of a row from its working values (see shadeRow).
-CINECHASER_VECTOR_CLONES void shadeChannel(int W, float low, float rise, float light_square,
-                                           float dark_square, float horizon, float zenith_rise,
-                                           const RowScratch& s, std::uint8_t* out) {
-  const float *height = s.height.data(), *keep = s.keep.data(), *elevation = s.elevation.data(),
-              *light = s.light.data();
-  const int *square = s.square.data(), *sky = s.sky.data(), *ground = s.ground.data();
-  for (int u = 0; u < W; ++u) {  // (every load unconditional, or the loop is not vectorised)
-    const float ground_base = square[u] ? dark_square : light_square,
-                face_base = low + rise * height[u];
-    const float base = ground[u] ? ground_base : face_base;
-    const float fogged = base * light[u] * keep[u] + horizon * (1 - keep[u]),
-                sky_colour = horizon + zenith_rise * elevation[u];
-    const float colour = sky[u] ? sky_colour : fogged;
-    out[u] = static_cast<std::uint8_t>(static_cast<int>(colour + 0.5f));
-  }
+// out = table[i] lane by lane (i in [0, kShadeEntries)).
+inline void lookup(const float* table, const Ints8& i, Floats8& out) {
+#if defined(__GNUC__) && !defined(__clang__)
+  Floats8 t;
+  std::memcpy(&t, table, sizeof t);
+  out = __builtin_shuffle(t, i);
+#else
+  for (int l = 0; l < kLanes; ++l) out[l] = table[i[l]];
+#endif
 }
 
 // Shades a row of the raster's buffers (inverse forward depth and material per pixel) into
 // planar colour channels, range and kind, for every pixel whatever it shows (the target's pixels
-// are coloured apart): the lit colour faded towards the horizon, or the sky's. Loops without
-// branches, which the compiler vectorises; a row that shows only sky is given the sky's colour
+// are coloured apart): the lit colour faded towards the horizon by exp(-range / fog distance),
+// or the sky's. Eight pixels at a time in one pass (the last eight overlap the previous ones when
+// the width is not a multiple of eight); a row that shows only sky is given the sky's colour
 // alone.
-CINECHASER_VECTOR_CLONES void shadeRow(const RowGeometry& g, const Palette& pal, int W,
+CINECHASER_VECTOR_CLONES void shadeRow(const RowGeometry& g, const Palette& p, int W,
                                        const float* inv, const std::uint8_t* material,
                                        const float* len, const float* inv_len, const float* rx,
-                                       const float* ry, RowScratch& s, std::uint8_t* const out[3],
-                                       float* depth, std::uint8_t* kind) {
-  const RowGeometry c = g;  // by value: no store below may alias it
-  const Palette p = pal;    // (the same)
-  // By value, not std::min and std::clamp (their references would be branches).
-  const auto lesser = [](float x, float y) { return x < y ? x : y; };
-  const auto unit = [](float x) {
-    const float above = x < 0.0f ? 0.0f : x;
-    return above > 1.0f ? 1.0f : above;
-  };
-  float *z = s.z.data(), *range = s.range.data(), *height = s.height.data(), *keep = s.keep.data(),
-        *elevation = s.elevation.data(), *light = s.light.data();
-  for (int u = 0; u < W; ++u) {
-    const float e = c.dir_z * inv_len[u];
-    elevation[u] = e > 0.0f ? e : 0.0f;  // at most 1: the ray's unit z
-  }
+                                       const float* ry, RowScratch& scratch,
+                                       std::uint8_t* const out[3], float* depth,
+                                       std::uint8_t* kind) {
   std::uint8_t drawn = 0;
   for (int u = 0; u < W; ++u) drawn |= material[u];
   if (drawn == kSky) {  // a row of sky only: its colour, as below
     for (int k = 0; k < 3; ++k)
       for (int u = 0; u < W; ++u) {
-        const float colour = p.horizon[k] + p.zenith_rise[k] * elevation[u];
+        const float e = g.dir_z * inv_len[u];
+        const float colour = p.horizon[k] + p.zenith_rise[k] * (e > 0.0f ? e : 0.0f);
         out[k][u] = static_cast<std::uint8_t>(static_cast<int>(colour + 0.5f));
       }
     std::fill_n(depth, W, kInfF);
     std::fill_n(kind, W, static_cast<std::uint8_t>(PixelKind::kSky));
     return;
   }
-  int *m = s.material.data(), *square = s.square.data(), *sky = s.sky.data(),
-      *ground = s.ground.data();
-  for (int u = 0; u < W; ++u) {
-    z[u] = 1.0f / inv[u];  // +inf for the sky
-    range[u] = z[u] * len[u];
-    m[u] = material[u];
+  const Floats8 zero = {}, one = zero + 1.0f, half = zero + 0.5f, far_z = zero + kFarZ,
+                inf = zero + kInfF, fog_cap = zero + 16.0f;
+  const Floats8 ox = zero + g.ox, oy = zero + g.oy, oz = zero + g.oz, ground_z = zero + g.ground_z,
+                dir_x = zero + g.dir_x, dir_y = zero + g.dir_y, dir_z = zero + g.dir_z,
+                max_range = zero + g.max_range, inv_height = zero + g.inv_height,
+                inv_fog = zero + g.inv_fog_distance;
+  const Ints8 izero = {}, sky_m = izero + static_cast<int>(kSky),
+              ground_m = izero + static_cast<int>(kGround),
+              ground_face_m = izero + static_cast<int>(kGroundFace),
+              target_m = izero + static_cast<int>(kTarget),
+              kind_sky = izero + static_cast<int>(PixelKind::kSky),
+              kind_ground = izero + static_cast<int>(PixelKind::kGround),
+              kind_target = izero + static_cast<int>(PixelKind::kTarget),
+              kind_obstacle = izero + static_cast<int>(PixelKind::kObstacle);
+  // Bytes widened to ints and back in loops of their own (GCC 12 leaves the conversions of byte
+  // vectors scalar).
+  scratch.resize(W);
+  std::int32_t* const mat = scratch.material.data();
+  for (int u = 0; u < W; ++u) mat[u] = material[u];
+  for (int u0 = 0; u0 < W; u0 += kLanes) {
+    const int u = std::min(u0, W - kLanes);
+    Floats8 vinv, vlen, vinv_len, vrx, vry;
+    std::memcpy(&vinv, inv + u, sizeof vinv);
+    std::memcpy(&vlen, len + u, sizeof vlen);
+    std::memcpy(&vinv_len, inv_len + u, sizeof vinv_len);
+    std::memcpy(&vrx, rx + u, sizeof vrx);
+    std::memcpy(&vry, ry + u, sizeof vry);
+    Ints8 m;
+    std::memcpy(&m, mat + u, sizeof m);
+    const Floats8 z = one / vinv;  // +inf for the sky
+    const Floats8 range = z * vlen;
+    const Floats8 zf = z < far_z ? z : far_z;
+    // The ground's square under the point (floor of either coordinate, less one where the
+    // truncation rounded up).
+    const Floats8 px = ox + (dir_x + vrx) * zf, py = oy + (dir_y + vry) * zf;
+    Ints8 fx = __builtin_convertvector(px, Ints8), fy = __builtin_convertvector(py, Ints8);
+    fx += px < __builtin_convertvector(fx, Floats8);
+    fy += py < __builtin_convertvector(fy, Floats8);
+    const Ints8 square = (fx + fy) & 1;
+    const Floats8 h = (oz + dir_z * zf - ground_z) * inv_height;
+    const Floats8 h_above = h < zero ? zero : h;
+    const Floats8 height = h_above > one ? one : h_above;
+    // exp(-x), as (exp(-x / 64))^64 with a cubic for the inner exponential (0 beyond x = 16).
+    const Floats8 x = range * inv_fog;
+    const Floats8 y = (x < fog_cap ? x : fog_cap) * (1.0f / 64);
+    Floats8 keep = one - y * (one - y * (half - y * (1.0f / 6)));
+    for (int k = 0; k < 6; ++k) keep *= keep;
+    const Ints8 sky = (m == sky_m) | ((range > max_range) & (m != target_m));
+    const Ints8 ground = (m == ground_m) | (m == ground_face_m);
+    const Ints8 entry = ground ? square : ((m - 2) & 7);
+    const Floats8 elevation_raw = dir_z * vinv_len;
+    const Floats8 elevation = elevation_raw > zero ? elevation_raw : zero;
+    Floats8 light;
+    lookup(p.light, entry, light);
+    for (int k = 0; k < 3; ++k) {
+      Floats8 low, rise;
+      lookup(p.low[k], entry, low);
+      lookup(p.rise[k], entry, rise);
+      const Floats8 base = low + rise * height;
+      const Floats8 fogged = base * light * keep + p.horizon[k] * (one - keep),
+                    sky_colour = p.horizon[k] + p.zenith_rise[k] * elevation;
+      const Floats8 colour = sky ? sky_colour : fogged;
+      const Ints8 levels = __builtin_convertvector(colour + half, Ints8);
+      std::memcpy(scratch.colour[k].data() + u, &levels, sizeof levels);
+    }
+    const Floats8 shown_depth = sky ? inf : range;
+    std::memcpy(depth + u, &shown_depth, sizeof shown_depth);
+    const Ints8 solid = m == target_m ? kind_target : kind_obstacle;
+    const Ints8 lit = ground ? kind_ground : solid;
+    const Ints8 kinds = sky ? kind_sky : lit;
+    std::memcpy(scratch.kind.data() + u, &kinds, sizeof kinds);
   }
-  for (int u = 0; u < W; ++u) {
-    const float zf = lesser(z[u], kFarZ);
-    const float px = c.ox + (c.dir_x + rx[u]) * zf, py = c.oy + (c.dir_y + ry[u]) * zf;
-    square[u] = (floorToInt(px) + floorToInt(py)) & 1;
-    height[u] = unit((c.oz + c.dir_z * zf - c.ground_z) * c.inv_height);
+  for (int k = 0; k < 3; ++k) {
+    const std::int32_t* levels = scratch.colour[k].data();
+    std::uint8_t* const channel = out[k];  // (a byte stored through out[k] could alias out)
+    for (int u = 0; u < W; ++u) channel[u] = static_cast<std::uint8_t>(levels[u]);
   }
-  // (Loops apart: in fewer, GCC 12 leaves some scalar.)
-  for (int u = 0; u < W; ++u) keep[u] = fogKeep(range[u] * c.inv_fog_distance);
-  for (int u = 0; u < W; ++u) {
-    sky[u] = (m[u] == kSky) | ((range[u] > c.max_range) & (m[u] != kTarget));
-    ground[u] = (m[u] == kGround) | (m[u] == kGroundFace);
-  }
-  for (int u = 0; u < W; ++u) light[u] = p.light[material[u]];
-  for (int k = 0; k < 3; ++k)
-    shadeChannel(W, p.low[k], p.rise[k], p.ground[0][k], p.ground[1][k], p.horizon[k],
-                 p.zenith_rise[k], s, out[k]);
-  for (int u = 0; u < W; ++u) {
-    const float r = range[u];
-    depth[u] = sky[u] ? kInfF : r;
-  }
-  for (int u = 0; u < W; ++u) {
-    const int target = m[u] == kTarget ? static_cast<int>(PixelKind::kTarget)
-                                       : static_cast<int>(PixelKind::kObstacle);
-    const int shown = ground[u] ? static_cast<int>(PixelKind::kGround) : target;
-    kind[u] = static_cast<std::uint8_t>(sky[u] ? static_cast<int>(PixelKind::kSky) : shown);
-  }
+  const std::int32_t* kinds = scratch.kind.data();
+  for (int u = 0; u < W; ++u) kind[u] = static_cast<std::uint8_t>(kinds[u]);
 }
 
 struct FloatAxes {
@@ -487,7 +520,6 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
     // Shading, once per pixel: planar channels row by row, interleaved into the image per band.
     thread_local RowScratch scratch;
     thread_local std::array<std::vector<std::uint8_t>, 3> planes;
-    scratch.resize(W);
     const int band_rows = v_end - v_begin;
     for (auto& plane : planes) plane.resize(static_cast<std::size_t>(W) * band_rows);
     for (int v = v_begin; v < v_end; ++v) {
