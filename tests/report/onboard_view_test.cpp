@@ -26,6 +26,7 @@ constexpr double kRendererKindAgreement = 0.98;  // [-] pixels of the same kind 
 constexpr double kRendererDepthP99Tol = 0.05;    // [m] 99th percentile of their depth difference
 constexpr double kColourRoundingTol = 2;         // [levels] of a colour channel, float rounding
 constexpr int kMaxRoundingKindChanges = 3;       // [px] pixels on a silhouette that may flip
+constexpr double kCapsuleDepthTol = 1e-3;        // [m] the capsule's depth, solved exactly by both
 
 // A 20 m x 10 m x 6 m world with a floor one cell thick (top at z = 0.1) and a wall
 // x in [8, 9], spanning the whole width and height.
@@ -346,6 +347,51 @@ TEST(OnboardView, RasterShadesTheLastColumnsOfAnyWidth) {
       else
         EXPECT_NEAR(da, db, kDepthTol) << u << "," << v;
     }
+}
+
+// The target's capsule is ray-cast by the sphere tracer one ray at a time (rayCapsule and
+// capsuleNormal) and by the raster a row at a time: where both show the target, its depth and
+// its lit colour agree, for a sphere (aim = target) and for an upright capsule, near and far.
+TEST(OnboardView, RasterAndSphereTracerDrawTheTargetAlike) {
+  const auto& w = wallWorld();
+  const RenderWorld rw(w.visibility, w.visibility_grid, groundHeight(w.collision_grid));
+  const CameraOptions cam = camera90x60(13);
+  int compared = 0;
+  for (const TPoint3D target : {TPoint3D(2, 0.3, 0.4), TPoint3D(5, 1, 0.4), TPoint3D(6, -2, 1)}) {
+    for (const double rise : {0.0, 0.9}) {
+      RunSample s = sampleAt({0, 0, 2}, std::atan2(target.y, target.x), target);
+      s.aim = target + TPoint3D(0, 0, rise);
+      OnboardViewOptions view;
+      view.width = 160;
+      view.height = 120;
+      view.overlays = false;
+      view.target_radius = 0.3;
+      view.renderer = OnboardRenderer::kRaster;
+      const OnboardFrame raster =
+          renderOnboardView(rw.world, s, cameraPoseAt(mounted(s, cam)), cam, view);
+      view.renderer = OnboardRenderer::kSphereTrace;
+      const OnboardFrame traced =
+          renderOnboardView(rw.world, s, cameraPoseAt(mounted(s, cam)), cam, view);
+      int both = 0, alike = 0;
+      for (int v = 0; v < 120; ++v)
+        for (int u = 0; u < 160; ++u) {
+          const auto target_kind = static_cast<std::uint8_t>(PixelKind::kTarget);
+          if (raster.kind.at<std::uint8_t>(v, u) != target_kind ||
+              traced.kind.at<std::uint8_t>(v, u) != target_kind)
+            continue;
+          ++both;
+          EXPECT_NEAR(raster.depth.at<float>(v, u), traced.depth.at<float>(v, u), kCapsuleDepthTol)
+              << u << "," << v;
+          const cv::Vec3b a = raster.image.at<cv::Vec3b>(v, u),
+                          b = traced.image.at<cv::Vec3b>(v, u);
+          alike += cv::norm(cv::Vec3i(a) - cv::Vec3i(b), cv::NORM_INF) <= kColourRoundingTol;
+        }
+      EXPECT_GT(both, 20) << target.asString() << " rise " << rise;
+      EXPECT_EQ(alike, both) << target.asString() << " rise " << rise;
+      compared += both;
+    }
+  }
+  EXPECT_GT(compared, 1000);
 }
 
 TEST_P(OnboardViewTest, RejectsAnEmptyFieldAndBadSizes) {

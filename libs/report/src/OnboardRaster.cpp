@@ -381,6 +381,88 @@ CINECHASER_VECTOR_CLONES void shadeRow(const RowGeometry& g, const Palette& p, i
   for (int u = 0; u < W; ++u) kind[u] = static_cast<std::uint8_t>(kinds[u]);
 }
 
+// The target's capsule (radius r around segment a-b) seen from the camera's centre o: what
+// capsuleRow needs, set once per frame. The rays are o + z d with d = f + X r + Y u, whose forward
+// component is 1: z is the forward depth.
+struct CapsuleView {
+  double oa[3], ob[3], ab[3], a[3], o[3], sun[3];
+  double r2, L2, aoab, side_c;
+  bool segment;  // a and b apart (else a sphere)
+
+  CapsuleView(const TPoint3D& origin, const TPoint3D& pa, const TPoint3D& pb, double radius) {
+    const TPoint3D& s = sunDirection();
+    for (int k = 0; k < 3; ++k) {
+      oa[k] = origin[k] - pa[k];
+      ob[k] = origin[k] - pb[k];
+      ab[k] = pb[k] - pa[k];
+      a[k] = pa[k];
+      o[k] = origin[k];
+      sun[k] = s[k];
+    }
+    r2 = radius * radius;
+    L2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
+    aoab = oa[0] * ab[0] + oa[1] * ab[1] + oa[2] * ab[2];
+    side_c = L2 * (oa[0] * oa[0] + oa[1] * oa[1] + oa[2] * oa[2]) - aoab * aoab - r2 * L2;
+    segment = L2 > 1e-12;
+  }
+};
+
+// Over columns [u0, u1) of a row whose rays are d = base + X[u] right (right has no z): the
+// forward depth z[u] at which each first meets the capsule (inf: never), its range along the
+// ray, and the light of the capsule's surface there (sunLight of its normal). The same tests as
+// rayCapsule (the two end spheres, then the side between them), written without branches in a
+// loop the compiler vectorises.
+CINECHASER_VECTOR_CLONES void capsuleRow(const CapsuleView& cv, const double base[3],
+                                         const double right[2], const double* X, int u0, int u1,
+                                         double* z, double* range, double* light) {
+  const CapsuleView c = cv;  // by value: no store below may alias it
+  const double bx = base[0], by = base[1], dz = base[2], rx = right[0], ry = right[1];
+  const double ca = c.oa[0] * c.oa[0] + c.oa[1] * c.oa[1] + c.oa[2] * c.oa[2] - c.r2,
+               cb = c.ob[0] * c.ob[0] + c.ob[1] * c.ob[1] + c.ob[2] * c.ob[2] - c.r2;
+  const bool segment = c.segment;
+  const double inv_L2 = segment ? 1 / c.L2 : 0;  // a sphere: its centre is the nearest point
+  for (int u = u0; u < u1; ++u) {
+    const double dx = bx + rx * X[u], dy = by + ry * X[u];
+    const double dd = dx * dx + dy * dy + dz * dz;
+    // The first root t >= 0 of dd t^2 + 2 B t + C (a sphere's), inf when none.
+    const auto sphere = [&](const double* oc, double C) {
+      const double B = dx * oc[0] + dy * oc[1] + dz * oc[2], disc = B * B - dd * C;
+      const double s = std::sqrt(disc > 0 ? disc : 0);
+      const double t_near = (-B - s) / dd, t_far = (-B + s) / dd;
+      const double t = t_near >= 0 ? t_near : t_far;
+      return (disc >= 0) & (t >= 0) ? t : kInf;
+    };
+    const double ta = sphere(c.oa, ca), tb = sphere(c.ob, cb);
+    // The side: |(oa + t d) x ab|^2 = r^2 |ab|^2 with the foot inside the segment.
+    const double dab = dx * c.ab[0] + dy * c.ab[1] + dz * c.ab[2];
+    const double A = c.L2 * dd - dab * dab,
+                 B = c.L2 * (dx * c.oa[0] + dy * c.oa[1] + dz * c.oa[2]) - c.aoab * dab;
+    const double disc = B * B - A * c.side_c;
+    const double s = std::sqrt(disc > 0 ? disc : 0);
+    const double t1 = (-B - s) / A, t2 = (-B + s) / A;
+    const double f1 = c.aoab + t1 * dab, f2 = c.aoab + t2 * dab;
+    const bool side = segment & (A > 1e-12 * dd) & (disc >= 0);
+    const bool ok1 = side & (t1 >= 0) & (f1 >= 0) & (f1 <= c.L2),
+               ok2 = side & (t2 >= 0) & (f2 >= 0) & (f2 <= c.L2);
+    const double ts = ok1 ? t1 : (ok2 ? t2 : kInf);
+    const double tab = ta < tb ? ta : tb;
+    const double t = tab < ts ? tab : ts;
+    z[u] = t;
+    range[u] = t * std::sqrt(dd);
+    // The normal at p = o + t d: from the nearest point of the segment to p.
+    const double px = c.o[0] + t * dx, py = c.o[1] + t * dy, pz = c.o[2] + t * dz;
+    const double along =
+        ((px - c.a[0]) * c.ab[0] + (py - c.a[1]) * c.ab[1] + (pz - c.a[2]) * c.ab[2]) * inv_L2;
+    const double above = along < 0 ? 0 : along;
+    const double q = above > 1 ? 1 : above;
+    const double nx = px - (c.a[0] + c.ab[0] * q), ny = py - (c.a[1] + c.ab[1] * q),
+                 nz = pz - (c.a[2] + c.ab[2] * q);
+    const double n = std::sqrt(nx * nx + ny * ny + nz * nz);
+    const double cosine = n > 0 ? (nx * c.sun[0] + ny * c.sun[1] + nz * c.sun[2]) / n : c.sun[2];
+    light[u] = kAmbient + kDiffuse * (cosine > 0 ? cosine : 0);
+  }
+}
+
 struct FloatAxes {
   explicit FloatAxes(const CameraAxes& a)
       : f{static_cast<float>(a.f.x), static_cast<float>(a.f.y), static_cast<float>(a.f.z)},
@@ -498,22 +580,30 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
         depthTestSpan(a, row, Xf.data(), c0, c1, sp.material, depth, mat);
       }
     }
-    // The target's capsule, where nothing nearer hides it.
-    // A pixel whose surface is nearer than the capsule's bounding box cannot show it (a margin
-    // of 1e-6 of the depth against rounding).
-    const double hidden_inv = (1 + 1e-6) / target.nearest_z;
+    // The target's capsule, where nothing nearer hides it; the light of its pixels kept for the
+    // shading (by pixel of the target's box).
+    thread_local std::vector<double> capsule_z, capsule_range, capsule_light;
+    thread_local std::vector<float> target_light;
+    const int box_w = target_box.width;
+    capsule_z.resize(W);
+    capsule_range.resize(W);
+    capsule_light.resize(W);
+    target_light.resize(static_cast<std::size_t>(box_w) * target_box.height);
+    const CapsuleView capsule(o, sample.target, sample.aim, opt.target_radius);
+    const double right[2] = {ax.r.x, ax.r.y};
     for (int v = std::max(v_begin, target_box.y); v < std::min(v_end, target_box.br().y); ++v) {
+      const double base[3] = {ax.f.x + ax.u.x * Y[v], ax.f.y + ax.u.y * Y[v],
+                              ax.f.z + ax.u.z * Y[v]};
+      capsuleRow(capsule, base, right, X.data(), target_box.x, target_box.br().x, capsule_z.data(),
+                 capsule_range.data(), capsule_light.data());
       for (int u = target_box.x; u < target_box.br().x; ++u) {
         const std::size_t idx = static_cast<std::size_t>(v) * W + u;
-        if (inv_depth[idx] > hidden_inv) continue;
-        const TPoint3D d0 = ax.f + ax.r * X[u] + ax.u * Y[v];
-        const double len = d0.norm();
-        const double t =
-            rayCapsule(o, d0 * (1.0 / len), sample.target, sample.aim, opt.target_radius);
-        const double range = inv_depth[idx] > 0 ? len / inv_depth[idx] : kInf;
-        if (t <= opt.max_range && t < range) {
-          inv_depth[idx] = static_cast<float>(len / t);
+        // Nearer than what the buffer holds: z < 1 / inverse depth (the sky's is 0).
+        if (capsule_range[u] <= opt.max_range && capsule_z[u] * inv_depth[idx] < 1) {
+          inv_depth[idx] = static_cast<float>(1 / capsule_z[u]);
           material[idx] = kTarget;
+          target_light[static_cast<std::size_t>(v - target_box.y) * box_w + u - target_box.x] =
+              static_cast<float>(capsule_light[u]);
         }
       }
     }
@@ -543,12 +633,10 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
                fr.kind.ptr<std::uint8_t>(v));
       if (v < target_box.y || v >= target_box.br().y) continue;
       // The target's pixels: lit by the capsule's normal, not faded with depth.
+      const float* lights = &target_light[static_cast<std::size_t>(v - target_box.y) * box_w];
       for (int u = target_box.x; u < target_box.br().x; ++u) {
         if (material[row + u] != kTarget) continue;
-        const TPoint3D d0 = ax.f + ax.r * X[u] + ax.u * Y[v];
-        const TPoint3D p = o + d0 * static_cast<double>(1.0f / inv_depth[row + u]);
-        const cv::Vec3b c = toPixel(
-            fogged(kTargetColour, sunLight(capsuleNormal(p, sample.target, sample.aim)), 0));
+        const cv::Vec3b c = toPixel(kTargetColour * static_cast<double>(lights[u - target_box.x]));
         for (int k = 0; k < 3; ++k) out[k][u] = c[k];
       }
     }

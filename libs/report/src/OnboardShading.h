@@ -76,8 +76,16 @@ inline cv::Vec3d skyColour(const TPoint3D& d) {
   return mix(kSkyHorizon, kSkyZenith, std::clamp(d.z, 0.0, 1.0));
 }
 
+/// The light of a surface: kAmbient + kDiffuse x the cosine of its normal to the sun's direction.
+constexpr double kAmbient = 0.42, kDiffuse = 0.58;
+
+/// Unit vector towards the fixed sun.
+const TPoint3D& sunDirection();
+
 /// Lambert factor (with an ambient term) of a surface of unit normal n under the fixed sun.
-double sunLight(const TPoint3D& normal);
+inline double sunLight(const TPoint3D& normal) {
+  return kAmbient + kDiffuse * std::max(0.0, dot(normal, sunDirection()));
+}
 
 /// Lit colour of `base` faded towards the horizon's colour by `fog` in [0, 1].
 inline cv::Vec3d fogged(const cv::Vec3d& base, double light, double fog) {

@@ -63,12 +63,12 @@ TPoint3D capsuleNormal(const TPoint3D& p, const TPoint3D& a, const TPoint3D& b) 
   return len > 0 ? n * (1.0 / len) : TPoint3D(0, 0, 1);
 }
 
-double sunLight(const TPoint3D& normal) {
+const TPoint3D& sunDirection() {
   static const TPoint3D sun = [] {
     const TPoint3D v(0.45, 0.3, 0.84);
     return v * (1.0 / v.norm());
   }();
-  return 0.42 + 0.58 * std::max(0.0, dot(normal, sun));
+  return sun;
 }
 
 void forRowBands(int height, int threads, const std::function<void(int, int)>& rows) {
