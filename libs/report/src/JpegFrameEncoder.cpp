@@ -1,5 +1,7 @@
 #include <cinechaser/report/JpegFrameEncoder.h>
 
+#include "VectorClones.h"
+
 #include <jpeglib.h>
 
 #include <algorithm>
@@ -28,6 +30,38 @@ constexpr std::int32_t kHalf = fix(0.5);
 constexpr int kLumaBlockRows = 2 * DCTSIZE;
 
 int roundUp(int x, int m) { return (x + m - 1) / m * m; }
+
+// Two rows of B, G, R planes (the second the first again for an odd height) to their luma and
+// to the Cb and Cr of their 2 x 2 means; `sums` are scratch rows of the channels' column sums,
+// 2 * ceil(W / 2) long.
+CINECHASER_VECTOR_CLONES void convertRowPair(const std::uint8_t* const rows[2][3], int W,
+                                             std::uint8_t* y0, std::uint8_t* y1, std::uint8_t* cb,
+                                             std::uint8_t* cr, std::int32_t* const sums[3]) {
+  std::uint8_t* const luma[2] = {y0, y1};
+  for (int r = 0; r < 2; ++r) {
+    const std::uint8_t *b = rows[r][0], *g = rows[r][1], *rr = rows[r][2];
+    std::uint8_t* y = luma[r];
+    for (int u = 0; u < W; ++u)
+      y[u] =
+          static_cast<std::uint8_t>((kYR * rr[u] + kYG * g[u] + kYB * b[u] + kHalf) >> kScaleBits);
+  }
+  for (int k = 0; k < 3; ++k) {
+    const std::uint8_t *p0 = rows[0][k], *p1 = rows[1][k];
+    std::int32_t* s = sums[k];
+    for (int u = 0; u < W; ++u) s[u] = p0[u] + p1[u];
+    if (W % 2) s[W] = s[W - 1];  // an odd width repeats its last column
+  }
+  // Cb and Cr of the 2 x 2 means: the weights times the sum of four, scaled by 4 more.
+  const std::int32_t *sb = sums[0], *sg = sums[1], *sr = sums[2];
+  constexpr int kSumBits = kScaleBits + 2;
+  constexpr std::int32_t kOffset = (128 << kSumBits) + (1 << (kSumBits - 1));
+  for (int c = 0; c < (W + 1) / 2; ++c) {
+    const std::int32_t B = sb[2 * c] + sb[2 * c + 1], G = sg[2 * c] + sg[2 * c + 1],
+                       R = sr[2 * c] + sr[2 * c + 1];
+    cb[c] = static_cast<std::uint8_t>((-kCbR * R - kCbG * G + kHalf * B + kOffset) >> kSumBits);
+    cr[c] = static_cast<std::uint8_t>((kHalf * R - kCrG * G - kCrB * B + kOffset) >> kSumBits);
+  }
+}
 
 }  // namespace
 
@@ -84,35 +118,16 @@ void JpegFrameEncoder::Impl::toPlanes(const cv::Mat& bgr) {
   for (auto& s : sums_) s.resize(static_cast<std::size_t>(2 * CW));
   for (int v = 0; v < H; v += 2) {
     const int v1 = std::min(v + 1, H - 1);  // an odd height repeats its last row
-    // Luma of both rows; the column sums of the pair per channel for the chroma.
-    for (const int r : {v, v1}) {
-      const std::uint8_t *b = bgr_planes_[0].ptr<std::uint8_t>(r),
-                         *g = bgr_planes_[1].ptr<std::uint8_t>(r),
-                         *rr = bgr_planes_[2].ptr<std::uint8_t>(r);
-      std::uint8_t* y = &y_[static_cast<std::size_t>(r) * y_stride_];
-      for (int u = 0; u < W; ++u)
-        y[u] = static_cast<std::uint8_t>((kYR * rr[u] + kYG * g[u] + kYB * b[u] + kHalf) >>
-                                         kScaleBits);
-    }
+    const std::uint8_t* rows[2][3];
     for (int k = 0; k < 3; ++k) {
-      const std::uint8_t *p0 = bgr_planes_[k].ptr<std::uint8_t>(v),
-                         *p1 = bgr_planes_[k].ptr<std::uint8_t>(v1);
-      std::int32_t* s = sums_[k].data();
-      for (int u = 0; u < W; ++u) s[u] = p0[u] + p1[u];
-      if (W % 2) s[W] = s[W - 1];  // an odd width repeats its last column
+      rows[0][k] = bgr_planes_[k].ptr<std::uint8_t>(v);
+      rows[1][k] = bgr_planes_[k].ptr<std::uint8_t>(v1);
     }
-    // Cb and Cr of the 2 x 2 means: the weights times the sum of four, scaled by 4 more.
-    const std::int32_t *sb = sums_[0].data(), *sg = sums_[1].data(), *sr = sums_[2].data();
-    std::uint8_t* cb = &cb_[static_cast<std::size_t>(v / 2) * c_stride_];
-    std::uint8_t* cr = &cr_[static_cast<std::size_t>(v / 2) * c_stride_];
-    constexpr int kSumBits = kScaleBits + 2;
-    constexpr std::int32_t kOffset = (128 << kSumBits) + (1 << (kSumBits - 1));
-    for (int c = 0; c < CW; ++c) {
-      const std::int32_t B = sb[2 * c] + sb[2 * c + 1], G = sg[2 * c] + sg[2 * c + 1],
-                         R = sr[2 * c] + sr[2 * c + 1];
-      cb[c] = static_cast<std::uint8_t>((-kCbR * R - kCbG * G + kHalf * B + kOffset) >> kSumBits);
-      cr[c] = static_cast<std::uint8_t>((kHalf * R - kCrG * G - kCrB * B + kOffset) >> kSumBits);
-    }
+    std::int32_t* sums[3] = {sums_[0].data(), sums_[1].data(), sums_[2].data()};
+    convertRowPair(rows, W, &y_[static_cast<std::size_t>(v) * y_stride_],
+                   &y_[static_cast<std::size_t>(v1) * y_stride_],
+                   &cb_[static_cast<std::size_t>(v / 2) * c_stride_],
+                   &cr_[static_cast<std::size_t>(v / 2) * c_stride_], sums);
   }
   // The padding: copies of the last column, then of the last row (as libjpeg pads its input).
   const auto pad = [](std::vector<std::uint8_t>& plane, int stride, int cols, int rows,

@@ -8,20 +8,15 @@
 #include <vector>
 
 #include "OnboardShading.h"
+#include "VectorClones.h"
 
 namespace cinechaser {
 namespace {
 
 using namespace onboard;
 
-// The loops that shade and depth-test rows, compiled twice, for AVX2 (twice the lanes of the
-// baseline SSE2) and for any x86-64, the one the CPU runs chosen when the program loads. Without
-// FMA: the results are the same on either.
-#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
-#define CINECHASER_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define CINECHASER_VECTOR_CLONES
-#endif
+// The loops that shade and depth-test rows are compiled for AVX2 and for any x86-64
+// (CINECHASER_VECTOR_CLONES).
 
 constexpr double kNear = 0.01;  // [m] near plane: nothing nearer than this to the camera is drawn
 
