@@ -1,15 +1,14 @@
 // The cost of the footage against the run it films, on the default scenario (config/default.ini,
 // what scripts/run runs): one onboard frame at several sizes with each renderer (raster of the
 // voxel mesh, sphere tracing of the field), the same on the real OctoMap geb079 (the playback
-// share/playback/geb079_corridor.ini), the voxel mesh's construction, one frame's JPEG encoding,
-// a whole run written without video, and the same run with the onboard video at 320 x 240 and
-// 10 fps by each renderer. The ratio of a run with video to the run without is the slowdown that
-// the video adds. Times are wall and process CPU (frames: the threads argument, 0 for one per
-// core; runs: [output] render_threads, 1 by default).
+// share/playback/geb079_corridor.ini), the voxel mesh's construction, a whole run written without
+// video, and the same run with the onboard video at 320 x 240 and 10 fps by each renderer. The
+// ratio of a run with video to the run without is the slowdown that the video adds. Times are
+// wall and process CPU (frames: the threads argument, 0 for one per core; runs: [output]
+// render_threads, 1 by default).
 //   build/bench/footage_benchmark --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 #include <cinechaser/report/ChaseRun.h>
-#include <cinechaser/report/JpegFrameEncoder.h>
 #include <cinechaser/report/OnboardView.h>
 #include <cinechaser/report/VoxelMesh.h>
 #include <cinechaser/simulation/PlaybackRun.h>
@@ -123,23 +122,6 @@ BENCHMARK(BM_OnboardFrameGeb079)
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
     ->UseRealTime();
-
-// One video frame encoded as the AVI stores it (JpegFrameEncoder): a 320 x 240 onboard frame of
-// the default run, with overlays.
-void BM_JpegFrame(benchmark::State& state) {
-  const FrameSource& src = city();
-  const RunSample& s = src.run.samples[src.run.samples.size() / 2];
-  const OnboardFrame fr = renderOnboardView(src.world(), s, cameraPoseAt(s),
-                                            src.scenario->chase.camera, OnboardViewOptions{});
-  JpegFrameEncoder encoder;
-  std::size_t bytes = 0;
-  for (auto _ : state) {
-    bytes = encoder.encode(fr.image).second;
-    benchmark::DoNotOptimize(bytes);
-  }
-  state.counters["bytes"] = static_cast<double>(bytes);
-}
-BENCHMARK(BM_JpegFrame)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 // The mesh of the visibility grid, built once per run by the raster renderer: 0 city, 1 geb079.
 void BM_VoxelMesh(benchmark::State& state) {

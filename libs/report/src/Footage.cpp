@@ -1,19 +1,25 @@
 #include <cinechaser/io/AtomicFile.h>
 #include <cinechaser/report/Footage.h>
-#include <cinechaser/report/JpegFrameEncoder.h>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <csetjmp>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include <jpeglib.h>
+#ifndef JCS_EXTENSIONS
+#error "the video needs libjpeg-turbo (its JCS_EXT_BGR input)"
+#endif
 
 namespace cinechaser {
 namespace {
@@ -56,8 +62,73 @@ void closeChunk(std::string& out, std::size_t size_at) {
   if (out.size() % 2) out.push_back('\0');  // chunks are word-aligned
 }
 
+constexpr int kJpegQuality = 90;
+
+// Baseline JPEG frames by libjpeg, the library OpenCV's own JPEG codec calls, with the same
+// settings (its defaults at kJpegQuality), but reading the BGR rows as they are (cv::imencode
+// converts every row to RGB first) and keeping one compressor for every frame.
+class JpegEncoder {
+ public:
+  JpegEncoder() {
+    cinfo_.err = jpeg_std_error(&error_.mgr);
+    error_.mgr.error_exit = &JpegEncoder::fail;
+    if (setjmp(error_.jump)) throw std::runtime_error(std::string("JPEG: ") + error_.message);
+    jpeg_create_compress(&cinfo_);
+  }
+  ~JpegEncoder() {
+    jpeg_destroy_compress(&cinfo_);
+    std::free(out_);
+  }
+  JpegEncoder(const JpegEncoder&) = delete;
+  JpegEncoder& operator=(const JpegEncoder&) = delete;
+
+  // Encodes a CV_8UC3 BGR image; the bytes stay valid until the next call. Throws
+  // std::runtime_error naming libjpeg's message when it fails.
+  std::pair<const unsigned char*, std::size_t> encode(const cv::Mat& bgr) {
+    rows_.resize(bgr.rows);
+    for (int r = 0; r < bgr.rows; ++r) rows_[r] = const_cast<JSAMPROW>(bgr.ptr<JSAMPLE>(r));
+    std::free(out_);
+    out_ = nullptr;
+    out_size_ = 0;
+    if (setjmp(error_.jump)) {
+      jpeg_abort_compress(&cinfo_);
+      throw std::runtime_error(std::string("JPEG: ") + error_.message);
+    }
+    jpeg_mem_dest(&cinfo_, &out_, &out_size_);  // libjpeg allocates the buffer
+    cinfo_.image_width = static_cast<JDIMENSION>(bgr.cols);
+    cinfo_.image_height = static_cast<JDIMENSION>(bgr.rows);
+    cinfo_.input_components = 3;
+    cinfo_.in_color_space = JCS_EXT_BGR;
+    jpeg_set_defaults(&cinfo_);
+    jpeg_set_quality(&cinfo_, kJpegQuality, TRUE);
+    jpeg_start_compress(&cinfo_, TRUE);
+    jpeg_write_scanlines(&cinfo_, rows_.data(), static_cast<JDIMENSION>(bgr.rows));
+    jpeg_finish_compress(&cinfo_);
+    return {out_, out_size_};
+  }
+
+ private:
+  struct Error {
+    jpeg_error_mgr mgr;
+    std::jmp_buf jump;
+    char message[JMSG_LENGTH_MAX];
+  };
+  // libjpeg's error exit: keeps its message and returns to the setjmp of the call that failed
+  // (its own default would end the process).
+  static void fail(j_common_ptr c) {
+    Error* e = reinterpret_cast<Error*>(c->err);
+    (*c->err->format_message)(c, e->message);
+    std::longjmp(e->jump, 1);
+  }
+  jpeg_compress_struct cinfo_{};
+  Error error_{};
+  std::vector<JSAMPROW> rows_;
+  unsigned char* out_ = nullptr;
+  unsigned long out_size_ = 0;
+};
+
 // Writes the frames (one call per frame, returning it) as an AVI of Motion-JPEG frames (each
-// encoded by JpegFrameEncoder), with an index, atomically. The container is written here:
+// encoded by libjpeg), with an index, atomically. The container is written here:
 // OpenCV's videoio would link FFmpeg and GStreamer into every app for the same file.
 void writeAvi(const std::string& path, double fps, cv::Size size, std::size_t count,
               const std::function<cv::Mat(std::size_t)>& frame) {
@@ -121,7 +192,7 @@ void writeAvi(const std::string& path, double fps, cv::Size size, std::size_t co
   const std::size_t movi_type = movi + 4;  // index offsets count from the list's type
   std::vector<std::pair<std::uint32_t, std::uint32_t>> index;  // offset, size
   std::uint32_t largest = 0;
-  JpegFrameEncoder encoder;
+  JpegEncoder encoder;
   for (std::size_t k = 0; k < count; ++k) {
     const cv::Mat img = frame(k);
     if (img.size() != size || img.type() != CV_8UC3)
