@@ -2,9 +2,14 @@
 #include <cinechaser/world/MappingOptions.h>
 #include <cinechaser/world/OnlineMap.h>
 #include <gtest/gtest.h>
+#include <octomap/OcTree.h>
+
+#include "ScanKeys.h"
 
 #include <cmath>
 #include <random>
+#include <set>
+#include <tuple>
 
 namespace cinechaser {
 namespace {
@@ -175,6 +180,137 @@ TEST_P(OnlineMapCapped, ScansAgreeWithTheTrueGridWhereSeenAndFieldsStayExact) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Caps, OnlineMapCapped, ::testing::Values(5.0, 0.25));
+
+/// Random rays that are no world: from a few origins to points anywhere in a box larger than the
+/// grid (some beyond the range, some outside the grid, many crossing earlier rays' ends), so
+/// voxels get hit and free updates in turn, flip, and clamp in both directions.
+RangeScan randomScan(const std::vector<mrpt::math::TPoint3D>& origins, int rays,
+                     std::mt19937& rng) {
+  std::uniform_int_distribution<std::size_t> pick(0, origins.size() - 1);
+  std::uniform_real_distribution<double> x(-2.0, 4.0), y(-2.5, 2.5), z(-0.5, 2.1), u(0, 1);
+  RangeScan s;
+  s.origin = origins[pick(rng)];
+  for (int r = 0; r < rays; ++r) {
+    const mrpt::math::TPoint3D p(x(rng), y(rng), z(rng));
+    (u(rng) < 0.8 ? s.hits : s.no_hits).push_back(p);
+  }
+  return s;
+}
+
+/// The point cloud OcTree::insertPointCloud is given for a scan: the hits, and the no-return
+/// points pushed beyond the range (the ray is cleared up to the range), as mapping.md states.
+octomap::Pointcloud cloudOf(const RangeScan& s, double range, double res) {
+  octomap::Pointcloud c;
+  for (const auto& p : s.hits)
+    c.push_back(static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z));
+  for (const auto& p : s.no_hits) {
+    const double f = (range + res) / p.distanceTo(s.origin);
+    const auto q = s.origin + (p - s.origin) * f;
+    c.push_back(static_cast<float>(q.x), static_cast<float>(q.y), static_cast<float>(q.z));
+  }
+  return c;
+}
+
+octomap::point3d originOf(const RangeScan& s) {
+  return {static_cast<float>(s.origin.x), static_cast<float>(s.origin.y),
+          static_cast<float>(s.origin.z)};
+}
+
+using KeyTuple = std::tuple<int, int, int>;
+KeyTuple tupleOf(const octomap::OcTreeKey& k) { return {k[0], k[1], k[2]}; }
+
+TEST(ScanKeys, EqualOctomapsComputeUpdateOnRandomScans) {
+  const GridGeometry g = worldGeometry();
+  octomap::OcTree tree(kRes);
+  const online_detail::KeyGrid grid(g, tree);
+  online_detail::ScanKeys keys(grid);
+  std::mt19937 rng(23);
+  const std::vector<mrpt::math::TPoint3D> origins = {
+      {-0.5, 0.0, 0.8}, {2.4, 1.2, 0.1}, {0.05, 0.05, 1.55}};
+  std::size_t outside = 0, occupied = 0, inside = 0;
+  for (int scan = 0; scan < 6; ++scan) {
+    const RangeScan s = randomScan(origins, 1500, rng);
+    const octomap::Pointcloud cloud = cloudOf(s, kRange, kRes);
+    octomap::KeySet ref_free, ref_occupied;
+    tree.computeUpdate(cloud, originOf(s), ref_free, ref_occupied, kRange);
+    keys.collect(tree, cloud, originOf(s), kRange);
+    std::set<KeyTuple> free, occ;
+    for (std::size_t idx : keys.cells()) {
+      std::size_t back = 0;
+      ASSERT_TRUE(grid.index(grid.key(idx), back));
+      ASSERT_EQ(back, idx);
+      EXPECT_TRUE((keys.occupied(idx) ? occ : free).insert(tupleOf(grid.key(idx))).second);
+    }
+    inside += keys.cells().size();
+    for (const auto& k : keys.outsideFree()) EXPECT_TRUE(free.insert(tupleOf(k)).second);
+    for (const auto& k : keys.outsideOccupied()) EXPECT_TRUE(occ.insert(tupleOf(k)).second);
+    outside += keys.outsideFree().size() + keys.outsideOccupied().size();
+    occupied += occ.size();
+    std::set<KeyTuple> ref_f, ref_o;
+    for (const auto& k : ref_free) ref_f.insert(tupleOf(k));
+    for (const auto& k : ref_occupied) ref_o.insert(tupleOf(k));
+    EXPECT_EQ(free, ref_f) << "scan " << scan;
+    EXPECT_EQ(occ, ref_o) << "scan " << scan;
+  }
+  EXPECT_GT(inside, 10000u);
+  EXPECT_GT(outside, 1000u);
+  EXPECT_GT(occupied, 3000u);
+}
+
+/// Every node of both trees (inner ones included) in iteration order: key, depth, log-odds.
+void expectSameTree(const octomap::OcTree& a, const octomap::OcTree& b) {
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_EQ(a.getNumLeafNodes(), b.getNumLeafNodes());
+  auto ia = a.begin_tree(), ib = b.begin_tree();
+  std::size_t n = 0, bad = 0;
+  for (; ia != a.end_tree() && ib != b.end_tree(); ++ia, ++ib, ++n)
+    bad += !(ia.getKey() == ib.getKey()) || ia.getDepth() != ib.getDepth() ||
+           ia->getLogOdds() != ib->getLogOdds();
+  EXPECT_TRUE(ia == a.end_tree() && ib == b.end_tree());
+  EXPECT_EQ(bad, 0u) << "of " << n << " nodes";
+}
+
+TEST(OnlineMap, OctreeIsNodeForNodeTheOneInsertPointCloudBuilds) {
+  OnlineMapSetup setup = setupFor({-0.5, 0.0, 0.8});
+  OnlineMap map(setup);
+  octomap::OcTree reference(kRes);
+  std::mt19937 rng(31);
+  const std::vector<mrpt::math::TPoint3D> origins = {{-0.5, 0.0, 0.8}, {2.0, -1.0, 1.0}};
+  // Ends hit by every scan: they clamp occupied, and the other scans' rays cross them.
+  const RangeScan fixed = randomScan(origins, 400, rng);
+  const GridGeometry& g = setup.geometry;
+  std::size_t flips = 0;
+  for (int scan = 0; scan < 12; ++scan) {
+    RangeScan s = randomScan(origins, 1200, rng);
+    s.hits.insert(s.hits.end(), fixed.hits.begin(), fixed.hits.end());
+    reference.insertPointCloud(cloudOf(s, kRange, kRes), originOf(s), kRange);
+    flips += map.insert(s).octomap_changes;
+    expectSameTree(map.octree(), reference);
+    // Each cell's state is its voxel's in the reference (unknown where it has none).
+    std::size_t bad = 0;
+    for (int k = 0; k < g.nz; ++k)
+      for (int j = 0; j < g.ny; ++j)
+        for (int i = 0; i < g.nx; ++i) {
+          const auto c = g.cellCenter(i, j, k);
+          const octomap::OcTreeNode* node = reference.search(c.x, c.y, c.z);
+          const auto want = !node                            ? OccupancyGrid::kUnknown
+                            : reference.isNodeOccupied(node) ? OccupancyGrid::kOccupied
+                                                             : OccupancyGrid::kFree;
+          bad += map.knownGrid().cell(i, j, k) != want;
+        }
+    EXPECT_EQ(bad, 0u) << "scan " << scan;
+    expectFieldsExact(map, setup.esdf);
+  }
+  // Voxels clamped at either bound are updated the other way later on.
+  std::size_t at_min = 0, at_max = 0;
+  for (auto it = reference.begin_leafs(); it != reference.end_leafs(); ++it) {
+    at_min += it->getLogOdds() <= reference.getClampingThresMinLog();
+    at_max += it->getLogOdds() >= reference.getClampingThresMaxLog();
+  }
+  EXPECT_GT(at_min, 100u);
+  EXPECT_GT(at_max, 100u);
+  EXPECT_GT(flips, static_cast<std::size_t>(g.size() / 4));
+}
 
 TEST(OnlineMap, FieldCapOptionIsValidated) {
   MappingOptions o;

@@ -3,6 +3,9 @@
 #include <mrpt/system/CTicTac.h>
 #include <octomap/OcTree.h>
 
+#include "ScanKeys.h"
+
+#include <array>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -10,8 +13,15 @@
 namespace cinechaser {
 
 struct OnlineMap::Tree {
-  explicit Tree(double resolution) : octree(resolution) { octree.enableChangeDetection(true); }
+  explicit Tree(const GridGeometry& g)
+      : octree(g.resolution), grid(g, octree), keys(grid), clamped(g.size(), kNotClamped) {}
+  static constexpr std::uint8_t kNotClamped = 0, kClampedFree = 1, kClampedOccupied = 2;
   octomap::OcTree octree;
+  online_detail::KeyGrid grid;
+  online_detail::ScanKeys keys;
+  /// Per cell: its voxel's log-odds at the tree's lower or upper clamping bound, where an
+  /// update in that direction changes nothing (OctoMap's updateNode returns early there).
+  std::vector<std::uint8_t> clamped;
 };
 
 namespace {
@@ -76,7 +86,7 @@ OnlineMap::OnlineMap(const OnlineMapSetup& setup)
     : setup_(checked(setup)),
       known_(initialKnown(setup_)),
       bubble_(bubbleMask(setup_)),
-      tree_(std::make_unique<Tree>(setup_.geometry.resolution)),
+      tree_(std::make_unique<Tree>(setup_.geometry)),
       collision_(fieldGrid(&OnlineMap::collisionState), setup_.esdf),
       visibility_(fieldGrid(&OnlineMap::visibilityState), setup_.esdf),
       obstacles_(fieldGrid(&OnlineMap::obstacleState), setup_.esdf) {
@@ -121,21 +131,14 @@ MapUpdateStats OnlineMap::insert(const RangeScan& scan) {
                                 static_cast<float>(scan.origin.z));
   octomap::Pointcloud cloud;
   cloud.reserve(scan.hits.size() + scan.no_hits.size());
-  std::vector<octomap::OcTreeKey> hit_keys;
   const double range = setup_.max_range;
   for (const auto& p : scan.hits) {
     if (!isFinite(p)) continue;
     cloud.push_back(static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z));
-    octomap::OcTreeKey key;
-    if (p.distanceTo(scan.origin) <= range &&
-        tree.coordToKeyChecked(octomap::point3d(static_cast<float>(p.x), static_cast<float>(p.y),
-                                                static_cast<float>(p.z)),
-                               key))
-      hit_keys.push_back(key);
   }
   for (const auto& p : scan.no_hits) {
     if (!isFinite(p)) continue;
-    // Pushed beyond the range: OctoMap then clears the ray up to the range and marks nothing.
+    // Pushed beyond the range: the ray is then cleared up to the range and marks nothing.
     const double d = p.distanceTo(scan.origin);
     if (!(d > 0)) continue;
     const double s = (range + setup_.geometry.resolution) / d;
@@ -143,37 +146,46 @@ MapUpdateStats OnlineMap::insert(const RangeScan& scan) {
                     static_cast<float>(scan.origin.y + s * (p.y - scan.origin.y)),
                     static_cast<float>(scan.origin.z + s * (p.z - scan.origin.z)));
   }
-  tree.insertPointCloud(cloud, origin, range);
-  stats.insert_ms = tic.Tac() * 1e3;
-
-  tic.Tic();
-  // The voxels whose state may have changed: OctoMap's changed keys (created or flipped), and
-  // the hit voxels (a voxel created and flipped within one scan is not among the changed keys).
+  // What tree.insertPointCloud(cloud, origin, range) does, with the scan's voxels deduplicated
+  // on the grid and the updates of voxels already clamped in their direction skipped; each
+  // voxel is updated once, so its state right after its update is its state after the scan.
+  auto& keys = tree_->keys;
+  keys.collect(tree, cloud, origin, range);
+  for (const auto& key : keys.outsideFree()) tree.updateNode(key, false);
+  for (const auto& key : keys.outsideOccupied()) tree.updateNode(key, true);
   const GridGeometry& g = setup_.geometry;
   std::vector<CellChange> col, vis, obs;
-  stats.octomap_changes = tree.numChangesDetected();
-  const auto visit = [&](const octomap::OcTreeKey& key) {
-    const octomap::point3d c = tree.keyToCoord(key);
-    const auto cell = g.cellOf({c.x(), c.y(), c.z()});
-    if (!g.validCell(cell[0], cell[1], cell[2])) return;
-    const std::size_t idx = g.index(cell[0], cell[1], cell[2]);
-    const octomap::OcTreeNode* node = tree.search(key);
-    if (!node) return;
+  const auto cellOf = [&](std::size_t idx) {
+    const int i = static_cast<int>(idx % static_cast<std::size_t>(g.nx));
+    const int j = static_cast<int>(idx / static_cast<std::size_t>(g.nx) % g.ny);
+    const int k = static_cast<int>(idx / (static_cast<std::size_t>(g.nx) * g.ny));
+    return std::array<int, 3>{i, j, k};
+  };
+  const float lo = tree.getClampingThresMinLog(), hi = tree.getClampingThresMaxLog();
+  for (std::size_t idx : keys.cells()) {
+    const bool hit = keys.occupied(idx);
+    std::uint8_t& clamp = tree_->clamped[idx];
+    if (clamp == (hit ? Tree::kClampedOccupied : Tree::kClampedFree)) continue;
+    const octomap::OcTreeNode* node = tree.updateNode(tree_->grid.key(idx), hit);
+    const float l = node->getLogOdds();
+    clamp = l <= lo ? Tree::kClampedFree : l >= hi ? Tree::kClampedOccupied : Tree::kNotClamped;
     const Cell now = tree.isNodeOccupied(node) ? OccupancyGrid::kOccupied : OccupancyGrid::kFree;
-    if (known_.cellAtIndex(idx) == now) return;
+    if (known_.cellAtIndex(idx) == now) continue;
+    ++stats.octomap_changes;
     known_.setCellAtIndex(idx, now);
     const Cell c_col = collisionState(idx, now), c_vis = visibilityState(idx, now),
                c_obs = obstacleState(idx, now);
+    const auto cell = cellOf(idx);
     if (collision_.grid().cellAtIndex(idx) != c_col)
       col.push_back({cell[0], cell[1], cell[2], c_col});
     if (visibility_.grid().cellAtIndex(idx) != c_vis)
       vis.push_back({cell[0], cell[1], cell[2], c_vis});
     if (obstacles_.grid().cellAtIndex(idx) != c_obs)
       obs.push_back({cell[0], cell[1], cell[2], c_obs});
-  };
-  for (auto it = tree.changedKeysBegin(); it != tree.changedKeysEnd(); ++it) visit(it->first);
-  for (const auto& key : hit_keys) visit(key);
-  tree.resetChangeDetection();
+  }
+  stats.insert_ms = tic.Tac() * 1e3;
+
+  tic.Tic();
   stats.collision_changes = col.size();
   stats.visibility_changes = vis.size();
   stats.obstacle_changes = obs.size();
@@ -202,5 +214,7 @@ double OnlineMap::knownFraction(const mrpt::math::TBoundingBox& box) const {
 }
 
 std::size_t OnlineMap::octomapLeaves() const { return tree_->octree.getNumLeafNodes(); }
+
+const octomap::OcTree& OnlineMap::octree() const { return tree_->octree; }
 
 }  // namespace cinechaser

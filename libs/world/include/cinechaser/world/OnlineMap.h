@@ -9,6 +9,10 @@
 #include <memory>
 #include <vector>
 
+namespace octomap {
+class OcTree;
+}
+
 namespace cinechaser {
 
 /// One depth scan in the world frame.
@@ -21,12 +25,12 @@ struct RangeScan {
 
 /// What one OnlineMap::insert changed, and what it took.
 struct MapUpdateStats {
-  std::size_t octomap_changes = 0;     ///< voxels the OctoMap created or flipped
+  std::size_t octomap_changes = 0;     ///< cells whose state (unknown, free, occupied) changed
   std::size_t collision_changes = 0;   ///< cells of the collision grid that changed state
   std::size_t visibility_changes = 0;  ///< cells of the visibility grid that changed state
   std::size_t obstacle_changes = 0;    ///< cells of the seen-obstacle grid that changed state
-  double insert_ms = 0;                ///< [ms] OctoMap ray casting
-  double fields_ms = 0;                ///< [ms] the grids and their incremental fields
+  double insert_ms = 0;  ///< [ms] OctoMap ray casting and update, the cells' new states
+  double fields_ms = 0;  ///< [ms] the three incremental fields
   bool changed() const { return collision_changes + visibility_changes + obstacle_changes > 0; }
 };
 
@@ -81,6 +85,9 @@ class OnlineMap {
   double knownFraction(const mrpt::math::TBoundingBox& box) const;
   /// Voxels of the OctoMap (leaves, after pruning).
   std::size_t octomapLeaves() const;
+  /// The OctoMap: after each insert, node for node the tree OcTree::insertPointCloud builds
+  /// from the same scans (occupied ends within max_range, free rays, pruned on the fly).
+  const octomap::OcTree& octree() const;
 
   struct Tree;
 
