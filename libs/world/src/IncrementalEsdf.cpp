@@ -51,6 +51,20 @@ class LineRanges {
   std::vector<Range> ranges_;
 };
 
+/// The buffers of one update, kept between updates: a scan's changes fill megabytes, which
+/// fresh vectors would take from the kernel page by page at every update.
+struct Scratch {
+  LineRanges lines;
+  std::vector<std::array<int, 3>> changed;  // the cells whose value changed in the last pass
+  std::vector<Sq> line;
+  esdf_detail::LineTransform lt;
+};
+
+Scratch& scratch() {
+  thread_local Scratch s;
+  return s;
+}
+
 }  // namespace
 
 IncrementalEsdf::IncrementalEsdf(OccupancyGrid grid, const EsdfOptions& options)
@@ -80,8 +94,10 @@ EsdfUpdateStats IncrementalEsdf::update(const std::vector<CellChange>& changes) 
   const std::size_t slice = static_cast<std::size_t>(nx) * ny;
   const float res = static_cast<float>(g.resolution);
   const float cap = static_cast<float>(opts_.max_distance);
-  LineRanges lines;
-  std::vector<std::array<int, 3>> changed;  // the cells whose value changed in the last pass
+  Scratch& buffers = scratch();
+  LineRanges& lines = buffers.lines;
+  std::vector<std::array<int, 3>>& changed = buffers.changed;
+  changed.clear();
   // The cells whose occupancy kind changed.
   Range bx, by, bz;
   for (const CellChange& c : changes) {
@@ -93,8 +109,9 @@ EsdfUpdateStats IncrementalEsdf::update(const std::vector<CellChange>& changes) 
     }
   }
   if (changed.empty()) return st;
-  std::vector<Sq> line(std::max({nx, ny, nz}));
-  esdf_detail::LineTransform lt;
+  std::vector<Sq>& line = buffers.line;
+  line.resize(std::max({nx, ny, nz}));
+  esdf_detail::LineTransform& lt = buffers.lt;
 
   // Each pass recomputes, on every line whose input changed over [lo, hi], the window
   // [lo - r, hi + r] where its output can change (a value within the limit comes from a site
