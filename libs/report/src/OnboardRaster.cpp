@@ -22,7 +22,6 @@ constexpr double kNear = 0.01;  // [m] near plane: nothing nearer than this to t
 
 // What a pixel shows, as the raster pass leaves it; faces are kFace + 2 axis + (0: +, 1: -).
 enum Material : std::uint8_t { kSky = 0, kGround, kTarget, kGroundFace, kFace };
-constexpr int kMaterials = kFace + 6;
 
 // A point in the camera's frame: right, up, forward [m].
 struct CamPoint {
