@@ -183,10 +183,17 @@ PreplanInput denseInput(const World& w, const V3& chaser, const std::vector<V3>&
   return in;
 }
 
-TEST(Preplanner, PruningKeepsTheOptimumInDenseWorlds) {
-  const V3 chaser(3.0, 3.0, 2.0);
+/// The chaser's start and the target's path of the dense-world cases.
+V3 denseChaser() { return V3(3.0, 3.0, 2.0); }
+std::vector<V3> densePath() {
   std::vector<V3> path;
   for (int k = 0; k <= 4; ++k) path.push_back(V3(4.0 + 0.9 * k, 5.0 + 0.4 * k, 1.0));
+  return path;
+}
+
+TEST(Preplanner, PruningKeepsTheOptimumInDenseWorlds) {
+  const V3 chaser = denseChaser();
+  const std::vector<V3> path = densePath();
   constexpr unsigned kFirstSeed = 11, kLastSeed = 13;
   constexpr int kMinCompared = 2;  // worlds with a path whose optimum is compared
   int compared = 0;
@@ -211,6 +218,53 @@ TEST(Preplanner, PruningKeepsTheOptimumInDenseWorlds) {
     }
   }
   EXPECT_GE(compared, 2 * kMinCompared) << "too few dense worlds had a path: nothing was compared";
+}
+
+TEST(Preplanner, DeferredClearanceKeepsTheOptimumAndThePath) {
+  // Without keep_graph the bounded search checks the clearance of a node's cheapest costed
+  // edge only; a blocked one must give way to the next cheapest, not to none or to itself.
+  const V3 chaser = denseChaser();
+  const std::vector<V3> path = densePath();
+  constexpr unsigned kFirstSeed = 11, kLastSeed = 16;
+  int compared = 0;
+  std::size_t blocked = 0;  // cheapest costed edges found blocked by the deferred check
+  for (unsigned seed = kFirstSeed; seed <= kLastSeed; ++seed) {
+    const World w = denseWorld(seed, chaser, path);
+    const PreplanInput in = denseInput(w, chaser, path);
+    PreplanOptions o;
+    o.prune_by_bounds = false;
+    const PreplanResult full = preplan(in, o);
+    o.prune_by_bounds = true;
+    o.search = PreplanOptions::Search::kBounded;
+    const PreplanResult checked = preplan(in, o);  // keep_graph: every improving edge checked
+    o.keep_graph = false;
+    const PreplanResult deferred = preplan(in, o);
+    ASSERT_EQ(deferred.status, full.status) << "seed " << seed;
+    ASSERT_EQ(deferred.status, checked.status) << "seed " << seed;
+    if (!full.usable()) continue;
+    ++compared;
+    EXPECT_NEAR(deferred.cost, full.cost, kCostTol * full.cost) << "seed " << seed;
+    EXPECT_EQ(deferred.cost, checked.cost) << "seed " << seed;
+    ASSERT_EQ(deferred.viewpoints.size(), checked.viewpoints.size());
+    V3 prev = chaser;
+    for (std::size_t k = 0; k < deferred.viewpoints.size(); ++k) {
+      const V3 v = e(deferred.viewpoints[k]);
+      EXPECT_EQ(v, e(checked.viewpoints[k])) << "seed " << seed << " viewpoint " << k + 1;
+      EXPECT_GE(segmentMinDistance(*in.collision, prev, v), o.r_safe)
+          << "seed " << seed << " segment " << k + 1;
+      prev = v;
+    }
+    std::size_t evaluated_checked = 0, evaluated_deferred = 0;
+    for (const auto& l : checked.layers) evaluated_checked += l.evaluated;
+    for (const auto& l : deferred.layers) {
+      evaluated_deferred += l.evaluated;
+      blocked += l.rejected_edge_clearance;
+    }
+    // The same edges are costed; only their clearance checks are saved.
+    EXPECT_EQ(evaluated_deferred, evaluated_checked) << "seed " << seed;
+  }
+  EXPECT_GE(compared, 2) << "too few dense worlds had a path: nothing was compared";
+  EXPECT_GT(blocked, 0u) << "no cheapest edge was blocked: the fallback was not exercised";
 }
 
 /// Random dense worlds with the footage cost and a camera whose window the chaser starts far

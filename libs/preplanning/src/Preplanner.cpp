@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <map>
 #include <optional>
@@ -1570,6 +1571,7 @@ class Planner {
     };
     std::vector<Cand> cands;
     cands.reserve(offset_count);
+    std::vector<std::pair<double, std::size_t>> costed;  // (cost, position in cands), a heap
     // Last layer of the costed search: a node's best cost is a complete path's, so the least
     // one found so far bounds the optimum like the incumbent (last_upper_), and the nodes are
     // taken in ascending lower bound so that it falls early. Every node that could beat it is
@@ -1695,6 +1697,58 @@ class Planner {
           consider(cands[q]);
           if (exhausted()) break;
         }
+      } else if (o_.prune_by_bounds && bounded_ && !o_.keep_graph) {
+        // Ascending bound, the clearance deferred: the tails are costed until the bound of the
+        // next cannot beat the cheapest costed edge, whose clearance is then checked; a blocked
+        // one is dropped and the scan goes on against the next cheapest. The result is the
+        // cheapest clear edge (the first in this order among equal costs), the same as checking
+        // every improving edge as it comes, with one clearance check per node when it is clear.
+        std::sort(cands.begin(), cands.end(),
+                  [](const Cand& a, const Cand& b) { return a.lb < b.lb; });
+        costed.clear();
+        const auto cheapest_first = std::greater<std::pair<double, std::size_t>>();
+        std::size_t q = 0;
+        for (;;) {
+          double bound = costed.empty() ? kInf : costed.front().first;
+          for (; q < cands.size() && cands[q].lb < bound; ++q) {
+            if (bounded && beyondUpper(cands[q].lb + Hj)) {
+              st.pruned_by_bound += cands.size() - q;
+              q = cands.size();
+              break;
+            }
+            const int i = cands[q].i;
+            ++st.evaluated;
+            if (budget_) budget_->spend();
+            if (exhausted()) return false;  // node j is not final
+            if (!edgeFramed(k, P.pos[i], L.pos[j])) {
+              ++st.rejected_edge_framing;
+              continue;
+            }
+            PreplanEdge e;
+            if (!latticeEdge(k, i, j, e)) {
+              ++st.rejected_edge_visibility;
+              continue;
+            }
+            costed.emplace_back(P.best[i] + e.cost, q);
+            std::push_heap(costed.begin(), costed.end(), cheapest_first);
+            bound = costed.front().first;
+          }
+          if (costed.empty()) break;
+          std::pop_heap(costed.begin(), costed.end(), cheapest_first);
+          const auto [total, qc] = costed.back();
+          costed.pop_back();
+          const int i = cands[qc].i;
+          if (!clear(P.pos[i], L.pos[j], P.phi[i], L.phi[j])) {
+            ++st.rejected_edge_clearance;
+            continue;
+          }
+          ++st.edges;
+          best = total;
+          pred = i;
+          break;
+        }
+        st.not_improving += costed.size();
+        st.pruned_by_bound += cands.size() - q;
       } else if (o_.prune_by_bounds && bounded_) {
         // Ascending bound: once one cannot beat the best found, none of the rest can.
         std::sort(cands.begin(), cands.end(),
