@@ -79,7 +79,8 @@ struct PreplanLayerStats {
   std::size_t pairs_in_range = 0;  ///< (reachable tail, node) pairs with length <= d_max
   std::size_t pruned_by_bound = 0;  ///< pairs skipped: proven lower bound >= current best
   std::size_t evaluated = 0;        ///< pairs whose exact cost was computed
-  std::size_t not_improving = 0;  ///< evaluated, exact cost >= current best (clearance not needed)
+  std::size_t not_improving = 0;  ///< evaluated, exact cost >= current best (clearance not needed;
+                                  ///< bounded, no keep_graph: never the cheapest unchecked edge)
   std::size_t rejected_edge_clearance = 0;  ///< evaluated edges with phi < r_safe somewhere
   std::size_t rejected_edge_visibility =
       0;  ///< evaluated edges with a psi integral <= 0 (c_v infinite)
