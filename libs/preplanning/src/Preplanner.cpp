@@ -924,10 +924,23 @@ class Planner {
       const Stencil& s = stencil(cb[0] - (*ca)[0], cb[1] - (*ca)[1], cb[2] - (*ca)[2]);
       I1 = I2 = 0.0;
       const std::int64_t base = static_cast<std::int64_t>(ia);
-      for (std::size_t q = 0; q < s.offset.size(); ++q) {
+      const std::size_t n = s.offset.size();
+      // The missing lattice psi first, then the sums over the cached values (the same terms
+      // in the same order as fieldPsi's).
+      const float* psi1 = psi_[k - 1].data();
+      const float* psi2 = psi_[k].data();
+      for (std::size_t q = 0; q < n; ++q) {
         const std::size_t idx = static_cast<std::size_t>(base + s.offset[q]);
-        I1 += s.weight[q] * fieldPsi(k - 1, idx);
-        I2 += s.weight[q] * fieldPsi(k, idx);
+        if (std::isnan(psi1[idx])) rawPsi(k - 1, idx);
+        if (std::isnan(psi2[idx])) rawPsi(k, idx);
+      }
+      const double floor = lv_.psi_floor;
+      const std::int64_t* off = s.offset.data();
+      const double* w = s.weight.data();
+      for (std::size_t q = 0; q < n; ++q) {
+        const std::size_t idx = static_cast<std::size_t>(base + off[q]);
+        I1 += w[q] * std::max(static_cast<double>(psi1[idx]), floor);
+        I2 += w[q] * std::max(static_cast<double>(psi2[idx]), floor);
       }
     }
     return combine(len, I1, I2, e);
