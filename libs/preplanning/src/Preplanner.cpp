@@ -1435,34 +1435,47 @@ class Planner {
   }
 
   /// The lattice offsets within d_max (with their lengths), and their distinct lengths with
-  /// how many offsets have each: built once per offset radius.
+  /// how many offsets have each. They depend on the lattice step, d_max and the offset radius
+  /// only, so they are kept from one preplan to the next of the same thread while those stay.
+  struct OffsetGeometry {
+    double h = 0, d_max = 0;
+    int R = -1;
+    std::vector<Offset> offsets;                          // lb and pad_delta unset
+    std::vector<std::pair<double, std::size_t>> lengths;  // distinct lengths, counts
+  };
   void prepareOffsetGeometry() {
     prepareStencils();
-    if (offset_radius_ == stencil_radius_) return;
-    offset_radius_ = stencil_radius_;
+    if (offset_geom_ && offset_geom_->R == stencil_radius_) return;
+    thread_local OffsetGeometry kept;
     const int R = stencil_radius_;
-    const double d2max = o_.d_max * o_.d_max;
-    offset_geom_.clear();
-    std::map<int, std::size_t> by_norm2;
-    for (int z = -R; z <= R; ++z)
-      for (int y = -R; y <= R; ++y)
-        for (int x = -R; x <= R; ++x) {
-          const int n2 = x * x + y * y + z * z;
-          const double len = lat_.h * std::sqrt(double(n2));
-          if (len * len > d2max * (1 + 1e-12)) continue;
-          offset_geom_.push_back({{x, y, z}, len, 0, 0});
-          ++by_norm2[n2];
-        }
-    offset_lengths_.clear();
-    for (const auto& [n2, count] : by_norm2)
-      offset_lengths_.emplace_back(lat_.h * std::sqrt(double(n2)), count);
+    if (kept.h != lat_.h || kept.d_max != o_.d_max || kept.R != R) {
+      kept.h = lat_.h;
+      kept.d_max = o_.d_max;
+      kept.R = R;
+      const double d2max = o_.d_max * o_.d_max;
+      kept.offsets.clear();
+      std::map<int, std::size_t> by_norm2;
+      for (int z = -R; z <= R; ++z)
+        for (int y = -R; y <= R; ++y)
+          for (int x = -R; x <= R; ++x) {
+            const int n2 = x * x + y * y + z * z;
+            const double len = lat_.h * std::sqrt(double(n2));
+            if (len * len > d2max * (1 + 1e-12)) continue;
+            kept.offsets.push_back({{x, y, z}, len, 0, 0});
+            ++by_norm2[n2];
+          }
+      kept.lengths.clear();
+      for (const auto& [n2, count] : by_norm2)
+        kept.lengths.emplace_back(lat_.h * std::sqrt(double(n2)), count);
+    }
+    offset_geom_ = &kept;
   }
 
   /// The offsets into layer k with a finite cost bound, and the smallest bound.
   void buildOffsets(int k) {
     prepareOffsetGeometry();
     offsets_.clear();
-    for (const Offset& g : offset_geom_) {
+    for (const Offset& g : offset_geom_->offsets) {
       const double lb = costLowerBound(k, g.len);
       if (!std::isfinite(lb)) continue;  // proven inadmissible (e.g. zero length, paper c_v)
       offsets_.push_back({{g.d[0], g.d[1], g.d[2]}, g.len, lb, 0});
@@ -1475,7 +1488,7 @@ class Planner {
     prepareOffsetGeometry();
     double g = kInf;
     std::size_t count = 0;
-    for (const auto& [len, n] : offset_lengths_) {
+    for (const auto& [len, n] : offset_geom_->lengths) {
       const double lb = costLowerBound(k, len);
       if (!std::isfinite(lb)) continue;
       g = std::min(g, lb);
@@ -1878,9 +1891,7 @@ class Planner {
   std::vector<PreplanLayerStats> stats_;
   std::vector<KeptEdge> kept_;
   std::vector<Offset> offsets_;
-  std::vector<Offset> offset_geom_;  // every offset within d_max (lb unset)
-  std::vector<std::pair<double, std::size_t>> offset_lengths_;  // distinct lengths, counts
-  int offset_radius_ = -1;
+  const OffsetGeometry* offset_geom_ = nullptr;  // every offset within d_max (thread's cache)
   std::vector<int> reach_pad_;
   double upper_ = kInf, band_ = kInf;
   double last_upper_ = kInf;  // connectLayer, last layer: the least best cost found so far
