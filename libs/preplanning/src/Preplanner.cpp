@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <map>
 #include <optional>
@@ -923,10 +924,23 @@ class Planner {
       const Stencil& s = stencil(cb[0] - (*ca)[0], cb[1] - (*ca)[1], cb[2] - (*ca)[2]);
       I1 = I2 = 0.0;
       const std::int64_t base = static_cast<std::int64_t>(ia);
-      for (std::size_t q = 0; q < s.offset.size(); ++q) {
+      const std::size_t n = s.offset.size();
+      // The missing lattice psi first, then the sums over the cached values (the same terms
+      // in the same order as fieldPsi's).
+      const float* psi1 = psi_[k - 1].data();
+      const float* psi2 = psi_[k].data();
+      for (std::size_t q = 0; q < n; ++q) {
         const std::size_t idx = static_cast<std::size_t>(base + s.offset[q]);
-        I1 += s.weight[q] * fieldPsi(k - 1, idx);
-        I2 += s.weight[q] * fieldPsi(k, idx);
+        if (std::isnan(psi1[idx])) rawPsi(k - 1, idx);
+        if (std::isnan(psi2[idx])) rawPsi(k, idx);
+      }
+      const double floor = lv_.psi_floor;
+      const std::int64_t* off = s.offset.data();
+      const double* w = s.weight.data();
+      for (std::size_t q = 0; q < n; ++q) {
+        const std::size_t idx = static_cast<std::size_t>(base + off[q]);
+        I1 += w[q] * std::max(static_cast<double>(psi1[idx]), floor);
+        I2 += w[q] * std::max(static_cast<double>(psi2[idx]), floor);
       }
     }
     return combine(len, I1, I2, e);
@@ -1421,34 +1435,47 @@ class Planner {
   }
 
   /// The lattice offsets within d_max (with their lengths), and their distinct lengths with
-  /// how many offsets have each: built once per offset radius.
+  /// how many offsets have each. They depend on the lattice step, d_max and the offset radius
+  /// only, so they are kept from one preplan to the next of the same thread while those stay.
+  struct OffsetGeometry {
+    double h = 0, d_max = 0;
+    int R = -1;
+    std::vector<Offset> offsets;                          // lb and pad_delta unset
+    std::vector<std::pair<double, std::size_t>> lengths;  // distinct lengths, counts
+  };
   void prepareOffsetGeometry() {
     prepareStencils();
-    if (offset_radius_ == stencil_radius_) return;
-    offset_radius_ = stencil_radius_;
+    if (offset_geom_ && offset_geom_->R == stencil_radius_) return;
+    thread_local OffsetGeometry kept;
     const int R = stencil_radius_;
-    const double d2max = o_.d_max * o_.d_max;
-    offset_geom_.clear();
-    std::map<int, std::size_t> by_norm2;
-    for (int z = -R; z <= R; ++z)
-      for (int y = -R; y <= R; ++y)
-        for (int x = -R; x <= R; ++x) {
-          const int n2 = x * x + y * y + z * z;
-          const double len = lat_.h * std::sqrt(double(n2));
-          if (len * len > d2max * (1 + 1e-12)) continue;
-          offset_geom_.push_back({{x, y, z}, len, 0, 0});
-          ++by_norm2[n2];
-        }
-    offset_lengths_.clear();
-    for (const auto& [n2, count] : by_norm2)
-      offset_lengths_.emplace_back(lat_.h * std::sqrt(double(n2)), count);
+    if (kept.h != lat_.h || kept.d_max != o_.d_max || kept.R != R) {
+      kept.h = lat_.h;
+      kept.d_max = o_.d_max;
+      kept.R = R;
+      const double d2max = o_.d_max * o_.d_max;
+      kept.offsets.clear();
+      std::map<int, std::size_t> by_norm2;
+      for (int z = -R; z <= R; ++z)
+        for (int y = -R; y <= R; ++y)
+          for (int x = -R; x <= R; ++x) {
+            const int n2 = x * x + y * y + z * z;
+            const double len = lat_.h * std::sqrt(double(n2));
+            if (len * len > d2max * (1 + 1e-12)) continue;
+            kept.offsets.push_back({{x, y, z}, len, 0, 0});
+            ++by_norm2[n2];
+          }
+      kept.lengths.clear();
+      for (const auto& [n2, count] : by_norm2)
+        kept.lengths.emplace_back(lat_.h * std::sqrt(double(n2)), count);
+    }
+    offset_geom_ = &kept;
   }
 
   /// The offsets into layer k with a finite cost bound, and the smallest bound.
   void buildOffsets(int k) {
     prepareOffsetGeometry();
     offsets_.clear();
-    for (const Offset& g : offset_geom_) {
+    for (const Offset& g : offset_geom_->offsets) {
       const double lb = costLowerBound(k, g.len);
       if (!std::isfinite(lb)) continue;  // proven inadmissible (e.g. zero length, paper c_v)
       offsets_.push_back({{g.d[0], g.d[1], g.d[2]}, g.len, lb, 0});
@@ -1461,7 +1488,7 @@ class Planner {
     prepareOffsetGeometry();
     double g = kInf;
     std::size_t count = 0;
-    for (const auto& [len, n] : offset_lengths_) {
+    for (const auto& [len, n] : offset_geom_->lengths) {
       const double lb = costLowerBound(k, len);
       if (!std::isfinite(lb)) continue;
       g = std::min(g, lb);
@@ -1570,6 +1597,7 @@ class Planner {
     };
     std::vector<Cand> cands;
     cands.reserve(offset_count);
+    std::vector<std::pair<double, std::size_t>> costed;  // (cost, position in cands), a heap
     // Last layer of the costed search: a node's best cost is a complete path's, so the least
     // one found so far bounds the optimum like the incumbent (last_upper_), and the nodes are
     // taken in ascending lower bound so that it falls early. Every node that could beat it is
@@ -1695,6 +1723,58 @@ class Planner {
           consider(cands[q]);
           if (exhausted()) break;
         }
+      } else if (o_.prune_by_bounds && bounded_ && !o_.keep_graph) {
+        // Ascending bound, the clearance deferred: the tails are costed until the bound of the
+        // next cannot beat the cheapest costed edge, whose clearance is then checked; a blocked
+        // one is dropped and the scan goes on against the next cheapest. The result is the
+        // cheapest clear edge (the first in this order among equal costs), the same as checking
+        // every improving edge as it comes, with one clearance check per node when it is clear.
+        std::sort(cands.begin(), cands.end(),
+                  [](const Cand& a, const Cand& b) { return a.lb < b.lb; });
+        costed.clear();
+        const auto cheapest_first = std::greater<std::pair<double, std::size_t>>();
+        std::size_t q = 0;
+        for (;;) {
+          double bound = costed.empty() ? kInf : costed.front().first;
+          for (; q < cands.size() && cands[q].lb < bound; ++q) {
+            if (bounded && beyondUpper(cands[q].lb + Hj)) {
+              st.pruned_by_bound += cands.size() - q;
+              q = cands.size();
+              break;
+            }
+            const int i = cands[q].i;
+            ++st.evaluated;
+            if (budget_) budget_->spend();
+            if (exhausted()) return false;  // node j is not final
+            if (!edgeFramed(k, P.pos[i], L.pos[j])) {
+              ++st.rejected_edge_framing;
+              continue;
+            }
+            PreplanEdge e;
+            if (!latticeEdge(k, i, j, e)) {
+              ++st.rejected_edge_visibility;
+              continue;
+            }
+            costed.emplace_back(P.best[i] + e.cost, q);
+            std::push_heap(costed.begin(), costed.end(), cheapest_first);
+            bound = costed.front().first;
+          }
+          if (costed.empty()) break;
+          std::pop_heap(costed.begin(), costed.end(), cheapest_first);
+          const auto [total, qc] = costed.back();
+          costed.pop_back();
+          const int i = cands[qc].i;
+          if (!clear(P.pos[i], L.pos[j], P.phi[i], L.phi[j])) {
+            ++st.rejected_edge_clearance;
+            continue;
+          }
+          ++st.edges;
+          best = total;
+          pred = i;
+          break;
+        }
+        st.not_improving += costed.size();
+        st.pruned_by_bound += cands.size() - q;
       } else if (o_.prune_by_bounds && bounded_) {
         // Ascending bound: once one cannot beat the best found, none of the rest can.
         std::sort(cands.begin(), cands.end(),
@@ -1811,9 +1891,7 @@ class Planner {
   std::vector<PreplanLayerStats> stats_;
   std::vector<KeptEdge> kept_;
   std::vector<Offset> offsets_;
-  std::vector<Offset> offset_geom_;  // every offset within d_max (lb unset)
-  std::vector<std::pair<double, std::size_t>> offset_lengths_;  // distinct lengths, counts
-  int offset_radius_ = -1;
+  const OffsetGeometry* offset_geom_ = nullptr;  // every offset within d_max (thread's cache)
   std::vector<int> reach_pad_;
   double upper_ = kInf, band_ = kInf;
   double last_upper_ = kInf;  // connectLayer, last layer: the least best cost found so far
