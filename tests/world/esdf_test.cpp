@@ -84,6 +84,34 @@ TEST(Esdf, CapAppliesToBothSigns) {
   EXPECT_FLOAT_EQ(esdf.cellDistance(39, 0, 0), 2.0f);
 }
 
+TEST(Esdf, InsideCapClampsOnlyTheNegativeSide) {
+  // Against the uncapped field (itself checked against brute force above): each side is the
+  // uncapped value clamped at its own cap, bit for bit, for inside caps below, equal to and
+  // above the outside one.
+  std::mt19937 rng(21);
+  const std::pair<double, double> caps[] = {{0.3, 0.1},  {0.7, 0.05}, {0.25, 0.25},
+                                            {0.15, 0.6}, {1e3, 0.2},  {0.35, 1e3}};
+  for (const double fill : {0.1, 0.5, 0.85}) {
+    const OccupancyGrid grid = randomGrid(rng, 19, 14, 11, fill);
+    EsdfOptions uncapped;
+    uncapped.max_distance = 1e3;
+    const Esdf full = Esdf::compute(grid, uncapped);
+    for (const auto& [outside, inside] : caps) {
+      EsdfOptions o;
+      o.max_distance = outside;
+      o.max_inside_distance = inside;
+      const Esdf e = Esdf::compute(grid, o);
+      for (std::size_t n = 0; n < grid.data().size(); ++n) {
+        const float v = full.data()[n];
+        const float c = static_cast<float>(v < 0 ? inside : outside);
+        const float expected = v < 0 ? (-v < c ? v : -c) : (v < c ? v : c);
+        ASSERT_EQ(e.data()[n], expected)
+            << "fill " << fill << ", caps " << outside << "/" << inside << ", cell " << n;
+      }
+    }
+  }
+}
+
 TEST(Esdf, UnknownCellsAreNotObstacles) {
   GridGeometry g;
   g.nx = 5, g.ny = 1, g.nz = 1;
@@ -170,6 +198,11 @@ TEST(Esdf, RejectsBadArguments) {
   g.nx = g.ny = g.nz = 2;
   EsdfOptions o;
   o.max_distance = 0;
+  EXPECT_THROW(Esdf::compute(OccupancyGrid(g), o), std::invalid_argument);
+  o.max_distance = 1;
+  o.max_inside_distance = -0.5;
+  EXPECT_THROW(Esdf::compute(OccupancyGrid(g), o), std::invalid_argument);
+  o.max_inside_distance = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(Esdf::compute(OccupancyGrid(g), o), std::invalid_argument);
 }
 

@@ -76,12 +76,11 @@ using GridCase = std::tuple<int, int, int, double, unsigned>;  // nx, ny, nz, fi
 
 class IncrementalEsdfRandom : public ::testing::TestWithParam<std::tuple<GridCase, double>> {};
 
-TEST_P(IncrementalEsdfRandom, EqualsAFullRebuildAfterEveryChange) {
-  const auto [grid_case, cap] = GetParam();
+/// 40 random changes (every fourth one undone) on a random grid, the field compared with a full
+/// rebuild after each.
+void checkRandomChanges(const GridCase& grid_case, const EsdfOptions& o) {
   const auto [nx, ny, nz, fill, seed] = grid_case;
   std::mt19937 rng(seed);
-  EsdfOptions o;
-  o.max_distance = cap;
   IncrementalEsdf inc(randomGrid(rng, nx, ny, nz, fill), o);
   expectEqualToRebuild(inc, o, -1);
   for (int step = 0; step < 40; ++step) {
@@ -103,6 +102,23 @@ TEST_P(IncrementalEsdfRandom, EqualsAFullRebuildAfterEveryChange) {
   }
 }
 
+TEST_P(IncrementalEsdfRandom, EqualsAFullRebuildAfterEveryChange) {
+  EsdfOptions o;
+  o.max_distance = std::get<1>(GetParam());
+  checkRandomChanges(std::get<0>(GetParam()), o);
+}
+
+/// (outside cap, inside cap) [m]: the outside cap's windows wider, narrower, or both capped.
+using CapPair = std::pair<double, double>;
+class IncrementalEsdfInsideCap : public ::testing::TestWithParam<std::tuple<GridCase, CapPair>> {};
+
+TEST_P(IncrementalEsdfInsideCap, EqualsAFullRebuildAfterEveryChange) {
+  EsdfOptions o;
+  o.max_distance = std::get<1>(GetParam()).first;
+  o.max_inside_distance = std::get<1>(GetParam()).second;
+  checkRandomChanges(std::get<0>(GetParam()), o);
+}
+
 // Caps from below one cell (every distance is the cap) to beyond the grid (no cap), at 0.1 m.
 INSTANTIATE_TEST_SUITE_P(
     RandomWorlds, IncrementalEsdfRandom,
@@ -111,6 +127,16 @@ INSTANTIATE_TEST_SUITE_P(
                                          GridCase(10, 10, 10, 0.0, 5u), GridCase(6, 5, 4, 0.95, 6u),
                                          GridCase(24, 18, 12, 0.02, 7u)),
                        ::testing::Values(0.05, 0.1, 0.15, 0.3, 0.7, 1e3)));
+
+INSTANTIATE_TEST_SUITE_P(
+    RandomWorlds, IncrementalEsdfInsideCap,
+    ::testing::Combine(
+        ::testing::Values(GridCase(14, 11, 9, 0.05, 1u), GridCase(9, 16, 7, 0.3, 2u),
+                          GridCase(20, 1, 6, 0.1, 3u), GridCase(7, 8, 1, 0.2, 4u),
+                          GridCase(6, 5, 4, 0.95, 6u), GridCase(24, 18, 12, 0.02, 7u),
+                          GridCase(22, 15, 10, 0.6, 8u), GridCase(25, 9, 13, 0.8, 9u)),
+        ::testing::Values(CapPair(0.3, 0.1), CapPair(0.7, 0.15), CapPair(1e3, 0.2),
+                          CapPair(0.05, 0.4), CapPair(0.2, 1e3), CapPair(0.45, 0.05))));
 
 TEST(IncrementalEsdf, ACappedUpdateTouchesOnlyTheChangeBoxGrownByTheCap) {
   // 80 x 70 x 40 cells of 0.1 m, sparse random obstacles, cap 0.35 m (c = 4 cells): for random

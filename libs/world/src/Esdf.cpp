@@ -25,19 +25,26 @@ Esdf Esdf::build(const OccupancyGrid& grid, const EsdfOptions& options,
     os << "Esdf::compute: max_distance must be > 0, got " << options.max_distance;
     throw std::invalid_argument(os.str());
   }
+  if (!(options.max_inside_distance >= 0)) {
+    std::ostringstream os;
+    os << "Esdf::compute: max_inside_distance must be >= 0 (0: max_distance), got "
+       << options.max_inside_distance;
+    throw std::invalid_argument(os.str());
+  }
   const GridGeometry& g = grid.geometry();
   if (g.empty()) throw std::invalid_argument("Esdf::compute: empty grid");
   Esdf e;
   e.geom_ = g;
-  const float res = static_cast<float>(g.resolution);
-  const float cap = static_cast<float>(options.max_distance);
+  const esdf_detail::Caps caps(static_cast<float>(g.resolution),
+                               static_cast<float>(options.max_distance),
+                               static_cast<float>(options.insideCap()));
   const int threads = options.threads > 0
                           ? options.threads
                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   std::vector<esdf_detail::Sq> local;
   esdf_detail::resizeHuge(e.dist_, g.size());
   esdf_detail::squaredSignedEdt(g, grid.data(), squared ? *squared : local, threads, after_row,
-                                after_column, squared != nullptr, e.dist_.data(), res, cap);
+                                after_column, squared != nullptr, e.dist_.data(), caps);
   return e;
 }
 

@@ -23,7 +23,7 @@ void adviseHugePages(void* p, std::size_t bytes) {
 
 Sq squaredLimit(float resolution, float cap) {
   const auto below = [&](std::int64_t m) {
-    return m < kNone && signedDistance(static_cast<Sq>(m), resolution, cap) < cap;
+    return m < kNone && signedDistance(static_cast<Sq>(m), resolution, cap, cap) < cap;
   };
   const double guess =
       std::floor(static_cast<double>(cap) / resolution * (static_cast<double>(cap) / resolution));
@@ -41,7 +41,16 @@ int limitRadius(Sq limit) {
   return static_cast<int>(r);
 }
 
-void rowPass(const std::uint8_t* cells, int n, Sq* out, Sq limit) {
+Caps::Caps(float resolution_, float outside_, float inside_)
+    : resolution(resolution_),
+      outside(outside_),
+      inside(inside_),
+      free_limit(squaredLimit(resolution_, outside_)),
+      occupied_limit(squaredLimit(resolution_, inside_)),
+      free_radius(limitRadius(free_limit)),
+      occupied_radius(limitRadius(occupied_limit)) {}
+
+void rowPass(const std::uint8_t* cells, int n, Sq* out, const Caps& caps) {
   // A row of one kind has no cell of the other kind (the sky, the ground slab).
   const bool first = cells[0] == OccupancyGrid::kOccupied;
   int i0 = 1;
@@ -66,7 +75,8 @@ void rowPass(const std::uint8_t* cells, int n, Sq* out, Sq limit) {
     const int other = occ ? last_free : last_occ;
     Sq d = out[i];
     if (other >= 0) d = std::min(d, other - i);
-    out[i] = encode(occ, d == kNone || d * static_cast<std::int64_t>(d) > limit ? kNone : d * d);
+    out[i] = encode(
+        occ, d == kNone || d * static_cast<std::int64_t>(d) > caps.limit(occ) ? kNone : d * d);
   }
 }
 
@@ -104,7 +114,7 @@ inline Sq LineTransform::at(const Parabola* p, int top, int& j, int q) {
   return static_cast<Sq>(dq * dq + p[j].g - static_cast<std::int64_t>(p[j].site) * p[j].site);
 }
 
-void LineTransform::run(const Sq* in, int n, Sq* out, Sq limit) {
+void LineTransform::run(const Sq* in, int n, Sq* out, const Caps& caps) {
   if (static_cast<int>(free_.size()) < n) {
     free_.resize(n);
     occupied_.resize(n);
@@ -133,22 +143,21 @@ void LineTransform::run(const Sq* in, int n, Sq* out, Sq limit) {
   for (int q = 0; q < n; ++q) {
     const bool occ = in[q] < 0;
     const Sq m = occ ? (to < 0 ? kNone : at(po, to, jo, q)) : (tf < 0 ? kNone : at(pf, tf, jf, q));
-    out[q] = encode(occ, m > limit ? kNone : m);
+    out[q] = caps.truncate(occ, m);
   }
 }
 
 void squaredSignedEdt(const GridGeometry& g, const std::vector<std::uint8_t>& cells,
                       std::vector<Sq>& field, int threads, std::vector<Sq>* after_row,
                       std::vector<Sq>* after_column, bool keep_squared, float* distance,
-                      float resolution, float cap) {
+                      const Caps& caps) {
   const int nx = g.nx, ny = g.ny, nz = g.nz;
-  const Sq limit = squaredLimit(resolution, cap);
   resizeHuge(field, g.size());
   // Pass 1, along x (contiguous).
   parallelFor(nz, threads, [&](int k0, int k1) {
     for (int k = k0; k < k1; ++k)
       for (int j = 0; j < ny; ++j)
-        rowPass(cells.data() + g.index(0, j, k), nx, field.data() + g.index(0, j, k), limit);
+        rowPass(cells.data() + g.index(0, j, k), nx, field.data() + g.index(0, j, k), caps);
   });
   if (after_row) {
     resizeHuge(*after_row, field.size());
@@ -163,7 +172,7 @@ void squaredSignedEdt(const GridGeometry& g, const std::vector<std::uint8_t>& ce
         for (int i = 0; i < nx; ++i) {
           Sq* base = field.data() + g.index(i, 0, k);
           for (int j = 0; j < ny; ++j) col[j] = base[static_cast<std::size_t>(j) * nx];
-          lt.run(col.data(), ny, col.data(), limit);
+          lt.run(col.data(), ny, col.data(), caps);
           for (int j = 0; j < ny; ++j) base[static_cast<std::size_t>(j) * nx] = col[j];
         }
     });
@@ -176,7 +185,7 @@ void squaredSignedEdt(const GridGeometry& g, const std::vector<std::uint8_t>& ce
   const std::size_t slice = static_cast<std::size_t>(nx) * ny;
   auto finish = [&](std::size_t idx, Sq v) {
     if (keep_squared) field[idx] = v;
-    if (distance) distance[idx] = signedDistance(v, resolution, cap);
+    if (distance) distance[idx] = signedDistance(v, caps.resolution, caps.outside, caps.inside);
   };
   if (nz > 1) {
     parallelFor(ny, threads, [&](int j0, int j1) {
@@ -186,7 +195,7 @@ void squaredSignedEdt(const GridGeometry& g, const std::vector<std::uint8_t>& ce
         for (int i = 0; i < nx; ++i) {
           const std::size_t base = g.index(i, j, 0);
           for (int k = 0; k < nz; ++k) col[k] = field[base + k * slice];
-          lt.run(col.data(), nz, col.data(), limit);
+          lt.run(col.data(), nz, col.data(), caps);
           for (int k = 0; k < nz; ++k) finish(base + k * slice, col[k]);
         }
     });

@@ -37,19 +37,36 @@ Sq squaredLimit(float resolution, float cap);
 /// a value within the limit.
 int limitRadius(Sq limit);
 
+/// The caps of the two sides: the free cells' distances are capped at `outside`, the occupied
+/// cells' at `inside`. Each kind drops its own squared distances above its own limit.
+struct Caps {
+  Caps(float resolution, float outside, float inside);
+  float resolution, outside, inside;
+  Sq free_limit, occupied_limit;     ///< [cells^2] squaredLimit() of each side
+  int free_radius, occupied_radius;  ///< [cells] limitRadius() of each side
+  Sq limit(bool occupied) const { return occupied ? occupied_limit : free_limit; }
+  int radius(bool occupied) const { return occupied ? occupied_radius : free_radius; }
+  /// v with a squared distance above its kind's limit replaced by kNone of the same kind.
+  Sq truncate(bool occupied, Sq m) const {
+    return encode(occupied, m > limit(occupied) ? kNone : m);
+  }
+};
+
 /// Pass 1 along one x-row of OccupancyGrid cells: the exact 1D squared distance of every cell
-/// to the nearest cell of the other kind (two scans), encoded, values above `limit` as kNone.
-void rowPass(const std::uint8_t* cells, int n, Sq* out, Sq limit);
+/// to the nearest cell of the other kind (two scans), encoded, values above their kind's
+/// limit as kNone.
+void rowPass(const std::uint8_t* cells, int n, Sq* out, const Caps& caps);
 
 /// Passes 2 and 3 along one line (contiguous buffers; in and out may alias): exact lower
 /// envelope of parabolas (Felzenszwalb & Huttenlocher) in integer arithmetic, once for the
 /// free cells of the line and once for its occupied ones. The features of one kind's
 /// transform are the cells of the other kind (value 0) and the cells of its own kind (their
 /// value so far); of a run of the other kind only the cells next to its ends can be nearest,
-/// so a line costs about one transform, not two. Output values above `limit` become kNone.
+/// so a line costs about one transform, not two. Output values above their kind's limit
+/// become kNone.
 class LineTransform {
  public:
-  void run(const Sq* in, int n, Sq* out, Sq limit);
+  void run(const Sq* in, int n, Sq* out, const Caps& caps);
 
  private:
   /// One parabola of a lower envelope: (q - site)^2 + f with g = f + site^2; it is the
@@ -68,18 +85,21 @@ class LineTransform {
 /// the pass-1 and pass-2 values. Pass 3 writes the final values into `field` when
 /// keep_squared (else field is left with scratch values) and, when `distance` is not null,
 /// signedDistance() of them into distance[0, g.size()). Every pass drops the values above
-/// squaredLimit(resolution, cap).
+/// their kind's limit (caps).
 void squaredSignedEdt(const GridGeometry& g, const std::vector<std::uint8_t>& cells,
                       std::vector<Sq>& field, int threads, std::vector<Sq>* after_row,
                       std::vector<Sq>* after_column, bool keep_squared, float* distance,
-                      float resolution, float cap);
+                      const Caps& caps);
 
-/// [m] the signed, capped distance of an encoded squared value.
-inline float signedDistance(Sq v, float resolution, float cap) {
+/// [m] the signed distance of an encoded squared value, capped at `cap` (a free cell's) or
+/// `inside_cap` (an occupied cell's).
+inline float signedDistance(Sq v, float resolution, float cap, float inside_cap) {
   const Sq m = magnitude(v);
+  const bool occupied = isOccupied(v);
+  const float c = occupied ? inside_cap : cap;
   float d = std::sqrt(static_cast<float>(m)) * resolution;
-  d = m == kNone || !(d < cap) ? cap : d;
-  return isOccupied(v) ? -d : d;
+  d = m == kNone || !(d < c) ? c : d;
+  return occupied ? -d : d;
 }
 
 /// Runs fn(begin, end) over [0, n) split into `threads` contiguous chunks.

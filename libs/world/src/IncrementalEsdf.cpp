@@ -51,6 +51,60 @@ class LineRanges {
   std::vector<Range> ranges_;
 };
 
+/// The part of one line a pass recomputes, its input having changed over `in`: an output of
+/// kind K (occupied or free) comes from sites within caps.radius(K) of it, so it can change
+/// only within that radius of `in`, and it is exact when the inputs within that radius of it
+/// are read. Nor does it need a site beyond the nearest cell of the other kind on either side
+/// (a site of value 0 there, nearer than any site behind it). `read` covers the inputs the
+/// changeable outputs need: the smaller radius twice around `in`, and for the larger one, from
+/// the outermost cells of its kind that can change, that radius or up to the end of their run.
+struct LineWindow {
+  Range in, read;
+  int free_radius = 0, occupied_radius = 0;
+  /// True when the output at q, of the given kind, may have changed (and is read exactly).
+  bool writes(int q, bool occupied) const {
+    const int r = occupied ? occupied_radius : free_radius;
+    return q >= in.lo - r && q <= in.hi + r;
+  }
+  /// The outputs that may have changed lie in [lo(), hi()] (within read).
+  int lo() const { return std::max(read.lo, in.lo - std::max(free_radius, occupied_radius)); }
+  int hi() const { return std::min(read.hi, in.hi + std::max(free_radius, occupied_radius)); }
+};
+
+/// The LineWindow of a line of n cells; occupied(q) is the kind of the cell at q.
+template <typename Occupied>
+LineWindow lineWindow(const Range& in, int n, const esdf_detail::Caps& caps, Occupied occupied) {
+  LineWindow w;
+  w.in = in;
+  w.free_radius = caps.free_radius;
+  w.occupied_radius = caps.occupied_radius;
+  const bool wide_kind = caps.occupied_radius > caps.free_radius;
+  const int narrow = std::min(caps.free_radius, caps.occupied_radius);
+  const int wide = std::max(caps.free_radius, caps.occupied_radius);
+  w.read = in.grown(2 * narrow, n);
+  if (wide == narrow) return w;
+  const Range reach = in.grown(wide, n);
+  // The outermost cell of the wide kind within `wide` of `in` extends the window to the cell
+  // before its run or `wide` cells, whichever is nearer; the wide kind's cells farther in need
+  // no more (their runs start no farther out). Its run starts at it unless it is at the end of
+  // `reach`, so it extends the window only from there up to the window's end.
+  for (int q = reach.lo; q <= std::min(reach.hi, w.read.lo); ++q)
+    if (occupied(q) == wide_kind) {
+      int b = q;
+      while (b > std::max(0, q - wide) && occupied(b) == wide_kind) --b;
+      w.read.lo = std::min(w.read.lo, b);
+      break;
+    }
+  for (int q = reach.hi; q >= std::max(reach.lo, w.read.hi); --q)
+    if (occupied(q) == wide_kind) {
+      int b = q;
+      while (b < std::min(n - 1, q + wide) && occupied(b) == wide_kind) ++b;
+      w.read.hi = std::max(w.read.hi, b);
+      break;
+    }
+  return w;
+}
+
 /// The buffers of one update, kept between updates: a scan's changes fill megabytes, which
 /// fresh vectors would take from the kernel page by page at every update.
 struct Scratch {
@@ -70,9 +124,6 @@ Scratch& scratch() {
 IncrementalEsdf::IncrementalEsdf(OccupancyGrid grid, const EsdfOptions& options)
     : grid_(std::move(grid)), opts_(options) {
   esdf_ = Esdf::build(grid_, opts_, &row_, &column_, &sq_);
-  limit_ = esdf_detail::squaredLimit(static_cast<float>(grid_.geometry().resolution),
-                                     static_cast<float>(opts_.max_distance));
-  radius_ = esdf_detail::limitRadius(limit_);
 }
 
 EsdfUpdateStats IncrementalEsdf::update(const std::vector<CellChange>& changes) {
@@ -90,10 +141,15 @@ EsdfUpdateStats IncrementalEsdf::update(const std::vector<CellChange>& changes) 
     }
   }
   EsdfUpdateStats st;
-  const int nx = g.nx, ny = g.ny, nz = g.nz, r = radius_;
+  const int nx = g.nx, ny = g.ny, nz = g.nz;
   const std::size_t slice = static_cast<std::size_t>(nx) * ny;
-  const float res = static_cast<float>(g.resolution);
-  const float cap = static_cast<float>(opts_.max_distance);
+  const esdf_detail::Caps caps(static_cast<float>(g.resolution),
+                               static_cast<float>(opts_.max_distance),
+                               static_cast<float>(opts_.insideCap()));
+  const std::uint8_t* cells = grid_.data().data();
+  const auto occupiedAt = [cells](std::size_t idx) {
+    return cells[idx] == OccupancyGrid::kOccupied;
+  };
   Scratch& buffers = scratch();
   LineRanges& lines = buffers.lines;
   std::vector<std::array<int, 3>>& changed = buffers.changed;
@@ -113,10 +169,10 @@ EsdfUpdateStats IncrementalEsdf::update(const std::vector<CellChange>& changes) 
   line.resize(std::max({nx, ny, nz}));
   esdf_detail::LineTransform& lt = buffers.lt;
 
-  // Each pass recomputes, on every line whose input changed over [lo, hi], the window
-  // [lo - r, hi + r] where its output can change (a value within the limit comes from a site
-  // within r cells), from the inputs over [lo - 2r, hi + 2r]; the changed outputs, and their
-  // box, feed the next pass.
+  // Each pass recomputes, on every line whose input changed over [lo, hi], the outputs that
+  // can change (a value within its kind's limit comes from a site within that kind's radius r:
+  // the outputs of that kind within [lo - r, hi + r]), from the inputs they need (LineWindow);
+  // the changed outputs, and their box, feed the next pass.
   const auto feed = [&](int a_axis, int b_axis, const Range* box) {
     lines.reset(box[a_axis], box[b_axis]);
     const int line_axis = 3 - a_axis - b_axis;
@@ -131,13 +187,14 @@ EsdfUpdateStats IncrementalEsdf::update(const std::vector<CellChange>& changes) 
   }
   bx = by = bz = Range{};
   lines.forEach([&](int j, int k, const Range& in) {
-    const Range out = in.grown(r, nx), read = in.grown(2 * r, nx);
     const std::size_t base = g.index(0, j, k);
-    esdf_detail::rowPass(grid_.data().data() + base + read.lo, read.size(), line.data(), limit_);
+    const LineWindow w = lineWindow(in, nx, caps, [&](int i) { return occupiedAt(base + i); });
+    const Range& read = w.read;
+    esdf_detail::rowPass(cells + base + read.lo, read.size(), line.data(), caps);
     ++st.rows;
     st.row_cells += read.size();
-    for (int i = out.lo; i <= out.hi; ++i)
-      if (line[i - read.lo] != row_[base + i]) {
+    for (int i = w.lo(); i <= w.hi(); ++i)
+      if (w.writes(i, occupiedAt(base + i)) && line[i - read.lo] != row_[base + i]) {
         row_[base + i] = line[i - read.lo];
         changed.push_back({i, j, k});
         bx.add(i), by.add(j), bz.add(k);
@@ -152,16 +209,17 @@ EsdfUpdateStats IncrementalEsdf::update(const std::vector<CellChange>& changes) 
   }
   bx = by = bz = Range{};
   lines.forEach([&](int i, int k, const Range& in) {
-    const Range out = in.grown(r, ny), read = in.grown(2 * r, ny);
     const std::size_t base = g.index(i, 0, k);
-    for (int j = read.lo; j <= read.hi; ++j)
-      line[j - read.lo] = row_[base + static_cast<std::size_t>(j) * nx];
-    lt.run(line.data(), read.size(), line.data(), limit_);
+    const auto at = [&](int j) { return base + static_cast<std::size_t>(j) * nx; };
+    const LineWindow w = lineWindow(in, ny, caps, [&](int j) { return occupiedAt(at(j)); });
+    const Range& read = w.read;
+    for (int j = read.lo; j <= read.hi; ++j) line[j - read.lo] = row_[at(j)];
+    lt.run(line.data(), read.size(), line.data(), caps);
     ++st.columns;
     st.column_cells += read.size();
-    for (int j = out.lo; j <= out.hi; ++j) {
-      Sq& v = column_[base + static_cast<std::size_t>(j) * nx];
-      if (line[j - read.lo] != v) {
+    for (int j = w.lo(); j <= w.hi(); ++j) {
+      Sq& v = column_[at(j)];
+      if (w.writes(j, occupiedAt(at(j))) && line[j - read.lo] != v) {
         v = line[j - read.lo];
         changed.push_back({i, j, k});
         bx.add(i), by.add(j), bz.add(k);
@@ -176,19 +234,21 @@ EsdfUpdateStats IncrementalEsdf::update(const std::vector<CellChange>& changes) 
     feed(0, 1, box);
   }
   lines.forEach([&](int i, int j, const Range& in) {
-    const Range out = in.grown(r, nz), read = in.grown(2 * r, nz);
     const std::size_t base = g.index(i, j, 0);
+    const LineWindow w =
+        lineWindow(in, nz, caps, [&](int k) { return occupiedAt(base + k * slice); });
+    const Range& read = w.read;
     for (int k = read.lo; k <= read.hi; ++k) line[k - read.lo] = column_[base + k * slice];
-    lt.run(line.data(), read.size(), line.data(), limit_);
+    lt.run(line.data(), read.size(), line.data(), caps);
     ++st.pillars;
     st.pillar_cells += read.size();
-    for (int k = out.lo; k <= out.hi; ++k) {
+    for (int k = w.lo(); k <= w.hi(); ++k) {
       const std::size_t idx = base + k * slice;
       const Sq v = line[k - read.lo];
-      if (v != sq_[idx]) {
+      if (w.writes(k, occupiedAt(idx)) && v != sq_[idx]) {
         if (esdf_detail::isOccupied(v) != esdf_detail::isOccupied(sq_[idx])) ++st.flipped_cells;
         sq_[idx] = v;
-        const float d = esdf_detail::signedDistance(v, res, cap);
+        const float d = esdf_detail::signedDistance(v, caps.resolution, caps.outside, caps.inside);
         if (d != esdf_.dist_[idx]) ++st.changed_cells;
         esdf_.dist_[idx] = d;
       }

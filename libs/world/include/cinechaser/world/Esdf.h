@@ -27,10 +27,17 @@ struct ScalarPart<float> {
 
 /// Options of the Euclidean signed distance field.
 struct EsdfOptions {
-  double max_distance =
-      50.0;         ///< [m] |phi| is capped at this value (also the value of an obstacle-free grid)
+  double max_distance = 50.0;  ///< [m] phi is capped at this value (also the value of an
+                               ///< obstacle-free grid), and -phi too unless max_inside_distance
+                               ///< is set
   int threads = 0;  ///< [-] worker threads of the build (0: one per hardware core); results are
                     ///< identical for any count
+  double max_inside_distance = 0.0;  ///< [m] cap of the inside: -phi of an occupied cell is capped
+                                     ///< at this value (0: max_distance). A field whose readers
+                                     ///< need only phi's sign and its small negative values inside
+                                     ///< obstacles builds and updates faster with a small one
+  /// [m] the cap of the inside in effect (max_inside_distance, or max_distance for 0).
+  double insideCap() const { return max_inside_distance > 0 ? max_inside_distance : max_distance; }
 };
 
 /// Euclidean signed distance field phi on a dense voxel grid (paper's phi(x)).
@@ -38,7 +45,8 @@ struct EsdfOptions {
 /// At voxel centres it is exact: for a free (or unknown) cell, +the Euclidean distance
 /// from its centre to the nearest occupied cell centre; for an occupied cell, -the
 /// distance to the nearest non-occupied cell centre (DynamicEDT3D's convention for free
-/// cells; 0 < phi on free cells, phi < 0 inside obstacles). Built by a separable exact EDT
+/// cells; 0 < phi on free cells, phi < 0 inside obstacles), capped at max_distance on free
+/// cells and at EsdfOptions::insideCap() inside. Built by a separable exact EDT
 /// (Felzenszwalb & Huttenlocher), O(number of cells).
 ///
 /// Between centres, phi is the trilinear interpolation of the centre values (continuous,

@@ -43,6 +43,11 @@ struct EsdfUpdateStats {
 /// longer than the grid, a window is the whole line). The field stays exactly equal to
 /// Esdf::compute of the changed grid (the same integer arithmetic and the same dropping).
 ///
+/// With a smaller cap inside (EsdfOptions::max_inside_distance, ci cells) the windows are
+/// taken per kind: an occupied cell's value comes from sites within ci, a free cell's from
+/// sites within c, so around a change inside a solid block (unknown space carved by a scan)
+/// a line is recomputed over about 4 ci cells plus c around the nearest free cells, not 4 c.
+///
 /// Memory: 12 B per cell on top of the Esdf (4 B) and the grid (1 B).
 class IncrementalEsdf {
  public:
@@ -61,8 +66,6 @@ class IncrementalEsdf {
   EsdfOptions opts_;
   Esdf esdf_;
   std::vector<std::int32_t> row_, column_, sq_;  ///< after passes 1, 2 and 3 (encoded)
-  std::int32_t limit_ = 0;                       ///< [cells^2] largest squared distance kept
-  int radius_ = 0;                               ///< [cells] floor(sqrt(limit_))
 };
 
 }  // namespace cinechaser
