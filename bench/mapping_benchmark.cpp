@@ -4,6 +4,7 @@
 // a prior that already holds the true map. The scans are cast before timing.
 #include <benchmark/benchmark.h>
 #include <cinechaser/core/ProcessStats.h>
+#include <cinechaser/prediction/PredictionOptions.h>
 #include <cinechaser/simulation/DepthSensor.h>
 #include <cinechaser/world/WorldMap.h>
 
@@ -43,11 +44,14 @@ const Fixture& fixture(double resolution) {
 }
 
 /// Arguments: 0 no prior (all unknown) or 1 the true map as prior; the resolution in cm; the
-/// fields' cap in dm (0: EsdfOptions' default, 50 m: no cap on this map).
+/// fields' cap in dm (0: EsdfOptions' default, 50 m: no cap on this map); 1 for the caps the
+/// chase's readers need (OnlineMapSetup::capToReaders with obstacle_epsilon 0.5 m, as the
+/// online runs), 0 for that one cap on all three fields.
 void BM_OnlineMapScanSequence(benchmark::State& state) {
   const Fixture& f = fixture(0.01 * static_cast<double>(state.range(1)));
   std::size_t changes = 0;
   double insert_ms = 0, fields_ms = 0;
+  std::size_t cells[3] = {0, 0, 0};  // transformed by the collision, visibility, obstacle fields
   std::vector<double> per_scan;
   float max_psi = 0;  // the largest visibility phi at the end, a bound of every psi
   for (auto _ : state) {
@@ -58,9 +62,11 @@ void BM_OnlineMapScanSequence(benchmark::State& state) {
     s.start = f.scans.front().pose.position;
     if (state.range(2) > 0) s.esdf.max_distance = 0.1 * static_cast<double>(state.range(2));
     s.esdf.threads = 1;
+    if (state.range(3) == 1) s.capToReaders(PredictionOptions{}.obstacle_epsilon);
     auto map = std::make_unique<OnlineMap>(s);
     changes = 0;
     insert_ms = fields_ms = 0;
+    cells[0] = cells[1] = cells[2] = 0;
     per_scan.clear();
     state.ResumeTiming();
     for (const auto& scan : f.scans) {
@@ -70,6 +76,8 @@ void BM_OnlineMapScanSequence(benchmark::State& state) {
       changes += st.collision_changes;
       insert_ms += st.insert_ms;
       fields_ms += st.fields_ms;
+      cells[0] += st.collision_cells, cells[1] += st.visibility_cells;
+      cells[2] += st.obstacle_cells;
     }
     benchmark::DoNotOptimize(map->collisionField().data().data());
     state.PauseTiming();
@@ -82,6 +90,9 @@ void BM_OnlineMapScanSequence(benchmark::State& state) {
   state.counters["collision_changes"] = static_cast<double>(changes);
   state.counters["insert_ms_per_scan"] = insert_ms / kScans;  // wall, as MapUpdateStats
   state.counters["fields_ms_per_scan"] = fields_ms / kScans;
+  state.counters["collision_cells_per_scan"] = static_cast<double>(cells[0]) / kScans;
+  state.counters["visibility_cells_per_scan"] = static_cast<double>(cells[1]) / kScans;
+  state.counters["obstacle_cells_per_scan"] = static_cast<double>(cells[2]) / kScans;
   std::sort(per_scan.begin(), per_scan.end());
   const auto quantile = [&](double q) {
     return per_scan[static_cast<std::size_t>(std::ceil(q * per_scan.size())) - 1];
@@ -94,7 +105,7 @@ void BM_OnlineMapScanSequence(benchmark::State& state) {
                  std::to_string(f.truth.geometry().size()) + " cells");
 }
 BENCHMARK(BM_OnlineMapScanSequence)
-    ->ArgsProduct({{0, 1}, {20, 10}, {0, 10, 20, 40}})
+    ->ArgsProduct({{0, 1}, {20, 10}, {0, 10, 20, 40}, {0, 1}})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 

@@ -88,10 +88,10 @@ OnlineMapSetup setupFor(const mrpt::math::TPoint3D& start) {
   return s;
 }
 
-void expectFieldsExact(const OnlineMap& map, const EsdfOptions& eo) {
-  const Esdf col = Esdf::compute(map.collisionGrid(), eo);
-  const Esdf vis = Esdf::compute(map.visibilityGrid(), eo);
-  const Esdf obs = Esdf::compute(map.obstacleGrid(), eo);
+void expectFieldsExact(const OnlineMap& map, const OnlineMapSetup& setup) {
+  const Esdf col = Esdf::compute(map.collisionGrid(), setup.collisionOptions());
+  const Esdf vis = Esdf::compute(map.visibilityGrid(), setup.visibilityOptions());
+  const Esdf obs = Esdf::compute(map.obstacleGrid(), setup.obstacleOptions());
   ASSERT_EQ(col.data().size(), map.collisionField().data().size());
   ASSERT_EQ(obs.data().size(), map.obstacleField().data().size());
   std::size_t bad_col = 0, bad_vis = 0, bad_obs = 0;
@@ -125,17 +125,18 @@ TEST(OnlineMap, StartsUnknownAndConservativeWithAFreeBubbleAtTheStart) {
   EXPECT_GT(bubble, 400u);  // (4/3) pi 5^3 cells
   EXPECT_GT(map.collisionField().distance(start), 0.4);
   EXPECT_DOUBLE_EQ(map.knownFraction({g.min, g.max()}), 0.0);
-  expectFieldsExact(map, setup.esdf);
+  expectFieldsExact(map, setup);
 }
 
-/// The fields' cap [m]: beyond the grid (windows as long as the lines), or a few cells.
-class OnlineMapCapped : public ::testing::TestWithParam<double> {};
+/// The fields' caps [m]: (esdf.max_distance, collision_inside_cap, obstacle_cap), the first
+/// beyond the grid (windows as long as the lines) or a few cells; 0: the first.
+class OnlineMapCapped : public ::testing::TestWithParam<std::tuple<double, double, double>> {};
 
 TEST_P(OnlineMapCapped, ScansAgreeWithTheTrueGridWhereSeenAndFieldsStayExact) {
   const OccupancyGrid truth = trueGrid();
   const mrpt::math::TPoint3D start(-0.5, 0.0, 0.8);
   OnlineMapSetup setup = setupFor(start);
-  setup.esdf.max_distance = GetParam();
+  std::tie(setup.esdf.max_distance, setup.collision_inside_cap, setup.obstacle_cap) = GetParam();
   OnlineMap map(setup);
   std::mt19937 rng(11);
   const std::vector<mrpt::math::TPoint3D> origins = {
@@ -145,7 +146,7 @@ TEST_P(OnlineMapCapped, ScansAgreeWithTheTrueGridWhereSeenAndFieldsStayExact) {
     const MapUpdateStats st = map.insert(scanFrom(o, 3000, rng));
     changed += st.collision_changes;
     EXPECT_GT(st.octomap_changes, 0u);
-    expectFieldsExact(map, setup.esdf);
+    expectFieldsExact(map, setup);
   }
   EXPECT_GT(changed, 1000u);
   const GridGeometry& g = setup.geometry;
@@ -179,7 +180,61 @@ TEST_P(OnlineMapCapped, ScansAgreeWithTheTrueGridWhereSeenAndFieldsStayExact) {
   EXPECT_NEAR(f, static_cast<double>(known) / static_cast<double>(g.size()), 1e-12);
 }
 
-INSTANTIATE_TEST_SUITE_P(Caps, OnlineMapCapped, ::testing::Values(5.0, 0.25));
+INSTANTIATE_TEST_SUITE_P(Caps, OnlineMapCapped,
+                         ::testing::Values(std::make_tuple(5.0, 0.0, 0.0),
+                                           std::make_tuple(0.25, 0.0, 0.0),
+                                           std::make_tuple(5.0, 2 * kRes, 0.5 + 4 * kRes),
+                                           std::make_tuple(0.6, 1.5 * kRes, 0.35)));
+
+TEST(OnlineMap, TheCollisionInsideCapAndTheObstacleCapKeepWhatTheReadersRead) {
+  // The collision field with an inside cap of 2 cells against the one without: equal wherever
+  // either is >= 0 (a capped cell has no free cell among its 26 neighbours, so every
+  // interpolation cube holding it is all negative), hence every test phi >= level >= 0 agrees.
+  // The seen-obstacle field capped at eps + 4 cells against the one without: values and
+  // gradients equal wherever either is below eps + 2 cells (a cube holding a capped centre
+  // interpolates values above cap - sqrt(3) cells).
+  const mrpt::math::TPoint3D start(-0.5, 0.0, 0.8);
+  OnlineMapSetup wide = setupFor(start), capped = setupFor(start);
+  capped.collision_inside_cap = 2 * kRes;
+  constexpr double kEps = 0.5;
+  capped.obstacle_cap = kEps + 4 * kRes;
+  OnlineMap a(wide), b(capped);
+  std::mt19937 rng(5), scans_a(17), scans_b(17);
+  const std::vector<mrpt::math::TPoint3D> origins = {start, {0.0, -1.0, 0.6}, {2.4, 0.0, 1.4}};
+  const GridGeometry& g = wide.geometry;
+  std::uniform_real_distribution<double> ux(g.min.x, g.max().x), uy(g.min.y, g.max().y),
+      uz(g.min.z, g.max().z);
+  std::size_t compared_col = 0, compared_obs = 0, capped_seen = 0;
+  for (const auto& o : origins) {
+    a.insert(scanFrom(o, 3000, scans_a));
+    b.insert(scanFrom(o, 3000, scans_b));
+    ASSERT_EQ(a.collisionGrid().data(), b.collisionGrid().data());
+    for (int n = 0; n < 20000; ++n) {
+      const mrpt::math::TPoint3D p(ux(rng), uy(rng), uz(rng));
+      const double ca = a.collisionField().distance(p), cb = b.collisionField().distance(p);
+      capped_seen += ca != cb;
+      if (ca >= 0 || cb >= 0) {
+        ++compared_col;
+        ASSERT_EQ(ca, cb) << p.asString();
+      } else {
+        ASSERT_LT(cb, 0) << p.asString();
+      }
+      Eigen::Vector3d ga, gb;
+      const double oa = a.obstacleField().distanceAndGradient(p, &ga);
+      const double ob = b.obstacleField().distanceAndGradient(p, &gb);
+      if (oa < kEps + 2 * kRes || ob < kEps + 2 * kRes) {
+        ++compared_obs;
+        ASSERT_EQ(oa, ob) << p.asString();
+        ASSERT_EQ(ga, gb) << p.asString();
+      } else {
+        ASSERT_GE(ob, kEps + 2 * kRes) << p.asString();
+      }
+    }
+  }
+  EXPECT_GT(compared_col, 1000u);
+  EXPECT_GT(compared_obs, 1000u);
+  EXPECT_GT(capped_seen, 1000u);  // the caps bite elsewhere
+}
 
 /// Random rays that are no world: from a few origins to points anywhere in a box larger than the
 /// grid (some beyond the range, some outside the grid, many crossing earlier rays' ends), so
@@ -299,7 +354,7 @@ TEST(OnlineMap, OctreeIsNodeForNodeTheOneInsertPointCloudBuilds) {
           bad += map.knownGrid().cell(i, j, k) != want;
         }
     EXPECT_EQ(bad, 0u) << "scan " << scan;
-    expectFieldsExact(map, setup.esdf);
+    expectFieldsExact(map, setup);
   }
   // Voxels clamped at either bound are updated the other way later on.
   std::size_t at_min = 0, at_max = 0;
@@ -339,7 +394,7 @@ TEST(OnlineMap, PriorIsUsedUntilSeenAndSeeingOverridesIt) {
   map.insert(scanFrom({-0.5, 0, 0.8}, 4000, rng));
   EXPECT_EQ(map.collisionGrid().cell(face[0], face[1], face[2]), OccupancyGrid::kOccupied);
   EXPECT_LT(map.collisionField().distance({1.05, 0.0, 0.65}), 0.0);
-  expectFieldsExact(map, setup.esdf);
+  expectFieldsExact(map, setup);
 }
 
 TEST(OnlineMap, VisibilityIgnoredCellsStayFreeForVisibilityOnly) {

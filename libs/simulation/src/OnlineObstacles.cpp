@@ -37,6 +37,7 @@ OnlineMapSetup onlineSetup(const Scenario& sc, const mrpt::math::TPoint3D& start
   s.start_bubble = sc.mapping.start_bubble;
   s.max_range = sc.mapping.range;
   s.esdf.max_distance = sc.mapping.field_cap;  // else the known map's EsdfOptions defaults
+  s.capToReaders(sc.chase.prediction.obstacle_epsilon);
   return s;
 }
 

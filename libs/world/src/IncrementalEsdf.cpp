@@ -61,9 +61,11 @@ class LineRanges {
 struct LineWindow {
   Range in, read;
   int free_radius = 0, occupied_radius = 0;
-  /// True when the output at q, of the given kind, may have changed (and is read exactly).
-  bool writes(int q, bool occupied) const {
-    const int r = occupied ? occupied_radius : free_radius;
+  /// True when the output v at q (its sign the cell's kind) may have changed, and then it is
+  /// exact.
+  bool writes(int q, Sq v) const {
+    if (free_radius == occupied_radius) return true;  // all of [lo(), hi()]
+    const int r = esdf_detail::isOccupied(v) ? occupied_radius : free_radius;
     return q >= in.lo - r && q <= in.hi + r;
   }
   /// The outputs that may have changed lie in [lo(), hi()] (within read).
@@ -194,7 +196,7 @@ EsdfUpdateStats IncrementalEsdf::update(const std::vector<CellChange>& changes) 
     ++st.rows;
     st.row_cells += read.size();
     for (int i = w.lo(); i <= w.hi(); ++i)
-      if (w.writes(i, occupiedAt(base + i)) && line[i - read.lo] != row_[base + i]) {
+      if (line[i - read.lo] != row_[base + i] && w.writes(i, line[i - read.lo])) {
         row_[base + i] = line[i - read.lo];
         changed.push_back({i, j, k});
         bx.add(i), by.add(j), bz.add(k);
@@ -219,7 +221,7 @@ EsdfUpdateStats IncrementalEsdf::update(const std::vector<CellChange>& changes) 
     st.column_cells += read.size();
     for (int j = w.lo(); j <= w.hi(); ++j) {
       Sq& v = column_[at(j)];
-      if (w.writes(j, occupiedAt(at(j))) && line[j - read.lo] != v) {
+      if (line[j - read.lo] != v && w.writes(j, line[j - read.lo])) {
         v = line[j - read.lo];
         changed.push_back({i, j, k});
         bx.add(i), by.add(j), bz.add(k);
@@ -245,7 +247,7 @@ EsdfUpdateStats IncrementalEsdf::update(const std::vector<CellChange>& changes) 
     for (int k = w.lo(); k <= w.hi(); ++k) {
       const std::size_t idx = base + k * slice;
       const Sq v = line[k - read.lo];
-      if (w.writes(k, occupiedAt(idx)) && v != sq_[idx]) {
+      if (v != sq_[idx] && w.writes(k, v)) {
         if (esdf_detail::isOccupied(v) != esdf_detail::isOccupied(sq_[idx])) ++st.flipped_cells;
         sq_[idx] = v;
         const float d = esdf_detail::signedDistance(v, caps.resolution, caps.outside, caps.inside);

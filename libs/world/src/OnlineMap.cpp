@@ -5,6 +5,7 @@
 
 #include "ScanKeys.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <sstream>
@@ -54,6 +55,11 @@ const OnlineMapSetup& checked(const OnlineMapSetup& s) {
        << g.size();
     throw std::invalid_argument(os.str());
   }
+  if (!(s.collision_inside_cap >= 0) || !(s.obstacle_cap >= 0)) {
+    os << "collision_inside_cap = " << s.collision_inside_cap
+       << " and obstacle_cap = " << s.obstacle_cap << " must be >= 0 (0: the esdf options')";
+    throw std::invalid_argument(os.str());
+  }
   if (!(s.max_range > 0) || !std::isfinite(s.max_range) || !(s.start_bubble >= 0)) {
     os << "max_range = " << s.max_range
        << " must be positive and finite, start_bubble = " << s.start_bubble << " >= 0";
@@ -82,14 +88,42 @@ std::vector<std::uint8_t> bubbleMask(const OnlineMapSetup& s) {
 
 }  // namespace
 
+void OnlineMapSetup::capToReaders(double obstacle_epsilon) {
+  constexpr double kCollisionInsideCells = 2, kObstacleMarginCells = 4;
+  if (!(obstacle_epsilon >= 0) || !std::isfinite(obstacle_epsilon)) {
+    std::ostringstream os;
+    os << "OnlineMapSetup::capToReaders: obstacle_epsilon = " << obstacle_epsilon
+       << " must be finite and >= 0";
+    throw std::invalid_argument(os.str());
+  }
+  collision_inside_cap = std::min(esdf.insideCap(), kCollisionInsideCells * geometry.resolution);
+  const double obstacle = obstacle_epsilon + kObstacleMarginCells * geometry.resolution;
+  obstacle_cap = obstacle < esdf.max_distance ? obstacle : 0.0;
+}
+
+EsdfOptions OnlineMapSetup::collisionOptions() const {
+  EsdfOptions o = esdf;
+  if (collision_inside_cap > 0) o.max_inside_distance = collision_inside_cap;
+  return o;
+}
+
+EsdfOptions OnlineMapSetup::obstacleOptions() const {
+  EsdfOptions o = esdf;
+  if (obstacle_cap > 0) {
+    o.max_inside_distance = o.insideCap();  // the inside keeps esdf's cap
+    o.max_distance = obstacle_cap;
+  }
+  return o;
+}
+
 OnlineMap::OnlineMap(const OnlineMapSetup& setup)
     : setup_(checked(setup)),
       known_(initialKnown(setup_)),
       bubble_(bubbleMask(setup_)),
       tree_(std::make_unique<Tree>(setup_.geometry)),
-      collision_(fieldGrid(&OnlineMap::collisionState), setup_.esdf),
-      visibility_(fieldGrid(&OnlineMap::visibilityState), setup_.esdf),
-      obstacles_(fieldGrid(&OnlineMap::obstacleState), setup_.esdf) {
+      collision_(fieldGrid(&OnlineMap::collisionState), setup_.collisionOptions()),
+      visibility_(fieldGrid(&OnlineMap::visibilityState), setup_.visibilityOptions()),
+      obstacles_(fieldGrid(&OnlineMap::obstacleState), setup_.obstacleOptions()) {
   setup_.prior = nullptr;  // not kept: known_ holds it
 }
 
@@ -189,9 +223,9 @@ MapUpdateStats OnlineMap::insert(const RangeScan& scan) {
   stats.collision_changes = col.size();
   stats.visibility_changes = vis.size();
   stats.obstacle_changes = obs.size();
-  if (!col.empty()) collision_.update(col);
-  if (!vis.empty()) visibility_.update(vis);
-  if (!obs.empty()) obstacles_.update(obs);
+  if (!col.empty()) stats.collision_cells = collision_.update(col).recomputedCells();
+  if (!vis.empty()) stats.visibility_cells = visibility_.update(vis).recomputedCells();
+  if (!obs.empty()) stats.obstacle_cells = obstacles_.update(obs).recomputedCells();
   stats.fields_ms = tic.Tac() * 1e3;
   return stats;
 }

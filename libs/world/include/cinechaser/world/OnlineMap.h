@@ -29,6 +29,8 @@ struct MapUpdateStats {
   std::size_t collision_changes = 0;   ///< cells of the collision grid that changed state
   std::size_t visibility_changes = 0;  ///< cells of the visibility grid that changed state
   std::size_t obstacle_changes = 0;    ///< cells of the seen-obstacle grid that changed state
+  /// Cells each field's update transformed (EsdfUpdateStats::recomputedCells).
+  std::size_t collision_cells = 0, visibility_cells = 0, obstacle_cells = 0;
   double insert_ms = 0;  ///< [ms] OctoMap ray casting and update, the cells' new states
   double fields_ms = 0;  ///< [ms] the three incremental fields
   bool changed() const { return collision_changes + visibility_changes + obstacle_changes > 0; }
@@ -46,7 +48,24 @@ struct OnlineMapSetup {
   mrpt::math::TPoint3D start{0, 0, 0};  ///< [m] the chaser's start
   double start_bubble = 1.0;            ///< [m] radius around start counted free while unseen
   double max_range = 8.0;               ///< [m] the sensor's range (ray casting stops there)
-  EsdfOptions esdf;                     ///< options of both fields
+  EsdfOptions esdf;                     ///< options of the three fields, but for the two caps below
+  /// [m] the collision field's cap inside obstacles (its EsdfOptions::max_inside_distance);
+  /// 0: esdf's.
+  double collision_inside_cap = 0.0;
+  /// [m] the seen-obstacle field's cap outside obstacles (its EsdfOptions::max_distance); 0:
+  /// esdf's.
+  double obstacle_cap = 0.0;
+
+  /// Sets the two caps to the least the chase's readers need (doc/mapping.md, "The fields'
+  /// caps"): the collision field inside to 2 cells (every test reads phi >= a level >= 0, and
+  /// a cell 2 cells deep or more has no free cell among its 26 neighbours), the seen-obstacle
+  /// field outside to `obstacle_epsilon` + 4 cells (the forecast reads its values and
+  /// gradient only below obstacle_epsilon, and probes one cell around) when below esdf's cap.
+  void capToReaders(double obstacle_epsilon);
+
+  EsdfOptions collisionOptions() const;
+  EsdfOptions visibilityOptions() const { return esdf; }
+  EsdfOptions obstacleOptions() const;
 };
 
 /// The online map. Each cell has a state: the OctoMap's (occupied or free, by its occupancy
