@@ -191,6 +191,13 @@ std::vector<V3> densePath() {
   return path;
 }
 
+/// The optimum of a dense case over the full graph, bounds off: what the pruned searches match.
+PreplanResult unprunedOptimum(const PreplanInput& in) {
+  PreplanOptions o;
+  o.prune_by_bounds = false;
+  return preplan(in, o);
+}
+
 TEST(Preplanner, PruningKeepsTheOptimumInDenseWorlds) {
   const V3 chaser = denseChaser();
   const std::vector<V3> path = densePath();
@@ -200,9 +207,8 @@ TEST(Preplanner, PruningKeepsTheOptimumInDenseWorlds) {
   for (unsigned seed = kFirstSeed; seed <= kLastSeed; ++seed) {
     const World w = denseWorld(seed, chaser, path);
     const PreplanInput in = denseInput(w, chaser, path);
+    const PreplanResult full = unprunedOptimum(in);
     PreplanOptions o;
-    o.prune_by_bounds = false;
-    const PreplanResult full = preplan(in, o);
     for (const auto search : kSearches) {
       o.prune_by_bounds = true;
       o.search = search;
@@ -231,9 +237,8 @@ TEST(Preplanner, DeferredClearanceKeepsTheOptimumAndThePath) {
   for (unsigned seed = kFirstSeed; seed <= kLastSeed; ++seed) {
     const World w = denseWorld(seed, chaser, path);
     const PreplanInput in = denseInput(w, chaser, path);
+    const PreplanResult full = unprunedOptimum(in);
     PreplanOptions o;
-    o.prune_by_bounds = false;
-    const PreplanResult full = preplan(in, o);
     o.prune_by_bounds = true;
     o.search = PreplanOptions::Search::kBounded;
     const PreplanResult checked = preplan(in, o);  // keep_graph: every improving edge checked
