@@ -7,6 +7,8 @@
 #include <string>
 #include <tuple>
 
+#include "ErrorMessages.h"
+
 namespace cinechaser {
 namespace {
 
@@ -89,12 +91,8 @@ TEST(CameraModel, ValidateNamesTheKey) {
   cam = CameraOptions();
   cam.gimbal = true;
   cam.pitch_down = 85.0 * M_PI / 180;  // outside the gimbal range (max 80)
-  try {
-    cam.validate("camera");
-    FAIL() << "no error";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("[camera] pitch_down"), std::string::npos) << e.what();
-  }
+  EXPECT_TRUE(test::throwsMentioning<ConfigError>([&] { cam.validate("camera"); },
+                                                  {"[camera] pitch_down"}));
   cam.pitch_down = 13.0 * M_PI / 180;
   cam.gimbal_rate = 0;
   EXPECT_THROW(cam.validate("camera"), ConfigError);

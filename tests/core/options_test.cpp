@@ -4,9 +4,12 @@
 
 #include <cstdio>
 #include <fstream>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "ErrorMessages.h"
 
 namespace cinechaser {
 namespace {
@@ -48,12 +51,9 @@ TEST(Options, ChoicesParseStrictlyAndRoundTrip) {
   EXPECT_EQ(parseChoice("exact", kModeNames, "demo", "mode"), Mode::kExact);
   EXPECT_STREQ(choiceName(Mode::kFast, kModeNames), "fast");
   EXPECT_EQ(choiceList(kModeNames), "fast | exact");
-  try {
-    parseChoice("Exact", kModeNames, "demo", "mode");  // spelled exactly, case included
-    ADD_FAILURE() << "accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_STREQ(e.what(), "[demo] mode = Exact: must be one of fast | exact");
-  }
+  // spelled exactly, case included
+  EXPECT_EQ(test::errorText<ConfigError>([] { parseChoice("Exact", kModeNames, "demo", "mode"); }),
+            "[demo] mode = Exact: must be one of fast | exact");
   ChoiceOptions a;
   a.mode = Mode::kExact;
   mrpt::config::CConfigFileMemory saved;
@@ -86,13 +86,8 @@ TEST(Options, MissingSectionKeepsDefaults) {
 TEST(Options, UnknownKeyNamesSectionAndKey) {
   mrpt::config::CConfigFileMemory cfg("[demo]\nr_saef = 0.5\n");
   DemoOptions o;
-  try {
-    loadOptionsStrict(o, cfg, "demo");
-    FAIL() << "no exception";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("[demo] unknown key 'r_saef'"), std::string::npos)
-        << e.what();
-  }
+  EXPECT_TRUE(test::throwsMentioning<ConfigError>([&] { loadOptionsStrict(o, cfg, "demo"); },
+                                                  {"[demo] unknown key 'r_saef'"}));
 }
 
 TEST(Options, NonNumericValueRejected) {
@@ -107,12 +102,9 @@ TEST(Options, IntegerKeyRejectsFractionsExponentsAndOverflow) {
                         "0x10", "4 5", "nan"}) {
     mrpt::config::CConfigFileMemory cfg(std::string("[demo]\nn = ") + v + "\n");
     DemoOptions o;
-    try {
-      loadOptionsStrict(o, cfg, "demo");
-      ADD_FAILURE() << "n = " << v << " was accepted as " << o.n;
-    } catch (const ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find("[demo] n = "), std::string::npos) << e.what();
-    }
+    EXPECT_TRUE(test::throwsMentioning<ConfigError>([&] { loadOptionsStrict(o, cfg, "demo"); },
+                                                    {"[demo] n = "}))
+        << "n = " << v << " was read as " << o.n;
   }
   for (const auto& [text, value] : std::vector<std::pair<std::string, int>>{
            {"7", 7}, {"+7", 7}, {"-3", -3}, {"007", 7}, {"2147483647", 2147483647}}) {
@@ -139,12 +131,8 @@ TEST(Options, BadBoolRejected) {
 TEST(Options, RuleViolationNamesValueAndRule) {
   mrpt::config::CConfigFileMemory cfg("[demo]\nr_safe = -1\n");
   DemoOptions o;
-  try {
-    loadOptionsStrict(o, cfg, "demo");
-    FAIL() << "no exception";
-  } catch (const ConfigError& e) {
-    EXPECT_STREQ(e.what(), "[demo] r_safe = -1: must be > 0");
-  }
+  EXPECT_EQ(test::errorText<ConfigError>([&] { loadOptionsStrict(o, cfg, "demo"); }),
+            "[demo] r_safe = -1: must be > 0");
 }
 
 TEST(Options, StrictFileRejectsDuplicates) {
@@ -154,13 +142,8 @@ TEST(Options, StrictFileRejectsDuplicates) {
     f << "[a]\nx = 1\n[b]\ny = 2\n[a]\nz = 3\n";
   }
   mrpt::config::CConfigFileMemory cfg;
-  try {
-    loadIniFileStrict(path, cfg);
-    FAIL() << "no exception";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find(":5: duplicate section [a]"), std::string::npos)
-        << e.what();
-  }
+  EXPECT_TRUE(test::throwsMentioning<ConfigError>([&] { loadIniFileStrict(path, cfg); },
+                                                  {":5: duplicate section [a]"}));
   {
     std::ofstream f(path);
     f << "[a]\nx = 1\nx = 2\n";
@@ -225,6 +208,17 @@ TEST(Options, LayeredIniOverridesIncludedFiles) {
   EXPECT_THROW(loadLayeredIni(dir + "/badinc.ini", cfg), ConfigError);
   EXPECT_EQ(resolvePath("/a/b", "c.ini"), "/a/b/c.ini");
   EXPECT_EQ(resolvePath("/a/b", "/c.ini"), "/c.ini");
+}
+
+TEST(ErrorMessages, ReportACallThatThrowsNothingTheWrongTypeOrAnotherMessage) {
+  const auto none = [] {};
+  const auto config = [] { throw ConfigError("[demo] n = 3: must be > 4"); };
+  EXPECT_FALSE(test::throwsMentioning<ConfigError>(none, {"n = 3"}));
+  EXPECT_FALSE(test::throwsMentioning<ConfigError>(config, {"n = 3", "must be < 2"}));
+  EXPECT_TRUE(test::throwsMentioning<ConfigError>(config, {"[demo]", "n = 3", "must be > 4"}));
+  EXPECT_EQ(test::errorText<ConfigError>(none), "(nothing thrown)");
+  EXPECT_EQ(test::errorText<ConfigError>(config), "[demo] n = 3: must be > 4");
+  EXPECT_THROW(test::throwsMentioning<std::invalid_argument>(config, {}), ConfigError);
 }
 
 }  // namespace

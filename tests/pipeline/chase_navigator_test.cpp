@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "ErrorMessages.h"
+
 namespace cinechaser {
 namespace {
 
@@ -292,15 +294,9 @@ TEST(ChaseNavigator, IllegalTransitionsAreRejectedAndLeaveTheStateUnchanged) {
   EXPECT_THROW(r.nav.loadConfigFile(cfg), ConfigError);
   mrpt::config::CConfigFileMemory unknown_mode;
   unknown_mode.write("navigator", "command_mode", "velocity");  // not a choice
-  try {
-    r.nav.loadConfigFile(unknown_mode);
-    ADD_FAILURE() << "command_mode = velocity accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find(
-                  "[navigator] command_mode = velocity: must be one of trajectory | setpoint"),
-              std::string::npos)
-        << e.what();
-  }
+  EXPECT_TRUE(test::throwsMentioning<ConfigError>(
+      [&] { r.nav.loadConfigFile(unknown_mode); },
+      {"[navigator] command_mode = velocity: must be one of trajectory | setpoint"}));
   NavigatorOptions bad;
   bad.max_pose_age = 0;
   EXPECT_THROW(r.nav.setOptions(co, bad), ConfigError);

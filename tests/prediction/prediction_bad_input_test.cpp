@@ -7,6 +7,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "ErrorMessages.h"
 #include "TestWorld.h"
 
 namespace cinechaser {
@@ -240,12 +241,8 @@ TEST_F(BadInput, BrokenPreconditionsThrow) {
   // Invalid options are a configuration error, named as in the INI file.
   PredictionOptions bad = opt_;
   bad.rho = 0;
-  try {
-    predictTarget(moving(), bad);
-    ADD_FAILURE() << "invalid options accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("[prediction] rho = 0"), std::string::npos) << e.what();
-  }
+  EXPECT_TRUE(test::throwsMentioning<ConfigError>([&] { predictTarget(moving(), bad); },
+                                                  {"[prediction] rho = 0"}));
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <mrpt/config/CConfigFileMemory.h>
 
+#include "ErrorMessages.h"
+
 namespace cinechaser {
 namespace {
 
@@ -62,13 +64,9 @@ TEST(PredictionOptions, StrictLoadingRejectsTyposAndBrokenRules) {
   EXPECT_THROW(load("[prediction]\nhorizon = -1\n"), ConfigError);
   EXPECT_THROW(load("[prediction]\nstationary_speed = 0\n"), ConfigError);
   EXPECT_THROW(load("[prediction]\nplanar = maybe\n"), ConfigError);
-  try {
-    load("[prediction]\nobstacle_epsilon = -0.1\n");
-    FAIL() << "no exception";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("[prediction] obstacle_epsilon = -0.1"), std::string::npos)
-        << e.what();
-  }
+  EXPECT_TRUE(
+      test::throwsMentioning<ConfigError>([&] { load("[prediction]\nobstacle_epsilon = -0.1\n"); },
+                                          {"[prediction] obstacle_epsilon = -0.1"}));
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "ErrorMessages.h"
+
 namespace cinechaser {
 namespace {
 
@@ -90,13 +92,9 @@ TEST(PreplanOptions, SavedFileLoadsBackAndAnglesAreDegrees) {
 void expectRejected(const std::string& ini_text, const std::string& key) {
   mrpt::config::CConfigFileMemory ini(ini_text);
   PreplanOptions o;
-  try {
-    loadOptionsStrict(o, ini, "preplanner");
-    ADD_FAILURE() << "accepted: " << ini_text;
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("[preplanner]"), std::string::npos) << e.what();
-  }
+  EXPECT_TRUE(test::throwsMentioning<ConfigError>([&] { loadOptionsStrict(o, ini, "preplanner"); },
+                                                  {key, "[preplanner]"}))
+      << ini_text;
 }
 
 TEST(PreplanOptions, ValidatorNamesTheBrokenRule) {
@@ -129,12 +127,8 @@ TEST(PreplanOptions, ValidatorNamesTheBrokenRule) {
   expectRejected("[preplanner]\nwork_budget = -3\n", "work_budget = -3: must be >= 0");
   PreplanOptions o;
   o.r_c = 0.35;
-  try {
-    o.validate("preplanner");
-    ADD_FAILURE() << "r_c = 0.35 >= r_safe accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("[preplanner] r_c = 0.35"), std::string::npos) << e.what();
-  }
+  EXPECT_TRUE(test::throwsMentioning<ConfigError>([&] { o.validate("preplanner"); },
+                                                  {"[preplanner] r_c = 0.35"}));
   EXPECT_NO_THROW(PreplanOptions{}.validate("preplanner"));
 }
 

@@ -15,6 +15,8 @@
 #include <thread>
 #include <tuple>
 
+#include "ErrorMessages.h"
+
 namespace cinechaser {
 namespace {
 
@@ -910,12 +912,8 @@ TEST(Preplanner, InvalidOptionsAndMissingFieldsThrow) {
   const World& w = streetWorld();
   PreplanOptions bad;
   bad.r_c = 0.4;
-  try {
-    preplan(streetInput(w), bad);
-    ADD_FAILURE() << "invalid options accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("[preplanner] r_c = 0.4"), std::string::npos) << e.what();
-  }
+  EXPECT_TRUE(test::throwsMentioning<ConfigError>([&] { preplan(streetInput(w), bad); },
+                                                  {"[preplanner] r_c = 0.4"}));
   PreplanInput in = streetInput(w);
   in.collision = nullptr;
   EXPECT_THROW(preplan(in, PreplanOptions{}), std::invalid_argument);

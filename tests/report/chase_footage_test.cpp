@@ -11,6 +11,8 @@
 
 #include <filesystem>
 
+#include "ErrorMessages.h"
+
 namespace cinechaser {
 namespace {
 
@@ -128,12 +130,9 @@ TEST(ChaseFootage, PlaybackOnARealMapWritesTheSameOutputs) {
 
 TEST(ChaseFootage, BadOutputOptionsFailBeforeTheRun) {
   const Scenario sc = loadScenario(kScenario, {"output.video=mp4"});
-  try {
-    runScenario(sc, ::testing::TempDir() + "/chase_footage_bad");
-    FAIL() << "accepted [output] video = mp4";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("[output] video = mp4"), std::string::npos) << e.what();
-  }
+  EXPECT_TRUE(test::throwsMentioning<ConfigError>(
+      [&] { runScenario(sc, ::testing::TempDir() + "/chase_footage_bad"); },
+      {"[output] video = mp4"}));
   EXPECT_FALSE(std::filesystem::exists(::testing::TempDir() + "/chase_footage_bad/short_city"));
 }
 

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 
+#include "ErrorMessages.h"
 #include "IoTestUtil.h"
 #include "SyntheticRun.h"
 #include "TestWorlds.h"
@@ -45,13 +46,9 @@ TEST(Footage, OptionsAreValidatedAndNamed) {
   EXPECT_FALSE(o.scene3d);
   mrpt::config::CConfigFileMemory cfg;
   cfg.write("output", "video", "sidebyside");
-  try {
-    loadOptionsStrict(o, cfg, "output");
-    FAIL() << "an unknown video mode was accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("[output] video = sidebyside"), std::string::npos);
-    EXPECT_NE(std::string(e.what()).find("off | onboard | side_by_side"), std::string::npos);
-  }
+  EXPECT_TRUE(test::throwsMentioning<ConfigError>(
+      [&] { loadOptionsStrict(o, cfg, "output"); },
+      {"[output] video = sidebyside", "off | onboard | side_by_side"}));
   for (const auto& [key, value] :
        std::vector<std::pair<std::string, std::string>>{{"video_width", "321"},
                                                         {"video_height", "0"},

@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "ErrorMessages.h"
+
 namespace cinechaser {
 namespace {
 
@@ -107,12 +109,8 @@ TEST(DepthSensor, NoiseIsGaussianWithTheSetSpreadAndReproducible) {
 TEST(DepthSensor, InvalidOptionsAreRejectedNamingTheKey) {
   const OccupancyGrid world = boxWorld();
   MappingOptions o = sensorOptions(0, 3);
-  try {
-    DepthSensor s(world, o);
-    FAIL() << "rays_h = 0 accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("[mapping] rays_h = 0"), std::string::npos) << e.what();
-  }
+  EXPECT_TRUE(test::throwsMentioning<ConfigError>([&] { DepthSensor s(world, o); },
+                                                  {"[mapping] rays_h = 0"}));
 }
 
 }  // namespace

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "ErrorMessages.h"
+
 namespace cinechaser {
 namespace {
 
@@ -148,19 +150,14 @@ TEST(OnlineMapping, ForecastRunsIntoSpaceTheDroneHasNotSeen) {
 TEST(OnlineMapping, MappingSectionIsStrict) {
   EXPECT_THROW(scenarioIn("typo", kGround, kGround, "[mapping]\nmode = online\nrnage = 5\n"),
                ConfigError);
-  try {
-    scenarioIn("bad_mode", kGround, kGround, "[mapping]\nmode = offline\n");
-    FAIL() << "mode = offline accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("[mapping] mode = offline"), std::string::npos)
-        << e.what();
-  }
-  try {
-    scenarioIn("bad_prior", kGround, kGround, "[mapping]\nmode = online\nprior = map.txt\n");
-    FAIL() << "prior = map.txt accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("[mapping] prior = "), std::string::npos) << e.what();
-  }
+  EXPECT_TRUE(test::throwsMentioning<ConfigError>(
+      [&] { scenarioIn("bad_mode", kGround, kGround, "[mapping]\nmode = offline\n"); },
+      {"[mapping] mode = offline"}));
+  EXPECT_TRUE(test::throwsMentioning<ConfigError>(
+      [&] {
+        scenarioIn("bad_prior", kGround, kGround, "[mapping]\nmode = online\nprior = map.txt\n");
+      },
+      {"[mapping] prior = "}));
 }
 
 }  // namespace

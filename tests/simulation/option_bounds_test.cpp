@@ -15,6 +15,8 @@
 
 #include <string>
 
+#include "ErrorMessages.h"
+
 namespace cinechaser {
 namespace {
 
@@ -24,12 +26,9 @@ template <typename T>
 std::string loadError(const std::string& section, const std::string& ini) {
   T opts;
   const mrpt::config::CConfigFileMemory cfg("[" + section + "]\n" + ini + "\n");
-  try {
-    loadOptionsStrict(opts, cfg, section);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
+  const std::string text =
+      test::errorText<ConfigError>([&] { loadOptionsStrict(opts, cfg, section); });
+  return text == "(nothing thrown)" ? "" : text;
 }
 
 /// `key = bad` is refused with "[section] key = bad_text: rule"; `key = ok` loads.

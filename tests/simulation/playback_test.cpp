@@ -32,6 +32,8 @@
 #include <map>
 #include <sstream>
 
+#include "ErrorMessages.h"
+
 using namespace cinechaser;
 namespace fs = std::filesystem;
 
@@ -383,31 +385,19 @@ TEST_F(PlaybackTest, TruncatedRawlogFailsNamingTheEntry) {
 TEST_F(PlaybackTest, NoTargetObservationsIsAClearError) {
   const std::string rawlog = (dir_ / "obs.rawlog").string();
   writeObservationsFormat(rawlog);
-  try {
-    loadPlaybackScenario(writeIni(rawlog, "source = robot_pose\nsensor_label = drone"));
-    ADD_FAILURE() << "no error without target observations";
-  } catch (const InputFileError& e) {
-    const std::string w = e.what();
-    EXPECT_NE(w.find("no target observations"), std::string::npos) << w;
-    EXPECT_NE(w.find("other x" + std::to_string(kObservations)), std::string::npos)
-        << w;  // the labels found
-  }
+  EXPECT_TRUE(test::throwsMentioning<InputFileError>(
+      [&] { loadPlaybackScenario(writeIni(rawlog, "source = robot_pose\nsensor_label = drone")); },
+      {"no target observations", "other x" + std::to_string(kObservations)}));  // the labels found
 }
 
 TEST_F(PlaybackTest, ObservationsInAnotherFrameThanTheMapAreAnError) {
   // The target's poses in an odometry frame 10 m away from the map's: every one outside it.
   const std::string rawlog = (dir_ / "shifted.rawlog").string();
   writeObservationsFormat(rawlog, {10, 0, 0});
-  try {
-    loadPlaybackScenario(writeIni(rawlog, "source = robot_pose\nsensor_label = target"));
-    ADD_FAILURE() << "no error for observations outside the map";
-  } catch (const ConfigError& e) {
-    const std::string w = e.what();
-    for (const char* part :
-         {"the target's frame disagrees with the map", "outside the map's bounds", "(100 %)",
-          "[playback.robot] path", "pf-localization"})
-      EXPECT_NE(w.find(part), std::string::npos) << part << " not in: " << w;
-  }
+  EXPECT_TRUE(test::throwsMentioning<ConfigError>(
+      [&] { loadPlaybackScenario(writeIni(rawlog, "source = robot_pose\nsensor_label = target")); },
+      {"the target's frame disagrees with the map", "outside the map's bounds", "(100 %)",
+       "[playback.robot] path", "pf-localization"}));
 }
 
 TEST_F(PlaybackTest, ObservationsThroughAnObstacleAreAWarningInTheVerdict) {
@@ -446,13 +436,11 @@ TEST_F(PlaybackTest, RunNamesThatLeaveTheOutputFolderAreRefused) {
   const std::string rawlog = (dir_ / "obs.rawlog").string();
   writeObservationsFormat(rawlog);
   for (const std::string name : {"..", ".", "../victim", "/tmp/victim", "a/b"}) {
-    try {
-      loadPlaybackScenario(writeIni(rawlog, "source = robot_pose"), {"playback.name=" + name});
-      ADD_FAILURE() << "accepted name " << name;
-    } catch (const ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find("[playback] name = " + name + ":"), std::string::npos)
-          << e.what();
-    }
+    EXPECT_TRUE(test::throwsMentioning<ConfigError>(
+        [&] {
+          loadPlaybackScenario(writeIni(rawlog, "source = robot_pose"), {"playback.name=" + name});
+        },
+        {"[playback] name = " + name + ":"}));
   }
 }
 
@@ -675,27 +663,16 @@ TEST_F(PlaybackTest, OnlyFarObservationsIsAClearErrorAndFarViaPointsAreRefused) 
   for (int k = 0; k < kObservations; ++k) all_far[k] = {5e3 + k, -2, 0};
   const std::string far = (dir_ / "far.rawlog").string();
   writeWithBadObservations(far, all_far);
-  try {
-    loadPlaybackScenario(writeIni(far, "source = robot_pose\nsensor_label = target"));
-    ADD_FAILURE() << "accepted a target 5 km outside the map";
-  } catch (const InputFileError& e) {
-    EXPECT_NE(std::string(e.what()).find("no target observations"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("dropped 46 target observation(s) more than 100 m "
-                                         "outside the map's bounds"),
-              std::string::npos)
-        << e.what();
-  }
+  EXPECT_TRUE(test::throwsMentioning<InputFileError>(
+      [&] { loadPlaybackScenario(writeIni(far, "source = robot_pose\nsensor_label = target")); },
+      {"no target observations",
+       "dropped 46 target observation(s) more than 100 m outside the map's bounds"}));
   const std::string ok = (dir_ / "ok.rawlog").string();
   writeObservationsFormat(ok);
-  try {
-    loadPlaybackScenario(writeIni(ok, "source = robot_pose\nsensor_label = target"),
-                         {"playback.via_points=1e6 0 0.3"});
-    ADD_FAILURE() << "accepted a via-point 1000 km outside the map";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("[playback] via_points = "), std::string::npos)
-        << e.what();
-    EXPECT_NE(std::string(e.what()).find("more than 100 m outside the map's grid"),
-              std::string::npos)
-        << e.what();
-  }
+  EXPECT_TRUE(test::throwsMentioning<ConfigError>(
+      [&] {
+        loadPlaybackScenario(writeIni(ok, "source = robot_pose\nsensor_label = target"),
+                             {"playback.via_points=1e6 0 0.3"});
+      },
+      {"[playback] via_points = ", "more than 100 m outside the map's grid"}));
 }

@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "ErrorMessages.h"
+
 namespace cinechaser {
 namespace {
 
@@ -59,13 +61,10 @@ TEST(SmootherOptions, RejectsBadValuesAndUnknownKeys) {
     SmootherOptions o;
     EXPECT_THROW(loadOptionsStrict(o, cfg, "smoother"), ConfigError) << line;
   }
-  try {
-    mrpt::config::CConfigFileMemory cfg("[smoother]\nK = 3\n");
-    SmootherOptions o;
-    loadOptionsStrict(o, cfg, "smoother");
-  } catch (const ConfigError& e) {
-    EXPECT_STREQ(e.what(), "[smoother] K = 3: must be in [4, 15]");
-  }
+  mrpt::config::CConfigFileMemory cfg("[smoother]\nK = 3\n");
+  SmootherOptions o;
+  EXPECT_EQ(test::errorText<ConfigError>([&] { loadOptionsStrict(o, cfg, "smoother"); }),
+            "[smoother] K = 3: must be in [4, 15]");
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ErrorMessages.h"
 #include "QpReference.h"
 
 namespace cinechaser {
@@ -443,12 +444,8 @@ TEST(Smoother, StatusNames) {
 TEST(Smoother, InvalidOptionsThrowConfigError) {
   SmootherOptions bad = defaults();
   bad.K = 3;
-  try {
-    smooth(makeCorridorCase(4, 0.2, 42), bad);
-    ADD_FAILURE() << "invalid options accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("[smoother] K = 3"), std::string::npos) << e.what();
-  }
+  EXPECT_TRUE(test::throwsMentioning<ConfigError>(
+      [&] { smooth(makeCorridorCase(4, 0.2, 42), bad); }, {"[smoother] K = 3"}));
 }
 
 TEST(Smoother, InitialControlPointsMatchTheInitialState) {

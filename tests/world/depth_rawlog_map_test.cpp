@@ -6,6 +6,8 @@
 
 #include <filesystem>
 
+#include "ErrorMessages.h"
+
 namespace cinechaser {
 namespace {
 
@@ -72,14 +74,8 @@ TEST(DepthRawlogMap, PointCloudObservationIsTakenInItsSensorFrame) {
 TEST(DepthRawlogMap, RawlogWithoutDepthObservationsIsRejectedNamingIt) {
   const std::string laser = "/usr/share/mrpt/datasets/localization_demo.rawlog";
   if (!std::filesystem::exists(laser)) GTEST_SKIP() << laser << " missing (package mrpt-common)";
-  try {
-    mapFromDepthRawlog(laser, {});
-    FAIL() << "a 2D-laser rawlog accepted";
-  } catch (const MapLoadError& e) {
-    EXPECT_NE(std::string(e.what()).find("localization_demo.rawlog: no depth observation"),
-              std::string::npos)
-        << e.what();
-  }
+  EXPECT_TRUE(test::throwsMentioning<MapLoadError>(
+      [&] { mapFromDepthRawlog(laser, {}); }, {"localization_demo.rawlog: no depth observation"}));
   DepthRawlogMapOptions bad;
   bad.resolution = 0;
   EXPECT_THROW(mapFromDepthRawlog(laser, bad), std::invalid_argument);

@@ -11,6 +11,8 @@
 #include <set>
 #include <tuple>
 
+#include "ErrorMessages.h"
+
 namespace cinechaser {
 namespace {
 
@@ -370,12 +372,8 @@ TEST(OnlineMap, OctreeIsNodeForNodeTheOneInsertPointCloudBuilds) {
 TEST(OnlineMap, FieldCapOptionIsValidated) {
   MappingOptions o;
   o.field_cap = 0;
-  try {
-    o.validate("mapping");
-    FAIL() << "field_cap = 0 accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("[mapping] field_cap = 0"), std::string::npos) << e.what();
-  }
+  EXPECT_TRUE(test::throwsMentioning<ConfigError>([&] { o.validate("mapping"); },
+                                                  {"[mapping] field_cap = 0"}));
   o.field_cap = 4;
   EXPECT_NO_THROW(o.validate("mapping"));
 }

@@ -9,6 +9,8 @@
 #include <fstream>
 #include <random>
 
+#include "ErrorMessages.h"
+
 namespace cinechaser {
 namespace {
 
@@ -19,15 +21,8 @@ PrimitiveWorld parse(const std::string& text) {
   return PrimitiveWorld::fromConfig(cfg, "test.ini");
 }
 
-void expectError(const std::string& text, const std::vector<std::string>& parts) {
-  try {
-    parse(text);
-    ADD_FAILURE() << "no exception for:\n" << text;
-  } catch (const ConfigError& e) {
-    for (const auto& s : parts)
-      EXPECT_NE(std::string(e.what()).find(s), std::string::npos)
-          << "'" << s << "' not in: " << e.what();
-  }
+void expectError(const std::string& text, std::initializer_list<std::string> parts) {
+  EXPECT_TRUE(test::throwsMentioning<ConfigError>([&] { parse(text); }, parts)) << text;
 }
 
 /// Local footprint coordinates of p for a solid centred at (cx, cy) with yaw.
@@ -167,13 +162,8 @@ TEST(PrimitiveWorld, FileErrorsNameTheFile) {
   const auto dir = std::filesystem::temp_directory_path();
   const std::string p = (dir / "cinechaser_dup_test.ini").string();
   std::ofstream(p) << "[b1]\ntype = box\ntype = box\n";
-  try {
-    PrimitiveWorld::loadFromFile(p);
-    ADD_FAILURE() << "no exception";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find(p), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("duplicate key 'type'"), std::string::npos) << e.what();
-  }
+  EXPECT_TRUE(test::throwsMentioning<ConfigError>([&] { PrimitiveWorld::loadFromFile(p); },
+                                                  {p, "duplicate key 'type'"}));
   EXPECT_THROW(PrimitiveWorld::loadFromFile((dir / "cinechaser_missing.ini").string()),
                ConfigError);
   std::filesystem::remove(p);
