@@ -143,6 +143,58 @@ TEST(Footage, WritesTheVideoTheContactSheetAndNoTemporaries) {
   }
 }
 
+// The video's frames (rendered in YCbCr planes and handed to libjpeg as raw 4:2:0 data) against
+// the same frames rendered in BGR and encoded by cv::imencode at the video's quality: over 40 dB
+// apart, and as close to the uncompressed BGR frame as imencode's. On sizes that are no multiple
+// of a JPEG block or macroblock too (the planes are padded as libjpeg pads an image), and on
+// the side-by-side frames (against the BGR sideBySideFrame).
+TEST(Footage, VideoFramesMatchTheBgrFramesEncodedByOpenCv) {
+  const SmallWorld sw;
+  const RunRecord run = testing::syntheticRun(11);  // 1.0 s: 10 frames
+  for (const auto& [mode, size] :
+       std::vector<std::pair<VideoMode, cv::Size>>{{VideoMode::kOnboard, {160, 120}},
+                                                   {VideoMode::kOnboard, {50, 38}},
+                                                   {VideoMode::kSideBySide, {96, 72}}}) {
+    testing::TempDir d;
+    OutputOptions o;
+    o.video = mode;
+    o.video_width = size.width;
+    o.video_height = size.height;
+    const FootageInput in = footageInput(sw, run);
+    writeFootage(d.file(""), in, o);
+    const bool side = mode == VideoMode::kSideBySide;
+    cv::VideoCapture cap(d.file(side ? kSideBySideVideoFile : kOnboardVideoFile),
+                         cv::CAP_OPENCV_MJPEG);
+    ASSERT_TRUE(cap.isOpened());
+    const VoxelMesh mesh = meshOccupiedVoxels(*in.voxels);
+    OnboardWorld world = in.world;
+    world.mesh = &mesh;
+    OnboardViewOptions view;
+    view.width = size.width;
+    view.height = size.height;
+    view.threads = 1;
+    const Figure topdown = renderTopDownFigure(run, in.grid, in.figures, run.name);
+    const std::vector<std::size_t> frames = videoFrameSamples(run, o.video_fps);
+    ASSERT_EQ(frames.size(), 10u);
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      const RunSample& s = run.samples[frames[k]];
+      const cv::Mat onboard = renderOnboardView(world, s, cameraPoseAt(s), in.camera, view).image;
+      const cv::Mat bgr = side ? sideBySideFrame(onboard, topdown, s, in.camera) : onboard;
+      std::vector<std::uint8_t> jpeg;
+      ASSERT_TRUE(cv::imencode(".jpg", bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, 90}));
+      const cv::Mat reference = cv::imdecode(jpeg, cv::IMREAD_COLOR);
+      cv::Mat decoded;
+      ASSERT_TRUE(cap.read(decoded)) << k;
+      ASSERT_EQ(decoded.size(), bgr.size()) << k;
+      EXPECT_GT(cv::PSNR(decoded, reference), 40) << "frame " << k << " " << size;
+      EXPECT_GT(cv::PSNR(decoded, bgr), cv::PSNR(reference, bgr) - 0.5)
+          << "frame " << k << " " << size;
+    }
+    cv::Mat beyond;
+    EXPECT_FALSE(cap.read(beyond));
+  }
+}
+
 TEST(Footage, TheRasterRendererNeedsTheVoxels) {
   const SmallWorld sw;
   const RunRecord run = testing::syntheticRun(11);

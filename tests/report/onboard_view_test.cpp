@@ -27,6 +27,7 @@ constexpr double kRendererDepthP99Tol = 0.05;    // [m] 99th percentile of their
 constexpr double kColourRoundingTol = 2;         // [levels] of a colour channel, float rounding
 constexpr int kMaxRoundingKindChanges = 3;       // [px] pixels on a silhouette that may flip
 constexpr double kCapsuleDepthTol = 1e-3;        // [m] the capsule's depth, solved exactly by both
+constexpr double kYCbCrRoundTripTol = 3;  // [levels] BGR -> 8-bit YCbCr -> BGR, OpenCV's rounding
 
 // A 20 m x 10 m x 6 m world with a floor one cell thick (top at z = 0.1) and a wall
 // x in [8, 9], spanning the whole width and height.
@@ -307,6 +308,65 @@ TEST_P(OnboardViewTest, ThreadCountDoesNotChangeTheFrame) {
   EXPECT_EQ(cv::norm(a.kind, b.kind, cv::NORM_INF), 0);
   cv::Mat diff = a.depth != b.depth;  // +inf compares equal to itself
   EXPECT_EQ(cv::countNonZero(diff), 0);
+}
+
+// Frames rendered in YCbCr planes (as the video is) are the BGR frames to the rounding of the
+// colour conversion: the shading, the target and every overlay (guide, box, blocked marker,
+// text) with converted colours. Compared both ways: the planes converted to BGR against the BGR
+// frame, and the BGR frame converted to planes against the planes; on a width that is no
+// multiple of eight too.
+TEST_P(OnboardViewTest, YCbCrPlanesMatchTheBgrFrame) {
+  const auto& w = wallWorld();
+  const RenderWorld rw(w.collision, w.collision_grid, groundHeight(w.collision_grid));
+  const CameraOptions cam = camera90x60(13);
+  for (const bool free : {true, false})
+    for (const int width : {320, 100}) {
+      RunSample s = sampleAt({0, 0, 2}, 0.2, {5, 1, 0.4});
+      s.line_of_sight_free = free;
+      OnboardViewOptions view = plainView(width, width * 3 / 4);
+      view.overlays = true;
+      const OnboardFrame bgr =
+          renderOnboardView(rw.world, s, cameraPoseAt(mounted(s, cam)), cam, view);
+      view.colours = FrameColours::kYCbCrPlanes;
+      const OnboardFrame planes =
+          renderOnboardView(rw.world, s, cameraPoseAt(mounted(s, cam)), cam, view);
+      ASSERT_EQ(planes.image.type(), CV_8U);
+      ASSERT_EQ(planes.image.rows, 3 * view.height);
+      ASSERT_EQ(planes.image.cols, view.width);
+      EXPECT_LE(cv::norm(planesToBgr(planes.image), bgr.image, cv::NORM_INF), kYCbCrRoundTripTol)
+          << free << " " << width;
+      EXPECT_LE(cv::norm(bgrToPlanes(bgr.image), planes.image, cv::NORM_INF), kColourRoundingTol)
+          << free << " " << width;
+      // The target shows, and the depth and kinds are the same.
+      EXPECT_GT(cv::countNonZero(bgr.kind == static_cast<int>(PixelKind::kTarget)), 20);
+      EXPECT_EQ(cv::norm(bgr.kind, planes.kind, cv::NORM_INF), 0);
+      EXPECT_EQ(cv::countNonZero(bgr.depth != planes.depth), 0);
+    }
+}
+
+TEST(OnboardView, ColourConversionIsJpegs) {
+  // JFIF's full-range YCbCr: white, black, and the primaries.
+  const auto near = [](const cv::Vec3d& a, const cv::Vec3d& b) { return cv::norm(a - b) < 0.01; };
+  EXPECT_TRUE(near(toYCbCr({255, 255, 255}), {255, 128, 128}));
+  EXPECT_TRUE(near(toYCbCr({0, 0, 0}), {0, 128, 128}));
+  EXPECT_TRUE(near(toYCbCr({0, 0, 255}), {76.245, 84.972, 255.5}));  // red
+  EXPECT_TRUE(near(toYCbCr({255, 0, 0}), {29.07, 255.5, 107.265}));  // blue
+  // Round trips of an image through the planes: within the rounding of OpenCV's conversion.
+  cv::Mat bgr(12, 10, CV_8UC3);
+  cv::randu(bgr, 0, 256);
+  const cv::Mat planes = bgrToPlanes(bgr);
+  ASSERT_EQ(planes.rows, 36);
+  for (int v = 0; v < 12; ++v)
+    for (int u = 0; u < 10; ++u) {
+      const cv::Vec3b c = bgr.at<cv::Vec3b>(v, u);
+      const cv::Vec3d y = toYCbCr(
+          {static_cast<double>(c[0]), static_cast<double>(c[1]), static_cast<double>(c[2])});
+      for (int k = 0; k < 3; ++k)
+        EXPECT_LE(std::abs(planes.at<std::uint8_t>(k * 12 + v, u) - y[k]), 1.0) << u << "," << v;
+    }
+  EXPECT_LE(cv::norm(planesToBgr(planes), bgr, cv::NORM_INF), kYCbCrRoundTripTol);
+  EXPECT_THROW(bgrToPlanes(planes), std::invalid_argument);
+  EXPECT_THROW(planesToBgr(bgr), std::invalid_argument);
 }
 
 // The raster shades eight pixels at a time; a width that is not a multiple of eight ends in lanes

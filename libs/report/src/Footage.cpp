@@ -10,11 +10,14 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "VectorClones.h"
 
 #include <jpeglib.h>
 #ifndef JCS_EXTENSIONS
@@ -64,9 +67,35 @@ void closeChunk(std::string& out, std::size_t size_at) {
 
 constexpr int kJpegQuality = 90;
 
+int roundUp(int v, int m) { return (v + m - 1) / m * m; }
+
+// Averages of 2 x 2 pixels of a plane (w x h, both even) into out (w / 2 x h / 2, rows of
+// `out_stride`), rounded as libjpeg's own 4:2:0 downsampling rounds them (a bias of 1 and 2 by
+// turns); each output row's right end is repeated up to its stride. A loop the compiler
+// vectorises: a pixel pair of each row read as one 16-bit word, its two bytes summed apart.
+CINECHASER_VECTOR_CLONES void downsample2x2(const cv::Mat& plane, std::uint8_t* out,
+                                            int out_stride) {
+  const int half_w = plane.cols / 2;
+  for (int r = 0; r < plane.rows / 2; ++r) {
+    const std::uint8_t* a = plane.ptr<std::uint8_t>(2 * r);
+    const std::uint8_t* b = plane.ptr<std::uint8_t>(2 * r + 1);
+    std::uint8_t* o = out + static_cast<std::size_t>(r) * out_stride;
+    for (int i = 0; i < half_w; ++i) {
+      std::uint16_t pa, pb;
+      std::memcpy(&pa, a + 2 * i, 2);
+      std::memcpy(&pb, b + 2 * i, 2);
+      const unsigned sum = (pa & 0xffu) + (pa >> 8) + (pb & 0xffu) + (pb >> 8);
+      o[i] = static_cast<std::uint8_t>((sum + 1 + (i & 1)) >> 2);
+    }
+    std::fill(o + half_w, o + out_stride, o[half_w - 1]);
+  }
+}
+
 // Baseline JPEG frames by libjpeg, the library OpenCV's own JPEG codec calls, with the same
-// settings (its defaults at kJpegQuality), but reading the BGR rows as they are (cv::imencode
-// converts every row to RGB first) and keeping one compressor for every frame.
+// settings (its defaults at kJpegQuality), keeping one compressor for every frame. BGR images are
+// read as they are (cv::imencode converts every row to RGB first); the Y, Cb, Cr planes of a
+// frame rendered in them are handed over as raw 4:2:0 data (the chroma averaged 2 x 2 here), so
+// that libjpeg converts and downsamples nothing.
 class JpegEncoder {
  public:
   JpegEncoder() {
@@ -82,11 +111,18 @@ class JpegEncoder {
   JpegEncoder(const JpegEncoder&) = delete;
   JpegEncoder& operator=(const JpegEncoder&) = delete;
 
-  // Encodes a CV_8UC3 BGR image; the bytes stay valid until the next call. Throws
-  // std::runtime_error naming libjpeg's message when it fails.
-  std::pair<const unsigned char*, std::size_t> encode(const cv::Mat& bgr) {
-    rows_.resize(bgr.rows);
-    for (int r = 0; r < bgr.rows; ++r) rows_[r] = const_cast<JSAMPROW>(bgr.ptr<JSAMPLE>(r));
+  // Encodes an image in `colours` (CV_8UC3 BGR, or the planes of an even width and height); the
+  // bytes stay valid until the next call. Throws std::runtime_error naming libjpeg's message
+  // when it fails.
+  std::pair<const unsigned char*, std::size_t> encode(const cv::Mat& image, FrameColours colours) {
+    const bool planes = colours == FrameColours::kYCbCrPlanes;
+    const int height = planes ? image.rows / 3 : image.rows;
+    if (planes) {
+      preparePlanes(image);
+    } else {
+      rows_.resize(image.rows);
+      for (int r = 0; r < image.rows; ++r) rows_[r] = const_cast<JSAMPROW>(image.ptr<JSAMPLE>(r));
+    }
     std::free(out_);
     out_ = nullptr;
     out_size_ = 0;
@@ -95,19 +131,55 @@ class JpegEncoder {
       throw std::runtime_error(std::string("JPEG: ") + error_.message);
     }
     jpeg_mem_dest(&cinfo_, &out_, &out_size_);  // libjpeg allocates the buffer
-    cinfo_.image_width = static_cast<JDIMENSION>(bgr.cols);
-    cinfo_.image_height = static_cast<JDIMENSION>(bgr.rows);
+    cinfo_.image_width = static_cast<JDIMENSION>(image.cols);
+    cinfo_.image_height = static_cast<JDIMENSION>(height);
     cinfo_.input_components = 3;
-    cinfo_.in_color_space = JCS_EXT_BGR;
-    jpeg_set_defaults(&cinfo_);
+    cinfo_.in_color_space = planes ? JCS_YCbCr : JCS_EXT_BGR;
+    jpeg_set_defaults(&cinfo_);  // 4:2:0 either way
     jpeg_set_quality(&cinfo_, kJpegQuality, TRUE);
+    cinfo_.raw_data_in = planes ? TRUE : FALSE;
     jpeg_start_compress(&cinfo_, TRUE);
-    jpeg_write_scanlines(&cinfo_, rows_.data(), static_cast<JDIMENSION>(bgr.rows));
+    if (planes) {
+      const int rows = static_cast<int>(rows_.size()) / 2;
+      for (int r = 0; r < rows; r += 16) {  // Y's rows, then Cb's and Cr's (half as many each)
+        JSAMPARRAY data[3] = {&rows_[r], &rows_[rows + r / 2], &rows_[rows + rows / 2 + r / 2]};
+        jpeg_write_raw_data(&cinfo_, data, 16);
+      }
+    } else {
+      jpeg_write_scanlines(&cinfo_, rows_.data(), static_cast<JDIMENSION>(image.rows));
+    }
     jpeg_finish_compress(&cinfo_);
     return {out_, out_size_};
   }
 
  private:
+  // The planes as raw data, in rows_ by 16-row groups: Y padded to whole blocks (its right
+  // column and bottom row repeated, as libjpeg pads an image), Cb and Cr averaged 2 x 2.
+  void preparePlanes(const cv::Mat& planes) {
+    const int w = planes.cols, h = planes.rows / 3;
+    if (planes.type() != CV_8U || planes.rows % 3 != 0 || w % 2 != 0 || h % 2 != 0)
+      throw std::logic_error(
+          "JpegEncoder: the planes must be CV_8UC1 of 3 x an even height and an even width");
+    const int luma_stride = roundUp(w, 8), chroma_stride = roundUp(w / 2, 8);
+    const int rows = roundUp(h, 16), chroma_h = h / 2;
+    luma_.resize(static_cast<std::size_t>(luma_stride) * h);
+    for (int r = 0; r < h; ++r) {
+      std::uint8_t* row = &luma_[static_cast<std::size_t>(r) * luma_stride];
+      std::copy_n(planes.ptr<std::uint8_t>(r), w, row);
+      std::fill(row + w, row + luma_stride, row[w - 1]);
+    }
+    rows_.resize(rows + rows);
+    for (int r = 0; r < rows; ++r)
+      rows_[r] = &luma_[static_cast<std::size_t>(std::min(r, h - 1)) * luma_stride];
+    for (int k = 0; k < 2; ++k) {
+      chroma_[k].resize(static_cast<std::size_t>(chroma_stride) * chroma_h);
+      downsample2x2(planes.rowRange((k + 1) * h, (k + 2) * h), chroma_[k].data(), chroma_stride);
+      for (int r = 0; r < rows / 2; ++r)
+        rows_[rows + k * (rows / 2) + r] =
+            &chroma_[k][static_cast<std::size_t>(std::min(r, chroma_h - 1)) * chroma_stride];
+    }
+  }
+
   struct Error {
     jpeg_error_mgr mgr;
     std::jmp_buf jump;
@@ -123,15 +195,16 @@ class JpegEncoder {
   jpeg_compress_struct cinfo_{};
   Error error_{};
   std::vector<JSAMPROW> rows_;
+  std::vector<std::uint8_t> luma_, chroma_[2];
   unsigned char* out_ = nullptr;
   unsigned long out_size_ = 0;
 };
 
-// Writes the frames (one call per frame, returning it) as an AVI of Motion-JPEG frames (each
-// encoded by libjpeg), with an index, atomically. The container is written here:
+// Writes the frames (one call per frame, returning it in `colours`) as an AVI of Motion-JPEG
+// frames (each encoded by libjpeg), with an index, atomically. The container is written here:
 // OpenCV's videoio would link FFmpeg and GStreamer into every app for the same file.
-void writeAvi(const std::string& path, double fps, cv::Size size, std::size_t count,
-              const std::function<cv::Mat(std::size_t)>& frame) {
+void writeAvi(const std::string& path, double fps, cv::Size size, FrameColours colours,
+              std::size_t count, const std::function<cv::Mat(std::size_t)>& frame) {
   const auto w = static_cast<std::uint32_t>(size.width),
              h = static_cast<std::uint32_t>(size.height);
   const auto n = static_cast<std::uint32_t>(count);
@@ -195,11 +268,13 @@ void writeAvi(const std::string& path, double fps, cv::Size size, std::size_t co
   JpegEncoder encoder;
   for (std::size_t k = 0; k < count; ++k) {
     const cv::Mat img = frame(k);
-    if (img.size() != size || img.type() != CV_8UC3)
+    const bool planes = colours == FrameColours::kYCbCrPlanes;
+    if (img.size() != (planes ? cv::Size(size.width, 3 * size.height) : size) ||
+        img.type() != (planes ? CV_8U : CV_8UC3))
       throw std::logic_error("writeAvi: frame size or type differs from the video's");
     std::pair<const unsigned char*, std::size_t> jpeg;
     try {
-      jpeg = encoder.encode(img);
+      jpeg = encoder.encode(img, colours);
     } catch (const std::runtime_error& e) {
       throw std::runtime_error("cannot encode frame " + std::to_string(k) + " of '" + path +
                                "': " + e.what());
@@ -306,37 +381,77 @@ std::vector<std::size_t> videoFrameSamples(const RunRecord& run, double fps) {
   return out;
 }
 
-cv::Mat sideBySideFrame(const cv::Mat& onboard, const Figure& topdown, const RunSample& s,
-                        const CameraOptions& camera) {
-  const double scale = static_cast<double>(onboard.rows) / topdown.image.rows;
-  int w = static_cast<int>(std::lround(topdown.image.cols * scale));
-  w += w % 2;  // even frame widths suit every player
-  cv::Mat out(onboard.rows, onboard.cols + w, CV_8UC3);
-  onboard.copyTo(out(cv::Rect(0, 0, onboard.cols, onboard.rows)));
+namespace {
+
+// The planes of an image in `colours`: the image itself (BGR), or its Y, Cb and Cr rows.
+std::vector<cv::Mat> planesOf(const cv::Mat& image, FrameColours colours) {
+  if (colours == FrameColours::kBgr) return {image};
+  const int h = image.rows / 3;
+  return {image.rowRange(0, h), image.rowRange(h, 2 * h), image.rowRange(2 * h, 3 * h)};
+}
+
+// The width of the top-down view beside an onboard view of height h: the figure's at that
+// height, made even (even frame widths suit every player).
+int sideWidth(const cv::Mat& figure, int h) {
+  const int w = static_cast<int>(std::lround(figure.cols * static_cast<double>(h) / figure.rows));
+  return w + w % 2;
+}
+
+// sideBySideFrame in `colours`: `onboard` and `right_image` (the image of the top-down figure
+// `topdown`, scaled to the onboard view's height) in them.
+cv::Mat sideBySide(const cv::Mat& onboard, const cv::Mat& right_image, FrameColours colours,
+                   const Figure& topdown, const RunSample& s, const CameraOptions& camera) {
+  const int h = colours == FrameColours::kBgr ? onboard.rows : onboard.rows / 3;
+  const double scale = static_cast<double>(h) / topdown.image.rows;
+  const int w = right_image.cols + right_image.cols % 2;  // even, as sideWidth
+  cv::Mat out(onboard.rows, onboard.cols + w, onboard.type());
   cv::Mat right = out(cv::Rect(onboard.cols, 0, w, onboard.rows));
-  right.setTo(cv::Scalar(255, 255, 255));
-  if (topdown.image.rows == onboard.rows)  // scaled already (writeFootage scales it once)
-    topdown.image.copyTo(right(cv::Rect(0, 0, topdown.image.cols, topdown.image.rows)));
-  else
-    cv::resize(topdown.image, right, right.size(), 0, 0, cv::INTER_AREA);
+  drawInColours(right, colours, cv::Scalar(255, 255, 255),
+                [](cv::Mat& m, const cv::Scalar& c) { m.setTo(c); });
+  const std::vector<cv::Mat> from = planesOf(onboard, colours), to = planesOf(out, colours),
+                             figure = planesOf(right_image, colours);
+  for (std::size_t k = 0; k < to.size(); ++k) {
+    from[k].copyTo(to[k](cv::Rect(0, 0, onboard.cols, h)));
+    figure[k].copyTo(to[k](cv::Rect(onboard.cols, 0, figure[k].cols, h)));
+  }
   const PlotFrame& f = topdown.frames.front();
   const auto at = [&](double x, double y) {
     const cv::Point2d p = f.toPixel(x, y) * scale;
     return cv::Point(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
   };
   const cv::Point drone = at(s.chaser.x, s.chaser.y), target = at(s.target.x, s.target.y);
+  const auto line = [&](cv::Point a, cv::Point b, const cv::Scalar& colour) {
+    drawInColours(right, colours, colour,
+                  [&](cv::Mat& m, const cv::Scalar& c) { cv::line(m, a, b, c, 1, cv::LINE_AA); });
+  };
+  const auto disc = [&](cv::Point p, const cv::Scalar& colour) {
+    drawInColours(right, colours, colour, [&](cv::Mat& m, const cv::Scalar& c) {
+      cv::circle(m, p, 4, c, cv::FILLED, cv::LINE_AA);
+    });
+  };
   // The field of view's horizontal wedge, 4 m long.
   constexpr double kWedge = 4.0;
   for (const double side : {-1.0, 1.0}) {
     const double a = s.yaw + side * 0.5 * camera.hfov;
-    cv::line(right, drone, at(s.chaser.x + kWedge * std::cos(a), s.chaser.y + kWedge * std::sin(a)),
-             kFovColour, 1, cv::LINE_AA);
+    line(drone, at(s.chaser.x + kWedge * std::cos(a), s.chaser.y + kWedge * std::sin(a)),
+         kFovColour);
   }
-  cv::line(right, drone, target,
-           s.line_of_sight_free ? cv::Scalar(90, 90, 90) : cv::Scalar(200, 0, 200), 1, cv::LINE_AA);
-  cv::circle(right, target, 4, kTargetColour, cv::FILLED, cv::LINE_AA);
-  cv::circle(right, drone, 4, kDroneColour, cv::FILLED, cv::LINE_AA);
+  line(drone, target, s.line_of_sight_free ? cv::Scalar(90, 90, 90) : cv::Scalar(200, 0, 200));
+  disc(target, kTargetColour);
+  disc(drone, kDroneColour);
   return out;
+}
+
+}  // namespace
+
+cv::Mat sideBySideFrame(const cv::Mat& onboard, const Figure& topdown, const RunSample& s,
+                        const CameraOptions& camera) {
+  if (topdown.image.rows == onboard.rows)  // at the onboard view's height already
+    return sideBySide(onboard, topdown.image, FrameColours::kBgr, topdown, s, camera);
+  cv::Mat right;
+  cv::resize(topdown.image, right, cv::Size(sideWidth(topdown.image, onboard.rows), onboard.rows),
+             0, 0, cv::INTER_AREA);
+  return sideBySide(onboard, right, FrameColours::kBgr, topdown, s, camera);
 }
 
 std::vector<std::string> writeFootage(const std::string& dir, const FootageInput& in,
@@ -355,6 +470,8 @@ std::vector<std::string> writeFootage(const std::string& dir, const FootageInput
   view.guide = output.framing_guide;
   view.renderer = output.renderer;
   view.threads = output.render_threads;
+  // Rendered in the planes the JPEG encoder takes: libjpeg converts and downsamples nothing.
+  view.colours = FrameColours::kYCbCrPlanes;
   OnboardWorld world = in.world;
   VoxelMesh mesh;  // built once, for the raster renderer
   if (view.renderer == OnboardRenderer::kRaster && world.mesh == nullptr) {
@@ -367,17 +484,13 @@ std::vector<std::string> writeFootage(const std::string& dir, const FootageInput
 
   const bool side = output.video == VideoMode::kSideBySide;
   Figure topdown;
-  if (side) {  // drawn and scaled to the video's height once
-    const Figure full = renderTopDownFigure(run, in.grid, in.figures, run.name);
-    const double scale = static_cast<double>(view.height) / full.image.rows;
-    cv::resize(full.image, topdown.image,
-               cv::Size(static_cast<int>(std::lround(full.image.cols * scale)), view.height), 0, 0,
-               cv::INTER_AREA);
-    PlotFrame f = full.frames.front();
-    f.area = cv::Rect(
-        cv::Point(static_cast<int>(f.area.x * scale), static_cast<int>(f.area.y * scale)),
-        cv::Size(static_cast<int>(f.area.width * scale), static_cast<int>(f.area.height * scale)));
-    topdown.frames = {f};
+  cv::Mat topdown_planes;
+  if (side) {  // drawn, scaled to the video's height and converted once
+    topdown = renderTopDownFigure(run, in.grid, in.figures, run.name);
+    cv::Mat scaled;
+    cv::resize(topdown.image, scaled, cv::Size(sideWidth(topdown.image, view.height), view.height),
+               0, 0, cv::INTER_AREA);
+    topdown_planes = bgrToPlanes(scaled);
   }
   // Contact-sheet frames: the first frame at or after each multiple of the period.
   const double period = std::max(output.contact_sheet_period_s,
@@ -390,18 +503,17 @@ std::vector<std::string> writeFootage(const std::string& dir, const FootageInput
     const OnboardFrame fr = renderOnboardView(world, s, cameraPoseAt(s), in.camera, view);
     const double t_frame = t0 + static_cast<double>(k) / output.video_fps;
     if (t_frame + 1e-9 >= next_tile) {
-      tiles.push_back(fr.image.clone());
+      tiles.push_back(planesToBgr(fr.image));
       next_tile += period;
     }
     if (progress) progress(t_frame - t0, duration);
-    return side ? sideBySideFrame(fr.image, topdown, s, in.camera) : fr.image;
+    return side ? sideBySide(fr.image, topdown_planes, view.colours, topdown, s, in.camera)
+                : fr.image;
   };
-  // sideBySideFrame's size: the top-down view is scaled to the height already.
-  const cv::Size size(view.width + (side ? topdown.image.cols + topdown.image.cols % 2 : 0),
-                      view.height);
+  const cv::Size size(view.width + (side ? topdown_planes.cols : 0), view.height);
   const std::string video_path =
       (std::filesystem::path(dir) / (side ? kSideBySideVideoFile : kOnboardVideoFile)).string();
-  writeAvi(video_path, output.video_fps, size, frames.size(), render);
+  writeAvi(video_path, output.video_fps, size, view.colours, frames.size(), render);
   if (progress) progress(duration, duration);
   const std::string sheet_path = (std::filesystem::path(dir) / kContactSheetFile).string();
   writePng(sheet_path, contactSheet(tiles));

@@ -217,17 +217,22 @@ int shadeEntry(int material) {
   return material == kGround || material == kGroundFace ? 0 : (material - 2) & 7;
 }
 
-// The shading's tables by shade entry (BGR): the light, and the base colour as low + rise x the
-// height over the ground (the ground's squares: rise 0); the horizon's colour and the zenith's
-// difference to it.
+// The shading's tables by shade entry, per channel of the frame's colours (BGR, or Y, Cb, Cr
+// less their offsets): the light, and the base colour as low + rise x the height over the ground
+// (the ground's squares: rise 0); the horizon's colour and the zenith's difference to it; what
+// each channel's level adds to its value (the offset of Cb and Cr, and a half for the rounding).
+// The shading is linear in the colour, so it is the same in either.
 struct Palette {
   alignas(32) float light[kShadeEntries];
   alignas(32) float low[3][kShadeEntries];
   alignas(32) float rise[3][kShadeEntries];
-  float horizon[3], zenith_rise[3];
+  float horizon[3], zenith_rise[3], level_offset[3];
 };
 
-Palette palette() {
+// The linear part of the conversion to YCbCr (no offsets).
+cv::Vec3d yccLinear(const cv::Vec3d& bgr) { return toYCbCr(bgr) - toYCbCr({0, 0, 0}); }
+
+Palette palette(FrameColours colours) {
   Palette p{};
   const auto ground_light = static_cast<float>(sunLight({0, 0, 1}));
   for (int k = 0; k < 3; ++k) {
@@ -241,6 +246,21 @@ Palette palette() {
     }
     p.horizon[k] = static_cast<float>(kSkyHorizon[k]);
     p.zenith_rise[k] = static_cast<float>(kSkyZenith[k] - kSkyHorizon[k]);
+    p.level_offset[k] = 0.5f;
+  }
+  if (colours == FrameColours::kYCbCrPlanes) {
+    const auto convert = [](float& c0, float& c1, float& c2) {
+      const cv::Vec3d c = yccLinear({c0, c1, c2});
+      c0 = static_cast<float>(c[0]), c1 = static_cast<float>(c[1]), c2 = static_cast<float>(c[2]);
+    };
+    for (int e = 0; e < kShadeEntries; ++e) {
+      convert(p.low[0][e], p.low[1][e], p.low[2][e]);
+      convert(p.rise[0][e], p.rise[1][e], p.rise[2][e]);
+    }
+    convert(p.horizon[0], p.horizon[1], p.horizon[2]);
+    convert(p.zenith_rise[0], p.zenith_rise[1], p.zenith_rise[2]);
+    const cv::Vec3d offset = toYCbCr({0, 0, 0});
+    for (int k = 0; k < 3; ++k) p.level_offset[k] = static_cast<float>(offset[k] + 0.5);
   }
   p.light[0] = p.light[1] = ground_light;
   for (int f = 0; f < 6; ++f) {
@@ -288,7 +308,7 @@ CINECHASER_VECTOR_CLONES void shadeRow(const RowGeometry& g, const Palette& p, i
       for (int u = 0; u < W; ++u) {
         const float e = g.dir_z * inv_len[u];
         const float colour = p.horizon[k] + p.zenith_rise[k] * (e > 0.0f ? e : 0.0f);
-        out[k][u] = static_cast<std::uint8_t>(static_cast<int>(colour + 0.5f));
+        out[k][u] = static_cast<std::uint8_t>(static_cast<int>(colour + p.level_offset[k]));
       }
     std::fill_n(depth, W, kInfF);
     std::fill_n(kind, W, static_cast<std::uint8_t>(PixelKind::kSky));
@@ -356,7 +376,7 @@ CINECHASER_VECTOR_CLONES void shadeRow(const RowGeometry& g, const Palette& p, i
       const Floats8 fogged = base * light * keep + p.horizon[k] * (one - keep),
                     sky_colour = p.horizon[k] + p.zenith_rise[k] * elevation;
       const Floats8 colour = sky ? sky_colour : fogged;
-      const Ints8 levels = __builtin_convertvector(colour + half, Ints8);
+      const Ints8 levels = __builtin_convertvector(colour + p.level_offset[k], Ints8);
       std::memcpy(scratch.colour[k].data() + u, &levels, sizeof levels);
     }
     const Floats8 shown_depth = sky ? inf : range;
@@ -510,7 +530,8 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
     Xf[u] = static_cast<float>(X[u]);
   }
   for (int v = 0; v < H; ++v) Y[v] = rowY(ax, H, v);
-  const Palette pal = palette();
+  const Palette pal = palette(opt.colours);
+  const bool planar = opt.colours == FrameColours::kYCbCrPlanes;
   const FloatAxes fax(ax);
   std::vector<float> rx(W), ry(W);
   for (int u = 0; u < W; ++u) {
@@ -601,11 +622,13 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
         }
       }
     }
-    // Shading, once per pixel: planar channels row by row, interleaved into the image per band.
+    // Shading, once per pixel: planar channels row by row, into the image's planes, or
+    // interleaved into the BGR image per band.
     thread_local RowScratch scratch;
     thread_local std::array<std::vector<std::uint8_t>, 3> planes;
     const int band_rows = v_end - v_begin;
-    for (auto& plane : planes) plane.resize(static_cast<std::size_t>(W) * band_rows);
+    if (!planar)
+      for (auto& plane : planes) plane.resize(static_cast<std::size_t>(W) * band_rows);
     for (int v = v_begin; v < v_end; ++v) {
       const auto fy = static_cast<float>(Y[v]);
       const RowGeometry geometry{ox,
@@ -620,8 +643,10 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
                                  inv_fog_distance};
       const std::size_t row = static_cast<std::size_t>(v) * W,
                         plane_row = static_cast<std::size_t>(v - v_begin) * W;
-      std::uint8_t* const out[3] = {&planes[0][plane_row], &planes[1][plane_row],
-                                    &planes[2][plane_row]};
+      std::uint8_t* const out[3] = {
+          planar ? fr.image.ptr<std::uint8_t>(v) : &planes[0][plane_row],
+          planar ? fr.image.ptr<std::uint8_t>(H + v) : &planes[1][plane_row],
+          planar ? fr.image.ptr<std::uint8_t>(2 * H + v) : &planes[2][plane_row]};
       shadeRow(geometry, pal, W, &inv_depth[row], &material[row], &lens.len[row],
                &lens.inv_len[row], rx.data(), ry.data(), scratch, out, fr.depth.ptr<float>(v),
                fr.kind.ptr<std::uint8_t>(v));
@@ -630,11 +655,12 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
       const float* lights = &target_light[static_cast<std::size_t>(v - target_box.y) * box_w];
       for (int u = target_box.x; u < target_box.br().x; ++u) {
         if (material[row + u] != kTarget) continue;
-        const cv::Vec3b c = toPixel(kTargetColour * static_cast<double>(lights[u - target_box.x]));
+        const cv::Vec3d lit = kTargetColour * static_cast<double>(lights[u - target_box.x]);
+        const cv::Vec3b c = toPixel(planar ? toYCbCr(lit) : lit);
         for (int k = 0; k < 3; ++k) out[k][u] = c[k];
       }
     }
-    if (band_rows > 0) {
+    if (band_rows > 0 && !planar) {
       const cv::Mat channels[3] = {cv::Mat(band_rows, W, CV_8U, planes[0].data()),
                                    cv::Mat(band_rows, W, CV_8U, planes[1].data()),
                                    cv::Mat(band_rows, W, CV_8U, planes[2].data())};

@@ -181,24 +181,35 @@ class GlyphStamps {
     ascent_ = box.height;
     height_ = box.height + baseline + 2 * pad_;
   }
-  // Blends `colour` into `img` by the coverage of `text` with its pen starting at `org` (the
-  // left end of its baseline, as for cv::putText).
-  void draw(cv::Mat& img, const std::string& text, cv::Point org, const cv::Scalar& colour) {
+  // Blends `colour` (BGR) into `img` (in `colours`) by the coverage of `text` with its pen
+  // starting at `org` (the left end of its baseline, as for cv::putText). The planes of a
+  // planar image are blended in the same pass, each with its level of the colour.
+  void draw(cv::Mat& img, FrameColours colours, const std::string& text, cv::Point org,
+            const cv::Scalar& colour) {
     double pen = org.x;
-    const cv::Vec3f c(static_cast<float>(colour[0]), static_cast<float>(colour[1]),
-                      static_cast<float>(colour[2]));
+    const bool planes = colours == FrameColours::kYCbCrPlanes;
+    const int h = planes ? img.rows / 3 : img.rows, step = planes ? 1 : 3;
+    const cv::Vec3d levels = planes ? toYCbCr({colour[0], colour[1], colour[2]})
+                                    : cv::Vec3d(colour[0], colour[1], colour[2]);
+    const float c[3] = {static_cast<float>(levels[0]), static_cast<float>(levels[1]),
+                        static_cast<float>(levels[2])};
     for (const char ch : text) {
       const Glyph& g = glyph(ch);
       const cv::Point at(static_cast<int>(std::lround(pen)) - pad_, org.y - ascent_ - pad_);
-      const cv::Rect dst = cv::Rect(at, g.coverage.size()) & cv::Rect(0, 0, img.cols, img.rows);
+      const cv::Rect dst = cv::Rect(at, g.coverage.size()) & cv::Rect(0, 0, img.cols, h);
       for (int y = dst.y; y < dst.br().y; ++y) {
         const std::uint8_t* a = g.coverage.ptr<std::uint8_t>(y - at.y) + (dst.x - at.x);
-        auto* p = img.ptr<cv::Vec3b>(y) + dst.x;
+        std::uint8_t* p[3];
+        for (int k = 0; k < 3; ++k)
+          p[k] = planes ? img.ptr<std::uint8_t>(k * h + y) + dst.x
+                        : img.ptr<std::uint8_t>(y) + 3 * dst.x + k;
         for (int x = 0; x < dst.width; ++x) {
           if (a[x] == 0) continue;
           const float s = a[x] * (1.0f / 255);
-          for (int k = 0; k < 3; ++k)
-            p[x][k] = static_cast<std::uint8_t>(p[x][k] + (c[k] - p[x][k]) * s + 0.5f);
+          for (int k = 0; k < 3; ++k) {
+            std::uint8_t& v = p[k][x * step];
+            v = static_cast<std::uint8_t>(v + (c[k] - v) * s + 0.5f);
+          }
         }
       }
       pen += g.advance;
@@ -230,9 +241,10 @@ class GlyphStamps {
   std::array<Glyph, 256> glyphs_;
 };
 
-// Text in `colour` outlined in black, as cv::putText would draw it twice (thickness 3, then 1).
-void outlinedText(cv::Mat& img, const std::string& s, cv::Point org, double scale,
-                  const cv::Scalar& colour) {
+// Text in `colour` (BGR) outlined in black, as cv::putText would draw it twice (thickness 3,
+// then 1), on an image in `colours`.
+void outlinedText(cv::Mat& img, FrameColours colours, const std::string& s, cv::Point org,
+                  double scale, const cv::Scalar& colour) {
   struct Stamps {
     double scale;
     GlyphStamps outline, fill;
@@ -244,25 +256,30 @@ void outlinedText(cv::Mat& img, const std::string& s, cv::Point org, double scal
     cache.push_back(std::make_unique<Stamps>(Stamps{scale, {scale, 3}, {scale, 1}}));
     it = cache.end() - 1;
   }
-  (*it)->outline.draw(img, s, org, cv::Scalar(0, 0, 0));
-  (*it)->fill.draw(img, s, org, colour);
+  (*it)->outline.draw(img, colours, s, org, cv::Scalar(0, 0, 0));
+  (*it)->fill.draw(img, colours, s, org, colour);
 }
 
 void drawOverlays(OnboardFrame& fr, const RunSample& s, const CameraPose& pose,
                   const CameraOptions& cam, const OnboardViewOptions& opt) {
   cv::Mat& img = fr.image;
-  const int W = img.cols, H = img.rows;
+  const FrameColours colours = opt.colours;
+  const int W = opt.width, H = opt.height;
   const double scale = std::max(0.35, H / 600.0);
+  const auto line = [&](cv::Point a, cv::Point b, const cv::Scalar& bgr) {
+    drawInColours(img, colours, bgr,
+                  [&](cv::Mat& m, const cv::Scalar& c) { cv::line(m, a, b, c, 1, cv::LINE_8); });
+  };
   const cv::Scalar guide(235, 235, 235);
   if (opt.guide == FramingGuide::kThirds) {
     for (int k = 1; k <= 2; ++k) {
-      cv::line(img, {k * W / 3, 0}, {k * W / 3, H - 1}, guide, 1, cv::LINE_8);
-      cv::line(img, {0, k * H / 3}, {W - 1, k * H / 3}, guide, 1, cv::LINE_8);
+      line({k * W / 3, 0}, {k * W / 3, H - 1}, guide);
+      line({0, k * H / 3}, {W - 1, k * H / 3}, guide);
     }
   } else if (opt.guide == FramingGuide::kCentre) {
     const int c = std::max(4, H / 20);
-    cv::line(img, {W / 2 - c, H / 2}, {W / 2 + c, H / 2}, guide, 1, cv::LINE_8);
-    cv::line(img, {W / 2, H / 2 - c}, {W / 2, H / 2 + c}, guide, 1, cv::LINE_8);
+    line({W / 2 - c, H / 2}, {W / 2 + c, H / 2}, guide);
+    line({W / 2, H / 2 - c}, {W / 2, H / 2 + c}, guide);
   }
   // The target's box: the image of its capsule's bounding box.
   const double r = opt.target_radius;
@@ -284,19 +301,71 @@ void drawOverlays(OnboardFrame& fr, const RunSample& s, const CameraPose& pose,
   if (all_in_front && u1 >= 0 && v1 >= 0 && u0 < W && v0 < H) {
     const cv::Scalar colour =
         s.line_of_sight_free ? cv::Scalar(60, 220, 60) : cv::Scalar(200, 0, 200);
-    cv::rectangle(img, cv::Point(static_cast<int>(u0), static_cast<int>(v0)),
-                  cv::Point(static_cast<int>(u1), static_cast<int>(v1)), colour, 1, cv::LINE_8);
+    const cv::Point a(static_cast<int>(u0), static_cast<int>(v0)),
+        b(static_cast<int>(u1), static_cast<int>(v1));
+    drawInColours(img, colours, colour, [&](cv::Mat& m, const cv::Scalar& c) {
+      cv::rectangle(m, a, b, c, 1, cv::LINE_8);
+    });
   }
   if (!s.line_of_sight_free) {
-    cv::rectangle(img, {0, 0}, {W - 1, H - 1}, cv::Scalar(200, 0, 200), std::max(2, H / 80));
-    outlinedText(img, "LINE OF SIGHT BLOCKED", {6, H - 8}, scale, cv::Scalar(230, 80, 230));
+    drawInColours(img, colours, cv::Scalar(200, 0, 200), [&](cv::Mat& m, const cv::Scalar& c) {
+      cv::rectangle(m, {0, 0}, {W - 1, H - 1}, c, std::max(2, H / 80));
+    });
+    outlinedText(img, colours, "LINE OF SIGHT BLOCKED", {6, H - 8}, scale,
+                 cv::Scalar(230, 80, 230));
   }
   char buf[32];
   std::snprintf(buf, sizeof buf, "t = %.1f s", s.t);
-  outlinedText(img, buf, {6, static_cast<int>(6 + 28 * scale)}, scale, cv::Scalar(255, 255, 255));
+  outlinedText(img, colours, buf, {6, static_cast<int>(6 + 28 * scale)}, scale,
+               cv::Scalar(255, 255, 255));
 }
 
 }  // namespace
+
+cv::Vec3d toYCbCr(const cv::Vec3d& bgr) {
+  const double b = bgr[0], g = bgr[1], r = bgr[2];
+  return {0.299 * r + 0.587 * g + 0.114 * b, 128 - 0.168736 * r - 0.331264 * g + 0.5 * b,
+          128 + 0.5 * r - 0.418688 * g - 0.081312 * b};
+}
+
+cv::Mat bgrToPlanes(const cv::Mat& bgr) {
+  if (bgr.type() != CV_8UC3) throw std::invalid_argument("bgrToPlanes: the image must be CV_8UC3");
+  cv::Mat ycrcb;
+  cv::cvtColor(bgr, ycrcb, cv::COLOR_BGR2YCrCb);
+  cv::Mat planes(3 * bgr.rows, bgr.cols, CV_8U);
+  const int h = bgr.rows;
+  cv::Mat out[3] = {planes.rowRange(0, h), planes.rowRange(h, 2 * h),
+                    planes.rowRange(2 * h, 3 * h)};
+  const int from_to[] = {0, 0, 2, 1, 1, 2};  // Y, Cr, Cb -> Y, Cb, Cr
+  cv::mixChannels(&ycrcb, 1, out, 3, from_to, 3);
+  return planes;
+}
+
+cv::Mat planesToBgr(const cv::Mat& planes) {
+  if (planes.type() != CV_8U || planes.rows % 3 != 0)
+    throw std::invalid_argument("planesToBgr: the planes must be CV_8UC1 of 3 x height rows");
+  const int h = planes.rows / 3;
+  const cv::Mat in[3] = {planes.rowRange(0, h), planes.rowRange(2 * h, 3 * h),
+                         planes.rowRange(h, 2 * h)};  // as Y, Cr, Cb
+  cv::Mat ycrcb, bgr;
+  cv::merge(in, 3, ycrcb);
+  cv::cvtColor(ycrcb, bgr, cv::COLOR_YCrCb2BGR);
+  return bgr;
+}
+
+void drawInColours(cv::Mat& image, FrameColours colours, const cv::Scalar& bgr,
+                   const std::function<void(cv::Mat&, const cv::Scalar&)>& draw) {
+  if (colours == FrameColours::kBgr) {
+    draw(image, bgr);
+    return;
+  }
+  const int h = image.rows / 3;
+  const cv::Vec3d levels = toYCbCr({bgr[0], bgr[1], bgr[2]});
+  for (int k = 0; k < 3; ++k) {
+    cv::Mat plane = image.rowRange(k * h, (k + 1) * h);
+    draw(plane, cv::Scalar(levels[k]));
+  }
+}
 
 CameraPose cameraPoseAt(const RunSample& sample) {
   return {sample.chaser, sample.yaw, sample.pitch};
@@ -414,13 +483,20 @@ OnboardFrame renderOnboardView(const OnboardWorld& world, const RunSample& sampl
     throw std::invalid_argument("renderOnboardView: image size " + std::to_string(opt.width) +
                                 " x " + std::to_string(opt.height) + " is not in [8, 8192]");
   OnboardFrame fr;
-  fr.image.create(opt.height, opt.width, CV_8UC3);
+  const bool planes = opt.colours == FrameColours::kYCbCrPlanes;
   fr.depth.create(opt.height, opt.width, CV_32F);
   fr.kind.create(opt.height, opt.width, CV_8U);
-  if (opt.renderer == OnboardRenderer::kRaster)
+  if (opt.renderer == OnboardRenderer::kRaster) {
+    if (planes)
+      fr.image.create(3 * opt.height, opt.width, CV_8U);
+    else
+      fr.image.create(opt.height, opt.width, CV_8UC3);
     rasterOnboardView(world, sample, pose, camera, opt, fr);
-  else
+  } else {
+    fr.image.create(opt.height, opt.width, CV_8UC3);
     sphereTraceOnboardView(world, sample, pose, camera, opt, fr);
+    if (planes) fr.image = bgrToPlanes(fr.image);
+  }
   fr.aim_pixel = projectToPixel(pose, camera, opt.width, opt.height, sample.aim);
   if (opt.overlays) drawOverlays(fr, sample, pose, camera, opt);
   return fr;

@@ -12,6 +12,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <functional>
 #include <optional>
 
 namespace cinechaser {
@@ -36,6 +37,13 @@ enum class OnboardRenderer {
   kSphereTrace  ///< sphere_trace: each pixel's ray traced through the field (OnboardWorld::field)
 };
 
+/// The colours a frame's image is given in.
+enum class FrameColours {
+  kBgr,         ///< CV_8UC3, BGR
+  kYCbCrPlanes  ///< CV_8UC1 of 3 x height rows: the planes Y, Cb, Cr (JPEG's full-range YCbCr,
+                ///< each at full resolution) one under the other, as a JPEG encoder takes them
+};
+
 /// Options of the onboard view (renderer, image size, the target's body, overlays).
 struct OnboardViewOptions {
   OnboardRenderer renderer = OnboardRenderer::kRaster;  ///< how the image is made
@@ -47,6 +55,7 @@ struct OnboardViewOptions {
   bool overlays = true;        ///< target box, occlusion marker, time
   FramingGuide guide = FramingGuide::kThirds;  ///< drawn when `overlays`
   int threads = 0;  ///< [-] rendering threads (0: one per hardware core); the image is the same
+  FrameColours colours = FrameColours::kBgr;  ///< of the image (the shading is computed in them)
 };
 
 /// What one pixel shows.
@@ -63,11 +72,24 @@ struct OnboardWorld {
 
 /// A rendered frame. `depth` and `kind` are what the image shows before the overlays.
 struct OnboardFrame {
-  cv::Mat image;  ///< CV_8UC3, BGR, with the overlays
+  cv::Mat image;  ///< in OnboardViewOptions::colours (BGR by default), with the overlays
   cv::Mat depth;  ///< CV_32F [m] range along each pixel's ray to what it shows (+inf: sky)
   cv::Mat kind;   ///< CV_8U PixelKind per pixel
   std::optional<cv::Point2d> aim_pixel;  ///< projection of the aim point (when in front)
 };
+
+/// JPEG's full-range YCbCr (Y, Cb, Cr in [0, 255]) of a BGR colour, unrounded.
+cv::Vec3d toYCbCr(const cv::Vec3d& bgr);
+
+/// A BGR image (CV_8UC3) as FrameColours::kYCbCrPlanes, and back.
+cv::Mat bgrToPlanes(const cv::Mat& bgr);
+cv::Mat planesToBgr(const cv::Mat& planes);
+
+/// Calls draw(target, colour) to draw a shape of the BGR colour `bgr` on an image in `colours`:
+/// once on a BGR image, or once on each of the three planes with that plane's level of `bgr`
+/// (the same pixels, blended the same way: the conversion is affine).
+void drawInColours(cv::Mat& image, FrameColours colours, const cv::Scalar& bgr,
+                   const std::function<void(cv::Mat&, const cv::Scalar&)>& draw);
 
 /// The ground height of a grid: the top of the bottom layers that are at least
 /// `floor_fraction` occupied, else the grid's lower face.
