@@ -292,6 +292,58 @@ TEST_P(OnboardViewTest, OverlayTextLooksAsOpenCvDrawsIt) {
   }
 }
 
+// The framing guides are drawn as cv::line draws them (LINE_8, one pixel wide), on both sizes
+// and in either colours; the time's text (the top rows) is left out of the comparison.
+constexpr int kTextRows = 32;
+TEST_P(OnboardViewTest, FramingGuidesLookAsOpenCvDrawsThem) {
+  const auto& w = wallWorld();
+  const RenderWorld rw(w.visibility, w.visibility_grid, groundHeight(w.collision_grid));
+  const CameraOptions cam = camera90x60(13);
+  const RunSample s = sampleAt({0, 0, 2}, 0, {-6, 0, 0.4});  // the target behind: no box
+  for (const FrameColours colours : {FrameColours::kBgr, FrameColours::kYCbCrPlanes})
+    for (const FramingGuide guide : {FramingGuide::kThirds, FramingGuide::kCentre})
+      for (const cv::Size size : {cv::Size(320, 240), cv::Size(100, 76)}) {
+        OnboardViewOptions view = plainView(size.width, size.height);
+        view.colours = colours;
+        view.guide = FramingGuide::kOff;
+        view.overlays = true;
+        const cv::Mat plain =
+            renderOnboardView(rw.world, s, cameraPoseAt(mounted(s, cam)), cam, view).image;
+        view.guide = guide;
+        const cv::Mat guided =
+            renderOnboardView(rw.world, s, cameraPoseAt(mounted(s, cam)), cam, view).image;
+        const int W = size.width, H = size.height;
+        std::vector<std::pair<cv::Point, cv::Point>> lines;
+        if (guide == FramingGuide::kThirds) {
+          for (int k = 1; k <= 2; ++k) {
+            lines.push_back({{k * W / 3, 0}, {k * W / 3, H - 1}});
+            lines.push_back({{0, k * H / 3}, {W - 1, k * H / 3}});
+          }
+        } else {
+          const int c = std::max(4, H / 20);
+          lines.push_back({{W / 2 - c, H / 2}, {W / 2 + c, H / 2}});
+          lines.push_back({{W / 2, H / 2 - c}, {W / 2, H / 2 + c}});
+        }
+        cv::Mat drawn = plain.clone();
+        drawInColours(drawn, colours, cv::Scalar(235, 235, 235),
+                      [&](cv::Mat& m, const cv::Scalar& c) {
+                        for (const auto& [a, b] : lines) cv::line(m, a, b, c, 1, cv::LINE_8);
+                      });
+        // Below the text (whose blend over a line differs), as one channel (the three of a BGR
+        // image side by side).
+        const auto below = [&](const cv::Mat& m) {
+          const int h = colours == FrameColours::kBgr ? H : 3 * H;
+          return m.reshape(1).rowRange(kTextRows, h);
+        };
+        const cv::Mat changed = below(guided) != below(plain),
+                      expected = below(drawn) != below(plain),
+                      differ = below(guided) != below(drawn);
+        EXPECT_GT(cv::countNonZero(expected), guide == FramingGuide::kThirds ? W + H : 16);
+        EXPECT_EQ(cv::countNonZero(differ), 0) << size << " " << static_cast<int>(guide);
+        EXPECT_EQ(cv::countNonZero(changed != expected), 0);
+      }
+}
+
 TEST_P(OnboardViewTest, ThreadCountDoesNotChangeTheFrame) {
   const auto& w = wallWorld();
   const RenderWorld rw(w.collision, w.collision_grid, groundHeight(w.collision_grid));
@@ -314,7 +366,7 @@ TEST_P(OnboardViewTest, ThreadCountDoesNotChangeTheFrame) {
 // colour conversion: the shading, the target and every overlay (guide, box, blocked marker,
 // text) with converted colours. Compared both ways: the planes converted to BGR against the BGR
 // frame, and the BGR frame converted to planes against the planes; on a width that is no
-// multiple of eight too.
+// multiple of eight too. Rendered without the depth and kinds, the image is the same.
 TEST_P(OnboardViewTest, YCbCrPlanesMatchTheBgrFrame) {
   const auto& w = wallWorld();
   const RenderWorld rw(w.collision, w.collision_grid, groundHeight(w.collision_grid));
@@ -341,6 +393,13 @@ TEST_P(OnboardViewTest, YCbCrPlanesMatchTheBgrFrame) {
       EXPECT_GT(cv::countNonZero(bgr.kind == static_cast<int>(PixelKind::kTarget)), 20);
       EXPECT_EQ(cv::norm(bgr.kind, planes.kind, cv::NORM_INF), 0);
       EXPECT_EQ(cv::countNonZero(bgr.depth != planes.depth), 0);
+      // Without the depth and the kinds (as the video renders): the same image.
+      view.depth_and_kind = false;
+      const OnboardFrame image_only =
+          renderOnboardView(rw.world, s, cameraPoseAt(mounted(s, cam)), cam, view);
+      EXPECT_TRUE(image_only.depth.empty());
+      EXPECT_TRUE(image_only.kind.empty());
+      EXPECT_EQ(cv::norm(image_only.image, planes.image, cv::NORM_INF), 0);
     }
 }
 

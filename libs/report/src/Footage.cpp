@@ -472,6 +472,7 @@ std::vector<std::string> writeFootage(const std::string& dir, const FootageInput
   view.threads = output.render_threads;
   // Rendered in the planes the JPEG encoder takes: libjpeg converts and downsamples nothing.
   view.colours = FrameColours::kYCbCrPlanes;
+  view.depth_and_kind = false;  // the video shows the image alone
   OnboardWorld world = in.world;
   VoxelMesh mesh;  // built once, for the raster renderer
   if (view.renderer == OnboardRenderer::kRaster && world.mesh == nullptr) {

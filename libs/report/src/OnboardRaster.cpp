@@ -218,55 +218,53 @@ int shadeEntry(int material) {
 }
 
 // The shading's tables by shade entry, per channel of the frame's colours (BGR, or Y, Cb, Cr
-// less their offsets): the light, and the base colour as low + rise x the height over the ground
-// (the ground's squares: rise 0); the horizon's colour and the zenith's difference to it; what
-// each channel's level adds to its value (the offset of Cb and Cr, and a half for the rounding).
-// The shading is linear in the colour, so it is the same in either.
+// less their offsets): the lit colour less the horizon's and its rise with the height over the
+// ground (base colour low + rise x height, times the light; the ground's squares: rise 0), so
+// that a surface's colour faded by `keep` is horizon + keep (lit_low + lit_rise x height); the
+// horizon's colour plus what each channel's level adds to its value (the offset of Cb and Cr,
+// and a half for the rounding), and the zenith's difference to the horizon. The shading is
+// linear in the colour, so it is the same in either.
 struct Palette {
-  alignas(32) float light[kShadeEntries];
-  alignas(32) float low[3][kShadeEntries];
-  alignas(32) float rise[3][kShadeEntries];
-  float horizon[3], zenith_rise[3], level_offset[3];
+  alignas(32) float lit_low[3][kShadeEntries];
+  alignas(32) float lit_rise[3][kShadeEntries];
+  float horizon_level[3], zenith_rise[3];
 };
 
 // The linear part of the conversion to YCbCr (no offsets).
 cv::Vec3d yccLinear(const cv::Vec3d& bgr) { return toYCbCr(bgr) - toYCbCr({0, 0, 0}); }
 
 Palette palette(FrameColours colours) {
-  Palette p{};
-  const auto ground_light = static_cast<float>(sunLight({0, 0, 1}));
-  for (int k = 0; k < 3; ++k) {
-    for (int sq = 0; sq < 2; ++sq) {
-      p.low[k][sq] = static_cast<float>((sq == 0 ? kGroundLight : kGroundDark)[k]);
-      p.rise[k][sq] = 0;
-    }
-    for (int f = 0; f < 6; ++f) {
-      p.low[k][shadeEntry(kFace + f)] = static_cast<float>(kObstacleLow[k]);
-      p.rise[k][shadeEntry(kFace + f)] = static_cast<float>(kObstacleHigh[k] - kObstacleLow[k]);
-    }
-    p.horizon[k] = static_cast<float>(kSkyHorizon[k]);
-    p.zenith_rise[k] = static_cast<float>(kSkyZenith[k] - kSkyHorizon[k]);
-    p.level_offset[k] = 0.5f;
+  const bool ycc = colours == FrameColours::kYCbCrPlanes;
+  const auto linear = [&](const cv::Vec3d& bgr) { return ycc ? yccLinear(bgr) : bgr; };
+  cv::Vec3d low[kShadeEntries], rise[kShadeEntries];
+  double light[kShadeEntries];
+  for (int sq = 0; sq < 2; ++sq) {
+    low[sq] = sq == 0 ? kGroundLight : kGroundDark;
+    rise[sq] = {0, 0, 0};
+    light[sq] = sunLight({0, 0, 1});
   }
-  if (colours == FrameColours::kYCbCrPlanes) {
-    const auto convert = [](float& c0, float& c1, float& c2) {
-      const cv::Vec3d c = yccLinear({c0, c1, c2});
-      c0 = static_cast<float>(c[0]), c1 = static_cast<float>(c[1]), c2 = static_cast<float>(c[2]);
-    };
-    for (int e = 0; e < kShadeEntries; ++e) {
-      convert(p.low[0][e], p.low[1][e], p.low[2][e]);
-      convert(p.rise[0][e], p.rise[1][e], p.rise[2][e]);
-    }
-    convert(p.horizon[0], p.horizon[1], p.horizon[2]);
-    convert(p.zenith_rise[0], p.zenith_rise[1], p.zenith_rise[2]);
-    const cv::Vec3d offset = toYCbCr({0, 0, 0});
-    for (int k = 0; k < 3; ++k) p.level_offset[k] = static_cast<float>(offset[k] + 0.5);
-  }
-  p.light[0] = p.light[1] = ground_light;
   for (int f = 0; f < 6; ++f) {
+    const int e = shadeEntry(kFace + f);
+    low[e] = kObstacleLow;
+    rise[e] = kObstacleHigh - kObstacleLow;
     TPoint3D n(0, 0, 0);
     n[f / 2] = (f % 2 == 0) ? 1 : -1;
-    p.light[shadeEntry(kFace + f)] = static_cast<float>(sunLight(n));
+    light[e] = sunLight(n);
+  }
+  const cv::Vec3d horizon = linear(kSkyHorizon), zenith_rise = linear(kSkyZenith - kSkyHorizon),
+                  offset = ycc ? toYCbCr({0, 0, 0}) : cv::Vec3d(0, 0, 0);
+  Palette p{};
+  for (int e = 0; e < kShadeEntries; ++e) {
+    const cv::Vec3d lit_low = linear(low[e]) * light[e] - horizon,
+                    lit_rise = linear(rise[e]) * light[e];
+    for (int k = 0; k < 3; ++k) {
+      p.lit_low[k][e] = static_cast<float>(lit_low[k]);
+      p.lit_rise[k][e] = static_cast<float>(lit_rise[k]);
+    }
+  }
+  for (int k = 0; k < 3; ++k) {
+    p.horizon_level[k] = static_cast<float>(horizon[k] + offset[k] + 0.5);
+    p.zenith_rise[k] = static_cast<float>(zenith_rise[k]);
   }
   return p;
 }
@@ -307,11 +305,11 @@ CINECHASER_VECTOR_CLONES void shadeRow(const RowGeometry& g, const Palette& p, i
     for (int k = 0; k < 3; ++k)
       for (int u = 0; u < W; ++u) {
         const float e = g.dir_z * inv_len[u];
-        const float colour = p.horizon[k] + p.zenith_rise[k] * (e > 0.0f ? e : 0.0f);
-        out[k][u] = static_cast<std::uint8_t>(static_cast<int>(colour + p.level_offset[k]));
+        const float colour = p.horizon_level[k] + p.zenith_rise[k] * (e > 0.0f ? e : 0.0f);
+        out[k][u] = static_cast<std::uint8_t>(static_cast<int>(colour));
       }
-    std::fill_n(depth, W, kInfF);
-    std::fill_n(kind, W, static_cast<std::uint8_t>(PixelKind::kSky));
+    if (depth) std::fill_n(depth, W, kInfF);
+    if (kind) std::fill_n(kind, W, static_cast<std::uint8_t>(PixelKind::kSky));
     return;
   }
   const Floats8 zero = {}, one = zero + 1.0f, half = zero + 0.5f, far_z = zero + kFarZ,
@@ -366,19 +364,19 @@ CINECHASER_VECTOR_CLONES void shadeRow(const RowGeometry& g, const Palette& p, i
     const Ints8 entry = ground ? square : ((m - 2) & 7);
     const Floats8 elevation_raw = dir_z * vinv_len;
     const Floats8 elevation = elevation_raw > zero ? elevation_raw : zero;
-    Floats8 light;
-    lookup(p.light, entry, light);
+    // Sky: the horizon's level plus the zenith's rise x the elevation; else the horizon's level
+    // plus keep x the lit colour's difference to it.
+    const Floats8 rise = sky ? elevation : keep * height, scale = sky ? zero : keep;
     for (int k = 0; k < 3; ++k) {
-      Floats8 low, rise;
-      lookup(p.low[k], entry, low);
-      lookup(p.rise[k], entry, rise);
-      const Floats8 base = low + rise * height;
-      const Floats8 fogged = base * light * keep + p.horizon[k] * (one - keep),
-                    sky_colour = p.horizon[k] + p.zenith_rise[k] * elevation;
-      const Floats8 colour = sky ? sky_colour : fogged;
-      const Ints8 levels = __builtin_convertvector(colour + p.level_offset[k], Ints8);
+      Floats8 lit_low, lit_rise;
+      lookup(p.lit_low[k], entry, lit_low);
+      lookup(p.lit_rise[k], entry, lit_rise);
+      const Floats8 slope = sky ? zero + p.zenith_rise[k] : lit_rise;
+      const Floats8 colour = p.horizon_level[k] + lit_low * scale + slope * rise;
+      const Ints8 levels = __builtin_convertvector(colour, Ints8);
       std::memcpy(scratch.colour[k].data() + u, &levels, sizeof levels);
     }
+    if (!depth) continue;
     const Floats8 shown_depth = sky ? inf : range;
     std::memcpy(depth + u, &shown_depth, sizeof shown_depth);
     const Ints8 solid = m == target_m ? kind_target : kind_obstacle;
@@ -391,6 +389,7 @@ CINECHASER_VECTOR_CLONES void shadeRow(const RowGeometry& g, const Palette& p, i
     std::uint8_t* const channel = out[k];  // (a byte stored through out[k] could alias out)
     for (int u = 0; u < W; ++u) channel[u] = static_cast<std::uint8_t>(levels[u]);
   }
+  if (!kind) return;
   const std::int32_t* kinds = scratch.kind.data();
   for (int u = 0; u < W; ++u) kind[u] = static_cast<std::uint8_t>(kinds[u]);
 }
@@ -532,6 +531,9 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
   for (int v = 0; v < H; ++v) Y[v] = rowY(ax, H, v);
   const Palette pal = palette(opt.colours);
   const bool planar = opt.colours == FrameColours::kYCbCrPlanes;
+  // The target's colour in the frame's colours: offset + linear x its light.
+  const cv::Vec3d target_offset = planar ? toYCbCr({0, 0, 0}) : cv::Vec3d(0, 0, 0),
+                  target_linear = planar ? yccLinear(kTargetColour) : kTargetColour;
   const FloatAxes fax(ax);
   std::vector<float> rx(W), ry(W);
   for (int u = 0; u < W; ++u) {
@@ -563,7 +565,9 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
     }
     // The faces, nearest wins (a larger inverse depth). A row's span lies between the crossings
     // of the edges that cover it (half-open in y), each edge visited over its own rows only.
-    thread_local std::vector<double> span_left, span_right;
+    // (Each thread_local named once: every use of the name looks its address up again.)
+    thread_local std::vector<double> span_left_buffer, span_right_buffer;
+    std::vector<double>&span_left = span_left_buffer, &span_right = span_right_buffer;
     for (const ScreenPolygon& sp : polygons) {
       const int r0 = std::max(v_begin, static_cast<int>(std::ceil(sp.y_min)));
       const int r1 = std::min(v_end, static_cast<int>(std::ceil(sp.y_max)));
@@ -597,8 +601,11 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
     }
     // The target's capsule, where nothing nearer hides it; the light of its pixels kept for the
     // shading (by pixel of the target's box).
-    thread_local std::vector<double> capsule_z, capsule_range, capsule_light;
-    thread_local std::vector<float> target_light;
+    thread_local std::vector<double> capsule_z_buffer, capsule_range_buffer, capsule_light_buffer;
+    thread_local std::vector<float> target_light_buffer;
+    std::vector<double>&capsule_z = capsule_z_buffer, &capsule_range = capsule_range_buffer,
+    &capsule_light = capsule_light_buffer;
+    std::vector<float>& target_light = target_light_buffer;
     const int box_w = target_box.width;
     capsule_z.resize(W);
     capsule_range.resize(W);
@@ -624,8 +631,10 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
     }
     // Shading, once per pixel: planar channels row by row, into the image's planes, or
     // interleaved into the BGR image per band.
-    thread_local RowScratch scratch;
-    thread_local std::array<std::vector<std::uint8_t>, 3> planes;
+    thread_local RowScratch scratch_buffer;
+    thread_local std::array<std::vector<std::uint8_t>, 3> planes_buffer;
+    RowScratch& scratch = scratch_buffer;
+    std::array<std::vector<std::uint8_t>, 3>& planes = planes_buffer;
     const int band_rows = v_end - v_begin;
     if (!planar)
       for (auto& plane : planes) plane.resize(static_cast<std::size_t>(W) * band_rows);
@@ -648,15 +657,16 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
           planar ? fr.image.ptr<std::uint8_t>(H + v) : &planes[1][plane_row],
           planar ? fr.image.ptr<std::uint8_t>(2 * H + v) : &planes[2][plane_row]};
       shadeRow(geometry, pal, W, &inv_depth[row], &material[row], &lens.len[row],
-               &lens.inv_len[row], rx.data(), ry.data(), scratch, out, fr.depth.ptr<float>(v),
-               fr.kind.ptr<std::uint8_t>(v));
+               &lens.inv_len[row], rx.data(), ry.data(), scratch, out,
+               opt.depth_and_kind ? fr.depth.ptr<float>(v) : nullptr,
+               opt.depth_and_kind ? fr.kind.ptr<std::uint8_t>(v) : nullptr);
       if (v < target_box.y || v >= target_box.br().y) continue;
       // The target's pixels: lit by the capsule's normal, not faded with depth.
       const float* lights = &target_light[static_cast<std::size_t>(v - target_box.y) * box_w];
       for (int u = target_box.x; u < target_box.br().x; ++u) {
         if (material[row + u] != kTarget) continue;
-        const cv::Vec3d lit = kTargetColour * static_cast<double>(lights[u - target_box.x]);
-        const cv::Vec3b c = toPixel(planar ? toYCbCr(lit) : lit);
+        const cv::Vec3b c =
+            toPixel(target_offset + target_linear * static_cast<double>(lights[u - target_box.x]));
         for (int k = 0; k < 3; ++k) out[k][u] = c[k];
       }
     }

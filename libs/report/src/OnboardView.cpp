@@ -260,6 +260,27 @@ void outlinedText(cv::Mat& img, FrameColours colours, const std::string& s, cv::
   (*it)->fill.draw(img, colours, s, org, colour);
 }
 
+// A line one pixel wide from a to b inclusive, clipped to the image, as cv::line draws it with
+// LINE_8; along a row or a column it is written here (cv::line costs more on a plane than the
+// rest of the overlays).
+void line8(cv::Mat& m, cv::Point a, cv::Point b, const cv::Scalar& colour) {
+  if (a.x != b.x && a.y != b.y) {
+    cv::line(m, a, b, colour, 1, cv::LINE_8);
+    return;
+  }
+  const int n = m.channels();
+  const std::uint8_t level[3] = {cv::saturate_cast<std::uint8_t>(colour[0]),
+                                 cv::saturate_cast<std::uint8_t>(colour[1]),
+                                 cv::saturate_cast<std::uint8_t>(colour[2])};
+  const int x0 = std::max(0, std::min(a.x, b.x)), x1 = std::min(m.cols - 1, std::max(a.x, b.x)),
+            y0 = std::max(0, std::min(a.y, b.y)), y1 = std::min(m.rows - 1, std::max(a.y, b.y));
+  for (int y = y0; y <= y1; ++y) {
+    std::uint8_t* row = m.ptr<std::uint8_t>(y);
+    for (int x = x0; x <= x1; ++x)
+      for (int k = 0; k < n; ++k) row[x * n + k] = level[k];
+  }
+}
+
 void drawOverlays(OnboardFrame& fr, const RunSample& s, const CameraPose& pose,
                   const CameraOptions& cam, const OnboardViewOptions& opt) {
   cv::Mat& img = fr.image;
@@ -267,8 +288,7 @@ void drawOverlays(OnboardFrame& fr, const RunSample& s, const CameraPose& pose,
   const int W = opt.width, H = opt.height;
   const double scale = std::max(0.35, H / 600.0);
   const auto line = [&](cv::Point a, cv::Point b, const cv::Scalar& bgr) {
-    drawInColours(img, colours, bgr,
-                  [&](cv::Mat& m, const cv::Scalar& c) { cv::line(m, a, b, c, 1, cv::LINE_8); });
+    drawInColours(img, colours, bgr, [&](cv::Mat& m, const cv::Scalar& c) { line8(m, a, b, c); });
   };
   const cv::Scalar guide(235, 235, 235);
   if (opt.guide == FramingGuide::kThirds) {
@@ -303,9 +323,11 @@ void drawOverlays(OnboardFrame& fr, const RunSample& s, const CameraPose& pose,
         s.line_of_sight_free ? cv::Scalar(60, 220, 60) : cv::Scalar(200, 0, 200);
     const cv::Point a(static_cast<int>(u0), static_cast<int>(v0)),
         b(static_cast<int>(u1), static_cast<int>(v1));
-    drawInColours(img, colours, colour, [&](cv::Mat& m, const cv::Scalar& c) {
-      cv::rectangle(m, a, b, c, 1, cv::LINE_8);
-    });
+    // Its outline, as cv::rectangle draws one of width 1.
+    line(a, {b.x, a.y}, colour);
+    line({b.x, a.y}, b, colour);
+    line(b, {a.x, b.y}, colour);
+    line({a.x, b.y}, a, colour);
   }
   if (!s.line_of_sight_free) {
     drawInColours(img, colours, cv::Scalar(200, 0, 200), [&](cv::Mat& m, const cv::Scalar& c) {
@@ -484,8 +506,10 @@ OnboardFrame renderOnboardView(const OnboardWorld& world, const RunSample& sampl
                                 " x " + std::to_string(opt.height) + " is not in [8, 8192]");
   OnboardFrame fr;
   const bool planes = opt.colours == FrameColours::kYCbCrPlanes;
-  fr.depth.create(opt.height, opt.width, CV_32F);
-  fr.kind.create(opt.height, opt.width, CV_8U);
+  if (opt.depth_and_kind || opt.renderer == OnboardRenderer::kSphereTrace) {
+    fr.depth.create(opt.height, opt.width, CV_32F);
+    fr.kind.create(opt.height, opt.width, CV_8U);
+  }
   if (opt.renderer == OnboardRenderer::kRaster) {
     if (planes)
       fr.image.create(3 * opt.height, opt.width, CV_8U);
@@ -496,6 +520,10 @@ OnboardFrame renderOnboardView(const OnboardWorld& world, const RunSample& sampl
     fr.image.create(opt.height, opt.width, CV_8UC3);
     sphereTraceOnboardView(world, sample, pose, camera, opt, fr);
     if (planes) fr.image = bgrToPlanes(fr.image);
+    if (!opt.depth_and_kind) {
+      fr.depth.release();
+      fr.kind.release();
+    }
   }
   fr.aim_pixel = projectToPixel(pose, camera, opt.width, opt.height, sample.aim);
   if (opt.overlays) drawOverlays(fr, sample, pose, camera, opt);

@@ -56,6 +56,7 @@ struct OnboardViewOptions {
   FramingGuide guide = FramingGuide::kThirds;  ///< drawn when `overlays`
   int threads = 0;  ///< [-] rendering threads (0: one per hardware core); the image is the same
   FrameColours colours = FrameColours::kBgr;  ///< of the image (the shading is computed in them)
+  bool depth_and_kind = true;  ///< fill the frame's depth and kind (else they are left empty)
 };
 
 /// What one pixel shows.
@@ -70,7 +71,8 @@ struct OnboardWorld {
   const VoxelMesh* mesh = nullptr;  ///< exposed faces of the field's grid (meshOccupiedVoxels)
 };
 
-/// A rendered frame. `depth` and `kind` are what the image shows before the overlays.
+/// A rendered frame. `depth` and `kind` are what the image shows before the overlays (empty
+/// unless OnboardViewOptions::depth_and_kind).
 struct OnboardFrame {
   cv::Mat image;  ///< in OnboardViewOptions::colours (BGR by default), with the overlays
   cv::Mat depth;  ///< CV_32F [m] range along each pixel's ray to what it shows (+inf: sky)
