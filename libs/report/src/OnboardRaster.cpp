@@ -565,9 +565,7 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
     }
     // The faces, nearest wins (a larger inverse depth). A row's span lies between the crossings
     // of the edges that cover it (half-open in y), each edge visited over its own rows only.
-    // (Each thread_local named once: every use of the name looks its address up again.)
-    thread_local std::vector<double> span_left_buffer, span_right_buffer;
-    std::vector<double>&span_left = span_left_buffer, &span_right = span_right_buffer;
+    thread_local std::vector<double> span_left, span_right;
     for (const ScreenPolygon& sp : polygons) {
       const int r0 = std::max(v_begin, static_cast<int>(std::ceil(sp.y_min)));
       const int r1 = std::min(v_end, static_cast<int>(std::ceil(sp.y_max)));
@@ -601,11 +599,8 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
     }
     // The target's capsule, where nothing nearer hides it; the light of its pixels kept for the
     // shading (by pixel of the target's box).
-    thread_local std::vector<double> capsule_z_buffer, capsule_range_buffer, capsule_light_buffer;
-    thread_local std::vector<float> target_light_buffer;
-    std::vector<double>&capsule_z = capsule_z_buffer, &capsule_range = capsule_range_buffer,
-    &capsule_light = capsule_light_buffer;
-    std::vector<float>& target_light = target_light_buffer;
+    thread_local std::vector<double> capsule_z, capsule_range, capsule_light;
+    thread_local std::vector<float> target_light;
     const int box_w = target_box.width;
     capsule_z.resize(W);
     capsule_range.resize(W);
@@ -631,10 +626,8 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
     }
     // Shading, once per pixel: planar channels row by row, into the image's planes, or
     // interleaved into the BGR image per band.
-    thread_local RowScratch scratch_buffer;
-    thread_local std::array<std::vector<std::uint8_t>, 3> planes_buffer;
-    RowScratch& scratch = scratch_buffer;
-    std::array<std::vector<std::uint8_t>, 3>& planes = planes_buffer;
+    thread_local RowScratch scratch;
+    thread_local std::array<std::vector<std::uint8_t>, 3> planes;
     const int band_rows = v_end - v_begin;
     if (!planar)
       for (auto& plane : planes) plane.resize(static_cast<std::size_t>(W) * band_rows);
