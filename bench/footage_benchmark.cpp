@@ -1,11 +1,11 @@
 // The cost of the footage against the run it films, on the default scenario (config/default.ini,
 // what scripts/run runs): one onboard frame at several sizes with each renderer (raster of the
-// voxel mesh, sphere tracing of the field), the same on the real OctoMap geb079 (the playback
-// share/playback/geb079_corridor.ini), the voxel mesh's construction, a whole run written without
-// video, and the same run with the onboard video at 320 x 240 and 10 fps by each renderer. The
-// ratio of a run with video to the run without is the slowdown that the video adds. Times are
-// wall and process CPU (frames: the threads argument, 0 for one per core; runs: [output]
-// render_threads, 1 by default).
+// voxel mesh, sphere tracing of the field), one as the video renders it, the same on the real
+// OctoMap geb079 (the playback share/playback/geb079_corridor.ini), the voxel mesh's construction,
+// a whole run written without video, and the same run with the onboard video at 320 x 240 and 10
+// fps by each renderer. The ratio of a run with video to the run without is the slowdown that the
+// video adds. Times are wall and process CPU (frames: the threads argument, 0 for one per core;
+// runs: [output] render_threads, 1 by default).
 //   build/bench/footage_benchmark --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 #include <cinechaser/report/ChaseRun.h>
@@ -81,10 +81,15 @@ const FrameSource& geb079() {
 }
 
 // One frame from the poses of a recorded run (every 20th sample, cycling). Arguments: width
-// (height 3/4 of it), renderer (0 raster, 1 sphere trace), threads (0: one per core).
-void renderFrames(benchmark::State& state, const FrameSource& src) {
+// (height 3/4 of it), renderer (0 raster, 1 sphere trace), threads (0: one per core). `as_video`:
+// rendered as the video renders it (YCbCr planes, no depth or kinds).
+void renderFrames(benchmark::State& state, const FrameSource& src, bool as_video = false) {
   const OnboardWorld world = src.world();
   OnboardViewOptions view;
+  if (as_video) {
+    view.colours = FrameColours::kYCbCrPlanes;
+    view.depth_and_kind = false;
+  }
   view.width = static_cast<int>(state.range(0));
   view.height = view.width * 3 / 4;
   view.renderer = renderer(state.range(1));
@@ -102,6 +107,7 @@ void renderFrames(benchmark::State& state, const FrameSource& src) {
 }
 void BM_OnboardFrame(benchmark::State& state) { renderFrames(state, city()); }
 void BM_OnboardFrameGeb079(benchmark::State& state) { renderFrames(state, geb079()); }
+void BM_OnboardVideoFrame(benchmark::State& state) { renderFrames(state, city(), true); }
 BENCHMARK(BM_OnboardFrame)
     ->ArgNames({"width", "sphere", "threads"})
     ->Args({160, 0, 0})
@@ -111,6 +117,12 @@ BENCHMARK(BM_OnboardFrame)
     ->Args({160, 1, 0})
     ->Args({320, 1, 0})
     ->Args({640, 1, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+BENCHMARK(BM_OnboardVideoFrame)
+    ->ArgNames({"width", "sphere", "threads"})
+    ->Args({320, 0, 1})
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
     ->UseRealTime();
