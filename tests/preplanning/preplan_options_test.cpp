@@ -37,6 +37,7 @@ TEST(PreplanOptions, BudgetIsAutoOrSecondsAndSearchAChoice) {
   a.work_budget = 5000;
   a.search = PreplanOptions::Search::kExhaustive;
   a.motion = PreplanOptions::MotionTerm::kLateral;
+  a.motion_norm = PreplanOptions::MotionNorm::kLength;
   a.visibility_term = PreplanOptions::VisibilityTerm::kMean;
   a.visibility_length = 0.45;
   mrpt::config::CConfigFileMemory saved;
@@ -51,6 +52,7 @@ TEST(PreplanOptions, BudgetIsAutoOrSecondsAndSearchAChoice) {
   EXPECT_EQ(b.work_budget, 5000);
   EXPECT_EQ(b.search, PreplanOptions::Search::kExhaustive);
   EXPECT_EQ(b.motion, PreplanOptions::MotionTerm::kLateral);
+  EXPECT_EQ(b.motion_norm, PreplanOptions::MotionNorm::kLength);
   EXPECT_EQ(b.visibility_term, PreplanOptions::VisibilityTerm::kMean);
   EXPECT_DOUBLE_EQ(b.visibility_length, 0.45);
   mrpt::config::CConfigFileMemory ini("[preplanner]\ntime_budget = auto\n");
@@ -117,6 +119,8 @@ TEST(PreplanOptions, ValidatorNamesTheBrokenRule) {
   expectRejected("[preplanner]\nw_vv = 3\n", "w_vv");  // unknown key
   expectRejected("[preplanner]\nmotion = sideways\n",
                  "motion = sideways: must be one of relative | lateral");
+  expectRejected("[preplanner]\nmotion_norm = cubed\n",
+                 "motion_norm = cubed: must be one of squared | length");
   expectRejected("[preplanner]\nvisibility_term = sum\n",
                  "visibility_term = sum: must be one of mean | integral");
   expectRejected("[preplanner]\nvisibility_length = 0\n",

@@ -456,11 +456,13 @@ struct Reference {
                             visibility(*in.visibility, tp(a), tp(t0));
         gate = std::clamp(1.0 - gain / o.motion_gate, 0.0, 1.0);
       }
-      if (o.motion == PreplanOptions::MotionTerm::kLateral)  // |rel x u|^2, u along the sight line
-        tracking += gate * o.w_m * o.w_v *
-                    rel.cross(((a + b) - (e(in.targets[k - 1]) + t0)).normalized()).squaredNorm();
-      else
-        tracking += gate * o.w_m * o.w_v * rel.squaredNorm();
+      // |rel x u|, u along the sight line, or |rel|; squared unless motion_norm = length.
+      const double size =
+          o.motion == PreplanOptions::MotionTerm::kLateral
+              ? rel.cross(((a + b) - (e(in.targets[k - 1]) + t0)).normalized()).norm()
+              : rel.norm();
+      tracking += gate * o.w_m * o.w_v *
+                  (o.motion_norm == PreplanOptions::MotionNorm::kLength ? size : size * size);
       if (!in.recovering && k - 1 < static_cast<int>(in.previous.size()) && in.previous[k - 1])
         tracking += o.w_c * (b - e(*in.previous[k - 1])).squaredNorm();
       if (in.recovering) {
@@ -529,9 +531,10 @@ bool lessV(const V3& a, const V3& b) {
 }
 
 /// Cost variant, for footage whether the chaser is recovering the framing, the motion term, its
-/// gate [m] and the visibility term.
-using BruteForceCase = std::tuple<PreplanOptions::CostVariant, bool, PreplanOptions::MotionTerm,
-                                  double, PreplanOptions::VisibilityTerm>;
+/// gate [m], the visibility term and the motion term's norm.
+using BruteForceCase =
+    std::tuple<PreplanOptions::CostVariant, bool, PreplanOptions::MotionTerm, double,
+               PreplanOptions::VisibilityTerm, PreplanOptions::MotionNorm>;
 class BruteForce : public ::testing::TestWithParam<BruteForceCase> {};
 
 TEST_P(BruteForce, OptimumEqualsEnumerationOfAllPaths) {
@@ -544,6 +547,7 @@ TEST_P(BruteForce, OptimumEqualsEnumerationOfAllPaths) {
   o.motion = std::get<2>(GetParam());
   o.motion_gate = std::get<3>(GetParam());
   o.visibility_term = std::get<4>(GetParam());
+  o.motion_norm = std::get<5>(GetParam());
   o.visibility_length = 0.7;  // footage, mean: c_v scaled by 1 / 0.7
   CameraOptions camera;
   camera.pitch_down = 25.0 * M_PI / 180;  // window 0..50 deg with the 5 deg margin
@@ -645,24 +649,31 @@ TEST_P(BruteForce, OptimumEqualsEnumerationOfAllPaths) {
 
 constexpr auto kIntegral = PreplanOptions::VisibilityTerm::kIntegral;
 constexpr auto kMean = PreplanOptions::VisibilityTerm::kMean;
+constexpr auto kSquared = PreplanOptions::MotionNorm::kSquared;
+constexpr auto kLength = PreplanOptions::MotionNorm::kLength;
 INSTANTIATE_TEST_SUITE_P(
     Variants, BruteForce,
-    ::testing::Values(BruteForceCase{PreplanOptions::CostVariant::kPaper, false,
-                                     PreplanOptions::MotionTerm::kRelative, 0.0, kIntegral},
-                      BruteForceCase{PreplanOptions::CostVariant::kReferenceCode, false,
-                                     PreplanOptions::MotionTerm::kRelative, 0.0, kIntegral},
-                      BruteForceCase{PreplanOptions::CostVariant::kFootage, false,
-                                     PreplanOptions::MotionTerm::kRelative, 0.0, kIntegral},
-                      BruteForceCase{PreplanOptions::CostVariant::kFootage, true,
-                                     PreplanOptions::MotionTerm::kRelative, 0.0, kIntegral},
-                      BruteForceCase{PreplanOptions::CostVariant::kFootage, false,
-                                     PreplanOptions::MotionTerm::kLateral, 0.0, kIntegral},
-                      BruteForceCase{PreplanOptions::CostVariant::kFootage, false,
-                                     PreplanOptions::MotionTerm::kLateral, 0.3, kIntegral},
-                      BruteForceCase{PreplanOptions::CostVariant::kFootage, false,
-                                     PreplanOptions::MotionTerm::kRelative, 0.0, kMean},
-                      BruteForceCase{PreplanOptions::CostVariant::kFootage, true,
-                                     PreplanOptions::MotionTerm::kLateral, 0.3, kMean}));
+    ::testing::Values(
+        BruteForceCase{PreplanOptions::CostVariant::kPaper, false,
+                       PreplanOptions::MotionTerm::kRelative, 0.0, kIntegral, kSquared},
+        BruteForceCase{PreplanOptions::CostVariant::kReferenceCode, false,
+                       PreplanOptions::MotionTerm::kRelative, 0.0, kIntegral, kSquared},
+        BruteForceCase{PreplanOptions::CostVariant::kFootage, false,
+                       PreplanOptions::MotionTerm::kRelative, 0.0, kIntegral, kSquared},
+        BruteForceCase{PreplanOptions::CostVariant::kFootage, true,
+                       PreplanOptions::MotionTerm::kRelative, 0.0, kIntegral, kSquared},
+        BruteForceCase{PreplanOptions::CostVariant::kFootage, false,
+                       PreplanOptions::MotionTerm::kLateral, 0.0, kIntegral, kSquared},
+        BruteForceCase{PreplanOptions::CostVariant::kFootage, false,
+                       PreplanOptions::MotionTerm::kLateral, 0.3, kIntegral, kSquared},
+        BruteForceCase{PreplanOptions::CostVariant::kFootage, false,
+                       PreplanOptions::MotionTerm::kRelative, 0.0, kMean, kSquared},
+        BruteForceCase{PreplanOptions::CostVariant::kFootage, true,
+                       PreplanOptions::MotionTerm::kLateral, 0.3, kMean, kSquared},
+        BruteForceCase{PreplanOptions::CostVariant::kFootage, false,
+                       PreplanOptions::MotionTerm::kLateral, 0.0, kMean, kLength},
+        BruteForceCase{PreplanOptions::CostVariant::kFootage, true,
+                       PreplanOptions::MotionTerm::kRelative, 0.3, kMean, kLength}));
 
 TEST(Preplanner, ReferenceVariantChangesTheCostAsSpecified) {
   const World& w = streetWorld();

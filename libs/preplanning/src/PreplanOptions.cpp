@@ -12,6 +12,7 @@ using CostVariant = PreplanOptions::CostVariant;
 using PsiIntegration = PreplanOptions::PsiIntegration;
 using Search = PreplanOptions::Search;
 using MotionTerm = PreplanOptions::MotionTerm;
+using MotionNorm = PreplanOptions::MotionNorm;
 using VisibilityTerm = PreplanOptions::VisibilityTerm;
 const ChoiceNames<CostVariant> kCostVariantNames = {{CostVariant::kPaper, "paper"},
                                                     {CostVariant::kReferenceCode, "reference_code"},
@@ -20,6 +21,8 @@ const ChoiceNames<PsiIntegration> kPsiIntegrationNames = {{PsiIntegration::kFiel
                                                           {PsiIntegration::kExact, "exact"}};
 const ChoiceNames<MotionTerm> kMotionTermNames = {{MotionTerm::kRelative, "relative"},
                                                   {MotionTerm::kLateral, "lateral"}};
+const ChoiceNames<MotionNorm> kMotionNormNames = {{MotionNorm::kSquared, "squared"},
+                                                  {MotionNorm::kLength, "length"}};
 const ChoiceNames<VisibilityTerm> kVisibilityTermNames = {{VisibilityTerm::kMean, "mean"},
                                                           {VisibilityTerm::kIntegral, "integral"}};
 const ChoiceNames<Search> kSearchNames = {{Search::kBounded, "bounded"},
@@ -48,6 +51,8 @@ const char* toString(PreplanOptions::PsiIntegration integration) {
 const char* toString(PreplanOptions::MotionTerm motion) {
   return choiceName(motion, kMotionTermNames);
 }
+
+const char* toString(PreplanOptions::MotionNorm norm) { return choiceName(norm, kMotionNormNames); }
 
 const char* toString(PreplanOptions::VisibilityTerm term) {
   return choiceName(term, kVisibilityTermNames);
@@ -79,6 +84,7 @@ void PreplanOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& cfg
   MRPT_LOAD_CONFIG_VAR(w_recovery, double, cfg, section);
   MRPT_LOAD_CONFIG_VAR(w_m, double, cfg, section);
   loadChoice(cfg, section, "motion", motion, kMotionTermNames);
+  loadChoice(cfg, section, "motion_norm", motion_norm, kMotionNormNames);
   MRPT_LOAD_CONFIG_VAR(motion_gate, double, cfg, section);
   loadChoice(cfg, section, "psi_integration", psi_integration, kPsiIntegrationNames);
   MRPT_LOAD_CONFIG_VAR(quadrature_points, int, cfg, section);
@@ -121,9 +127,10 @@ void PreplanOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
   MRPT_SAVE_CONFIG_VAR_COMMENT(w_c, "[1/m^2] footage: consistency weight (previous plan)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(w_recovery, "[1/rad^2] footage: framing weight while recovering");
   MRPT_SAVE_CONFIG_VAR_COMMENT(w_m,
-                               "[1/m^2] footage: weight (times w_v) of the step relative to the "
-                               "target's");
+                               "[1/m^2, motion_norm = length: 1/m] footage: weight (times w_v) of "
+                               "the step relative to the target's");
   saveChoice(c, s, "motion", motion, kMotionTermNames, choiceList(kMotionTermNames));
+  saveChoice(c, s, "motion_norm", motion_norm, kMotionNormNames, choiceList(kMotionNormNames));
   MRPT_SAVE_CONFIG_VAR_COMMENT(motion_gate,
                                "[m] footage: an edge gaining this much psi pays no motion term "
                                "(less in proportion; 0: no gate)");

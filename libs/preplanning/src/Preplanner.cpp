@@ -974,8 +974,9 @@ class Planner {
   }
 
   /// Footage motion term of edge (a at t_{k-1}) -> (b at t_k): the chaser's step relative to
-  /// the aim point's, r = (b - a) - (x^_{p,k} - x^_{p,k-1}), w_m w_v ||r||^2; with motion =
-  /// lateral only its part across the line of sight at the edge's middle; with motion_gate g,
+  /// the aim point's, r = (b - a) - (x^_{p,k} - x^_{p,k-1}), w_m w_v ||r||^2 (motion_norm =
+  /// length: w_m w_v ||r||); with motion = lateral only its part across the line of sight at the
+  /// edge's middle; with motion_gate g,
   /// times max(0, 1 - (psi_b - psi_a) / g), so that a step that buys psi pays less
   /// (non-negative in every case: the search's lower bounds still hold).
   void motionTerm(int k, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double psi_a,
@@ -990,7 +991,9 @@ class Planner {
       const Eigen::Vector3d los = (a + b) - (targets_[k] + targets_[k - 1]);
       if (los.squaredNorm() > 0) r -= r.dot(los) / los.squaredNorm() * los;
     }
-    e.motion = gate * w_m_ * r.squaredNorm();
+    const double size =
+        o_.motion_norm == PreplanOptions::MotionNorm::kLength ? r.norm() : r.squaredNorm();
+    e.motion = gate * w_m_ * size;
     e.cost += e.motion;
   }
 

@@ -14,6 +14,9 @@ class PreplanOptions : public StageOptions {
   enum class PsiIntegration { kField, kExact };
   /// What the footage motion term charges (INI `motion`: relative | lateral).
   enum class MotionTerm { kRelative, kLateral };
+  /// How the footage motion term weighs the step it charges (INI `motion_norm`: squared |
+  /// length).
+  enum class MotionNorm { kSquared, kLength };
   /// What the footage visibility term divides w_v by (INI `visibility_term`: mean | integral).
   enum class VisibilityTerm { kMean, kIntegral };
   /// Search of the layered graph (INI `search`: bounded | exhaustive).
@@ -59,6 +62,10 @@ class PreplanOptions : public StageOptions {
   MotionTerm motion = MotionTerm::kRelative;  ///< relative: the whole relative step; lateral:
                                               ///< only its part across the line of sight (the
                                               ///< swing around the target)
+  MotionNorm motion_norm =
+      MotionNorm::kSquared;  ///< squared: w_m w_v ||r||^2 (w_m in 1/m^2); length: w_m w_v ||r||
+                             ///< (w_m in 1/m), the metres flown relative to the target, so a
+                             ///< slow swing spread over the layers pays as much as a quick one
   double motion_gate = 0.0;  ///< [m] footage, w_m > 0: an edge whose head psi exceeds its
                              ///< tail's by delta pays max(0, 1 - delta / motion_gate) of the
                              ///< motion term (a swing that buys psi pays less, one that buys
@@ -104,6 +111,8 @@ class PreplanOptions : public StageOptions {
 const char* toString(PreplanOptions::CostVariant variant);
 /// INI spelling of a motion term: "relative" or "lateral".
 const char* toString(PreplanOptions::MotionTerm motion);
+/// INI spelling of a motion norm: "squared" or "length".
+const char* toString(PreplanOptions::MotionNorm norm);
 /// INI spelling of a visibility term: "mean" or "integral".
 const char* toString(PreplanOptions::VisibilityTerm term);
 /// INI spelling of a psi integration: "field" or "exact".
