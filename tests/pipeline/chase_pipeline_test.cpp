@@ -6,6 +6,7 @@
 #include <functional>
 #include <limits>
 #include <optional>
+#include <utility>
 #include <vector>
 
 namespace cinechaser {
@@ -14,30 +15,34 @@ namespace {
 constexpr double kContinuity = 1e-6;  // [m, m/s, m/s^2] state jump allowed at a replan
 constexpr double kDt = 0.05;          // [s] test loop step
 
-// 20 m x 12 m x 4 m open world with a floor and one 2 m wide, 2.5 m high block.
+/// A 0.1 m grid of nx x ny x nz cells from `min`, with the cells whose centre `occupied` holds.
+OccupancyGrid gridOf(const mrpt::math::TPoint3D& min, int nx, int ny, int nz,
+                     const std::function<bool(const mrpt::math::TPoint3D&)>& occupied) {
+  GridGeometry g;
+  g.min = min;
+  g.resolution = 0.1;
+  g.nx = nx, g.ny = ny, g.nz = nz;
+  OccupancyGrid grid(g);
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i)
+        if (occupied(g.cellCenter(i, j, k))) grid.setCell(i, j, k, OccupancyGrid::kOccupied);
+  return grid;
+}
+
+/// A grid and its ESDF.
 struct World {
   OccupancyGrid grid;
   Esdf esdf;
-  World() {
-    GridGeometry g;
-    g.min = {-2, -6, -0.2};
-    g.resolution = 0.1;
-    g.nx = 220, g.ny = 120, g.nz = 42;
-    grid = OccupancyGrid(g);
-    for (int k = 0; k < g.nz; ++k)
-      for (int j = 0; j < g.ny; ++j)
-        for (int i = 0; i < g.nx; ++i) {
-          const auto c = g.cellCenter(i, j, k);
-          const bool floor = c.z < 0;
-          const bool block = c.x > 8 && c.x < 10 && c.y > 1 && c.y < 3 && c.z < 2.5;
-          if (floor || block) grid.setCell(i, j, k, OccupancyGrid::kOccupied);
-        }
-    esdf = Esdf::compute(grid);
-  }
+  explicit World(OccupancyGrid g) : grid(std::move(g)), esdf(Esdf::compute(grid)) {}
 };
 
+// 20 m x 12 m x 4 m open world with a floor and one 2 m wide, 2.5 m high block.
 const World& world() {
-  static const World w;
+  static const World w(gridOf({-2, -6, -0.2}, 220, 120, 42, [](const mrpt::math::TPoint3D& c) {
+    const bool block = c.x > 8 && c.x < 10 && c.y > 1 && c.y < 3 && c.z < 2.5;
+    return c.z < 0 || block;
+  }));
   return w;
 }
 
@@ -482,6 +487,66 @@ TEST(ChaseFraming, ChaserFollowingATargetInTheOpenFliesNoFartherThanIt) {
   EXPECT_LE(mean, 1.05) << "the integrals fly " << integral << "x the target's path";
 }
 
+// Target walking at 0.5 m/s along +x to (4, 0), then turning sharply to -y, through the open.
+mrpt::math::TPoint3D turningTarget(double t) {
+  constexpr double kSpeed = 0.5, kCorner = 4.0;  // [m/s], [m]
+  const double s = kSpeed * t;
+  return s < kCorner ? mrpt::math::TPoint3D{s, 0.0, 0.3}
+                     : mrpt::math::TPoint3D{kCorner, kCorner - s, 0.3};
+}
+
+// Target walking at 0.5 m/s along +x to (4, 0) and back along its own track.
+mrpt::math::TPoint3D reversingTarget(double t) {
+  constexpr double kSpeed = 0.5, kTurn = 4.0;  // [m/s], [m]
+  const double s = kSpeed * t;
+  return {s < kTurn ? s : 2 * kTurn - s, 0.0, 0.3};
+}
+
+/// Flight of the chaser over [2, 16] s against the target's path over the same time.
+double turnFlightRatio(ChasePipeline& p,
+                       const std::function<mrpt::math::TPoint3D(double)>& target) {
+  constexpr double kFrom = 2.0, kTo = 16.0;  // [s]
+  double flight = 0, path = 0;
+  std::optional<Eigen::Vector3d> last, last_target;
+  runFramed(p, kTo, target, [&](Timestamp now, const StepReport&) {
+    const double t = secondsBetween(t0(), now);
+    if (t < kFrom) return;
+    const Eigen::Vector3d x = p.reference(now).position, y = toEigen(target(t));
+    if (last) flight += (x - *last).norm(), path += (y - *last_target).norm();
+    last = x, last_target = y;
+  });
+  return flight / path;
+}
+
+/// The same in the open world.
+double turnFlightRatio(const ChaseOptions& o,
+                       const std::function<mrpt::math::TPoint3D(double)>& target,
+                       const std::vector<mrpt::math::TPoint3D>& via) {
+  ChasePipeline p(world().esdf, world().esdf, via, o);
+  return turnFlightRatio(p, target);
+}
+
+TEST(ChaseFraming, ChaserFliesNoFartherThanATargetTurningOrReversing) {
+  // A target turning a right-angled corner, in the open and in a corridor too narrow to cut
+  // inside the corner, and one walking back along its own track: the chaser flies no farther
+  // than the target in any of them.
+  // An L-shaped corridor 2.4 m wide between walls 4 m high: along +x for x < 5.2, |y| < 1.2,
+  // then down -y for x in (2.8, 5.2).
+  static const World corner(gridOf({-2, -8, -0.2}, 80, 100, 42, [](const mrpt::math::TPoint3D& c) {
+    const bool along = c.x < 5.2 && std::abs(c.y) < 1.2;
+    const bool down = c.x > 2.8 && c.x < 5.2 && c.y < 1.2;
+    return c.z < 0 || !(along || down);
+  }));
+  const std::vector<mrpt::math::TPoint3D> corner_via = {{4, 0, 0.3}, {4, -5.5, 0.3}};
+  ChaseOptions o = testOptions();
+  o.preplanner.visibility_term = PreplanOptions::VisibilityTerm::kMean;
+  o.preplanner.visibility_length = 0.34;
+  ChasePipeline walled(corner.esdf, corner.esdf, corner_via, o);
+  EXPECT_LE(turnFlightRatio(o, turningTarget, corner_via), 1.0) << "turn in the open";
+  EXPECT_LE(turnFlightRatio(walled, turningTarget), 1.0) << "turn in the corridor";
+  EXPECT_LE(turnFlightRatio(o, reversingTarget, {{4, 0, 0.3}, {-4, 0, 0.3}}), 1.0) << "reversal";
+}
+
 TEST(ChasePipeline, ForcedStageFailureFallsBackAndStaysClear) {
   ChaseOptions o = testOptions();
   o.pipeline.time_budget = 1e-9;  // every replan is "too slow"
@@ -563,7 +628,7 @@ TEST(ChasePipeline, FailureAfterGoodPlansKeepsThenBrakes) {
   EXPECT_GT(plan.minClearance(changed_esdf, t_wall, 0.02), 0.0);
 }
 
-// The open world of World() with a slot (occupied cell centres at |y| >= 0.15, phi = 0.2 m on
+// The open world of world() with a slot (occupied cell centres at |y| >= 0.15, phi = 0.2 m on
 // its centre line, x in [-1.7, -0.5]), closed at x = -1.7 and open towards the target's route
 // at +x, its walls 2.5 m high: inside, phi < r_safe.
 struct SlotWorld {
