@@ -176,19 +176,17 @@ struct Lattice {
   }
 };
 
-/// Integral weights of the trilinear basis of the lattice along a lattice-to-lattice segment.
-struct Stencil {
-  bool built = false;
-  std::vector<std::int64_t> offset;  ///< linear index offsets from the tail point
-  std::vector<double> weight;        ///< [m] sum of weights = segment length
-};
-
-/// The same weights with lattice offsets (dx, dy, dz) instead of linear ones: they depend on
-/// the lattice step and the edge's offset only, not on where the lattice is.
+/// Integral weights of the trilinear basis of the lattice along a lattice-to-lattice segment,
+/// with lattice offsets (dx, dy, dz): they depend on the lattice step and the edge's offset
+/// only, not on where the lattice is. The linear index offsets for the lattice rows in use
+/// (`linear_n`: points per x row and per y column) are kept beside them and recomputed only
+/// when those change.
 struct GeometricStencil {
   bool built = false;
   std::vector<std::array<int, 3>> offset;  ///< (dx, dy, dz) from the tail point
-  std::vector<double> weight;              ///< [m]
+  std::vector<double> weight;              ///< [m] sum of weights = segment length
+  int linear_n[2] = {-1, -1};              ///< lattice n[0], n[1] of `linear`
+  std::vector<std::int64_t> linear;        ///< linear index offsets from the tail point
 };
 
 /// Geometric stencils of every offset within radius R at lattice step h, kept from one preplan
@@ -212,6 +210,31 @@ StencilCache& stencilCache(double h, int R) {
   return cache;
 }
 
+/// Lattice psi values of a thread's preplans, one array per target point (NaN: not evaluated
+/// yet), kept allocated from one preplan to the next: a new lattice sets back to NaN only the
+/// entries written since the last reset, instead of filling (and allocating) whole arrays.
+struct PsiCache {
+  std::vector<std::vector<float>> values;
+  std::vector<std::vector<std::size_t>> written;  ///< per target, the entries set since reset
+  /// Every entry of targets x size is NaN afterwards.
+  void reset(std::size_t targets, std::size_t size) {
+    constexpr float kUnset = std::numeric_limits<float>::quiet_NaN();
+    for (std::size_t m = 0; m < written.size(); ++m) {
+      for (const std::size_t idx : written[m]) values[m][idx] = kUnset;
+      written[m].clear();
+    }
+    if (values.size() < targets) {
+      values.resize(targets);
+      written.resize(targets);
+    }
+    for (std::size_t m = 0; m < targets; ++m) values[m].resize(size, kUnset);
+  }
+};
+PsiCache& psiCache() {
+  thread_local PsiCache cache;
+  return cache;
+}
+
 struct LayerNodes {
   std::vector<Eigen::Vector3d> pos;
   std::vector<std::array<int, 3>> cell;
@@ -223,6 +246,13 @@ struct LayerNodes {
   std::vector<int> pred;
   std::vector<signed char> vis_state;  ///< 1 visible, -1 psi <= threshold, 0 not checked yet
   std::size_t size() const { return pos.size(); }
+  /// Empties the layer, keeping its arrays allocated.
+  void clear() {
+    pos.clear(), cell.clear(), idx.clear();
+    phi.clear(), psi.clear(), tracking.clear(), best.clear();
+    consistency.clear(), framing.clear(), node.clear(), togo.clear();
+    pred.clear(), vis_state.clear();
+  }
 };
 
 /// Terms of a lattice point as a candidate of one layer.
@@ -322,11 +352,12 @@ class Planner {
     }
     const auto t0 = Clock::now();
     buildLattice();
-    layers_.assign(N_ + 1, LayerNodes{});
+    resetLayers();
     stats_.assign(N_, PreplanLayerStats{});
     kept_.clear();
     dive_.clear();
     upper_ = kInf;
+    prepareEdgeBounds();
     edge_min_.assign(N_ + 1, 0.0);
     for (int k = 1; k <= N_; ++k) edge_min_[k] = edgeBoundMin(k);
     // Lower bound of every path: the bound from v_0 (layer 0) to the end.
@@ -350,7 +381,7 @@ class Planner {
           if (budget_) budget_->startLevel(1.0);
         }
         stride_ = 1;
-        layers_.assign(N_ + 1, LayerNodes{});
+        resetLayers();
         stats_.assign(N_, PreplanLayerStats{});
         kept_.clear();
         res.timings.feasibility_ms += msSince(tf);
@@ -451,6 +482,12 @@ class Planner {
   /// True once the budget (if any) is spent.
   bool exhausted() const { return budget_ && budget_->wasExhausted(); }
 
+  /// Empty layers 0..N (their arrays kept allocated between levels and passes).
+  void resetLayers() {
+    layers_.resize(N_ + 1);
+    for (LayerNodes& L : layers_) L.clear();
+  }
+
  private:
   static void clearPath(PreplanResult& res) {
     res.viewpoints.clear();
@@ -523,9 +560,7 @@ class Planner {
     if (!same) {
       lat_ = L;
       geom_ = lat_.geometry();
-      psi_.assign(targets_.size(),
-                  std::vector<float>(lat_.size(), std::numeric_limits<float>::quiet_NaN()));
-      stencils_.clear();
+      psi_cache_.reset(targets_.size(), lat_.size());
     }
   }
 
@@ -548,9 +583,10 @@ class Planner {
 
   /// Raw psi at a lattice point for target m (evaluated once, then cached).
   double rawPsi(int m, std::size_t idx, int i, int j, int k) {
-    float& v = psi_[m][idx];
+    float& v = psi_cache_.values[m][idx];
     if (std::isnan(v)) {
       v = static_cast<float>(psiOf(*vis_, lat_.point(i, j, k), targets_[m]));
+      psi_cache_.written[m].push_back(idx);
       ++psi_evals_;
       if (budget_) budget_->spend();
     }
@@ -558,7 +594,7 @@ class Planner {
   }
   double rawPsi(int m, std::size_t idx) {
     // The lattice coordinates (three integer divisions) only when the value is not cached.
-    if (const float v = psi_[m][idx]; !std::isnan(v)) return v;
+    if (const float v = psi_cache_.values[m][idx]; !std::isnan(v)) return v;
     const int i = static_cast<int>(idx % lat_.n[0]);
     const int j = static_cast<int>((idx / lat_.n[0]) % lat_.n[1]);
     const int k = static_cast<int>(idx / (static_cast<std::size_t>(lat_.n[0]) * lat_.n[1]));
@@ -859,22 +895,22 @@ class Planner {
     }
   }
 
-  const Stencil& stencil(int dx, int dy, int dz) {
-    const int R = stencil_radius_;
-    Stencil& s = stencils_[(dx + R) + (2 * R + 1) * ((dy + R) + (2 * R + 1) * (dz + R))];
-    if (s.built) return s;
-    s.built = true;
-    const GeometricStencil& geo = geometricStencil(dx, dy, dz);
-    s.offset.reserve(geo.offset.size());
-    for (const auto& o : geo.offset)
-      s.offset.push_back(o[0] + static_cast<std::int64_t>(lat_.n[0]) *
-                                    (o[1] + static_cast<std::int64_t>(lat_.n[1]) * o[2]));
-    s.weight = geo.weight;
+  /// The weights of offset (dx, dy, dz) with their linear offsets on the current lattice.
+  const GeometricStencil& stencil(int dx, int dy, int dz) {
+    GeometricStencil& s = geometricStencil(dx, dy, dz);
+    if (s.linear_n[0] != lat_.n[0] || s.linear_n[1] != lat_.n[1]) {
+      s.linear.clear();
+      for (const auto& o : s.offset)
+        s.linear.push_back(o[0] + static_cast<std::int64_t>(lat_.n[0]) *
+                                      (o[1] + static_cast<std::int64_t>(lat_.n[1]) * o[2]));
+      s.linear_n[0] = lat_.n[0];
+      s.linear_n[1] = lat_.n[1];
+    }
     return s;
   }
 
   /// The weights of offset (dx, dy, dz) from the thread's stencil cache (built once).
-  const GeometricStencil& geometricStencil(int dx, int dy, int dz) {
+  GeometricStencil& geometricStencil(int dx, int dy, int dz) {
     const int R = stencil_radius_;
     GeometricStencil& s = stencilCache(lat_.h, R).at(dx, dy, dz);
     if (s.built) return s;
@@ -921,26 +957,24 @@ class Planner {
       I1 = fieldPsi(k - 1, ia);
       I2 = fieldPsi(k, ia);
     } else {
-      const Stencil& s = stencil(cb[0] - (*ca)[0], cb[1] - (*ca)[1], cb[2] - (*ca)[2]);
+      const GeometricStencil& s = stencil(cb[0] - (*ca)[0], cb[1] - (*ca)[1], cb[2] - (*ca)[2]);
       I1 = I2 = 0.0;
       const std::int64_t base = static_cast<std::int64_t>(ia);
-      const std::size_t n = s.offset.size();
-      // The missing lattice psi first, then the sums over the cached values (the same terms
-      // in the same order as fieldPsi's).
-      const float* psi1 = psi_[k - 1].data();
-      const float* psi2 = psi_[k].data();
-      for (std::size_t q = 0; q < n; ++q) {
-        const std::size_t idx = static_cast<std::size_t>(base + s.offset[q]);
-        if (std::isnan(psi1[idx])) rawPsi(k - 1, idx);
-        if (std::isnan(psi2[idx])) rawPsi(k, idx);
-      }
+      const std::size_t n = s.linear.size();
+      // One pass: each lattice psi (evaluated when missing) enters the sums at once, the same
+      // terms in the same order as fieldPsi's.
+      const float* psi1 = psi_cache_.values[k - 1].data();
+      const float* psi2 = psi_cache_.values[k].data();
       const double floor = lv_.psi_floor;
-      const std::int64_t* off = s.offset.data();
+      const std::int64_t* off = s.linear.data();
       const double* w = s.weight.data();
       for (std::size_t q = 0; q < n; ++q) {
         const std::size_t idx = static_cast<std::size_t>(base + off[q]);
-        I1 += w[q] * std::max(static_cast<double>(psi1[idx]), floor);
-        I2 += w[q] * std::max(static_cast<double>(psi2[idx]), floor);
+        const float p1 = psi1[idx], p2 = psi2[idx];
+        const double va = std::isnan(p1) ? rawPsi(k - 1, idx) : static_cast<double>(p1);
+        const double vb = std::isnan(p2) ? rawPsi(k, idx) : static_cast<double>(p2);
+        I1 += w[q] * std::max(va, floor);
+        I2 += w[q] * std::max(vb, floor);
       }
     }
     return combine(len, I1, I2, e);
@@ -1041,24 +1075,37 @@ class Planner {
   double costLowerBound(int k, double len) const {
     const double interval = paper_ ? len * len : len;
     if (w_v_ == 0.0) return interval;
-    const double P =
-        std::max(psi_bound_[k - 1], lv_.psi_floor) * std::max(psi_bound_[k], lv_.psi_floor);
+    const double P = psi_product_[k];
     if (!(P > 0.0)) return kInf;  // every psi <= 0: c_v infinite
     if (!std::isfinite(P)) return interval;
-    if (!mean_psi_) return len > 0 ? interval + w_v_ / (len * std::sqrt(P)) : kInf;
-    return interval + w_v_ / std::sqrt(P);
+    if (!mean_psi_) return len > 0 ? interval + w_v_ / (len * psi_root_[k]) : kInf;
+    return interval + mean_bound_[k];
+  }
+
+  /// The level's factors of costLowerBound per layer k: the product P of the psi bounds at
+  /// x^_{p,k-1} and x^_{p,k} (floored), sqrt(P), and w_v / sqrt(P) (the means' c_v bound).
+  void prepareEdgeBounds() {
+    psi_product_.assign(N_ + 1, 0.0);
+    psi_root_.assign(N_ + 1, 0.0);
+    mean_bound_.assign(N_ + 1, 0.0);
+    for (int k = 1; k <= N_; ++k) {
+      const double P =
+          std::max(psi_bound_[k - 1], lv_.psi_floor) * std::max(psi_bound_[k], lv_.psi_floor);
+      psi_product_[k] = P;
+      psi_root_[k] = std::sqrt(P);
+      mean_bound_[k] = w_v_ / psi_root_[k];
+    }
   }
 
   /// Smallest costLowerBound(k, len) over 0 < len <= d_max (any edge into layer k).
   double edgeBoundMin(int k) const {
     if (w_v_ == 0.0) return 0.0;
-    const double P =
-        std::max(psi_bound_[k - 1], lv_.psi_floor) * std::max(psi_bound_[k], lv_.psi_floor);
+    const double P = psi_product_[k];
     if (!(P > 0.0)) return kInf;
     if (!std::isfinite(P)) return 0.0;
-    if (mean_psi_) return w_v_ / std::sqrt(P);
+    if (mean_psi_) return mean_bound_[k];
     // len^2 + w_v / (len sqrt(P)) is convex with its minimum at cbrt(w_v / (2 sqrt(P))).
-    return costLowerBound(k, std::min(o_.d_max, std::cbrt(w_v_ / (2.0 * std::sqrt(P)))));
+    return costLowerBound(k, std::min(o_.d_max, std::cbrt(w_v_ / (2.0 * psi_root_[k]))));
   }
 
   /// Lower bound of the node terms of layer m for a node within `reach` of x (triangle
@@ -1287,7 +1334,7 @@ class Planner {
       }
     }
     stride_ = 1;
-    layers_.assign(N_ + 1, LayerNodes{});
+    resetLayers();
     stats_.assign(N_, PreplanLayerStats{});
     kept_.clear();
   }
@@ -1334,7 +1381,7 @@ class Planner {
       dive_ = pathOf(chain);
       upper_ = last.best[best];
     }
-    layers_.assign(N_ + 1, LayerNodes{});
+    resetLayers();
     stats_.assign(N_, PreplanLayerStats{});
     kept_.clear();
     return true;
@@ -1425,13 +1472,7 @@ class Planner {
 
   /// The stencil table for the lattice offsets within d_max (built lazily per offset).
   void prepareStencils() {
-    const int R = static_cast<int>(std::floor(o_.d_max / lat_.h + 1e-9));
-    if (R != stencil_radius_) {
-      stencil_radius_ = R;
-      stencils_.clear();
-    }
-    if (stencils_.empty())
-      stencils_.assign(static_cast<std::size_t>(2 * R + 1) * (2 * R + 1) * (2 * R + 1), Stencil{});
+    stencil_radius_ = static_cast<int>(std::floor(o_.d_max / lat_.h + 1e-9));
   }
 
   /// The lattice offsets within d_max (with their lengths), and their distinct lengths with
@@ -1852,9 +1893,10 @@ class Planner {
 
   const PreplanInput& in_;
   const PreplanOptions& o_;
-  Budget* budget_ = nullptr;            // search = bounded with a budget; nullptr: none
-  bool bounded_ = false;                // search = bounded
-  std::vector<double> edge_min_;        // edgeBoundMin per layer
+  Budget* budget_ = nullptr;      // search = bounded with a budget; nullptr: none
+  bool bounded_ = false;          // search = bounded
+  std::vector<double> edge_min_;  // edgeBoundMin per layer
+  std::vector<double> psi_product_, psi_root_, mean_bound_;  // prepareEdgeBounds per layer
   std::vector<DiveStep> dive_;          // the incumbent's path (search = bounded)
   std::vector<DiveRank> dive_options_;  // diveLayer's ranked lattice points (kept allocated)
   int stride_ = 1;                      // 2: candidates on the coarse lattice only (coarsePass)
@@ -1886,7 +1928,7 @@ class Planner {
   Level lv_{};
   Lattice lat_;
   GridGeometry geom_;
-  std::vector<std::vector<float>> psi_;
+  PsiCache& psi_cache_ = psiCache();  // lattice psi per target (the thread's, reset per lattice)
   std::vector<LayerNodes> layers_;
   std::vector<PreplanLayerStats> stats_;
   std::vector<KeptEdge> kept_;
@@ -1900,7 +1942,6 @@ class Planner {
   std::vector<int> block_tails_;
   int coarse_n_[3] = {0, 0, 0};
   int pad_n_[3] = {0, 0, 0};
-  std::vector<Stencil> stencils_;
   int stencil_radius_ = -1;
   std::vector<double> breaks_;
   std::size_t psi_evals_ = 0;
