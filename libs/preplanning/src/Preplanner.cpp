@@ -216,7 +216,7 @@ StencilCache& stencilCache(double h, int R) {
 struct PsiCache {
   std::vector<std::vector<float>> values;
   std::vector<std::vector<std::size_t>> written;  ///< per target, the entries set since reset
-  /// Every entry of targets x size is NaN afterwards.
+  /// Every entry of the first `size` of each of `targets` arrays is NaN afterwards.
   void reset(std::size_t targets, std::size_t size) {
     constexpr float kUnset = std::numeric_limits<float>::quiet_NaN();
     for (std::size_t m = 0; m < written.size(); ++m) {
@@ -227,7 +227,9 @@ struct PsiCache {
       values.resize(targets);
       written.resize(targets);
     }
-    for (std::size_t m = 0; m < targets; ++m) values[m].resize(size, kUnset);
+    // Never shrunk: a smaller lattice uses the first entries, and the rest stay NaN.
+    for (std::size_t m = 0; m < targets; ++m)
+      if (values[m].size() < size) values[m].resize(size, kUnset);
   }
 };
 PsiCache& psiCache() {
@@ -1599,9 +1601,11 @@ class Planner {
 
   /// True when `lower` (a lower bound of a full path's cost) proves the path no better than
   /// the stage-A path; the margin keeps that path itself (equal bounds, rounding) alive.
-  bool beyondUpper(double lower) const {
+  bool beyondUpper(double lower) const { return lower > upperCut(); }
+  /// The value a lower bound must exceed for beyondUpper.
+  double upperCut() const {
     const double u = std::min(upper_, last_upper_);
-    return lower > u + kBoundMargin * std::max(1.0, std::abs(u));
+    return u + kBoundMargin * std::max(1.0, std::abs(u));
   }
 
   /// Connects layer k to layer k-1 (whose best costs are final). False when the budget ran
@@ -1665,14 +1669,15 @@ class Planner {
       if (budget_ && budget_->exhausted()) return false;
       if (band && L.tracking[j] > band_) continue;
       const double Hj = bounded_ ? std::max(H, L.togo[j]) : H;
-      if (bounded && beyondUpper(nearbyMin(cj) + g_min + L.node[j] + Hj)) {
+      const double cut = upperCut();  // beyondUpper's threshold while node j is solved
+      if (bounded && nearbyMin(cj) + g_min + L.node[j] + Hj > cut) {
         ++st.pruned_nodes;
         continue;
       }
       std::size_t arg = 0;
       auto visit = [&](int i, double off_lb) {
         const double lb = P.best[i] + off_lb + L.node[j];
-        if (bounded && beyondUpper(lb + Hj)) {
+        if (bounded && lb + Hj > cut) {
           ++st.pairs_in_range;
           ++st.pruned_by_bound;
           return;
@@ -1692,7 +1697,7 @@ class Planner {
               const std::size_t blk = coarseIndex(x, y, z);
               for (std::size_t q = block_start_[blk]; q < block_start_[blk + 1]; ++q) {
                 const int i = block_tails_[q];
-                if (bounded && beyondUpper(P.best[i] + g_min + L.node[j] + Hj)) break;
+                if (bounded && P.best[i] + g_min + L.node[j] + Hj > cut) break;
                 ++scanned;
                 const auto& ci = P.cell[i];
                 const int dx = cj[0] - ci[0], dy = cj[1] - ci[1], dz = cj[2] - ci[2];
@@ -1778,7 +1783,7 @@ class Planner {
         for (;;) {
           double bound = costed.empty() ? kInf : costed.front().first;
           for (; q < cands.size() && cands[q].lb < bound; ++q) {
-            if (bounded && beyondUpper(cands[q].lb + Hj)) {
+            if (bounded && cands[q].lb + Hj > cut) {
               st.pruned_by_bound += cands.size() - q;
               q = cands.size();
               break;
@@ -1821,7 +1826,7 @@ class Planner {
         std::sort(cands.begin(), cands.end(),
                   [](const Cand& a, const Cand& b) { return a.lb < b.lb; });
         for (std::size_t q = 0; q < cands.size(); ++q) {
-          if (cands[q].lb >= best || (bounded && beyondUpper(cands[q].lb + Hj))) {
+          if (cands[q].lb >= best || (bounded && cands[q].lb + Hj > cut)) {
             st.pruned_by_bound += cands.size() - q;
             break;
           }
