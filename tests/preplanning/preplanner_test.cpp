@@ -410,6 +410,47 @@ TEST(Preplanner, StencilsKeptBetweenPreplansGiveTheSameCosts) {
   }
 }
 
+TEST(Preplanner, LatticePsiKeptPerThreadIsResetForEveryPreplan) {
+  // The lattice psi arrays of a thread are kept allocated between preplans, and only their
+  // written entries are set back: a preplan after others with other aim points (the same
+  // lattice indices, other psi), a larger lattice (the relaxed distance bounds) and another
+  // step gives, bit for bit, what a fresh thread gives, with as many visibility() calls.
+  const World& w = streetWorld();
+  const PreplanInput in = streetInput(w);
+  PreplanOptions o;
+  o.resolution = 0.2;
+  PreplanResult fresh;
+  std::thread([&] { fresh = preplan(in, o); }).join();
+  ASSERT_TRUE(fresh.usable()) << fresh.statusString();
+  PreplanInput moved = in;
+  for (auto& t : moved.targets) t.y -= 0.5;
+  PreplanInput far = in;  // no candidate within d_max: solved at the relaxed distance
+  far.chaser = {1.0, 1.0, 2.0};
+  PreplanOptions coarse = o;
+  coarse.resolution = 0.4;
+  using Run = std::pair<const PreplanInput*, const PreplanOptions*>;
+  for (const Run& run : {Run{&moved, &o}, Run{&far, &o}, Run{&in, &coarse}, Run{&far, &coarse}}) {
+    ASSERT_TRUE(preplan(*run.first, *run.second).usable());
+    const PreplanResult again = preplan(in, o);
+    EXPECT_EQ(again.cost, fresh.cost);
+    EXPECT_EQ(again.timings.psi_evaluations, fresh.timings.psi_evaluations);
+    ASSERT_EQ(again.viewpoints.size(), fresh.viewpoints.size());
+    for (std::size_t k = 0; k < again.viewpoints.size(); ++k) {
+      EXPECT_EQ(again.viewpoints[k], fresh.viewpoints[k]) << "viewpoint " << k;
+      EXPECT_EQ(again.viewpoint_visibility[k], fresh.viewpoint_visibility[k]) << "viewpoint " << k;
+      EXPECT_EQ(again.edge_costs[k].visibility, fresh.edge_costs[k].visibility) << "edge " << k;
+    }
+  }
+  // The relaxed case itself is reproduced after the others too.
+  PreplanResult far_fresh;
+  std::thread([&] { far_fresh = preplan(far, o); }).join();
+  ASSERT_TRUE(far_fresh.usable());
+  EXPECT_NE(far_fresh.status, PreplanStatus::kOptimal) << far_fresh.statusString();
+  const PreplanResult far_again = preplan(far, o);
+  EXPECT_EQ(far_again.cost, far_fresh.cost);
+  EXPECT_EQ(far_again.timings.psi_evaluations, far_fresh.timings.psi_evaluations);
+}
+
 // ------------------------------------------------------------------ brute force
 struct Reference {
   const PreplanInput& in;
