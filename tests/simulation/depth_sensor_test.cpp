@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 
 namespace cinechaser {
 namespace {
@@ -102,6 +103,31 @@ TEST(DepthSensor, NoiseIsGaussianWithTheSetSpreadAndReproducible) {
   const double mean = sum / kScans, sd = std::sqrt(sum2 / kScans - mean * mean);
   EXPECT_NEAR(mean, 0.0, 4 * 0.02 / std::sqrt(kScans));
   EXPECT_NEAR(sd, 0.02, 0.002);
+}
+
+TEST(DepthSensor, LookDecidesTheYawFromTravelCameraAndForecast) {
+  using Look = MappingOptions::Look;
+  const mrpt::math::TPoint3D at{1, 2, 1.2};
+  const Eigen::Vector2d moving{0, 0.5}, slow{0.1, 0.1};  // 0.5 m/s north; below 0.2 m/s
+  const double camera = -0.3;
+  const std::optional<mrpt::math::TPoint3D> ahead = mrpt::math::TPoint3D{4, 5, 0.3};
+  const double towards = std::atan2(5 - 2, 4 - 1);  // pi / 4
+  for (std::size_t scan = 0; scan < 4; ++scan) {
+    EXPECT_DOUBLE_EQ(sensorYaw(Look::kCamera, at, moving, camera, ahead, scan), camera);
+    EXPECT_DOUBLE_EQ(sensorYaw(Look::kTravel, at, moving, camera, ahead, scan), M_PI / 2);
+    EXPECT_DOUBLE_EQ(sensorYaw(Look::kTravel, at, slow, camera, ahead, scan), camera);
+    // forecast: the odd scans towards the forecast's end, the even ones as travel.
+    const bool odd = scan % 2 == 1;
+    EXPECT_DOUBLE_EQ(sensorYaw(Look::kForecast, at, moving, camera, ahead, scan),
+                     odd ? towards : M_PI / 2);
+    EXPECT_DOUBLE_EQ(sensorYaw(Look::kForecast, at, slow, camera, ahead, scan),
+                     odd ? towards : camera);
+    // Without a forecast, or with its end straight above or below the drone: as travel.
+    EXPECT_DOUBLE_EQ(sensorYaw(Look::kForecast, at, moving, camera, std::nullopt, scan), M_PI / 2);
+    EXPECT_DOUBLE_EQ(
+        sensorYaw(Look::kForecast, at, slow, camera, mrpt::math::TPoint3D{1, 2, 0.3}, scan),
+        camera);
+  }
 }
 
 TEST(DepthSensor, InvalidOptionsAreRejectedNamingTheKey) {

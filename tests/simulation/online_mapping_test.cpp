@@ -1,8 +1,10 @@
 #include <cinechaser/simulation/Scenario.h>
 #include <cinechaser/simulation/Simulator.h>
+#include <cinechaser/world/Visibility.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -13,11 +15,15 @@ namespace {
 const char* kGround =
     "[bounds]\nmin = -11 -5 -0.2\nmax = 11 5 6\n"
     "[ground]\ntype = ground\nz = 0\nthickness = 0.2\nmin = -11 -5\nmax = 11 5\n";
+/// The ground of the pillar world (the test with the unseen corner).
+const char* kGroundNorth =
+    "[bounds]\nmin = -5 -3 -0.2\nmax = 6 8 5\n"
+    "[ground]\ntype = ground\nz = 0\nthickness = 0.2\nmin = -5 -3\nmax = 6 8\n";
 const char* kTarget = "[target]\ntype = scripted\nwaypoints = -7 0 0.3; 7 0 0.3\nspeed = 0.6\n";
 
 /// A scenario on a primitive world (and its prior) written to a temporary folder.
 Scenario scenarioIn(const std::string& name, const std::string& world, const std::string& prior,
-                    const std::string& extra) {
+                    const std::string& extra, const std::string& target = kTarget) {
   const std::string dir = ::testing::TempDir() + "/online_mapping_" + name;
   std::filesystem::create_directories(dir);
   std::ofstream(dir + "/world.ini") << world;
@@ -27,7 +33,7 @@ Scenario scenarioIn(const std::string& name, const std::string& world, const std
       << "[world]\nsource = primitives\npath = world.ini\n"
       << "[world.collision]\nresolution = 0.1\n"
       << "[world.visibility]\nresolution = 0.1\n"
-      << kTarget << "[simulation]\ndt = 0.05\ntail = 2\nobservation_rate = 10\nseed = 3\n"
+      << target << "[simulation]\ndt = 0.05\ntail = 2\nobservation_rate = 10\nseed = 3\n"
       << extra;
   return loadScenario(dir + "/scenario.ini");
 }
@@ -143,6 +149,66 @@ TEST(OnlineMapping, ForecastRunsIntoSpaceTheDroneHasNotSeen) {
   const RunMetrics m = computeMetrics(rec);
   EXPECT_EQ(m.collisions, 0);
   EXPECT_GT(m.in_frame_fraction, 0.9);
+}
+
+/// Share of the target's positions (its sampled aim points from 2 s on) that a depth scan had
+/// in view at least `lead` seconds, and at most the forecast's horizon, before the target got
+/// there: inside the scan's field of view and range, on a free line of sight in the true world.
+double shareSeenAhead(const Scenario& sc, const RunRecord& rec, double lead) {
+  const MappingOptions& m = sc.mapping;
+  const double horizon = sc.chase.prediction.horizon;
+  std::size_t seen = 0, samples = 0;
+  for (const auto& smp : rec.samples) {
+    if (smp.t < 2.0) continue;
+    ++samples;
+    for (const auto& scan : rec.scans) {
+      if (scan.t > smp.t - lead || scan.t < smp.t - horizon) continue;
+      const double dx = smp.aim.x - scan.origin.x, dy = smp.aim.y - scan.origin.y,
+                   dz = smp.aim.z - scan.origin.z;
+      const double across = std::hypot(dx, dy);
+      if (std::hypot(across, dz) > m.range) continue;
+      const double bearing = std::remainder(std::atan2(dy, dx) - scan.yaw, 2 * M_PI);
+      const double below = -std::atan2(dz, across) - scan.pitch_down;
+      if (std::abs(bearing) > m.hfov / 2 || std::abs(below) > m.vfov / 2) continue;
+      if (visibility(*sc.visibility, scan.origin, smp.aim) <= 0) continue;
+      ++seen;
+      break;
+    }
+  }
+  return samples ? static_cast<double>(seen) / samples : 0.0;
+}
+
+TEST(OnlineMapping, SensorLookingAtTheForecastSeesWhereTheTargetWalksBehindAPillar) {
+  // The drone starts south of a pillar it has not seen behind; the target walks up its west
+  // side and round its north side (the pillar and the path of random world 18, where the drone
+  // with look = travel lost the target behind the pillar for 2.1 s; alone, the pillar costs no
+  // occlusion). Looking along its travel, the sensor sees where the drone flies; looking at the
+  // forecast every other scan, it sees the space the target walks into before it is there.
+  const std::string pillar = std::string(kGroundNorth) +
+                             "[pillar]\ntype = cylinder\ncenter = 0.28 3.18\nradius = 1.09\n"
+                             "height = 3.4\n";
+  const std::string target =
+      "[target]\ntype = scripted\nwaypoints = -1.3 2.5 0.3; -1.5 4.1 0.3; -0.1 4.9 0.3; "
+      "0.7 4.9 0.3; 1.1 4.7 0.3; 3.5 2.5 0.3\nspeed = 0.66\n";
+  auto run = [&](const char* look) {
+    const Scenario sc = scenarioIn(
+        std::string("corner_") + look, pillar, kGroundNorth,
+        std::string("chaser_start = -0.96 0.43 1.25\n[mapping]\nmode = online\nlook = ") + look +
+            "\n",
+        target);
+    const RunRecord rec = simulate(sc);
+    return std::make_pair(computeMetrics(rec), shareSeenAhead(sc, rec, 1.0));
+  };
+  const auto [travel, travel_seen] = run("travel");
+  const auto [forecast, forecast_seen] = run("forecast");
+  EXPECT_EQ(forecast.collisions, 0);
+  EXPECT_EQ(forecast.occlusion_duration_s, 0.0);
+  EXPECT_GE(forecast.in_frame_fraction, 0.99);
+  // Seen at least 1 s before the target got there: all of its positions looking at the
+  // forecast, 82 % looking along the travel.
+  EXPECT_GT(forecast_seen, 0.95) << "travel: " << travel_seen;
+  EXPECT_LT(travel_seen, forecast_seen - 0.1);
+  EXPECT_GT(forecast.mean_visibility_m, travel.mean_visibility_m);
 }
 
 TEST(OnlineMapping, MappingSectionIsStrict) {

@@ -28,6 +28,20 @@ double entryParameter(const GridGeometry& g, std::size_t idx, const mrpt::math::
 
 }  // namespace
 
+double sensorYaw(MappingOptions::Look look, const mrpt::math::TPoint3D& position,
+                 const Eigen::Vector2d& velocity, double camera_yaw,
+                 const std::optional<mrpt::math::TPoint3D>& forecast_end, std::size_t scan_index) {
+  using Look = MappingOptions::Look;
+  if (look == Look::kCamera) return camera_yaw;
+  if (look == Look::kForecast && scan_index % 2 == 1 && forecast_end) {
+    const double dx = forecast_end->x - position.x, dy = forecast_end->y - position.y;
+    if (std::hypot(dx, dy) > 1e-9) return std::atan2(dy, dx);
+  }
+  if (velocity.norm() > MappingOptions::kLookTravelMinSpeed)
+    return std::atan2(velocity.y(), velocity.x());
+  return camera_yaw;
+}
+
 DepthSensor::DepthSensor(const OccupancyGrid& world, const MappingOptions& options)
     : world_(world), opts_(options), rng_(static_cast<unsigned>(options.seed)) {
   opts_.validate("mapping");

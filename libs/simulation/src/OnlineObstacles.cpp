@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 namespace cinechaser {
 namespace {
@@ -67,11 +68,14 @@ bool OnlineObstacles::pollUpdate(Timestamp now) {
   const ChaserState& c = drone_.state();
   SensorPose pose;
   pose.position = toTPoint(c.position);
-  pose.yaw = c.yaw;
-  const Eigen::Vector2d v = c.velocity.head<2>();
-  if (sc_.mapping.look == MappingOptions::Look::kTravel &&
-      v.norm() > MappingOptions::kLookTravelMinSpeed)
-    pose.yaw = std::atan2(v.y(), v.x());
+  std::optional<mrpt::math::TPoint3D> forecast_end;
+  if (sc_.mapping.look == MappingOptions::Look::kForecast && navigator_ && navigator_->pipeline()) {
+    const std::optional<PredictionResult>& forecast = navigator_->pipeline()->prediction();
+    if (forecast && forecast->usable())
+      forecast_end = forecast->positionAt(addSeconds(now, sc_.chase.prediction.horizon));
+  }
+  pose.yaw = sensorYaw(sc_.mapping.look, pose.position, c.velocity.head<2>(), c.yaw, forecast_end,
+                       rec_.scans.size());
   pose.pitch_down = sc_.chase.camera.pitchOf(c.pitch);
   const CycleClock sensing;
   DepthScan scan = sensor_.scan(pose);
@@ -97,6 +101,7 @@ bool OnlineObstacles::pollUpdate(Timestamp now) {
 
 void OnlineObstacles::navigationStep(ChaseNavigator& navigator) {
   const std::size_t scans = rec_.scans.size();
+  navigator_ = &navigator;
   const CycleClock step;
   navigator.navigationStep();
   if (rec_.scans.size() == scans) return;

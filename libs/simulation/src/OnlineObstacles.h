@@ -25,7 +25,8 @@ class OnlineObstacles : public ObstacleSource {
   const Esdf& predictionField() const override { return map_.obstacleField(); }
   bool pollUpdate(Timestamp now) override;
 
-  /// Runs one navigation step of `navigator` (whose obstacle source is this). When a scan came
+  /// Runs one navigation step of `navigator` (whose obstacle source is this); with look =
+  /// forecast its pipeline's current forecast aims the scans taken during it. When a scan came
   /// in during it, that scan gets the step's cost, wall and thread CPU: map update + replan
   /// (and the rest of the step), the simulated sensor's ray casting excluded.
   void navigationStep(ChaseNavigator& navigator);
@@ -42,7 +43,9 @@ class OnlineObstacles : public ObstacleSource {
   OnlineMap map_;
   DepthSensor sensor_;
   double next_scan_ = 0;
-  double sense_ms_ = 0, sense_cpu_ms_ = 0;  // [ms] the last scan's ray casting
+  const ChaseNavigator* navigator_ = nullptr;  // the last navigationStep's: its forecast aims
+                                               // the sensor (look = forecast)
+  double sense_ms_ = 0, sense_cpu_ms_ = 0;     // [ms] the last scan's ray casting
 };
 
 }  // namespace cinechaser

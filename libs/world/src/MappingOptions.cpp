@@ -6,7 +6,8 @@ namespace {
 using Mode = MappingOptions::Mode;
 using Look = MappingOptions::Look;
 const ChoiceNames<Mode> kModeNames = {{Mode::kKnown, "known"}, {Mode::kOnline, "online"}};
-const ChoiceNames<Look> kLookNames = {{Look::kTravel, "travel"}, {Look::kCamera, "camera"}};
+const ChoiceNames<Look> kLookNames = {
+    {Look::kForecast, "forecast"}, {Look::kTravel, "travel"}, {Look::kCamera, "camera"}};
 
 }  // namespace
 
@@ -42,7 +43,8 @@ void MappingOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
   MRPT_SAVE_CONFIG_VAR_COMMENT(noise_std, "[m] Gaussian noise on each measured range");
   MRPT_SAVE_CONFIG_VAR_COMMENT(seed, "seed of the range noise");
   saveChoice(c, s, "look", look, kLookNames,
-             "travel: along the horizontal velocity (else the camera) | camera");
+             "forecast: every other scan towards the target's forecast, the others as travel"
+             " | travel: along the horizontal velocity (else the camera) | camera");
   MRPT_SAVE_CONFIG_VAR_COMMENT(prior, "map known before the flight (.bt or primitives .ini)");
   MRPT_SAVE_CONFIG_VAR_COMMENT(start_bubble,
                                "[m] radius around the start counted free while unseen");

@@ -4,6 +4,10 @@
 #include <cinechaser/world/OccupancyGrid.h>
 #include <cinechaser/world/OnlineMap.h>
 
+#include <Eigen/Core>
+
+#include <cstddef>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -16,6 +20,16 @@ struct SensorPose {
   double yaw = 0;                          ///< [rad]
   double pitch_down = 0;                   ///< [rad]
 };
+
+/// The sensor's yaw, the exploration bias of `look` (doc/mapping.md, "The sensor"): camera:
+/// `camera_yaw`; travel: the heading of the drone's horizontal `velocity` while it is faster
+/// than MappingOptions::kLookTravelMinSpeed, else `camera_yaw`; forecast: the scans of odd
+/// `scan_index` look from `position` towards `forecast_end` (the target's forecast at the end of
+/// its horizon; the space the target is heading into), the others (and all while there is no
+/// forecast, or it ends above the drone) as travel.
+double sensorYaw(MappingOptions::Look look, const mrpt::math::TPoint3D& position,
+                 const Eigen::Vector2d& velocity, double camera_yaw,
+                 const std::optional<mrpt::math::TPoint3D>& forecast_end, std::size_t scan_index);
 
 /// One scan: the world-frame rays for the map and the returns in the sensor frame (x forward,
 /// y left, z up) for the rawlog.

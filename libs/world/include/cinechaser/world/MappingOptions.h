@@ -14,9 +14,11 @@ struct MappingOptions : public StageOptions {
     kOnline,  ///< online: the planner's map is built from the drone's own depth scans
   };
   enum class Look {
-    kCamera,  ///< camera: the sensor looks where the camera looks (yaw and pitch)
-    kTravel,  ///< travel: along the drone's horizontal velocity while faster than
-              ///< kLookTravelMinSpeed, else where the camera looks (the exploration bias)
+    kCamera,    ///< camera: the sensor looks where the camera looks (yaw and pitch)
+    kTravel,    ///< travel: along the drone's horizontal velocity while faster than
+                ///< kLookTravelMinSpeed, else where the camera looks (the exploration bias)
+    kForecast,  ///< forecast: every other scan as travel, the others towards the target's
+                ///< forecast at the end of its horizon (the space the target is heading into)
   };
   Mode mode = Mode::kKnown;         ///< INI: known | online
   double range = 8.0;               ///< [m] the sensor's maximum range (rays without a return clear
@@ -28,7 +30,7 @@ struct MappingOptions : public StageOptions {
   double rate = 10.0;               ///< [Hz] scans per second
   double noise_std = 0.0;           ///< [m] std. dev. of Gaussian noise on each measured range
   int seed = 1;                     ///< [-] seed of the range noise
-  Look look = Look::kTravel;        ///< INI: travel | camera
+  Look look = Look::kForecast;      ///< INI: forecast | travel | camera
   std::string prior = "";     ///< map known before the flight (.bt octomap or primitives .ini,
                               ///< relative to the INI file's folder); empty: none
   double start_bubble = 1.0;  ///< [m] radius around the chaser's start that the collision field
@@ -37,7 +39,7 @@ struct MappingOptions : public StageOptions {
                               ///< (EsdfOptions::max_distance): a scan's update then costs the
                               ///< cells within it of the change, not whole lines
 
-  /// [m/s] look = travel follows the velocity only above this speed.
+  /// [m/s] look = travel (and forecast's travel scans) follow the velocity only above this speed.
   static constexpr double kLookTravelMinSpeed = 0.2;
 
   void loadFromConfigFile(const mrpt::config::CConfigFileBase& c, const std::string& s) override;
