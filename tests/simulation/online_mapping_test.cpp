@@ -1,3 +1,4 @@
+#include <cinechaser/simulation/DepthSensor.h>
 #include <cinechaser/simulation/Scenario.h>
 #include <cinechaser/simulation/Simulator.h>
 #include <cinechaser/world/Visibility.h>
@@ -7,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 namespace cinechaser {
@@ -178,24 +180,27 @@ double shareSeenAhead(const Scenario& sc, const RunRecord& rec, double lead) {
   return samples ? static_cast<double>(seen) / samples : 0.0;
 }
 
-TEST(OnlineMapping, SensorLookingAtTheForecastSeesWhereTheTargetWalksBehindAPillar) {
-  // The drone starts south of a pillar it has not seen behind; the target walks up its west
-  // side and round its north side (the pillar and the path of random world 18, where the drone
-  // with look = travel lost the target behind the pillar for 2.1 s; alone, the pillar costs no
-  // occlusion). Looking along its travel, the sensor sees where the drone flies; looking at the
-  // forecast every other scan, it sees the space the target walks into before it is there.
+/// The pillar world of random world 18 online with this `look`: the drone starts south of a
+/// pillar it has not seen behind; the target walks up its west side and round its north side.
+Scenario pillarScenario(const std::string& look) {
   const std::string pillar = std::string(kGroundNorth) +
                              "[pillar]\ntype = cylinder\ncenter = 0.28 3.18\nradius = 1.09\n"
                              "height = 3.4\n";
   const std::string target =
       "[target]\ntype = scripted\nwaypoints = -1.3 2.5 0.3; -1.5 4.1 0.3; -0.1 4.9 0.3; "
       "0.7 4.9 0.3; 1.1 4.7 0.3; 3.5 2.5 0.3\nspeed = 0.66\n";
+  return scenarioIn(
+      "corner_" + look, pillar, kGroundNorth,
+      "chaser_start = -0.96 0.43 1.25\n[mapping]\nmode = online\nlook = " + look + "\n", target);
+}
+
+TEST(OnlineMapping, SensorLookingAtTheForecastSeesWhereTheTargetWalksBehindAPillar) {
+  // With look = travel the drone lost the target behind the pillar of random world 18 for
+  // 2.1 s (alone, the pillar costs no occlusion). Looking along its travel, the sensor sees
+  // where the drone flies; looking at the forecast every other scan, it sees the space the
+  // target walks into before it is there.
   auto run = [&](const char* look) {
-    const Scenario sc = scenarioIn(
-        std::string("corner_") + look, pillar, kGroundNorth,
-        std::string("chaser_start = -0.96 0.43 1.25\n[mapping]\nmode = online\nlook = ") + look +
-            "\n",
-        target);
+    const Scenario sc = pillarScenario(look);
     const RunRecord rec = simulate(sc);
     return std::make_pair(computeMetrics(rec), shareSeenAhead(sc, rec, 1.0));
   };
@@ -209,6 +214,53 @@ TEST(OnlineMapping, SensorLookingAtTheForecastSeesWhereTheTargetWalksBehindAPill
   EXPECT_GT(forecast_seen, 0.95) << "travel: " << travel_seen;
   EXPECT_LT(travel_seen, forecast_seen - 0.1);
   EXPECT_GT(forecast.mean_visibility_m, travel.mean_visibility_m);
+}
+
+TEST(OnlineMapping, AfterAFailedReplanTheSensorLooksWhereTheDroneFlies) {
+  // look = forecast while the replans in [4, 6) s fail: from the first failed replan until the
+  // next adopted one every scan looks as travel (the drone's flight envelope is what the
+  // planner lacks then); before and after, every other scan looks at the forecast. The yaw
+  // travel would give is rebuilt from the samples (velocity by central differences).
+  const Scenario sc = pillarScenario("forecast");
+  SimulationFaults faults;
+  faults.stage_failures = {{4.0, 6.0}};
+  const RunRecord rec = simulate(sc, {}, faults);
+  double failed_from = -1, adopted_again = -1;
+  for (const auto& r : rec.replans) {
+    if (r.status == ReplanStatus::kNotDue) continue;
+    if (!r.ok && failed_from < 0) failed_from = r.t;
+    if (r.ok && failed_from >= 0 && adopted_again < 0) adopted_again = r.t;
+  }
+  ASSERT_GE(failed_from, 4.0);
+  ASSERT_GE(adopted_again, 6.0);
+  const double dt = rec.samples[1].t - rec.samples[0].t;
+  std::size_t as_travel = 0, off_travel_before = 0, checked = 0;
+  for (const auto& scan : rec.scans) {
+    const auto near = std::min_element(rec.samples.begin() + 1, rec.samples.end() - 1,
+                                       [&](const auto& a, const auto& b) {
+                                         return std::abs(a.t - scan.t) < std::abs(b.t - scan.t);
+                                       });
+    const Eigen::Vector2d v((near[1].chaser.x - near[-1].chaser.x) / (2 * dt),
+                            (near[1].chaser.y - near[-1].chaser.y) / (2 * dt));
+    // Near the speed where travel switches between velocity and camera the rebuilt velocity
+    // cannot tell which one the sensor used.
+    if (std::abs(v.norm() - MappingOptions::kLookTravelMinSpeed) < 0.05) continue;
+    const double travel =
+        sensorYaw(MappingOptions::Look::kTravel, scan.origin, v, near->yaw, std::nullopt, 0);
+    const bool off = std::abs(std::remainder(scan.yaw - travel, 2 * M_PI)) > 0.1;
+    if (scan.t > failed_from + 0.06 && scan.t < adopted_again) {
+      ++checked;
+      as_travel += !off;
+    } else if (scan.t < failed_from) {
+      off_travel_before += off;
+    }
+  }
+  EXPECT_GT(checked, 10u);
+  EXPECT_EQ(as_travel, checked);
+  // The forecast scans before the failures did look elsewhere, so the check can tell them apart.
+  EXPECT_GT(off_travel_before, 5u);
+  const RunMetrics m = computeMetrics(rec);
+  EXPECT_EQ(m.collisions, 0);
 }
 
 TEST(OnlineMapping, MappingSectionIsStrict) {

@@ -69,7 +69,8 @@ bool OnlineObstacles::pollUpdate(Timestamp now) {
   SensorPose pose;
   pose.position = toTPoint(c.position);
   std::optional<mrpt::math::TPoint3D> forecast_end;
-  if (sc_.mapping.look == MappingOptions::Look::kForecast && navigator_ && navigator_->pipeline()) {
+  if (sc_.mapping.look == MappingOptions::Look::kForecast && !replan_failed_ && navigator_ &&
+      navigator_->pipeline()) {
     const std::optional<PredictionResult>& forecast = navigator_->pipeline()->prediction();
     if (forecast && forecast->usable())
       forecast_end = forecast->positionAt(addSeconds(now, sc_.chase.prediction.horizon));
@@ -104,6 +105,9 @@ void OnlineObstacles::navigationStep(ChaseNavigator& navigator) {
   navigator_ = &navigator;
   const CycleClock step;
   navigator.navigationStep();
+  const std::optional<StepReport>& report = navigator.lastStepReport();
+  if (report && report->status != ReplanStatus::kNotDue)
+    replan_failed_ = report->status != ReplanStatus::kOk;
   if (rec_.scans.size() == scans) return;
   ScanRecord& r = rec_.scans.back();
   r.cycle_ms = std::max(0.0, step.wallMs() - sense_ms_);

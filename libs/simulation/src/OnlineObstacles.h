@@ -26,7 +26,8 @@ class OnlineObstacles : public ObstacleSource {
   bool pollUpdate(Timestamp now) override;
 
   /// Runs one navigation step of `navigator` (whose obstacle source is this); with look =
-  /// forecast its pipeline's current forecast aims the scans taken during it. When a scan came
+  /// forecast its pipeline's current forecast aims every other scan taken during it, unless
+  /// the last replan failed (then all look as travel until one succeeds). When a scan came
   /// in during it, that scan gets the step's cost, wall and thread CPU: map update + replan
   /// (and the rest of the step), the simulated sensor's ray casting excluded.
   void navigationStep(ChaseNavigator& navigator);
@@ -45,7 +46,8 @@ class OnlineObstacles : public ObstacleSource {
   double next_scan_ = 0;
   const ChaseNavigator* navigator_ = nullptr;  // the last navigationStep's: its forecast aims
                                                // the sensor (look = forecast)
-  double sense_ms_ = 0, sense_cpu_ms_ = 0;     // [ms] the last scan's ray casting
+  bool replan_failed_ = false;  // the last replan found no plan: the sensor looks as travel
+  double sense_ms_ = 0, sense_cpu_ms_ = 0;  // [ms] the last scan's ray casting
 };
 
 }  // namespace cinechaser
