@@ -256,7 +256,7 @@ TEST(OnlineMapping, AfterAFailedReplanTheSensorLooksWhereTheDroneFlies) {
     }
   }
   EXPECT_GT(checked, 10u);
-  EXPECT_EQ(as_travel, checked);
+  EXPECT_EQ(as_travel, checked) << "of " << checked << " scans looked as travel";
   // The forecast scans before the failures did look elsewhere, so the check can tell them apart.
   EXPECT_GT(off_travel_before, 5u);
   const RunMetrics m = computeMetrics(rec);
