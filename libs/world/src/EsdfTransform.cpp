@@ -87,6 +87,7 @@ inline void LineTransform::push(Parabola* p, int& top, int q, std::int64_t f) {
   if (k < 0) {
     p[0].site = q;
     p[0].g = g;
+    p[0].f = f;
     top = 0;
     return;
   }
@@ -102,6 +103,7 @@ inline void LineTransform::push(Parabola* p, int& top, int q, std::int64_t f) {
   ++k;
   p[k].site = q;
   p[k].g = g;
+  p[k].f = f;
   p[k].zn = num;
   p[k].zd = den;
   top = k;
@@ -111,10 +113,10 @@ inline void LineTransform::push(Parabola* p, int& top, int q, std::int64_t f) {
 inline Sq LineTransform::at(const Parabola* p, int top, int& j, int q) {
   while (j < top && p[j + 1].zn < static_cast<std::int64_t>(q) * p[j + 1].zd) ++j;
   const std::int64_t dq = q - p[j].site;
-  return static_cast<Sq>(dq * dq + p[j].g - static_cast<std::int64_t>(p[j].site) * p[j].site);
+  return static_cast<Sq>(dq * dq + p[j].f);
 }
 
-void LineTransform::run(const Sq* in, int n, Sq* out, const Caps& caps) {
+void LineTransform::run(const Sq* in, int n, Sq* out, const Caps& caps, int lo, int hi) {
   if (static_cast<int>(free_.size()) < n) {
     free_.resize(n);
     occupied_.resize(n);
@@ -140,7 +142,7 @@ void LineTransform::run(const Sq* in, int n, Sq* out, const Caps& caps) {
   // Each cell reads the envelope of its kind. Only signs of `in` are read from here on, and
   // out keeps them, so in and out may alias.
   int jf = 0, jo = 0;
-  for (int q = 0; q < n; ++q) {
+  for (int q = lo; q <= hi; ++q) {
     const bool occ = in[q] < 0;
     const Sq m = occ ? (to < 0 ? kNone : at(po, to, jo, q)) : (tf < 0 ? kNone : at(pf, tf, jf, q));
     out[q] = caps.truncate(occ, m);

@@ -63,16 +63,18 @@ void rowPass(const std::uint8_t* cells, int n, Sq* out, const Caps& caps);
 /// transform are the cells of the other kind (value 0) and the cells of its own kind (their
 /// value so far); of a run of the other kind only the cells next to its ends can be nearest,
 /// so a line costs about one transform, not two. Output values above their kind's limit
-/// become kNone.
+/// become kNone. Only out[lo, hi] is written (the whole line by default); every input of the
+/// line is still read.
 class LineTransform {
  public:
-  void run(const Sq* in, int n, Sq* out, const Caps& caps);
+  void run(const Sq* in, int n, Sq* out, const Caps& caps) { run(in, n, out, caps, 0, n - 1); }
+  void run(const Sq* in, int n, Sq* out, const Caps& caps, int lo, int hi);
 
  private:
   /// One parabola of a lower envelope: (q - site)^2 + f with g = f + site^2; it is the
   /// minimum from zn / zd (zd > 0) on.
   struct Parabola {
-    std::int64_t g, zn, zd;
+    std::int64_t g, f, zn, zd;
     int site;
   };
   static void push(Parabola* p, int& top, int q, std::int64_t f);

@@ -34,20 +34,21 @@ class LineRanges {
  public:
   /// Empty ranges for the lines (a, b) with a in `as`, b in `bs`.
   void reset(const Range& as, const Range& bs) {
-    a0_ = as.lo, b0_ = bs.lo, na_ = as.size();
-    ranges_.assign(static_cast<std::size_t>(na_) * bs.size(), Range{});
+    a0_ = as.lo, b0_ = bs.lo, na_ = as.size(), nb_ = bs.size();
+    ranges_.assign(static_cast<std::size_t>(na_) * nb_, Range{});
   }
   Range& at(int a, int b) { return ranges_[static_cast<std::size_t>(b - b0_) * na_ + (a - a0_)]; }
   /// fn(a, b, range) for every line with a non-empty range, b outer.
   template <typename Fn>
   void forEach(Fn fn) const {
-    for (std::size_t n = 0; n < ranges_.size(); ++n)
-      if (!ranges_[n].empty())
-        fn(a0_ + static_cast<int>(n % na_), b0_ + static_cast<int>(n / na_), ranges_[n]);
+    const Range* r = ranges_.data();
+    for (int b = 0; b < nb_; ++b)
+      for (int a = 0; a < na_; ++a, ++r)
+        if (!r->empty()) fn(a0_ + a, b0_ + b, *r);
   }
 
  private:
-  int a0_ = 0, b0_ = 0, na_ = 1;
+  int a0_ = 0, b0_ = 0, na_ = 1, nb_ = 0;
   std::vector<Range> ranges_;
 };
 
@@ -171,6 +172,8 @@ EsdfUpdateStats IncrementalEsdf::update(const std::vector<CellChange>& changes) 
   line.resize(std::max({nx, ny, nz}));
   esdf_detail::LineTransform& lt = buffers.lt;
 
+  // The pass values carry the kind of their cell in their sign (pass 1 rewrites every flipped
+  // cell's value), so passes 2 and 3 read the kinds from their input, not from the grid.
   // Each pass recomputes, on every line whose input changed over [lo, hi], the outputs that
   // can change (a value within its kind's limit comes from a site within that kind's radius r:
   // the outputs of that kind within [lo - r, hi + r]), from the inputs they need (LineWindow);
@@ -213,10 +216,10 @@ EsdfUpdateStats IncrementalEsdf::update(const std::vector<CellChange>& changes) 
   lines.forEach([&](int i, int k, const Range& in) {
     const std::size_t base = g.index(i, 0, k);
     const auto at = [&](int j) { return base + static_cast<std::size_t>(j) * nx; };
-    const LineWindow w = lineWindow(in, ny, caps, [&](int j) { return occupiedAt(at(j)); });
+    const LineWindow w = lineWindow(in, ny, caps, [&](int j) { return row_[at(j)] < 0; });
     const Range& read = w.read;
     for (int j = read.lo; j <= read.hi; ++j) line[j - read.lo] = row_[at(j)];
-    lt.run(line.data(), read.size(), line.data(), caps);
+    lt.run(line.data(), read.size(), line.data(), caps, w.lo() - read.lo, w.hi() - read.lo);
     ++st.columns;
     st.column_cells += read.size();
     for (int j = w.lo(); j <= w.hi(); ++j) {
@@ -238,10 +241,10 @@ EsdfUpdateStats IncrementalEsdf::update(const std::vector<CellChange>& changes) 
   lines.forEach([&](int i, int j, const Range& in) {
     const std::size_t base = g.index(i, j, 0);
     const LineWindow w =
-        lineWindow(in, nz, caps, [&](int k) { return occupiedAt(base + k * slice); });
+        lineWindow(in, nz, caps, [&](int k) { return column_[base + k * slice] < 0; });
     const Range& read = w.read;
     for (int k = read.lo; k <= read.hi; ++k) line[k - read.lo] = column_[base + k * slice];
-    lt.run(line.data(), read.size(), line.data(), caps);
+    lt.run(line.data(), read.size(), line.data(), caps, w.lo() - read.lo, w.hi() - read.lo);
     ++st.pillars;
     st.pillar_cells += read.size();
     for (int k = w.lo(); k <= w.hi(); ++k) {
