@@ -111,8 +111,8 @@ LineWindow lineWindow(const Range& in, int n, const esdf_detail::Caps& caps, Occ
 /// The buffers of one update, kept between updates: a scan's changes fill megabytes, which
 /// fresh vectors would take from the kernel page by page at every update.
 struct Scratch {
-  LineRanges lines;
-  std::vector<std::array<int, 3>> changed;  // the cells whose value changed in the last pass
+  LineRanges lines, next;                   // the lines of a pass and of the pass after it
+  std::vector<std::array<int, 3>> flipped;  // the cells whose kind changed
   std::vector<Sq> line;
   esdf_detail::LineTransform lt;
 };
@@ -155,42 +155,41 @@ EsdfUpdateStats IncrementalEsdf::update(const std::vector<CellChange>& changes) 
   };
   Scratch& buffers = scratch();
   LineRanges& lines = buffers.lines;
-  std::vector<std::array<int, 3>>& changed = buffers.changed;
-  changed.clear();
+  LineRanges& next = buffers.next;
   // The cells whose occupancy kind changed.
   Range bx, by, bz;
-  for (const CellChange& c : changes) {
-    const bool was = grid_.occupied(c.i, c.j, c.k);
-    grid_.setCell(c.i, c.j, c.k, c.cell);
-    if (was != (c.cell == OccupancyGrid::kOccupied)) {
-      changed.push_back({c.i, c.j, c.k});
-      bx.add(c.i), by.add(c.j), bz.add(c.k);
+  {
+    std::vector<std::array<int, 3>>& flipped = buffers.flipped;
+    flipped.clear();
+    for (const CellChange& c : changes) {
+      const bool was = grid_.occupied(c.i, c.j, c.k);
+      grid_.setCell(c.i, c.j, c.k, c.cell);
+      if (was != (c.cell == OccupancyGrid::kOccupied)) {
+        flipped.push_back({c.i, c.j, c.k});
+        bx.add(c.i), by.add(c.j), bz.add(c.k);
+      }
     }
+    if (flipped.empty()) return st;
+    lines.reset(by, bz);
+    for (const auto& c : flipped) lines.at(c[1], c[2]).add(c[0]);
   }
-  if (changed.empty()) return st;
   std::vector<Sq>& line = buffers.line;
   line.resize(std::max({nx, ny, nz}));
   esdf_detail::LineTransform& lt = buffers.lt;
+  const int reach = std::max(caps.free_radius, caps.occupied_radius);
 
   // The pass values carry the kind of their cell in their sign (pass 1 rewrites every flipped
   // cell's value), so passes 2 and 3 read the kinds from their input, not from the grid.
   // Each pass recomputes, on every line whose input changed over [lo, hi], the outputs that
   // can change (a value within its kind's limit comes from a site within that kind's radius r:
   // the outputs of that kind within [lo - r, hi + r]), from the inputs they need (LineWindow);
-  // the changed outputs, and their box, feed the next pass.
-  const auto feed = [&](int a_axis, int b_axis, const Range* box) {
-    lines.reset(box[a_axis], box[b_axis]);
-    const int line_axis = 3 - a_axis - b_axis;
-    for (const auto& c : changed) lines.at(c[a_axis], c[b_axis]).add(c[line_axis]);
-    changed.clear();
-  };
+  // its changed outputs are added straight to the next pass's lines, over the box of lines
+  // they can lie in (the pass's box grown by the larger radius along its lines).
+  bool any = false;
 
-  // Pass 1: x-rows, keyed (j, k).
-  {
-    const Range box[3] = {bx, by, bz};
-    feed(1, 2, box);
-  }
-  bx = by = bz = Range{};
+  // Pass 1: x-rows, keyed (j, k); its changes feed the y-columns keyed (i, k).
+  bx = bx.grown(reach, nx);
+  next.reset(bx, bz);
   lines.forEach([&](int j, int k, const Range& in) {
     const std::size_t base = g.index(0, j, k);
     const LineWindow w = lineWindow(in, nx, caps, [&](int i) { return occupiedAt(base + i); });
@@ -201,18 +200,17 @@ EsdfUpdateStats IncrementalEsdf::update(const std::vector<CellChange>& changes) 
     for (int i = w.lo(); i <= w.hi(); ++i)
       if (line[i - read.lo] != row_[base + i] && w.writes(i, line[i - read.lo])) {
         row_[base + i] = line[i - read.lo];
-        changed.push_back({i, j, k});
-        bx.add(i), by.add(j), bz.add(k);
+        next.at(i, k).add(j);
+        any = true;
       }
   });
-  if (changed.empty()) return st;
+  if (!any) return st;
+  any = false;
+  std::swap(lines, next);
 
-  // Pass 2: y-columns, keyed (i, k).
-  {
-    const Range box[3] = {bx, by, bz};
-    feed(0, 2, box);
-  }
-  bx = by = bz = Range{};
+  // Pass 2: y-columns, keyed (i, k); its changes feed the z-pillars keyed (i, j).
+  by = by.grown(reach, ny);
+  next.reset(bx, by);
   lines.forEach([&](int i, int k, const Range& in) {
     const std::size_t base = g.index(i, 0, k);
     const auto at = [&](int j) { return base + static_cast<std::size_t>(j) * nx; };
@@ -226,18 +224,15 @@ EsdfUpdateStats IncrementalEsdf::update(const std::vector<CellChange>& changes) 
       Sq& v = column_[at(j)];
       if (line[j - read.lo] != v && w.writes(j, line[j - read.lo])) {
         v = line[j - read.lo];
-        changed.push_back({i, j, k});
-        bx.add(i), by.add(j), bz.add(k);
+        next.at(i, j).add(k);
+        any = true;
       }
     }
   });
-  if (changed.empty()) return st;
+  if (!any) return st;
+  std::swap(lines, next);
 
   // Pass 3: z-pillars, keyed (i, j).
-  {
-    const Range box[3] = {bx, by, bz};
-    feed(0, 1, box);
-  }
   lines.forEach([&](int i, int j, const Range& in) {
     const std::size_t base = g.index(i, j, 0);
     const LineWindow w =
