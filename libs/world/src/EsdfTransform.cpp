@@ -141,11 +141,31 @@ void LineTransform::run(const Sq* in, int n, Sq* out, const Caps& caps, int lo, 
   }
   // Each cell reads the envelope of its kind. Only signs of `in` are read from here on, and
   // out keeps them, so in and out may alias.
+  // They are read run by run: over a run of one kind the envelope, its limit and the encoding
+  // stay the same.
   int jf = 0, jo = 0;
-  for (int q = lo; q <= hi; ++q) {
+  for (int q = lo; q <= hi;) {
     const bool occ = in[q] < 0;
-    const Sq m = occ ? (to < 0 ? kNone : at(po, to, jo, q)) : (tf < 0 ? kNone : at(pf, tf, jf, q));
-    out[q] = caps.truncate(occ, m);
+    int e = q;
+    while (e < hi && (in[e + 1] < 0) == occ) ++e;
+    const Parabola* p = occ ? po : pf;
+    const int top = occ ? to : tf;
+    int& j = occ ? jo : jf;
+    const Sq limit = caps.limit(occ);
+    if (top < 0) {
+      std::fill(out + q, out + e + 1, encode(occ, kNone));
+    } else if (occ) {
+      for (int r = q; r <= e; ++r) {
+        const Sq m = at(p, top, j, r);
+        out[r] = -1 - (m > limit ? kNone : m);
+      }
+    } else {
+      for (int r = q; r <= e; ++r) {
+        const Sq m = at(p, top, j, r);
+        out[r] = m > limit ? kNone : m;
+      }
+    }
+    q = e + 1;
   }
 }
 
