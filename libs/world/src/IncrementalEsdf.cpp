@@ -126,7 +126,7 @@ Scratch& scratch() {
 
 IncrementalEsdf::IncrementalEsdf(OccupancyGrid grid, const EsdfOptions& options)
     : grid_(std::move(grid)), opts_(options) {
-  esdf_ = Esdf::build(grid_, opts_, &row_, &column_, &sq_);
+  esdf_ = Esdf::build(grid_, opts_, &row_, &column_, nullptr);
 }
 
 EsdfUpdateStats IncrementalEsdf::update(const std::vector<CellChange>& changes) {
@@ -245,12 +245,15 @@ EsdfUpdateStats IncrementalEsdf::update(const std::vector<CellChange>& changes) 
     for (int k = w.lo(); k <= w.hi(); ++k) {
       const std::size_t idx = base + k * slice;
       const Sq v = line[k - read.lo];
-      if (v != sq_[idx] && w.writes(k, v)) {
-        if (esdf_detail::isOccupied(v) != esdf_detail::isOccupied(sq_[idx])) ++st.flipped_cells;
-        sq_[idx] = v;
-        const float d = esdf_detail::signedDistance(v, caps.resolution, caps.outside, caps.inside);
-        if (d != esdf_.dist_[idx]) ++st.changed_cells;
-        esdf_.dist_[idx] = d;
+      if (!w.writes(k, v)) continue;
+      // The distance is a function of the pass-3 value, and its sign is the cell's kind (a
+      // distance is never 0), so the field itself tells what changed.
+      const float d = esdf_detail::signedDistance(v, caps.resolution, caps.outside, caps.inside);
+      float& old = esdf_.dist_[idx];
+      if (d != old) {
+        if ((d < 0) != (old < 0)) ++st.flipped_cells;
+        ++st.changed_cells;
+        old = d;
       }
     }
   });

@@ -31,24 +31,24 @@ struct EsdfUpdateStats {
 /// An Esdf that follows changes of its occupancy grid.
 ///
 /// The separable transform of Esdf::compute is kept pass by pass: the squared distances after
-/// pass 1 (x), pass 2 (y) and pass 3 (z). Every pass drops squared distances beyond the cap
-/// (options.max_distance, c = its length in cells): they give the cap whatever their value,
-/// so a value within the cap comes from a site at most c cells away along each line. Then a
-/// change of cells inside a box B changes pass-1 values only on the x-rows through B, within
-/// c cells of the changed cells; update() recomputes each such row over that window, from the
-/// cells within 2c, then the y-lines whose pass-1 input changed, over the window c around the
-/// change, then likewise the z-lines. With B of size bx x by x bz the cells transformed are
-/// at most 3 (bx + 4c)(by + 4c)(bz + 4c) and the distances that can change lie in B grown by
-/// c: the cost is O(affected cells), not O(map) nor O(lines x line length) (with a cap
-/// longer than the grid, a window is the whole line). The field stays exactly equal to
-/// Esdf::compute of the changed grid (the same integer arithmetic and the same dropping).
+/// pass 1 (x) and pass 2 (y), and the distances pass 3 (z) gives. Every pass drops squared
+/// distances beyond the cap (options.max_distance, c = its length in cells): they give the cap
+/// whatever their value, so a value within the cap comes from a site at most c cells away along
+/// each line. Then a change of cells inside a box B changes pass-1 values only on the x-rows
+/// through B, within c cells of the changed cells; update() recomputes each such row over that
+/// window, from the cells within 2c, then the y-lines whose pass-1 input changed, over the window c
+/// around the change, then likewise the z-lines. With B of size bx x by x bz the cells transformed
+/// are at most 3 (bx + 4c)(by + 4c)(bz + 4c) and the distances that can change lie in B grown by c:
+/// the cost is O(affected cells), not O(map) nor O(lines x line length) (with a cap longer than the
+/// grid, a window is the whole line). The field stays exactly equal to Esdf::compute of the changed
+/// grid (the same integer arithmetic and the same dropping).
 ///
 /// With a smaller cap inside (EsdfOptions::max_inside_distance, ci cells) the windows are
 /// taken per kind: an occupied cell's value comes from sites within ci, a free cell's from
 /// sites within c, so around a change inside a solid block (unknown space carved by a scan)
 /// a line is recomputed over about 4 ci cells plus c around the nearest free cells, not 4 c.
 ///
-/// Memory: 12 B per cell on top of the Esdf (4 B) and the grid (1 B).
+/// Memory: 8 B per cell on top of the Esdf (4 B) and the grid (1 B).
 class IncrementalEsdf {
  public:
   explicit IncrementalEsdf(OccupancyGrid grid, const EsdfOptions& options = {});
@@ -65,7 +65,7 @@ class IncrementalEsdf {
   OccupancyGrid grid_;
   EsdfOptions opts_;
   Esdf esdf_;
-  std::vector<std::int32_t> row_, column_, sq_;  ///< after passes 1, 2 and 3 (encoded)
+  std::vector<std::int32_t> row_, column_;  ///< after passes 1 and 2 (encoded)
 };
 
 }  // namespace cinechaser
