@@ -537,14 +537,27 @@ TEST(OnboardView, CameraPoseComesFromTheSampleAndTheMount) {
 // The two renderers draw the same voxels two independent ways: on random worlds seen from
 // random free poses, nearly every pixel shows the same kind, and where both show a surface their
 // depths agree (they differ at silhouettes and where the trilinear field rounds voxel edges).
+// A random camera pose in the free space of a random world (made by randomBlocks over
+// [-4, 12] x [-5, 5] x [0, 4]) and a sample whose target stands on its floor.
+std::pair<RunSample, CameraPose> randomView(std::mt19937& rng, const testing_worlds::World& w) {
+  std::uniform_real_distribution<double> ux(-3.5, 11.5), uy(-4.5, 4.5), uz(0.5, 3.5),
+      yaw(-M_PI, M_PI), pitch(-0.2, 0.6);
+  while (true) {
+    const TPoint3D chaser(ux(rng), uy(rng), uz(rng));
+    if (w.collision.distance(chaser) < 0.3) continue;
+    RunSample s = sampleAt(chaser, yaw(rng), {ux(rng), uy(rng), 0.3});
+    s.aim = s.target + TPoint3D(0, 0, 0.5);
+    const CameraPose pose{chaser, s.yaw, pitch(rng)};
+    return {s, pose};
+  }
+}
+
 TEST(OnboardView, RasterAgreesWithTheSphereTracerOnRandomWorlds) {
   std::mt19937 rng(11);
   const auto blocks =
       testing_worlds::randomBlocks(rng, {0, -4, 0}, {10, 4, 3}, 14, {{-2, 0, 1.5}}, 1.0);
   const auto w = makeWorld({-4, -5, 0}, {12, 5, 4}, kRes, blocks);
   const CameraOptions cam = camera90x60(13);
-  std::uniform_real_distribution<double> ux(-3.5, 11.5), uy(-4.5, 4.5), uz(0.5, 3.5),
-      yaw(-M_PI, M_PI), pitch(-0.2, 0.6);
   std::vector<double> depth_errors;
   long agree = 0, pixels = 0;
   int frames = 0;
@@ -552,13 +565,8 @@ TEST(OnboardView, RasterAgreesWithTheSphereTracerOnRandomWorlds) {
     const RenderWorld rw(floor ? w.collision : w.visibility,
                          floor ? w.collision_grid : w.visibility_grid,
                          groundHeight(w.collision_grid));
-    for (int n = 0; n < 12;) {
-      const TPoint3D chaser(ux(rng), uy(rng), uz(rng));
-      if (w.collision.distance(chaser) < 0.3) continue;
-      ++n;
-      RunSample s = sampleAt(chaser, yaw(rng), {ux(rng), uy(rng), 0.3});
-      s.aim = s.target + TPoint3D(0, 0, 0.5);
-      const CameraPose pose{chaser, s.yaw, pitch(rng)};
+    for (int n = 0; n < 12; ++n) {
+      const auto [s, pose] = randomView(rng, w);
       OnboardViewOptions view;
       view.width = 160;
       view.height = 120;
@@ -590,6 +598,48 @@ TEST(OnboardView, RasterAgreesWithTheSphereTracerOnRandomWorlds) {
   EXPECT_LE(p99, kRendererDepthP99Tol);
   std::printf("kind agreement %.4f, depth error median %.4f m, p99 %.4f m\n", agreement, median,
               p99);
+}
+
+// The raster keeps the nearest surface of every pixel whatever the order its quads are drawn in:
+// the mesh with its chunks and the quads within each chunk reversed gives the same frame, pixel
+// for pixel (image, depth and kind), on random worlds and image widths that are no multiple of
+// the depth test's eight lanes.
+TEST(OnboardView, RasterFrameDoesNotDependOnTheOrderOfTheQuads) {
+  std::mt19937 rng(23);
+  const auto blocks =
+      testing_worlds::randomBlocks(rng, {0, -4, 0}, {10, 4, 3}, 14, {{-2, 0, 1.5}}, 1.0);
+  const auto w = makeWorld({-4, -5, 0}, {12, 5, 4}, kRes, blocks);
+  const VoxelMesh mesh = meshOccupiedVoxels(w.visibility_grid);
+  VoxelMesh reversed = mesh;
+  reversed.quads.clear();
+  reversed.chunks.clear();
+  for (auto ch = mesh.chunks.rbegin(); ch != mesh.chunks.rend(); ++ch) {
+    VoxelMeshChunk c = *ch;
+    c.begin = reversed.quads.size();
+    for (std::size_t i = ch->end; i-- > ch->begin;) reversed.quads.push_back(mesh.quads[i]);
+    c.end = reversed.quads.size();
+    reversed.chunks.push_back(c);
+  }
+  ASSERT_EQ(reversed.quads.size(), mesh.quads.size());
+  ASSERT_GT(mesh.chunks.size(), 1u);
+  const double ground_z = groundHeight(w.collision_grid);
+  const OnboardWorld forward{nullptr, ground_z, &mesh}, backward{nullptr, ground_z, &reversed};
+  const CameraOptions cam = camera90x60(13);
+  long target_pixels = 0;
+  for (int n = 0; n < 12; ++n) {
+    const auto [s, pose] = randomView(rng, w);
+    OnboardViewOptions view;
+    view.width = n % 2 ? 160 : 101;
+    view.height = 120;
+    view.threads = 1;
+    const OnboardFrame a = renderOnboardView(forward, s, pose, cam, view);
+    const OnboardFrame b = renderOnboardView(backward, s, pose, cam, view);
+    EXPECT_EQ(cv::norm(a.image, b.image, cv::NORM_INF), 0) << n;
+    EXPECT_EQ(cv::norm(a.kind, b.kind, cv::NORM_INF), 0) << n;
+    EXPECT_EQ(cv::countNonZero(a.depth != b.depth), 0) << n;
+    target_pixels += cv::countNonZero(a.kind == static_cast<int>(PixelKind::kTarget));
+  }
+  EXPECT_GT(target_pixels, 0);  // the target's pixels are keyed too
 }
 
 INSTANTIATE_TEST_SUITE_P(Renderers, OnboardViewTest,

@@ -1,7 +1,7 @@
 // The onboard view's raster renderer: the voxel mesh's quads are culled by chunk and by face,
-// clipped at a near plane, projected and scan-converted into a buffer of inverse depth; the
-// ground plane and the sky fill the rest, the target's capsule is ray-cast over its image box, and
-// every pixel is shaded once at the end.
+// clipped at a near plane, projected and scan-converted into a buffer of depth keys (inverse
+// depth and material in one word); the ground plane and the sky fill the rest, the target's
+// capsule is ray-cast over its image box, and every pixel is shaded once at the end.
 #include <array>
 #include <cstdint>
 #include <cstring>
@@ -142,20 +142,55 @@ std::vector<ScreenPolygon> visiblePolygons(const VoxelMesh& mesh, double ground_
   return out;
 }
 
-// Over columns [c0, c1) of a row, the plane of inverse depth a X + row where it is not farther
-// than what the buffers hold (inverse depth: larger is nearer), with its material. Two loops the
-// compiler vectorises (in one, the selects of two widths are left scalar); a tie goes to the
-// plane (of two surfaces at the same depth the one drawn last is shown).
+// A pixel's depth key: its inverse forward depth (a float >= 0, 0 for the sky) with the low
+// kMaterialBits of its bits replaced by its material. Keys of non-negative floats compare as
+// ints as their floats do, so the nearest surface holds the largest key; of two surfaces within
+// 2^-(23 - kMaterialBits) of each other in inverse depth the larger material is kept (whatever
+// the order they are drawn in). The sky's key is 0.
+constexpr int kMaterialBits = 4;
+constexpr std::int32_t kMaterialMask = (1 << kMaterialBits) - 1;
+static_assert(kFace + 5 <= kMaterialMask, "every material fits in the key's low bits");
+
+std::int32_t depthKey(float inv_depth, std::uint8_t material) {
+  std::int32_t bits;
+  std::memcpy(&bits, &inv_depth, sizeof bits);
+  return (bits & ~kMaterialMask) | material;
+}
+float keyInverseDepth(std::int32_t key) {
+  const std::int32_t bits = key & ~kMaterialMask;
+  float inv;
+  std::memcpy(&inv, &bits, sizeof inv);
+  return inv;
+}
+std::uint8_t keyMaterial(std::int32_t key) {
+  return static_cast<std::uint8_t>(key & kMaterialMask);
+}
+
+// Eight lanes of floats and of ints (GCC's vector extensions: one AVX2 register, or two SSE2
+// ones).
+typedef float Floats8 __attribute__((vector_size(32)));
+typedef std::int32_t Ints8 __attribute__((vector_size(32)));
+constexpr int kLanes = 8;
+
+// Over columns [c0, c1) of a row, the plane of inverse depth a X + row with its material where it
+// is nearer than what `keys` holds (the larger key). Whole groups of eight columns from c0 rounded
+// down to a multiple of eight, the columns outside [c0, c1) masked (their keys kept): `keys` and X
+// must hold c1 rounded up to a multiple of eight.
 CINECHASER_VECTOR_CLONES void depthTestSpan(float a, float row, const float* X, int c0, int c1,
-                                            std::uint8_t material, float* depth,
-                                            std::uint8_t* mat) {
-  for (int u = c0; u < c1; ++u) {
-    const float inv = a * X[u] + row, held = depth[u];
-    depth[u] = inv > held ? inv : held;
-  }
-  for (int u = c0; u < c1; ++u) {
-    const float inv = a * X[u] + row;
-    mat[u] = inv == depth[u] ? material : mat[u];
+                                            std::uint8_t material, std::int32_t* keys) {
+  const Ints8 lane = {0, 1, 2, 3, 4, 5, 6, 7};
+  const Ints8 m = Ints8{} + static_cast<std::int32_t>(material);
+  for (int u0 = c0 & ~(kLanes - 1); u0 < c1; u0 += kLanes) {
+    Floats8 x;
+    std::memcpy(&x, X + u0, sizeof x);
+    const Floats8 inv = a * x + row;
+    Ints8 bits, held;
+    std::memcpy(&bits, &inv, sizeof bits);
+    std::memcpy(&held, keys + u0, sizeof held);
+    const Ints8 u = lane + u0;
+    const Ints8 key = (u >= c0) & (u < c1) & ((bits & ~kMaterialMask) | m);
+    const Ints8 kept = key > held ? key : held;
+    std::memcpy(keys + u0, &kept, sizeof kept);
   }
 }
 
@@ -196,17 +231,11 @@ constexpr float kInfF = std::numeric_limits<float>::infinity();
 // square and the height, both unused there, are then within int range).
 constexpr float kFarZ = 1e6f;
 
-// Eight lanes of floats and of ints (GCC's vector extensions: one AVX2 register, or two SSE2
-// ones).
-typedef float Floats8 __attribute__((vector_size(32)));
-typedef std::int32_t Ints8 __attribute__((vector_size(32)));
-constexpr int kLanes = 8;
-
-// A row's materials, colour levels and kinds as ints (each W long).
+// A row's colour levels and kinds as ints (each W long).
 struct RowScratch {
-  std::vector<std::int32_t> material, colour[3], kind;
+  std::vector<std::int32_t> colour[3], kind;
   void resize(int W) {
-    for (auto* v : {&material, &colour[0], &colour[1], &colour[2], &kind}) v->resize(W);
+    for (auto* v : {&colour[0], &colour[1], &colour[2], &kind}) v->resize(W);
   }
 };
 
@@ -287,21 +316,20 @@ inline void lookup(const float* table, const Ints8& i, Floats8& out) {
 #endif
 }
 
-// Shades a row of the raster's buffers (inverse forward depth and material per pixel) into
+// Shades a row of the raster's depth keys (inverse forward depth and material per pixel) into
 // planar colour channels, range and kind, for every pixel whatever it shows (the target's pixels
 // are coloured apart): the lit colour faded towards the horizon by exp(-range / fog distance),
 // or the sky's. Eight pixels at a time in one pass (the last eight overlap the previous ones when
 // the width is not a multiple of eight); a row that shows only sky is given the sky's colour
 // alone.
 CINECHASER_VECTOR_CLONES void shadeRow(const RowGeometry& g, const Palette& p, int W,
-                                       const float* inv, const std::uint8_t* material,
-                                       const float* len, const float* inv_len, const float* rx,
-                                       const float* ry, RowScratch& scratch,
-                                       std::uint8_t* const out[3], float* depth,
-                                       std::uint8_t* kind) {
-  std::uint8_t drawn = 0;
-  for (int u = 0; u < W; ++u) drawn |= material[u];
-  if (drawn == kSky) {  // a row of sky only: its colour, as below
+                                       const std::int32_t* keys, const float* len,
+                                       const float* inv_len, const float* rx, const float* ry,
+                                       RowScratch& scratch, std::uint8_t* const out[3],
+                                       float* depth, std::uint8_t* kind) {
+  std::int32_t drawn = 0;
+  for (int u = 0; u < W; ++u) drawn |= keys[u];
+  if (drawn == 0) {  // a row of sky only: its colour, as below
     for (int k = 0; k < 3; ++k)
       for (int u = 0; u < W; ++u) {
         const float e = g.dir_z * inv_len[u];
@@ -318,29 +346,28 @@ CINECHASER_VECTOR_CLONES void shadeRow(const RowGeometry& g, const Palette& p, i
                 dir_x = zero + g.dir_x, dir_y = zero + g.dir_y, dir_z = zero + g.dir_z,
                 max_range = zero + g.max_range, inv_height = zero + g.inv_height,
                 inv_fog = zero + g.inv_fog_distance;
-  const Ints8 izero = {}, sky_m = izero + static_cast<int>(kSky),
-              ground_m = izero + static_cast<int>(kGround),
+  const Ints8 izero = {}, material_mask = izero + kMaterialMask,
+              sky_m = izero + static_cast<int>(kSky), ground_m = izero + static_cast<int>(kGround),
               ground_face_m = izero + static_cast<int>(kGroundFace),
               target_m = izero + static_cast<int>(kTarget),
               kind_sky = izero + static_cast<int>(PixelKind::kSky),
               kind_ground = izero + static_cast<int>(PixelKind::kGround),
               kind_target = izero + static_cast<int>(PixelKind::kTarget),
               kind_obstacle = izero + static_cast<int>(PixelKind::kObstacle);
-  // Bytes widened to ints and back in loops of their own (GCC 12 leaves the conversions of byte
-  // vectors scalar).
+  // Colour levels and kinds narrowed to bytes in loops of their own (GCC 12 leaves the
+  // conversions of byte vectors scalar).
   scratch.resize(W);
-  std::int32_t* const mat = scratch.material.data();
-  for (int u = 0; u < W; ++u) mat[u] = material[u];
   for (int u0 = 0; u0 < W; u0 += kLanes) {
     const int u = std::min(u0, W - kLanes);
     Floats8 vinv, vlen, vinv_len, vrx, vry;
-    std::memcpy(&vinv, inv + u, sizeof vinv);
+    Ints8 key;
+    std::memcpy(&key, keys + u, sizeof key);
+    const Ints8 m = key & material_mask, inv_bits = key & ~material_mask;
+    std::memcpy(&vinv, &inv_bits, sizeof vinv);
     std::memcpy(&vlen, len + u, sizeof vlen);
     std::memcpy(&vinv_len, inv_len + u, sizeof vinv_len);
     std::memcpy(&vrx, rx + u, sizeof vrx);
     std::memcpy(&vry, ry + u, sizeof vry);
-    Ints8 m;
-    std::memcpy(&m, mat + u, sizeof m);
     const Floats8 z = one / vinv;  // +inf for the sky
     const Floats8 range = z * vlen;
     const Floats8 zf = z < far_z ? z : far_z;
@@ -522,12 +549,15 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
   const cv::Rect& target_box = target.pixels;
   const double top_z = mesh.geometry.empty() ? world.ground_z : mesh.geometry.max().z;
 
+  // Rows of the depth keys are `stride` long, whole groups of eight (depthTestSpan's).
+  const int stride = (W + kLanes - 1) / kLanes * kLanes;
   std::vector<double> X(W), Y(H);
-  std::vector<float> Xf(W);
+  std::vector<float> Xf(stride);
   for (int u = 0; u < W; ++u) {
     X[u] = columnX(ax, W, u);
     Xf[u] = static_cast<float>(X[u]);
   }
+  std::fill(Xf.begin() + W, Xf.end(), Xf[W - 1]);  // columns past the image, never drawn
   for (int v = 0; v < H; ++v) Y[v] = rowY(ax, H, v);
   const Palette pal = palette(opt.colours);
   const bool planar = opt.colours == FrameColours::kYCbCrPlanes;
@@ -546,55 +576,61 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
              inv_height = static_cast<float>(1 / std::max(1.0, top_z - world.ground_z)),
              inv_fog_distance = static_cast<float>(1 / opt.fog_distance);
   const RayLengths& lens = rayLengths(ax, W, H);
-  // Inverse forward depth and material per pixel, every entry written below; kept per thread.
-  // (The band threads use these through references: a thread_local named there is their own.)
-  thread_local std::vector<float> inv_depth_buffer;
-  thread_local std::vector<std::uint8_t> material_buffer;
-  std::vector<float>& inv_depth = inv_depth_buffer;
-  std::vector<std::uint8_t>& material = material_buffer;
-  inv_depth.resize(static_cast<std::size_t>(W) * H);
-  material.resize(inv_depth.size());
+  // The depth key (depthKey) per pixel, every entry written below; kept per thread. (The band
+  // threads use it through a reference: a thread_local named there is their own.)
+  thread_local std::vector<std::int32_t> key_buffer;
+  std::vector<std::int32_t>& keys = key_buffer;
+  keys.resize(static_cast<std::size_t>(stride) * H);
+  // ceil(x) for x >= 0 (truncation is the floor there).
+  const auto ceilNonNegative = [](double x) {
+    const int i = static_cast<int>(x);
+    return i + (i < x);
+  };
 
   const auto rows = [&](int v_begin, int v_end) {
     // The ground plane, seen when the camera is above it and the ray descends.
     for (int v = v_begin; v < v_end; ++v) {
       const double dz = ax.f.z + Y[v] * ax.u.z;  // the ray's rise (r has no z)
       const double inv = o.z > world.ground_z && dz < 0 ? dz / (world.ground_z - o.z) : 0;
-      std::fill_n(&inv_depth[static_cast<std::size_t>(v) * W], W, static_cast<float>(inv));
-      std::fill_n(&material[static_cast<std::size_t>(v) * W], W, inv > 0 ? kGround : kSky);
+      std::fill_n(&keys[static_cast<std::size_t>(v) * stride], stride,
+                  inv > 0 ? depthKey(static_cast<float>(inv), kGround) : 0);
     }
     // The faces, nearest wins (a larger inverse depth). A row's span lies between the crossings
     // of the edges that cover it (half-open in y), each edge visited over its own rows only.
     thread_local std::vector<double> span_left, span_right;
+    span_left.resize(H);
+    span_right.resize(H);
+    const auto inBand = [&](double y) { return std::clamp(y, 1.0 * v_begin, 1.0 * v_end); };
     for (const ScreenPolygon& sp : polygons) {
-      const int r0 = std::max(v_begin, static_cast<int>(std::ceil(sp.y_min)));
-      const int r1 = std::min(v_end, static_cast<int>(std::ceil(sp.y_max)));
+      const int r0 = ceilNonNegative(inBand(sp.y_min)), r1 = ceilNonNegative(inBand(sp.y_max));
       if (r0 >= r1) continue;
-      span_left.assign(r1 - r0, kInf);
-      span_right.assign(r1 - r0, -kInf);
+      std::fill(span_left.begin() + r0, span_left.begin() + r1, kInf);
+      std::fill(span_right.begin() + r0, span_right.begin() + r1, -kInf);
       for (int k = 0; k < sp.n; ++k) {
         const int k1 = k + 1 == sp.n ? 0 : k + 1;
         const double y0 = sp.y[k], y1 = sp.y[k1];
         // Rows v with y0 <= v < y1 or y1 <= v < y0.
-        const int e0 = std::max(r0, static_cast<int>(std::ceil(std::min(y0, y1))));
-        const int e1 = std::min(r1, static_cast<int>(std::ceil(std::max(y0, y1))));
+        const int e0 = ceilNonNegative(inBand(std::min(y0, y1)));
+        const int e1 = ceilNonNegative(inBand(std::max(y0, y1)));
+        if (e0 >= e1) continue;
+        const double slope = (sp.x[k1] - sp.x[k]) / (y1 - y0);
         for (int v = e0; v < e1; ++v) {
-          const double x = sp.x[k] + (v - y0) * (sp.x[k1] - sp.x[k]) / (y1 - y0);
-          span_left[v - r0] = std::min(span_left[v - r0], x);
-          span_right[v - r0] = std::max(span_right[v - r0], x);
+          const double x = sp.x[k] + (v - y0) * slope;
+          span_left[v] = std::min(span_left[v], x);
+          span_right[v] = std::max(span_right[v], x);
         }
       }
       const auto a = static_cast<float>(sp.a);
       for (int v = r0; v < r1; ++v) {
-        const double xl = span_left[v - r0], xr = span_right[v - r0];
+        const double xl = span_left[v], xr = span_right[v];
         if (!(xl < xr)) continue;
         // Columns whose centres lie in [xl, xr).
-        const int c0 = static_cast<int>(std::ceil(std::clamp(xl, 0.0, static_cast<double>(W))));
-        const int c1 = static_cast<int>(std::ceil(std::clamp(xr, 0.0, static_cast<double>(W))));
+        const int c0 = ceilNonNegative(std::clamp(xl, 0.0, static_cast<double>(W)));
+        const int c1 = ceilNonNegative(std::clamp(xr, 0.0, static_cast<double>(W)));
+        if (c0 >= c1) continue;
         const auto row = static_cast<float>(sp.b * Y[v] + sp.c);
-        float* depth = &inv_depth[static_cast<std::size_t>(v) * W];
-        std::uint8_t* mat = &material[static_cast<std::size_t>(v) * W];
-        depthTestSpan(a, row, Xf.data(), c0, c1, sp.material, depth, mat);
+        depthTestSpan(a, row, Xf.data(), c0, c1, sp.material,
+                      &keys[static_cast<std::size_t>(v) * stride]);
       }
     }
     // The target's capsule, where nothing nearer hides it; the light of its pixels kept for the
@@ -614,11 +650,10 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
       capsuleRow(capsule, base, right, X.data(), target_box.x, target_box.br().x, capsule_z.data(),
                  capsule_range.data(), capsule_light.data());
       for (int u = target_box.x; u < target_box.br().x; ++u) {
-        const std::size_t idx = static_cast<std::size_t>(v) * W + u;
+        const std::size_t idx = static_cast<std::size_t>(v) * stride + u;
         // Nearer than what the buffer holds: z < 1 / inverse depth (the sky's is 0).
-        if (capsule_range[u] <= opt.max_range && capsule_z[u] * inv_depth[idx] < 1) {
-          inv_depth[idx] = static_cast<float>(1 / capsule_z[u]);
-          material[idx] = kTarget;
+        if (capsule_range[u] <= opt.max_range && capsule_z[u] * keyInverseDepth(keys[idx]) < 1) {
+          keys[idx] = depthKey(static_cast<float>(1 / capsule_z[u]), kTarget);
           target_light[static_cast<std::size_t>(v - target_box.y) * box_w + u - target_box.x] =
               static_cast<float>(capsule_light[u]);
         }
@@ -643,21 +678,22 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
                                  max_range,
                                  inv_height,
                                  inv_fog_distance};
-      const std::size_t row = static_cast<std::size_t>(v) * W,
+      const std::size_t row = static_cast<std::size_t>(v) * stride,
+                        lens_row = static_cast<std::size_t>(v) * W,
                         plane_row = static_cast<std::size_t>(v - v_begin) * W;
       std::uint8_t* const out[3] = {
           planar ? fr.image.ptr<std::uint8_t>(v) : &planes[0][plane_row],
           planar ? fr.image.ptr<std::uint8_t>(H + v) : &planes[1][plane_row],
           planar ? fr.image.ptr<std::uint8_t>(2 * H + v) : &planes[2][plane_row]};
-      shadeRow(geometry, pal, W, &inv_depth[row], &material[row], &lens.len[row],
-               &lens.inv_len[row], rx.data(), ry.data(), scratch, out,
+      shadeRow(geometry, pal, W, &keys[row], &lens.len[lens_row], &lens.inv_len[lens_row],
+               rx.data(), ry.data(), scratch, out,
                opt.depth_and_kind ? fr.depth.ptr<float>(v) : nullptr,
                opt.depth_and_kind ? fr.kind.ptr<std::uint8_t>(v) : nullptr);
       if (v < target_box.y || v >= target_box.br().y) continue;
       // The target's pixels: lit by the capsule's normal, not faded with depth.
       const float* lights = &target_light[static_cast<std::size_t>(v - target_box.y) * box_w];
       for (int u = target_box.x; u < target_box.br().x; ++u) {
-        if (material[row + u] != kTarget) continue;
+        if (keyMaterial(keys[row + u]) != kTarget) continue;
         const cv::Vec3b c =
             toPixel(target_offset + target_linear * static_cast<double>(lights[u - target_box.x]));
         for (int k = 0; k < 3; ++k) out[k][u] = c[k];
