@@ -194,6 +194,12 @@ CINECHASER_VECTOR_CLONES void depthTestSpan(float a, float row, const float* X, 
   }
 }
 
+// keys[0, n) = key, n a multiple of eight.
+CINECHASER_VECTOR_CLONES void fillKeys(std::int32_t* keys, int n, std::int32_t key) {
+  const Ints8 k = Ints8{} + key;
+  for (int u = 0; u < n; u += kLanes) std::memcpy(keys + u, &k, sizeof k);
+}
+
 // Where the target's capsule may show: the pixel box [u0, u1) x [v0, v1) holding it (the whole
 // image when a corner of its bounding box is not in front of the camera), and the least forward
 // depth of its bounding box (0 then), which no point of the capsule is nearer than.
@@ -320,16 +326,14 @@ inline void lookup(const float* table, const Ints8& i, Floats8& out) {
 // planar colour channels, range and kind, for every pixel whatever it shows (the target's pixels
 // are coloured apart): the lit colour faded towards the horizon by exp(-range / fog distance),
 // or the sky's. Eight pixels at a time in one pass (the last eight overlap the previous ones when
-// the width is not a multiple of eight); a row that shows only sky is given the sky's colour
-// alone.
+// the width is not a multiple of eight); a row that shows only sky (`sky_only`: every key 0) is
+// given the sky's colour alone.
 CINECHASER_VECTOR_CLONES void shadeRow(const RowGeometry& g, const Palette& p, int W,
-                                       const std::int32_t* keys, const float* len,
+                                       const std::int32_t* keys, bool sky_only, const float* len,
                                        const float* inv_len, const float* rx, const float* ry,
                                        RowScratch& scratch, std::uint8_t* const out[3],
                                        float* depth, std::uint8_t* kind) {
-  std::int32_t drawn = 0;
-  for (int u = 0; u < W; ++u) drawn |= keys[u];
-  if (drawn == 0) {  // a row of sky only: its colour, as below
+  if (sky_only) {  // its colour, as below
     for (int k = 0; k < 3; ++k)
       for (int u = 0; u < W; ++u) {
         const float e = g.dir_z * inv_len[u];
@@ -581,6 +585,10 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
   thread_local std::vector<std::int32_t> key_buffer;
   std::vector<std::int32_t>& keys = key_buffer;
   keys.resize(static_cast<std::size_t>(stride) * H);
+  // Whether a row's keys hold anything but sky.
+  thread_local std::vector<std::uint8_t> row_drawn_buffer;
+  std::vector<std::uint8_t>& row_drawn = row_drawn_buffer;
+  row_drawn.resize(H);
   // ceil(x) for x >= 0 (truncation is the floor there).
   const auto ceilNonNegative = [](double x) {
     const int i = static_cast<int>(x);
@@ -592,8 +600,9 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
     for (int v = v_begin; v < v_end; ++v) {
       const double dz = ax.f.z + Y[v] * ax.u.z;  // the ray's rise (r has no z)
       const double inv = o.z > world.ground_z && dz < 0 ? dz / (world.ground_z - o.z) : 0;
-      std::fill_n(&keys[static_cast<std::size_t>(v) * stride], stride,
-                  inv > 0 ? depthKey(static_cast<float>(inv), kGround) : 0);
+      fillKeys(&keys[static_cast<std::size_t>(v) * stride], stride,
+               inv > 0 ? depthKey(static_cast<float>(inv), kGround) : 0);
+      row_drawn[v] = inv > 0;
     }
     // The faces, nearest wins (a larger inverse depth). A row's span lies between the crossings
     // of the edges that cover it (half-open in y), each edge visited over its own rows only.
@@ -631,6 +640,7 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
         const auto row = static_cast<float>(sp.b * Y[v] + sp.c);
         depthTestSpan(a, row, Xf.data(), c0, c1, sp.material,
                       &keys[static_cast<std::size_t>(v) * stride]);
+        row_drawn[v] = 1;
       }
     }
     // The target's capsule, where nothing nearer hides it; the light of its pixels kept for the
@@ -654,6 +664,7 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
         // Nearer than what the buffer holds: z < 1 / inverse depth (the sky's is 0).
         if (capsule_range[u] <= opt.max_range && capsule_z[u] * keyInverseDepth(keys[idx]) < 1) {
           keys[idx] = depthKey(static_cast<float>(1 / capsule_z[u]), kTarget);
+          row_drawn[v] = 1;
           target_light[static_cast<std::size_t>(v - target_box.y) * box_w + u - target_box.x] =
               static_cast<float>(capsule_light[u]);
         }
@@ -685,8 +696,8 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
           planar ? fr.image.ptr<std::uint8_t>(v) : &planes[0][plane_row],
           planar ? fr.image.ptr<std::uint8_t>(H + v) : &planes[1][plane_row],
           planar ? fr.image.ptr<std::uint8_t>(2 * H + v) : &planes[2][plane_row]};
-      shadeRow(geometry, pal, W, &keys[row], &lens.len[lens_row], &lens.inv_len[lens_row],
-               rx.data(), ry.data(), scratch, out,
+      shadeRow(geometry, pal, W, &keys[row], !row_drawn[v], &lens.len[lens_row],
+               &lens.inv_len[lens_row], rx.data(), ry.data(), scratch, out,
                opt.depth_and_kind ? fr.depth.ptr<float>(v) : nullptr,
                opt.depth_and_kind ? fr.kind.ptr<std::uint8_t>(v) : nullptr);
       if (v < target_box.y || v >= target_box.br().y) continue;
