@@ -195,7 +195,8 @@ class GlyphStamps {
                         static_cast<float>(levels[2])};
     for (const char ch : text) {
       const Glyph& g = glyph(ch);
-      const cv::Point at(static_cast<int>(std::lround(pen)) - pad_, org.y - ascent_ - pad_);
+      const cv::Point at =
+          cv::Point(static_cast<int>(std::lround(pen)) - pad_, org.y - ascent_ - pad_) + g.offset;
       const cv::Rect dst = cv::Rect(at, g.coverage.size()) & cv::Rect(0, 0, img.cols, h);
       for (int y = dst.y; y < dst.br().y; ++y) {
         const std::uint8_t* a = g.coverage.ptr<std::uint8_t>(y - at.y) + (dst.x - at.x);
@@ -218,7 +219,8 @@ class GlyphStamps {
 
  private:
   struct Glyph {
-    cv::Mat coverage;  // CV_8U
+    cv::Mat coverage;  // CV_8U, the box of its non-zero pixels
+    cv::Point offset;  // of that box in the glyph's whole mask
     double advance = 0;
     bool ready = false;
   };
@@ -232,6 +234,10 @@ class GlyphStamps {
           cv::Mat::zeros(height_, static_cast<int>(std::ceil(g.advance)) + 2 * pad_, CV_8U);
       cv::putText(g.coverage, one, {pad_, pad_ + ascent_}, cv::FONT_HERSHEY_SIMPLEX, scale_,
                   cv::Scalar(255), thickness_, cv::LINE_AA);
+      // Only the box of its non-zero pixels is stamped (a space's is empty).
+      const cv::Rect ink = cv::boundingRect(g.coverage);
+      g.offset = ink.tl();
+      g.coverage = g.coverage(ink).clone();
       g.ready = true;
     }
     return g;
