@@ -281,9 +281,14 @@ void line8(cv::Mat& m, cv::Point a, cv::Point b, const cv::Scalar& colour) {
   const int x0 = std::max(0, std::min(a.x, b.x)), x1 = std::min(m.cols - 1, std::max(a.x, b.x)),
             y0 = std::max(0, std::min(a.y, b.y)), y1 = std::min(m.rows - 1, std::max(a.y, b.y));
   if (x0 > x1 || y0 > y1) return;
-  if (n == 1) {  // a plane: a run of bytes along the row, or one byte a row down the column
-    for (int y = y0; y <= y1; ++y)
-      std::fill(m.ptr<std::uint8_t>(y) + x0, m.ptr<std::uint8_t>(y) + x1 + 1, level[0]);
+  if (n == 1 && y0 == y1) {  // along a row of a plane: a run of bytes
+    std::fill(m.ptr<std::uint8_t>(y0) + x0, m.ptr<std::uint8_t>(y0) + x1 + 1, level[0]);
+    return;
+  }
+  if (n == 1) {  // down a column of a plane: one byte a row
+    const std::size_t step = m.step[0];
+    std::uint8_t* p = m.ptr<std::uint8_t>(y0) + x0;
+    for (int y = y0; y <= y1; ++y, p += step) *p = level[0];
     return;
   }
   for (int y = y0; y <= y1; ++y) {
