@@ -197,7 +197,10 @@ CINECHASER_VECTOR_CLONES void depthTestSpan(float a, float row, const float* X, 
 // keys[0, n) = key, n a multiple of eight.
 CINECHASER_VECTOR_CLONES void fillKeys(std::int32_t* keys, int n, std::int32_t key) {
   const Ints8 k = Ints8{} + key;
-  for (int u = 0; u < n; u += kLanes) std::memcpy(keys + u, &k, sizeof k);
+  int u = 0;
+  for (; u + 4 * kLanes <= n; u += 4 * kLanes)
+    for (int j = 0; j < 4; ++j) std::memcpy(keys + u + j * kLanes, &k, sizeof k);
+  for (; u < n; u += kLanes) std::memcpy(keys + u, &k, sizeof k);
 }
 
 // Where the target's capsule may show: the pixel box [u0, u1) x [v0, v1) holding it (the whole
@@ -312,11 +315,9 @@ struct RowGeometry {
 };
 
 // out = table[i] lane by lane (i in [0, kShadeEntries)).
-inline void lookup(const float* table, const Ints8& i, Floats8& out) {
+inline void lookup(const Floats8& table, const Ints8& i, Floats8& out) {
 #if defined(__GNUC__) && !defined(__clang__)
-  Floats8 t;
-  std::memcpy(&t, table, sizeof t);
-  out = __builtin_shuffle(t, i);
+  out = __builtin_shuffle(table, i);
 #else
   for (int l = 0; l < kLanes; ++l) out[l] = table[i[l]];
 #endif
@@ -361,6 +362,17 @@ CINECHASER_VECTOR_CLONES void shadeRow(const RowGeometry& g, const Palette& p, i
   // Colour levels and kinds narrowed to bytes in loops of their own (GCC 12 leaves the
   // conversions of byte vectors scalar).
   scratch.resize(W);
+  // The palette and the rows of levels held in locals: read once, not again for every eight
+  // pixels (the stores below, byte copies, could alias them).
+  Floats8 low_table[3], rise_table[3], horizon[3], zenith[3];
+  std::int32_t* levels_row[3];
+  for (int k = 0; k < 3; ++k) {
+    std::memcpy(&low_table[k], p.lit_low[k], sizeof low_table[k]);
+    std::memcpy(&rise_table[k], p.lit_rise[k], sizeof rise_table[k]);
+    horizon[k] = zero + p.horizon_level[k];
+    zenith[k] = zero + p.zenith_rise[k];
+    levels_row[k] = scratch.colour[k].data();
+  }
   for (int u0 = 0; u0 < W; u0 += kLanes) {
     const int u = std::min(u0, W - kLanes);
     Floats8 vinv, vlen, vinv_len, vrx, vry;
@@ -400,12 +412,12 @@ CINECHASER_VECTOR_CLONES void shadeRow(const RowGeometry& g, const Palette& p, i
     const Floats8 rise = sky ? elevation : keep * height, scale = sky ? zero : keep;
     for (int k = 0; k < 3; ++k) {
       Floats8 lit_low, lit_rise;
-      lookup(p.lit_low[k], entry, lit_low);
-      lookup(p.lit_rise[k], entry, lit_rise);
-      const Floats8 slope = sky ? zero + p.zenith_rise[k] : lit_rise;
-      const Floats8 colour = p.horizon_level[k] + lit_low * scale + slope * rise;
+      lookup(low_table[k], entry, lit_low);
+      lookup(rise_table[k], entry, lit_rise);
+      const Floats8 slope = sky ? zenith[k] : lit_rise;
+      const Floats8 colour = horizon[k] + lit_low * scale + slope * rise;
       const Ints8 levels = __builtin_convertvector(colour, Ints8);
-      std::memcpy(scratch.colour[k].data() + u, &levels, sizeof levels);
+      std::memcpy(levels_row[k] + u, &levels, sizeof levels);
     }
     if (!depth) continue;
     const Floats8 shown_depth = sky ? inf : range;
