@@ -471,6 +471,44 @@ TEST(OnboardView, RasterShadesTheLastColumnsOfAnyWidth) {
 // The target's capsule is ray-cast by the sphere tracer one ray at a time (rayCapsule and
 // capsuleNormal) and by the raster a row at a time: where both show the target, its depth and
 // its lit colour agree, for a sphere (aim = target) and for an upright capsule, near and far.
+// The raster ray-casts the target's capsule over a pixel box only (the union of its end spheres'
+// image boxes): every pixel the sphere tracer (which tests the capsule on every ray) shows as the
+// target, the raster shows too, wherever the capsule stands: near, far, slanted, partly outside
+// the image, from a pitched camera.
+TEST(OnboardView, RasterFindsEveryPixelOfTheTarget) {
+  const auto& w = wallWorld();
+  const RenderWorld rw(w.visibility, w.visibility_grid, groundHeight(w.collision_grid));
+  const CameraOptions cam = camera90x60(25);
+  const auto target_kind = static_cast<std::uint8_t>(PixelKind::kTarget);
+  int frames = 0;
+  long target_pixels = 0;
+  for (const TPoint3D target : {TPoint3D(1.2, 0.2, 1.2), TPoint3D(3, 2.4, 0.4),
+                                TPoint3D(6, -3.5, 1), TPoint3D(2.5, -1.8, 2.2)})
+    for (const TPoint3D rise : {TPoint3D(0, 0, 0), TPoint3D(0, 0, 0.9), TPoint3D(0.6, 0.5, 0.4)})
+      for (const double yaw : {0.0, 0.5}) {
+        RunSample s = sampleAt({0, 0, 2}, yaw, target);
+        s.aim = target + rise;
+        OnboardViewOptions view;
+        view.width = 160;
+        view.height = 120;
+        view.overlays = false;
+        view.renderer = OnboardRenderer::kRaster;
+        const OnboardFrame raster =
+            renderOnboardView(rw.world, s, cameraPoseAt(mounted(s, cam)), cam, view);
+        view.renderer = OnboardRenderer::kSphereTrace;
+        const OnboardFrame traced =
+            renderOnboardView(rw.world, s, cameraPoseAt(mounted(s, cam)), cam, view);
+        const int shown = cv::countNonZero(traced.kind == target_kind);
+        const int missed =
+            cv::countNonZero((traced.kind == target_kind) & (raster.kind != target_kind));
+        EXPECT_LE(missed, kMaxRoundingKindChanges) << target.asString() << " yaw " << yaw;
+        target_pixels += shown;
+        ++frames;
+      }
+  EXPECT_EQ(frames, 24);
+  EXPECT_GT(target_pixels, 5000);
+}
+
 TEST(OnboardView, RasterAndSphereTracerDrawTheTargetAlike) {
   const auto& w = wallWorld();
   const RenderWorld rw(w.visibility, w.visibility_grid, groundHeight(w.collision_grid));

@@ -204,35 +204,40 @@ CINECHASER_VECTOR_CLONES void fillKeys(std::int32_t* keys, int n, std::int32_t k
 }
 
 // Where the target's capsule may show: the pixel box [u0, u1) x [v0, v1) holding it (the whole
-// image when a corner of its bounding box is not in front of the camera), and the least forward
-// depth of its bounding box (0 then), which no point of the capsule is nearer than.
-struct TargetBox {
-  cv::Rect pixels;
-  double nearest_z = 0;
-};
-
-TargetBox targetBox(const RunSample& s, double radius, const Projector& proj, int width,
-                    int height) {
-  const TargetBox all{cv::Rect(0, 0, width, height), 0};
-  double u0 = kInf, v0 = kInf, u1 = -kInf, v1 = -kInf, nearest_z = kInf;
-  for (int k = 0; k < 8; ++k) {
-    const TPoint3D c(
-        (k & 1) ? std::max(s.target.x, s.aim.x) + radius : std::min(s.target.x, s.aim.x) - radius,
-        (k & 2) ? std::max(s.target.y, s.aim.y) + radius : std::min(s.target.y, s.aim.y) - radius,
-        (k & 4) ? std::max(s.target.z, s.aim.z) + radius : std::min(s.target.z, s.aim.z) - radius);
-    const CamPoint q = proj.toCamera(c);
-    if (q.z < kNear) return all;
-    double x, y;
-    proj.project(q, &x, &y);
-    u0 = std::min(u0, x), v0 = std::min(v0, y), u1 = std::max(u1, x), v1 = std::max(v1, y);
-    nearest_z = std::min(nearest_z, q.z);
+// image when one of its end spheres is not wholly in front of the camera). The capsule is the
+// convex hull of its two end spheres, so its image is the convex hull of theirs, whose bounding
+// box is the union of the two spheres' image boxes; each of those is exact (the image-plane
+// coordinates of the sphere's tangent planes through the camera's centre).
+cv::Rect targetBox(const RunSample& s, double radius, const Projector& proj, int width, int height,
+                   double tan_h, double tan_v) {
+  const cv::Rect all(0, 0, width, height);
+  double u0 = kInf, v0 = kInf, u1 = -kInf, v1 = -kInf;
+  for (const TPoint3D& centre : {s.target, s.aim}) {
+    const CamPoint c = proj.toCamera(centre);
+    if (c.z - radius < kNear) return all;
+    // The image-plane extents along one axis of a sphere at (a, z) (a: its right or up
+    // coordinate): the roots X of (z^2 - r^2) X^2 - 2 a z X + a^2 - r^2 = 0.
+    const double r2 = radius * radius, den = c.z * c.z - r2;
+    const auto extent = [&](double a, double* lo, double* hi) {
+      const double h = radius * std::sqrt(a * a + den);
+      *lo = (a * c.z - h) / den;
+      *hi = (a * c.z + h) / den;
+    };
+    double x_lo, x_hi, y_lo, y_hi;
+    extent(c.x, &x_lo, &x_hi);
+    extent(c.y, &y_lo, &y_hi);
+    // Pixel coordinates, as Projector::project maps them (rows grow downwards).
+    u0 = std::min(u0, 0.5 * (x_lo / tan_h + 1) * width - 0.5);
+    u1 = std::max(u1, 0.5 * (x_hi / tan_h + 1) * width - 0.5);
+    v0 = std::min(v0, 0.5 * (1 - y_hi / tan_v) * height - 0.5);
+    v1 = std::max(v1, 0.5 * (1 - y_lo / tan_v) * height - 0.5);
   }
   const auto clampTo = [](double v, int hi) {
     return static_cast<int>(std::clamp(v, 0.0, static_cast<double>(hi)));
   };
   const int x0 = clampTo(std::floor(u0), width), x1 = clampTo(std::ceil(u1) + 1, width),
             y0 = clampTo(std::floor(v0), height), y1 = clampTo(std::ceil(v1) + 1, height);
-  return {cv::Rect(x0, y0, x1 - x0, y1 - y0), nearest_z};
+  return cv::Rect(x0, y0, x1 - x0, y1 - y0);
 }
 
 constexpr float kInfF = std::numeric_limits<float>::infinity();
@@ -561,8 +566,7 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
   const TPoint3D& o = pose.position;
   const Projector proj(ax, o, W, H, opt.max_range);
   const std::vector<ScreenPolygon> polygons = visiblePolygons(mesh, world.ground_z, proj, ax, o);
-  const TargetBox target = targetBox(sample, opt.target_radius, proj, W, H);
-  const cv::Rect& target_box = target.pixels;
+  const cv::Rect target_box = targetBox(sample, opt.target_radius, proj, W, H, ax.tan_h, ax.tan_v);
   const double top_z = mesh.geometry.empty() ? world.ground_z : mesh.geometry.max().z;
 
   // Rows of the depth keys are `stride` long, whole groups of eight (depthTestSpan's).
