@@ -471,6 +471,22 @@ TEST(OnboardView, RasterShadesTheLastColumnsOfAnyWidth) {
 // The target's capsule is ray-cast by the sphere tracer one ray at a time (rayCapsule and
 // capsuleNormal) and by the raster a row at a time: where both show the target, its depth and
 // its lit colour agree, for a sphere (aim = target) and for an upright capsule, near and far.
+// The frame of `s` under the mounted camera `cam` at 160 x 120 without overlays (the target's
+// radius 0.3 m), by the raster and by the sphere tracer.
+std::pair<OnboardFrame, OnboardFrame> renderBoth(const OnboardWorld& world, const RunSample& s,
+                                                 const CameraOptions& cam) {
+  OnboardViewOptions view;
+  view.width = 160;
+  view.height = 120;
+  view.overlays = false;
+  view.target_radius = 0.3;
+  view.renderer = OnboardRenderer::kRaster;
+  OnboardFrame raster = renderOnboardView(world, s, cameraPoseAt(mounted(s, cam)), cam, view);
+  view.renderer = OnboardRenderer::kSphereTrace;
+  OnboardFrame traced = renderOnboardView(world, s, cameraPoseAt(mounted(s, cam)), cam, view);
+  return {std::move(raster), std::move(traced)};
+}
+
 // The raster ray-casts the target's capsule over a pixel box only (the union of its end spheres'
 // image boxes): every pixel the sphere tracer (which tests the capsule on every ray) shows as the
 // target, the raster shows too, wherever the capsule stands: near, far, slanted, partly outside
@@ -488,16 +504,7 @@ TEST(OnboardView, RasterFindsEveryPixelOfTheTarget) {
       for (const double yaw : {0.0, 0.5}) {
         RunSample s = sampleAt({0, 0, 2}, yaw, target);
         s.aim = target + rise;
-        OnboardViewOptions view;
-        view.width = 160;
-        view.height = 120;
-        view.overlays = false;
-        view.renderer = OnboardRenderer::kRaster;
-        const OnboardFrame raster =
-            renderOnboardView(rw.world, s, cameraPoseAt(mounted(s, cam)), cam, view);
-        view.renderer = OnboardRenderer::kSphereTrace;
-        const OnboardFrame traced =
-            renderOnboardView(rw.world, s, cameraPoseAt(mounted(s, cam)), cam, view);
+        const auto [raster, traced] = renderBoth(rw.world, s, cam);
         const int shown = cv::countNonZero(traced.kind == target_kind);
         const int missed =
             cv::countNonZero((traced.kind == target_kind) & (raster.kind != target_kind));
@@ -518,17 +525,7 @@ TEST(OnboardView, RasterAndSphereTracerDrawTheTargetAlike) {
     for (const double rise : {0.0, 0.9}) {
       RunSample s = sampleAt({0, 0, 2}, std::atan2(target.y, target.x), target);
       s.aim = target + TPoint3D(0, 0, rise);
-      OnboardViewOptions view;
-      view.width = 160;
-      view.height = 120;
-      view.overlays = false;
-      view.target_radius = 0.3;
-      view.renderer = OnboardRenderer::kRaster;
-      const OnboardFrame raster =
-          renderOnboardView(rw.world, s, cameraPoseAt(mounted(s, cam)), cam, view);
-      view.renderer = OnboardRenderer::kSphereTrace;
-      const OnboardFrame traced =
-          renderOnboardView(rw.world, s, cameraPoseAt(mounted(s, cam)), cam, view);
+      const auto [raster, traced] = renderBoth(rw.world, s, cam);
       int both = 0, alike = 0;
       for (int v = 0; v < 120; ++v)
         for (int u = 0; u < 160; ++u) {
