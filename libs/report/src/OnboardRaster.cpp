@@ -601,7 +601,7 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
   thread_local std::vector<std::int32_t> key_buffer;
   std::vector<std::int32_t>& keys = key_buffer;
   keys.resize(static_cast<std::size_t>(stride) * H);
-  // Whether a row's keys hold anything but sky.
+  // Whether anything but sky may have been drawn on a row (if not, its keys are all 0).
   thread_local std::vector<std::uint8_t> row_drawn_buffer;
   std::vector<std::uint8_t>& row_drawn = row_drawn_buffer;
   row_drawn.resize(H);
