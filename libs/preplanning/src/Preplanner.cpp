@@ -40,6 +40,9 @@ constexpr int kDiveEvaluations = 24;
 constexpr int kDiveExpansions = 8;
 /// The coarse pass (every second lattice point) runs when d_max spans at least this many steps.
 constexpr int kCoarseMinRadius = 6;
+/// Distance from a window's sine within which edgeFramed decides by asin itself.
+constexpr double kSineMargin = 1e-12;
+constexpr double kHalfPi = 1.5707963267948966;
 /// Relative margin of the proven-bound tests (keeps the incumbent's own path when bounds tie).
 constexpr double kBoundMargin = 1e-9;
 
@@ -328,6 +331,11 @@ class Planner {
                   in.camera->desiredDown();
       if (in.recovering) w_r_ = o.w_recovery;
     }
+    // asin's range is [-pi/2, pi/2]: a window bound beyond it always or never holds.
+    sin_dep_lo_ = dep_lo_ <= -kHalfPi ? -kInf : dep_lo_ > kHalfPi ? kInf : std::sin(dep_lo_);
+    sin_dep_hi_ = dep_hi_ >= kHalfPi ? kInf : dep_hi_ < -kHalfPi ? -kInf : std::sin(dep_hi_);
+    sin_elev_lo_ = std::sin(elev_lo_);
+    sin_elev_hi_ = std::sin(elev_hi_);
     if (footage) w_m_ = o.w_m * o.w_v;
     // psi of v_0 for the aim point at the start: the motion gate's tail on source edges.
     if (w_m_ > 0 && o.motion_gate > 0) psi0_ = psiOf(*vis_, v0_, targets_.front());
@@ -615,7 +623,7 @@ class Planner {
   CandidateReject candidateAt(int k, const Eigen::Vector3d& p, double d, CandidateTerms& c) const {
     const Eigen::Vector3d& t = targets_[k];
     const double se = (p.z() - t.z()) / d;
-    if (se < std::sin(elev_lo_) || se > std::sin(elev_hi_)) return CandidateReject::kElevation;
+    if (se < sin_elev_lo_ || se > sin_elev_hi_) return CandidateReject::kElevation;
     if (!col_->contains(toTPoint(p)) || p.z() < o_.min_altitude || p.z() > o_.max_altitude)
       return CandidateReject::kBounds;
     c.phi = phiAt(*col_, p);
@@ -707,7 +715,7 @@ class Planner {
     // the aim point is in [elev_lo, elev_hi] only for dz / sin(elev_hi) <= d <= dz / sin(elev_lo)
     // (both sines > 0), so the row is cut to that shell too (a relative margin leaves the
     // boundary points to candidateAt); the points cut are left untested.
-    const double s_lo = std::sin(elev_lo_), s_hi = std::sin(elev_hi_);
+    const double s_lo = sin_elev_lo_, s_hi = sin_elev_hi_;
     const bool elevation_cut = reach_cut && s_lo > 0 && s_hi > 0;
     for (int kk = rlo[2]; kk <= rhi[2]; ++kk)
       for (int jj = rlo[1]; jj <= rhi[1]; ++jj) {
@@ -1043,8 +1051,7 @@ class Planner {
     auto inside = [&](const Eigen::Vector3d& r) {
       const double d = r.norm();
       if (d < lv_.d_l) return false;
-      const double dep = std::asin(std::clamp(r.z() / d, -1.0, 1.0));
-      return dep >= dep_lo_ && dep <= dep_hi_;
+      return inDepressionWindow(std::clamp(r.z() / d, -1.0, 1.0));
     };
     const int first = k == 1 && !inside(r0) ? kFramingSamples / 2 : 1;
     for (int i = first; i < kFramingSamples; ++i) {
@@ -1052,6 +1059,17 @@ class Planner {
       if (!inside(r0 + s * (r1 - r0))) return false;
     }
     return true;
+  }
+
+  /// asin(x) in [dep_lo_, dep_hi_], decided on x against the window's sines (asin is
+  /// increasing) and by asin itself only within 1e-12 of a bound, where the two could round
+  /// differently: the same decisions as comparing asin(x), without an asin per sample.
+  bool inDepressionWindow(double x) const {
+    if (x < sin_dep_lo_ - kSineMargin) return false;
+    if (x > sin_dep_hi_ + kSineMargin) return false;
+    if (x > sin_dep_lo_ + kSineMargin && x < sin_dep_hi_ - kSineMargin) return true;
+    const double dep = std::asin(x);
+    return dep >= dep_lo_ && dep <= dep_hi_;
   }
 
   bool sourceEdge(int j, PreplanEdge& e) {
@@ -1216,7 +1234,7 @@ class Planner {
     const Eigen::Vector3d& t = targets_[k];
     const Eigen::Vector3d* prev = previousAt(k);
     const double dl2 = lv_.d_l * lv_.d_l, du2 = lv_.d_u * lv_.d_u;
-    const double s_lo = std::sin(elev_lo_), s_hi = std::sin(elev_hi_);
+    const double s_lo = sin_elev_lo_, s_hi = sin_elev_hi_;
     int lo[3], hi[3];
     latticeRange(x, o_.d_max, lo, hi);
     if (follow && k - 1 < static_cast<int>(follow_.size()) && follow_[k - 1]) {
@@ -1566,14 +1584,17 @@ class Planner {
       m = std::min(m, P.best[i]);
     }
   }
-  /// The tails grouped by the blocks of buildCoarseMin, each block's in ascending best cost.
+  /// The tails grouped by blocks of about half the offset radius per side (so that the blocks
+  /// a node scans hug its d_max ball), each block's in ascending best cost.
   void buildTailBlocks(const LayerNodes& P, const std::vector<int>& tails) {
-    const int B = std::max(1, stencil_radius_);
-    const std::size_t blocks = static_cast<std::size_t>(coarse_n_[0]) * coarse_n_[1] * coarse_n_[2];
+    const int B = std::max(1, (stencil_radius_ + 1) / 2);
+    tail_block_ = B;
+    for (int a = 0; a < 3; ++a) tail_n_[a] = lat_.n[a] / B + 1;
+    const std::size_t blocks = static_cast<std::size_t>(tail_n_[0]) * tail_n_[1] * tail_n_[2];
     std::vector<std::pair<std::size_t, int>> keyed;
     keyed.reserve(tails.size());
     for (int i : tails)
-      keyed.emplace_back(coarseIndex(P.cell[i][0] / B, P.cell[i][1] / B, P.cell[i][2] / B), i);
+      keyed.emplace_back(tailIndex(P.cell[i][0] / B, P.cell[i][1] / B, P.cell[i][2] / B), i);
     std::sort(keyed.begin(), keyed.end(), [&](const auto& a, const auto& b) {
       return a.first != b.first ? a.first < b.first : P.best[a.second] < P.best[b.second];
     });
@@ -1586,6 +1607,10 @@ class Planner {
     for (std::size_t b = 0; b < blocks; ++b) block_start_[b + 1] += block_start_[b];
   }
 
+  std::size_t tailIndex(int x, int y, int z) const {
+    return static_cast<std::size_t>(x) +
+           static_cast<std::size_t>(tail_n_[0]) * (y + static_cast<std::size_t>(tail_n_[1]) * z);
+  }
   std::size_t coarseIndex(int x, int y, int z) const {
     return static_cast<std::size_t>(x) + static_cast<std::size_t>(coarse_n_[0]) *
                                              (y + static_cast<std::size_t>(coarse_n_[1]) * z);
@@ -1689,15 +1714,28 @@ class Planner {
         cands.push_back({lb, i});
       };
       if (by_list) {
-        // The tails in the 27 blocks around j, each block's in ascending best cost: a block's
-        // scan stops at the first tail whose bound cannot beat the incumbent.
+        // The tails in the blocks within d_max of j (a block whose nearest cell is farther
+        // holds no tail in range), each block's in ascending best cost: a block's scan stops
+        // at the first tail whose bound cannot beat the incumbent.
         std::size_t scanned = 0;
-        const int B = std::max(1, R);
-        const int bx = cj[0] / B, by = cj[1] / B, bz = cj[2] / B;
-        for (int z = std::max(0, bz - 1); z <= std::min(coarse_n_[2] - 1, bz + 1); ++z)
-          for (int y = std::max(0, by - 1); y <= std::min(coarse_n_[1] - 1, by + 1); ++y)
-            for (int x = std::max(0, bx - 1); x <= std::min(coarse_n_[0] - 1, bx + 1); ++x) {
-              const std::size_t blk = coarseIndex(x, y, z);
+        const int T = tail_block_;
+        int blo[3], bhi[3];
+        for (int a = 0; a < 3; ++a) {
+          blo[a] = std::max(0, cj[a] - R) / T;
+          bhi[a] = std::min(tail_n_[a] - 1, (cj[a] + R) / T);
+        }
+        // Lattice steps from cj to block b along one axis (0 when cj is inside it).
+        auto gap = [&](int a, int b) {
+          return std::max({0, b * T - cj[a], cj[a] - (b * T + T - 1)});
+        };
+        const double step2 = lat_.h * lat_.h;
+        for (int z = blo[2]; z <= bhi[2]; ++z)
+          for (int y = blo[1]; y <= bhi[1]; ++y) {
+            const int gz = gap(2, z), gy = gap(1, y);
+            for (int x = blo[0]; x <= bhi[0]; ++x) {
+              const int gx = gap(0, x);
+              if (step2 * double(gx * gx + gy * gy + gz * gz) > d2max) continue;
+              const std::size_t blk = tailIndex(x, y, z);
               for (std::size_t q = block_start_[blk]; q < block_start_[blk + 1]; ++q) {
                 const int i = block_tails_[q];
                 if (bounded && P.best[i] + g_min + L.node[j] + Hj > cut) break;
@@ -1710,6 +1748,7 @@ class Planner {
                 if (std::isfinite(lb)) visit(i, lb);
               }
             }
+          }
         if (budget_) budget_->spend(scanned / 16 + 1);
       } else {
         const int* reach = reach_pad_.data() + padIndex(cj);
@@ -1919,13 +1958,15 @@ class Planner {
   std::vector<double> psi_bound_;
   int N_ = 0;
   bool paper_ = true, exact_psi_ = false;
-  bool framed_ = false;                 // footage with a camera: framing window
-  double elev_lo_ = 0, elev_hi_ = 0;    // [rad] candidate elevation window
-  double dep_lo_ = 0, dep_hi_ = 0;      // [rad] camera depression window (edges)
-  double pitch_lo_ = 0, pitch_hi_ = 0;  // [rad] depressions of the desired image ray
-  double w_c_ = 0, w_r_ = 0;            // consistency and recovery framing weights in use
-  double w_m_ = 0;                      // motion weight in use (footage)
-  double psi0_ = kNaN;                  // psi of v_0 for x^_{p,0} (motion gate; NaN: unused)
+  bool framed_ = false;                       // footage with a camera: framing window
+  double elev_lo_ = 0, elev_hi_ = 0;          // [rad] candidate elevation window
+  double sin_elev_lo_ = 0, sin_elev_hi_ = 0;  // their sines (candidateAt's test, once per preplan)
+  double sin_dep_lo_ = -kInf, sin_dep_hi_ = kInf;  // the depression window's (edgeFramed)
+  double dep_lo_ = 0, dep_hi_ = 0;                 // [rad] camera depression window (edges)
+  double pitch_lo_ = 0, pitch_hi_ = 0;             // [rad] depressions of the desired image ray
+  double w_c_ = 0, w_r_ = 0;  // consistency and recovery framing weights in use
+  double w_m_ = 0;            // motion weight in use (footage)
+  double psi0_ = kNaN;        // psi of v_0 for x^_{p,0} (motion gate; NaN: unused)
 
   // paper_ above: the squared interval ||Delta||^2 (reference_code: unsquared).
   bool mean_psi_ = false;  // c_v from the means of psi along the edge, not the integrals
@@ -1949,6 +1990,8 @@ class Planner {
   std::vector<std::size_t> block_start_;  // tails of each block: block_tails_[start[b], start[b+1])
   std::vector<int> block_tails_;
   int coarse_n_[3] = {0, 0, 0};
+  int tail_block_ = 1;         // buildTailBlocks: lattice cells per block side
+  int tail_n_[3] = {0, 0, 0};  // ... and blocks per axis
   int pad_n_[3] = {0, 0, 0};
   int stencil_radius_ = -1;
   std::vector<double> breaks_;
