@@ -1584,17 +1584,14 @@ class Planner {
       m = std::min(m, P.best[i]);
     }
   }
-  /// The tails grouped by blocks of about half the offset radius per side (so that the blocks
-  /// a node scans hug its d_max ball), each block's in ascending best cost.
+  /// The tails grouped by the blocks of buildCoarseMin, each block's in ascending best cost.
   void buildTailBlocks(const LayerNodes& P, const std::vector<int>& tails) {
-    const int B = std::max(1, (stencil_radius_ + 1) / 2);
-    tail_block_ = B;
-    for (int a = 0; a < 3; ++a) tail_n_[a] = lat_.n[a] / B + 1;
-    const std::size_t blocks = static_cast<std::size_t>(tail_n_[0]) * tail_n_[1] * tail_n_[2];
+    const int B = std::max(1, stencil_radius_);
+    const std::size_t blocks = static_cast<std::size_t>(coarse_n_[0]) * coarse_n_[1] * coarse_n_[2];
     std::vector<std::pair<std::size_t, int>> keyed;
     keyed.reserve(tails.size());
     for (int i : tails)
-      keyed.emplace_back(tailIndex(P.cell[i][0] / B, P.cell[i][1] / B, P.cell[i][2] / B), i);
+      keyed.emplace_back(coarseIndex(P.cell[i][0] / B, P.cell[i][1] / B, P.cell[i][2] / B), i);
     std::sort(keyed.begin(), keyed.end(), [&](const auto& a, const auto& b) {
       return a.first != b.first ? a.first < b.first : P.best[a.second] < P.best[b.second];
     });
@@ -1607,10 +1604,6 @@ class Planner {
     for (std::size_t b = 0; b < blocks; ++b) block_start_[b + 1] += block_start_[b];
   }
 
-  std::size_t tailIndex(int x, int y, int z) const {
-    return static_cast<std::size_t>(x) +
-           static_cast<std::size_t>(tail_n_[0]) * (y + static_cast<std::size_t>(tail_n_[1]) * z);
-  }
   std::size_t coarseIndex(int x, int y, int z) const {
     return static_cast<std::size_t>(x) + static_cast<std::size_t>(coarse_n_[0]) *
                                              (y + static_cast<std::size_t>(coarse_n_[1]) * z);
@@ -1714,28 +1707,15 @@ class Planner {
         cands.push_back({lb, i});
       };
       if (by_list) {
-        // The tails in the blocks within d_max of j (a block whose nearest cell is farther
-        // holds no tail in range), each block's in ascending best cost: a block's scan stops
-        // at the first tail whose bound cannot beat the incumbent.
+        // The tails in the 27 blocks around j, each block's in ascending best cost: a block's
+        // scan stops at the first tail whose bound cannot beat the incumbent.
         std::size_t scanned = 0;
-        const int T = tail_block_;
-        int blo[3], bhi[3];
-        for (int a = 0; a < 3; ++a) {
-          blo[a] = std::max(0, cj[a] - R) / T;
-          bhi[a] = std::min(tail_n_[a] - 1, (cj[a] + R) / T);
-        }
-        // Lattice steps from cj to block b along one axis (0 when cj is inside it).
-        auto gap = [&](int a, int b) {
-          return std::max({0, b * T - cj[a], cj[a] - (b * T + T - 1)});
-        };
-        const double step2 = lat_.h * lat_.h;
-        for (int z = blo[2]; z <= bhi[2]; ++z)
-          for (int y = blo[1]; y <= bhi[1]; ++y) {
-            const int gz = gap(2, z), gy = gap(1, y);
-            for (int x = blo[0]; x <= bhi[0]; ++x) {
-              const int gx = gap(0, x);
-              if (step2 * double(gx * gx + gy * gy + gz * gz) > d2max) continue;
-              const std::size_t blk = tailIndex(x, y, z);
+        const int B = std::max(1, R);
+        const int bx = cj[0] / B, by = cj[1] / B, bz = cj[2] / B;
+        for (int z = std::max(0, bz - 1); z <= std::min(coarse_n_[2] - 1, bz + 1); ++z)
+          for (int y = std::max(0, by - 1); y <= std::min(coarse_n_[1] - 1, by + 1); ++y)
+            for (int x = std::max(0, bx - 1); x <= std::min(coarse_n_[0] - 1, bx + 1); ++x) {
+              const std::size_t blk = coarseIndex(x, y, z);
               for (std::size_t q = block_start_[blk]; q < block_start_[blk + 1]; ++q) {
                 const int i = block_tails_[q];
                 if (bounded && P.best[i] + g_min + L.node[j] + Hj > cut) break;
@@ -1748,7 +1728,6 @@ class Planner {
                 if (std::isfinite(lb)) visit(i, lb);
               }
             }
-          }
         if (budget_) budget_->spend(scanned / 16 + 1);
       } else {
         const int* reach = reach_pad_.data() + padIndex(cj);
@@ -1958,15 +1937,18 @@ class Planner {
   std::vector<double> psi_bound_;
   int N_ = 0;
   bool paper_ = true, exact_psi_ = false;
-  bool framed_ = false;                       // footage with a camera: framing window
-  double elev_lo_ = 0, elev_hi_ = 0;          // [rad] candidate elevation window
-  double sin_elev_lo_ = 0, sin_elev_hi_ = 0;  // their sines (candidateAt's test, once per preplan)
-  double sin_dep_lo_ = -kInf, sin_dep_hi_ = kInf;  // the depression window's (edgeFramed)
-  double dep_lo_ = 0, dep_hi_ = 0;                 // [rad] camera depression window (edges)
-  double pitch_lo_ = 0, pitch_hi_ = 0;             // [rad] depressions of the desired image ray
-  double w_c_ = 0, w_r_ = 0;  // consistency and recovery framing weights in use
-  double w_m_ = 0;            // motion weight in use (footage)
-  double psi0_ = kNaN;        // psi of v_0 for x^_{p,0} (motion gate; NaN: unused)
+  bool framed_ = false;                 // footage with a camera: framing window
+  double elev_lo_ = 0, elev_hi_ = 0;    // [rad] candidate elevation window
+  double dep_lo_ = 0, dep_hi_ = 0;      // [rad] camera depression window (edges)
+  double pitch_lo_ = 0, pitch_hi_ = 0;  // [rad] depressions of the desired image ray
+  double w_c_ = 0, w_r_ = 0;            // consistency and recovery framing weights in use
+  double w_m_ = 0;                      // motion weight in use (footage)
+  double psi0_ = kNaN;                  // psi of v_0 for x^_{p,0} (motion gate; NaN: unused)
+
+  // The sines of the elevation window (candidateAt) and of the depression window (edgeFramed),
+  // computed once per preplan.
+  double sin_elev_lo_ = 0, sin_elev_hi_ = 0;
+  double sin_dep_lo_ = -kInf, sin_dep_hi_ = kInf;
 
   // paper_ above: the squared interval ||Delta||^2 (reference_code: unsquared).
   bool mean_psi_ = false;  // c_v from the means of psi along the edge, not the integrals
@@ -1990,8 +1972,6 @@ class Planner {
   std::vector<std::size_t> block_start_;  // tails of each block: block_tails_[start[b], start[b+1])
   std::vector<int> block_tails_;
   int coarse_n_[3] = {0, 0, 0};
-  int tail_block_ = 1;         // buildTailBlocks: lattice cells per block side
-  int tail_n_[3] = {0, 0, 0};  // ... and blocks per axis
   int pad_n_[3] = {0, 0, 0};
   int stencil_radius_ = -1;
   std::vector<double> breaks_;
