@@ -40,6 +40,9 @@ constexpr int kDiveEvaluations = 24;
 constexpr int kDiveExpansions = 8;
 /// The coarse pass (every second lattice point) runs when d_max spans at least this many steps.
 constexpr int kCoarseMinRadius = 6;
+/// Distance from a window's sine within which edgeFramed decides by asin itself.
+constexpr double kSineMargin = 1e-12;
+constexpr double kHalfPi = 1.5707963267948966;
 /// Relative margin of the proven-bound tests (keeps the incumbent's own path when bounds tie).
 constexpr double kBoundMargin = 1e-9;
 
@@ -328,6 +331,11 @@ class Planner {
                   in.camera->desiredDown();
       if (in.recovering) w_r_ = o.w_recovery;
     }
+    // asin's range is [-pi/2, pi/2]: a window bound beyond it always or never holds.
+    sin_dep_lo_ = dep_lo_ <= -kHalfPi ? -kInf : dep_lo_ > kHalfPi ? kInf : std::sin(dep_lo_);
+    sin_dep_hi_ = dep_hi_ >= kHalfPi ? kInf : dep_hi_ < -kHalfPi ? -kInf : std::sin(dep_hi_);
+    sin_elev_lo_ = std::sin(elev_lo_);
+    sin_elev_hi_ = std::sin(elev_hi_);
     if (footage) w_m_ = o.w_m * o.w_v;
     // psi of v_0 for the aim point at the start: the motion gate's tail on source edges.
     if (w_m_ > 0 && o.motion_gate > 0) psi0_ = psiOf(*vis_, v0_, targets_.front());
@@ -615,7 +623,7 @@ class Planner {
   CandidateReject candidateAt(int k, const Eigen::Vector3d& p, double d, CandidateTerms& c) const {
     const Eigen::Vector3d& t = targets_[k];
     const double se = (p.z() - t.z()) / d;
-    if (se < std::sin(elev_lo_) || se > std::sin(elev_hi_)) return CandidateReject::kElevation;
+    if (se < sin_elev_lo_ || se > sin_elev_hi_) return CandidateReject::kElevation;
     if (!col_->contains(toTPoint(p)) || p.z() < o_.min_altitude || p.z() > o_.max_altitude)
       return CandidateReject::kBounds;
     c.phi = phiAt(*col_, p);
@@ -707,7 +715,7 @@ class Planner {
     // the aim point is in [elev_lo, elev_hi] only for dz / sin(elev_hi) <= d <= dz / sin(elev_lo)
     // (both sines > 0), so the row is cut to that shell too (a relative margin leaves the
     // boundary points to candidateAt); the points cut are left untested.
-    const double s_lo = std::sin(elev_lo_), s_hi = std::sin(elev_hi_);
+    const double s_lo = sin_elev_lo_, s_hi = sin_elev_hi_;
     const bool elevation_cut = reach_cut && s_lo > 0 && s_hi > 0;
     for (int kk = rlo[2]; kk <= rhi[2]; ++kk)
       for (int jj = rlo[1]; jj <= rhi[1]; ++jj) {
@@ -1043,8 +1051,7 @@ class Planner {
     auto inside = [&](const Eigen::Vector3d& r) {
       const double d = r.norm();
       if (d < lv_.d_l) return false;
-      const double dep = std::asin(std::clamp(r.z() / d, -1.0, 1.0));
-      return dep >= dep_lo_ && dep <= dep_hi_;
+      return inDepressionWindow(std::clamp(r.z() / d, -1.0, 1.0));
     };
     const int first = k == 1 && !inside(r0) ? kFramingSamples / 2 : 1;
     for (int i = first; i < kFramingSamples; ++i) {
@@ -1052,6 +1059,17 @@ class Planner {
       if (!inside(r0 + s * (r1 - r0))) return false;
     }
     return true;
+  }
+
+  /// asin(x) in [dep_lo_, dep_hi_], decided on x against the window's sines (asin is
+  /// increasing) and by asin itself only within 1e-12 of a bound, where the two could round
+  /// differently: the same decisions as comparing asin(x), without an asin per sample.
+  bool inDepressionWindow(double x) const {
+    if (x < sin_dep_lo_ - kSineMargin) return false;
+    if (x > sin_dep_hi_ + kSineMargin) return false;
+    if (x > sin_dep_lo_ + kSineMargin && x < sin_dep_hi_ - kSineMargin) return true;
+    const double dep = std::asin(x);
+    return dep >= dep_lo_ && dep <= dep_hi_;
   }
 
   bool sourceEdge(int j, PreplanEdge& e) {
@@ -1216,7 +1234,7 @@ class Planner {
     const Eigen::Vector3d& t = targets_[k];
     const Eigen::Vector3d* prev = previousAt(k);
     const double dl2 = lv_.d_l * lv_.d_l, du2 = lv_.d_u * lv_.d_u;
-    const double s_lo = std::sin(elev_lo_), s_hi = std::sin(elev_hi_);
+    const double s_lo = sin_elev_lo_, s_hi = sin_elev_hi_;
     int lo[3], hi[3];
     latticeRange(x, o_.d_max, lo, hi);
     if (follow && k - 1 < static_cast<int>(follow_.size()) && follow_[k - 1]) {
@@ -1926,6 +1944,11 @@ class Planner {
   double w_c_ = 0, w_r_ = 0;            // consistency and recovery framing weights in use
   double w_m_ = 0;                      // motion weight in use (footage)
   double psi0_ = kNaN;                  // psi of v_0 for x^_{p,0} (motion gate; NaN: unused)
+
+  // The sines of the elevation window (candidateAt) and of the depression window (edgeFramed),
+  // computed once per preplan.
+  double sin_elev_lo_ = 0, sin_elev_hi_ = 0;
+  double sin_dep_lo_ = -kInf, sin_dep_hi_ = kInf;
 
   // paper_ above: the squared interval ||Delta||^2 (reference_code: unsquared).
   bool mean_psi_ = false;  // c_v from the means of psi along the edge, not the integrals
