@@ -138,6 +138,63 @@ INSTANTIATE_TEST_SUITE_P(
         ::testing::Values(CapPair(0.3, 0.1), CapPair(0.7, 0.15), CapPair(1e3, 0.2),
                           CapPair(0.05, 0.4), CapPair(0.2, 1e3), CapPair(0.45, 0.05))));
 
+/// A change over many neighbouring lines: x-spans of up to the whole grid's width (both x edges),
+/// or cells scattered along one x-row with gaps.
+std::vector<CellChange> wideChange(std::mt19937& rng, const GridGeometry& g) {
+  std::vector<CellChange> out;
+  const auto uniform = [&](int lo, int hi) {
+    return std::uniform_int_distribution<int>(lo, hi)(rng);
+  };
+  const auto cell = static_cast<OccupancyGrid::Cell>(uniform(0, 2));
+  const int j0 = uniform(0, g.ny - 1), k0 = uniform(0, g.nz - 1);
+  if (uniform(0, 2) == 0) {
+    for (int i = 0; i < g.nx; ++i)
+      if (uniform(0, 3) == 0) out.push_back({i, j0, k0, cell});
+    return out;
+  }
+  const int i0 = uniform(0, 1) ? 0 : uniform(0, g.nx - 1);
+  const int i1 = uniform(0, 1) ? g.nx - 1 : uniform(i0, g.nx - 1);
+  const int j1 = std::min(g.ny - 1, j0 + uniform(0, 3)),
+            k1 = std::min(g.nz - 1, k0 + uniform(0, 3));
+  for (int k = k0; k <= k1; ++k)
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) out.push_back({i, j, k, cell});
+  return out;
+}
+
+class IncrementalEsdfWideChanges : public ::testing::TestWithParam<std::tuple<GridCase, CapPair>> {
+};
+
+TEST_P(IncrementalEsdfWideChanges, EqualsAFullRebuildAfterEveryChange) {
+  const auto [nx, ny, nz, fill, seed] = std::get<0>(GetParam());
+  EsdfOptions o;
+  o.max_distance = std::get<1>(GetParam()).first;
+  o.max_inside_distance = std::get<1>(GetParam()).second;
+  std::mt19937 rng(seed);
+  IncrementalEsdf inc(randomGrid(rng, nx, ny, nz, fill), o);
+  for (int step = 0; step < 30; ++step) {
+    const Esdf before = inc.field();
+    const EsdfUpdateStats st = inc.update(wideChange(rng, inc.grid().geometry()));
+    expectEqualToRebuild(inc, o, step);
+    std::size_t changed = 0;
+    for (std::size_t i = 0; i < before.data().size(); ++i)
+      changed += before.data()[i] != inc.field().data()[i];
+    EXPECT_EQ(st.changed_cells, changed) << "step " << step;
+  }
+}
+
+// Grids from 1 to 50 cells wide.
+INSTANTIATE_TEST_SUITE_P(RandomWorlds, IncrementalEsdfWideChanges,
+                         ::testing::Combine(::testing::Values(GridCase(37, 13, 11, 0.05, 21u),
+                                                              GridCase(16, 9, 8, 0.3, 22u),
+                                                              GridCase(17, 12, 10, 0.6, 23u),
+                                                              GridCase(1, 14, 9, 0.2, 24u),
+                                                              GridCase(50, 7, 6, 0.02, 25u),
+                                                              GridCase(33, 1, 12, 0.1, 26u)),
+                                            ::testing::Values(CapPair(0.3, 0.3), CapPair(0.7, 0.15),
+                                                              CapPair(1e3, 1e3), CapPair(0.05, 0.4),
+                                                              CapPair(0.45, 0.05))));
+
 TEST(IncrementalEsdf, ACappedUpdateTouchesOnlyTheChangeBoxGrownByTheCap) {
   // 80 x 70 x 40 cells of 0.1 m, sparse random obstacles, cap 0.35 m (c = 4 cells): for random
   // small changes, the distances that change lie in the change box grown by c, and each pass
