@@ -13,11 +13,34 @@
 
 namespace cinechaser {
 
+namespace {
+
+/// An OcTree that can update a voxel known not to be clamped in the update's direction without
+/// updateNode's search for that case: one descent from the root instead of two, the same tree.
+class ScanOcTree : public octomap::OcTree {
+ public:
+  using octomap::OcTree::OcTree;
+  /// updateNode(key, occupied) for a voxel whose log-odds is not at the clamping bound the
+  /// update moves towards (or that does not exist yet), where updateNode would not return early.
+  octomap::OcTreeNode* updateUnclamped(const octomap::OcTreeKey& key, bool occupied) {
+    bool created_root = false;
+    if (root == nullptr) {
+      root = new octomap::OcTreeNode();
+      ++tree_size;
+      created_root = true;
+    }
+    const float log_odds = occupied ? prob_hit_log : prob_miss_log;
+    return updateNodeRecurs(root, created_root, key, 0, log_odds, false);
+  }
+};
+
+}  // namespace
+
 struct OnlineMap::Tree {
   explicit Tree(const GridGeometry& g)
       : octree(g.resolution), grid(g, octree), keys(grid), clamped(g.size(), kNotClamped) {}
   static constexpr std::uint8_t kNotClamped = 0, kClampedFree = 1, kClampedOccupied = 2;
-  octomap::OcTree octree;
+  ScanOcTree octree;
   online_detail::KeyGrid grid;
   online_detail::ScanKeys keys;
   /// Per cell: its voxel's log-odds at the tree's lower or upper clamping bound, where an
@@ -200,7 +223,9 @@ MapUpdateStats OnlineMap::insert(const RangeScan& scan) {
     const bool hit = keys.occupied(idx);
     std::uint8_t& clamp = tree_->clamped[idx];
     if (clamp == (hit ? Tree::kClampedOccupied : Tree::kClampedFree)) continue;
-    const octomap::OcTreeNode* node = tree.updateNode(tree_->grid.key(idx), hit);
+    // Not clamped in this direction (each cell's voxel changes only here), so updateNode would
+    // not return early.
+    const octomap::OcTreeNode* node = tree.updateUnclamped(tree_->grid.key(idx), hit);
     const float l = node->getLogOdds();
     clamp = l <= lo ? Tree::kClampedFree : l >= hi ? Tree::kClampedOccupied : Tree::kNotClamped;
     const Cell now = tree.isNodeOccupied(node) ? OccupancyGrid::kOccupied : OccupancyGrid::kFree;
