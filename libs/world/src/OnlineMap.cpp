@@ -15,22 +15,83 @@ namespace cinechaser {
 
 namespace {
 
-/// An OcTree that can update a voxel known not to be clamped in the update's direction without
-/// updateNode's search for that case: one descent from the root instead of two, the same tree.
+/// One voxel update of a batch: its key's Morton code (the child index of every level, the
+/// root's first), whether it is a hit, and the grid cell it belongs to.
+struct VoxelUpdate {
+  std::uint64_t code;
+  std::size_t idx;
+  bool occupied;
+};
+
+/// The bits of v at every third bit of the result (bit b at bit 3b).
+std::uint64_t spreadBits3(std::uint64_t v) {
+  v &= 0xffff;
+  v = (v | v << 32) & 0x1f00000000ffffULL;
+  v = (v | v << 16) & 0x1f0000ff0000ffULL;
+  v = (v | v << 8) & 0x100f00f00f00f00fULL;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+  v = (v | v << 2) & 0x1249249249249249ULL;
+  return v;
+}
+
+/// The Morton code of an OctoMap key in the order of computeChildIdx (x the lowest bit of a
+/// level's child index, z the highest): sorting by it sorts the keys depth first, children in
+/// index order.
+std::uint64_t mortonCode(const octomap::OcTreeKey& key) {
+  return spreadBits3(key[0]) | spreadBits3(key[1]) << 1 | spreadBits3(key[2]) << 2;
+}
+
+/// An OcTree that applies a batch of voxel updates in one walk: each node on the updates' paths
+/// is descended into once and has its children pruned or its occupancy set from them once, after
+/// its last update, instead of once per update. The tree is node for node the one updateNode(key,
+/// occupied) per voxel gives: a node's pruning and value depend only on its children after its
+/// last update, and pruning then re-expanding a node restores the same children.
 class ScanOcTree : public octomap::OcTree {
  public:
   using octomap::OcTree::OcTree;
-  /// updateNode(key, occupied) for a voxel whose log-odds is not at the clamping bound the
-  /// update moves towards (or that does not exist yet), where updateNode would not return early.
-  octomap::OcTreeNode* updateUnclamped(const octomap::OcTreeKey& key, bool occupied) {
+  /// updateNode(key, occupied) for every update of `batch` (sorted by code, each voxel once,
+  /// none at the clamping bound the update moves towards, so updateNode would not return
+  /// early); done(update, leaf) is called with the voxel's node right after its update.
+  template <typename Done>
+  void updateBatch(const std::vector<VoxelUpdate>& batch, Done done) {
+    if (batch.empty()) return;
     bool created_root = false;
     if (root == nullptr) {
       root = new octomap::OcTreeNode();
       ++tree_size;
       created_root = true;
     }
-    const float log_odds = occupied ? prob_hit_log : prob_miss_log;
-    return updateNodeRecurs(root, created_root, key, 0, log_odds, false);
+    updateRecurs(root, created_root, batch.data(), batch.data() + batch.size(), 0, done);
+  }
+
+ private:
+  /// updateNodeRecurs (not lazy) for the updates [b, e), all below `node` at `depth`.
+  template <typename Done>
+  void updateRecurs(octomap::OcTreeNode* node, bool node_just_created, const VoxelUpdate* b,
+                    const VoxelUpdate* e, unsigned depth, Done& done) {
+    if (depth == tree_depth) {  // one voxel (the batch holds each voxel once)
+      updateNodeLogOdds(node, b->occupied ? prob_hit_log : prob_miss_log);
+      done(*b, node);
+      return;
+    }
+    const unsigned shift = 3 * (tree_depth - 1 - depth);
+    while (b != e) {
+      const unsigned pos = static_cast<unsigned>(b->code >> shift) & 7u;
+      const VoxelUpdate* m = b + 1;
+      while (m != e && (static_cast<unsigned>(m->code >> shift) & 7u) == pos) ++m;
+      bool created = false;
+      if (!nodeChildExists(node, pos)) {
+        if (!nodeHasChildren(node) && !node_just_created) {
+          expandNode(node);  // a pruned node
+        } else {
+          createNodeChild(node, pos);
+          created = true;
+        }
+      }
+      updateRecurs(getNodeChild(node, pos), created, b, m, depth + 1, done);
+      b = m;
+    }
+    if (!pruneNode(node)) node->updateOccupancyChildren();
   }
 };
 
@@ -46,6 +107,7 @@ struct OnlineMap::Tree {
   /// Per cell: its voxel's log-odds at the tree's lower or upper clamping bound, where an
   /// update in that direction changes nothing (OctoMap's updateNode returns early there).
   std::vector<std::uint8_t> clamped;
+  std::vector<VoxelUpdate> batch;  ///< the updates of one scan, kept between scans
 };
 
 namespace {
@@ -218,18 +280,26 @@ MapUpdateStats OnlineMap::insert(const RangeScan& scan) {
     const int k = static_cast<int>(idx / (static_cast<std::size_t>(g.nx) * g.ny));
     return std::array<int, 3>{i, j, k};
   };
-  const float lo = tree.getClampingThresMinLog(), hi = tree.getClampingThresMaxLog();
+  // The cells' voxels, but those already clamped in their update's direction (updateNode would
+  // change nothing there), in the tree's depth-first order.
+  std::vector<VoxelUpdate>& batch = tree_->batch;
+  batch.clear();
   for (std::size_t idx : keys.cells()) {
     const bool hit = keys.occupied(idx);
-    std::uint8_t& clamp = tree_->clamped[idx];
-    if (clamp == (hit ? Tree::kClampedOccupied : Tree::kClampedFree)) continue;
-    // Not clamped in this direction (each cell's voxel changes only here), so updateNode would
-    // not return early.
-    const octomap::OcTreeNode* node = tree.updateUnclamped(tree_->grid.key(idx), hit);
+    if (tree_->clamped[idx] == (hit ? Tree::kClampedOccupied : Tree::kClampedFree)) continue;
+    batch.push_back({mortonCode(tree_->grid.key(idx)), idx, hit});
+  }
+  std::sort(batch.begin(), batch.end(),
+            [](const VoxelUpdate& a, const VoxelUpdate& b) { return a.code < b.code; });
+  const float lo = tree.getClampingThresMinLog(), hi = tree.getClampingThresMaxLog();
+  tree.updateBatch(batch, [&](const VoxelUpdate& u, const octomap::OcTreeNode* node) {
+    const std::size_t idx = u.idx;
     const float l = node->getLogOdds();
-    clamp = l <= lo ? Tree::kClampedFree : l >= hi ? Tree::kClampedOccupied : Tree::kNotClamped;
+    tree_->clamped[idx] = l <= lo   ? Tree::kClampedFree
+                          : l >= hi ? Tree::kClampedOccupied
+                                    : Tree::kNotClamped;
     const Cell now = tree.isNodeOccupied(node) ? OccupancyGrid::kOccupied : OccupancyGrid::kFree;
-    if (known_.cellAtIndex(idx) == now) continue;
+    if (known_.cellAtIndex(idx) == now) return;
     ++stats.octomap_changes;
     known_.setCellAtIndex(idx, now);
     const Cell c_col = collisionState(idx, now), c_vis = visibilityState(idx, now),
@@ -241,7 +311,7 @@ MapUpdateStats OnlineMap::insert(const RangeScan& scan) {
       vis.push_back({cell[0], cell[1], cell[2], c_vis});
     if (obstacles_.grid().cellAtIndex(idx) != c_obs)
       obs.push_back({cell[0], cell[1], cell[2], c_obs});
-  }
+  });
   stats.insert_ms = tic.Tac() * 1e3;
 
   tic.Tic();
