@@ -1,20 +1,28 @@
 #include "ScanKeys.h"
 
 #include <algorithm>
-#include <tuple>
 
 namespace cinechaser {
 namespace online_detail {
 
 namespace {
 
-bool keyLess(const octomap::OcTreeKey& a, const octomap::OcTreeKey& b) {
-  return std::tie(a[0], a[1], a[2]) < std::tie(b[0], b[1], b[2]);
+/// A key as one integer, ordered as (key[0], key[1], key[2]) lexicographically.
+std::uint64_t packed(const octomap::OcTreeKey& k) {
+  return static_cast<std::uint64_t>(k[0]) << 32 | static_cast<std::uint64_t>(k[1]) << 16 | k[2];
 }
 
-void sortUnique(std::vector<octomap::OcTreeKey>& keys) {
-  std::sort(keys.begin(), keys.end(), keyLess);
-  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+octomap::OcTreeKey unpacked(std::uint64_t v) {
+  using K = octomap::key_type;
+  return octomap::OcTreeKey(static_cast<K>(v >> 32), static_cast<K>(v >> 16), static_cast<K>(v));
+}
+
+/// The keys sorted, each once, as packed integers.
+void sortUnique(const std::vector<octomap::OcTreeKey>& keys, std::vector<std::uint64_t>& out) {
+  out.clear();
+  for (const auto& k : keys) out.push_back(packed(k));
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
 }
 
 }  // namespace
@@ -67,13 +75,18 @@ void ScanKeys::collect(const octomap::OcTree& tree, const octomap::Pointcloud& c
         for (const auto& key : ray_) add(key, kFree);
     }
   }
-  sortUnique(out_free_);
-  sortUnique(out_occupied_);
-  std::vector<octomap::OcTreeKey> free_only;
-  free_only.reserve(out_free_.size());
-  std::set_difference(out_free_.begin(), out_free_.end(), out_occupied_.begin(),
-                      out_occupied_.end(), std::back_inserter(free_only), keyLess);
-  out_free_.swap(free_only);
+  // Sorted as packed integers (cheaper to compare than the keys' three fields), the occupied
+  // ones then taken out of the free ones.
+  sortUnique(out_free_, packed_free_);
+  sortUnique(out_occupied_, packed_occupied_);
+  out_occupied_.clear();
+  for (std::uint64_t v : packed_occupied_) out_occupied_.push_back(unpacked(v));
+  out_free_.clear();
+  auto occ = packed_occupied_.begin();
+  for (std::uint64_t v : packed_free_) {
+    while (occ != packed_occupied_.end() && *occ < v) ++occ;
+    if (occ == packed_occupied_.end() || *occ != v) out_free_.push_back(unpacked(v));
+  }
 }
 
 }  // namespace online_detail

@@ -59,6 +59,7 @@ class ScanKeys {
   std::vector<std::uint8_t> mark_;  ///< per cell: kFree | kOccupied seen in this scan
   std::vector<std::size_t> cells_;
   std::vector<octomap::OcTreeKey> out_free_, out_occupied_;
+  std::vector<std::uint64_t> packed_free_, packed_occupied_;  ///< sorting buffers
   octomap::KeyRay ray_;
 };
 
