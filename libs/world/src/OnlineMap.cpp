@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -16,7 +17,7 @@ namespace cinechaser {
 namespace {
 
 /// One voxel update of a batch: its key's Morton code (the child index of every level, the
-/// root's first), whether it is a hit, and the grid cell it belongs to.
+/// root's first), the grid cell it belongs to (or none), and whether it is a hit.
 struct VoxelUpdate {
   std::uint64_t code;
   std::size_t idx;
@@ -266,12 +267,11 @@ MapUpdateStats OnlineMap::insert(const RangeScan& scan) {
                     static_cast<float>(scan.origin.z + s * (p.z - scan.origin.z)));
   }
   // What tree.insertPointCloud(cloud, origin, range) does, with the scan's voxels deduplicated
-  // on the grid and the updates of voxels already clamped in their direction skipped; each
-  // voxel is updated once, so its state right after its update is its state after the scan.
+  // on the grid, the updates of voxels already clamped in their direction skipped and the rest
+  // applied in one walk of the tree; each voxel is updated once, so its state right after its
+  // update is its state after the scan.
   auto& keys = tree_->keys;
   keys.collect(tree, cloud, origin, range);
-  for (const auto& key : keys.outsideFree()) tree.updateNode(key, false);
-  for (const auto& key : keys.outsideOccupied()) tree.updateNode(key, true);
   const GridGeometry& g = setup_.geometry;
   std::vector<CellChange> col, vis, obs;
   const auto cellOf = [&](std::size_t idx) {
@@ -280,8 +280,11 @@ MapUpdateStats OnlineMap::insert(const RangeScan& scan) {
     const int k = static_cast<int>(idx / (static_cast<std::size_t>(g.nx) * g.ny));
     return std::array<int, 3>{i, j, k};
   };
-  // The cells' voxels, but those already clamped in their update's direction (updateNode would
-  // change nothing there), in the tree's depth-first order.
+  // The scan's voxels, but those already at the clamping bound their update moves towards
+  // (updateNode would return unchanged there), in the tree's depth-first order. A voxel's
+  // log-odds changes only by its own update, so that test gives the same before the batch as at
+  // the voxel's turn.
+  const float lo = tree.getClampingThresMinLog(), hi = tree.getClampingThresMaxLog();
   std::vector<VoxelUpdate>& batch = tree_->batch;
   batch.clear();
   for (std::size_t idx : keys.cells()) {
@@ -289,11 +292,22 @@ MapUpdateStats OnlineMap::insert(const RangeScan& scan) {
     if (tree_->clamped[idx] == (hit ? Tree::kClampedOccupied : Tree::kClampedFree)) continue;
     batch.push_back({mortonCode(tree_->grid.key(idx)), idx, hit});
   }
+  constexpr std::size_t kOutside = std::numeric_limits<std::size_t>::max();
+  const auto addOutside = [&](const octomap::OcTreeKey& key, bool hit) {
+    const float update = hit ? tree.getProbHitLog() : tree.getProbMissLog();
+    const octomap::OcTreeNode* node = tree.search(key);  // as updateNode's early return
+    if (node &&
+        ((update >= 0 && node->getLogOdds() >= hi) || (update <= 0 && node->getLogOdds() <= lo)))
+      return;
+    batch.push_back({mortonCode(key), kOutside, hit});
+  };
+  for (const auto& key : keys.outsideFree()) addOutside(key, false);
+  for (const auto& key : keys.outsideOccupied()) addOutside(key, true);
   std::sort(batch.begin(), batch.end(),
             [](const VoxelUpdate& a, const VoxelUpdate& b) { return a.code < b.code; });
-  const float lo = tree.getClampingThresMinLog(), hi = tree.getClampingThresMaxLog();
   tree.updateBatch(batch, [&](const VoxelUpdate& u, const octomap::OcTreeNode* node) {
     const std::size_t idx = u.idx;
+    if (idx == kOutside) return;  // no cell
     const float l = node->getLogOdds();
     tree_->clamped[idx] = l <= lo   ? Tree::kClampedFree
                           : l >= hi ? Tree::kClampedOccupied
