@@ -506,6 +506,10 @@ struct Reference {
               : rel.norm();
       tracking += gate * o.w_m * o.w_v *
                   (o.motion_norm == PreplanOptions::MotionNorm::kLength ? size : size * size);
+      // The travel term: the chaser's step beyond (1 + slack) times the target's (travel_turn
+      // = 0 here, so it is in every edge).
+      tracking += o.w_travel *
+                  std::max(0.0, len - (1 + o.travel_slack) * (e(in.targets[k - 1]) - t0).norm());
       if (!in.recovering && k - 1 < static_cast<int>(in.previous.size()) && in.previous[k - 1])
         tracking += o.w_c * (b - e(*in.previous[k - 1])).squaredNorm();
       if (in.recovering) {
@@ -607,6 +611,11 @@ TEST_P(BruteForce, OptimumEqualsEnumerationOfAllPaths) {
   o.d_max = 1.5;
   o.w_v = 2.0;
   o.w_m = 1.5;  // footage: the motion term is in every edge
+  // footage: the travel term in every edge too (not with the gate, whose test counts the edges
+  // it frees of the motion terms).
+  o.w_travel = o.motion_gate > 0 ? 0.0 : 0.8;
+  o.travel_slack = 0.2;
+  o.travel_turn = 0.0;
   o.prune_by_bounds = false;
   const PreplanResult full = preplan(in, o);
   ASSERT_EQ(full.status, PreplanStatus::kOptimal) << full.statusString();
@@ -789,6 +798,70 @@ TEST(Preplanner, LargerVisibilityWeightNeverWorsensVisibilityCost) {
   }
   EXPECT_LT(cv_high, cv_low);
   EXPECT_GT(psi_high, psi_low);
+}
+
+/// Metres the viewpoints fly beyond (1 + slack) times the target's steps, edge by edge.
+double travelExcess(const PreplanInput& in, const PreplanResult& r, double slack) {
+  double excess = 0;
+  V3 a = e(in.chaser), t = e(*in.target_start);
+  for (std::size_t k = 0; k < r.viewpoints.size(); ++k) {
+    const V3 b = e(r.viewpoints[k]), u = e(in.targets[k]);
+    excess += std::max(0.0, (b - a).norm() - (1 + slack) * (u - t).norm());
+    a = b, t = u;
+  }
+  return excess;
+}
+
+TEST(Preplanner, TravelTermShortensTheFlightRoundATurnAndActsOnlyOnATurn) {
+  // The target walks 0.5 m per layer along +x, then turns 80 deg to its right; the chaser is
+  // 2.1 m behind it and to its left, on the outside of the turn.
+  const World& w = streetWorld();
+  PreplanInput in;
+  in.chaser = {1.6, 7.6, 2.0};
+  in.target_start = mrpt::math::TPoint3D{3.5, 7.0, 1.0};
+  const double a = -80.0 * M_PI / 180;
+  in.targets = {{4.0, 7.0, 1.0},
+                {4.5, 7.0, 1.0},
+                {4.5 + 0.5 * std::cos(a), 7.0 + 0.5 * std::sin(a), 1.0},
+                {4.5 + std::cos(a), 7.0 + std::sin(a), 1.0}};
+  in.collision = &w.collision;
+  in.visibility = &w.visibility;
+  PreplanOptions o;
+  o.d_des = 2.0;
+  o.travel_slack = 0.1;
+  o.travel_turn = 30.0 * M_PI / 180;
+  // Exchange argument: for exact optima the charged excess is non-increasing in w_travel.
+  double prev = INFINITY, first = 0, last = 0;
+  const std::vector<double> weights{0.0, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0};
+  for (double w_t : weights) {
+    o.w_travel = w_t;
+    const PreplanResult r = preplan(in, o);
+    ASSERT_EQ(r.status, PreplanStatus::kOptimal) << r.statusString();
+    expectViewpointProperties(in, o, r, o.d_l, o.d_u);
+    const double excess = travelExcess(in, r, o.travel_slack);
+    EXPECT_NEAR(r.terms.motion, w_t * excess, 1e-9 * std::max(1.0, r.cost)) << "w=" << w_t;
+    EXPECT_LE(excess, prev + 1e-12) << "w_travel=" << w_t;
+    prev = excess;
+    if (w_t == weights.front()) first = excess;
+    if (w_t == weights.back()) last = excess;
+  }
+  EXPECT_GT(first, 0.3) << "the plan without the term should swing round the turn";
+  EXPECT_LT(last, 0.5 * first);
+  // The gate: the forecast turns by 80 deg, so a gate at 90 deg leaves the plan as without the
+  // term; an observed past step at 143 deg to the last forecast step opens it.
+  o.w_travel = 0.0;
+  const PreplanResult off = preplan(in, o);
+  o.w_travel = 16.0;
+  o.travel_turn = 90.0 * M_PI / 180;
+  const PreplanResult gated = preplan(in, o);
+  ASSERT_EQ(gated.viewpoints.size(), off.viewpoints.size());
+  for (std::size_t k = 0; k < off.viewpoints.size(); ++k)
+    EXPECT_EQ(gated.viewpoints[k], off.viewpoints[k]) << "viewpoint " << k;
+  EXPECT_EQ(gated.terms.motion, 0.0);
+  in.target_past = mrpt::math::TPoint3D{3.0, 6.0, 1.0};
+  const PreplanResult turned = preplan(in, o);
+  ASSERT_EQ(turned.status, PreplanStatus::kOptimal) << turned.statusString();
+  EXPECT_LT(travelExcess(in, turned, o.travel_slack), 0.5 * first);
 }
 
 // ------------------------------------------------------------------ corridors

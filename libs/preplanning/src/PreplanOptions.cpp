@@ -86,6 +86,9 @@ void PreplanOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& cfg
   loadChoice(cfg, section, "motion", motion, kMotionTermNames);
   loadChoice(cfg, section, "motion_norm", motion_norm, kMotionNormNames);
   MRPT_LOAD_CONFIG_VAR(motion_gate, double, cfg, section);
+  MRPT_LOAD_CONFIG_VAR(w_travel, double, cfg, section);
+  MRPT_LOAD_CONFIG_VAR(travel_slack, double, cfg, section);
+  MRPT_LOAD_CONFIG_VAR_DEGREES(travel_turn, cfg, section);
   loadChoice(cfg, section, "psi_integration", psi_integration, kPsiIntegrationNames);
   MRPT_LOAD_CONFIG_VAR(quadrature_points, int, cfg, section);
   MRPT_LOAD_CONFIG_VAR(prune_by_bounds, bool, cfg, section);
@@ -134,6 +137,14 @@ void PreplanOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
   MRPT_SAVE_CONFIG_VAR_COMMENT(motion_gate,
                                "[m] footage: an edge gaining this much psi pays no motion term "
                                "(less in proportion; 0: no gate)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(w_travel,
+                               "[1/m] footage: weight of the chaser's step beyond the target's "
+                               "while the forecast turns (0: off)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(travel_slack,
+                               "[-] footage: share of the target's step flown beyond it unpaid");
+  MRPT_SAVE_CONFIG_VAR_DEGREES_COMMENT("travel_turn", travel_turn,
+                                       "[deg] footage: the travel term acts when the forecast "
+                                       "turns this much or more (0: always)");
   saveChoice(c, s, "psi_integration", psi_integration, kPsiIntegrationNames,
              choiceList(kPsiIntegrationNames));
   MRPT_SAVE_CONFIG_VAR_COMMENT(quadrature_points,
@@ -182,6 +193,10 @@ void PreplanOptions::validate(const std::string& section) const {
   nonNegative(w_recovery, "w_recovery");
   nonNegative(w_m, "w_m");
   nonNegative(motion_gate, "motion_gate");
+  nonNegative(w_travel, "w_travel");
+  nonNegative(travel_slack, "travel_slack");
+  requireOption(finite(travel_turn) && travel_turn >= 0 && travel_turn <= M_PI + 1e-12, s,
+                "travel_turn", mrpt::RAD2DEG(travel_turn), "must be in [0, 180 deg]");
   positive(visibility_length, "visibility_length");
   const double half_pi = 0.5 * M_PI + 1e-12;
   requireOption(finite(elevation_min) && elevation_min >= -half_pi, s, "elevation_min",

@@ -329,6 +329,7 @@ class Planner {
       if (in.recovering) w_r_ = o.w_recovery;
     }
     if (footage) w_m_ = o.w_m * o.w_v;
+    if (footage && o.w_travel > 0 && forecastTurn() >= o.travel_turn) w_t_ = o.w_travel;
     // psi of v_0 for the aim point at the start: the motion gate's tail on source edges.
     if (w_m_ > 0 && o.motion_gate > 0) psi0_ = psiOf(*vis_, v0_, targets_.front());
     if (footage && !in.recovering) {
@@ -1006,7 +1007,44 @@ class Planner {
     e.consistency = c.consistency;
     e.framing = c.framing;
     e.cost = e.interval + e.visibility + c.node();
+    e.motion = 0;
     motionTerm(k, a, b, psi_a, psi_b, e);
+    travelTerm(k, a, b, e);
+  }
+
+  /// Largest angle [rad] between two of the target's steps: the forecast's x^_{p,k} -
+  /// x^_{p,k-1} (the target's start to x^_{p,1} included) and, when given, the observed one
+  /// from target_past to the start (steps shorter than 1 mm left out): how far the target turns
+  /// from its recent past to the end of the horizon.
+  double forecastTurn() const {
+    std::vector<Eigen::Vector3d> steps;
+    if (in_.target_past) {
+      const Eigen::Vector3d s = targets_.front() - eig(*in_.target_past);
+      if (s.norm() > 1e-3) steps.push_back(s.normalized());
+    }
+    for (std::size_t k = 1; k < targets_.size(); ++k) {
+      const Eigen::Vector3d s = targets_[k] - targets_[k - 1];
+      if (s.norm() > 1e-3) steps.push_back(s.normalized());
+    }
+    double turn = 0.0;
+    for (std::size_t i = 0; i < steps.size(); ++i)
+      for (std::size_t j = i + 1; j < steps.size(); ++j)
+        turn = std::max(turn, std::acos(std::clamp(steps[i].dot(steps[j]), -1.0, 1.0)));
+    return turn;
+  }
+
+  /// Footage travel term of edge (a at t_{k-1}) -> (b at t_k), only while the forecast turns by
+  /// travel_turn or more: w_travel max(0, ||b - a|| - (1 + travel_slack) ||x^_{p,k} -
+  /// x^_{p,k-1}||), the metres the chaser flies beyond the target's own step (a swing round the
+  /// outside of the turn pays, cutting inside it does not; non-negative, so the search's lower
+  /// bounds still hold). Booked with the motion term.
+  void travelTerm(int k, const Eigen::Vector3d& a, const Eigen::Vector3d& b, PreplanEdge& e) const {
+    if (!(w_t_ > 0)) return;
+    const double excess =
+        (b - a).norm() - (1.0 + o_.travel_slack) * (targets_[k] - targets_[k - 1]).norm();
+    if (!(excess > 0)) return;
+    e.motion += w_t_ * excess;
+    e.cost += w_t_ * excess;
   }
 
   /// Footage motion term of edge (a at t_{k-1}) -> (b at t_k): the chaser's step relative to
@@ -1925,6 +1963,7 @@ class Planner {
   double pitch_lo_ = 0, pitch_hi_ = 0;  // [rad] depressions of the desired image ray
   double w_c_ = 0, w_r_ = 0;            // consistency and recovery framing weights in use
   double w_m_ = 0;                      // motion weight in use (footage)
+  double w_t_ = 0;                      // travel weight in use (footage, forecast turning)
   double psi0_ = kNaN;                  // psi of v_0 for x^_{p,0} (motion gate; NaN: unused)
 
   // paper_ above: the squared interval ||Delta||^2 (reference_code: unsquared).

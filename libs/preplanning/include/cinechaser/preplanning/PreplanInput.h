@@ -15,6 +15,10 @@ struct PreplanInput {
       targets;  ///< [m] aim points x^_{p,k}, k = 1..N (one layer each)
   /// [m] aim point x^_{p,0} at t_0, used by c_v of the first edge; absent: targets[0] is used.
   std::optional<mrpt::math::TPoint3D> target_start;
+  /// [m] observed aim point some time before t_0 (cost = footage, w_travel > 0: its step to
+  /// target_start counts in the travel term's turn gate, so that a turn the target has just made
+  /// is seen); absent: the forecast alone.
+  std::optional<mrpt::math::TPoint3D> target_past;
   const Esdf* collision = nullptr;   ///< phi for clearance (floor included)
   const Esdf* visibility = nullptr;  ///< phi for psi (floor removed); nullptr: use `collision`
   /// Camera whose image must hold the aim point (cost = footage: framing window of candidates

@@ -63,13 +63,23 @@ class PreplanOptions : public StageOptions {
                                               ///< only its part across the line of sight (the
                                               ///< swing around the target)
   MotionNorm motion_norm =
-      MotionNorm::kSquared;  ///< squared: w_m w_v ||r||^2 (w_m in 1/m^2); length: w_m w_v ||r||
-                             ///< (w_m in 1/m), the metres flown relative to the target, so a
-                             ///< slow swing spread over the layers pays as much as a quick one
-  double motion_gate = 0.0;  ///< [m] footage, w_m > 0: an edge whose head psi exceeds its
-                             ///< tail's by delta pays max(0, 1 - delta / motion_gate) of the
-                             ///< motion term (a swing that buys psi pays less, one that buys
-                             ///< motion_gate or more nothing); 0: no gate
+      MotionNorm::kSquared;   ///< squared: w_m w_v ||r||^2 (w_m in 1/m^2); length: w_m w_v ||r||
+                              ///< (w_m in 1/m), the metres flown relative to the target, so a
+                              ///< slow swing spread over the layers pays as much as a quick one
+  double motion_gate = 0.0;   ///< [m] footage, w_m > 0: an edge whose head psi exceeds its
+                              ///< tail's by delta pays max(0, 1 - delta / motion_gate) of the
+                              ///< motion term (a swing that buys psi pays less, one that buys
+                              ///< motion_gate or more nothing); 0: no gate
+  double w_travel = 0.0;      ///< [1/m] footage: weight of the travel term w_travel max(0,
+                              ///< ||v_k - v_{k-1}|| - (1 + travel_slack) ||x^_{p,k} -
+                              ///< x^_{p,k-1}||), the chaser's step beyond the target's own
+                              ///< (a swing round the outside of a turn); 0: off
+  double travel_slack = 0.0;  ///< [-] footage, w_travel > 0: the share of the target's step the
+                              ///< chaser may fly beyond it unpaid
+  double travel_turn = 0.5235987755982988;  ///< [rad] (INI: deg) footage, w_travel > 0: the
+                                            ///< term acts only in a preplan whose forecast turns
+                                            ///< by this or more (largest angle between two of
+                                            ///< its steps); 0: always
   double w_recovery =
       20.0;  ///< [1/rad^2] footage, recovering: weight of the framing term w_r (e_k)^2, e_k the
              ///< depression of x^_{p,k} from v_k minus the desired one
