@@ -328,6 +328,15 @@ void ChasePipeline::replan(Timestamp now, StepReport& report) {
   pin.collision = collision_;
   pin.visibility = visibility_;
   pin.target_start = aimAt(now);
+  if (opts_.preplanner.w_travel > 0 && opts_.pipeline.turn_history > 0 && !buffer_.empty()) {
+    // The observed aim point turn_history ago (the oldest one when the buffer is shorter).
+    auto past = buffer_.begin();
+    while (std::next(past) != buffer_.end() &&
+           secondsBetween(std::next(past)->stamp, now) >= opts_.pipeline.turn_history)
+      ++past;
+    pin.target_past = past->position;
+    pin.target_past->z += opts_.pipeline.target_height;
+  }
   pin.camera = &opts_.camera;
   pin.recovering = recovering_;
   if (have_plan_ && plan_.kind() == ReferencePlan::Kind::kSmooth) {

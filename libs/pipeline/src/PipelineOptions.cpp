@@ -21,6 +21,7 @@ void PipelineOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& c,
   MRPT_LOAD_CONFIG_VAR_DEGREES(recovery_margin, c, s);
   MRPT_LOAD_CONFIG_VAR(recovery_window, double, c, s);
   MRPT_LOAD_CONFIG_VAR(recovery_deceleration, double, c, s);
+  MRPT_LOAD_CONFIG_VAR(turn_history, double, c, s);
 }
 
 void PipelineOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
@@ -53,6 +54,9 @@ void PipelineOptions::saveToConfigFile(mrpt::config::CConfigFileBase& c,
   MRPT_SAVE_CONFIG_VAR_COMMENT(
       recovery_deceleration,
       "[m/s^2] footage: recovery starts when braking at this rate would leave the window (0: off)");
+  MRPT_SAVE_CONFIG_VAR_COMMENT(turn_history,
+                               "[s] footage, w_travel > 0: the travel term's turn gate sees the "
+                               "target's path this far back");
 }
 
 void PipelineOptions::validate(const std::string& s) const {
@@ -81,6 +85,8 @@ void PipelineOptions::validate(const std::string& s) const {
                 recovery_window, "must be in [0, 10] s");
   requireOption(recovery_deceleration >= 0 && recovery_deceleration <= 20, s,
                 "recovery_deceleration", recovery_deceleration, "must be in [0, 20] m/s^2");
+  requireOption(turn_history >= 0 && turn_history <= 10, s, "turn_history", turn_history,
+                "must be in [0, 10] s");
 }
 
 }  // namespace cinechaser

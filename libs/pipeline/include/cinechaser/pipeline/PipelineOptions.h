@@ -39,6 +39,11 @@ struct PipelineOptions : public StageOptions {
                                        ///< observed) at this rate, the chaser would stop where
                                        ///< the aim point is outside the camera's depression
                                        ///< window; 0: off
+  double turn_history = 2.0;  ///< [s] cost = footage, [preplanner] w_travel > 0: the preplanner
+                              ///< also gets the observed aim point this long ago (the oldest
+                              ///< buffered one when the buffer is shorter), so that the travel
+                              ///< term's turn gate sees a turn the target has just made; 0: the
+                              ///< forecast alone
 
   /// [s] the preplanner's wall-clock budget when [preplanner] time_budget = auto: with
   /// enforce_time_budget half the replan period, at most half of time_budget (the other stages
