@@ -547,6 +547,36 @@ TEST(ChaseFraming, ChaserFliesNoFartherThanATargetTurningOrReversing) {
   EXPECT_LE(turnFlightRatio(o, reversingTarget, {{4, 0, 0.3}, {-4, 0, 0.3}}), 1.0) << "reversal";
 }
 
+TEST(ChaseFraming, TravelTermGateSeesTheTurnTheTargetHasJustMade) {
+  // The target turns a right angle at t = 8 s in the open. With the gate at 60 deg, the
+  // forecast alone (turn_history = 0) opens it in fewer replans that charge the travel term
+  // than the forecast with the observed past step; the chaser flies no farther than the
+  // target in either case.
+  const std::vector<mrpt::math::TPoint3D> via = {{4, 0, 0.3}, {4, -5.5, 0.3}};
+  auto charged = [&](double history, double& ratio) {
+    ChaseOptions o = testOptions();
+    o.preplanner.visibility_term = PreplanOptions::VisibilityTerm::kMean;
+    o.preplanner.visibility_length = 0.34;
+    o.preplanner.w_travel = 4.0;
+    o.preplanner.travel_turn = 60.0 * M_PI / 180;
+    o.pipeline.turn_history = history;
+    ChasePipeline p(world().esdf, world().esdf, via, o);
+    int open = 0;
+    runFramed(p, 16.0, turningTarget, [&](Timestamp, const StepReport& r) {
+      if (r.preplan && r.preplan->usable() && r.preplan->terms.motion > 0) ++open;
+    });
+    ChasePipeline q(world().esdf, world().esdf, via, o);
+    ratio = turnFlightRatio(q, turningTarget);
+    return open;
+  };
+  double ratio_forecast = 0, ratio_history = 0;
+  const int forecast = charged(0.0, ratio_forecast);
+  const int history = charged(2.0, ratio_history);
+  EXPECT_GT(history, forecast);
+  EXPECT_LE(ratio_forecast, 1.0);
+  EXPECT_LE(ratio_history, 1.0);
+}
+
 TEST(ChasePipeline, ForcedStageFailureFallsBackAndStaysClear) {
   ChaseOptions o = testOptions();
   o.pipeline.time_budget = 1e-9;  // every replan is "too slow"

@@ -110,6 +110,10 @@ TEST(PreplanOptions, ValidatorNamesTheBrokenRule) {
   expectRejected("[preplanner]\nw_m = -0.5\n", "w_m = -0.5: must be finite and >= 0");
   expectRejected("[preplanner]\nmotion_gate = -0.1\n",
                  "motion_gate = -0.1: must be finite and >= 0");
+  expectRejected("[preplanner]\nw_travel = -1\n", "w_travel = -1: must be finite and >= 0");
+  expectRejected("[preplanner]\ntravel_slack = nan\n",
+                 "travel_slack = nan: must be finite and >= 0");
+  expectRejected("[preplanner]\ntravel_turn = 200\n", "travel_turn = 200: must be in [0, 180 deg]");
   expectRejected("[preplanner]\npsi_integration = mc\n", "psi_integration");
   expectRejected("[preplanner]\nelevation_min = 80\n", "elevation_max");  // max must exceed min
   expectRejected("[preplanner]\nresolution = 0\n", "resolution");

@@ -75,6 +75,7 @@ TEST(OptionBounds, IterationCapsAndSolveTime) {
 
 TEST(OptionBounds, SamplingStepsAndRates) {
   expectBound<PipelineOptions>("pipeline", "recovery_window", "10.5", "10", "must be in [0, 10] s");
+  expectBound<PipelineOptions>("pipeline", "turn_history", "10.5", "10", "must be in [0, 10] s");
   expectBound<PipelineOptions>("pipeline", "recovery_deceleration", "20.5", "20",
                                "must be in [0, 20] m/s^2");
   const std::string margin = loadError<PipelineOptions>("pipeline", "recovery_margin = 25");
