@@ -1033,9 +1033,9 @@ class Planner {
     return turn;
   }
 
-  /// Footage travel term of edge (a at t_{k-1}) -> (b at t_k), only while the forecast turns by
-  /// travel_turn or more: w_travel max(0, ||b - a|| - (1 + travel_slack) ||x^_{p,k} -
-  /// x^_{p,k-1}||), the metres the chaser flies beyond the target's own step (a swing round the
+  /// Footage travel term of edge (a at t_{k-1}) -> (b at t_k), only when the target turns by
+  /// travel_turn or more (forecastTurn): w_travel max(0, ||b - a|| - (1 + travel_slack) ||x^_{p,k}
+  /// - x^_{p,k-1}||), the metres the chaser flies beyond the target's own step (a swing round the
   /// outside of the turn pays, cutting inside it does not; non-negative, so the search's lower
   /// bounds still hold). Booked with the motion term.
   void travelTerm(int k, const Eigen::Vector3d& a, const Eigen::Vector3d& b, PreplanEdge& e) const {
@@ -1963,7 +1963,7 @@ class Planner {
   double pitch_lo_ = 0, pitch_hi_ = 0;  // [rad] depressions of the desired image ray
   double w_c_ = 0, w_r_ = 0;            // consistency and recovery framing weights in use
   double w_m_ = 0;                      // motion weight in use (footage)
-  double w_t_ = 0;                      // travel weight in use (footage, forecast turning)
+  double w_t_ = 0;                      // travel weight in use (footage, the target turning)
   double psi0_ = kNaN;                  // psi of v_0 for x^_{p,0} (motion gate; NaN: unused)
 
   // paper_ above: the squared interval ||Delta||^2 (reference_code: unsquared).

@@ -77,9 +77,10 @@ class PreplanOptions : public StageOptions {
   double travel_slack = 0.0;  ///< [-] footage, w_travel > 0: the share of the target's step the
                               ///< chaser may fly beyond it unpaid
   double travel_turn = 0.5235987755982988;  ///< [rad] (INI: deg) footage, w_travel > 0: the
-                                            ///< term acts only in a preplan whose forecast turns
-                                            ///< by this or more (largest angle between two of
-                                            ///< its steps); 0: always
+                                            ///< term acts only in a preplan where the target
+                                            ///< turns by this or more (largest angle between two
+                                            ///< of its steps: the forecast's, and the observed
+                                            ///< one from PreplanInput::target_past); 0: always
   double w_recovery =
       20.0;  ///< [1/rad^2] footage, recovering: weight of the framing term w_r (e_k)^2, e_k the
              ///< depression of x^_{p,k} from v_k minus the desired one

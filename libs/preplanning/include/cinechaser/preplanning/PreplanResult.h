@@ -32,7 +32,8 @@ struct PreplanCostTerms {
   double tracking = 0;     ///< sum w_d (||x^_{p,k} - v_k|| - d_des)^2
   double consistency = 0;  ///< footage: sum w_c ||v_k - previous_k||^2
   double framing = 0;      ///< footage, recovering: sum w_recovery e_k^2
-  double motion = 0;       ///< footage: sum w_m ||(v_k - v_{k-1}) - (x^_{p,k} - x^_{p,k-1})||^2
+  double motion = 0;       ///< footage: sum w_m ||(v_k - v_{k-1}) - (x^_{p,k} - x^_{p,k-1})||^2,
+                           ///< plus the travel term (w_travel)
   double total() const { return interval + visibility + tracking + consistency + framing + motion; }
 };
 
@@ -44,7 +45,8 @@ struct PreplanEdge {
   double tracking = 0;     ///< its w_d tracking term (of the head node)
   double consistency = 0;  ///< its consistency term (of the head node; footage)
   double framing = 0;      ///< its recovery framing term (of the head node; footage)
-  double motion = 0;       ///< its motion term relative to the target (footage)
+  double motion = 0;       ///< its motion term relative to the target, plus its travel term
+                           ///< (footage)
 };
 
 using PreplanGraph = mrpt::graphs::CDirectedGraph<PreplanEdge>;
