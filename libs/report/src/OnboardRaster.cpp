@@ -72,6 +72,11 @@ class Projector {
     *x = 0.5 * (q.x / (q.z * ax_.tan_h) + 1) * w_ - 0.5;
     *y = 0.5 * (1 - q.y / (q.z * ax_.tan_v)) * h_ - 0.5;
   }
+  // The same for image-plane coordinates (X, Y) = (x / z, y / z) (rows grow downwards).
+  void imageToPixel(double X, double Y, double* x, double* y) const {
+    *x = 0.5 * (X / ax_.tan_h + 1) * w_ - 0.5;
+    *y = 0.5 * (1 - Y / ax_.tan_v) * h_ - 0.5;
+  }
 
  private:
   CameraAxes ax_;
@@ -208,8 +213,8 @@ CINECHASER_VECTOR_CLONES void fillKeys(std::int32_t* keys, int n, std::int32_t k
 // convex hull of its two end spheres, so its image is the convex hull of theirs, whose bounding
 // box is the union of the two spheres' image boxes; each of those is exact (the image-plane
 // coordinates of the sphere's tangent planes through the camera's centre).
-cv::Rect targetBox(const RunSample& s, double radius, const Projector& proj, int width, int height,
-                   double tan_h, double tan_v) {
+cv::Rect targetBox(const RunSample& s, double radius, const Projector& proj, int width,
+                   int height) {
   const cv::Rect all(0, 0, width, height);
   double u0 = kInf, v0 = kInf, u1 = -kInf, v1 = -kInf;
   for (const TPoint3D& centre : {s.target, s.aim}) {
@@ -226,11 +231,11 @@ cv::Rect targetBox(const RunSample& s, double radius, const Projector& proj, int
     double x_lo, x_hi, y_lo, y_hi;
     extent(c.x, &x_lo, &x_hi);
     extent(c.y, &y_lo, &y_hi);
-    // Pixel coordinates, as Projector::project maps them (rows grow downwards).
-    u0 = std::min(u0, 0.5 * (x_lo / tan_h + 1) * width - 0.5);
-    u1 = std::max(u1, 0.5 * (x_hi / tan_h + 1) * width - 0.5);
-    v0 = std::min(v0, 0.5 * (1 - y_hi / tan_v) * height - 0.5);
-    v1 = std::max(v1, 0.5 * (1 - y_lo / tan_v) * height - 0.5);
+    double left, top, right, bottom;
+    proj.imageToPixel(x_lo, y_hi, &left, &top);
+    proj.imageToPixel(x_hi, y_lo, &right, &bottom);
+    u0 = std::min(u0, left), u1 = std::max(u1, right);
+    v0 = std::min(v0, top), v1 = std::max(v1, bottom);
   }
   const auto clampTo = [](double v, int hi) {
     return static_cast<int>(std::clamp(v, 0.0, static_cast<double>(hi)));
@@ -566,7 +571,7 @@ void rasterOnboardView(const OnboardWorld& world, const RunSample& sample, const
   const TPoint3D& o = pose.position;
   const Projector proj(ax, o, W, H, opt.max_range);
   const std::vector<ScreenPolygon> polygons = visiblePolygons(mesh, world.ground_z, proj, ax, o);
-  const cv::Rect target_box = targetBox(sample, opt.target_radius, proj, W, H, ax.tan_h, ax.tan_v);
+  const cv::Rect target_box = targetBox(sample, opt.target_radius, proj, W, H);
   const double top_z = mesh.geometry.empty() ? world.ground_z : mesh.geometry.max().z;
 
   // Rows of the depth keys are `stride` long, whole groups of eight (depthTestSpan's).
