@@ -699,33 +699,27 @@ TEST_P(BruteForce, OptimumEqualsEnumerationOfAllPaths) {
   }
 }
 
+constexpr auto kPaper = PreplanOptions::CostVariant::kPaper;
+constexpr auto kReferenceCode = PreplanOptions::CostVariant::kReferenceCode;
+constexpr auto kFootage = PreplanOptions::CostVariant::kFootage;
+constexpr auto kRelative = PreplanOptions::MotionTerm::kRelative;
+constexpr auto kLateral = PreplanOptions::MotionTerm::kLateral;
 constexpr auto kIntegral = PreplanOptions::VisibilityTerm::kIntegral;
 constexpr auto kMean = PreplanOptions::VisibilityTerm::kMean;
 constexpr auto kSquared = PreplanOptions::MotionNorm::kSquared;
 constexpr auto kLength = PreplanOptions::MotionNorm::kLength;
 INSTANTIATE_TEST_SUITE_P(
     Variants, BruteForce,
-    ::testing::Values(
-        BruteForceCase{PreplanOptions::CostVariant::kPaper, false,
-                       PreplanOptions::MotionTerm::kRelative, 0.0, kIntegral, kSquared},
-        BruteForceCase{PreplanOptions::CostVariant::kReferenceCode, false,
-                       PreplanOptions::MotionTerm::kRelative, 0.0, kIntegral, kSquared},
-        BruteForceCase{PreplanOptions::CostVariant::kFootage, false,
-                       PreplanOptions::MotionTerm::kRelative, 0.0, kIntegral, kSquared},
-        BruteForceCase{PreplanOptions::CostVariant::kFootage, true,
-                       PreplanOptions::MotionTerm::kRelative, 0.0, kIntegral, kSquared},
-        BruteForceCase{PreplanOptions::CostVariant::kFootage, false,
-                       PreplanOptions::MotionTerm::kLateral, 0.0, kIntegral, kSquared},
-        BruteForceCase{PreplanOptions::CostVariant::kFootage, false,
-                       PreplanOptions::MotionTerm::kLateral, 0.3, kIntegral, kSquared},
-        BruteForceCase{PreplanOptions::CostVariant::kFootage, false,
-                       PreplanOptions::MotionTerm::kRelative, 0.0, kMean, kSquared},
-        BruteForceCase{PreplanOptions::CostVariant::kFootage, true,
-                       PreplanOptions::MotionTerm::kLateral, 0.3, kMean, kSquared},
-        BruteForceCase{PreplanOptions::CostVariant::kFootage, false,
-                       PreplanOptions::MotionTerm::kLateral, 0.0, kMean, kLength},
-        BruteForceCase{PreplanOptions::CostVariant::kFootage, true,
-                       PreplanOptions::MotionTerm::kRelative, 0.3, kMean, kLength}));
+    ::testing::Values(BruteForceCase{kPaper, false, kRelative, 0.0, kIntegral, kSquared},
+                      BruteForceCase{kReferenceCode, false, kRelative, 0.0, kIntegral, kSquared},
+                      BruteForceCase{kFootage, false, kRelative, 0.0, kIntegral, kSquared},
+                      BruteForceCase{kFootage, true, kRelative, 0.0, kIntegral, kSquared},
+                      BruteForceCase{kFootage, false, kLateral, 0.0, kIntegral, kSquared},
+                      BruteForceCase{kFootage, false, kLateral, 0.3, kIntegral, kSquared},
+                      BruteForceCase{kFootage, false, kRelative, 0.0, kMean, kSquared},
+                      BruteForceCase{kFootage, true, kLateral, 0.3, kMean, kSquared},
+                      BruteForceCase{kFootage, false, kLateral, 0.0, kMean, kLength},
+                      BruteForceCase{kFootage, true, kRelative, 0.3, kMean, kLength}));
 
 TEST(Preplanner, ReferenceVariantChangesTheCostAsSpecified) {
   const World& w = streetWorld();
